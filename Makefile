@@ -1,0 +1,28 @@
+# Two entry points: `make run` (set-up + paper reproduction) and `make test` (set-up + tests).
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+
+.PHONY: run test build clean bench
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/pip install --quiet --upgrade pip
+	$(BIN)/pip install --quiet -e '.[test]'
+	touch $(STAMP)
+
+build: $(STAMP)
+	$(BIN)/orchestrator build
+
+run: build
+	$(BIN)/orchestrator paper --out results/paper
+
+test: build
+	$(BIN)/python -m pytest -q
+
+bench: build
+	$(BIN)/python benchmarks/run_benchmarks.py
+
+clean:
+	rm -rf $(VENV) fmus build results
