@@ -1,0 +1,215 @@
+"""Time integration of a kinematic-chain buoy: D(q) q'' + C(q, q') q' + dV/dq = Q.
+
+The chain's D, C and V come from a generated model module (see
+`orchestrator.derive`); this module only integrates. Travel limits on joints are
+inelastic hard stops located inside the step, like Simulink's limited integrator:
+at contact the joint rate is zeroed, and the joint is held while the forces push
+it outward.
+"""
+import math
+
+_LOCATE_TOL = 1e-13  # fraction of a sub-step to which a stop contact is located
+_LOCATE_MAX_ITER = 80
+
+
+def solve_linear(A, b):
+    """Solve A x = b for a small dense system (lists), Gaussian elimination with pivoting."""
+    n = len(b)
+    if n == 1:
+        return [b[0] / A[0][0]]
+    if n == 2:
+        a00, a01 = A[0]
+        a10, a11 = A[1]
+        det = a00 * a11 - a01 * a10
+        return [(b[0] * a11 - a01 * b[1]) / det, (a00 * b[1] - a10 * b[0]) / det]
+    M = [list(row) + [b[i]] for i, row in enumerate(A)]
+    for c in range(n):
+        p = max(range(c, n), key=lambda r: abs(M[r][c]))
+        M[c], M[p] = M[p], M[c]
+        pivot = M[c][c]
+        for r in range(c + 1, n):
+            f = M[r][c] / pivot
+            if f:
+                row_r, row_c = M[r], M[c]
+                for k in range(c, n + 1):
+                    row_r[k] -= f * row_c[k]
+    x = [0.0] * n
+    for r in range(n - 1, -1, -1):
+        s = M[r][n] - sum(M[r][k] * x[k] for k in range(r + 1, n))
+        x[r] = s / M[r][r]
+    return x
+
+
+class ChainDynamics:
+    """State and integrator of one chain; `model` is a generated dynamics module.
+
+    params: dict of parameter values by name (SI). Inputs are given to `advance` as a
+    list in the order of model.CHAIN['inputs'].
+    """
+
+    def __init__(self, model, params, max_substep=1e-3):
+        chain = model.CHAIN
+        self.model = model
+        self.n = len(chain["joints"])
+        self.p = tuple(float(params[name]) for name in model.PARAMETERS)
+        joints = chain["joints"]
+        self.damping = [float(params[j["damping"]]) if j.get("damping") else 0.0 for j in joints]
+        self.limits = [(i, float(params[j["limit"]])) for i, j in enumerate(joints) if j.get("limit")]
+        self.input_map = [(inp["joint"], float(inp["gain"])) for inp in chain["inputs"]]
+        self.max_substep = float(max_substep)
+        self.q = [float(params[j["start_position"]]) for j in joints]
+        self.qd = [float(params[j["start_rate"]]) for j in joints]
+        self.qdd = [0.0] * self.n
+        self.held = {}  # joint index -> side (+1 upper stop, -1 lower stop)
+        self.stop_hits = 0
+        self.stop_loss = 0.0      # J, kinetic energy lost in stop impacts
+        self.work = [0.0] * len(self.input_map)  # J, work of each input
+        self.damping_loss = 0.0   # J, energy dissipated by joint damping
+        for i, lim in self.limits:
+            if abs(self.q[i]) >= lim:
+                self.q[i] = math.copysign(lim, self.q[i])
+                self.qd[i] = 0.0
+                self.held[i] = 1 if self.q[i] > 0 else -1
+
+    # -- energies --------------------------------------------------------------
+    def kinetic_energy(self, q=None, qd=None):
+        """T = q'^T D(q) q' / 2 [J]."""
+        q = self.q if q is None else q
+        qd = self.qd if qd is None else qd
+        D = self.model.mass_matrix(q, self.p)
+        return 0.5 * sum(qd[r] * sum(D[r][c] * qd[c] for c in range(self.n)) for r in range(self.n))
+
+    def potential_energy(self):
+        """V(q) [J]: springs, gravity and buoyancy."""
+        return self.model.potential(self.q, self.p)
+
+    def mechanical_energy(self):
+        """T + V [J]."""
+        return self.kinetic_energy() + self.potential_energy()
+
+    # -- dynamics --------------------------------------------------------------
+    def generalized_forces(self, u):
+        """Q from the inputs u (list, order of the chain's inputs) [N or N m per joint]."""
+        Q = [0.0] * self.n
+        for (j, gain), value in zip(self.input_map, u):
+            Q[j] += gain * value
+        return Q
+
+    def accelerations(self, q, qd, Q, held):
+        """q'' with the joints in `held` locked (their q'' = 0)."""
+        D, h = self.model.dynamics_terms(q, qd, self.p)
+        rhs = [Q[i] - h[i] - self.damping[i] * qd[i] for i in range(self.n)]
+        if not held:
+            return solve_linear(D, rhs)
+        free = [i for i in range(self.n) if i not in held]
+        qdd = [0.0] * self.n
+        if free:
+            sol = solve_linear([[D[r][c] for c in free] for r in free], [rhs[r] for r in free])
+            for i, a in zip(free, sol):
+                qdd[i] = a
+        return qdd
+
+    def _derivative(self, y, Q, held):
+        n = self.n
+        q, qd = y[:n], y[n:2 * n]
+        qdd = self.accelerations(q, qd, Q, held)
+        powers = [gain * value * qd[j] for (j, gain), value in zip(self.input_map, self._u)]
+        dissipated = sum(c * v * v for c, v in zip(self.damping, qd))
+        return qd + qdd + powers + [dissipated]
+
+    def _rk4(self, y, Q, h, held):
+        d = self._derivative
+        k1 = d(y, Q, held)
+        y2 = [a + 0.5 * h * b for a, b in zip(y, k1)]
+        k2 = d(y2, Q, held)
+        y3 = [a + 0.5 * h * b for a, b in zip(y, k2)]
+        k3 = d(y3, Q, held)
+        y4 = [a + h * b for a, b in zip(y, k3)]
+        k4 = d(y4, Q, held)
+        h6 = h / 6.0
+        return [a + h6 * (b1 + 2.0 * (b2 + b3) + b4) for a, b1, b2, b3, b4 in zip(y, k1, k2, k3, k4)]
+
+    def _first_contact(self, y, y_new):
+        """(joint, limit) of a free limited joint that y_new carries past its stop, or None."""
+        for i, lim in self.limits:
+            if i not in self.held and abs(y_new[i]) > lim:
+                return i, lim
+        return None
+
+    def _locate(self, y, Q, h, joint, lim):
+        """Fraction s of the sub-step at which |q_joint| reaches lim (Illinois method)."""
+        def excess(s):
+            return abs(self._rk4(y, Q, s * h, self.held)[joint]) - lim
+        s_lo, f_lo = 0.0, abs(y[joint]) - lim
+        s_hi, f_hi = 1.0, excess(1.0)
+        side = 0
+        for _ in range(_LOCATE_MAX_ITER):
+            s = (s_lo * f_hi - s_hi * f_lo) / (f_hi - f_lo)
+            f = excess(s)
+            if f > 0.0:
+                s_hi, f_hi = s, f
+                if side == -1:
+                    f_lo *= 0.5
+                side = -1
+            else:
+                s_lo, f_lo = s, f
+                if side == 1:
+                    f_hi *= 0.5
+                side = 1
+            if s_hi - s_lo < _LOCATE_TOL or f == 0.0:
+                break
+        return s_hi
+
+    def _release_check(self, Q):
+        """Free each held joint whose unconstrained acceleration points back inside."""
+        for i in list(self.held):
+            others = {j: s for j, s in self.held.items() if j != i}
+            qdd = self.accelerations(self.q, self.qd, Q, others)
+            if qdd[i] * self.held[i] < 0.0:
+                del self.held[i]
+
+    def _impact(self, joint, lim):
+        """Inelastic stop: clamp the joint, zero its rate, count the hit and the energy lost."""
+        side = 1 if self.q[joint] > 0 else -1
+        self.q[joint] = side * lim
+        before = self.kinetic_energy()
+        self.qd[joint] = 0.0
+        self.stop_loss += before - self.kinetic_energy()
+        self.stop_hits += 1
+        self.held[joint] = side
+
+    def advance(self, u, dt):
+        """Integrate over dt [s] with the inputs u held (list, chain input order)."""
+        self._u = list(u)
+        Q = self.generalized_forces(u)
+        n_sub = max(1, int(math.ceil(dt / self.max_substep - 1e-9)))
+        h_sub = dt / n_sub
+        n = self.n
+        for _ in range(n_sub):
+            remaining = h_sub
+            while remaining > 0.0:
+                if self.held:
+                    self._release_check(Q)
+                y = self.q + self.qd + self.work + [self.damping_loss]
+                y_new = self._rk4(y, Q, remaining, self.held)
+                hit = self._first_contact(y, y_new)
+                if hit is None:
+                    self._unpack(y_new)
+                    remaining = 0.0
+                    continue
+                s = self._locate(y, Q, remaining, *hit)
+                self._unpack(self._rk4(y, Q, s * remaining, self.held))
+                self._impact(*hit)
+                remaining *= (1.0 - s)
+                if remaining < 1e-15:
+                    break
+        self.qdd = self.accelerations(self.q, self.qd, Q, self.held)
+
+    def _unpack(self, y):
+        n = self.n
+        self.q = y[:n]
+        self.qd = y[n:2 * n]
+        self.work = y[2 * n:2 * n + len(self.input_map)]
+        self.damping_loss = y[-1]
+        for i in self.held:
+            self.qd[i] = 0.0

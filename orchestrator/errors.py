@@ -1,0 +1,21 @@
+"""Errors a user can act on: each names the file, the place and the fix."""
+
+
+class UserError(Exception):
+    """A problem in the user's input; the CLI prints it on one line and exits with 2."""
+
+    def __init__(self, path, line, where, message):
+        self.path, self.line, self.where, self.message = path, line, where, message
+        super().__init__(self.text())
+
+    def text(self):
+        place = str(self.path) if self.path else "<input>"
+        if self.line:
+            place += ":%d" % self.line
+        if self.where:
+            return "%s: %s: %s" % (place, self.where, self.message)
+        return "%s: %s" % (place, self.message)
+
+
+class RunError(Exception):
+    """A run that stopped part-way (an FMU failed, or a signal became NaN or Inf)."""
