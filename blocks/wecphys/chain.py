@@ -205,6 +205,11 @@ class ChainDynamics:
                     break
         self.qdd = self.accelerations(self.q, self.qd, Q, self.held)
 
+    def settle_accelerations(self, u):
+        """Set q'' for the current state and inputs u (used at initialization)."""
+        self._u = list(u)
+        self.qdd = self.accelerations(self.q, self.qd, self.generalized_forces(u), self.held)
+
     def _unpack(self, y):
         n = self.n
         self.q = y[:n]

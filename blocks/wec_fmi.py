@@ -1,0 +1,107 @@
+"""FMI side shared by the blocks: variables with units and ranges, and checked parameters.
+
+Bundled into every FMU next to its slave script; standard library and pythonfmu only.
+"""
+from xml.etree.ElementTree import Element, SubElement
+
+from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
+from pythonfmu.enums import Fmi2Initial, Fmi2Status
+
+# SI base-unit exponents (kg, m, s, A) of every unit the blocks use.
+BASE_UNITS = {
+    "1": {}, "s": {"s": 1}, "m": {"m": 1}, "m2": {"m": 2}, "kg": {"kg": 1},
+    "rad": {"rad": 1}, "rad/s": {"rad": 1, "s": -1}, "rad/s2": {"rad": 1, "s": -2},
+    "m/s": {"m": 1, "s": -1}, "m/s2": {"m": 1, "s": -2},
+    "N": {"kg": 1, "m": 1, "s": -2}, "N.m": {"kg": 1, "m": 2, "s": -2},
+    "N/m": {"kg": 1, "s": -2}, "N.s/m": {"kg": 1, "s": -1},
+    "N.m/rad": {"kg": 1, "m": 2, "s": -2, "rad": -1}, "N.m.s/rad": {"kg": 1, "m": 2, "s": -1, "rad": -1},
+    "J": {"kg": 1, "m": 2, "s": -2}, "J/m2": {"kg": 1, "s": -2}, "W": {"kg": 1, "m": 2, "s": -3},
+    "kg.m2": {"kg": 1, "m": 2}, "kg/m3": {"kg": 1, "m": -3},
+    "V": {"kg": 1, "m": 2, "s": -3, "A": -1}, "A": {"A": 1},
+    "Ohm": {"kg": 1, "m": 2, "s": -3, "A": -2}, "H": {"kg": 1, "m": 2, "s": -2, "A": -2},
+    "T": {"kg": 1, "s": -2, "A": -1}, "T/m2": {"kg": 1, "m": -2, "s": -2, "A": -1},
+}
+
+
+class UnitReal(Real):
+    """A Real variable that also writes unit, min and max to the model description."""
+
+    def __init__(self, name, unit, minimum=None, maximum=None, **kwargs):
+        super().__init__(name, **kwargs)
+        if unit not in BASE_UNITS:
+            raise ValueError("unit %r of %s is not in wec_fmi.BASE_UNITS" % (unit, name))
+        self.unit, self.minimum, self.maximum = unit, minimum, maximum
+
+    def to_xml(self):
+        node = super().to_xml()
+        real = node.find("Real")
+        real.set("unit", self.unit)
+        if self.minimum is not None:
+            real.set("min", "%.16g" % self.minimum)
+        if self.maximum is not None:
+            real.set("max", "%.16g" % self.maximum)
+        return node
+
+
+class CheckedSlave(Fmi2Slave):
+    """A slave whose variables carry units and whose parameters are range-checked."""
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self._ranges = []   # (name, unit, min, exclusive_min, max)
+
+    def parameter(self, name, start, unit, description, minimum=None, maximum=None, exclusive_min=False):
+        setattr(self, name, float(start))
+        self._ranges.append((name, unit, minimum, exclusive_min, maximum))
+        self.register_variable(UnitReal(name, unit, minimum, maximum, causality=Fmi2Causality.parameter,
+                                        variability=Fmi2Variability.fixed, description=description))
+
+    def input(self, name, unit, description, start=0.0):
+        setattr(self, name, float(start))
+        self.register_variable(UnitReal(name, unit, causality=Fmi2Causality.input,
+                                        variability=Fmi2Variability.continuous, description=description))
+
+    def output(self, name, unit, description, start=0.0):
+        setattr(self, name, float(start))
+        self.register_variable(UnitReal(name, unit, causality=Fmi2Causality.output,
+                                        variability=Fmi2Variability.continuous,
+                                        initial=Fmi2Initial.exact, description=description))
+
+    def counter(self, name, description):
+        setattr(self, name, 0)
+        self.register_variable(Integer(name, causality=Fmi2Causality.output, variability=Fmi2Variability.discrete,
+                                       initial=Fmi2Initial.exact, description=description))
+
+    def check_parameters(self):
+        """Raise ValueError naming every parameter outside its physical range."""
+        problems = []
+        for name, unit, lo, exclusive, hi in self._ranges:
+            value = getattr(self, name)
+            if value != value or value in (float("inf"), float("-inf")):
+                problems.append("%s = %r %s is not a finite number" % (name, value, unit))
+            elif lo is not None and (value < lo or (exclusive and value <= lo)):
+                problems.append("%s = %g %s must be %s %g" % (name, value, unit, ">" if exclusive else ">=", lo))
+            elif hi is not None and value > hi:
+                problems.append("%s = %g %s must be <= %g" % (name, value, unit, hi))
+        if problems:
+            raise ValueError("%s: parameter out of its physical range: %s"
+                             % (self.instance_name, "; ".join(problems)))
+
+    def refuse(self, message):
+        """Log an error and raise, so the host gets fmi2Error with the reason in its log."""
+        self.log(message, Fmi2Status.error)
+        raise ValueError(message)
+
+    def warn(self, message):
+        self.log(message, Fmi2Status.warning)
+
+    def to_xml(self, model_options=dict()):
+        root = super().to_xml(model_options)
+        used = sorted({v.unit for v in self.vars.values() if isinstance(v, UnitReal)})
+        definitions = Element("UnitDefinitions")
+        for unit in used:
+            node = SubElement(definitions, "Unit", {"name": unit})
+            exponents = BASE_UNITS[unit]
+            SubElement(node, "BaseUnit", {k: str(v) for k, v in exponents.items()})
+        root.insert(list(root).index(root.find("CoSimulation")) + 1, definitions)
+        return root
