@@ -1,0 +1,137 @@
+"""The `orchestrator` command: build, validate, run, derive, paper."""
+import argparse
+import sys
+
+from .errors import RunError, UserError
+
+
+def _progress(t, t0, t1, wall):
+    frac = (t - t0) / (t1 - t0)
+    eta = wall * (1 - frac) / frac if frac > 0 else float("nan")
+    sys.stderr.write("  t = %.2f / %.2f s (%3.0f%%), %.1f s elapsed, about %.0f s left\n"
+                     % (t, t1, 100 * frac, wall, eta))
+    sys.stderr.flush()
+
+
+def _warn(msg):
+    sys.stderr.write(msg + "\n")
+
+
+def cmd_build(args):
+    from .build import build
+    build(args.chains or None, args.out)
+    return 0
+
+
+def cmd_validate(args):
+    from .system import load_system
+    s = load_system(args.system, args.set or (), args.stop_time, args.step_size, args.algorithm)
+    print("%s: OK: %d components, %d connections, %d steps of %g s (%s, %s inputs), %d signals recorded"
+          % (args.system, len(s.components), len(s.connections), s.steps, s.step_size, s.algorithm,
+             s.input_approximation, len(s.record_signals)))
+    return 0
+
+
+def format_summary(result, out_dir):
+    lines = ["%s: %s at t = %g s, %d steps in %.2f s wall (%s steps/s)"
+             % (result["system"], "complete" if result["complete"] else "INCOMPLETE", result["stopped_at_s"],
+                result["macro_steps"], result["wall_time_s"], result["steps_per_second"])]
+    if "mean_power_W" in result:
+        lines.append("  mean power %.4g W over [%g, %g] s" % (result["mean_power_W"], *result["power_window_s"]))
+    if "max_abs_displacement_m" in result:
+        lines.append("  max |%s| = %.4g m" % (result["displacement_signal"], result["max_abs_displacement_m"]))
+    if "stop_contacts" in result:
+        lines.append("  stop contacts: %d" % result["stop_contacts"])
+    lines.append("  results: %s/results.csv, %s/summary.json" % (out_dir, out_dir))
+    return "\n".join(lines)
+
+
+def cmd_run(args):
+    from .master import run_system
+    from .system import load_system
+    s = load_system(args.system, args.set or (), args.stop_time, args.step_size, args.algorithm,
+                    args.input_approximation)
+    out = args.out or "results/%s" % s.name
+    try:
+        result = run_system(s, out, progress=None if args.quiet else _progress, log=_warn)
+    except RunError as exc:
+        print("%s: run stopped: %s" % (args.system, exc), file=sys.stderr)
+        print("  rows recorded so far are kept in %s/results.csv (marked incomplete)" % out, file=sys.stderr)
+        return 1
+    print(format_summary(result, out))
+    return 0
+
+
+def cmd_derive(args):
+    from .chain import load_chain
+    from .derive import derive
+    from .report import derivation_text
+    print(derivation_text(derive(load_chain(args.chain)), latex=args.latex))
+    return 0
+
+
+def cmd_paper(args):
+    from .paper import reproduce
+    reproduce(args.out, workers=args.workers, stop_time=args.stop_time, step_size=args.step_size,
+              heights=args.heights, periods=args.periods, load_rule=args.load_rule)
+    return 0
+
+
+def parser():
+    p = argparse.ArgumentParser(prog="orchestrator", description="Power-buoy co-simulation: build the FMUs, "
+                                "run systems of them, reproduce the paper.")
+    sub = p.add_subparsers(dest="command", required=True)
+
+    b = sub.add_parser("build", help="build fmus/*.fmu (blocks, and a buoy FMU per chain file)")
+    b.add_argument("chains", nargs="*", help="chain files (default: blocks/chains/*.yaml)")
+    b.add_argument("--out", default="fmus", help="output folder (default fmus)")
+    b.set_defaults(func=cmd_build)
+
+    for name, func, help_ in (("run", cmd_run, "run a system file"),
+                              ("validate", cmd_validate, "check a system file and its FMUs without running")):
+        r = sub.add_parser(name, help=help_)
+        r.add_argument("system", help="system YAML file")
+        r.add_argument("--set", action="append", metavar="COMP.VAR=VALUE", help="override a start value (SI units)")
+        r.add_argument("--stop-time", type=float, metavar="S", help="stop time [s]")
+        r.add_argument("--step-size", type=float, metavar="H", help="communication step [s]")
+        r.add_argument("--algorithm", choices=("gauss-seidel", "jacobi"), help="master algorithm")
+        r.add_argument("--input-approximation", choices=("midpoint", "zoh"),
+                       help="midpoint (2nd order, default) or zero-order hold")
+        if name == "run":
+            r.add_argument("--out", metavar="DIR", help="output folder (default results/<system name>)")
+            r.add_argument("--quiet", action="store_true", help="no progress lines")
+        r.set_defaults(func=func)
+
+    d = sub.add_parser("derive", help="print a chain's transforms, Jacobians, D, C, V and equations of motion")
+    d.add_argument("chain", help="chain YAML file")
+    d.add_argument("--latex", action="store_true", help="LaTeX instead of text")
+    d.set_defaults(func=cmd_derive)
+
+    pp = sub.add_parser("paper", help="reproduce the paper: Figs 8-10 and Table 4")
+    pp.add_argument("--out", default="results/paper", metavar="DIR")
+    pp.add_argument("--workers", type=int, default=2, help="parallel worker processes (default 2)")
+    pp.add_argument("--stop-time", type=float, default=60.0, metavar="S", help="simulated time per run [s]")
+    pp.add_argument("--step-size", type=float, default=1e-3, metavar="H", help="communication step [s]")
+    pp.add_argument("--heights", type=float, nargs="+", default=[0.25, 1.75, 2.5], metavar="H",
+                    help="wave heights [m]")
+    pp.add_argument("--periods", type=float, nargs="+", default=[1.5, 3.5], metavar="T", help="wave periods [s]")
+    pp.add_argument("--load-rule", action="store_true",
+                    help="R_load = omega L + 10 R instead of the paper's values")
+    pp.set_defaults(func=cmd_paper)
+    return p
+
+
+def main(argv=None):
+    args = parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except UserError as exc:
+        print("error: %s" % exc.text(), file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,104 @@
+"""FMI 2.0 co-simulation calls on one FMU instance (fmpy underneath), with its log kept."""
+import shutil
+from ctypes import c_double, c_int, c_uint
+
+from fmpy import extract
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, defaultCallbacks
+
+STATUS = {0: "ok", 1: "warning", 2: "discard", 3: "error", 4: "fatal", 5: "pending"}
+
+
+class FmuFailure(Exception):
+    """An FMI call returned error or fatal; carries the call and the FMU's log."""
+
+    def __init__(self, instance, call, status, messages):
+        self.instance, self.call, self.status, self.messages = instance, call, status, messages
+        log = " | ".join(m for m in messages if m) or "(the FMU logged nothing)"
+        super().__init__("%s failed in %s (status %s); FMU log: %s" % (instance, call, STATUS.get(status, status), log))
+
+
+class Instance:
+    """One instantiated FMU: start values, initialization, stepping and array-based I/O."""
+
+    def __init__(self, component, start_time, stop_time):
+        self.name = component.name
+        self.component = component
+        self.messages = []
+        md = component.model_description
+        self.unzip_dir = extract(str(component.fmu))
+        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=self.unzip_dir,
+                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName=component.name)
+        self._callbacks = fmi2CallbackFunctions()
+        self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
+        self._callbacks.allocateMemory = defaultCallbacks.allocateMemory
+        self._callbacks.freeMemory = defaultCallbacks.freeMemory
+        self._alive = False
+        self._call("fmi2Instantiate", self.fmu.instantiate, callbacks=self._callbacks, loggingOn=True)
+        self._alive = True
+        self._call("fmi2SetupExperiment", self.fmu.setupExperiment, startTime=start_time, stopTime=stop_time)
+
+    def _log(self, env, instance, status, category, message):
+        text = message.decode("utf-8", "replace") if message else ""
+        self.messages.append("[%s] %s" % (STATUS.get(status, status), text))
+
+    def warnings(self):
+        """Warnings and errors the FMU has logged so far."""
+        return [m for m in self.messages if not m.startswith("[ok]")]
+
+    def _call(self, name, function, *args, **kwargs):
+        try:
+            return function(*args, **kwargs)
+        except FMICallException as exc:
+            raise FmuFailure(self.name, name, exc.status, self.warnings() or self.messages) from None
+        except Exception as exc:
+            raise FmuFailure(self.name, name, 3, self.warnings() + [str(exc)]) from None
+
+    def set_start_values(self, values):
+        """Set parameters and inputs by name (before initialization)."""
+        for name, value in values.items():
+            var = self.component.variables[name]
+            if var.type == "Real":
+                self._call("fmi2SetReal", self.fmu.setReal, [var.vr], [float(value)])
+            elif var.type == "Integer":
+                self._call("fmi2SetInteger", self.fmu.setInteger, [var.vr], [int(value)])
+            elif var.type == "Boolean":
+                self._call("fmi2SetBoolean", self.fmu.setBoolean, [var.vr], [bool(value)])
+
+    def enter_initialization(self):
+        self._call("fmi2EnterInitializationMode", self.fmu.enterInitializationMode)
+
+    def exit_initialization(self):
+        self._call("fmi2ExitInitializationMode", self.fmu.exitInitializationMode)
+
+    def real_buffers(self, names):
+        """(value references, values) ctypes arrays for a fixed list of Real variables."""
+        vrs = (c_uint * len(names))(*[self.component.variables[n].vr for n in names])
+        return vrs, (c_double * len(names))()
+
+    def integer_buffers(self, names):
+        vrs = (c_uint * len(names))(*[self.component.variables[n].vr for n in names])
+        return vrs, (c_int * len(names))()
+
+    def set_reals(self, vrs, values):
+        self._call("fmi2SetReal", self.fmu.fmi2SetReal, self.fmu.component, vrs, len(vrs), values)
+
+    def get_reals(self, vrs, values):
+        self._call("fmi2GetReal", self.fmu.fmi2GetReal, self.fmu.component, vrs, len(vrs), values)
+
+    def get_integers(self, vrs, values):
+        self._call("fmi2GetInteger", self.fmu.fmi2GetInteger, self.fmu.component, vrs, len(vrs), values)
+
+    def do_step(self, t, h):
+        self._call("fmi2DoStep", self.fmu.fmi2DoStep, self.fmu.component, t, h, 1)
+
+    def close(self):
+        """Terminate and free the instance (errors ignored), and delete its unpacked files."""
+        if self._alive:
+            for function in (self.fmu.terminate, self.fmu.freeInstance):
+                try:
+                    function()
+                except Exception:
+                    pass
+            self._alive = False
+        shutil.rmtree(self.unzip_dir, ignore_errors=True)

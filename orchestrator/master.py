@@ -1,0 +1,240 @@
+"""The fixed-step master: initialize, step in Gauss-Seidel or Jacobi order, record, report.
+
+Inputs are handed to an FMU as one constant value per step. With
+input_approximation 'midpoint' that value is the source's value at the middle of
+the step: the mean of its values at both ends when the source has already stepped
+(Gauss-Seidel, source first), else extrapolated from its last two values
+(u_n + (u_n - u_{n-1}) / 2). Either is second-order accurate; 'zoh' holds the latest
+value (first order).
+"""
+import json
+import math
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from .errors import RunError, UserError
+from .fmi import FmuFailure, Instance
+from .results import CsvRecorder, SummaryBuilder
+
+
+def execution_order(system):
+    """Components in dependency order (sources first); a cycle is broken in file order."""
+    names = list(system.components)
+    deps = {n: {c.source[0] for c in system.connections if c.target[0] == n} for n in names}
+    order, placed = [], set()
+    while len(order) < len(names):
+        ready = [n for n in names if n not in placed and deps[n] <= placed]
+        pick = ready[0] if ready else next(n for n in names if n not in placed)
+        order.append(pick)
+        placed.add(pick)
+    return order
+
+
+@dataclass
+class _Plan:
+    """Per component: where its inputs come from and which outputs are read every step."""
+    instance: Instance
+    in_vrs: object
+    in_values: object
+    in_terms: list      # (slot, weight of current value, weight of previous value)
+    out_vrs: object
+    out_values: object
+    out_slots: list
+
+
+def _weights(approximation, source_first):
+    if approximation == "zoh":
+        return 1.0, 0.0
+    return (0.5, 0.5) if source_first else (1.5, -0.5)
+
+
+class Master:
+    """Runs one System; results stream to out_dir/results.csv."""
+
+    def __init__(self, system, out_dir, progress=None, log=print):
+        self.system = system
+        self.out_dir = Path(out_dir)
+        self.progress = progress
+        self.log = log
+        self.order = execution_order(system)
+        self.instances = {}
+
+    # -- set-up ------------------------------------------------------------------------
+    def _slots(self):
+        """Slot numbers of the Real outputs read every step: connection sources and report signals."""
+        s = self.system
+        wanted = [c.source for c in s.connections]
+        for key in ("power", "energy", "displacement"):
+            if key in s.report:
+                wanted.append(s.report[key])
+        slots = {}
+        for sig in wanted:
+            if sig not in slots and s.components[sig[0]].variables[sig[1]].type == "Real":
+                slots[sig] = len(slots)
+        return slots
+
+    def _plan(self, slots):
+        s = self.system
+        position = {n: i for i, n in enumerate(self.order)}
+        plans = {}
+        for name in self.order:
+            inst = self.instances[name]
+            conns = [c for c in s.connections if c.target[0] == name]
+            terms = []
+            for c in conns:
+                source_first = s.algorithm == "gauss-seidel" and position[c.source[0]] < position[name]
+                a, b = _weights(s.input_approximation, source_first)
+                terms.append((slots[c.source], a, b))
+            in_vrs, in_values = inst.real_buffers([c.target[1] for c in conns])
+            outs = [sig for sig in slots if sig[0] == name]
+            out_vrs, out_values = inst.real_buffers([sig[1] for sig in outs])
+            plans[name] = _Plan(inst, in_vrs, in_values, terms, out_vrs, out_values, [slots[o] for o in outs])
+        return plans
+
+    def _initialize(self, plans, cur):
+        s = self.system
+        for name in self.order:
+            inst = Instance(s.components[name], s.start_time, s.stop_time)
+            self.instances[name] = inst
+            inst.set_start_values(s.components[name].start)
+            inst.enter_initialization()
+        plans.update(self._plan(self._slot_map))
+        for name in self.order:
+            plan = plans[name]
+            self._set_inputs(plan, cur, cur)
+            plan.instance.exit_initialization()
+            self._read_outputs(plan, cur)
+            for w in plan.instance.warnings():
+                self.log("warning: %s: %s" % (name, w))
+
+    @staticmethod
+    def _set_inputs(plan, cur, prev):
+        values = plan.in_values
+        for k, (slot, a, b) in enumerate(plan.in_terms):
+            values[k] = a * cur[slot] + b * prev[slot]
+        if plan.in_terms:
+            plan.instance.set_reals(plan.in_vrs, values)
+
+    @staticmethod
+    def _read_outputs(plan, cur):
+        if plan.out_slots:
+            plan.instance.get_reals(plan.out_vrs, plan.out_values)
+            values = plan.out_values
+            for k, slot in enumerate(plan.out_slots):
+                cur[slot] = values[k]
+
+    # -- run ---------------------------------------------------------------------------
+    def run(self):
+        s = self.system
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        self._slot_map = self._slots()
+        n_slots = len(self._slot_map)
+        cur, prev = [0.0] * n_slots, [0.0] * n_slots
+        plans = {}
+        recorder = CsvRecorder(self.out_dir / "results.csv", s)
+        summary = SummaryBuilder(s, self._slot_map)
+        wall0 = time.perf_counter()
+        t = s.start_time
+        step = 0
+        failure = None
+        try:
+            try:
+                self._initialize(plans, cur)
+            except FmuFailure as exc:
+                raise UserError(s.path, 0, "initialization", str(exc)) from None
+            prev[:] = cur
+            recorder.open(self.instances)
+            recorder.record(t)
+            summary.sample(t, cur)
+            failure = self._loop(plans, cur, prev, recorder, summary, wall0)
+        finally:
+            t_end = recorder.last_time
+            wall = time.perf_counter() - wall0
+            finals = self._final_values() if self.instances else {}
+            recorder.close(incomplete=failure)
+            for inst in self.instances.values():
+                inst.close()
+        result = summary.finish(finals, wall, t_end, failure)
+        (self.out_dir / "summary.json").write_text(json.dumps(result, indent=2) + "\n")
+        if failure:
+            raise RunError(failure)
+        return result
+
+    def _loop(self, plans, cur, prev, recorder, summary, wall0):
+        s = self.system
+        h, t0, n = s.step_size, s.start_time, s.steps
+        every = max(1, int(round(s.record_interval / h)))
+        ordered = [plans[name] for name in self.order]
+        gauss_seidel = s.algorithm == "gauss-seidel"
+        set_inputs, read_outputs = self._set_inputs, self._read_outputs
+        next_report = time.perf_counter() + 2.0
+        for step in range(n):
+            t = t0 + step * h
+            current = None
+            try:
+                if gauss_seidel:
+                    for plan in ordered:
+                        current = plan
+                        set_inputs(plan, cur, prev)
+                        plan.instance.do_step(t, h)
+                        for slot in plan.out_slots:
+                            prev[slot] = cur[slot]
+                        read_outputs(plan, cur)
+                else:
+                    for plan in ordered:
+                        current = plan
+                        set_inputs(plan, cur, prev)
+                    for plan in ordered:
+                        current = plan
+                        plan.instance.do_step(t, h)
+                    prev[:] = cur
+                    for plan in ordered:
+                        current = plan
+                        read_outputs(plan, cur)
+            except FmuFailure as exc:
+                return "component '%s' failed at t = %.6g s: %s" % (current.instance.name, t, exc)
+            t_next = t0 + (step + 1) * h
+            total = sum(cur)
+            if total - total != 0.0:
+                bad = [sig for sig, slot in self._slot_map.items() if not math.isfinite(cur[slot])]
+                recorder.record(t_next)
+                return ("signal %s.%s became %r at t = %.6g s; FMU log of %s: %s"
+                        % (bad[0][0], bad[0][1], cur[self._slot_map[bad[0]]], t_next, bad[0][0],
+                           " | ".join(self.instances[bad[0][0]].warnings()) or "(nothing logged)"))
+            summary.sample(t_next, cur)
+            if (step + 1) % every == 0 or step + 1 == n:
+                bad = recorder.record(t_next)
+                if bad:
+                    return "signal %s became %r at t = %.6g s" % (bad[0], bad[1], t_next)
+            if self.progress is not None and (step & 255) == 0:
+                now = time.perf_counter()
+                if now >= next_report:
+                    self.progress(t_next, s.start_time, s.stop_time, now - wall0)
+                    next_report = now + 2.0
+        return None
+
+    def _final_values(self):
+        """Last values of every Real output in J (energies) and of every Integer output."""
+        finals = {}
+        for name, inst in self.instances.items():
+            comp = self.system.components[name]
+            reals = [v.name for v in comp.outputs() if v.type == "Real" and v.unit == "J"]
+            ints = [v.name for v in comp.outputs() if v.type == "Integer"]
+            try:
+                if reals:
+                    vrs, vals = inst.real_buffers(reals)
+                    inst.get_reals(vrs, vals)
+                    finals.update({(name, r): vals[i] for i, r in enumerate(reals)})
+                if ints:
+                    vrs, vals = inst.integer_buffers(ints)
+                    inst.get_integers(vrs, vals)
+                    finals.update({(name, r): vals[i] for i, r in enumerate(ints)})
+            except FmuFailure:
+                continue
+        return finals
+
+
+def run_system(system, out_dir, progress=None, log=print):
+    """Run a checked System; returns the summary dict (raises RunError if it stopped early)."""
+    return Master(system, out_dir, progress, log).run()

@@ -1,0 +1,147 @@
+"""Recording (CSV streamed to disk) and the run summary (mean power, extremes, energies)."""
+import math
+
+
+def header_name(component, variable):
+    """CSV column name with unit, e.g. 'buoy.z [m]'."""
+    return "%s.%s [%s]" % (component, variable.name, variable.unit)
+
+
+class CsvRecorder:
+    """Writes one row per output interval; nothing is kept in memory."""
+
+    def __init__(self, path, system):
+        self.path = path
+        self.system = system
+        self.last_time = system.start_time
+        self._file = None
+        self._reads = []
+
+    def open(self, instances):
+        s = self.system
+        columns = ["time [s]"]
+        by_comp = {}
+        for comp, var in s.record_signals:
+            by_comp.setdefault(comp, []).append(var)
+        order = []
+        for comp, names in by_comp.items():
+            variables = s.components[comp].variables
+            reals = [n for n in names if variables[n].type == "Real"]
+            ints = [n for n in names if variables[n].type in ("Integer", "Boolean")]
+            inst = instances[comp]
+            if reals:
+                vrs, vals = inst.real_buffers(reals)
+                self._reads.append((inst.get_reals, vrs, vals, ["%s.%s" % (comp, n) for n in reals]))
+                columns += [header_name(comp, variables[n]) for n in reals]
+            if ints:
+                vrs, vals = inst.integer_buffers(ints)
+                self._reads.append((inst.get_integers, vrs, vals, ["%s.%s" % (comp, n) for n in ints]))
+                columns += [header_name(comp, variables[n]) for n in ints]
+        self._file = open(self.path, "w", buffering=1 << 16)
+        self._file.write(",".join(columns) + "\n")
+
+    def record(self, t):
+        """Write the row at time t; returns (signal, value) of a non-finite value, else None."""
+        row = [repr(t)]
+        bad = None
+        for get, vrs, vals, names in self._reads:
+            get(vrs, vals)
+            for k, v in enumerate(vals):
+                if bad is None and isinstance(v, float) and not math.isfinite(v):
+                    bad = (names[k], v)
+                row.append(repr(v))
+        self._file.write(",".join(row) + "\n")
+        self.last_time = t
+        return bad
+
+    def close(self, incomplete=None):
+        if self._file is None:
+            return
+        if incomplete:
+            self._file.write("# INCOMPLETE: the run stopped at t = %r s: %s\n"
+                             % (self.last_time, incomplete.replace("\n", " ")))
+        self._file.close()
+        self._file = None
+
+
+class SummaryBuilder:
+    """Streaming statistics of the report signals, sampled at every macro step."""
+
+    def __init__(self, system, slots):
+        self.system = system
+        rep = system.report
+        self.window = rep.get("window")
+        self.p_slot = slots.get(rep["power"]) if "power" in rep else None
+        self.e_slot = slots.get(rep["energy"]) if "energy" in rep else None
+        self.z_slot = slots.get(rep["displacement"]) if "displacement" in rep else None
+        self.max_abs_z = 0.0
+        self._last = None          # (t, P) of the previous sample in the window
+        self._integral = 0.0
+        self._e_start = self._e_end = None
+        self._t_start = self._t_end = None
+
+    def sample(self, t, cur):
+        if self.z_slot is not None:
+            z = abs(cur[self.z_slot])
+            if z > self.max_abs_z:
+                self.max_abs_z = z
+        if self.window is None:
+            return
+        w0, w1 = self.window
+        eps = 1e-9 * max(1.0, abs(w1))
+        if t < w0 - eps or t > w1 + eps:
+            return
+        if self._t_start is None:
+            self._t_start = t
+            if self.e_slot is not None:
+                self._e_start = cur[self.e_slot]
+        self._t_end = t
+        if self.e_slot is not None:
+            self._e_end = cur[self.e_slot]
+        if self.p_slot is not None:
+            p = cur[self.p_slot]
+            if self._last is not None:
+                self._integral += 0.5 * (p + self._last[1]) * (t - self._last[0])
+            self._last = (t, p)
+
+    def finish(self, finals, wall, t_end, failure):
+        s = self.system
+        steps_done = int(round((t_end - s.start_time) / s.step_size))
+        out = {
+            "system": s.name,
+            "file": str(s.path),
+            "complete": failure is None,
+            "stopped_at_s": t_end,
+            "error": failure,
+            "algorithm": s.algorithm,
+            "input_approximation": s.input_approximation,
+            "start_time_s": s.start_time,
+            "stop_time_s": s.stop_time,
+            "step_size_s": s.step_size,
+            "macro_steps": steps_done,
+            "wall_time_s": round(wall, 4),
+            "steps_per_second": round(steps_done / wall, 1) if wall > 0 else None,
+            "start_values": {c.name: c.start for c in s.components.values() if c.start},
+        }
+        rep = s.report
+        if self.window is not None and self._t_end is not None and self._t_end > self._t_start:
+            span = self._t_end - self._t_start
+            if self.e_slot is not None:
+                mean = (self._e_end - self._e_start) / span
+                method = "energy difference of %s.%s over the window" % rep["energy"]
+            else:
+                mean = self._integral / span
+                method = "trapezoidal mean of %s.%s at every step" % rep["power"]
+            out["mean_power_W"] = mean
+            out["power_window_s"] = [self._t_start, self._t_end]
+            out["mean_power_method"] = method
+        if self.z_slot is not None:
+            out["max_abs_displacement_m"] = self.max_abs_z
+            out["displacement_signal"] = "%s.%s" % rep["displacement"]
+        if "contacts" in rep and rep["contacts"] in finals:
+            out["stop_contacts"] = int(finals[rep["contacts"]])
+        out["energy_totals_J"] = {"%s.%s" % k: v for k, v in finals.items()
+                                  if s.components[k[0]].variables[k[1]].unit == "J"}
+        out["counters"] = {"%s.%s" % k: v for k, v in finals.items()
+                           if s.components[k[0]].variables[k[1]].type != "Real"}
+        return out

@@ -1,0 +1,272 @@
+"""System files: components (FMUs and start values), connections, experiment, recording.
+
+`load_system` checks everything that can be checked without loading an FMU (it reads
+only the FMUs' modelDescription.xml) and raises UserError naming the file and line.
+"""
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .errors import UserError
+from .yamlio import check_keys, load_yaml, require_mapping, suggest
+
+ALGORITHMS = ("gauss-seidel", "jacobi")
+APPROXIMATIONS = ("midpoint", "zoh")
+TOP_KEYS = {"name", "description", "components", "connections", "experiment", "record", "report"}
+EXPERIMENT_KEYS = {"start_time", "stop_time", "step_size", "algorithm", "input_approximation"}
+RECORD_KEYS = {"interval", "signals"}
+REPORT_KEYS = {"power", "energy", "window", "displacement", "contacts"}
+
+
+@dataclass
+class Variable:
+    name: str
+    vr: int
+    type: str          # 'Real', 'Integer', 'Boolean', 'String'
+    causality: str
+    variability: str
+    unit: str
+    description: str
+    start: object
+
+
+@dataclass
+class Component:
+    name: str
+    fmu: Path
+    start: dict
+    model_description: object
+    variables: dict     # name -> Variable
+
+    def outputs(self):
+        return [v for v in self.variables.values() if v.causality == "output"]
+
+
+@dataclass
+class Connection:
+    source: tuple       # (component, variable)
+    target: tuple
+    line: int = 0
+
+
+@dataclass
+class System:
+    path: Path
+    name: str
+    description: str
+    components: dict                         # name -> Component, in file order
+    connections: list
+    start_time: float
+    stop_time: float
+    step_size: float
+    algorithm: str
+    input_approximation: str
+    record_interval: float
+    record_signals: list                     # [(component, variable)]
+    report: dict = field(default_factory=dict)
+
+    @property
+    def steps(self):
+        return int(round((self.stop_time - self.start_time) / self.step_size))
+
+
+_model_descriptions = {}
+
+
+def read_fmu_variables(path):
+    """(model description, {name: Variable}) of an FMU, read from its modelDescription.xml."""
+    from fmpy import read_model_description
+    key = (str(path), Path(path).stat().st_mtime)
+    if key not in _model_descriptions:
+        md = read_model_description(str(path), validate=False)
+        variables = {v.name: Variable(v.name, v.valueReference, v.type, v.causality, v.variability,
+                                      v.unit or (v.declaredType.unit if v.declaredType else None) or "1",
+                                      v.description or "", v.start) for v in md.modelVariables}
+        _model_descriptions[key] = (md, variables)
+    return _model_descriptions[key]
+
+
+def _number(path, line, where, value):
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise UserError(path, line, where, "expected a number, got %r" % (value,))
+    return float(value)
+
+
+def _signal(path, line, where, text, components, causalities=None):
+    """'component.variable' -> (component, variable), checked against the FMUs."""
+    if not isinstance(text, str) or "." not in text:
+        raise UserError(path, line, where, "expected 'component.variable', got %r" % (text,))
+    comp, var = text.split(".", 1)
+    if comp not in components:
+        raise UserError(path, line, where, "unknown component '%s'%s; components: %s"
+                        % (comp, suggest(comp, components), ", ".join(components)))
+    variables = components[comp].variables
+    if var not in variables:
+        raise UserError(path, line, where, "unknown variable '%s' of component '%s' (%s)%s"
+                        % (var, comp, components[comp].fmu.name, suggest(var, variables)))
+    if causalities and variables[var].causality not in causalities:
+        raise UserError(path, line, where, "'%s' is an %s of %s; expected %s"
+                        % (text, variables[var].causality, components[comp].fmu.name, " or ".join(causalities)))
+    return comp, var
+
+
+def parse_override(text):
+    """'comp.var=value' from --set -> (comp, var, value)."""
+    if "=" not in text or "." not in text.split("=", 1)[0]:
+        raise UserError("--set", 0, text, "expected component.variable=value")
+    name, value = text.split("=", 1)
+    comp, var = name.strip().split(".", 1)
+    try:
+        number = float(value)
+    except ValueError:
+        raise UserError("--set", 0, text, "value '%s' is not a number" % value) from None
+    return comp, var, number
+
+
+def _check_start(path, line, where, comp, var, value):
+    if var not in comp.variables:
+        raise UserError(path, line, where, "unknown variable '%s' of component '%s' (%s)%s"
+                        % (var, comp.name, comp.fmu.name, suggest(var, comp.variables)))
+    v = comp.variables[var]
+    if v.causality not in ("parameter", "input"):
+        raise UserError(path, line, where, "'%s' is an %s of %s; only parameters and inputs take start values"
+                        % (var, v.causality, comp.fmu.name))
+    return _number(path, line, where, value)
+
+
+def load_system(path, overrides=(), stop_time=None, step_size=None, algorithm=None, input_approximation=None):
+    """Read and check a system file; CLI options override the file's values."""
+    path = Path(path)
+    doc = load_yaml(path)
+    require_mapping(path, doc, "top level")
+    check_keys(path, doc, "top level", TOP_KEYS, required=("components",))
+    base = path.parent
+
+    comps_node = doc["components"]
+    require_mapping(path, comps_node, "components", doc, "components")
+    if not comps_node:
+        raise UserError(path, doc.line_of("components"), "components", "no components")
+    components = {}
+    for name, node in comps_node.items():
+        where = "components.%s" % name
+        require_mapping(path, node, where, comps_node, name)
+        check_keys(path, node, where, {"fmu", "start"}, required=("fmu",))
+        fmu = (base / str(node["fmu"])).resolve()
+        if not fmu.is_file():
+            raise UserError(path, node.line_of("fmu"), where + ".fmu",
+                            "FMU file '%s' not found (looked for %s); run `orchestrator build` or fix the path"
+                            % (node["fmu"], fmu))
+        try:
+            md, variables = read_fmu_variables(fmu)
+        except Exception as exc:  # a zip that is not an FMU
+            raise UserError(path, node.line_of("fmu"), where + ".fmu", "cannot read FMU '%s': %s" % (fmu, exc)) from None
+        components[name] = Component(name, fmu, {}, md, variables)
+        start = node.get("start") or {}
+        require_mapping(path, start, where + ".start", node, "start")
+        for var, value in start.items():
+            components[name].start[var] = _check_start(path, start.line_of(var), "%s.start.%s" % (where, var),
+                                                       components[name], var, value)
+    for text in overrides:
+        comp, var, value = parse_override(text)
+        if comp not in components:
+            raise UserError("--set", 0, text, "unknown component '%s'%s" % (comp, suggest(comp, components)))
+        components[comp].start[var] = _check_start("--set", 0, text, components[comp], var, value)
+
+    connections, driven = [], {}
+    conn_node = doc.get("connections") or []
+    if not isinstance(conn_node, list):
+        raise UserError(path, doc.line_of("connections"), "connections", "expected a list of {from: a.x, to: b.y}")
+    for i, node in enumerate(conn_node):
+        where = "connections[%d]" % i
+        line = conn_node.line_of(i)
+        require_mapping(path, node, where)
+        check_keys(path, node, where, {"from", "to"}, required=("from", "to"))
+        src = _signal(path, node.line_of("from"), where + ".from", node["from"], components, ("output",))
+        dst = _signal(path, node.line_of("to"), where + ".to", node["to"], components)
+        dvar = components[dst[0]].variables[dst[1]]
+        if dvar.causality != "input":
+            raise UserError(path, node.line_of("to"), where + ".to", "'%s' is an %s, not an input: an output can only "
+                            "drive inputs" % (node["to"], dvar.causality))
+        svar = components[src[0]].variables[src[1]]
+        if svar.type != "Real" or dvar.type != "Real":
+            raise UserError(path, line, where, "only Real variables can be connected (%s is %s, %s is %s)"
+                            % (node["from"], svar.type, node["to"], dvar.type))
+        if svar.unit != dvar.unit:
+            raise UserError(path, line, where, "units differ: %s is in %s, %s is in %s; connect variables of one unit"
+                            % (node["from"], svar.unit, node["to"], dvar.unit))
+        if dst in driven:
+            raise UserError(path, node.line_of("to"), where + ".to", "input '%s' is already driven by connections[%d] "
+                            "(line %d); an input takes one source" % (node["to"], driven[dst][0], driven[dst][1]))
+        if src[0] == dst[0]:
+            raise UserError(path, line, where, "a component cannot feed itself")
+        driven[dst] = (i, line)
+        connections.append(Connection(src, dst, line))
+
+    exp = doc.get("experiment") or {}
+    require_mapping(path, exp, "experiment", doc, "experiment")
+    check_keys(path, exp, "experiment", EXPERIMENT_KEYS)
+    start_time = _number(path, exp.line_of("start_time"), "experiment.start_time", exp.get("start_time", 0.0))
+    stop = _number(path, exp.line_of("stop_time"), "experiment.stop_time", exp.get("stop_time", 10.0))
+    step = _number(path, exp.line_of("step_size"), "experiment.step_size", exp.get("step_size", 1e-3))
+    where_stop = ("--stop-time", 0) if stop_time is not None else (path, exp.line_of("stop_time"))
+    where_step = ("--step-size", 0) if step_size is not None else (path, exp.line_of("step_size"))
+    stop = stop if stop_time is None else float(stop_time)
+    step = step if step_size is None else float(step_size)
+    if not step > 0:
+        raise UserError(where_step[0], where_step[1], "experiment.step_size", "step size %g s must be > 0" % step)
+    if not stop > start_time:
+        raise UserError(where_stop[0], where_stop[1], "experiment.stop_time",
+                        "stop time %g s must be after the start time %g s" % (stop, start_time))
+    n_steps = (stop - start_time) / step
+    if abs(n_steps - round(n_steps)) > 1e-6 * max(1.0, n_steps):
+        raise UserError(where_step[0], where_step[1], "experiment.step_size",
+                        "the interval %g s is not a whole number of steps of %g s" % (stop - start_time, step))
+    algo = algorithm or exp.get("algorithm", "gauss-seidel")
+    if algo not in ALGORITHMS:
+        raise UserError(path if not algorithm else "--algorithm", exp.line_of("algorithm") if not algorithm else 0,
+                        "experiment.algorithm", "unknown algorithm '%s'%s; use %s"
+                        % (algo, suggest(algo, ALGORITHMS), " or ".join(ALGORITHMS)))
+    approx = input_approximation or exp.get("input_approximation", "midpoint")
+    if approx not in APPROXIMATIONS:
+        raise UserError(path if not input_approximation else "--input-approximation",
+                        exp.line_of("input_approximation") if not input_approximation else 0,
+                        "experiment.input_approximation", "unknown input approximation '%s'%s; use %s"
+                        % (approx, suggest(approx, APPROXIMATIONS), " or ".join(APPROXIMATIONS)))
+
+    rec = doc.get("record") or {}
+    require_mapping(path, rec, "record", doc, "record")
+    check_keys(path, rec, "record", RECORD_KEYS)
+    interval = _number(path, rec.line_of("interval"), "record.interval", rec.get("interval", step))
+    if interval < step * (1 - 1e-9):
+        raise UserError(path, rec.line_of("interval"), "record.interval",
+                        "interval %g s is shorter than the step %g s" % (interval, step))
+    if "signals" in rec:
+        sig_node = rec["signals"]
+        if not isinstance(sig_node, list):
+            raise UserError(path, rec.line_of("signals"), "record.signals", "expected a list of component.variable")
+        signals = [_signal(path, sig_node.line_of(i), "record.signals[%d]" % i, s, components)
+                   for i, s in enumerate(sig_node)]
+    else:
+        signals = [(c.name, v.name) for c in components.values() for v in c.outputs()]
+
+    rep = doc.get("report") or {}
+    require_mapping(path, rep, "report", doc, "report")
+    check_keys(path, rep, "report", REPORT_KEYS)
+    report = {}
+    for key in ("power", "energy", "displacement", "contacts"):
+        if key in rep:
+            report[key] = _signal(path, rep.line_of(key), "report." + key, rep[key], components)
+    if "window" in rep:
+        w = rep["window"]
+        if not isinstance(w, list) or len(w) != 2:
+            raise UserError(path, rep.line_of("window"), "report.window", "expected [t_start, t_end] in s")
+        w0, w1 = (_number(path, rep.line_of("window"), "report.window", x) for x in w)
+        w1 = min(w1, stop)
+        if not (start_time <= w0 < w1):
+            raise UserError(path, rep.line_of("window"), "report.window",
+                            "window [%g, %g] s must lie inside the run [%g, %g] s" % (w0, w1, start_time, stop))
+        report["window"] = (w0, w1)
+    elif "power" in report:
+        report["window"] = (start_time + 0.5 * (stop - start_time), stop)
+
+    return System(path, str(doc.get("name", path.stem)), str(doc.get("description", "")), components, connections,
+                  start_time, stop, step, algo, approx, interval, signals, report)
