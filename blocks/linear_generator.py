@@ -1,7 +1,9 @@
 """LinearGenerator FMU: a coil moving in a parabolic flux density (Faraday's law)."""
 from pythonfmu import DefaultExperiment
-from wec_fmi import CheckedSlave
+from wec_fmi import CheckedSlave, hold_namespace
 from wecphys.generator import CoilCircuit
+
+_NAMESPACE_REFERENCES = hold_namespace(globals())  # see wec_fmi.hold_namespace
 
 
 class LinearGenerator(CheckedSlave):

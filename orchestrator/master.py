@@ -59,6 +59,7 @@ class Master:
         self.log = log
         self.order = execution_order(system)
         self.instances = {}
+        self.warnings = []
 
     # -- set-up ------------------------------------------------------------------------
     def _slots(self):
@@ -106,6 +107,7 @@ class Master:
             plan.instance.exit_initialization()
             self._read_outputs(plan, cur)
             for w in plan.instance.warnings():
+                self.warnings.append("%s: %s" % (name, w))
                 self.log("warning: %s: %s" % (name, w))
 
     @staticmethod
@@ -156,6 +158,7 @@ class Master:
             for inst in self.instances.values():
                 inst.close()
         result = summary.finish(finals, wall, t_end, failure)
+        result["warnings"] = self.warnings
         (self.out_dir / "summary.json").write_text(json.dumps(result, indent=2) + "\n")
         if failure:
             raise RunError(failure)

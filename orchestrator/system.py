@@ -261,6 +261,8 @@ def load_system(path, overrides=(), stop_time=None, step_size=None, algorithm=No
             raise UserError(path, rep.line_of("window"), "report.window", "expected [t_start, t_end] in s")
         w0, w1 = (_number(path, rep.line_of("window"), "report.window", x) for x in w)
         w1 = min(w1, stop)
+        if stop_time is not None and w0 >= w1:   # --stop-time cut the window away: use the last half
+            w0, w1 = start_time + 0.5 * (stop - start_time), stop
         if not (start_time <= w0 < w1):
             raise UserError(path, rep.line_of("window"), "report.window",
                             "window [%g, %g] s must lie inside the run [%g, %g] s" % (w0, w1, start_time, stop))
