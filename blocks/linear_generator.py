@@ -41,6 +41,9 @@ class LinearGenerator(CheckedSlave):
 
     def exit_initialization_mode(self):
         self.check_parameters()
+        if self.R + self.R_load <= 0.0:
+            self.refuse("%s: R + R_load = %g Ohm must be > 0 (a superconducting short circuit has no "
+                        "finite current response)" % (self.instance_name, self.R + self.R_load))
         self.circuit = CoilCircuit(self.N, self.l, self.R, self.L, self.R_load, self.B0, self.a, self.i0)
         self._publish()
 

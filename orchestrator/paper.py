@@ -100,7 +100,7 @@ def plot_figures(results, out):
     heights = sorted({r["H"] for r in results})
     periods = sorted({r["T"] for r in results})
     for H in heights:
-        fig, axes = plt.subplots(1, len(periods), figsize=(6 * len(periods), 4), squeeze=False)
+        fig, axes = plt.subplots(1, len(periods), figsize=(6 * len(periods), 4.6), squeeze=False)
         for ax, T in zip(axes[0], periods):
             for r in results:
                 if r["H"] == H and r["T"] == T:
@@ -116,7 +116,7 @@ def plot_figures(results, out):
             ax.set_xlabel("time t [s]")
             ax.set_ylabel("buoy displacement z [m]")
             ax.grid(alpha=0.3)
-            ax.legend(fontsize=8, loc="upper right")
+            ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=3, frameon=False)
         number = FIGURES.get(H)
         fig.suptitle("%sbuoy displacement, 1-DoF and 2-DoF, H = %g m" % ("Fig. %d counterpart: " % number
                                                                         if number else "", H))

@@ -140,12 +140,15 @@ class ChainDynamics:
         """Fraction s of the sub-step at which |q_joint| reaches lim (Illinois method)."""
         def excess(s):
             return abs(self._rk4(y, Q, s * h, self.held)[joint]) - lim
+        tol = _LOCATE_TOL * max(1.0, lim)
         s_lo, f_lo = 0.0, abs(y[joint]) - lim
         s_hi, f_hi = 1.0, excess(1.0)
         side = 0
         for _ in range(_LOCATE_MAX_ITER):
             s = (s_lo * f_hi - s_hi * f_lo) / (f_hi - f_lo)
             f = excess(s)
+            if abs(f) <= tol:
+                return s
             if f > 0.0:
                 s_hi, f_hi = s, f
                 if side == -1:
@@ -156,7 +159,7 @@ class ChainDynamics:
                 if side == 1:
                     f_hi *= 0.5
                 side = 1
-            if s_hi - s_lo < _LOCATE_TOL or f == 0.0:
+            if s_hi - s_lo < _LOCATE_TOL:
                 break
         return s_hi
 

@@ -1,0 +1,216 @@
+"""Each FMU alone, through fmpy, against closed-form solutions."""
+import math
+import zipfile
+
+import numpy as np
+import pytest
+from fmpy import read_model_description
+from fmpy.validation import validate_fmu
+
+from helpers import simulate
+from wecphys.wave import wave_energy_density
+
+M, K, Z_MAX = 250.0, 10000.0, 2.0
+WN = math.sqrt(K / M)
+ALL = ["SineWave", "Buoy1DoF", "Buoy2DoF", "Buoy3DoF", "LinearGenerator"]
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_fmu_validates_with_units_and_descriptions(fmus, name):
+    path = fmus / ("%s.fmu" % name)
+    assert validate_fmu(str(path)) == []
+    md = read_model_description(str(path))
+    defined = {u.name for u in md.unitDefinitions}
+    for v in md.modelVariables:
+        assert v.description, "%s.%s has no description" % (name, v.name)
+        if v.type == "Real":
+            assert v.unit in defined, "%s.%s has no defined unit" % (name, v.name)
+        if v.causality == "output":
+            assert v.initial == "exact" and v.start is not None
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_fmu_needs_only_the_standard_library(fmus, name, tmp_path):
+    """The slave runs in an isolated interpreter without site-packages (-I -S)."""
+    import subprocess
+    import sys
+    with zipfile.ZipFile(fmus / ("%s.fmu" % name)) as z:
+        z.extractall(tmp_path)
+    resources = tmp_path / "resources"
+    module = (resources / "slavemodule.txt").read_text().strip()
+    code = ("import sys; sys.path.insert(0, %r); import %s as mod; cls = getattr(mod, %r); "
+            "s = cls(instance_name='x', resources=%r); s.setup_experiment(0.0, None, None); s.enter_initialization_mode(); "
+            "s.exit_initialization_mode(); print(all(s.do_step(i * 0.01, 0.01) for i in range(10)), "
+            "sorted(m for m in sys.modules if m.split('.')[0] in ('numpy', 'sympy', 'yaml', 'fmpy')))"
+            % (str(resources), module, name, str(resources)))
+    out = subprocess.run([sys.executable, "-I", "-S", "-c", code], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "True []"
+
+
+def test_sine_wave_amplitude_and_phase(fmus):
+    H, T, phase, lever = 1.75, 3.5, 0.7, 0.5
+    r = simulate(fmus / "SineWave.fmu", 7.0, 0.01, {"H": H, "T": T, "phase": phase, "lever": lever})
+    E_w = 1030.0 * 9.81 * H ** 2 / 8
+    expected = E_w * np.sin(2 * np.pi * r["time"] / T + phase)
+    assert r["E_w"][-1] == pytest.approx(E_w, rel=1e-15)
+    assert np.max(np.abs(r["F"] - expected)) < 1e-9 * E_w
+    assert np.max(np.abs(r["tau"] - lever * expected)) < 1e-9 * E_w
+    assert np.max(np.abs(r["eta"] - H / 2 * np.sin(2 * np.pi * r["time"] / T + phase))) < 1e-12
+
+
+def test_sine_wave_ramp_starts_from_zero(fmus):
+    r = simulate(fmus / "SineWave.fmu", 10.0, 0.01, {"t_ramp": 5.0, "phase": 1.0})
+    assert r["F"][0] == 0.0
+    late = r["time"] >= 5.0
+    E_w = wave_energy_density(1.75, 1030.0)
+    assert np.allclose(r["F"][late], E_w * np.sin(2 * np.pi * r["time"][late] / 3.5 + 1.0), atol=1e-9)
+
+
+def test_buoy1dof_free_oscillation(fmus):
+    """From z0 at rest with no force: z = z0 cos(wn t), energy k z0^2 / 2."""
+    r = simulate(fmus / "Buoy1DoF.fmu", 10.0, 0.01, {"z0": 0.5})
+    assert np.max(np.abs(r["z"] - 0.5 * np.cos(WN * r["time"]))) < 1e-9
+    assert np.max(np.abs(r["E_mech"] / (0.5 * K * 0.25) - 1)) < 1e-10
+
+
+def test_buoy1dof_step_force(fmus):
+    """A constant force F from rest: z = F/k (1 - cos wn t); the work of F equals F z."""
+    F = 5000.0
+    r = simulate(fmus / "Buoy1DoF.fmu", 10.0, 0.01, inputs={"F_wave": F})
+    assert np.max(np.abs(r["z"] - F / K * (1 - np.cos(WN * r["time"])))) < 1e-9
+    assert np.max(np.abs(r["a"] - F / M * np.cos(WN * r["time"]))) < 1e-6
+    assert np.allclose(r["W_F_wave"], F * r["z"], atol=1e-6)
+
+
+def test_buoy1dof_damped(fmus):
+    """With damping c: the underdamped closed form, and the work of damping equals the energy lost."""
+    c, z0 = 200.0, 0.4
+    zeta = c / (2 * math.sqrt(K * M))
+    wd = WN * math.sqrt(1 - zeta ** 2)
+    r = simulate(fmus / "Buoy1DoF.fmu", 8.0, 0.01, {"z0": z0, "c": c})
+    t = r["time"]
+    z = z0 * np.exp(-zeta * WN * t) * (np.cos(wd * t) + zeta / math.sqrt(1 - zeta ** 2) * np.sin(wd * t))
+    assert np.max(np.abs(r["z"] - z)) < 1e-9
+    assert np.allclose(r["E_mech"] + r["E_damping"], 0.5 * K * z0 ** 2, rtol=1e-9)
+
+
+def test_buoy2dof_without_torque_equals_buoy1dof(fmus):
+    start = {"z0": 0.3, "v0": -0.2}
+    one = simulate(fmus / "Buoy1DoF.fmu", 10.0, 0.01, start, {"F_wave": 1500.0, "F_pto": 300.0})
+    two = simulate(fmus / "Buoy2DoF.fmu", 10.0, 0.01, start, {"F_wave": 1500.0, "F_pto": 300.0, "tau_wave": 0.0})
+    assert np.array_equal(one["z"], two["z"]) or np.max(np.abs(one["z"] - two["z"])) < 1e-12
+    assert np.max(np.abs(two["theta"])) == 0.0
+
+
+def test_buoy_stop_located_inside_the_step(fmus):
+    """F = 1.5 k z_max from rest reaches z_max at t* = arccos(1/3)/wn and is held there.
+
+    The kinetic energy lost at the stop is m v*^2 / 2 with v* the closed-form speed at t*:
+    it is right only if the contact is located inside the (long) communication step.
+    """
+    F = 1.5 * K * Z_MAX
+    r = simulate(fmus / "Buoy1DoF.fmu", 3.0, 0.1, {"max_substep": 0.01}, {"F_wave": F, "F_pto": 0.0})
+    t_star = math.acos(1 - K * Z_MAX / F) / WN
+    v_star = F / K * WN * math.sin(WN * t_star)
+    assert np.max(r["z"]) == Z_MAX
+    assert np.all(r["z"] <= Z_MAX)
+    after = r["time"] > t_star
+    assert np.all(r["z"][after] == Z_MAX) and np.all(r["v"][after] == 0.0)
+    assert r["stop_hits"][-1] == 1
+    assert r["E_stop"][-1] == pytest.approx(0.5 * M * v_star ** 2, rel=1e-6)
+    # energy books: work of F = mechanical energy + stop loss, to the RK4 error at 0.01 s sub-steps
+    assert r["W_F_wave"][-1] == pytest.approx(r["E_mech"][-1] + r["E_stop"][-1], rel=1e-7)
+
+
+def test_buoy_stop_release_and_count(fmus):
+    """A force that pushes out past the stop, then back: never beyond z_max, contacts counted."""
+    from fmpy import simulate_fmu
+    t = np.linspace(0, 20, 20001)
+    signal = np.array(list(zip(t, 30000.0 * np.sin(2 * np.pi * t / 3.5), np.zeros_like(t))),
+                      dtype=[("time", np.float64), ("F_wave", np.float64), ("F_pto", np.float64)])
+    r = simulate_fmu(str(fmus / "Buoy1DoF.fmu"), stop_time=20.0, output_interval=0.001, input=signal)
+    assert np.max(np.abs(r["z"])) <= Z_MAX
+    assert np.max(np.abs(r["z"])) == Z_MAX
+    hits = r["stop_hits"][-1]
+    assert 5 <= hits <= 40
+    touches = np.sum(np.diff((np.abs(r["z"]) == Z_MAX).astype(int)) == 1)
+    assert touches <= hits
+
+
+def test_generator_rl_step_response(fmus):
+    """Constant speed at z = 0: i = emf / R_t (1 - exp(-t R_t / L)), emf = N B0 l v."""
+    N, l, R, L, R_load, B0 = 200.0, 0.4823, 0.045, 0.48, 1.317, 0.75
+    v = 0.8
+    r = simulate(fmus / "LinearGenerator.fmu", 2.0, 0.01, inputs={"z": 0.0, "v": v})
+    emf = N * B0 * l * v
+    Rt = R + R_load
+    i = emf / Rt * (1 - np.exp(-r["time"] * Rt / L))
+    assert r["emf"][-1] == pytest.approx(emf, rel=1e-14)
+    assert np.max(np.abs(r["i"] - i)) < 1e-10 * emf / Rt
+    assert np.allclose(r["P"], R_load * r["i"] ** 2, rtol=1e-12)
+    assert np.allclose(r["F_pto"], N * B0 * l * r["i"], rtol=1e-12)
+    # energy: work of the emf = magnetic energy + coil loss + load energy
+    assert r["E_in"][-1] == pytest.approx(r["E_mag"][-1] + r["E_coil"][-1] + r["E"][-1], rel=1e-10)
+
+
+def test_generator_flux_parabola(fmus):
+    z = 1.2
+    r = simulate(fmus / "LinearGenerator.fmu", 0.1, 0.01, inputs={"z": z, "v": 1.0})
+    assert r["B"][-1] == pytest.approx(0.75 - 0.75 / 4 * z ** 2, rel=1e-14)
+
+
+def test_generator_steady_amplitude(fmus):
+    """Under v = V sin(w t) at z = 0 the current amplitude is |emf| / |R + R_load + j w L|."""
+    from fmpy import simulate_fmu
+    T, V = 3.5, 1.0
+    w = 2 * np.pi / T
+    t = np.linspace(0, 16, 80001)
+    signal = np.array(list(zip(t, np.zeros_like(t), V * np.sin(w * t))),
+                      dtype=[("time", np.float64), ("z", np.float64), ("v", np.float64)])
+    r = simulate_fmu(str(fmus / "LinearGenerator.fmu"), stop_time=16.0, output_interval=2e-4, input=signal)
+    steady = r["time"] > 8.0  # the time constant L / (R + R_load) is 0.35 s
+    amplitude = np.max(np.abs(r["i"][steady]))
+    expected = 200 * 0.75 * 0.4823 * V / abs(0.045 + 1.317 + 1j * w * 0.48)
+    assert amplitude == pytest.approx(expected, rel=2e-4)
+
+
+@pytest.mark.parametrize("fmu, name, value, text", [
+    ("Buoy1DoF", "m", -1.0, "m = -1 kg must be > 0"),
+    ("Buoy1DoF", "k", -5.0, "k = -5 N/m must be >= 0"),
+    ("Buoy1DoF", "z_max", 0.0, "z_max = 0 m must be > 0"),
+    ("Buoy1DoF", "z0", 3.0, "exceeds the travel limit"),
+    ("Buoy2DoF", "I", 0.0, "I = 0 kg.m2 must be > 0"),
+    ("LinearGenerator", "L", 0.0, "L = 0 H must be > 0"),
+    ("LinearGenerator", "N", -200.0, "N = -200 1 must be > 0"),
+    ("SineWave", "T", 0.0, "T = 0 s must be > 0"),
+])
+def test_parameter_out_of_range_is_refused(fmus, name, value, text, fmu):
+    from orchestrator.fmi import FmuFailure, Instance
+    from orchestrator.system import Component, read_fmu_variables
+    path = fmus / ("%s.fmu" % fmu)
+    md, variables = read_fmu_variables(path)
+    inst = Instance(Component("blk", path, {}, md, variables), 0.0, 1.0)
+    try:
+        inst.set_start_values({name: value})
+        inst.enter_initialization()
+        with pytest.raises(FmuFailure) as err:
+            inst.exit_initialization()
+        assert text in str(err.value)
+    finally:
+        inst.close()
+
+
+def test_breaking_wave_is_warned_not_refused(fmus):
+    from orchestrator.fmi import Instance
+    from orchestrator.system import Component, read_fmu_variables
+    path = fmus / "SineWave.fmu"
+    md, variables = read_fmu_variables(path)
+    inst = Instance(Component("wave", path, {}, md, variables), 0.0, 1.0)
+    try:
+        inst.set_start_values({"H": 2.5, "T": 1.5})
+        inst.enter_initialization()
+        inst.exit_initialization()
+        assert any("breaking limit" in w for w in inst.warnings())
+    finally:
+        inst.close()
