@@ -1,0 +1,134 @@
+"""Whole systems through the master: accuracy, convergence order, energy books, stops."""
+import json
+import math
+
+import numpy as np
+import pytest
+
+from helpers import read_csv
+from orchestrator.master import execution_order, run_system
+from orchestrator.system import load_system
+from wecphys.wave import forced_oscillator_from_rest, wave_energy_density
+
+REPO_SYSTEMS = __import__("pathlib").Path(__file__).resolve().parent.parent / "systems"
+
+WAVE_BUOY = """
+components:
+  wave: {fmu: {fmus}/SineWave.fmu, start: {H: 1.75, T: 3.5}}
+  buoy: {fmu: {fmus}/Buoy1DoF.fmu}
+connections:
+  - {from: wave.F, to: buoy.F_wave}
+experiment: {stop_time: 10.0, step_size: 0.01}
+record: {signals: [buoy.z]}
+"""
+
+
+def closed_form_z(t, H=1.75, T=3.5):
+    F0 = wave_energy_density(H, 1030.0)
+    return np.array([forced_oscillator_from_rest(x, F0, 2 * math.pi / T, 250.0, 10000.0) for x in t])
+
+
+def test_paper_1dof_matches_closed_form(fmus, tmp_path):
+    """60 s at 1 ms: the heave agrees with the closed form to 1e-4 m (MODEL.md)."""
+    system = load_system(REPO_SYSTEMS / "paper_1dof.yaml")
+    assert system.step_size == 1e-3 and system.stop_time == 60.0
+    summary = run_system(system, tmp_path)
+    data, header = read_csv(tmp_path / "results.csv")
+    assert header[0] == "time [s]" and "buoy.z [m]" in header and "generator.P [W]" in header
+    error = np.max(np.abs(data["buoy.z"] - closed_form_z(data["time"])))
+    assert error < 1e-4
+    assert summary["complete"] and summary["stop_contacts"] == 0
+    assert summary["power_window_s"] == [10.0, 60.0]
+    # mean power from the energy difference equals the trapezoid of the recorded P to sampling accuracy
+    window = data["time"] >= 10.0
+    P_mean = np.trapezoid(data["generator.P"][window], data["time"][window]) / 50.0
+    assert summary["mean_power_W"] == pytest.approx(P_mean, rel=2e-3)
+
+
+def _max_error(write_system, tmp_path, step, algorithm, approximation):
+    path = write_system(WAVE_BUOY)
+    system = load_system(path, step_size=step, algorithm=algorithm, input_approximation=approximation)
+    out = tmp_path / ("%s_%s_%g" % (algorithm, approximation, step))
+    run_system(system, out)
+    data, _ = read_csv(out / "results.csv")
+    return np.max(np.abs(data["buoy.z"] - closed_form_z(data["time"])))
+
+
+@pytest.mark.parametrize("algorithm, approximation, low, high", [
+    ("gauss-seidel", "midpoint", 1.8, 2.3),
+    ("jacobi", "midpoint", 1.8, 2.3),
+    ("gauss-seidel", "zoh", 0.8, 1.2),
+    ("jacobi", "zoh", 0.8, 1.2),
+])
+def test_convergence_order(write_system, tmp_path, algorithm, approximation, low, high):
+    """Halving the step divides the error by 2^order: 2 with midpoint inputs, 1 with zero-order hold."""
+    steps = [0.02, 0.01, 0.005]
+    errors = [_max_error(write_system, tmp_path, h, algorithm, approximation) for h in steps]
+    orders = [math.log2(errors[i] / errors[i + 1]) for i in range(2)]
+    assert all(low <= p <= high for p in orders), (errors, orders)
+
+
+def test_coupled_energy_balance(fmus, tmp_path):
+    """Work of the wave = change of mechanical energy + magnetic energy + coil loss + load energy (0.5 %)."""
+    system = load_system(REPO_SYSTEMS / "coupled_1dof.yaml", stop_time=20.0)
+    summary = run_system(system, tmp_path)
+    assert summary["stop_contacts"] == 0
+    data, _ = read_csv(tmp_path / "results.csv")
+    e = summary["energy_totals_J"]
+    work = e["buoy.W_F_wave"]
+    books = (data["buoy.E_mech"][-1] - data["buoy.E_mech"][0]) + e["generator.E_mag"] + e["generator.E_coil"] + e["generator.E"]
+    assert work > 1000.0
+    assert abs(books - work) / work < 5e-3
+    # the wave's work computed independently from the recorded force and velocity (trapezoid, 10 ms samples)
+    v = np.gradient(data["buoy.z"], data["time"])
+    assert np.trapezoid(data["wave.F"] * v, data["time"]) == pytest.approx(work, rel=1e-2)
+    # the feedback takes power out: less heave than the one-way paper system
+    assert summary["max_abs_displacement_m"] < 0.5
+
+
+def test_travel_limit_in_the_steepest_wave(fmus, tmp_path):
+    """H = 2.5 m, T = 1.5 s exceeds 2 m in the free solution: the stop holds and counts contacts."""
+    system = load_system(REPO_SYSTEMS / "paper_1dof.yaml", ["wave.H=2.5", "wave.T=1.5", "generator.R_load=2.4606"],
+                         stop_time=10.0)
+    summary = run_system(system, tmp_path)
+    data, _ = read_csv(tmp_path / "results.csv")
+    assert np.max(np.abs(data["buoy.z"])) <= 2.0
+    assert np.max(np.abs(closed_form_z(data["time"], 2.5, 1.5))) > 2.2
+    assert summary["stop_contacts"] >= 1 and 1.999 < summary["max_abs_displacement_m"] <= 2.0
+    assert any("breaking limit" in w for w in summary["warnings"])
+
+
+def test_execution_order_breaks_cycles_in_file_order(fmus):
+    system = load_system(REPO_SYSTEMS / "coupled_1dof.yaml")
+    assert execution_order(system) == ["wave", "buoy", "generator"]
+
+
+def test_2dof_pitch_runs_away_and_is_reported(fmus, tmp_path):
+    """No pitch restoring moment: a sine torque from rest gives the pitch rate a non-zero mean."""
+    system = load_system(REPO_SYSTEMS / "paper_2dof.yaml", stop_time=20.0)
+    run_system(system, tmp_path)
+    data, _ = read_csv(tmp_path / "results.csv")
+    omega = data["buoy.omega"]
+    tau0 = 0.5 * wave_energy_density(1.75, 1030.0)
+    # lower bound of the mean rate: tau0 / ((I + m z_max^2) w), the rate of a body with the largest inertia
+    assert np.mean(omega) > tau0 / ((395.83 + 250 * 4.0) * 2 * math.pi / 3.5)
+    assert data["buoy.theta"][-1] > 10.0
+
+
+def test_jacobi_and_gauss_seidel_agree(fmus, tmp_path):
+    runs = {}
+    for algorithm in ("gauss-seidel", "jacobi"):
+        system = load_system(REPO_SYSTEMS / "coupled_1dof.yaml", stop_time=10.0, algorithm=algorithm)
+        runs[algorithm] = run_system(system, tmp_path / algorithm)
+        runs[algorithm]["data"] = read_csv(tmp_path / algorithm / "results.csv")[0]
+    diff = np.max(np.abs(runs["jacobi"]["data"]["buoy.z"] - runs["gauss-seidel"]["data"]["buoy.z"]))
+    assert diff < 1e-4
+    assert runs["jacobi"]["mean_power_W"] == pytest.approx(runs["gauss-seidel"]["mean_power_W"], rel=1e-3)
+
+
+def test_3dof_system_runs(fmus, tmp_path):
+    system = load_system(REPO_SYSTEMS / "buoy3dof.yaml", stop_time=5.0)
+    summary = run_system(system, tmp_path)
+    data, _ = read_csv(tmp_path / "results.csv")
+    assert summary["complete"] and np.max(np.abs(data["buoy.phi"])) > 1e-4
+    assert json.loads((tmp_path / "summary.json").read_text())["system"] == "buoy3dof"
