@@ -12,7 +12,7 @@ import numpy as np
 import sympy as sp
 
 from .errors import UserError
-from .yamlio import check_keys, load_yaml, require_mapping, suggest
+from .yamlio import LineDict, check_keys, load_yaml, require_mapping, suggest
 
 JOINT_TYPES = ("revolute", "prismatic")
 DH_KEYS = ("theta", "d", "a", "alpha")
@@ -169,7 +169,7 @@ def load_chain(path):
     name = _identifier(path, doc.line_of("name"), "name", doc["name"])
     spec = ChainSpec(path, name, str(doc.get("description", "")), [])
 
-    params_node = doc.get("parameters") or {}
+    params_node = doc.get("parameters") or LineDict()
     require_mapping(path, params_node, "parameters", doc, "parameters")
     for pname, pnode in params_node.items():
         _identifier(path, params_node.line_of(pname), "parameters", pname)
@@ -207,7 +207,7 @@ def load_chain(path):
                 raise UserError(path, dh_node.line_of(key), "%s.dh.%s" % (where, key),
                                 "a %s joint has its variable q in dh.%s and only there"
                                 % (jtype, variable_entry))
-        start = jnode.get("start") or LineDictLike()
+        start = jnode.get("start") or LineDict()
         require_mapping(path, start, where + ".start", jnode, "start")
         check_keys(path, start, where + ".start", {"position", "rate"})
         units = _UNITS[jtype]
@@ -288,13 +288,6 @@ def load_chain(path):
         spec.inputs.append(Input(iname, jidx, float(inode.get("gain", 1.0)), unit, str(inode["description"])))
     _check_names_unique(path, spec)
     return spec
-
-
-class LineDictLike(dict):
-    line = 0
-
-    def line_of(self, key):
-        return 0
 
 
 def _check_names_unique(path, spec):

@@ -50,6 +50,11 @@ class Instance:
         try:
             return function(*args, **kwargs)
         except FMICallException as exc:
+            if exc.status >= 4:
+                # After fmi2Fatal the instance is unusable. pythonfmu 0.7 has already released its
+                # Python objects then and would free them again in fmi2FreeInstance (a crash), so the
+                # instance is left as it is.
+                self._alive = False
             raise FmuFailure(self.name, name, exc.status, self.warnings() or self.messages) from None
         except Exception as exc:
             raise FmuFailure(self.name, name, 3, self.warnings() + [str(exc)]) from None

@@ -184,6 +184,9 @@ class Master:
                         for slot in plan.out_slots:
                             prev[slot] = cur[slot]
                         read_outputs(plan, cur)
+                        total = sum(plan.out_values)
+                        if total - total != 0.0:  # NaN or Inf: stop before it reaches another FMU
+                            break
                 else:
                     for plan in ordered:
                         current = plan
@@ -200,11 +203,7 @@ class Master:
             t_next = t0 + (step + 1) * h
             total = sum(cur)
             if total - total != 0.0:
-                bad = [sig for sig, slot in self._slot_map.items() if not math.isfinite(cur[slot])]
-                recorder.record(t_next)
-                return ("signal %s.%s became %r at t = %.6g s; FMU log of %s: %s"
-                        % (bad[0][0], bad[0][1], cur[self._slot_map[bad[0]]], t_next, bad[0][0],
-                           " | ".join(self.instances[bad[0][0]].warnings()) or "(nothing logged)"))
+                return self._nonfinite(recorder, cur, t_next)
             summary.sample(t_next, cur)
             if (step + 1) % every == 0 or step + 1 == n:
                 bad = recorder.record(t_next)
@@ -216,6 +215,14 @@ class Master:
                     self.progress(t_next, s.start_time, s.stop_time, now - wall0)
                     next_report = now + 2.0
         return None
+
+    def _nonfinite(self, recorder, cur, t):
+        """Record the row with the bad value and describe it (signal, time, the FMU's log)."""
+        recorder.record(t)
+        sig = next(sig for sig, slot in self._slot_map.items() if not math.isfinite(cur[slot]))
+        return ("signal %s.%s became %r at t = %.6g s; FMU log of %s: %s"
+                % (sig[0], sig[1], cur[self._slot_map[sig]], t, sig[0],
+                   " | ".join(self.instances[sig[0]].warnings()) or "(nothing logged)"))
 
     def _final_values(self):
         """Last values of every Real output in J (energies) and of every Integer output."""

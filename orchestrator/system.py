@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .errors import UserError
-from .yamlio import check_keys, load_yaml, require_mapping, suggest
+from .yamlio import LineDict, LineList, check_keys, load_yaml, require_mapping, suggest
 
 ALGORITHMS = ("gauss-seidel", "jacobi")
 APPROXIMATIONS = ("midpoint", "zoh")
@@ -160,7 +160,7 @@ def load_system(path, overrides=(), stop_time=None, step_size=None, algorithm=No
         except Exception as exc:  # a zip that is not an FMU
             raise UserError(path, node.line_of("fmu"), where + ".fmu", "cannot read FMU '%s': %s" % (fmu, exc)) from None
         components[name] = Component(name, fmu, {}, md, variables)
-        start = node.get("start") or {}
+        start = node.get("start") or LineDict()
         require_mapping(path, start, where + ".start", node, "start")
         for var, value in start.items():
             components[name].start[var] = _check_start(path, start.line_of(var), "%s.start.%s" % (where, var),
@@ -172,7 +172,7 @@ def load_system(path, overrides=(), stop_time=None, step_size=None, algorithm=No
         components[comp].start[var] = _check_start("--set", 0, text, components[comp], var, value)
 
     connections, driven = [], {}
-    conn_node = doc.get("connections") or []
+    conn_node = doc.get("connections") or LineList()
     if not isinstance(conn_node, list):
         raise UserError(path, doc.line_of("connections"), "connections", "expected a list of {from: a.x, to: b.y}")
     for i, node in enumerate(conn_node):
@@ -201,7 +201,7 @@ def load_system(path, overrides=(), stop_time=None, step_size=None, algorithm=No
         driven[dst] = (i, line)
         connections.append(Connection(src, dst, line))
 
-    exp = doc.get("experiment") or {}
+    exp = doc.get("experiment") or LineDict()
     require_mapping(path, exp, "experiment", doc, "experiment")
     check_keys(path, exp, "experiment", EXPERIMENT_KEYS)
     start_time = _number(path, exp.line_of("start_time"), "experiment.start_time", exp.get("start_time", 0.0))
@@ -232,7 +232,7 @@ def load_system(path, overrides=(), stop_time=None, step_size=None, algorithm=No
                         "experiment.input_approximation", "unknown input approximation '%s'%s; use %s"
                         % (approx, suggest(approx, APPROXIMATIONS), " or ".join(APPROXIMATIONS)))
 
-    rec = doc.get("record") or {}
+    rec = doc.get("record") or LineDict()
     require_mapping(path, rec, "record", doc, "record")
     check_keys(path, rec, "record", RECORD_KEYS)
     interval = _number(path, rec.line_of("interval"), "record.interval", rec.get("interval", step))
@@ -248,7 +248,7 @@ def load_system(path, overrides=(), stop_time=None, step_size=None, algorithm=No
     else:
         signals = [(c.name, v.name) for c in components.values() for v in c.outputs()]
 
-    rep = doc.get("report") or {}
+    rep = doc.get("report") or LineDict()
     require_mapping(path, rep, "report", doc, "report")
     check_keys(path, rep, "report", REPORT_KEYS)
     report = {}
