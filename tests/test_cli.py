@@ -1,0 +1,97 @@
+"""The CLI end to end, as a user runs it."""
+import csv
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import REPO, run_cli
+from helpers import read_csv
+from wecphys.wave import wave_energy_density
+
+
+@pytest.mark.parametrize("system", sorted(p.name for p in (REPO / "systems").glob("*.yaml")))
+def test_shipped_systems_validate(fmus, system):
+    code, out, err = run_cli("validate", REPO / "systems" / system)
+    assert code == 0, err
+    assert "OK" in out
+
+
+def test_run_prints_summary_and_writes_files(fmus, tmp_path):
+    code, out, err = run_cli("run", REPO / "systems" / "paper_1dof.yaml", "--stop-time", "3", "--out", tmp_path,
+                             "--set", "wave.H=1.0")
+    assert code == 0, err
+    assert "complete at t = 3 s" in out and "mean power" in out and "[1.5, 3] s" in out
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["start_values"]["wave"]["H"] == 1.0 and summary["macro_steps"] == 3000
+    data, header = read_csv(tmp_path / "results.csv")
+    assert len(data["time"]) == 301 and all("[" in h for h in header)
+
+
+def _independent_mean_power(H, T, R_load, t0, t1, dt=1e-4):
+    """Mean load power of the one-way 1-DoF system, without the project's code.
+
+    z(t) from the closed form; the coil current by RK4 on L di/dt = N B(z) l v - (R + R_load) i.
+    """
+    m, k, N, l, R, L, B0, a = 250.0, 1e4, 200.0, 0.4823, 0.045, 0.48, 0.75, 0.75 / 4
+    F0, w, wn = 1030 * 9.81 * H ** 2 / 8, 2 * math.pi / T, math.sqrt(1e4 / 250.0)
+    amp = F0 / (k - m * w * w)
+
+    def di(t, i):
+        z = amp * (math.sin(w * t) - w / wn * math.sin(wn * t))
+        v = amp * (w * math.cos(w * t) - w * math.cos(wn * t))
+        return (N * (B0 - a * z * z) * l * v - (R + R_load) * i) / L
+
+    i, t, energy = 0.0, 0.0, 0.0
+    while t < t1 - 1e-12:
+        k1 = di(t, i)
+        k2 = di(t + dt / 2, i + dt / 2 * k1)
+        k3 = di(t + dt / 2, i + dt / 2 * k2)
+        k4 = di(t + dt, i + dt * k3)
+        i_new = i + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        if t >= t0 - 1e-12:
+            energy += R_load * 0.5 * (i * i + i_new * i_new) * dt
+        i, t = i_new, t + dt
+    return energy / (t1 - t0)
+
+
+def test_paper_cli_on_a_short_grid(fmus, tmp_path):
+    out = tmp_path / "paper"
+    code, stdout, err = run_cli("paper", "--out", out, "--stop-time", "12", "--heights", "0.25", "1.75",
+                                "--periods", "1.5", "3.5", "--workers", "2")
+    assert code == 0, err
+    for name in ("fig8_displacement_H0.25m.png", "fig9_displacement_H1.75m.png", "table4_mean_power.png",
+                 "table4_mean_power.csv", "table4_mean_power.md", "report.md"):
+        assert (out / name).stat().st_size > 100, name
+    report = (out / "report.md").read_text()
+    assert "Averaging window of the mean power: [6, 12] s." in report and "## Assumptions" in report
+    rows = list(csv.DictReader(open(out / "table4_mean_power.csv")))
+    assert len(rows) == 8
+    summaries = json.loads((out / "summary.json").read_text())
+    for row in rows:
+        s = next(x for x in summaries if x["model"] == row["model"] and x["H"] == float(row["H [m]"])
+                 and x["T"] == float(row["T [s]"]))
+        assert float(row["mean power [W]"]) == pytest.approx(s["mean_power_W"], rel=1e-5)
+    # the 1-DoF Table 4 value against an independent implementation
+    one = next(x for x in summaries if x["model"] == "1-DoF" and x["H"] == 1.75 and x["T"] == 3.5)
+    assert one["R_load"] == 1.317
+    assert one["mean_power_W"] == pytest.approx(_independent_mean_power(1.75, 3.5, 1.317, 6.0, 12.0), rel=1e-3)
+    # small waves: 2-DoF and 1-DoF agree (the centrifugal term is negligible), large ones differ
+    small = [x["mean_power_W"] for x in summaries if x["H"] == 0.25 and x["T"] == 3.5]
+    assert small[0] == pytest.approx(small[1], rel=1e-2)
+
+
+def test_fmpy_cli_runs_each_fmu_alone(fmus, tmp_path):
+    """The README's fmpy commands work."""
+    out = tmp_path / "b.csv"
+    fmpy = __import__("pathlib").Path(sys.executable).parent / "fmpy"
+    p = subprocess.run([str(fmpy), "simulate", str(fmus / "Buoy1DoF.fmu"), "--start-values", "z0", "0.5",
+                        "--stop-time", "2", "--output-interval", "0.01", "--output-file", str(out)],
+                       capture_output=True, text=True, cwd=REPO)
+    assert p.returncode == 0, p.stderr
+    rows = list(csv.DictReader(open(out)))
+    z = float(rows[-1]["z"])
+    assert z == pytest.approx(0.5 * math.cos(math.sqrt(40.0) * 2.0), abs=1e-8)
