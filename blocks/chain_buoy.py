@@ -27,9 +27,9 @@ class ChainBuoy(CheckedSlave):
             self.input(inp["name"], inp["unit"], inp["description"])
         for j in chain["joints"]:
             pos, rate, acc = j["units"][:3]
-            self.output(j["name"], pos, "Joint position %s (%s joint)" % (j["name"], j["type"]))
-            self.output(j["rate"], rate, "Rate of %s" % j["name"])
-            self.output(j["acceleration"], acc, "Acceleration of %s" % j["name"])
+            self.output(j["name"], pos, "%s (%s joint)" % (j["description"], j["type"]))
+            self.output(j["rate"], rate, "Rate of %s: d%s/dt" % (j["name"], j["name"]))
+            self.output(j["acceleration"], acc, "Acceleration of %s: d%s/dt" % (j["name"], j["rate"]))
         self.output("E_mech", "J", "Mechanical energy: kinetic + potential (springs, gravity, buoyancy)")
         for inp in chain["inputs"]:
             self.output("W_" + inp["name"], "J", "Work done on the buoy by input %s since the start" % inp["name"])

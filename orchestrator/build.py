@@ -77,16 +77,19 @@ def build(chains=None, out_dir="fmus", build_dir=None, log=print):
         if not c.exists():
             raise UserError(c, 0, "", "chain file not found")
     built = []
-    staged = [stage_chain(c, build_dir) for c in chains]   # all chains validated before any FMU is written
+    staged = []
+    for c in chains:   # every chain is validated (and derived) before any FMU is written
+        t0 = time.perf_counter()
+        staged.append(stage_chain(c, build_dir) + (time.perf_counter() - t0,))
     for script, extra in FIXED_BLOCKS.items():
         t0 = time.perf_counter()
         fmu = _build_one(script, SHARED_FILES + extra, out_dir)
         log("built %s (%.1f s)" % (fmu, time.perf_counter() - t0))
         built.append(fmu)
-    for name, script, extra, derived_now in staged:
+    for name, script, extra, derived_now, derive_time in staged:
         t0 = time.perf_counter()
         fmu = _build_one(script, SHARED_FILES + extra, out_dir)
-        log("built %s from its chain (%s, %.1f s)" % (fmu, "derived now" if derived_now else "derivation cached",
-                                                    time.perf_counter() - t0))
+        log("built %s from its chain (%s in %.2f s; FMU %.1f s)"
+            % (fmu, "derived" if derived_now else "derivation cached", derive_time, time.perf_counter() - t0))
         built.append(fmu)
     return built

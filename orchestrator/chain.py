@@ -44,6 +44,7 @@ class Joint:
     stiffness: str = None
     damping: str = None
     limit: str = None
+    description: str = ""
     line: int = 0
 
     @property
@@ -187,7 +188,7 @@ def load_chain(path):
         line = joints.line_of(idx)
         require_mapping(path, jnode, where)
         check_keys(path, jnode, where, {"name", "type", "dh", "rate", "acceleration", "start", "stiffness",
-                                        "damping", "limit"}, required=("name", "type", "dh", "rate"))
+                                        "damping", "limit", "description"}, required=("name", "type", "dh", "rate"))
         jname = _identifier(path, jnode.line_of("name"), where + ".name", jnode["name"])
         where = "joints[%d] (%s)" % (idx, jname)
         jtype = jnode["type"]
@@ -213,12 +214,13 @@ def load_chain(path):
         units = _UNITS[jtype]
         joint = Joint(jname, jtype, dh, _identifier(path, jnode.line_of("rate"), where + ".rate", jnode["rate"]),
                       _identifier(path, line, where + ".acceleration", jnode.get("acceleration", jname + "_ddot")),
-                      start.get("position", jname + "0"), start.get("rate", jnode["rate"] + "0"), line=line)
-        for key, unit, what in (("start_position", units[0], "initial %s" % jname),
-                                ("start_rate", units[1], "initial %s" % joint.rate)):
+                      start.get("position", jname + "0"), start.get("rate", jnode["rate"] + "0"),
+                      description=str(jnode.get("description", "joint %s (%s)" % (jname, jtype))), line=line)
+        for key, unit, what in (("start_position", units[0], "Initial value of %s" % jname),
+                                ("start_rate", units[1], "Initial value of %s" % joint.rate)):
             pname = _identifier(path, line, where + ".start", getattr(joint, key))
             if pname not in spec.parameters:
-                spec.parameters[pname] = Parameter(pname, 0.0, unit, "%s [%s]" % (what, unit))
+                spec.parameters[pname] = Parameter(pname, 0.0, unit, "%s: %s" % (what, joint.description))
         for key in ("stiffness", "damping", "limit"):
             if key in jnode and jnode[key] is not None:
                 pname = jnode[key]

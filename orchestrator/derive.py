@@ -157,14 +157,28 @@ class _Printer(PythonCodePrinter):
         return super()._print_Pow(expr, rational)
 
 
-def _function(name, args, unpack, outputs, shape, doc):
-    """Source of one function returning `outputs` (flat list of expressions) in `shape`."""
+def _function(name, args, vectors, outputs, shape, doc):
+    """Source of one function returning `outputs` (flat list of expressions) in `shape`.
+
+    vectors: (argument name, element names) of each sequence argument; only the elements
+    the outputs use are taken out of it, as one would write by hand.
+    """
     printer = _Printer({"fully_qualified_modules": True})
     reps, reduced = sp.cse(outputs, symbols=sp.numbered_symbols("x_"), optimizations="basic")
+    used = set()
+    for e in list(reduced) + [e for _, e in reps]:
+        used |= {str(s) for s in e.free_symbols}
     lines = ["def %s(%s):" % (name, ", ".join(args)), '    """%s"""' % doc]
-    lines += ["    %s" % u for u in unpack]
+    for vector, names in vectors:
+        wanted = [n for n in names if n in used]
+        if not wanted:
+            continue
+        if len(wanted) == len(names):
+            lines.append("    %s, = %s" % (", ".join(names), vector))
+        else:
+            lines += ["    %s = %s[%d]" % (n, vector, names.index(n)) for n in wanted]
     lines += ["    %s = %s" % (printer.doprint(s), printer.doprint(e)) for s, e in reps]
-    vals = [printer.doprint(sp.Float(e) if e.is_Number and not e.is_Integer else e) for e in reduced]
+    vals = [printer.doprint(sp.Float(e) if e.is_Number else e) for e in reduced]
     if shape[0] == "pair":
         n = shape[1]
         D_rows = ", ".join("(%s,)" % ", ".join(vals[r * n:(r + 1) * n]) for r in range(n))
@@ -180,10 +194,6 @@ def _function(name, args, unpack, outputs, shape, doc):
     return "\n".join(lines)
 
 
-def _unpacking(names, vector):
-    return ["%s, = %s" % (", ".join(names), vector)] if names else []
-
-
 def chain_metadata(spec):
     """What the buoy slave needs to know about the chain, as plain data."""
     return {
@@ -192,7 +202,8 @@ def chain_metadata(spec):
         "parameters": [{"name": p.name, "start": p.start, "unit": p.unit, "description": p.description,
                         "min": p.min, "max": p.max, "exclusive_min": p.exclusive_min}
                        for p in spec.parameters.values()],
-        "joints": [{"name": j.name, "type": j.type, "rate": j.rate, "acceleration": j.acceleration,
+        "joints": [{"name": j.name, "type": j.type, "description": j.description, "rate": j.rate,
+                    "acceleration": j.acceleration,
                     "units": list(j.units), "start_position": j.start_position, "start_rate": j.start_rate,
                     "stiffness": j.stiffness, "damping": j.damping, "limit": j.limit} for j in spec.joints],
         "inputs": [{"name": i.name, "joint": i.joint, "gain": i.gain, "unit": i.unit,
@@ -207,7 +218,7 @@ def generate_module(der):
     qn = [str(s) for s in der.q]
     qdn = [str(s) for s in der.qd]
     pn = list(spec.parameters)
-    uq, uqd, up = _unpacking(qn, "q"), _unpacking(qdn, "qd"), _unpacking(pn, "p")
+    uq, uqd, up = [("q", qn)], [("qd", qdn)], [("p", pn)]
     D_flat = list(der.D)
     h = der.C * sp.Matrix(der.qd) + der.gradV
     parts = [

@@ -46,16 +46,21 @@ class Instance:
         """Warnings and errors the FMU has logged so far."""
         return [m for m in self.messages if not m.startswith("[ok]")]
 
+    def failure_log(self, status):
+        """The log to show for a failed call; marks the instance dead after fmi2Fatal.
+
+        After fmi2Fatal the instance is unusable. pythonfmu 0.7 has already released its Python
+        objects then and would free them again in fmi2FreeInstance (a crash), so it is not freed.
+        """
+        if status >= 4:
+            self._alive = False
+        return self.warnings() or self.messages
+
     def _call(self, name, function, *args, **kwargs):
         try:
             return function(*args, **kwargs)
         except FMICallException as exc:
-            if exc.status >= 4:
-                # After fmi2Fatal the instance is unusable. pythonfmu 0.7 has already released its
-                # Python objects then and would free them again in fmi2FreeInstance (a crash), so the
-                # instance is left as it is.
-                self._alive = False
-            raise FmuFailure(self.name, name, exc.status, self.warnings() or self.messages) from None
+            raise FmuFailure(self.name, name, exc.status, self.failure_log(exc.status)) from None
         except Exception as exc:
             raise FmuFailure(self.name, name, 3, self.warnings() + [str(exc)]) from None
 

@@ -14,6 +14,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .errors import RunError, UserError
+from fmpy.fmi1 import FMICallException
+
 from .fmi import FmuFailure, Instance
 from .results import CsvRecorder, SummaryBuilder
 
@@ -164,56 +166,80 @@ class Master:
             raise RunError(failure)
         return result
 
+    @staticmethod
+    def _fast(plan):
+        """A plan's FMI functions and buffers bound into one tuple, for the step loop."""
+        fmu = plan.instance.fmu
+        return (fmu.fmi2SetReal, fmu.fmi2DoStep, fmu.fmi2GetReal, fmu.component, plan.in_vrs, len(plan.in_vrs),
+                plan.in_values, plan.in_terms, plan.out_vrs, len(plan.out_vrs), plan.out_values, plan.out_slots)
+
     def _loop(self, plans, cur, prev, recorder, summary, wall0):
+        """Step to the stop time; returns None, or why the run stopped early."""
         s = self.system
         h, t0, n = s.step_size, s.start_time, s.steps
         every = max(1, int(round(s.record_interval / h)))
         ordered = [plans[name] for name in self.order]
+        fast = [self._fast(plan) for plan in ordered]
         gauss_seidel = s.algorithm == "gauss-seidel"
-        set_inputs, read_outputs = self._set_inputs, self._read_outputs
+        sample = summary.sample if summary.active else None
+        next_record = every
         next_report = time.perf_counter() + 2.0
         for step in range(n):
             t = t0 + step * h
-            current = None
+            k = 0
             try:
                 if gauss_seidel:
-                    for plan in ordered:
-                        current = plan
-                        set_inputs(plan, cur, prev)
-                        plan.instance.do_step(t, h)
-                        for slot in plan.out_slots:
-                            prev[slot] = cur[slot]
-                        read_outputs(plan, cur)
-                        total = sum(plan.out_values)
-                        if total - total != 0.0:  # NaN or Inf: stop before it reaches another FMU
-                            break
+                    # each FMU steps with the newest values of the FMUs before it
+                    for k, (set_real, do_step, get_real, comp, in_vrs, n_in, in_values, terms,
+                            out_vrs, n_out, out_values, out_slots) in enumerate(fast):
+                        if n_in:
+                            for i, (slot, a, b) in enumerate(terms):
+                                in_values[i] = a * cur[slot] + b * prev[slot]
+                            set_real(comp, in_vrs, n_in, in_values)
+                        do_step(comp, t, h, 1)
+                        if n_out:
+                            get_real(comp, out_vrs, n_out, out_values)
+                            for i, slot in enumerate(out_slots):
+                                prev[slot] = cur[slot]
+                                cur[slot] = out_values[i]
+                            total = sum(out_values)
+                            if total - total != 0.0:  # NaN or Inf: stop before it reaches another FMU
+                                break
                 else:
-                    for plan in ordered:
-                        current = plan
-                        set_inputs(plan, cur, prev)
-                    for plan in ordered:
-                        current = plan
-                        plan.instance.do_step(t, h)
+                    # every FMU steps with the values at the start of the step
+                    for k, (set_real, _, _, comp, in_vrs, n_in, in_values, terms, *_) in enumerate(fast):
+                        if n_in:
+                            for i, (slot, a, b) in enumerate(terms):
+                                in_values[i] = a * cur[slot] + b * prev[slot]
+                            set_real(comp, in_vrs, n_in, in_values)
+                    for k, (_, do_step, _, comp, *_) in enumerate(fast):
+                        do_step(comp, t, h, 1)
                     prev[:] = cur
-                    for plan in ordered:
-                        current = plan
-                        read_outputs(plan, cur)
-            except FmuFailure as exc:
-                return "component '%s' failed at t = %.6g s: %s" % (current.instance.name, t, exc)
+                    for k, (_, _, get_real, comp, _, _, _, _, out_vrs, n_out, out_values, out_slots) in enumerate(fast):
+                        if n_out:
+                            get_real(comp, out_vrs, n_out, out_values)
+                            for i, slot in enumerate(out_slots):
+                                cur[slot] = out_values[i]
+            except FMICallException as exc:
+                inst = ordered[k].instance
+                return "component '%s' failed at t = %.6g s: %s" % (
+                    inst.name, t, FmuFailure(inst.name, exc.function, exc.status, inst.failure_log(exc.status)))
             t_next = t0 + (step + 1) * h
             total = sum(cur)
             if total - total != 0.0:
                 return self._nonfinite(recorder, cur, t_next)
-            summary.sample(t_next, cur)
-            if (step + 1) % every == 0 or step + 1 == n:
+            if sample is not None:
+                sample(t_next, cur)
+            if step + 1 == next_record or step + 1 == n:
+                next_record += every
                 bad = recorder.record(t_next)
                 if bad:
                     return "signal %s became %r at t = %.6g s" % (bad[0], bad[1], t_next)
-            if self.progress is not None and (step & 255) == 0:
-                now = time.perf_counter()
-                if now >= next_report:
-                    self.progress(t_next, s.start_time, s.stop_time, now - wall0)
-                    next_report = now + 2.0
+                if self.progress is not None:
+                    now = time.perf_counter()
+                    if now >= next_report:
+                        self.progress(t_next, s.start_time, s.stop_time, now - wall0)
+                        next_report = now + 2.0
         return None
 
     def _nonfinite(self, recorder, cur, t):

@@ -79,6 +79,7 @@ class SummaryBuilder:
         self._integral = 0.0
         self._e_start = self._e_end = None
         self._t_start = self._t_end = None
+        self.active = self.window is not None or self.z_slot is not None
 
     def sample(self, t, cur):
         if self.z_slot is not None:

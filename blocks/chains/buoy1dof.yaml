@@ -12,7 +12,8 @@ parameters:
   c:     {start: 0.0, unit: N.s/m, min: 0, description: Optional linear heave damping (0 in the paper)}
   z_max: {start: 2.0, unit: m, min: 0, exclusive_min: true, description: "Travel limit (spring maximum length), |z| <= z_max"}
 joints:
-  - name: z                   # heave displacement from static equilibrium [m]
+  - name: z
+    description: Heave displacement from static equilibrium
     type: prismatic
     dh: {theta: 0, d: q, a: 0, alpha: 0}
     rate: v

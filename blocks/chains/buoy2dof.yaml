@@ -18,7 +18,8 @@ parameters:
   c_theta: {start: 0.0, unit: N.m.s/rad, min: 0, description: Optional pitch damping (0 in the paper)}
   z_max:   {start: 2.0, unit: m, min: 0, exclusive_min: true, description: "Heave travel limit, |z| <= z_max"}
 joints:
-  - name: theta               # pitch angle [rad]
+  - name: theta
+    description: Pitch angle
     type: revolute
     dh: {theta: q, d: 0, a: 0, alpha: 90 deg}
     rate: omega
@@ -26,7 +27,8 @@ joints:
     start: {position: theta0, rate: omega0}
     stiffness: k_theta
     damping: c_theta
-  - name: z                   # heave displacement along the rotated axis (d2) [m]
+  - name: z
+    description: Heave displacement along the rotated axis (d2)
     type: prismatic
     dh: {theta: 0, d: q, a: 0, alpha: 0}
     rate: v

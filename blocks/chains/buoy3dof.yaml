@@ -24,7 +24,8 @@ parameters:
   c_phi:   {start: 0.0, unit: N.m.s/rad, min: 0, description: Optional roll damping}
   z_max:   {start: 2.0, unit: m, min: 0, exclusive_min: true, description: "Heave travel limit, |z| <= z_max"}
 joints:
-  - name: theta               # pitch angle of the tether in the wave plane [rad]
+  - name: theta
+    description: Pitch angle of the tether in the wave plane
     type: revolute
     dh: {theta: q + 90 deg, d: 0, a: 0, alpha: 90 deg}
     rate: omega
@@ -32,7 +33,8 @@ joints:
     start: {position: theta0, rate: omega0}
     stiffness: k_theta
     damping: c_theta
-  - name: phi                 # roll angle of the tether out of the wave plane [rad]
+  - name: phi
+    description: Roll angle of the tether out of the wave plane
     type: revolute
     dh: {theta: q - 90 deg, d: 0, a: 0, alpha: 90 deg}
     rate: omega_phi
@@ -40,7 +42,8 @@ joints:
     start: {position: phi0, rate: omega_phi0}
     stiffness: k_phi
     damping: c_phi
-  - name: z                   # heave along the tether [m]
+  - name: z
+    description: Heave displacement along the tether
     type: prismatic
     dh: {theta: 0, d: q, a: 0, alpha: 0}
     rate: v

@@ -1,0 +1,203 @@
+"""Speed and memory figures of the orchestrator and the blocks; prints a report.
+
+    .venv/bin/python benchmarks/run_benchmarks.py [--quick]
+
+(a) macro steps per second of paper_2dof at a 1 ms step;
+(b) the master's overhead: its wall time over the time of the same FMU calls made bare;
+(c) the paper grid serial and with 2 workers;
+(d) peak memory of a 1-hour run against a 1-minute run (results streamed to disk);
+(e) derivation time per chain, and generated against hand-written D, C, dV/dq (2-DoF).
+Ratios are measured within one run of this script, since machines are noisy.
+"""
+import argparse
+import json
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(REPO))
+
+from orchestrator.master import Master, execution_order, run_system  # noqa: E402
+from orchestrator.system import load_system  # noqa: E402
+
+SYSTEMS = REPO / "systems"
+
+
+def steps_per_second(stop_time):
+    system = load_system(SYSTEMS / "paper_2dof.yaml", stop_time=stop_time)
+    with tempfile.TemporaryDirectory() as out:
+        result = run_system(system, out)
+    return result["macro_steps"] / result["wall_time_s"], result
+
+
+def bare_loop_time(system_path, stop_time):
+    """The same FMU calls as the master's Gauss-Seidel loop, with nothing else, in this process."""
+    system = load_system(system_path, stop_time=stop_time)
+    master = Master(system, tempfile.mkdtemp(), log=lambda m: None)
+    master._slot_map = master._slots()
+    cur = [0.0] * len(master._slot_map)
+    plans = {}
+    master._initialize(plans, cur)
+    ordered = [plans[n] for n in execution_order(system)]
+    calls = [(p.instance.fmu, p.instance.fmu.component, p.in_vrs, p.in_values, p.out_vrs, p.out_values)
+             for p in ordered]
+    h, t0, n = system.step_size, system.start_time, system.steps
+    wall0 = time.perf_counter()
+    for step in range(n):
+        t = t0 + step * h
+        for fmu, comp, in_vrs, in_values, out_vrs, out_values in calls:
+            if len(in_vrs):
+                fmu.fmi2SetReal(comp, in_vrs, len(in_vrs), in_values)
+            fmu.fmi2DoStep(comp, t, h, 1)
+            if len(out_vrs):
+                fmu.fmi2GetReal(comp, out_vrs, len(out_vrs), out_values)
+    wall = time.perf_counter() - wall0
+    for inst in master.instances.values():
+        inst.close()
+    return wall
+
+
+def master_time(system_path, stop_time):
+    system = load_system(system_path, stop_time=stop_time)
+    with tempfile.TemporaryDirectory() as out:
+        return run_system(system, out, log=lambda m: None)["wall_time_s"]
+
+
+def paper_grid(workers, stop_time):
+    from orchestrator.paper import grid, run_grid
+    with tempfile.TemporaryDirectory() as out:
+        jobs = grid(out, (0.25, 1.75, 2.5), (1.5, 3.5), stop_time, 1e-3, False)
+        _, wall = run_grid(jobs, workers, log=lambda m: None)
+    return wall
+
+
+PEAK = """
+import resource, sys, tempfile
+sys.path.insert(0, %r)
+from orchestrator.system import load_system
+from orchestrator.master import run_system
+s = load_system(%r, ["buoy.max_substep=%r"], stop_time=%r, step_size=%r)
+with tempfile.TemporaryDirectory() as out:
+    r = run_system(s, out, log=lambda m: None)
+    import os
+    size = os.path.getsize(out + "/results.csv")
+print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, size, r["wall_time_s"])
+"""
+
+
+def peak_memory(stop_time, step):
+    code = PEAK % (str(REPO), str(SYSTEMS / "paper_1dof.yaml"), step, stop_time, step)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    return int(out[0]) / 1024.0, int(out[1]) / 1e6, float(out[2])
+
+
+def derivation_figures():
+    from orchestrator.chain import load_chain
+    from orchestrator.derive import derive, generate_module, check_regular
+    rows = []
+    for chain in sorted((REPO / "blocks" / "chains").glob("*.yaml")):
+        t0 = time.perf_counter()
+        der = derive(load_chain(chain))
+        check_regular(der)
+        generate_module(der)
+        rows.append((chain.name, time.perf_counter() - t0))
+    return rows
+
+
+def hand_written_2dof():
+    """D, C and dV/dq of the 2-DoF chain as one would type them (MODEL.md)."""
+    def mass_matrix(q, p):
+        z = q[1]
+        m, I = p[0], p[2]
+        return ((I + m * z * z, 0.0), (0.0, m))
+
+    def coriolis_matrix(q, qd, p):
+        z = q[1]
+        omega, v = qd
+        m = p[0]
+        return ((m * z * v, m * z * omega), (-m * z * omega, 0.0))
+
+    def potential_gradient(q, p):
+        theta, z = q
+        return (p[4] * theta, p[1] * z)
+    return mass_matrix, coriolis_matrix, potential_gradient
+
+
+def evaluations_per_second(functions, args_list, repeat=5, number=200000):
+    import timeit
+    rates = []
+    for f, args in zip(functions, args_list):
+        best = min(timeit.repeat(lambda: f(*args), number=number, repeat=repeat))
+        rates.append(number / best)
+    return rates
+
+
+def generated_vs_hand():
+    from orchestrator.derive import generated_module, load_generated
+    with tempfile.TemporaryDirectory() as cache:
+        spec, path, _ = generated_module(REPO / "blocks" / "chains" / "buoy2dof.yaml", cache)
+        gen = load_generated(path)
+    p = tuple(spec.parameters[n].start for n in gen.PARAMETERS)
+    q, qd = (0.3, 1.2), (0.5, -0.7)
+    hand = hand_written_2dof()
+    args = [(q, p), (q, qd, p), (q, p)]
+    for a, b in zip([gen.mass_matrix, gen.coriolis_matrix, gen.potential_gradient], hand):
+        assert all(abs(x - y) < 1e-12 for x, y in zip(_flat(a(*args[hand.index(b)])), _flat(b(*args[hand.index(b)]))))
+    rates_gen = evaluations_per_second([gen.mass_matrix, gen.coriolis_matrix, gen.potential_gradient], args)
+    rates_hand = evaluations_per_second(list(hand), args)
+    return rates_gen, rates_hand
+
+
+def _flat(x):
+    return [v for row in x for v in (row if isinstance(row, tuple) else (row,))]
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--quick", action="store_true", help="shorter runs (figures are noisier)")
+    args = ap.parse_args()
+    quick = args.quick
+    report = {}
+
+    print("(a) paper_2dof at a 1 ms step")
+    sps, _ = steps_per_second(2.0 if quick else 10.0)
+    report["paper_2dof_steps_per_second"] = sps
+    print("    %.0f macro steps per second (3 FMUs per step)" % sps)
+
+    print("(b) master overhead against the bare FMU calls (paper_2dof, same process)")
+    T = 2.0 if quick else 10.0
+    bare = bare_loop_time(SYSTEMS / "paper_2dof.yaml", T)
+    full = master_time(SYSTEMS / "paper_2dof.yaml", T)
+    report["master_overhead_ratio"] = full / bare
+    print("    bare calls %.2f s, master %.2f s: ratio %.3f (target <= 1.3)" % (bare, full, full / bare))
+
+    print("(c) the paper grid (12 runs), serial and with 2 workers")
+    T = 2.0 if quick else 10.0
+    serial = paper_grid(1, T)
+    parallel = paper_grid(2, T)
+    report["paper_grid_speedup"] = serial / parallel
+    print("    %g s per run: serial %.1f s, 2 workers %.1f s: speed-up %.2f (target >= 1.7)"
+          % (T, serial, parallel, serial / parallel))
+
+    print("(d) peak memory, paper_1dof at a 10 ms step (and RK4 sub-step), results streamed to disk")
+    short = peak_memory(60.0, 0.01)
+    long = peak_memory(600.0 if quick else 3600.0, 0.01)
+    report["peak_memory_ratio"] = long[0] / short[0]
+    print("    1 min: %.1f MB peak (CSV %.1f MB);  %s: %.1f MB peak (CSV %.1f MB, %.0f s): ratio %.3f (target <= 1.2)"
+          % (short[0], short[1], "10 min" if quick else "1 h", long[0], long[1], long[2], long[0] / short[0]))
+
+    print("(e) derivation, and generated against hand-written code (2-DoF)")
+    for name, seconds in derivation_figures():
+        print("    derive %-14s %.2f s (cached after the first build)" % (name, seconds))
+    gen, hand = generated_vs_hand()
+    for label, g, h in zip(("D", "C", "dV/dq"), gen, hand):
+        print("    %-6s generated %9.0f /s, hand-written %9.0f /s: ratio %.2f (target >= 0.9)" % (label, g, h, g / h))
+    report["generated_over_hand"] = [g / h for g, h in zip(gen, hand)]
+    print(json.dumps(report, indent=1))
+
+
+if __name__ == "__main__":
+    main()
