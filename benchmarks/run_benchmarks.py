@@ -34,7 +34,8 @@ def steps_per_second(stop_time):
 
 
 def bare_loop_time(system_path, stop_time):
-    """The same FMU calls as the master's Gauss-Seidel loop, with nothing else, in this process."""
+    """The same FMU calls as the master's Gauss-Seidel loop (the same bare ctypes functions, the same
+    buffers), with nothing else: no input interpolation, status checks, statistics or recording."""
     system = load_system(system_path, stop_time=stop_time)
     master = Master(system, tempfile.mkdtemp(), log=lambda m: None)
     master._slot_map = master._slots()
@@ -42,18 +43,18 @@ def bare_loop_time(system_path, stop_time):
     plans = {}
     master._initialize(plans, cur)
     ordered = [plans[n] for n in execution_order(system)]
-    calls = [(p.instance.fmu, p.instance.fmu.component, p.in_vrs, p.in_values, p.out_vrs, p.out_values)
+    calls = [(*p.instance.raw_functions(), p.instance.fmu.component, p.in_vrs, p.in_values, p.out_vrs, p.out_values)
              for p in ordered]
     h, t0, n = system.step_size, system.start_time, system.steps
     wall0 = time.perf_counter()
     for step in range(n):
         t = t0 + step * h
-        for fmu, comp, in_vrs, in_values, out_vrs, out_values in calls:
+        for set_real, do_step, get_real, comp, in_vrs, in_values, out_vrs, out_values in calls:
             if len(in_vrs):
-                fmu.fmi2SetReal(comp, in_vrs, len(in_vrs), in_values)
-            fmu.fmi2DoStep(comp, t, h, 1)
+                set_real(comp, in_vrs, len(in_vrs), in_values)
+            do_step(comp, t, h, 1)
             if len(out_vrs):
-                fmu.fmi2GetReal(comp, out_vrs, len(out_vrs), out_values)
+                get_real(comp, out_vrs, len(out_vrs), out_values)
     wall = time.perf_counter() - wall0
     for inst in master.instances.values():
         inst.close()
@@ -175,7 +176,7 @@ def main():
     print("    bare calls %.2f s, master %.2f s: ratio %.3f (target <= 1.3)" % (bare, full, full / bare))
 
     print("(c) the paper grid (12 runs), serial and with 2 workers")
-    T = 2.0 if quick else 10.0
+    T = 2.0 if quick else 20.0
     serial = paper_grid(1, T)
     parallel = paper_grid(2, T)
     report["paper_grid_speedup"] = serial / parallel

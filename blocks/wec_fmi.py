@@ -61,6 +61,7 @@ class CheckedSlave(Fmi2Slave):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self._ranges = []   # (name, unit, min, exclusive_min, max)
+        self._real_vars = None
 
     def parameter(self, name, start, unit, description, minimum=None, maximum=None, exclusive_min=False):
         setattr(self, name, float(start))
@@ -83,6 +84,29 @@ class CheckedSlave(Fmi2Slave):
         setattr(self, name, 0)
         self.register_variable(Integer(name, causality=Fmi2Causality.output, variability=Fmi2Variability.discrete,
                                        initial=Fmi2Initial.exact, description=description))
+
+    def _real_access(self):
+        """{value reference: (getter, setter)} of the Real variables, built on first use."""
+        if self._real_vars is None:
+            self._real_vars = {vr: (v.getter, v.setter) for vr, v in self.vars.items() if isinstance(v, Real)}
+        return self._real_vars
+
+    def get_real(self, vrs):
+        """Fast path of Fmi2Slave.get_real (called at every step); same result and errors."""
+        access = self._real_access()
+        try:
+            return [access[vr][0]() for vr in vrs]
+        except KeyError:
+            return super().get_real(vrs)
+
+    def set_real(self, vrs, values):
+        """Fast path of Fmi2Slave.set_real."""
+        access = self._real_access()
+        try:
+            for vr, value in zip(vrs, values):
+                access[vr][1](value)
+        except (KeyError, TypeError):
+            super().set_real(vrs, values)
 
     def check_parameters(self):
         """Raise ValueError naming every parameter outside its physical range."""

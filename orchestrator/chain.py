@@ -4,7 +4,6 @@ A chain file is YAML; see blocks/chains/*.yaml and the README. Every problem is 
 UserError naming the file, the line and the entry.
 """
 import keyword
-import math
 import re
 from dataclasses import dataclass, field
 
@@ -144,7 +143,6 @@ def _numeric(expr, spec):
 
 def _parameter(path, node, name, spec_node):
     where = "parameters.%s" % name
-    line = node.line_of(name)
     require_mapping(path, spec_node, where, node, name)
     check_keys(path, spec_node, where, {"start", "unit", "description", "min", "max", "exclusive_min"},
                required=("start", "unit", "description"))

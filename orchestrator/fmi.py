@@ -42,6 +42,11 @@ class Instance:
         text = message.decode("utf-8", "replace") if message else ""
         self.messages.append("[%s] %s" % (STATUS.get(status, status), text))
 
+    @property
+    def alive(self):
+        """False once freed, or after fmi2Fatal."""
+        return self._alive
+
     def warnings(self):
         """Warnings and errors the FMU has logged so far."""
         return [m for m in self.messages if not m.startswith("[ok]")]
@@ -89,6 +94,15 @@ class Instance:
     def integer_buffers(self, names):
         vrs = (c_uint * len(names))(*[self.component.variables[n].vr for n in names])
         return vrs, (c_int * len(names))()
+
+    def raw_functions(self):
+        """(fmi2SetReal, fmi2DoStep, fmi2GetReal) as bare ctypes functions that return the status.
+
+        fmpy's wrappers cost a few microseconds per call; the master's step loop calls these
+        directly and checks the status itself.
+        """
+        dll = self.fmu.dll
+        return dll.fmi2SetReal, dll.fmi2DoStep, dll.fmi2GetReal
 
     def set_reals(self, vrs, values):
         self._call("fmi2SetReal", self.fmu.fmi2SetReal, self.fmu.component, vrs, len(vrs), values)

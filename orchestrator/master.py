@@ -140,7 +140,6 @@ class Master:
         summary = SummaryBuilder(s, self._slot_map)
         wall0 = time.perf_counter()
         t = s.start_time
-        step = 0
         failure = None
         try:
             try:
@@ -169,8 +168,8 @@ class Master:
     @staticmethod
     def _fast(plan):
         """A plan's FMI functions and buffers bound into one tuple, for the step loop."""
-        fmu = plan.instance.fmu
-        return (fmu.fmi2SetReal, fmu.fmi2DoStep, fmu.fmi2GetReal, fmu.component, plan.in_vrs, len(plan.in_vrs),
+        set_real, do_step, get_real = plan.instance.raw_functions()
+        return (set_real, do_step, get_real, plan.instance.fmu.component, plan.in_vrs, len(plan.in_vrs),
                 plan.in_values, plan.in_terms, plan.out_vrs, len(plan.out_vrs), plan.out_values, plan.out_slots)
 
     def _loop(self, plans, cur, prev, recorder, summary, wall0):
@@ -195,10 +194,16 @@ class Master:
                         if n_in:
                             for i, (slot, a, b) in enumerate(terms):
                                 in_values[i] = a * cur[slot] + b * prev[slot]
-                            set_real(comp, in_vrs, n_in, in_values)
-                        do_step(comp, t, h, 1)
+                            status = set_real(comp, in_vrs, n_in, in_values)
+                            if status > 1:
+                                raise FMICallException("fmi2SetReal", status)
+                        status = do_step(comp, t, h, 1)
+                        if status > 1:
+                            raise FMICallException("fmi2DoStep", status)
                         if n_out:
-                            get_real(comp, out_vrs, n_out, out_values)
+                            status = get_real(comp, out_vrs, n_out, out_values)
+                            if status > 1:
+                                raise FMICallException("fmi2GetReal", status)
                             for i, slot in enumerate(out_slots):
                                 prev[slot] = cur[slot]
                                 cur[slot] = out_values[i]
@@ -211,13 +216,19 @@ class Master:
                         if n_in:
                             for i, (slot, a, b) in enumerate(terms):
                                 in_values[i] = a * cur[slot] + b * prev[slot]
-                            set_real(comp, in_vrs, n_in, in_values)
+                            status = set_real(comp, in_vrs, n_in, in_values)
+                            if status > 1:
+                                raise FMICallException("fmi2SetReal", status)
                     for k, (_, do_step, _, comp, *_) in enumerate(fast):
-                        do_step(comp, t, h, 1)
+                        status = do_step(comp, t, h, 1)
+                        if status > 1:
+                            raise FMICallException("fmi2DoStep", status)
                     prev[:] = cur
                     for k, (_, _, get_real, comp, _, _, _, _, out_vrs, n_out, out_values, out_slots) in enumerate(fast):
                         if n_out:
-                            get_real(comp, out_vrs, n_out, out_values)
+                            status = get_real(comp, out_vrs, n_out, out_values)
+                            if status > 1:
+                                raise FMICallException("fmi2GetReal", status)
                             for i, slot in enumerate(out_slots):
                                 cur[slot] = out_values[i]
             except FMICallException as exc:
@@ -254,6 +265,8 @@ class Master:
         """Last values of every Real output in J (energies) and of every Integer output."""
         finals = {}
         for name, inst in self.instances.items():
+            if not inst.alive:   # after fmi2Fatal nothing may be asked of it
+                continue
             comp = self.system.components[name]
             reals = [v.name for v in comp.outputs() if v.type == "Real" and v.unit == "J"]
             ints = [v.name for v in comp.outputs() if v.type == "Integer"]

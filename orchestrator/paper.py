@@ -1,7 +1,6 @@
 """`orchestrator paper`: the paper's grid of runs, Figs 8-10 and Table 4, and a report."""
 import json
 import multiprocessing
-import sys
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
@@ -81,8 +80,10 @@ def run_grid(jobs, workers, log=print):
             results[i] = run_job(job)
             done(i, results[i])
     else:
+        # the slower 2-DoF runs first, so that no worker is left with a long run at the end
+        by_cost = sorted(range(len(jobs)), key=lambda i: jobs[i]["model"] != "2-DoF")
         with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-            futures = {pool.submit(run_job, job): i for i, job in enumerate(jobs)}
+            futures = {pool.submit(run_job, jobs[i]): i for i in by_cost}
             for future in as_completed(futures):
                 i = futures[future]
                 results[i] = future.result()
@@ -127,7 +128,7 @@ def plot_figures(results, out):
         paths.append(name)
 
     fig, ax = plt.subplots(figsize=(7, 4))
-    labels, width = [], 0.8 / (len(periods) * 2)
+    width = 0.8 / (len(periods) * 2)
     k = 0
     for T in periods:
         for model in MODELS:

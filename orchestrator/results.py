@@ -23,7 +23,6 @@ class CsvRecorder:
         by_comp = {}
         for comp, var in s.record_signals:
             by_comp.setdefault(comp, []).append(var)
-        order = []
         for comp, names in by_comp.items():
             variables = s.components[comp].variables
             reals = [n for n in names if variables[n].type == "Real"]

@@ -1,5 +1,4 @@
 """Bad input: one line naming the file and the place, exit code 2, before any FMU is loaded."""
-import re
 
 import numpy as np
 import pytest

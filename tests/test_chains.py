@@ -1,5 +1,4 @@
 """The robotic approach: equations of motion derived from chain files (issue: kinematic chains)."""
-import math
 import random
 
 import numpy as np
@@ -9,7 +8,7 @@ import sympy as sp
 from conftest import REPO, run_cli
 from helpers import simulate
 from orchestrator.chain import load_chain
-from orchestrator.derive import derive, generate_module, generated_module
+from orchestrator.derive import derive, generated_module
 from orchestrator.errors import UserError
 
 CHAINS = sorted((REPO / "blocks" / "chains").glob("*.yaml"))

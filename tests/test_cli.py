@@ -5,12 +5,10 @@ import math
 import subprocess
 import sys
 
-import numpy as np
 import pytest
 
 from conftest import REPO, run_cli
 from helpers import read_csv
-from wecphys.wave import wave_energy_density
 
 
 @pytest.mark.parametrize("system", sorted(p.name for p in (REPO / "systems").glob("*.yaml")))

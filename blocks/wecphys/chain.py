@@ -187,7 +187,6 @@ class ChainDynamics:
         Q = self.generalized_forces(u)
         n_sub = max(1, int(math.ceil(dt / self.max_substep - 1e-9)))
         h_sub = dt / n_sub
-        n = self.n
         for _ in range(n_sub):
             remaining = h_sub
             while remaining > 0.0:
