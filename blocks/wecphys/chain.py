@@ -22,6 +22,14 @@ def solve_linear(A, b):
         a10, a11 = A[1]
         det = a00 * a11 - a01 * a10
         return [(b[0] * a11 - a01 * b[1]) / det, (a00 * b[1] - a10 * b[0]) / det]
+    if n == 3:
+        (a, b_, c), (d, e, f), (g, h, i) = A
+        ei_fh, fg_di, dh_eg = e * i - f * h, f * g - d * i, d * h - e * g
+        det = a * ei_fh + b_ * fg_di + c * dh_eg
+        r0, r1, r2 = b
+        return [(r0 * ei_fh + b_ * (f * r2 - r1 * i) + c * (r1 * h - e * r2)) / det,
+                (a * (r1 * i - f * r2) + r0 * fg_di + c * (d * r2 - r1 * g)) / det,
+                (a * (e * r2 - r1 * h) + b_ * (r1 * g - d * r2) + r0 * dh_eg) / det]
     M = [list(row) + [b[i]] for i, row in enumerate(A)]
     for c in range(n):
         p = max(range(c, n), key=lambda r: abs(M[r][c]))
