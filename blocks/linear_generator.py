@@ -1,7 +1,7 @@
 """LinearGenerator FMU: a coil moving in a parabolic flux density (Faraday's law)."""
 from pythonfmu import DefaultExperiment
 from wec_fmi import CheckedSlave, hold_namespace
-from wecphys.generator import CoilCircuit
+from wecphys.generator import CoilCircuit, flux_density
 
 _NAMESPACE_REFERENCES = hold_namespace(globals())  # see wec_fmi.hold_namespace
 
@@ -51,7 +51,7 @@ class LinearGenerator(CheckedSlave):
         c = self.circuit
         self.i = c.i
         self.emf = c.emf(self.z, self.v)
-        self.B = c.force_factor(self.z) / (c.N * c.l)
+        self.B = flux_density(self.z, c.B0, c.a)
         self.F_pto = c.force(self.z)
         self.P = c.R_load * c.i * c.i
         self.E, self.E_coil, self.E_in = c.E_load, c.E_coil, c.E_input
