@@ -187,42 +187,31 @@ class Master:
             t = t0 + step * h
             k = 0
             try:
-                if gauss_seidel:
-                    # each FMU steps with the newest values of the FMUs before it
-                    for k, (set_real, do_step, get_real, comp, in_vrs, n_in, in_values, terms,
-                            out_vrs, n_out, out_values, out_slots) in enumerate(fast):
-                        if n_in:
-                            for i, (slot, a, b) in enumerate(terms):
-                                in_values[i] = a * cur[slot] + b * prev[slot]
-                            status = set_real(comp, in_vrs, n_in, in_values)
-                            if status > 1:
-                                raise FMICallException("fmi2SetReal", status)
-                        status = do_step(comp, t, h, 1)
+                # Gauss-Seidel: each FMU steps with the newest outputs of those before it.
+                # Jacobi: the outputs are read only once every FMU has stepped, so all step
+                # with the values at the start of the step.
+                for k, (set_real, do_step, get_real, comp, in_vrs, n_in, in_values, terms,
+                        out_vrs, n_out, out_values, out_slots) in enumerate(fast):
+                    if n_in:
+                        for i, (slot, a, b) in enumerate(terms):
+                            in_values[i] = a * cur[slot] + b * prev[slot]
+                        status = set_real(comp, in_vrs, n_in, in_values)
                         if status > 1:
-                            raise FMICallException("fmi2DoStep", status)
-                        if n_out:
-                            status = get_real(comp, out_vrs, n_out, out_values)
-                            if status > 1:
-                                raise FMICallException("fmi2GetReal", status)
-                            for i, slot in enumerate(out_slots):
-                                prev[slot] = cur[slot]
-                                cur[slot] = out_values[i]
-                            total = sum(out_values)
-                            if total - total != 0.0:  # NaN or Inf: stop before it reaches another FMU
-                                break
-                else:
-                    # every FMU steps with the values at the start of the step
-                    for k, (set_real, _, _, comp, in_vrs, n_in, in_values, terms, *_) in enumerate(fast):
-                        if n_in:
-                            for i, (slot, a, b) in enumerate(terms):
-                                in_values[i] = a * cur[slot] + b * prev[slot]
-                            status = set_real(comp, in_vrs, n_in, in_values)
-                            if status > 1:
-                                raise FMICallException("fmi2SetReal", status)
-                    for k, (_, do_step, _, comp, *_) in enumerate(fast):
-                        status = do_step(comp, t, h, 1)
+                            raise FMICallException("fmi2SetReal", status)
+                    status = do_step(comp, t, h, 1)
+                    if status > 1:
+                        raise FMICallException("fmi2DoStep", status)
+                    if gauss_seidel and n_out:
+                        status = get_real(comp, out_vrs, n_out, out_values)
                         if status > 1:
-                            raise FMICallException("fmi2DoStep", status)
+                            raise FMICallException("fmi2GetReal", status)
+                        for i, slot in enumerate(out_slots):
+                            prev[slot] = cur[slot]
+                            cur[slot] = out_values[i]
+                        total = sum(out_values)
+                        if total - total != 0.0:  # NaN or Inf: stop before it reaches another FMU
+                            break
+                if not gauss_seidel:
                     prev[:] = cur
                     for k, (_, _, get_real, comp, _, _, _, _, out_vrs, n_out, out_values, out_slots) in enumerate(fast):
                         if n_out:

@@ -65,6 +65,20 @@ def grid(out, heights, periods, stop_time, step_size, load_rule):
     return jobs
 
 
+def _worker_context():
+    """Workers forked from a clean server process that has loaded no FMU.
+
+    forkserver (POSIX) gives fast starts and workers that leave with os._exit, which spares them
+    the interpreter finalization with pythonfmu's libraries loaded (seen to corrupt the heap at
+    exit now and then); elsewhere spawn.
+    """
+    if "forkserver" in multiprocessing.get_all_start_methods():
+        context = multiprocessing.get_context("forkserver")
+        context.set_forkserver_preload(["orchestrator.master", "orchestrator.system"])
+        return context
+    return multiprocessing.get_context("spawn")
+
+
 def run_grid(jobs, workers, log=print):
     """Run the jobs, in `workers` processes (1: in this process); results in job order."""
     results = [None] * len(jobs)
@@ -82,7 +96,7 @@ def run_grid(jobs, workers, log=print):
     else:
         # the slower 2-DoF runs first, so that no worker is left with a long run at the end
         by_cost = sorted(range(len(jobs)), key=lambda i: jobs[i]["model"] != "2-DoF")
-        with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+        with ProcessPoolExecutor(max_workers=workers, mp_context=_worker_context()) as pool:
             futures = {pool.submit(run_job, jobs[i]): i for i in by_cost}
             for future in as_completed(futures):
                 i = futures[future]
