@@ -51,6 +51,17 @@ class ChainBuoy(CheckedSlave):
         self.dynamics.settle_accelerations([getattr(self, name) for name in self._inputs])
         self._publish()
 
+    def internal_state(self):
+        return {} if self.dynamics is None else self.dynamics.state()
+
+    def restore_internal_state(self, data):
+        if data:
+            if self.dynamics is None:
+                params = {p["name"]: getattr(self, p["name"]) for p in self.model.CHAIN["parameters"]}
+                self.dynamics = ChainDynamics(self.model, params, self.max_substep)
+            self.dynamics.restore(data)
+            self._publish()
+
     def _publish(self):
         d = self.dynamics
         for j, q, qd, qdd in zip(self.model.CHAIN["joints"], d.q, d.qd, d.qdd):

@@ -47,6 +47,16 @@ class LinearGenerator(CheckedSlave):
         self.circuit = CoilCircuit(self.N, self.l, self.R, self.L, self.R_load, self.B0, self.a, self.i0)
         self._publish()
 
+    def internal_state(self):
+        return {} if self.circuit is None else self.circuit.state()
+
+    def restore_internal_state(self, data):
+        if data:
+            if self.circuit is None:
+                self.circuit = CoilCircuit(self.N, self.l, self.R, self.L, self.R_load, self.B0, self.a, self.i0)
+            self.circuit.restore(data)
+            self._publish()
+
     def _publish(self):
         c = self.circuit
         self.i = c.i

@@ -41,6 +41,12 @@ class SineWave(CheckedSlave):
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self._start_time = start_time
 
+    def internal_state(self):
+        return {"start_time": self._start_time}
+
+    def restore_internal_state(self, data):
+        self._start_time = float(data["start_time"])
+
     def _update(self, t):
         self.F = wave.wave_force(t, self.amplitude, self.T, self.phase, self.t_ramp)
         self.tau = self.lever * self.F

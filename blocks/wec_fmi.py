@@ -2,10 +2,14 @@
 
 Bundled into every FMU next to its slave script; standard library and pythonfmu only.
 """
+import json
 from xml.etree.ElementTree import Element, SubElement
 
 from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
 from pythonfmu.enums import Fmi2Initial, Fmi2Status
+
+#: Tag of the FMU states these blocks write (JSON: format, model, variables, internal).
+STATE_FORMAT = "wec-fmu-state/1"
 
 # SI base-unit exponents (kg, m, s, A) of every unit the blocks use.
 BASE_UNITS = {
@@ -122,6 +126,62 @@ class CheckedSlave(Fmi2Slave):
         if problems:
             raise ValueError("%s: parameter out of its physical range: %s"
                              % (self.instance_name, "; ".join(problems)))
+
+    # -- FMU state (fmi2GetFMUstate / fmi2SetFMUstate / serialization) --------------------
+    # pythonfmu turns any exception in these into fmi2Fatal and releases the instance, so a
+    # state that does not fit is refused by logging an error and leaving the FMU as it is.
+
+    def internal_state(self):
+        """What the block keeps beyond its FMI variables, as JSON-able data (blocks override)."""
+        return {}
+
+    def restore_internal_state(self, data):
+        """Restore internal_state() data (blocks override)."""
+
+    def _get_fmu_state(self):
+        return {"format": STATE_FORMAT, "model": self.modelName,
+                "variables": {v.name: v.getter() for v in self.vars.values()},
+                "internal": self.internal_state()}
+
+    def _state_problem(self, state):
+        """Why `state` cannot be restored into this FMU, or None."""
+        if not isinstance(state, dict) or state.get("format") != STATE_FORMAT:
+            reason = state.get("reason") if isinstance(state, dict) and "reason" in state else "unknown format"
+            return "not a %s state (%s)" % (STATE_FORMAT, reason)
+        if state.get("model") != self.modelName:
+            return "the state is of FMU %r, this is %r" % (state.get("model"), self.modelName)
+        names = {v.name for v in self.vars.values()}
+        variables = state.get("variables")
+        if not isinstance(variables, dict) or set(variables) != names:
+            return "the state's variables do not match this FMU's"
+        if any(isinstance(x, bool) or not isinstance(x, (int, float)) for x in variables.values()):
+            return "the state holds a value that is not a number"
+        if not isinstance(state.get("internal"), dict):
+            return "the state has no internal part"
+        return None
+
+    def _set_fmu_state(self, state):
+        problem = self._state_problem(state)
+        if problem:
+            self.log("%s: FMU state refused, the FMU keeps its current state: %s" % (self.instance_name, problem),
+                     Fmi2Status.error)
+            return
+        by_name = {v.name: v for v in self.vars.values()}
+        for name, value in state["variables"].items():
+            if by_name[name].setter is not None:
+                by_name[name].setter(value)
+        self.restore_internal_state(state["internal"])
+
+    @staticmethod
+    def _fmu_state_to_bytes(state):
+        return json.dumps(state, sort_keys=True).encode("utf-8")
+
+    @staticmethod
+    def _fmu_state_from_bytes(data):
+        try:
+            return json.loads(bytes(data).decode("utf-8"))
+        except (UnicodeDecodeError, ValueError) as exc:
+            return {"format": "invalid", "reason": "the bytes are not a JSON state: %s" % exc}
 
     def refuse(self, message):
         """Log an error and raise, so the host gets fmi2Error with the reason in its log."""

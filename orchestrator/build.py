@@ -39,7 +39,8 @@ def _build_one(script, project_files, out_dir):
     if str(BLOCKS) not in sys.path:
         sys.path.insert(0, str(BLOCKS))
     fmu = FmuBuilder.build_FMU(script, dest=out_dir, project_files=[str(p) for p in project_files],
-                               needsExecutionTool="true", canHandleVariableCommunicationStepSize="true")
+                               needsExecutionTool="true", canHandleVariableCommunicationStepSize="true",
+                               canGetAndSetFMUstate="true", canSerializeFMUstate="true")
     problems = validate_fmu(str(fmu))
     if problems:
         raise RuntimeError("%s does not validate: %s" % (fmu, "; ".join(problems)))

@@ -190,6 +190,16 @@ def write_table(results, out):
     return table
 
 
+def _pitch_figures(result, m=250.0, k=10000.0):
+    """(final pitch, max m omega^2 / k) of a 2-DoF run as text, '-' for 1-DoF."""
+    from .report import column, read_results
+    if result["model"] != "2-DoF":
+        return "-", "-"
+    _, data = read_results(Path(result["run_dir"]) / "results.csv")
+    omega = column(data, "buoy.omega")
+    return "%.4g" % column(data, "buoy.theta")[-1], "%.3g" % (m * max(w * w for w in omega) / k)
+
+
 def write_report(results, out, table, figures, wall, workers):
     r0 = results[0]
     lines = ["# Reproduction of the paper's power-buoy results", "",
@@ -207,12 +217,17 @@ def write_report(results, out, table, figures, wall, workers):
     warnings = sorted({w for r in results for w in r["warnings"]})
     if warnings:
         lines += ["", "## Warnings from the FMUs", ""] + ["- " + w for w in warnings]
-    lines += ["", "## Runs", "", "| model | H [m] | T [s] | R_load [ohm] | mean power [W] | max abs z [m] | "
-              "stop contacts | wall [s] |", "|---|---|---|---|---|---|---|---|"]
+    lines += ["", "## Runs", "",
+              "The 2-DoF buoy turns (no pitch restoring moment): its pitch after the run and the largest "
+              "centrifugal softening m omega^2 / k are listed; at 1 the spring no longer holds the buoy and "
+              "it runs to its stop.", "",
+              "| model | H [m] | T [s] | R_load [ohm] | mean power [W] | max abs z [m] | stop contacts | "
+              "final pitch [rad] | max m omega^2 / k | wall [s] |", "|---|---|---|---|---|---|---|---|---|---|"]
     for r in sorted(results, key=lambda r: (r["H"], r["T"], r["model"])):
-        lines.append("| %s | %g | %g | %.5g | %.5g | %.4g | %d | %.1f |" % (
+        pitch = _pitch_figures(r)
+        lines.append("| %s | %g | %g | %.5g | %.5g | %.4g | %d | %s | %s | %.1f |" % (
             r["model"], r["H"], r["T"], r["R_load"], r["mean_power_W"], r["max_abs_displacement_m"],
-            r.get("stop_contacts", 0), r["wall_time_s"]))
+            r.get("stop_contacts", 0), pitch[0], pitch[1], r["wall_time_s"]))
     lines += ["", "Each run's signals are in runs/<run>/results.csv and its summary in runs/<run>/summary.json."]
     (Path(out) / "report.md").write_text("\n".join(lines) + "\n")
 

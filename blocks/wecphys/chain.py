@@ -79,6 +79,22 @@ class ChainDynamics:
                 self.qd[i] = 0.0
                 self.held[i] = 1 if self.q[i] > 0 else -1
 
+    # -- state as plain data (FMU states) ---------------------------------------------
+    def state(self):
+        return {"q": list(self.q), "qd": list(self.qd), "qdd": list(self.qdd),
+                "held": sorted([j, s] for j, s in self.held.items()), "stop_hits": self.stop_hits,
+                "stop_loss": self.stop_loss, "work": list(self.work), "damping_loss": self.damping_loss}
+
+    def restore(self, data):
+        self.q = [float(x) for x in data["q"]]
+        self.qd = [float(x) for x in data["qd"]]
+        self.qdd = [float(x) for x in data["qdd"]]
+        self.held = {int(j): int(s) for j, s in data["held"]}
+        self.stop_hits = int(data["stop_hits"])
+        self.stop_loss = float(data["stop_loss"])
+        self.work = [float(x) for x in data["work"]]
+        self.damping_loss = float(data["damping_loss"])
+
     # -- energies --------------------------------------------------------------
     def kinetic_energy(self, q=None, qd=None):
         """T = q'^T D(q) q' / 2 [J]."""

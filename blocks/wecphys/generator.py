@@ -44,6 +44,14 @@ class CoilCircuit:
         self.E_coil = 0.0   # J, energy dissipated in the coil resistance
         self.E_input = 0.0  # J, work of the emf on the circuit, integral of emf i dt
 
+    def state(self):
+        """The circuit's state as plain data (for FMU states)."""
+        return {"i": self.i, "E_load": self.E_load, "E_coil": self.E_coil, "E_input": self.E_input}
+
+    def restore(self, data):
+        self.i, self.E_load = float(data["i"]), float(data["E_load"])
+        self.E_coil, self.E_input = float(data["E_coil"]), float(data["E_input"])
+
     def force_factor(self, z):
         """N B(z) l [N/A = V s/m]: emf per unit speed and force per unit current."""
         return self.N * flux_density(z, self.B0, self.a) * self.l
