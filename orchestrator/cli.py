@@ -1,6 +1,7 @@
 """The `orchestrator` command: build, validate, run, derive, paper."""
 import argparse
 import sys
+from pathlib import Path
 
 from .errors import RunError, UserError
 
@@ -36,6 +37,8 @@ def format_summary(result, out_dir):
     lines = ["%s: %s at t = %g s, %d steps in %.2f s wall (%s steps/s)"
              % (result["system"], "complete" if result["complete"] else "INCOMPLETE", result["stopped_at_s"],
                 result["macro_steps"], result["wall_time_s"], result["steps_per_second"])]
+    if "resumed_at_s" in result:
+        lines.append("  resumed from the checkpoint at t = %g s" % result["resumed_at_s"])
     if "mean_power_W" in result:
         lines.append("  mean power %.4g W over [%g, %g] s" % (result["mean_power_W"], *result["power_window_s"]))
     if "max_abs_displacement_m" in result:
@@ -47,13 +50,33 @@ def format_summary(result, out_dir):
 
 
 def cmd_run(args):
+    from . import checkpoint
     from .master import run_system
     from .system import load_system
+    resume = None
+    if args.resume:
+        if args.system or args.set or args.stop_time or args.step_size or args.algorithm or args.out:
+            raise UserError("--resume", 0, "", "give only --resume DIR (and --checkpoint-every, --quiet): the "
+                            "system, its options and the output folder are those of the checkpoint")
+        resume = checkpoint.read(args.resume)
+        prov = resume[0]["provenance"]
+        args.system, args.set, args.out = prov["system"], prov["overrides"], args.resume
+        args.stop_time, args.step_size = prov["stop_time"], prov["step_size"]
+        args.algorithm, args.input_approximation = prov["algorithm"], prov["input_approximation"]
+        args.checkpoint_every = args.checkpoint_every or prov["checkpoint_every"]
+    elif not args.system:
+        raise UserError("orchestrator run", 0, "", "give a system file (or --resume DIR)")
+    if args.checkpoint_every is not None and not args.checkpoint_every > 0:
+        raise UserError("--checkpoint-every", 0, "", "the interval %g s must be > 0" % args.checkpoint_every)
     s = load_system(args.system, args.set or (), args.stop_time, args.step_size, args.algorithm,
                     args.input_approximation)
     out = args.out or "results/%s" % s.name
+    provenance = {"system": str(Path(args.system).resolve()), "overrides": list(args.set or ()),
+                  "stop_time": args.stop_time, "step_size": args.step_size, "algorithm": args.algorithm,
+                  "input_approximation": args.input_approximation, "checkpoint_every": args.checkpoint_every}
     try:
-        result = run_system(s, out, progress=None if args.quiet else _progress, log=_warn)
+        result = run_system(s, out, progress=None if args.quiet else _progress, log=_warn,
+                            checkpoint_every=args.checkpoint_every, provenance=provenance, resume=resume)
     except RunError as exc:
         print("%s: run stopped: %s" % (args.system, exc), file=sys.stderr)
         print("  rows recorded so far are kept in %s/results.csv (marked incomplete)" % out, file=sys.stderr)
@@ -90,7 +113,7 @@ def parser():
     for name, func, help_ in (("run", cmd_run, "run a system file"),
                               ("validate", cmd_validate, "check a system file and its FMUs without running")):
         r = sub.add_parser(name, help=help_)
-        r.add_argument("system", help="system YAML file")
+        r.add_argument("system", nargs="?" if name == "run" else None, help="system YAML file")
         r.add_argument("--set", action="append", metavar="COMP.VAR=VALUE", help="override a start value (SI units)")
         r.add_argument("--stop-time", type=float, metavar="S", help="stop time [s]")
         r.add_argument("--step-size", type=float, metavar="H", help="communication step [s]")
@@ -100,6 +123,9 @@ def parser():
         if name == "run":
             r.add_argument("--out", metavar="DIR", help="output folder (default results/<system name>)")
             r.add_argument("--quiet", action="store_true", help="no progress lines")
+            r.add_argument("--checkpoint-every", type=float, metavar="S",
+                           help="write DIR/checkpoint.json every S seconds of simulated time")
+            r.add_argument("--resume", metavar="DIR", help="continue the checkpointed run in DIR")
         r.set_defaults(func=func)
 
     d = sub.add_parser("derive", help="print a chain's transforms, Jacobians, D, C, V and equations of motion")

@@ -95,6 +95,26 @@ class Instance:
         vrs = (c_uint * len(names))(*[self.component.variables[n].vr for n in names])
         return vrs, (c_int * len(names))()
 
+    def get_state(self):
+        """The FMU's serialized state (fmi2GetFMUstate + fmi2SerializeFMUstate)."""
+        state = self._call("fmi2GetFMUstate", self.fmu.getFMUstate)
+        try:
+            return bytes(self._call("fmi2SerializeFMUstate", self.fmu.serializeFMUstate, state))
+        finally:
+            self._call("fmi2FreeFMUstate", self.fmu.freeFMUstate, state)
+
+    def set_state(self, blob):
+        """Restore a serialized state; FmuFailure if the FMU refuses it (it then keeps its state)."""
+        before = len(self.messages)
+        state = self._call("fmi2DeSerializeFMUstate", self.fmu.deSerializeFMUstate, blob)
+        try:
+            self._call("fmi2SetFMUstate", self.fmu.setFMUstate, state)
+        finally:
+            self._call("fmi2FreeFMUstate", self.fmu.freeFMUstate, state)
+        refused = [m for m in self.messages[before:] if "state refused" in m]
+        if refused:
+            raise FmuFailure(self.name, "fmi2SetFMUstate", 3, refused)
+
     def raw_functions(self):
         """(fmi2SetReal, fmi2DoStep, fmi2GetReal) as bare ctypes functions that return the status.
 

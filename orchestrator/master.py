@@ -13,6 +13,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from . import checkpoint
 from .errors import RunError, UserError
 from fmpy.fmi1 import FMICallException
 
@@ -54,11 +55,19 @@ def _weights(approximation, source_first):
 class Master:
     """Runs one System; results stream to out_dir/results.csv."""
 
-    def __init__(self, system, out_dir, progress=None, log=print):
+    def __init__(self, system, out_dir, progress=None, log=print, checkpoint_every=None, provenance=None,
+                 resume=None):
+        """checkpoint_every: simulated seconds between checkpoints (None: none); provenance: how the
+        system was loaded (file, overrides, options), stored in checkpoints; resume: (data, states)
+        of checkpoint.read() to continue from."""
         self.system = system
         self.out_dir = Path(out_dir)
         self.progress = progress
         self.log = log
+        self.checkpoint_steps = (max(1, int(round(checkpoint_every / system.step_size)))
+                                 if checkpoint_every else None)
+        self.provenance = provenance or {}
+        self.resume = resume
         self.order = execution_order(system)
         self.instances = {}
         self.warnings = []
@@ -141,25 +150,34 @@ class Master:
         wall0 = time.perf_counter()
         t = s.start_time
         failure = None
+        first_step, next_record, wall_before = 0, None, 0.0
         try:
             try:
                 self._initialize(plans, cur)
             except FmuFailure as exc:
                 raise UserError(s.path, 0, "initialization", str(exc)) from None
             prev[:] = cur
-            recorder.open(self.instances)
-            recorder.record(t)
-            summary.sample(t, cur)
-            failure = self._loop(plans, cur, prev, recorder, summary, wall0)
+            if self.resume is None:
+                recorder.open(self.instances)
+                recorder.record(t)
+                summary.sample(t, cur)
+            else:
+                first_step, next_record, wall_before = self._restore(cur, prev, recorder, summary)
+            self._wall_before = wall_before
+            failure = self._loop(plans, cur, prev, recorder, summary, wall0, first_step, next_record)
         finally:
             t_end = recorder.last_time
-            wall = time.perf_counter() - wall0
+            wall = time.perf_counter() - wall0 + wall_before
             finals = self._final_values() if self.instances else {}
             recorder.close(incomplete=failure)
             for inst in self.instances.values():
                 inst.close()
         result = summary.finish(finals, wall, t_end, failure)
         result["warnings"] = self.warnings
+        if self.resume is not None:
+            result["resumed_at_s"] = self.resume[0]["time"]
+        if failure is None:
+            checkpoint.remove(self.out_dir)
         (self.out_dir / "summary.json").write_text(json.dumps(result, indent=2) + "\n")
         if failure:
             raise RunError(failure)
@@ -172,8 +190,34 @@ class Master:
         return (set_real, do_step, get_real, plan.instance.fmu.component, plan.in_vrs, len(plan.in_vrs),
                 plan.in_values, plan.in_terms, plan.out_vrs, len(plan.out_vrs), plan.out_values, plan.out_slots)
 
-    def _loop(self, plans, cur, prev, recorder, summary, wall0):
-        """Step to the stop time; returns None, or why the run stopped early."""
+    def _checkpoint(self, step, next_record, cur, prev, recorder, summary, wall):
+        s = self.system
+        states = {name: inst.get_state() for name, inst in self.instances.items()}
+        data = {"provenance": self.provenance, "step": step, "time": s.start_time + step * s.step_size,
+                "next_record": next_record, "cur": cur, "prev": prev, "summary": summary.state(),
+                "csv_offset": recorder.position(), "csv_last_time": recorder.last_time, "wall_time_s": wall,
+                "fmu_digests": {n: checkpoint.fmu_digest(c.fmu) for n, c in s.components.items()},
+                "warnings": self.warnings}
+        checkpoint.write(self.out_dir, data, states)
+
+    def _restore(self, cur, prev, recorder, summary):
+        """Put the FMUs and the master back to a checkpoint; returns (step, next_record, wall so far)."""
+        data, states = self.resume
+        checkpoint.check_fmus(self.out_dir, data, self.system)
+        for name, inst in self.instances.items():
+            try:
+                inst.set_state(states[name])
+            except (FmuFailure, KeyError) as exc:
+                raise UserError(self.out_dir / checkpoint.FILE, 0, "fmu_states.%s" % name,
+                                "the state cannot be restored: %s" % exc) from None
+        cur[:], prev[:] = data["cur"], data["prev"]
+        summary.restore(data["summary"])
+        self.warnings = list(data["warnings"])
+        recorder.open(self.instances, resume_at=(data["csv_offset"], data["csv_last_time"]))
+        return data["step"], data["next_record"], data["wall_time_s"]
+
+    def _loop(self, plans, cur, prev, recorder, summary, wall0, first_step=0, next_record=None):
+        """Step from first_step to the stop time; returns None, or why the run stopped early."""
         s = self.system
         h, t0, n = s.step_size, s.start_time, s.steps
         every = max(1, int(round(s.record_interval / h)))
@@ -181,9 +225,10 @@ class Master:
         fast = [self._fast(plan) for plan in ordered]
         gauss_seidel = s.algorithm == "gauss-seidel"
         sample = summary.sample if summary.active else None
-        next_record = every
+        next_record = next_record or every
+        next_checkpoint = self.checkpoint_steps and (first_step // self.checkpoint_steps + 1) * self.checkpoint_steps
         next_report = time.perf_counter() + 2.0
-        for step in range(n):
+        for step in range(first_step, n):
             t = t0 + step * h
             k = 0
             try:
@@ -240,6 +285,10 @@ class Master:
                     if now >= next_report:
                         self.progress(t_next, s.start_time, s.stop_time, now - wall0)
                         next_report = now + 2.0
+            if next_checkpoint and step + 1 == next_checkpoint and step + 1 < n:
+                next_checkpoint += self.checkpoint_steps
+                self._checkpoint(step + 1, next_record, cur, prev, recorder, summary,
+                                 time.perf_counter() - wall0 + self._wall_before)
         return None
 
     def _nonfinite(self, recorder, cur, t):
@@ -273,6 +322,8 @@ class Master:
         return finals
 
 
-def run_system(system, out_dir, progress=None, log=print):
-    """Run a checked System; returns the summary dict (raises RunError if it stopped early)."""
-    return Master(system, out_dir, progress, log).run()
+def run_system(system, out_dir, progress=None, log=print, **options):
+    """Run a checked System; returns the summary dict (raises RunError if it stopped early).
+
+    options: checkpoint_every, provenance, resume (see Master)."""
+    return Master(system, out_dir, progress, log, **options).run()

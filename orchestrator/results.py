@@ -17,7 +17,24 @@ class CsvRecorder:
         self._file = None
         self._reads = []
 
-    def open(self, instances):
+    def open(self, instances, resume_at=None):
+        """Prepare the reads and the file; resume_at=(byte offset, time) continues a checkpointed file."""
+        self._prepare(instances)
+        if resume_at is None:
+            self._file = open(self.path, "w", buffering=1 << 16)
+            self._file.write(",".join(self._columns) + "\n")
+        else:
+            offset, self.last_time = resume_at
+            self._file = open(self.path, "r+", buffering=1 << 16)
+            self._file.seek(offset)
+            self._file.truncate()
+
+    def position(self):
+        """Byte offset of the end of what is written (flushed)."""
+        self._file.flush()
+        return self._file.tell()
+
+    def _prepare(self, instances):
         s = self.system
         columns = ["time [s]"]
         by_comp = {}
@@ -36,8 +53,7 @@ class CsvRecorder:
                 vrs, vals = inst.integer_buffers(ints)
                 self._reads.append((inst.get_integers, vrs, vals, ["%s.%s" % (comp, n) for n in ints]))
                 columns += [header_name(comp, variables[n]) for n in ints]
-        self._file = open(self.path, "w", buffering=1 << 16)
-        self._file.write(",".join(columns) + "\n")
+        self._columns = columns
 
     def record(self, t):
         """Write the row at time t; returns (signal, value) of a non-finite value, else None."""
@@ -103,6 +119,16 @@ class SummaryBuilder:
             if self._last is not None:
                 self._integral += 0.5 * (p + self._last[1]) * (t - self._last[0])
             self._last = (t, p)
+
+    _STATE = ("max_abs_z", "_last", "_integral", "_e_start", "_e_end", "_t_start", "_t_end")
+
+    def state(self):
+        return {k: getattr(self, k) for k in self._STATE}
+
+    def restore(self, data):
+        for k in self._STATE:
+            value = data[k]
+            setattr(self, k, tuple(value) if k == "_last" and value is not None else value)
 
     def finish(self, finals, wall, t_end, failure):
         s = self.system
