@@ -14,6 +14,7 @@ $(STAMP): pyproject.toml
 
 build: $(STAMP)
 	$(BIN)/orchestrator build
+	$(BIN)/orchestrator build --fmi 3
 
 run: build
 	$(BIN)/orchestrator paper --out results/paper

@@ -1,6 +1,5 @@
 """LinearGenerator FMU: a coil moving in a parabolic flux density (Faraday's law)."""
-from pythonfmu import DefaultExperiment
-from wec_fmi import CheckedSlave, hold_namespace
+from wec_fmi import CheckedSlave, DefaultExperiment, hold_namespace
 from wecphys.generator import CoilCircuit, flux_density
 
 _NAMESPACE_REFERENCES = hold_namespace(globals())  # see wec_fmi.hold_namespace

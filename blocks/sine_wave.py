@@ -1,6 +1,5 @@
 """SineWave FMU: the paper's regular-wave excitation force (eq. 16) and torque."""
-from pythonfmu import DefaultExperiment
-from wec_fmi import CheckedSlave, hold_namespace
+from wec_fmi import CheckedSlave, DefaultExperiment, hold_namespace
 from wecphys import wave
 
 _NAMESPACE_REFERENCES = hold_namespace(globals())  # see wec_fmi.hold_namespace

@@ -1,4 +1,5 @@
 """`orchestrator build`: the block FMUs, and one buoy FMU per chain file."""
+import re
 import shutil
 import sys
 import time
@@ -11,7 +12,7 @@ REPO = Path(__file__).resolve().parent.parent
 BLOCKS = REPO / "blocks"
 CHAINS = BLOCKS / "chains"
 #: Files every FMU carries in resources/ beside its slave script (pythonfmu itself is added by pythonfmu).
-SHARED_FILES = [BLOCKS / "wec_fmi.py", BLOCKS / "wecphys"]
+SHARED_FILES = [BLOCKS / "wec_common.py", BLOCKS / "wec_fmi.py", BLOCKS / "wecphys"]
 #: Slave scripts of the blocks that are not chains: script -> extra project files.
 FIXED_BLOCKS = {BLOCKS / "sine_wave.py": [], BLOCKS / "linear_generator.py": []}
 
@@ -32,19 +33,58 @@ def default_chains():
     return sorted(CHAINS.glob("*.yaml"))
 
 
-def _build_one(script, project_files, out_dir):
-    from pythonfmu import FmuBuilder
+def _build_one(script, project_files, out_dir, fmi=2):
     from fmpy.validation import validate_fmu
-
-    if str(BLOCKS) not in sys.path:
-        sys.path.insert(0, str(BLOCKS))
+    if fmi == 3:
+        from pythonfmu3 import FmuBuilder
+        options = {"canGetAndSetFMUState": "true", "canSerializeFMUState": "true"}
+    else:
+        from pythonfmu import FmuBuilder
+        options = {"canGetAndSetFMUstate": "true", "canSerializeFMUstate": "true"}
+    for folder in (BLOCKS, Path(script).parent):
+        if str(folder) not in sys.path:
+            sys.path.insert(0, str(folder))
     fmu = FmuBuilder.build_FMU(script, dest=out_dir, project_files=[str(p) for p in project_files],
-                               needsExecutionTool="true", canHandleVariableCommunicationStepSize="true",
-                               canGetAndSetFMUstate="true", canSerializeFMUstate="true")
+                               needsExecutionTool="true", canHandleVariableCommunicationStepSize="true", **options)
     problems = validate_fmu(str(fmu))
     if problems:
         raise RuntimeError("%s does not validate: %s" % (fmu, "; ".join(problems)))
     return Path(fmu)
+
+
+def _fmi3_source(text, slave=False):
+    """A script's text for the FMI 3.0 build: the FMI 3.0 side imported in place of FMI 2.0's.
+
+    pythonfmu3 (builder and binary) find the slave class by a line `class X(... Fmi3Slave ...)`,
+    so a slave script names Fmi3Slave among its bases (CheckedSlave derives from it already).
+    """
+    text = (text.replace("from wec_fmi import", "from wec_fmi3 import")
+                .replace("from chain_buoy import", "from chain_buoy_fmi3 import"))
+    if slave:
+        text = re.sub(r"^class (\w+)\(([^)]*)\):", r"class \1(\2, Fmi3Slave):", text, count=1, flags=re.M)
+        text = re.sub(r"^(from |import )", r"from pythonfmu3 import Fmi3Slave\n\1", text, count=1, flags=re.M)
+    return text
+
+
+def _fmi3_stage(script, extra, stage_root):
+    """Copy a block's script and extra files for the FMI 3.0 build, under module names of their own
+    (an FMI 2.0 and an FMI 3.0 FMU of one block can then share a process)."""
+    stage = stage_root / "stage-fmi3" / Path(script).stem
+    if stage.exists():
+        shutil.rmtree(stage)
+    stage.mkdir(parents=True)
+    target = stage / (Path(script).stem + "_fmi3.py")
+    target.write_text(_fmi3_source(Path(script).read_text(), slave=True))
+    files = []
+    for f in extra:
+        f = Path(f)
+        if f.name == "chain_buoy.py":
+            copy = stage / "chain_buoy_fmi3.py"
+            copy.write_text(_fmi3_source(f.read_text()))
+            files.append(copy)
+        else:
+            files.append(f)
+    return target, files
 
 
 def stage_chain(chain_path, stage_root):
@@ -68,8 +108,8 @@ def stage_chain(chain_path, stage_root):
     return spec.name, script, [stage / (module + ".py"), BLOCKS / "chain_buoy.py"], derived_now
 
 
-def build(chains=None, out_dir="fmus", build_dir=None, log=print):
-    """Build SineWave, LinearGenerator and a buoy FMU per chain file into out_dir."""
+def build(chains=None, out_dir="fmus", build_dir=None, log=print, fmi=2):
+    """Build SineWave, LinearGenerator and a buoy FMU per chain file into out_dir (FMI 2.0 or 3.0)."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     build_dir = Path(build_dir) if build_dir else REPO / "build"
@@ -77,20 +117,20 @@ def build(chains=None, out_dir="fmus", build_dir=None, log=print):
     for c in chains:
         if not c.exists():
             raise UserError(c, 0, "", "chain file not found")
-    built = []
-    staged = []
+    jobs = [(script, extra, None) for script, extra in FIXED_BLOCKS.items()]
     for c in chains:   # every chain is validated (and derived) before any FMU is written
         t0 = time.perf_counter()
-        staged.append(stage_chain(c, build_dir) + (time.perf_counter() - t0,))
-    for script, extra in FIXED_BLOCKS.items():
+        name, script, extra, derived_now = stage_chain(c, build_dir)
+        jobs.append((script, extra, "%s in %.2f s" % ("derived" if derived_now else "derivation cached",
+                                                      time.perf_counter() - t0)))
+    shared = SHARED_FILES if fmi == 2 else [BLOCKS / "wec_common.py", BLOCKS / "wec_fmi3.py", BLOCKS / "wecphys"]
+    built = []
+    for script, extra, derivation in jobs:
         t0 = time.perf_counter()
-        fmu = _build_one(script, SHARED_FILES + extra, out_dir)
-        log("built %s (%.1f s)" % (fmu, time.perf_counter() - t0))
-        built.append(fmu)
-    for name, script, extra, derived_now, derive_time in staged:
-        t0 = time.perf_counter()
-        fmu = _build_one(script, SHARED_FILES + extra, out_dir)
-        log("built %s from its chain (%s in %.2f s; FMU %.1f s)"
-            % (fmu, "derived" if derived_now else "derivation cached", derive_time, time.perf_counter() - t0))
+        if fmi == 3:
+            script, extra = _fmi3_stage(script, extra, build_dir)
+        fmu = _build_one(script, shared + list(extra), out_dir, fmi)
+        log("built %s (FMI %d.0%s, %.1f s)" % (fmu, fmi, "; chain " + derivation if derivation else "",
+                                               time.perf_counter() - t0))
         built.append(fmu)
     return built

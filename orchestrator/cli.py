@@ -20,7 +20,7 @@ def _warn(msg):
 
 def cmd_build(args):
     from .build import build
-    build(args.chains or None, args.out)
+    build(args.chains or None, args.out or ("fmus" if args.fmi == 2 else "fmus/fmi3"), fmi=args.fmi)
     return 0
 
 
@@ -107,7 +107,8 @@ def parser():
 
     b = sub.add_parser("build", help="build fmus/*.fmu (blocks, and a buoy FMU per chain file)")
     b.add_argument("chains", nargs="*", help="chain files (default: blocks/chains/*.yaml)")
-    b.add_argument("--out", default="fmus", help="output folder (default fmus)")
+    b.add_argument("--out", help="output folder (default fmus, or fmus/fmi3 with --fmi 3)")
+    b.add_argument("--fmi", type=int, choices=(2, 3), default=2, help="FMI version (default 2)")
     b.set_defaults(func=cmd_build)
 
     for name, func, help_ in (("run", cmd_run, "run a system file"),

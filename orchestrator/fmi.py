@@ -1,4 +1,4 @@
-"""FMI 2.0 co-simulation calls on one FMU instance (fmpy underneath), with its log kept."""
+"""FMI 2.0 and 3.0 co-simulation calls on one FMU instance (fmpy underneath), with its log kept."""
 import shutil
 from ctypes import c_double, c_int, c_uint
 
@@ -146,3 +146,90 @@ class Instance:
                     pass
             self._alive = False
         shutil.rmtree(self.unzip_dir, ignore_errors=True)
+
+
+class Instance3(Instance):
+    """The same operations on an FMI 3.0 co-simulation FMU."""
+
+    def __init__(self, component, start_time, stop_time):
+        from fmpy.fmi3 import FMU3Slave
+        self.name = component.name
+        self.component = component
+        self.messages = []
+        self._times = (start_time, stop_time)
+        md = component.model_description
+        self.unzip_dir = extract(str(component.fmu))
+        self.fmu = FMU3Slave(guid=md.guid, unzipDirectory=self.unzip_dir,
+                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName=component.name)
+        self._alive = False
+        self._call("fmi3InstantiateCoSimulation", self.fmu.instantiate, loggingOn=True, logMessage=self._log3)
+        self._alive = True
+        from ctypes import byref
+        from fmpy.fmi3 import fmi3Boolean, fmi3Float64
+        self._flags = [fmi3Boolean(), fmi3Boolean(), fmi3Boolean(), fmi3Float64()]
+        self._flag_refs = [byref(f) for f in self._flags]
+
+    def _log3(self, env, status, category, message):
+        self._log(env, None, status, category, message)
+
+    def set_start_values(self, values):
+        for name, value in values.items():
+            var = self.component.variables[name]
+            if var.type == "Real":
+                self._call("fmi3SetFloat64", self.fmu.setFloat64, [var.vr], [float(value)])
+            elif var.type == "Integer":
+                self._call("fmi3SetInt32", self.fmu.setInt32, [var.vr], [int(value)])
+            elif var.type == "Boolean":
+                self._call("fmi3SetBoolean", self.fmu.setBoolean, [var.vr], [bool(value)])
+
+    def enter_initialization(self):
+        self._call("fmi3EnterInitializationMode", self.fmu.enterInitializationMode,
+                   startTime=self._times[0], stopTime=self._times[1])
+
+    def exit_initialization(self):
+        self._call("fmi3ExitInitializationMode", self.fmu.exitInitializationMode)
+
+    def set_reals(self, vrs, values):
+        self._call("fmi3SetFloat64", self.fmu.fmi3SetFloat64, self.fmu.component, vrs, len(vrs), values, len(values))
+
+    def get_reals(self, vrs, values):
+        self._call("fmi3GetFloat64", self.fmu.fmi3GetFloat64, self.fmu.component, vrs, len(vrs), values, len(values))
+
+    def get_integers(self, vrs, values):
+        self._call("fmi3GetInt32", self.fmu.fmi3GetInt32, self.fmu.component, vrs, len(vrs), values, len(values))
+
+    def do_step(self, t, h):
+        self._call("fmi3DoStep", self.fmu.fmi3DoStep, self.fmu.component, t, h, True, *self._flag_refs)
+
+    def raw_functions(self):
+        """FMI 3.0's calls behind the FMI 2.0 signatures the step loop uses."""
+        dll, refs = self.fmu.dll, self._flag_refs
+        set_f, step, get_f = dll.fmi3SetFloat64, dll.fmi3DoStep, dll.fmi3GetFloat64
+        return (lambda c, vrs, n, values: set_f(c, vrs, n, values, n),
+                lambda c, t, h, flag: step(c, t, h, flag, *refs),
+                lambda c, vrs, n, values: get_f(c, vrs, n, values, n))
+
+    def get_state(self):
+        state = self._call("fmi3GetFMUState", self.fmu.getFMUState)
+        try:
+            return bytes(self._call("fmi3SerializeFMUState", self.fmu.serializeFMUState, state))
+        finally:
+            self._call("fmi3FreeFMUState", self.fmu.freeFMUState, state)
+
+    def set_state(self, blob):
+        before = len(self.messages)
+        state = self._call("fmi3DeserializeFMUState", self.fmu.deserializeFMUState, blob)
+        try:
+            self._call("fmi3SetFMUState", self.fmu.setFMUState, state)
+        finally:
+            self._call("fmi3FreeFMUState", self.fmu.freeFMUState, state)
+        refused = [m for m in self.messages[before:] if "state refused" in m]
+        if refused:
+            raise FmuFailure(self.name, "fmi3SetFMUState", 3, refused)
+
+
+def open_instance(component, start_time, stop_time):
+    """An Instance for the FMU's FMI version (2.0 or 3.0)."""
+    if str(component.model_description.fmiVersion).startswith("3"):
+        return Instance3(component, start_time, stop_time)
+    return Instance(component, start_time, stop_time)

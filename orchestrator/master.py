@@ -17,7 +17,7 @@ from . import checkpoint
 from .errors import RunError, UserError
 from fmpy.fmi1 import FMICallException
 
-from .fmi import FmuFailure, Instance
+from .fmi import FmuFailure, open_instance
 from .results import CsvRecorder, SummaryBuilder
 
 
@@ -37,7 +37,7 @@ def execution_order(system):
 @dataclass
 class _Plan:
     """Per component: where its inputs come from and which outputs are read every step."""
-    instance: Instance
+    instance: object    # fmi.Instance or fmi.Instance3
     in_vrs: object
     in_values: object
     in_terms: list      # (slot, weight of current value, weight of previous value)
@@ -107,7 +107,7 @@ class Master:
     def _initialize(self, plans, cur):
         s = self.system
         for name in self.order:
-            inst = Instance(s.components[name], s.start_time, s.stop_time)
+            inst = open_instance(s.components[name], s.start_time, s.stop_time)
             self.instances[name] = inst
             inst.set_start_values(s.components[name].start)
             inst.enter_initialization()

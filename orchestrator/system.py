@@ -70,6 +70,9 @@ class System:
 
 
 _model_descriptions = {}
+#: FMI 3.0 types under the FMI 2.0 names the master uses
+_TYPES = {"Float64": "Real", "Float32": "Real", "Int32": "Integer", "Int64": "Integer", "UInt64": "Integer",
+          "Int8": "Integer", "Int16": "Integer", "UInt8": "Integer", "UInt16": "Integer", "UInt32": "Integer"}
 
 
 def read_fmu_variables(path):
@@ -78,7 +81,7 @@ def read_fmu_variables(path):
     key = (str(path), Path(path).stat().st_mtime)
     if key not in _model_descriptions:
         md = read_model_description(str(path), validate=False)
-        variables = {v.name: Variable(v.name, v.valueReference, v.type, v.causality, v.variability,
+        variables = {v.name: Variable(v.name, v.valueReference, _TYPES.get(v.type, v.type), v.causality, v.variability,
                                       v.unit or (v.declaredType.unit if v.declaredType else None) or "1",
                                       v.description or "", v.start) for v in md.modelVariables}
         _model_descriptions[key] = (md, variables)

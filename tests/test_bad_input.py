@@ -70,6 +70,7 @@ def test_no_fmu_is_loaded_before_the_checks(write_system, monkeypatch):
     from orchestrator.errors import UserError
     from orchestrator.system import load_system
     monkeypatch.setattr(fmi, "Instance", None)
+    monkeypatch.setattr(fmi, "Instance3", None)
     path = write_system(GOOD.replace("to: generator.z", "to: generator.P"))
     with pytest.raises(UserError):
         load_system(path)
@@ -122,7 +123,7 @@ def faulty_fmu(tmp_path_factory):
     script.write_text(FAULTY)
     import sys
     sys.path.insert(0, str(BLOCKS))
-    return FmuBuilder.build_FMU(script, dest=d, project_files=[str(BLOCKS / "wec_fmi.py")])
+    return FmuBuilder.build_FMU(script, dest=d, project_files=[str(BLOCKS / "wec_common.py"), str(BLOCKS / "wec_fmi.py")])
 
 
 def _faulty_system(write_system, faulty_fmu, mode):

@@ -1,0 +1,101 @@
+"""The same blocks exported as FMI 3.0 (pythonfmu3): valid, and the same results as FMI 2.0."""
+import numpy as np
+import pytest
+from fmpy import read_model_description
+from fmpy.validation import validate_fmu
+
+from conftest import FMUS, REPO
+from helpers import read_csv, simulate
+from orchestrator.master import run_system
+from orchestrator.system import load_system
+
+NAMES = ["SineWave", "Buoy1DoF", "Buoy2DoF", "Buoy3DoF", "LinearGenerator"]
+
+
+@pytest.fixture(scope="module")
+def fmus3(fmus):
+    from orchestrator.build import build
+    build(out_dir=FMUS / "fmi3", fmi=3, log=lambda msg: None)
+    return FMUS / "fmi3"
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_fmi3_fmu_validates(fmus3, name):
+    path = fmus3 / ("%s.fmu" % name)
+    assert validate_fmu(str(path)) == []
+    md = read_model_description(str(path))
+    assert md.fmiVersion == "3.0"
+    assert md.coSimulation.canGetAndSetFMUstate and md.coSimulation.canSerializeFMUstate
+    md2 = read_model_description(str(FMUS / ("%s.fmu" % name)))
+    fmi2 = {v.name: (v.causality, v.unit) for v in md2.modelVariables}
+    fmi3 = {v.name: (v.causality, v.unit) for v in md.modelVariables if v.causality != "independent"}
+    assert fmi3 == fmi2
+    assert all(v.description for v in md.modelVariables)
+
+
+CASES = [("SineWave", {"H": 2.0, "phase": 0.3}, {}),
+         ("Buoy1DoF", {"z0": 0.3}, {"F_wave": 2500.0, "F_pto": 100.0}),
+         ("Buoy2DoF", {"z0": 0.3, "omega0": 0.5}, {"F_wave": 2000.0, "tau_wave": 100.0, "F_pto": 0.0}),
+         ("Buoy3DoF", {"z0": 0.3, "omega_phi0": 0.5}, {"F_wave": 2000.0, "tau_wave": 100.0, "tau_roll": 10.0,
+                                                       "F_pto": 0.0}),
+         ("LinearGenerator", {}, {"z": 0.5, "v": 1.0})]
+
+
+@pytest.mark.parametrize("name, start, inputs", CASES, ids=[c[0] for c in CASES])
+def test_fmi3_equals_fmi2(fmus3, name, start, inputs):
+    a = simulate(FMUS / ("%s.fmu" % name), 3.0, 0.01, start, inputs)
+    b = simulate(fmus3 / ("%s.fmu" % name), 3.0, 0.01, start, inputs)
+    for n in a.dtype.names:
+        assert np.array_equal(a[n], b[n]), n
+
+
+def _system(path, tmp_path, versions):
+    """paper_1dof with each component's FMU from fmus/ (2) or fmus/fmi3/ (3)."""
+    text = path.read_text()
+    for comp, fmu in (("wave", "SineWave"), ("buoy", "Buoy1DoF"), ("generator", "LinearGenerator")):
+        folder = FMUS if versions[comp] == 2 else FMUS / "fmi3"
+        text = text.replace("../fmus/%s.fmu" % fmu, str(folder / ("%s.fmu" % fmu)))
+    out = tmp_path / ("system_%d%d%d.yaml" % tuple(versions.values()))
+    out.write_text(text)
+    return out
+
+
+@pytest.mark.parametrize("versions", [{"wave": 3, "buoy": 3, "generator": 3}, {"wave": 3, "buoy": 2, "generator": 3},
+                                      {"wave": 2, "buoy": 3, "generator": 2}])
+def test_systems_of_fmi3_or_mixed_fmus(fmus3, tmp_path, versions):
+    """The orchestrator runs FMI 3.0 FMUs, alone or mixed with FMI 2.0 ones, to the same result."""
+    reference = tmp_path / "ref"
+    run_system(load_system(REPO / "systems" / "paper_1dof.yaml", stop_time=5.0), reference)
+    out = tmp_path / "mixed"
+    run_system(load_system(_system(REPO / "systems" / "paper_1dof.yaml", tmp_path, versions), stop_time=5.0), out)
+    assert (out / "results.csv").read_bytes() == (reference / "results.csv").read_bytes()
+
+
+def test_fmi3_state_round_trip(fmus3):
+    from orchestrator.fmi import open_instance
+    from orchestrator.system import Component, read_fmu_variables
+    path = fmus3 / "Buoy2DoF.fmu"
+    md, variables = read_fmu_variables(path)
+    inst = open_instance(Component("b", path, {}, md, variables), 0.0, 10.0)
+    try:
+        inst.set_start_values({"z0": 0.4, "omega0": 0.7, "F_wave": 1000.0})
+        inst.enter_initialization()
+        inst.exit_initialization()
+        vrs, vals = inst.real_buffers(["z", "theta", "E_mech"])
+        for k in range(50):
+            inst.do_step(k * 0.01, 0.01)
+        blob = inst.get_state()
+        run = []
+        for k in range(50, 100):
+            inst.do_step(k * 0.01, 0.01)
+            inst.get_reals(vrs, vals)
+            run.append(list(vals))
+        inst.set_state(blob)
+        again = []
+        for k in range(50, 100):
+            inst.do_step(k * 0.01, 0.01)
+            inst.get_reals(vrs, vals)
+            again.append(list(vals))
+        assert again == run
+    finally:
+        inst.close()
