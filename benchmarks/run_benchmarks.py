@@ -6,7 +6,8 @@
 (b) the master's overhead: its wall time over the time of the same FMU calls made bare;
 (c) the paper grid serial and with 2 workers;
 (d) peak memory of a 1-hour run against a 1-minute run (results streamed to disk);
-(e) derivation time per chain, and generated against hand-written D, C, dV/dq (2-DoF).
+(e) derivation time per chain, and generated against hand-written D, C, dV/dq (2-DoF);
+(f) paper_2dof in the orchestrator, in libcosim and in fmpy's SSP runner (same step, Jacobi, hold).
 Ratios are measured within one run of this script, since machines are noisy.
 """
 import argparse
@@ -156,6 +157,20 @@ def _flat(x):
     return [v for row in x for v in (row if isinstance(row, tuple) else (row,))]
 
 
+def peers(stop_time):
+    """Wall times of paper_2dof, 1 ms step, Jacobi with zero-order hold, in the three masters."""
+    from orchestrator.interchange import export_ssp
+    from orchestrator.peers import run_fmpy_ssp, run_libcosim
+    system = load_system(SYSTEMS / "paper_2dof.yaml", stop_time=stop_time, algorithm="jacobi",
+                         input_approximation="zoh")
+    with tempfile.TemporaryDirectory() as d:
+        ssp = export_ssp(system, Path(d) / "paper_2dof.ssp")
+        ours = run_system(system, Path(d) / "ours", log=lambda m: None)["wall_time_s"]
+        final, cosim = run_libcosim(ssp, stop_time, 1e-3, ["buoy.z"])
+        result, fmpy_wall = run_fmpy_ssp(ssp, stop_time, 1e-3)
+    return ours, cosim, fmpy_wall
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true", help="shorter runs (figures are noisier)")
@@ -197,6 +212,14 @@ def main():
     for label, g, h in zip(("D", "C", "dV/dq"), gen, hand):
         print("    %-6s generated %9.0f /s, hand-written %9.0f /s: ratio %.2f (target >= 0.9)" % (label, g, h, g / h))
     report["generated_over_hand"] = [g / h for g, h in zip(gen, hand)]
+
+    print("(f) paper_2dof, %g s at 1 ms, Jacobi with zero-order hold, in three masters" % (2.0 if quick else 10.0))
+    ours, cosim, fmpy_wall = peers(2.0 if quick else 10.0)
+    print("    orchestrator %.2f s (records 12 signals every 10 ms), libcosim %.2f s (no recording), "
+          "fmpy SSP runner %.2f s (records every connector each step)" % (ours, cosim, fmpy_wall))
+    print("    libcosim / orchestrator %.2f, fmpy / orchestrator %.2f (target: both > 1)"
+          % (cosim / ours, fmpy_wall / ours))
+    report["peers_over_orchestrator"] = {"libcosim": cosim / ours, "fmpy_ssp": fmpy_wall / ours}
     print(json.dumps(report, indent=1))
 
 

@@ -85,6 +85,24 @@ def cmd_run(args):
     return 0
 
 
+def cmd_export(args):
+    from .interchange import export_osp, export_ssp
+    from .system import load_system
+    s = load_system(args.system, args.set or ())
+    out = (export_ssp if args.format == "ssp" else export_osp)(s, args.out)
+    print("wrote %s (%s)" % (out, args.format.upper()))
+    return 0
+
+
+def cmd_import(args):
+    from .interchange import import_system
+    from .system import load_system
+    out = import_system(args.source, args.out)
+    load_system(out)   # the imported file checks like any other
+    print("wrote %s" % out)
+    return 0
+
+
 def cmd_derive(args):
     from .chain import load_chain
     from .derive import derive
@@ -133,6 +151,18 @@ def parser():
     d.add_argument("chain", help="chain YAML file")
     d.add_argument("--latex", action="store_true", help="LaTeX instead of text")
     d.set_defaults(func=cmd_derive)
+
+    e = sub.add_parser("export", help="write a system as an SSP 1.0 archive or an OSP configuration")
+    e.add_argument("system", help="system YAML file")
+    e.add_argument("--format", choices=("ssp", "osp"), required=True)
+    e.add_argument("--out", required=True, help="FILE.ssp, or the OSP folder")
+    e.add_argument("--set", action="append", metavar="COMP.VAR=VALUE", help="override a start value (SI units)")
+    e.set_defaults(func=cmd_export)
+
+    i = sub.add_parser("import", help="read an SSP archive (or an OSP configuration) into a system YAML file")
+    i.add_argument("source", help="FILE.ssp, or an OSP folder / OspSystemStructure.xml")
+    i.add_argument("--out", required=True, help="SYSTEM.yaml to write (its FMUs go to a folder beside it)")
+    i.set_defaults(func=cmd_import)
 
     pp = sub.add_parser("paper", help="reproduce the paper: Figs 8-10 and Table 4")
     pp.add_argument("--out", default="results/paper", metavar="DIR")

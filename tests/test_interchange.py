@@ -1,0 +1,140 @@
+"""Our systems in SSP and OSP form, run in libcosim and in fmpy's SSP runner, and imported back."""
+import zipfile
+
+import numpy as np
+import pytest
+
+from conftest import REPO, run_cli
+from helpers import read_csv
+from orchestrator.interchange import export_osp, export_ssp, import_system
+from orchestrator.master import run_system
+from orchestrator.peers import run_fmpy_ssp, run_libcosim
+from orchestrator.system import load_system
+
+SYSTEMS = ["paper_1dof", "paper_2dof"]
+SIGNALS = ["buoy.z", "buoy.v", "generator.i", "generator.P"]
+STOP, STEP = 2.0, 1e-3
+
+
+def _reference(name, tmp_path):
+    """orchestrator run --algorithm jacobi --input-approximation zoh, recorded at every step."""
+    system = load_system(REPO / "systems" / ("%s.yaml" % name), stop_time=STOP, algorithm="jacobi",
+                         input_approximation="zoh")
+    system.record_interval = STEP
+    run_system(system, tmp_path / "ours", log=lambda m: None)
+    data, _ = read_csv(tmp_path / "ours" / "results.csv")
+    return system, data
+
+
+@pytest.mark.parametrize("name", SYSTEMS)
+def test_libcosim_runs_our_ssp_and_osp_alike(fmus, tmp_path, name):
+    system, ours = _reference(name, tmp_path)
+    ssp = export_ssp(system, tmp_path / ("%s.ssp" % name))
+    osp = export_osp(system, tmp_path / "osp").parent
+    for source in (ssp, osp):
+        values, _ = run_libcosim(source, STOP, STEP, SIGNALS, every_step=True)
+        for sig in SIGNALS:
+            theirs = np.array(values[sig])
+            assert len(theirs) == 2000
+            scale = max(1.0, np.max(np.abs(ours[sig])))
+            assert np.max(np.abs(theirs - ours[sig][1:])) <= 1e-9 * scale, (source, sig)
+
+
+@pytest.mark.parametrize("name", SYSTEMS)
+def test_fmpy_ssp_runner_agrees(fmus, tmp_path, name):
+    system, ours = _reference(name, tmp_path)
+    ssp = export_ssp(system, tmp_path / ("%s.ssp" % name))
+    result, _ = run_fmpy_ssp(ssp, STOP, STEP)
+    for sig in SIGNALS:
+        theirs = result[sig][:2000]          # fmpy may take one step more (its time accumulates)
+        scale = max(1.0, np.max(np.abs(ours[sig])))
+        assert np.max(np.abs(theirs - ours[sig][1:])) <= 1e-9 * scale, sig
+
+
+@pytest.mark.parametrize("name", SYSTEMS)
+def test_yaml_ssp_yaml_round_trip(fmus, tmp_path, name):
+    code, out, err = run_cli("export", REPO / "systems" / ("%s.yaml" % name), "--format", "ssp",
+                             "--out", tmp_path / "s.ssp")
+    assert code == 0, err
+    with zipfile.ZipFile(tmp_path / "s.ssp") as z:
+        assert "SystemStructure.ssd" in z.namelist() and any(n.startswith("resources/") for n in z.namelist())
+    code, out, err = run_cli("import", tmp_path / "s.ssp", "--out", tmp_path / "back" / "system.yaml")
+    assert code == 0, err
+    for label, path in (("original", REPO / "systems" / ("%s.yaml" % name)), ("back", tmp_path / "back" / "system.yaml")):
+        run_system(load_system(path, stop_time=STOP), tmp_path / label, log=lambda m: None)
+    assert (tmp_path / "back" / "results.csv").read_bytes() == (tmp_path / "original" / "results.csv").read_bytes()
+
+
+def test_osp_import(fmus, tmp_path):
+    system = load_system(REPO / "systems" / "paper_1dof.yaml")
+    export_osp(system, tmp_path / "osp")
+    out = import_system(tmp_path / "osp", tmp_path / "imported.yaml")
+    back = load_system(out)
+    assert back.algorithm == "jacobi" and back.step_size == 1e-3
+    assert [(c.source, c.target) for c in back.connections] == [(c.source, c.target) for c in system.connections]
+    assert back.components["generator"].start == {"R_load": 1.317}
+
+
+def _ssp_with(tmp_path, edit, name="bad.ssp"):
+    """The exported paper_1dof SSP with its SystemStructure.ssd edited (text -> text) or its files filtered."""
+    system = load_system(REPO / "systems" / "paper_1dof.yaml")
+    good = export_ssp(system, tmp_path / "good.ssp")
+    bad = tmp_path / name
+    with zipfile.ZipFile(good) as src, zipfile.ZipFile(bad, "w") as dst:
+        for item in src.namelist():
+            data = src.read(item)
+            if item == "SystemStructure.ssd":
+                data = edit(data.decode()).encode()
+            elif edit("__keep__ " + item) is None:
+                continue
+            dst.writestr(item, data)
+    return bad
+
+
+def _keep_all_but(fmu):
+    def edit(text):
+        if text.startswith("__keep__ "):
+            return None if text.endswith(fmu) else text
+        return text
+    return edit
+
+
+BAD_SSP = [
+    ("malformed", lambda t: t.replace("</ssd:System>", "") if not t.startswith("__keep__") else t, "malformed XML"),
+    ("missing fmu", _keep_all_but("Buoy1DoF.fmu"), "its FMU 'resources/Buoy1DoF.fmu' is not in the archive"),
+    ("unknown variable", lambda t: t.replace('endConnector="F_wave"', 'endConnector="F_wav"'), "unknown variable 'F_wav'"),
+    ("unknown component", lambda t: t.replace('endElement="generator"', 'endElement="gen"', 1), "unknown component 'gen'"),
+    ("parameter file", lambda t: t.replace("<ssd:ParameterBinding>", '<ssd:ParameterBinding source="p.ssv">', 1),
+     "parameter files (source=...) are not supported"),
+    ("nested system", lambda t: t.replace("<ssd:Elements>", '<ssd:Elements><ssd:System name="inner"/>', 1),
+     "only FMU components are supported"),
+]
+
+
+@pytest.mark.parametrize("name, edit, message", BAD_SSP, ids=[b[0] for b in BAD_SSP])
+def test_bad_ssp_is_refused(fmus, tmp_path, name, edit, message):
+    bad = _ssp_with(tmp_path, edit)
+    code, out, err = run_cli("import", bad, "--out", tmp_path / "x.yaml")
+    assert code == 2, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and str(bad) in lines[0] and message in lines[0], lines
+    assert not (tmp_path / "x.yaml").exists()
+
+
+def test_not_a_zip(tmp_path):
+    bad = tmp_path / "x.ssp"
+    bad.write_text("hello")
+    code, _, err = run_cli("import", bad, "--out", tmp_path / "x.yaml")
+    assert code == 2 and "not a zip archive" in err
+
+
+def test_bad_osp_is_refused(fmus, tmp_path):
+    system = load_system(REPO / "systems" / "paper_1dof.yaml")
+    xml = export_osp(system, tmp_path / "osp")
+    (tmp_path / "osp" / "Buoy1DoF.fmu").unlink()
+    code, _, err = run_cli("import", tmp_path / "osp", "--out", tmp_path / "x.yaml")
+    assert code == 2 and "Buoy1DoF.fmu is missing" in err and str(xml) in err
+    export_osp(system, tmp_path / "osp")
+    xml.write_text(xml.read_text().replace('name="F_wave"', 'name="F_wav"'))
+    code, _, err = run_cli("import", tmp_path / "osp", "--out", tmp_path / "x.yaml")
+    assert code == 2 and "unknown variable 'F_wav'" in err
