@@ -182,7 +182,6 @@ def read_ssp(path):
         _fail(path, "", "not a zip archive (an .ssp file is a zip of SystemStructure.ssd and the FMUs)")
     except ET.ParseError as exc:
         _fail(path, "SystemStructure.ssd", "malformed XML: %s" % exc)
-    where = "%s: SystemStructure.ssd" % path.name
     if root.tag != _q(SSD, "SystemStructureDescription"):
         _fail(path, "SystemStructure.ssd", "the root element is %s, not ssd:SystemStructureDescription" % root.tag)
     system = root.find("ssd:System", NS)

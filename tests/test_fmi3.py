@@ -5,7 +5,7 @@ from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
 from conftest import FMUS, REPO
-from helpers import read_csv, simulate
+from helpers import simulate
 from orchestrator.master import run_system
 from orchestrator.system import load_system
 
