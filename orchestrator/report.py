@@ -9,7 +9,7 @@ def derivation_text(der, latex=False):
     spec = der.spec
     names = {}
     if latex:
-        for j, q, qd, qdd in zip(spec.joints, der.q, der.qd, der.qdd):
+        for q, qd, qdd in zip(der.q, der.qd, der.qdd):
             base = sp.latex(q)
             names[qd] = r"\dot{%s}" % base
             names[qdd] = r"\ddot{%s}" % base
