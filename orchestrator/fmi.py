@@ -95,25 +95,34 @@ class Instance:
         vrs = (c_uint * len(names))(*[self.component.variables[n].vr for n in names])
         return vrs, (c_int * len(names))()
 
+    def _state_functions(self):
+        """(FMI name, fmpy function) of the FMU-state calls: get, serialize, deserialize, set, free."""
+        f = self.fmu
+        return (("fmi2GetFMUstate", f.getFMUstate), ("fmi2SerializeFMUstate", f.serializeFMUstate),
+                ("fmi2DeSerializeFMUstate", f.deSerializeFMUstate), ("fmi2SetFMUstate", f.setFMUstate),
+                ("fmi2FreeFMUstate", f.freeFMUstate))
+
     def get_state(self):
-        """The FMU's serialized state (fmi2GetFMUstate + fmi2SerializeFMUstate)."""
-        state = self._call("fmi2GetFMUstate", self.fmu.getFMUstate)
+        """The FMU's serialized state."""
+        get, serialize, _, _, free = self._state_functions()
+        state = self._call(*get)
         try:
-            return bytes(self._call("fmi2SerializeFMUstate", self.fmu.serializeFMUstate, state))
+            return bytes(self._call(*serialize, state))
         finally:
-            self._call("fmi2FreeFMUstate", self.fmu.freeFMUstate, state)
+            self._call(*free, state)
 
     def set_state(self, blob):
         """Restore a serialized state; FmuFailure if the FMU refuses it (it then keeps its state)."""
+        _, _, deserialize, set_, free = self._state_functions()
         before = len(self.messages)
-        state = self._call("fmi2DeSerializeFMUstate", self.fmu.deSerializeFMUstate, blob)
+        state = self._call(*deserialize, blob)
         try:
-            self._call("fmi2SetFMUstate", self.fmu.setFMUstate, state)
+            self._call(*set_, state)
         finally:
-            self._call("fmi2FreeFMUstate", self.fmu.freeFMUstate, state)
+            self._call(*free, state)
         refused = [m for m in self.messages[before:] if "state refused" in m]
         if refused:
-            raise FmuFailure(self.name, "fmi2SetFMUstate", 3, refused)
+            raise FmuFailure(self.name, set_[0], 3, refused)
 
     def raw_functions(self):
         """(fmi2SetReal, fmi2DoStep, fmi2GetReal) as bare ctypes functions that return the status.
@@ -209,23 +218,11 @@ class Instance3(Instance):
                 lambda c, t, h, flag: step(c, t, h, flag, *refs),
                 lambda c, vrs, n, values: get_f(c, vrs, n, values, n))
 
-    def get_state(self):
-        state = self._call("fmi3GetFMUState", self.fmu.getFMUState)
-        try:
-            return bytes(self._call("fmi3SerializeFMUState", self.fmu.serializeFMUState, state))
-        finally:
-            self._call("fmi3FreeFMUState", self.fmu.freeFMUState, state)
-
-    def set_state(self, blob):
-        before = len(self.messages)
-        state = self._call("fmi3DeserializeFMUState", self.fmu.deserializeFMUState, blob)
-        try:
-            self._call("fmi3SetFMUState", self.fmu.setFMUState, state)
-        finally:
-            self._call("fmi3FreeFMUState", self.fmu.freeFMUState, state)
-        refused = [m for m in self.messages[before:] if "state refused" in m]
-        if refused:
-            raise FmuFailure(self.name, "fmi3SetFMUState", 3, refused)
+    def _state_functions(self):
+        f = self.fmu
+        return (("fmi3GetFMUState", f.getFMUState), ("fmi3SerializeFMUState", f.serializeFMUState),
+                ("fmi3DeserializeFMUState", f.deserializeFMUState), ("fmi3SetFMUState", f.setFMUState),
+                ("fmi3FreeFMUState", f.freeFMUState))
 
 
 def open_instance(component, start_time, stop_time):
