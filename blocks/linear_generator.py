@@ -1,6 +1,6 @@
 """LinearGenerator FMU: a coil moving in a parabolic flux density (Faraday's law)."""
 from wec_fmi import CheckedSlave, DefaultExperiment, hold_namespace
-from wecphys.generator import CoilCircuit, flux_density
+from wecphys.generator import CoilCircuit, default_curvature, flux_density
 
 _NAMESPACE_REFERENCES = hold_namespace(globals())  # see wec_fmi.hold_namespace
 
@@ -22,7 +22,7 @@ class LinearGenerator(CheckedSlave):
         self.parameter("R_load", 1.317, "Ohm", "Load resistance (paper: 1.317 for T = 3.5 s, 2.4606 for T = 1.5 s)",
                        0.0)
         self.parameter("B0", 0.75, "T", "Flux density at z = 0 (parabola offset)", 0.0)
-        self.parameter("a", 0.1875, "T/m2", "Curvature of B(z) = B0 - a z^2 (default B0 / z_max^2, z_max = 2 m)",
+        self.parameter("a", default_curvature(0.75, 2.0), "T/m2", "Curvature of B(z) = B0 - a z^2 (default B0 / z_max^2, z_max = 2 m)",
                        0.0)
         self.parameter("i0", 0.0, "A", "Initial coil current")
         self.input("z", "m", "Buoy heave displacement")

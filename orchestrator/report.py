@@ -79,16 +79,3 @@ def column(data, signal):
         if name.split(" [")[0] == signal:
             return values
     raise KeyError(signal)
-
-
-def variable_table(fmu_path):
-    """Markdown table of an FMU's variables: name, unit, causality, start, description."""
-    from fmpy import read_model_description
-    md = read_model_description(str(fmu_path))
-    rows = ["| variable | unit | causality | start | meaning |", "|---|---|---|---|---|"]
-    order = {"parameter": 0, "input": 1, "output": 2}
-    for v in sorted(md.modelVariables, key=lambda v: order.get(v.causality, 3)):
-        start = "" if v.start is None else ("%.6g" % float(v.start) if v.type == "Real" else str(v.start))
-        text = (v.description or "").replace("|", "\\|")
-        rows.append("| `%s` | %s | %s | %s | %s |" % (v.name, v.unit or "-", v.causality, start, text))
-    return "\n".join(rows)
