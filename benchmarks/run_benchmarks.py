@@ -21,8 +21,8 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
 
-from orchestrator.master import Master, execution_order, run_system  # noqa: E402
-from orchestrator.system import load_system  # noqa: E402
+from orchestrator.cosim.master import Master, execution_order, run_system  # noqa: E402
+from orchestrator.cosim.system import load_system  # noqa: E402
 
 SYSTEMS = REPO / "systems"
 
@@ -69,7 +69,7 @@ def master_time(system_path, stop_time):
 
 
 def paper_grid(workers, stop_time):
-    from orchestrator.paper import grid, run_grid
+    from orchestrator.studies.paper import grid, run_grid
     with tempfile.TemporaryDirectory() as out:
         jobs = grid(out, (0.25, 1.75, 2.5), (1.5, 3.5), stop_time, 1e-3, False)
         _, wall = run_grid(jobs, workers, log=lambda m: None)
@@ -79,8 +79,8 @@ def paper_grid(workers, stop_time):
 PEAK = """
 import resource, sys, tempfile
 sys.path.insert(0, %r)
-from orchestrator.system import load_system
-from orchestrator.master import run_system
+from orchestrator.cosim.system import load_system
+from orchestrator.cosim.master import run_system
 s = load_system(%r, ["buoy.max_substep=%r"], stop_time=%r, step_size=%r)
 with tempfile.TemporaryDirectory() as out:
     r = run_system(s, out, log=lambda m: None)
@@ -97,8 +97,8 @@ def peak_memory(stop_time, step):
 
 
 def derivation_figures():
-    from orchestrator.chain import load_chain
-    from orchestrator.derive import derive, generate_module, check_regular
+    from orchestrator.chains.chain import load_chain
+    from orchestrator.chains.derive import derive, generate_module, check_regular
     rows = []
     for chain in sorted((REPO / "blocks" / "chains").glob("*.yaml")):
         t0 = time.perf_counter()
@@ -138,7 +138,7 @@ def evaluations_per_second(functions, args_list, repeat=5, number=200000):
 
 
 def generated_vs_hand():
-    from orchestrator.derive import generated_module, load_generated
+    from orchestrator.chains.derive import generated_module, load_generated
     with tempfile.TemporaryDirectory() as cache:
         spec, path, _ = generated_module(REPO / "blocks" / "chains" / "buoy2dof.yaml", cache)
         gen = load_generated(path)
@@ -160,7 +160,7 @@ def _flat(x):
 def peers(stop_time):
     """Wall times of paper_2dof, 1 ms step, Jacobi with zero-order hold, in the three masters."""
     from orchestrator.interchange import export_ssp
-    from orchestrator.peers import run_fmpy_ssp, run_libcosim
+    from orchestrator.interchange.peers import run_fmpy_ssp, run_libcosim
     system = load_system(SYSTEMS / "paper_2dof.yaml", stop_time=stop_time, algorithm="jacobi",
                          input_approximation="zoh")
     with tempfile.TemporaryDirectory() as d:

@@ -1,8 +1,8 @@
 """LinearGenerator FMU: a coil moving in a parabolic flux density (Faraday's law)."""
-from wec_fmi import CheckedSlave, DefaultExperiment, hold_namespace
+from wec_fmi import CheckedSlave, DefaultExperiment, balance_loader_reference
 from wecphys.generator import CoilCircuit, default_curvature, flux_density
 
-_NAMESPACE_REFERENCES = hold_namespace(globals())  # see wec_fmi.hold_namespace
+balance_loader_reference(globals(), locals())  # see wec_fmi.balance_loader_reference
 
 
 class LinearGenerator(CheckedSlave):

@@ -1,8 +1,8 @@
 """SineWave FMU: the paper's regular-wave excitation force (eq. 16) and torque."""
-from wec_fmi import CheckedSlave, DefaultExperiment, hold_namespace
+from wec_fmi import CheckedSlave, DefaultExperiment, balance_loader_reference
 from wecphys import wave
 
-_NAMESPACE_REFERENCES = hold_namespace(globals())  # see wec_fmi.hold_namespace
+balance_loader_reference(globals(), locals())  # see wec_fmi.balance_loader_reference
 
 
 class SineWave(CheckedSlave):

@@ -24,18 +24,6 @@ BASE_UNITS = {
 }
 
 
-def hold_namespace(namespace, count=100000):
-    """Spare references to a slave module's namespace, for pythonfmu 0.7's loader.
-
-    At every fmi2Instantiate, pythonfmu 0.7 (PySlaveInstance findClass) releases a
-    reference to the slave module's globals that it never took (Py_DECREF of the
-    borrowed PyModule_GetDict result). Without spare references the namespace is
-    freed after a few instantiations in one process and the host crashes. Each slave
-    script keeps the list this returns, allowing `count` instantiations per process.
-    """
-    return [namespace] * count
-
-
 class BlockMixin:
     """Declaring variables, checking parameters and FMU states, for either FMI version.
 

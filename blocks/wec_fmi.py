@@ -2,14 +2,15 @@
 
 Bundled into every FMI 2.0 FMU next to its slave script; standard library and pythonfmu only.
 """
+import ctypes
 from xml.etree.ElementTree import Element, SubElement
 
 from pythonfmu import DefaultExperiment, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
 from pythonfmu.enums import Fmi2Initial, Fmi2Status
 
-from wec_common import BASE_UNITS, BlockMixin, hold_namespace
+from wec_common import BASE_UNITS, BlockMixin
 
-__all__ = ["CheckedSlave", "DefaultExperiment", "hold_namespace"]
+__all__ = ["CheckedSlave", "DefaultExperiment", "balance_loader_reference"]
 
 
 class UnitReal(Real):
@@ -30,6 +31,22 @@ class UnitReal(Real):
         if self.maximum is not None:
             real.set("max", "%.16g" % self.maximum)
         return node
+
+
+def balance_loader_reference(namespace, local_namespace):
+    """Give back the reference to a slave script's namespace that pythonfmu 0.7's loader takes away.
+
+    Every slave script calls this at module level: `balance_loader_reference(globals(), locals())`.
+    At every fmi2Instantiate, pythonfmu 0.7 (PySlaveInstance.cpp, findClass) executes the script
+    again, with the module's namespace as globals and a fresh dict as locals, and then calls
+    Py_DECREF on the namespace, whose reference it only borrowed (from PyModule_GetDict).
+    Unbalanced, the namespace is freed at the first instantiation and its memory reused while
+    the module still points at it (a crash at the second, or a corrupted heap). Run by that
+    second execution (locals are not globals), this takes the reference the loader then drops:
+    the count stays exact. Run at the module's import (locals are globals), it does nothing.
+    """
+    if local_namespace is not namespace:
+        ctypes.pythonapi.Py_IncRef(ctypes.py_object(namespace))
 
 
 class CheckedSlave(BlockMixin, Fmi2Slave):

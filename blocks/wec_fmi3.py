@@ -6,9 +6,14 @@ place of wec_fmi; the physics (wecphys) and wec_common are the same files.
 from pythonfmu3 import DefaultExperiment, Fmi3Causality, Fmi3Slave, Fmi3Variability, Float64, Int32, Unit
 from pythonfmu3.enums import Fmi3Initial, Fmi3Status
 
-from wec_common import BASE_UNITS, BlockMixin, hold_namespace
+from wec_common import BASE_UNITS, BlockMixin
 
-__all__ = ["CheckedSlave", "DefaultExperiment", "hold_namespace"]
+__all__ = ["CheckedSlave", "DefaultExperiment", "balance_loader_reference"]
+
+
+def balance_loader_reference(namespace, local_namespace):
+    """Nothing to balance: pythonfmu3's loader keeps the slave script's reference counts right
+    (the FMI 2.0 side, wec_fmi.balance_loader_reference, makes up for pythonfmu 0.7's)."""
 
 
 class CheckedSlave(BlockMixin, Fmi3Slave):

@@ -25,7 +25,7 @@ def cmd_build(args):
 
 
 def cmd_validate(args):
-    from .system import load_system
+    from .cosim.system import load_system
     s = load_system(args.system, args.set or (), args.stop_time, args.step_size, args.algorithm)
     print("%s: OK: %d components, %d connections, %d steps of %g s (%s, %s inputs), %d signals recorded"
           % (args.system, len(s.components), len(s.connections), s.steps, s.step_size, s.algorithm,
@@ -50,9 +50,9 @@ def format_summary(result, out_dir):
 
 
 def cmd_run(args):
-    from . import checkpoint
-    from .master import run_system
-    from .system import load_system
+    from .cosim import checkpoint
+    from .cosim.master import run_system
+    from .cosim.system import load_system
     resume = None
     if args.resume:
         if args.system or args.set or args.stop_time or args.step_size or args.algorithm or args.out:
@@ -87,7 +87,7 @@ def cmd_run(args):
 
 def cmd_export(args):
     from .interchange import export_osp, export_ssp
-    from .system import load_system
+    from .cosim.system import load_system
     s = load_system(args.system, args.set or ())
     out = (export_ssp if args.format == "ssp" else export_osp)(s, args.out)
     print("wrote %s (%s)" % (out, args.format.upper()))
@@ -96,7 +96,7 @@ def cmd_export(args):
 
 def cmd_import(args):
     from .interchange import import_system
-    from .system import load_system
+    from .cosim.system import load_system
     out = import_system(args.source, args.out)
     load_system(out)   # the imported file checks like any other
     print("wrote %s" % out)
@@ -104,15 +104,15 @@ def cmd_import(args):
 
 
 def cmd_derive(args):
-    from .chain import load_chain
-    from .derive import derive
-    from .report import derivation_text
+    from .chains.chain import load_chain
+    from .chains.derive import derive
+    from .chains.text import derivation_text
     print(derivation_text(derive(load_chain(args.chain)), latex=args.latex))
     return 0
 
 
 def cmd_paper(args):
-    from .paper import reproduce
+    from .studies.paper import reproduce
     reproduce(args.out, workers=args.workers, stop_time=args.stop_time, step_size=args.step_size,
               heights=args.heights, periods=args.periods, load_rule=args.load_rule)
     return 0

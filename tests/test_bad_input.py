@@ -66,9 +66,9 @@ def test_bad_step_on_the_command_line(write_system):
 
 def test_no_fmu_is_loaded_before_the_checks(write_system, monkeypatch):
     """The checks use only modelDescription.xml: instantiating is never reached."""
-    import orchestrator.fmi as fmi
+    import orchestrator.cosim.fmi as fmi
     from orchestrator.errors import UserError
-    from orchestrator.system import load_system
+    from orchestrator.cosim.system import load_system
     monkeypatch.setattr(fmi, "Instance", None)
     monkeypatch.setattr(fmi, "Instance3", None)
     path = write_system(GOOD.replace("to: generator.z", "to: generator.P"))
@@ -91,9 +91,9 @@ def test_breaking_wave_warns(write_system, tmp_path):
 
 
 FAULTY = '''
-from wec_fmi import CheckedSlave, hold_namespace
+from wec_fmi import CheckedSlave, balance_loader_reference
 
-_NAMESPACE_REFERENCES = hold_namespace(globals())
+balance_loader_reference(globals(), locals())
 
 
 class FaultyBlock(CheckedSlave):

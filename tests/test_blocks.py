@@ -186,8 +186,8 @@ def test_generator_steady_amplitude(fmus):
     ("SineWave", "T", 0.0, "T = 0 s must be > 0"),
 ])
 def test_parameter_out_of_range_is_refused(fmus, name, value, text, fmu):
-    from orchestrator.fmi import FmuFailure, Instance
-    from orchestrator.system import Component, read_fmu_variables
+    from orchestrator.cosim.fmi import FmuFailure, Instance
+    from orchestrator.cosim.system import Component, read_fmu_variables
     path = fmus / ("%s.fmu" % fmu)
     md, variables = read_fmu_variables(path)
     inst = Instance(Component("blk", path, {}, md, variables), 0.0, 1.0)
@@ -202,8 +202,8 @@ def test_parameter_out_of_range_is_refused(fmus, name, value, text, fmu):
 
 
 def test_breaking_wave_is_warned_not_refused(fmus):
-    from orchestrator.fmi import Instance
-    from orchestrator.system import Component, read_fmu_variables
+    from orchestrator.cosim.fmi import Instance
+    from orchestrator.cosim.system import Component, read_fmu_variables
     path = fmus / "SineWave.fmu"
     md, variables = read_fmu_variables(path)
     inst = Instance(Component("wave", path, {}, md, variables), 0.0, 1.0)
@@ -214,3 +214,31 @@ def test_breaking_wave_is_warned_not_refused(fmus):
         assert any("breaking limit" in w for w in inst.warnings())
     finally:
         inst.close()
+
+
+@pytest.mark.parametrize("name, module", [("Buoy1DoF", "buoy1dof"), ("SineWave", "sine_wave")])
+def test_slave_namespace_survives_many_instantiations(fmus, name, module):
+    """pythonfmu 0.7's loader drops a reference to the slave module's namespace at every instantiation
+    (wec_fmi.balance_loader_reference gives it back): the namespace keeps its contents and its count,
+    and the process ends cleanly (an unbalanced count frees it and corrupts the heap)."""
+    import subprocess
+    import sys
+    code = """
+import gc, sys
+from fmpy import simulate_fmu
+counts = []
+for i in range(30):
+    simulate_fmu(%r, stop_time=0.02, step_size=0.01)
+    gc.collect()
+    namespace = vars(sys.modules[%r])
+    assert %r in namespace, sorted(namespace)
+    counts.append(sys.getrefcount(namespace))
+print(counts[0], counts[-1])
+""" % (str(fmus / ("%s.fmu" % name)), module, name)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr[-2000:]
+    first, last = map(int, out.stdout.split())
+    if name == "Buoy1DoF":   # a script without functions: nothing else holds its namespace
+        assert first == last
+    else:                    # pythonfmu leaks the classes its loader executes again, each holding the namespace
+        assert last >= first

@@ -7,8 +7,8 @@ import sympy as sp
 
 from conftest import REPO, run_cli
 from helpers import simulate
-from orchestrator.chain import load_chain
-from orchestrator.derive import derive, generated_module
+from orchestrator.chains.chain import load_chain
+from orchestrator.chains.derive import derive, generated_module
 from orchestrator.errors import UserError
 
 CHAINS = sorted((REPO / "blocks" / "chains").glob("*.yaml"))
@@ -128,7 +128,7 @@ def test_generated_code_is_plain_python(tmp_path):
     spec, path, _ = generated_module(CHAINS[1], tmp_path)
     source = path.read_text()
     assert "sympy" not in source and "import math" in source
-    from orchestrator.derive import load_generated
+    from orchestrator.chains.derive import load_generated
     mod = load_generated(path)
     p = tuple(spec.parameters[n].start for n in mod.PARAMETERS)
     D, h = mod.dynamics_terms((0.3, 1.2), (0.5, -0.7), p)

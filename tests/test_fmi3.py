@@ -6,8 +6,8 @@ from fmpy.validation import validate_fmu
 
 from conftest import FMUS, REPO
 from helpers import simulate
-from orchestrator.master import run_system
-from orchestrator.system import load_system
+from orchestrator.cosim.master import run_system
+from orchestrator.cosim.system import load_system
 
 NAMES = ["SineWave", "Buoy1DoF", "Buoy2DoF", "Buoy3DoF", "LinearGenerator"]
 
@@ -72,8 +72,8 @@ def test_systems_of_fmi3_or_mixed_fmus(fmus3, tmp_path, versions):
 
 
 def test_fmi3_state_round_trip(fmus3):
-    from orchestrator.fmi import open_instance
-    from orchestrator.system import Component, read_fmu_variables
+    from orchestrator.cosim.fmi import open_instance
+    from orchestrator.cosim.system import Component, read_fmu_variables
     path = fmus3 / "Buoy2DoF.fmu"
     md, variables = read_fmu_variables(path)
     inst = open_instance(Component("b", path, {}, md, variables), 0.0, 10.0)

@@ -7,9 +7,9 @@ import pytest
 from conftest import REPO, run_cli
 from helpers import read_csv
 from orchestrator.interchange import export_osp, export_ssp, import_system
-from orchestrator.master import run_system
-from orchestrator.peers import run_fmpy_ssp, run_libcosim
-from orchestrator.system import load_system
+from orchestrator.cosim.master import run_system
+from orchestrator.interchange.peers import run_fmpy_ssp, run_libcosim
+from orchestrator.cosim.system import load_system
 
 SYSTEMS = ["paper_1dof", "paper_2dof"]
 SIGNALS = ["buoy.z", "buoy.v", "generator.i", "generator.P"]

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from helpers import read_csv
-from orchestrator.master import execution_order, run_system
-from orchestrator.system import load_system
+from orchestrator.cosim.master import execution_order, run_system
+from orchestrator.cosim.system import load_system
 from wecphys.wave import forced_oscillator_from_rest, wave_energy_density
 
 REPO_SYSTEMS = __import__("pathlib").Path(__file__).resolve().parent.parent / "systems"

@@ -6,8 +6,8 @@ only the FMUs' modelDescription.xml) and raises UserError naming the file and li
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .errors import UserError
-from .yamlio import LineDict, LineList, check_keys, load_yaml, require_mapping, suggest
+from ..errors import UserError
+from ..yamlio import LineDict, LineList, check_keys, load_yaml, require_mapping, suggest
 
 ALGORITHMS = ("gauss-seidel", "jacobi")
 APPROXIMATIONS = ("midpoint", "zoh")

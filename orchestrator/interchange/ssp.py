@@ -1,24 +1,16 @@
-"""Systems in other co-simulation formats: SSP 1.0 archives and Open Simulation Platform configurations.
-
-`orchestrator export SYSTEM.yaml --format ssp --out FILE.ssp` writes SystemStructure.ssd with the
-FMUs under resources/ and the start values as inline parameter sets; `--format osp --out DIR`
-writes OspSystemStructure.xml beside copies of the FMUs; `orchestrator import FILE.ssp --out
-SYSTEM.yaml` reads an SSP back into a system file (its FMUs unpacked beside it).
+"""SSP 1.0 archives: export (SystemStructure.ssd, the FMUs under resources/, start values as inline
+parameter sets) and import back into a system file's contents.
 """
 import json
-import shutil
 import zipfile
 from pathlib import Path
 from xml.etree import ElementTree as ET
 
-import yaml
-
-from .errors import UserError
+from .common import check_variables, describe, fail
 
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
 SSV = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
-OSP = "http://opensimulationplatform.com/MSMI/OSPSystemStructure"
 NS = {"ssd": SSD, "ssc": SSC, "ssv": SSV}
 FMU_TYPE = "application/x-fmu-sharedlibrary"
 #: our annotation in DefaultExperiment: the step, the algorithm and what to record (SSP has no place for them)
@@ -128,46 +120,6 @@ def export_ssp(system, out_file):
     return out_file
 
 
-def export_osp(system, out_dir):
-    """Write an OSP configuration (OspSystemStructure.xml and the FMUs) into out_dir."""
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    root = ET.Element("OspSystemStructure", {"xmlns": OSP, "version": "0.1"})
-    ET.SubElement(root, "StartTime").text = _number(system.start_time)
-    ET.SubElement(root, "BaseStepSize").text = _number(system.step_size)
-    ET.SubElement(root, "Algorithm").text = "fixedStep"
-    sims = ET.SubElement(root, "Simulators")
-    for comp in system.components.values():
-        shutil.copy2(comp.fmu, out_dir / comp.fmu.name)
-        sim = ET.SubElement(sims, "Simulator", {"name": comp.name, "source": comp.fmu.name,
-                                                "stepSize": _number(system.step_size)})
-        if comp.start:
-            init = ET.SubElement(sim, "InitialValues")
-            for name, value in comp.start.items():
-                iv = ET.SubElement(init, "InitialValue", {"variable": name})
-                ET.SubElement(iv, "Real", {"value": _number(value)})
-    conns = ET.SubElement(root, "Connections")
-    for c in system.connections:
-        vc = ET.SubElement(conns, "VariableConnection")
-        ET.SubElement(vc, "Variable", {"simulator": c.source[0], "name": c.source[1]})
-        ET.SubElement(vc, "Variable", {"simulator": c.target[0], "name": c.target[1]})
-    ET.indent(root)
-    path = out_dir / "OspSystemStructure.xml"
-    ET.ElementTree(root).write(path, encoding="UTF-8", xml_declaration=True)
-    return path
-
-
-# --- import --------------------------------------------------------------------------------
-
-def _fail(path, element, message):
-    raise UserError(path, 0, element, message)
-
-
-def _describe(el):
-    attrs = " ".join('%s="%s"' % kv for kv in el.attrib.items())
-    return "<%s%s>" % (el.tag.split("}")[-1], " " + attrs if attrs else "")
-
-
 def read_ssp(path):
     """(system dict for a YAML file, {archive path: FMU bytes}) of an SSP archive, checked."""
     path = Path(path)
@@ -175,60 +127,60 @@ def read_ssp(path):
         with zipfile.ZipFile(path) as z:
             names = set(z.namelist())
             if "SystemStructure.ssd" not in names:
-                _fail(path, "SystemStructure.ssd", "the archive has no SystemStructure.ssd")
+                fail(path, "SystemStructure.ssd", "the archive has no SystemStructure.ssd")
             root = ET.fromstring(z.read("SystemStructure.ssd"))
             fmus = {n: z.read(n) for n in names if n.lower().endswith(".fmu")}
     except zipfile.BadZipFile:
-        _fail(path, "", "not a zip archive (an .ssp file is a zip of SystemStructure.ssd and the FMUs)")
+        fail(path, "", "not a zip archive (an .ssp file is a zip of SystemStructure.ssd and the FMUs)")
     except ET.ParseError as exc:
-        _fail(path, "SystemStructure.ssd", "malformed XML: %s" % exc)
+        fail(path, "SystemStructure.ssd", "malformed XML: %s" % exc)
     if root.tag != _q(SSD, "SystemStructureDescription"):
-        _fail(path, "SystemStructure.ssd", "the root element is %s, not ssd:SystemStructureDescription" % root.tag)
+        fail(path, "SystemStructure.ssd", "the root element is %s, not ssd:SystemStructureDescription" % root.tag)
     system = root.find("ssd:System", NS)
     if system is None:
-        _fail(path, "SystemStructure.ssd", "no <ssd:System>")
+        fail(path, "SystemStructure.ssd", "no <ssd:System>")
     for el in system.iter():
         tag = el.tag.split("}")[-1]
         if tag in ("SignalDictionaries", "SignalDictionary", "LinearTransformation", "BooleanMappingTransformation",
                    "IntegerMappingTransformation", "EnumerationMappingTransformation", "ParameterMapping"):
-            _fail(path, _describe(el), "%s is not supported by this importer" % tag)
+            fail(path, describe(el), "%s is not supported by this importer" % tag)
     components = {}
     elements = system.find("ssd:Elements", NS)
     for el in (elements if elements is not None else []):
         if el.tag != _q(SSD, "Component"):
-            _fail(path, _describe(el), "only FMU components are supported (no nested systems or signal dictionaries)")
+            fail(path, describe(el), "only FMU components are supported (no nested systems or signal dictionaries)")
         if el.get("type", FMU_TYPE) != FMU_TYPE:
-            _fail(path, _describe(el), "component type %s is not supported" % el.get("type"))
+            fail(path, describe(el), "component type %s is not supported" % el.get("type"))
         source = el.get("source", "")
         if source not in fmus:
-            _fail(path, _describe(el), "its FMU %r is not in the archive" % source)
+            fail(path, describe(el), "its FMU %r is not in the archive" % source)
         start = {}
         for binding in el.findall("ssd:ParameterBindings/ssd:ParameterBinding", NS):
             if binding.get("source"):
-                _fail(path, _describe(binding), "parameter files (source=...) are not supported; inline the values")
+                fail(path, describe(binding), "parameter files (source=...) are not supported; inline the values")
             for p in binding.findall("ssd:ParameterValues/ssv:ParameterSet/ssv:Parameters/ssv:Parameter", NS):
                 value = p.find("ssv:Real", NS)
                 if value is None:
                     value = p.find("ssv:Integer", NS)
                 if value is None or value.get("value") is None:
-                    _fail(path, _describe(p), "only Real and Integer parameter values are supported")
+                    fail(path, describe(p), "only Real and Integer parameter values are supported")
                 try:
                     start[p.get("name")] = float(value.get("value"))
                 except ValueError:
-                    _fail(path, _describe(p), "value %r is not a number" % value.get("value"))
+                    fail(path, describe(p), "value %r is not a number" % value.get("value"))
         components[el.get("name")] = {"fmu": source, "start": start}
     connections = []
     for c in system.findall("ssd:Connections/ssd:Connection", NS):
         if c.find("ssc:LinearTransformation", NS) is not None or c.find("ssd:LinearTransformation", NS) is not None:
-            _fail(path, _describe(c), "connections with transformations are not supported")
+            fail(path, describe(c), "connections with transformations are not supported")
         a, b = c.get("startElement"), c.get("endElement")
         if a is None or b is None:
-            _fail(path, _describe(c), "connections to the system's own connectors are not supported")
+            fail(path, describe(c), "connections to the system's own connectors are not supported")
         for name in (a, b):
             if name not in components:
-                _fail(path, _describe(c), "refers to unknown component %r" % name)
+                fail(path, describe(c), "refers to unknown component %r" % name)
         connections.append({"from": "%s.%s" % (a, c.get("startConnector")), "to": "%s.%s" % (b, c.get("endConnector"))})
-    _check_variables(path, components, connections, fmus)
+    check_variables(path, components, connections, fmus)
     doc = {"name": system.get("name") or root.get("name") or path.stem, "components": components,
            "connections": connections}
     exp = root.find("ssd:DefaultExperiment", NS)
@@ -248,102 +200,3 @@ def read_ssp(path):
                 doc["report"] = extra["report"]
     doc["experiment"] = experiment
     return doc, fmus
-
-
-def _fmu_variables(data):
-    """Variable names of an FMU given as bytes (its modelDescription.xml only)."""
-    import io
-    with zipfile.ZipFile(io.BytesIO(data)) as z:
-        md = ET.fromstring(z.read("modelDescription.xml"))
-    return {v.get("name") for v in md.find("ModelVariables")}
-
-
-def _check_variables(path, components, connections, fmus, element="ssd:Connection"):
-    known = {name: _fmu_variables(fmus[c["fmu"]]) for name, c in components.items()}
-    for name, c in components.items():
-        for var in c["start"]:
-            if var not in known[name]:
-                _fail(path, "%s (component %s)" % ("parameter " + var, name),
-                      "unknown variable %r of %s" % (var, c["fmu"]))
-    for conn in connections:
-        for end in ("from", "to"):
-            comp, var = conn[end].split(".", 1)
-            if var not in known[comp]:
-                _fail(path, "%s %s -> %s" % (element, conn["from"], conn["to"]),
-                      "unknown variable %r of component %s (%s)" % (var, comp, components[comp]["fmu"]))
-
-
-def read_osp(path):
-    """(system dict, {file name: FMU bytes}) of an OSP configuration (a folder or its XML file)."""
-    path = Path(path)
-    xml = path / "OspSystemStructure.xml" if path.is_dir() else path
-    if not xml.is_file():
-        _fail(xml, "", "no OspSystemStructure.xml here")
-    try:
-        root = ET.parse(xml).getroot()
-    except ET.ParseError as exc:
-        _fail(xml, "", "malformed XML: %s" % exc)
-    ns = {"o": OSP}
-    if root.tag != _q(OSP, "OspSystemStructure"):
-        _fail(xml, root.tag, "the root element is not OspSystemStructure (namespace %s)" % OSP)
-    for tag in ("Functions", "SignalConnection", "VariableGroupConnection", "SignalGroupConnection"):
-        el = root.find(".//o:%s" % tag, ns)
-        if el is not None:
-            _fail(xml, "<%s>" % tag, "%s is not supported by this importer" % tag)
-    components, fmus = {}, {}
-    for sim in root.findall("o:Simulators/o:Simulator", ns):
-        source = sim.get("source", "")
-        fmu = (xml.parent / source)
-        if not fmu.is_file():
-            _fail(xml, '<Simulator name="%s" source="%s">' % (sim.get("name"), source), "the FMU %s is missing" % fmu)
-        fmus[source] = fmu.read_bytes()
-        start = {}
-        for iv in sim.findall("o:InitialValues/o:InitialValue", ns):
-            value = iv.find("o:Real", ns)
-            if value is None:
-                value = iv.find("o:Integer", ns)
-            if value is None:
-                _fail(xml, '<InitialValue variable="%s">' % iv.get("variable"), "only Real and Integer values are supported")
-            start[iv.get("variable")] = float(value.get("value"))
-        components[sim.get("name")] = {"fmu": source, "start": start}
-    connections = []
-    for vc in root.findall("o:Connections/o:VariableConnection", ns):
-        ends = vc.findall("o:Variable", ns)
-        if len(ends) != 2:
-            _fail(xml, "<VariableConnection>", "a variable connection has two <Variable> ends")
-        for e in ends:
-            if e.get("simulator") not in components:
-                _fail(xml, '<Variable simulator="%s" name="%s">' % (e.get("simulator"), e.get("name")),
-                      "refers to unknown simulator %r" % e.get("simulator"))
-        connections.append({"from": "%s.%s" % (ends[0].get("simulator"), ends[0].get("name")),
-                            "to": "%s.%s" % (ends[1].get("simulator"), ends[1].get("name"))})
-    _check_variables(xml, components, connections, fmus, "<VariableConnection>")
-    experiment = {"algorithm": "jacobi", "input_approximation": "zoh"}   # what OSP's fixedStep does
-    for key, tag in (("start_time", "StartTime"), ("step_size", "BaseStepSize")):
-        el = root.find("o:%s" % tag, ns)
-        if el is not None:
-            experiment[key] = float(el.text)
-    return {"name": xml.parent.name, "components": components, "connections": connections,
-            "experiment": experiment}, fmus
-
-
-def import_system(path, out_yaml):
-    """Write a system YAML (and its FMUs, in a folder beside it) from an SSP archive or an OSP configuration."""
-    path = Path(path)
-    doc, fmus = read_osp(path) if path.is_dir() or path.suffix == ".xml" else read_ssp(path)
-    return _write_imported(path, doc, fmus, out_yaml)
-
-
-def _write_imported(path, doc, fmus, out_yaml):
-    out_yaml = Path(out_yaml)
-    fmu_dir = out_yaml.parent / (out_yaml.stem + "_fmus")
-    fmu_dir.mkdir(parents=True, exist_ok=True)
-    for arc, data in fmus.items():
-        (fmu_dir / Path(arc).name).write_bytes(data)
-    for comp in doc["components"].values():
-        comp["fmu"] = "%s/%s" % (fmu_dir.name, Path(comp["fmu"]).name)
-        if not comp["start"]:
-            del comp["start"]
-    header = "# Imported from %s by `orchestrator import`; units: SI.\n" % Path(path).name
-    out_yaml.write_text(header + yaml.safe_dump(doc, sort_keys=False, default_flow_style=None, width=110))
-    return out_yaml

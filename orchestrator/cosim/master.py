@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from . import checkpoint
-from .errors import RunError, UserError
+from ..errors import RunError, UserError
 from fmpy.fmi1 import FMICallException
 
 from .fmi import FmuFailure, open_instance

@@ -1,6 +1,4 @@
-"""Human-readable output: the derivation as text or LaTeX, and plots of results."""
-import csv
-
+"""A chain's derivation as text or LaTeX, step by step, as the paper does it."""
 import sympy as sp
 
 
@@ -59,23 +57,3 @@ def derivation_text(der, latex=False):
         else:
             out.append("%s:  %s = %s" % (j.name, sp.sstr(lhs), sp.sstr(rhs)))
     return "\n".join(out)
-
-
-def read_results(path):
-    """(columns, {column: list of floats}) of a results.csv, skipping comment lines."""
-    with open(path, newline="") as f:
-        rows = [r for r in csv.reader(f) if r and not r[0].startswith("#")]
-    columns = rows[0]
-    data = {c: [] for c in columns}
-    for r in rows[1:]:
-        for c, v in zip(columns, r):
-            data[c].append(float(v))
-    return columns, data
-
-
-def column(data, signal):
-    """The column of results for 'component.variable' (whatever its unit)."""
-    for name, values in data.items():
-        if name.split(" [")[0] == signal:
-            return values
-    raise KeyError(signal)

@@ -19,7 +19,7 @@ import sympy as sp
 from sympy.printing.pycode import PythonCodePrinter
 
 from .chain import JOINT_VARIABLE, load_chain
-from .errors import UserError
+from ..errors import UserError
 
 
 @dataclass

@@ -10,8 +10,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import sympy as sp
 
-from .errors import UserError
-from .yamlio import LineDict, check_keys, load_yaml, require_mapping, suggest
+from ..errors import UserError
+from ..yamlio import LineDict, check_keys, load_yaml, require_mapping, suggest
 
 JOINT_TYPES = ("revolute", "prismatic")
 DH_KEYS = ("theta", "d", "a", "alpha")

@@ -10,7 +10,7 @@ import json
 import os
 from pathlib import Path
 
-from .errors import UserError
+from ..errors import UserError
 
 FORMAT = "wec-fmu-checkpoint/1"
 FILE = "checkpoint.json"

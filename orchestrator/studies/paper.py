@@ -5,7 +5,7 @@ import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
-from .build import REPO
+from ..build import REPO
 
 SYSTEMS = REPO / "systems"
 MODELS = {"1-DoF": SYSTEMS / "paper_1dof.yaml", "2-DoF": SYSTEMS / "paper_2dof.yaml"}
@@ -40,8 +40,8 @@ def _job_name(model, H, T):
 
 def run_job(job):
     """One run of the grid (in a worker process); returns its summary."""
-    from .master import run_system
-    from .system import load_system
+    from ..cosim.master import run_system
+    from ..cosim.system import load_system
     overrides = ["wave.H=%r" % job["H"], "wave.T=%r" % job["T"], "generator.R_load=%r" % job["R_load"]]
     system = load_system(job["system"], overrides, stop_time=job["stop_time"], step_size=job["step_size"])
     if "window" in job:
@@ -74,7 +74,7 @@ def _worker_context():
     """
     if "forkserver" in multiprocessing.get_all_start_methods():
         context = multiprocessing.get_context("forkserver")
-        context.set_forkserver_preload(["orchestrator.master", "orchestrator.system"])
+        context.set_forkserver_preload(["orchestrator.cosim.master", "orchestrator.cosim.system"])
         return context
     return multiprocessing.get_context("spawn")
 
@@ -109,7 +109,7 @@ def plot_figures(results, out):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from .report import column, read_results
+    from ..cosim.results import column, read_results
 
     paths = []
     heights = sorted({r["H"] for r in results})
@@ -192,7 +192,7 @@ def write_table(results, out):
 
 def _pitch_figures(result, m=250.0, k=10000.0):
     """(final pitch, max m omega^2 / k) of a 2-DoF run as text, '-' for 1-DoF."""
-    from .report import column, read_results
+    from ..cosim.results import column, read_results
     if result["model"] != "2-DoF":
         return "-", "-"
     _, data = read_results(Path(result["run_dir"]) / "results.csv")

@@ -1,4 +1,5 @@
 """Recording (CSV streamed to disk) and the run summary (mean power, extremes, energies)."""
+import csv
 import math
 
 
@@ -171,3 +172,23 @@ class SummaryBuilder:
         out["counters"] = {"%s.%s" % k: v for k, v in finals.items()
                            if s.components[k[0]].variables[k[1]].type != "Real"}
         return out
+
+
+def read_results(path):
+    """(columns, {column: list of floats}) of a results.csv, skipping comment lines."""
+    with open(path, newline="") as f:
+        rows = [r for r in csv.reader(f) if r and not r[0].startswith("#")]
+    columns = rows[0]
+    data = {c: [] for c in columns}
+    for r in rows[1:]:
+        for c, v in zip(columns, r):
+            data[c].append(float(v))
+    return columns, data
+
+
+def column(data, signal):
+    """The column of results for 'component.variable' (whatever its unit)."""
+    for name, values in data.items():
+        if name.split(" [")[0] == signal:
+            return values
+    raise KeyError(signal)

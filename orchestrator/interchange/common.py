@@ -1,0 +1,64 @@
+"""What SSP and OSP import share: checked references to FMU variables, and writing the system file."""
+import io
+import zipfile
+from pathlib import Path
+from xml.etree import ElementTree as ET
+
+import yaml
+
+from ..errors import UserError
+
+
+def fail(path, element, message):
+    raise UserError(path, 0, element, message)
+
+
+def describe(el):
+    attrs = " ".join('%s="%s"' % kv for kv in el.attrib.items())
+    return "<%s%s>" % (el.tag.split("}")[-1], " " + attrs if attrs else "")
+
+
+def _fmu_variables(data):
+    """Variable names of an FMU given as bytes (its modelDescription.xml only)."""
+    with zipfile.ZipFile(io.BytesIO(data)) as z:
+        md = ET.fromstring(z.read("modelDescription.xml"))
+    return {v.get("name") for v in md.find("ModelVariables")}
+
+
+def check_variables(path, components, connections, fmus, element="ssd:Connection"):
+    known = {name: _fmu_variables(fmus[c["fmu"]]) for name, c in components.items()}
+    for name, c in components.items():
+        for var in c["start"]:
+            if var not in known[name]:
+                fail(path, "%s (component %s)" % ("parameter " + var, name),
+                      "unknown variable %r of %s" % (var, c["fmu"]))
+    for conn in connections:
+        for end in ("from", "to"):
+            comp, var = conn[end].split(".", 1)
+            if var not in known[comp]:
+                fail(path, "%s %s -> %s" % (element, conn["from"], conn["to"]),
+                      "unknown variable %r of component %s (%s)" % (var, comp, components[comp]["fmu"]))
+
+
+def import_system(path, out_yaml):
+    from .osp import read_osp
+    from .ssp import read_ssp
+    """Write a system YAML (and its FMUs, in a folder beside it) from an SSP archive or an OSP configuration."""
+    path = Path(path)
+    doc, fmus = read_osp(path) if path.is_dir() or path.suffix == ".xml" else read_ssp(path)
+    return _write_imported(path, doc, fmus, out_yaml)
+
+
+def _write_imported(path, doc, fmus, out_yaml):
+    out_yaml = Path(out_yaml)
+    fmu_dir = out_yaml.parent / (out_yaml.stem + "_fmus")
+    fmu_dir.mkdir(parents=True, exist_ok=True)
+    for arc, data in fmus.items():
+        (fmu_dir / Path(arc).name).write_bytes(data)
+    for comp in doc["components"].values():
+        comp["fmu"] = "%s/%s" % (fmu_dir.name, Path(comp["fmu"]).name)
+        if not comp["start"]:
+            del comp["start"]
+    header = "# Imported from %s by `orchestrator import`; units: SI.\n" % Path(path).name
+    out_yaml.write_text(header + yaml.safe_dump(doc, sort_keys=False, default_flow_style=None, width=110))
+    return out_yaml
