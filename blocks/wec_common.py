@@ -4,9 +4,11 @@ Bundled into every FMU (FMI 2.0 and 3.0) beside its slave script; standard libra
 The FMI side is in wec_fmi (pythonfmu, FMI 2.0) and wec_fmi3 (pythonfmu3, FMI 3.0).
 """
 import json
+import math
+import operator
 
-#: Tag of the FMU states these blocks write (JSON: format, model, variables, internal).
-STATE_FORMAT = "wec-fmu-state/1"
+#: Tag of the FMU states these blocks write (JSON: format, model, initialized, start_time, variables, internal).
+STATE_FORMAT = "wec-fmu-state/2"
 
 # SI base-unit exponents (kg, m, s, A) of every unit the blocks use.
 BASE_UNITS = {
@@ -25,46 +27,123 @@ BASE_UNITS = {
 
 
 class BlockMixin:
-    """Declaring variables, checking parameters and FMU states, for either FMI version.
+    """Declaring variables, checking parameters, inputs and FMU states, for either FMI version.
 
-    A backend provides _declare(kind, name, unit, description, minimum, maximum), the
-    statuses ERROR and WARNING, and log().
+    A backend provides _declare(kind, name, unit, description, minimum, maximum, calculated),
+    the statuses ERROR and WARNING, and log(); it calls _host_sets(names) before the host's
+    values are set and inputs_changed() after, and writes each output's input dependencies
+    (self.dependencies) into the model structure.
     """
 
+    #: Name of an output holding the time of the first discontinuity in the last step (or the step's end):
+    #: declared in the model description's annotations, so that a master can split its step there.
+    event_time_output = None
+    #: The annotation's tool name (FMI 2.0 VendorAnnotations) or type (FMI 3.0 Annotations).
+    ANNOTATION = "org.wec-fmu"
+
     def _init_block(self):
-        self._ranges = []   # (name, unit, min, exclusive_min, max)
+        self._ranges = []        # (name, unit, min, exclusive_min, max)
+        self._kinds = {}         # variable name -> 'parameter', 'input', 'output', 'counter'
+        self._input_names = []
+        self.dependencies = {}   # output name -> names of the inputs it depends on directly
+        self.explicitly_set = set()   # parameters and inputs the host set before initialization
+        self.initialized = False
+        self.start_time = 0.0
+        self.inputs_pending = False   # inputs set since the outputs with feedthrough were computed
+        self._state_access = None
 
     def parameter(self, name, start, unit, description, minimum=None, maximum=None, exclusive_min=False):
         setattr(self, name, float(start))
         self._ranges.append((name, unit, minimum, exclusive_min, maximum))
+        self._kinds[name] = "parameter"
         self._declare("parameter", name, unit, description, minimum, maximum)
 
     def input(self, name, unit, description, start=0.0):
         setattr(self, name, float(start))
+        self._kinds[name] = "input"
+        self._input_names.append(name)
         self._declare("input", name, unit, description)
 
-    def output(self, name, unit, description, start=0.0):
-        setattr(self, name, float(start))
-        self._declare("output", name, unit, description)
+    def output(self, name, unit, description, depends_on=(), accumulated=False):
+        """An output. depends_on: the inputs it depends on directly (feedthrough); accumulated: it
+        counts from 0 at the start whatever the parameters (an energy since the start), so its start
+        value is exact; else the block computes it at initialization (initial = calculated)."""
+        setattr(self, name, 0.0)
+        self._kinds[name] = "output"
+        self.dependencies[name] = tuple(depends_on)
+        self._declare("output", name, unit, description, calculated=not accumulated)
 
     def counter(self, name, description):
         setattr(self, name, 0)
+        self._kinds[name] = "counter"
+        self.dependencies[name] = ()
         self._declare("counter", name, None, description)
+
+    # -- initialization --------------------------------------------------------------------
+    def exit_initialization_mode(self):
+        """Check the parameters, then initialize() the block; a restored running state is kept."""
+        if not self.initialized:
+            self.check_parameters()
+            self.initialize()
+            self.initialized = True
+
+    def initialize(self):
+        """Set up the physics from the parameters and publish the initial outputs (blocks override)."""
+
+    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        self.start_time = start_time
+
+    # -- what the host sets -------------------------------------------------------------
+    def _host_sets(self, names):
+        """Check that the host may set these variables (by name) now; raises ValueError (the host gets
+        an error status) for outputs, and for fixed parameters after initialization. Before it,
+        remembers what was set. The backend sets the values, then calls inputs_changed() once the
+        block runs, so that the outputs with direct feedthrough follow their inputs."""
+        if not self.initialized:
+            bad = [n for n in names if self._kinds.get(n) in ("output", "counter")]
+            if bad:
+                self.refuse("%s: %s is an output and cannot be set" % (self.instance_name, ", ".join(bad)))
+            self.explicitly_set.update(names)
+            return
+        bad = [n for n in names if self._kinds.get(n) != "input"]
+        if bad:
+            self.refuse("%s: %s cannot be set after initialization (only inputs can)"
+                        % (self.instance_name, ", ".join(bad)))
+
+    def inputs_changed(self):
+        """Recompute the outputs with direct feedthrough from the current inputs (blocks override)."""
+
+    def _follow_inputs(self):
+        """Bring the outputs with feedthrough up to the inputs set since (called before outputs are read)."""
+        self.inputs_pending = False
+        self.inputs_changed()
 
     def check_parameters(self):
         """Raise ValueError naming every parameter outside its physical range."""
         problems = []
         for name, unit, lo, exclusive, hi in self._ranges:
             value = getattr(self, name)
-            if value != value or value in (float("inf"), float("-inf")):
+            if not math.isfinite(value):
                 problems.append("%s = %r %s is not a finite number" % (name, value, unit))
             elif lo is not None and (value < lo or (exclusive and value <= lo)):
                 problems.append("%s = %g %s must be %s %g" % (name, value, unit, ">" if exclusive else ">=", lo))
             elif hi is not None and value > hi:
                 problems.append("%s = %g %s must be <= %g" % (name, value, unit, hi))
         if problems:
-            raise ValueError("%s: parameter out of its physical range: %s"
-                             % (self.instance_name, "; ".join(problems)))
+            self.refuse("%s: parameter out of its physical range: %s" % (self.instance_name, "; ".join(problems)))
+
+    # -- stepping ----------------------------------------------------------------------------
+    def do_step(self, current_time, step_size):
+        """Check the inputs, then step() the block; the outputs then follow the inputs set before."""
+        bad = {n: getattr(self, n) for n in self._input_names if not math.isfinite(getattr(self, n))}
+        if bad:
+            return self.step_refused("%s: non-finite input at t = %g s: %s" % (self.instance_name, current_time, bad))
+        self.step(current_time, step_size)
+        self.inputs_pending = False
+        return True
+
+    def step(self, current_time, step_size):
+        """Advance the physics over [current_time, current_time + step_size] and publish the outputs."""
 
     # -- FMU state (get/set and serialization) ------------------------------------------
     # pythonfmu turns any exception in these into a fatal status and releases the instance,
@@ -77,43 +156,72 @@ class BlockMixin:
     def restore_internal_state(self, data):
         """Restore internal_state() data (blocks override)."""
 
+    def _state_names(self):
+        """(names of every FMI variable, a getter of all their values), built on first use. Every
+        variable of these blocks is a plain attribute of the slave."""
+        if self._state_access is None:
+            names = tuple(v.name for v in self.vars.values())
+            self._state_access = (names, operator.attrgetter(*names))
+        return self._state_access
+
     def _get_fmu_state(self):
-        return {"format": STATE_FORMAT, "model": self.modelName,
-                "variables": {v.name: v.getter() for v in self.vars.values()},
-                "internal": self.internal_state()}
+        """The state in memory: a tuple (format, model, initialized, start time, variable names,
+        their values, internal state); _fmu_state_to_bytes turns it into JSON."""
+        if self.inputs_pending:
+            self._follow_inputs()
+        names, values = self._state_names()
+        return (STATE_FORMAT, self.modelName, self.initialized, self.start_time, names, values(self),
+                self.internal_state() if self.initialized else {})
 
     def _state_problem(self, state):
-        """Why `state` cannot be restored into this FMU, or None."""
+        """Why a deserialized `state` (a dict) cannot be restored into this FMU, or None."""
         if not isinstance(state, dict) or state.get("format") != STATE_FORMAT:
             reason = state.get("reason") if isinstance(state, dict) and "reason" in state else "unknown format"
             return "not a %s state (%s)" % (STATE_FORMAT, reason)
         if state.get("model") != self.modelName:
             return "the state is of FMU %r, this is %r" % (state.get("model"), self.modelName)
-        names = {v.name for v in self.vars.values()}
         variables = state.get("variables")
-        if not isinstance(variables, dict) or set(variables) != names:
+        if not isinstance(variables, dict) or set(variables) != set(self._state_names()[0]):
             return "the state's variables do not match this FMU's"
         if any(isinstance(x, bool) or not isinstance(x, (int, float)) for x in variables.values()):
             return "the state holds a value that is not a number"
-        if not isinstance(state.get("internal"), dict):
+        if not isinstance(state.get("internal"), dict) or not isinstance(state.get("initialized"), bool):
             return "the state has no internal part"
+        if isinstance(state.get("start_time"), bool) or not isinstance(state.get("start_time"), (int, float)):
+            return "the state has no start time"
         return None
 
     def _set_fmu_state(self, state):
-        problem = self._state_problem(state)
-        if problem:
-            self.log("%s: FMU state refused, the FMU keeps its current state: %s" % (self.instance_name, problem),
-                     self.ERROR)
-            return
-        by_name = {v.name: v for v in self.vars.values()}
-        for name, value in state["variables"].items():
-            if by_name[name].setter is not None:
-                by_name[name].setter(value)
-        self.restore_internal_state(state["internal"])
+        names = self._state_names()[0]
+        if isinstance(state, tuple) and len(state) == 7 and state[4] is names:   # from this FMU's own get
+            _, _, initialized, start_time, _, values, internal = state
+        else:
+            state = self._state_dict(state)
+            problem = self._state_problem(state)
+            if problem:
+                self.log("%s: FMU state refused, the FMU keeps its current state: %s" % (self.instance_name, problem),
+                         self.ERROR)
+                return
+            initialized, start_time, internal = state["initialized"], state["start_time"], state["internal"]
+            values = [state["variables"][name] for name in names]
+        self.__dict__.update(zip(names, values))
+        self.inputs_pending = False
+        self.initialized, self.start_time = initialized, float(start_time)
+        if self.initialized:
+            self.restore_internal_state(internal)
 
     @staticmethod
-    def _fmu_state_to_bytes(state):
-        return json.dumps(state, sort_keys=True).encode("utf-8")
+    def _state_dict(state):
+        """A state as the JSON document that serializes it (states in memory are tuples)."""
+        if isinstance(state, tuple) and len(state) == 7:
+            fmt, model, initialized, start_time, names, values, internal = state
+            return {"format": fmt, "model": model, "initialized": initialized, "start_time": start_time,
+                    "variables": dict(zip(names, values)), "internal": internal}
+        return state
+
+    @classmethod
+    def _fmu_state_to_bytes(cls, state):
+        return json.dumps(cls._state_dict(state), sort_keys=True).encode("utf-8")
 
     @staticmethod
     def _fmu_state_from_bytes(data):

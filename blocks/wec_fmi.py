@@ -50,7 +50,14 @@ def balance_loader_reference(namespace, local_namespace):
 
 
 class CheckedSlave(BlockMixin, Fmi2Slave):
-    """A slave whose variables carry units and whose parameters are range-checked."""
+    """A slave whose variables carry units and whose parameters are range-checked.
+
+    pythonfmu 0.7 turns an exception raised in any callback into fmi2Fatal (and releases the
+    instance), a do_step that returns False into fmi2Discard, and passes log messages to the host
+    only when it instantiated with logging on (or set debug logging): it has no way to return
+    fmi2Error. So what FMI calls an error (a parameter out of range, a forbidden set) is refused
+    here by logging an error and raising, which the host sees as fmi2Fatal.
+    """
     ERROR, WARNING = Fmi2Status.error, Fmi2Status.warning
 
     def __init__(self, **kwargs):
@@ -58,7 +65,7 @@ class CheckedSlave(BlockMixin, Fmi2Slave):
         self._init_block()
         self._real_vars = None
 
-    def _declare(self, kind, name, unit, description, minimum=None, maximum=None):
+    def _declare(self, kind, name, unit, description, minimum=None, maximum=None, calculated=False):
         if kind == "counter":
             self.register_variable(Integer(name, causality=Fmi2Causality.output, variability=Fmi2Variability.discrete,
                                            initial=Fmi2Initial.exact, description=description))
@@ -66,18 +73,23 @@ class CheckedSlave(BlockMixin, Fmi2Slave):
         causality = {"parameter": Fmi2Causality.parameter, "input": Fmi2Causality.input,
                      "output": Fmi2Causality.output}[kind]
         variability = Fmi2Variability.fixed if kind == "parameter" else Fmi2Variability.continuous
-        extra = {"initial": Fmi2Initial.exact} if kind == "output" else {}
+        extra = {}
+        if kind == "output":
+            extra["initial"] = Fmi2Initial.calculated if calculated else Fmi2Initial.exact
         self.register_variable(UnitReal(name, unit, minimum, maximum, causality=causality, variability=variability,
                                         description=description, **extra))
 
     def _real_access(self):
-        """{value reference: (getter, setter)} of the Real variables, built on first use."""
+        """{value reference: (getter, setter, name, is an input)} of the Real variables, built on first use."""
         if self._real_vars is None:
-            self._real_vars = {vr: (v.getter, v.setter) for vr, v in self.vars.items() if isinstance(v, Real)}
+            self._real_vars = {vr: (v.getter, v.setter, v.name, v.causality == Fmi2Causality.input)
+                               for vr, v in self.vars.items() if isinstance(v, Real)}
         return self._real_vars
 
     def get_real(self, vrs):
         """Fast path of Fmi2Slave.get_real (called at every step); same result and errors."""
+        if self.inputs_pending:
+            self._follow_inputs()
         access = self._real_access()
         try:
             return [access[vr][0]() for vr in vrs]
@@ -85,13 +97,28 @@ class CheckedSlave(BlockMixin, Fmi2Slave):
             return super().get_real(vrs)
 
     def set_real(self, vrs, values):
-        """Fast path of Fmi2Slave.set_real."""
+        """Fast path of Fmi2Slave.set_real, with the checks of BlockMixin._host_sets."""
         access = self._real_access()
         try:
-            for vr, value in zip(vrs, values):
-                access[vr][1](value)
-        except (KeyError, TypeError):
-            super().set_real(vrs, values)
+            entries = [access[vr] for vr in vrs]
+        except KeyError:
+            return super().set_real(vrs, values)
+        if not (self.initialized and all(e[3] for e in entries)):   # the usual case, inputs while stepping, is fine
+            self._host_sets([e[2] for e in entries])
+        for entry, value in zip(entries, values):
+            entry[1](value)
+        if self.initialized:
+            self.inputs_pending = True
+
+    def step_refused(self, message):
+        """What do_step returns when it cannot step: fmi2Discard (pythonfmu 0.7 has no fmi2Error for
+        it), with the reason in the log at error level."""
+        self.log(message, self.ERROR)
+        return False
+
+    def set_integer(self, vrs, values):
+        self._host_sets([self.vars[vr].name for vr in vrs if vr in self.vars])
+        super().set_integer(vrs, values)
 
     def to_xml(self, model_options=dict()):
         root = super().to_xml(model_options)
@@ -102,4 +129,30 @@ class CheckedSlave(BlockMixin, Fmi2Slave):
             exponents = BASE_UNITS[unit]
             SubElement(node, "BaseUnit", {k: str(v) for k, v in exponents.items()})
         root.insert(list(root).index(root.find("CoSimulation")) + 1, definitions)
+        if self.event_time_output:
+            vendor = Element("VendorAnnotations")
+            tool = SubElement(vendor, "Tool", {"name": self.ANNOTATION})
+            SubElement(tool, "Events", {"timeOutput": self.event_time_output})
+            root.insert(list(root).index(root.find("ModelVariables")), vendor)
+        self._write_model_structure(root)
         return root
+
+    def _write_model_structure(self, root):
+        """Outputs with their direct dependencies on inputs (none for outputs of the state), and the
+        outputs computed at initialization as initial unknowns."""
+        structure = root.find("ModelStructure")
+        for child in list(structure):
+            structure.remove(child)
+        variables = list(self.vars.values())
+        index = {v.name: i + 1 for i, v in enumerate(variables)}
+        outputs = [v for v in variables if v.causality == Fmi2Causality.output]
+        if outputs:
+            node = SubElement(structure, "Outputs")
+            for v in outputs:
+                deps = " ".join(str(index[n]) for n in self.dependencies[v.name])
+                SubElement(node, "Unknown", {"index": str(index[v.name]), "dependencies": deps})
+        calculated = [v for v in outputs if v.initial == Fmi2Initial.calculated]
+        if calculated:
+            node = SubElement(structure, "InitialUnknowns")
+            for v in calculated:
+                SubElement(node, "Unknown", {"index": str(index[v.name])})

@@ -3,8 +3,11 @@
 `orchestrator build --fmi 3` bundles this module, with the slave scripts importing it in
 place of wec_fmi; the physics (wecphys) and wec_common are the same files.
 """
+from xml.etree.ElementTree import SubElement
+
 from pythonfmu3 import DefaultExperiment, Fmi3Causality, Fmi3Slave, Fmi3Variability, Float64, Int32, Unit
 from pythonfmu3.enums import Fmi3Initial, Fmi3Status
+from pythonfmu3.fmi3slave import Fmi3StepResult
 
 from wec_common import BASE_UNITS, BlockMixin
 
@@ -17,7 +20,11 @@ def balance_loader_reference(namespace, local_namespace):
 
 
 class CheckedSlave(BlockMixin, Fmi3Slave):
-    """A slave whose variables carry units and whose parameters are range-checked."""
+    """A slave whose variables carry units and whose parameters are range-checked.
+
+    pythonfmu3 turns an exception raised in a callback into fmi3Fatal, lets do_step return a status
+    (fmi3Error among them), and passes log messages to the host whatever its logging settings.
+    """
     ERROR, WARNING = Fmi3Status.error, Fmi3Status.warning
 
     def __init__(self, **kwargs):
@@ -28,7 +35,7 @@ class CheckedSlave(BlockMixin, Fmi3Slave):
         self._declare("time", "time", "s", "Simulation time")
         self.__init_time_tracking()
 
-    def _declare(self, kind, name, unit, description, minimum=None, maximum=None):
+    def _declare(self, kind, name, unit, description, minimum=None, maximum=None, calculated=False):
         if kind == "counter":
             self.register_variable(Int32(name, causality=Fmi3Causality.output, variability=Fmi3Variability.discrete,
                                          initial=Fmi3Initial.exact, description=description))
@@ -41,9 +48,42 @@ class CheckedSlave(BlockMixin, Fmi3Slave):
         causality = {"parameter": Fmi3Causality.parameter, "input": Fmi3Causality.input,
                      "output": Fmi3Causality.output, "time": Fmi3Causality.independent}[kind]
         variability = Fmi3Variability.fixed if kind == "parameter" else Fmi3Variability.continuous
-        extra = {"initial": Fmi3Initial.exact} if kind == "output" else {}
+        extra = {}
+        if kind == "output":
+            extra["initial"] = Fmi3Initial.calculated if calculated else Fmi3Initial.exact
         self.register_variable(Float64(name, causality=causality, variability=variability, description=description,
                                        unit=unit, **extra))
+
+    def step_refused(self, message):
+        """What do_step returns when it cannot step: fmi3Error, with the reason in the log."""
+        self.log(message, self.ERROR)
+        return Fmi3StepResult(status=Fmi3Status.error)
+
+    def set_float64(self, vrs, values):
+        self._host_sets([self.vars[vr].name for vr in vrs if vr in self.vars])
+        super().set_float64(vrs, values)
+        if self.initialized:
+            self.inputs_pending = True
+
+    def get_float64(self, vrs):
+        if self.inputs_pending:
+            self._follow_inputs()
+        return super().get_float64(vrs)
+
+    def set_int32(self, vrs, values):
+        self._host_sets([self.vars[vr].name for vr in vrs if vr in self.vars])
+        super().set_int32(vrs, values)
+
+    def to_xml(self, model_options=dict()):
+        root = super().to_xml(model_options)
+        vr = {v.name: v.value_reference for v in self.vars.values()}
+        for node in root.find("ModelStructure").findall("Output"):
+            name = next(n for n, r in vr.items() if str(r) == node.get("valueReference"))
+            node.set("dependencies", " ".join(str(vr[d]) for d in self.dependencies.get(name, ())))
+        if self.event_time_output:
+            annotation = SubElement(SubElement(root, "Annotations"), "Annotation", {"type": self.ANNOTATION})
+            SubElement(annotation, "Events", {"timeOutput": self.event_time_output})
+        return root
 
     def __init_time_tracking(self):
         """Keep the independent variable `time` at the end of the last step."""

@@ -24,12 +24,23 @@ def cmd_build(args):
     return 0
 
 
-def cmd_validate(args):
+def _experiment_options(args):
+    """The experiment options given on the command line (None where not given), by experiment key."""
+    from .cosim.system import EXPERIMENT
+    return {key: getattr(args, key) for key in EXPERIMENT}
+
+
+def _load(args):
+    """The system file with the command line's --set overrides and experiment options."""
     from .cosim.system import load_system
-    s = load_system(args.system, args.set or (), args.stop_time, args.step_size, args.algorithm)
-    print("%s: OK: %d components, %d connections, %d steps of %g s (%s, %s inputs), %d signals recorded"
-          % (args.system, len(s.components), len(s.connections), s.steps, s.step_size, s.algorithm,
-             s.input_approximation, len(s.record_signals)))
+    return load_system(args.system, args.set or (), **_experiment_options(args))
+
+
+def cmd_validate(args):
+    s = _load(args)
+    print("%s: OK: %d components, %d connections, %d steps of %g s (%s, %s inputs, %s coupling), %d signals "
+          "recorded" % (args.system, len(s.components), len(s.connections), s.steps, s.step_size, s.algorithm,
+                        s.input_approximation, s.coupling, len(s.record_signals)))
     return 0
 
 
@@ -45,6 +56,13 @@ def format_summary(result, out_dir):
         lines.append("  max |%s| = %.4g m" % (result["displacement_signal"], result["max_abs_displacement_m"]))
     if "stop_contacts" in result:
         lines.append("  stop contacts: %d" % result["stop_contacts"])
+    if result.get("coupling_iterations"):
+        it = result["coupling_iterations"]
+        lines.append("  coupling iterations per step: mean %s, max %s (tolerance %g)%s"
+                     % (it["mean_per_step"], it["max_per_step"], it["tolerance"],
+                        ", %d steps not converged" % it["steps_not_converged"] if it["steps_not_converged"] else ""))
+    if result.get("events", {}).get("steps_split"):
+        lines.append("  steps split at events: %d" % result["events"]["steps_split"])
     lines.append("  results: %s/results.csv, %s/summary.json" % (out_dir, out_dir))
     return "\n".join(lines)
 
@@ -52,28 +70,25 @@ def format_summary(result, out_dir):
 def cmd_run(args):
     from .cosim import checkpoint
     from .cosim.master import run_system
-    from .cosim.system import load_system
     resume = None
     if args.resume:
-        if args.system or args.set or args.stop_time or args.step_size or args.algorithm or args.out:
+        if args.system or args.set or args.out or any(v is not None for v in _experiment_options(args).values()):
             raise UserError("--resume", 0, "", "give only --resume DIR (and --checkpoint-every, --quiet): the "
                             "system, its options and the output folder are those of the checkpoint")
         resume = checkpoint.read(args.resume)
         prov = resume[0]["provenance"]
         args.system, args.set, args.out = prov["system"], prov["overrides"], args.resume
-        args.stop_time, args.step_size = prov["stop_time"], prov["step_size"]
-        args.algorithm, args.input_approximation = prov["algorithm"], prov["input_approximation"]
+        for key, value in prov["options"].items():
+            setattr(args, key, value)
         args.checkpoint_every = args.checkpoint_every or prov["checkpoint_every"]
     elif not args.system:
         raise UserError("orchestrator run", 0, "", "give a system file (or --resume DIR)")
     if args.checkpoint_every is not None and not args.checkpoint_every > 0:
         raise UserError("--checkpoint-every", 0, "", "the interval %g s must be > 0" % args.checkpoint_every)
-    s = load_system(args.system, args.set or (), args.stop_time, args.step_size, args.algorithm,
-                    args.input_approximation)
+    s = _load(args)
     out = args.out or "results/%s" % s.name
     provenance = {"system": str(Path(args.system).resolve()), "overrides": list(args.set or ()),
-                  "stop_time": args.stop_time, "step_size": args.step_size, "algorithm": args.algorithm,
-                  "input_approximation": args.input_approximation, "checkpoint_every": args.checkpoint_every}
+                  "options": _experiment_options(args), "checkpoint_every": args.checkpoint_every}
     try:
         result = run_system(s, out, progress=None if args.quiet else _progress, log=_warn,
                             checkpoint_every=args.checkpoint_every, provenance=provenance, resume=resume)
@@ -87,8 +102,7 @@ def cmd_run(args):
 
 def cmd_export(args):
     from .interchange import export_osp, export_ssp
-    from .cosim.system import load_system
-    s = load_system(args.system, args.set or ())
+    s = _load(args)
     out = (export_ssp if args.format == "ssp" else export_osp)(s, args.out)
     print("wrote %s (%s)" % (out, args.format.upper()))
     return 0
@@ -129,34 +143,46 @@ def parser():
     b.add_argument("--fmi", type=int, choices=(2, 3), default=2, help="FMI version (default 2)")
     b.set_defaults(func=cmd_build)
 
-    for name, func, help_ in (("run", cmd_run, "run a system file"),
-                              ("validate", cmd_validate, "check a system file and its FMUs without running")):
-        r = sub.add_parser(name, help=help_)
-        r.add_argument("system", nargs="?" if name == "run" else None, help="system YAML file")
-        r.add_argument("--set", action="append", metavar="COMP.VAR=VALUE", help="override a start value (SI units)")
-        r.add_argument("--stop-time", type=float, metavar="S", help="stop time [s]")
-        r.add_argument("--step-size", type=float, metavar="H", help="communication step [s]")
-        r.add_argument("--algorithm", choices=("gauss-seidel", "jacobi"), help="master algorithm")
-        r.add_argument("--input-approximation", choices=("midpoint", "zoh"),
+    experiment = argparse.ArgumentParser(add_help=False)   # the options a system file's experiment also sets
+    group = experiment.add_argument_group("experiment (override the system file's experiment section)")
+    group.add_argument("--set", action="append", metavar="COMP.VAR=VALUE", help="override a start value (SI units)")
+    group.add_argument("--start-time", type=float, metavar="S", help="start time [s]")
+    group.add_argument("--stop-time", type=float, metavar="S", help="stop time [s]")
+    group.add_argument("--step-size", type=float, metavar="H", help="communication step [s]")
+    group.add_argument("--algorithm", choices=("gauss-seidel", "jacobi"), help="master algorithm")
+    group.add_argument("--input-approximation", choices=("midpoint", "zoh"),
                        help="midpoint (2nd order, default) or zero-order hold")
-        if name == "run":
-            r.add_argument("--out", metavar="DIR", help="output folder (default results/<system name>)")
-            r.add_argument("--quiet", action="store_true", help="no progress lines")
-            r.add_argument("--checkpoint-every", type=float, metavar="S",
-                           help="write DIR/checkpoint.json every S seconds of simulated time")
-            r.add_argument("--resume", metavar="DIR", help="continue the checkpointed run in DIR")
-        r.set_defaults(func=func)
+    group.add_argument("--coupling", choices=("explicit", "iterative"),
+                       help="iterative: repeat each step from saved FMU states until the coupled values agree")
+    group.add_argument("--coupling-tolerance", type=float, metavar="TOL",
+                       help="relative agreement of the coupled values that ends the iterations (default 1e-9)")
+    group.add_argument("--max-iterations", type=int, metavar="N", help="iterations per step at most (default 30)")
+    group.add_argument("--events", choices=("split", "ignore"),
+                       help="split (default): roll a step back and split it where an FMU reports a discontinuity")
+
+    r = sub.add_parser("run", parents=[experiment], help="run a system file")
+    r.add_argument("system", nargs="?", help="system YAML file")
+    r.add_argument("--out", metavar="DIR", help="output folder (default results/<system name>)")
+    r.add_argument("--quiet", action="store_true", help="no progress lines")
+    r.add_argument("--checkpoint-every", type=float, metavar="S",
+                   help="write DIR/checkpoint.json every S seconds of simulated time")
+    r.add_argument("--resume", metavar="DIR", help="continue the checkpointed run in DIR")
+    r.set_defaults(func=cmd_run)
+
+    v = sub.add_parser("validate", parents=[experiment], help="check a system file and its FMUs without running")
+    v.add_argument("system", help="system YAML file")
+    v.set_defaults(func=cmd_validate)
 
     d = sub.add_parser("derive", help="print a chain's transforms, Jacobians, D, C, V and equations of motion")
     d.add_argument("chain", help="chain YAML file")
     d.add_argument("--latex", action="store_true", help="LaTeX instead of text")
     d.set_defaults(func=cmd_derive)
 
-    e = sub.add_parser("export", help="write a system as an SSP 1.0 archive or an OSP configuration")
+    e = sub.add_parser("export", parents=[experiment], help="write a system as an SSP 1.0 archive or an OSP "
+                       "configuration")
     e.add_argument("system", help="system YAML file")
     e.add_argument("--format", choices=("ssp", "osp"), required=True)
     e.add_argument("--out", required=True, help="FILE.ssp, or the OSP folder")
-    e.add_argument("--set", action="append", metavar="COMP.VAR=VALUE", help="override a start value (SI units)")
     e.set_defaults(func=cmd_export)
 
     i = sub.add_parser("import", help="read an SSP archive (or an OSP configuration) into a system YAML file")

@@ -6,6 +6,8 @@ from pathlib import Path
 
 import pytest
 
+from orchestrator.cosim import fmi  # noqa: F401  releases pythonfmu's interpreter guards at exit (fmi.release_pythonfmu_state)
+
 REPO = Path(__file__).resolve().parent.parent
 FMUS = REPO / "fmus"
 

@@ -103,7 +103,10 @@ class FaultyBlock(CheckedSlave):
         super().__init__(**kwargs)
         self.parameter("fail_at", 0.5, "s", "time of the failure")
         self.parameter("mode", 0.0, "1", "0 raise, 1 NaN")
-        self.output("F", "N", "a force", 1.0)
+        self.output("F", "N", "a force")
+
+    def initialize(self):
+        self.F = 1.0
 
     def do_step(self, t, h):
         if t + h > self.fail_at + 1e-12:

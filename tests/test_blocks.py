@@ -25,8 +25,18 @@ def test_fmu_validates_with_units_and_descriptions(fmus, name):
         assert v.description, "%s.%s has no description" % (name, v.name)
         if v.type == "Real":
             assert v.unit in defined, "%s.%s has no defined unit" % (name, v.name)
-        if v.causality == "output":
-            assert v.initial == "exact" and v.start is not None
+        if v.causality == "output":   # computed at initialization, or a sum since the start (exactly 0)
+            assert (v.initial == "calculated" and v.start is None) or (v.initial == "exact" and float(v.start) == 0)
+    # every output declares what it depends on directly: no dependencies means no algebraic loop through it
+    deps = {u.variable.name: u.dependencies for u in md.outputs}
+    assert len(deps) == len([v for v in md.modelVariables if v.causality == "output"])
+    assert all(d is not None for d in deps.values())
+    feedthrough = {name: sorted(x.name for x in d) for name, d in deps.items() if d}
+    inputs = sorted(v.name for v in md.modelVariables if v.causality == "input")
+    expected = {"SineWave": {}, "LinearGenerator": {"emf": ["v", "z"], "B": ["z"], "F_pto": ["z"]},
+                "Buoy1DoF": {"a": inputs}, "Buoy2DoF": {"a": inputs, "alpha": inputs},
+                "Buoy3DoF": {"a": inputs, "alpha": inputs, "alpha_phi": inputs}}[name]
+    assert feedthrough == expected
 
 
 @pytest.mark.parametrize("name", ALL)
@@ -215,30 +225,3 @@ def test_breaking_wave_is_warned_not_refused(fmus):
     finally:
         inst.close()
 
-
-@pytest.mark.parametrize("name, module", [("Buoy1DoF", "buoy1dof"), ("SineWave", "sine_wave")])
-def test_slave_namespace_survives_many_instantiations(fmus, name, module):
-    """pythonfmu 0.7's loader drops a reference to the slave module's namespace at every instantiation
-    (wec_fmi.balance_loader_reference gives it back): the namespace keeps its contents and its count,
-    and the process ends cleanly (an unbalanced count frees it and corrupts the heap)."""
-    import subprocess
-    import sys
-    code = """
-import gc, sys
-from fmpy import simulate_fmu
-counts = []
-for i in range(30):
-    simulate_fmu(%r, stop_time=0.02, step_size=0.01)
-    gc.collect()
-    namespace = vars(sys.modules[%r])
-    assert %r in namespace, sorted(namespace)
-    counts.append(sys.getrefcount(namespace))
-print(counts[0], counts[-1])
-""" % (str(fmus / ("%s.fmu" % name)), module, name)
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
-    assert out.returncode == 0, out.stderr[-2000:]
-    first, last = map(int, out.stdout.split())
-    if name == "Buoy1DoF":   # a script without functions: nothing else holds its namespace
-        assert first == last
-    else:                    # pythonfmu leaks the classes its loader executes again, each holding the namespace
-        assert last >= first

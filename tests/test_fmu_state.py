@@ -76,7 +76,7 @@ def test_restored_fmu_continues_bit_identically(fmus, name):
 
 @pytest.mark.parametrize("blob, reason", [
     (b"\x00garbage", "not a JSON state"),
-    (b'{"format": "wec-fmu-state/1", "model": "SineWave", "variables": {}, "internal": {}}', "of FMU 'SineWave'"),
+    (b'{"format": "wec-fmu-state/2", "model": "SineWave", "variables": {}, "internal": {}}', "of FMU 'SineWave'"),
     (b'{"format": "other"}', "unknown format"),
 ])
 def test_foreign_or_corrupt_state_is_refused(fmus, blob, reason):

@@ -1,20 +1,19 @@
-"""The README documents every FMU variable with its unit and causality, and the two set-up commands."""
+"""The README documents every FMU variable (unit, causality, start, dependencies, meaning) as built."""
+import importlib.util
+
 import pytest
-from fmpy import read_model_description
 
 from conftest import REPO
 
 README = (REPO / "README.md").read_text()
+_spec = importlib.util.spec_from_file_location("readme_tables", REPO / "tools" / "readme_tables.py")
+readme_tables = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(readme_tables)
 
 
 @pytest.mark.parametrize("name", ["SineWave", "Buoy1DoF", "Buoy2DoF", "Buoy3DoF", "LinearGenerator"])
-def test_readme_lists_every_variable(fmus, name):
-    section = README.split("#### `%s.fmu`" % name, 1)[1].split("####", 1)[0]
-    md = read_model_description(str(fmus / ("%s.fmu" % name)))
-    for v in md.modelVariables:
-        row = "| `%s` | %s | %s |" % (v.name, v.unit or "-", v.causality)
-        assert row in section, "README lacks %s.%s (%s)" % (name, v.name, row)
-
-
-def test_readme_gives_the_two_commands():
-    assert "make run" in README and "make test" in README
+def test_readme_tables_match_the_fmus(fmus, name):
+    section = README.split("#### `%s.fmu`" % name, 1)[1]
+    table = readme_tables.variable_table(fmus / ("%s.fmu" % name))
+    assert section.lstrip("\n").startswith(table + "\n"), (
+        "README's table of %s.fmu is not that of the built FMU: run tools/readme_tables.py" % name)

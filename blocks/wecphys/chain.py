@@ -206,12 +206,16 @@ class ChainDynamics:
         self.held[joint] = side
 
     def advance(self, u, dt):
-        """Integrate over dt [s] with the inputs u held (list, chain input order)."""
+        """Integrate over dt [s] with the inputs u held (list, chain input order).
+
+        Returns the time into the step [s] of the first stop impact (a jump of the rate), or None.
+        """
         self._u = list(u)
         Q = self.generalized_forces(u)
         n_sub = max(1, int(math.ceil(dt / self.max_substep - 1e-9)))
         h_sub = dt / n_sub
-        for _ in range(n_sub):
+        first_impact = None
+        for k in range(n_sub):
             remaining = h_sub
             while remaining > 0.0:
                 if self.held:
@@ -226,10 +230,13 @@ class ChainDynamics:
                 s = self._locate(y, Q, remaining, *hit)
                 self._unpack(self._rk4(y, Q, s * remaining, self.held))
                 self._impact(*hit)
+                if first_impact is None:
+                    first_impact = (k + 1) * h_sub - remaining * (1.0 - s)
                 remaining *= (1.0 - s)
                 if remaining < 1e-15:
                     break
         self.qdd = self.accelerations(self.q, self.qd, Q, self.held)
+        return first_impact
 
     def settle_accelerations(self, u):
         """Set q'' for the current state and inputs u (used at initialization)."""

@@ -214,11 +214,13 @@ def load_chain(path):
                       _identifier(path, line, where + ".acceleration", jnode.get("acceleration", jname + "_ddot")),
                       start.get("position", jname + "0"), start.get("rate", jnode["rate"] + "0"),
                       description=str(jnode.get("description", "joint %s (%s)" % (jname, jtype))), line=line)
-        for key, unit, what in (("start_position", units[0], "Initial value of %s" % jname),
-                                ("start_rate", units[1], "Initial value of %s" % joint.rate)):
+        for key, unit, what in (("start_position", units[0], "Initial value of %s at t = 0: %s"
+                                 % (jname, joint.description)),
+                                ("start_rate", units[1], "Initial value of %s = d%s/dt at t = 0, the rate of %s (%s)"
+                                 % (joint.rate, jname, jname, joint.description))):
             pname = _identifier(path, line, where + ".start", getattr(joint, key))
             if pname not in spec.parameters:
-                spec.parameters[pname] = Parameter(pname, 0.0, unit, "%s: %s" % (what, joint.description))
+                spec.parameters[pname] = Parameter(pname, 0.0, unit, what)
         for key in ("stiffness", "damping", "limit"):
             if key in jnode and jnode[key] is not None:
                 pname = jnode[key]

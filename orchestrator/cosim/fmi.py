@@ -1,12 +1,52 @@
 """FMI 2.0 and 3.0 co-simulation calls on one FMU instance (fmpy underneath), with its log kept."""
+import atexit
+import ctypes
+import os
 import shutil
-from ctypes import c_double, c_int, c_uint
+from ctypes import byref, c_double, c_int, c_uint
 
 from fmpy import extract
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, defaultCallbacks
 
 STATUS = {0: "ok", 1: "warning", 2: "discard", 3: "error", 4: "fatal", 5: "pending"}
+
+
+def release_pythonfmu_state(dll):
+    """Destroy the interpreter guard of a pythonfmu (or pythonfmu3) binary now, not at process exit.
+
+    Those binaries keep a static std::shared_ptr (their PyState) that C++ destroys among the exit
+    handlers, and then reset it once more from their ELF destructor (finalizePythonInterpreter,
+    run later by _dl_fini): a release of freed memory, which corrupts the heap at exit now and then
+    ("corrupted double-linked list", exit code 134). The libraries stay loaded after dlclose (their
+    unique C++ symbols make them NODELETE), so every one that ran an instance does it. Resetting
+    the pointer here first leaves nothing for the second release. In a Python host the guard holds
+    nothing (the interpreter is the host's), so this is safe at any time.
+    """
+    finalize = getattr(dll, "finalizePythonInterpreter", None)
+    if finalize is not None:
+        finalize.restype = None
+        finalize()
+
+
+def release_all_pythonfmu_states():
+    """release_pythonfmu_state for every FMU binary mapped in this process (at exit, for the binaries
+    that other code, fmpy.simulate_fmu for one, loaded and let go)."""
+    try:
+        with open("/proc/self/maps") as maps:
+            paths = {line.split(None, 5)[5].strip().replace(" (deleted)", "") for line in maps
+                     if len(line.split(None, 5)) == 6 and "/binaries/" in line and ".so" in line}
+    except OSError:
+        return
+    for path in paths:
+        try:
+            dll = ctypes.CDLL(path, mode=os.RTLD_NOLOAD | os.RTLD_NOW)
+        except OSError:
+            continue
+        release_pythonfmu_state(dll)
+
+
+atexit.register(release_all_pythonfmu_states)
 
 
 class FmuFailure(Exception):
@@ -20,6 +60,8 @@ class FmuFailure(Exception):
 
 class Instance:
     """One instantiated FMU: start values, initialization, stepping and array-based I/O."""
+    #: The FMI functions behind raw_functions(), as their FMI version names them (for messages).
+    RAW_NAMES = ("fmi2SetReal", "fmi2DoStep", "fmi2GetReal")
 
     def __init__(self, component, start_time, stop_time):
         self.name = component.name
@@ -124,6 +166,40 @@ class Instance:
         if refused:
             raise FmuFailure(self.name, set_[0], 3, refused)
 
+    def save_state(self):
+        """The FMU's state in memory (fmi2GetFMUstate); give it back to free_state. Bare calls: the
+        master saves states at every step when it may split steps at events."""
+        get, _, _ = self._raw_state
+        state = self._state_type()
+        status = get(self.fmu.component, byref(state))
+        if status > 1:
+            raise FmuFailure(self.name, self._state_names[0], status, self.failure_log(status))
+        return state
+
+    def restore_state(self, state):
+        """Put the FMU back to a state from save_state (fmi2SetFMUstate)."""
+        status = self._raw_state[1](self.fmu.component, state)
+        if status > 1:
+            raise FmuFailure(self.name, self._state_names[1], status, self.failure_log(status))
+
+    def free_state(self, state):
+        if self._alive:
+            status = self._raw_state[2](self.fmu.component, byref(state))
+            if status > 1:
+                raise FmuFailure(self.name, self._state_names[2], status, self.failure_log(status))
+
+    @property
+    def _raw_state(self):
+        dll = self.fmu.dll
+        return dll.fmi2GetFMUstate, dll.fmi2SetFMUstate, dll.fmi2FreeFMUstate
+
+    _state_names = ("fmi2GetFMUstate", "fmi2SetFMUstate", "fmi2FreeFMUstate")
+
+    @staticmethod
+    def _state_type():
+        from fmpy.fmi2 import fmi2FMUstate
+        return fmi2FMUstate()
+
     def raw_functions(self):
         """(fmi2SetReal, fmi2DoStep, fmi2GetReal) as bare ctypes functions that return the status.
 
@@ -147,6 +223,7 @@ class Instance:
 
     def close(self):
         """Terminate and free the instance (errors ignored), and delete its unpacked files."""
+        release_pythonfmu_state(self.fmu.dll)   # the library stays loaded even after fmi2FreeInstance
         if self._alive:
             for function in (self.fmu.terminate, self.fmu.freeInstance):
                 try:
@@ -159,6 +236,7 @@ class Instance:
 
 class Instance3(Instance):
     """The same operations on an FMI 3.0 co-simulation FMU."""
+    RAW_NAMES = ("fmi3SetFloat64", "fmi3DoStep", "fmi3GetFloat64")
 
     def __init__(self, component, start_time, stop_time):
         from fmpy.fmi3 import FMU3Slave
@@ -217,6 +295,18 @@ class Instance3(Instance):
         return (lambda c, vrs, n, values: set_f(c, vrs, n, values, n),
                 lambda c, t, h, flag: step(c, t, h, flag, *refs),
                 lambda c, vrs, n, values: get_f(c, vrs, n, values, n))
+
+    @property
+    def _raw_state(self):
+        dll = self.fmu.dll
+        return dll.fmi3GetFMUState, dll.fmi3SetFMUState, dll.fmi3FreeFMUState
+
+    _state_names = ("fmi3GetFMUState", "fmi3SetFMUState", "fmi3FreeFMUState")
+
+    @staticmethod
+    def _state_type():
+        from fmpy.fmi3 import fmi3FMUState
+        return fmi3FMUState()
 
     def _state_functions(self):
         f = self.fmu

@@ -1,11 +1,16 @@
 """The fixed-step master: initialize, step in Gauss-Seidel or Jacobi order, record, report.
 
-Inputs are handed to an FMU as one constant value per step. With
-input_approximation 'midpoint' that value is the source's value at the middle of
-the step: the mean of its values at both ends when the source has already stepped
-(Gauss-Seidel, source first), else extrapolated from its last two values
-(u_n + (u_n - u_{n-1}) / 2). Either is second-order accurate; 'zoh' holds the latest
-value (first order).
+Inputs are handed to an FMU as one constant value per step. With input_approximation
+'midpoint' that value is the source's value at the middle of the step: the mean of its
+values at both ends when the source has already stepped (Gauss-Seidel, source first), else
+extrapolated from its last two values (u_n + (u_n - u_{n-1}) / 2). Either is second-order
+accurate; 'zoh' holds the latest value (first order).
+
+Outputs that depend directly on inputs (feedthrough, as the FMU's ModelStructure declares;
+undeclared means every input) are read only after the FMU has been given the end-of-step
+values of those inputs, so that every output read or recorded at t_{n+1} is that of the
+state and the inputs at t_{n+1}. With coupling 'iterative' a step is repeated from the FMUs'
+saved states until the coupled values at its end agree within a tolerance.
 """
 import json
 import math
@@ -13,12 +18,17 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from . import checkpoint
-from ..errors import RunError, UserError
 from fmpy.fmi1 import FMICallException
 
+from . import checkpoint
+from ..errors import RunError, UserError
 from .fmi import FmuFailure, open_instance
 from .results import CsvRecorder, SummaryBuilder
+
+#: An event closer than this fraction of the step to either end of a (sub-)step is not split off.
+SPLIT_MARGIN = 1e-6
+#: Nested splits of one step at most (each split halves no interval in particular: a bound, not a goal).
+SPLIT_DEPTH = 6
 
 
 def execution_order(system):
@@ -40,10 +50,22 @@ class _Plan:
     instance: object    # fmi.Instance or fmi.Instance3
     in_vrs: object
     in_values: object
-    in_terms: list      # (slot, weight of current value, weight of previous value)
+    in_terms: list      # (slot, weight of current value, weight of previous value), one per connected input
+    end_terms: list     # (slot, source not yet stepped in this step): how to form the end-of-step input
     out_vrs: object
     out_values: object
     out_slots: list
+    ft_vrs: object      # the outputs read every step that depend directly on connected inputs
+    ft_values: object
+    ft_slots: list
+    ft_recorded: bool   # some recorded output depends directly on a connected input
+    late: bool          # a feedthrough input comes from a component stepped after this one (Gauss-Seidel)
+    event_index: int = -1   # position in out_values of the FMU's event-time output (-1: none)
+    raw: tuple = None       # (set_real, do_step, get_real, component): the bare FMI calls (Instance.raw_functions)
+
+    @property
+    def feedthrough(self):
+        return bool(self.ft_slots) or self.ft_recorded
 
 
 def _weights(approximation, source_first):
@@ -59,7 +81,10 @@ class Master:
                  resume=None):
         """checkpoint_every: simulated seconds between checkpoints (None: none); provenance: how the
         system was loaded (file, overrides, options), stored in checkpoints; resume: (data, states)
-        of checkpoint.read() to continue from."""
+        of checkpoint.read() to continue from. The system's experiment sets the algorithm and the
+        coupling: 'iterative' repeats each step until the coupled outputs agree to
+        coupling_tolerance (relative), at most max_iterations times; events 'split' rolls a step
+        back and splits it at the discontinuities that FMUs report (see _setup_events)."""
         self.system = system
         self.out_dir = Path(out_dir)
         self.progress = progress
@@ -68,6 +93,13 @@ class Master:
                                  if checkpoint_every else None)
         self.provenance = provenance or {}
         self.resume = resume
+        self.coupling = system.coupling
+        self.tolerance = system.coupling_tolerance
+        self.max_iterations = system.max_iterations
+        self.iterations = {"steps": 0, "total": 0, "max": 0, "not_converged": 0}
+        self.events = system.events
+        self.split_steps = 0
+        self._h_last = None    # length of the last step when it was split (the next step's weights differ)
         self.order = execution_order(system)
         self.instances = {}
         self.warnings = []
@@ -80,6 +112,7 @@ class Master:
         for key in ("power", "energy", "displacement"):
             if key in s.report:
                 wanted.append(s.report[key])
+        wanted += [(name, s.components[name].event_output) for name in self.event_components]
         slots = {}
         for sig in wanted:
             if sig not in slots and s.components[sig[0]].variables[sig[1]].type == "Real":
@@ -89,20 +122,76 @@ class Master:
     def _plan(self, slots):
         s = self.system
         position = {n: i for i, n in enumerate(self.order)}
+        gauss_seidel = s.algorithm == "gauss-seidel"
         plans = {}
         for name in self.order:
             inst = self.instances[name]
+            comp = s.components[name]
             conns = [c for c in s.connections if c.target[0] == name]
-            terms = []
+            connected = [c.target[1] for c in conns]
+            terms, end_terms = [], []
             for c in conns:
-                source_first = s.algorithm == "gauss-seidel" and position[c.source[0]] < position[name]
-                a, b = _weights(s.input_approximation, source_first)
-                terms.append((slots[c.source], a, b))
-            in_vrs, in_values = inst.real_buffers([c.target[1] for c in conns])
+                stepped_before = gauss_seidel and position[c.source[0]] < position[name]
+                terms.append((slots[c.source], *_weights(s.input_approximation, stepped_before)))
+                end_terms.append((slots[c.source], gauss_seidel and not stepped_before))
+            in_vrs, in_values = inst.real_buffers(connected)
             outs = [sig for sig in slots if sig[0] == name]
             out_vrs, out_values = inst.real_buffers([sig[1] for sig in outs])
-            plans[name] = _Plan(inst, in_vrs, in_values, terms, out_vrs, out_values, [slots[o] for o in outs])
+            ft = [sig for sig in outs if comp.feedthrough(sig[1], connected)]
+            ft_vrs, ft_values = inst.real_buffers([sig[1] for sig in ft])
+            recorded = [v for c, v in s.record_signals if c == name]
+            ft_recorded = any(comp.feedthrough(v, connected) for v in recorded)
+            late = any(extrapolated for _, extrapolated in end_terms)
+            event = (name, comp.event_output) if name in self.event_components else None
+            plans[name] = _Plan(inst, in_vrs, in_values, terms, end_terms, out_vrs, out_values,
+                                [slots[o] for o in outs], ft_vrs, ft_values, [slots[o] for o in ft], ft_recorded,
+                                late, outs.index(event) if event else -1, (*inst.raw_functions(), inst.fmu.component))
         return plans
+
+    def _setup_events(self):
+        """Which FMUs report discontinuities, and which FMUs a split step must roll back.
+
+        An FMU may name, in its model description's annotations, an output holding the time of the
+        first discontinuity inside its last step (our buoys: a stop impact, where the velocity
+        jumps), or the end of the step when there was none. A step in which one occurs is rolled
+        back (fmi2SetFMUstate) and taken again as two steps that meet at the event, so that no
+        other FMU integrates across the jump with inputs held over it. Gauss-Seidel rolls back the
+        FMUs up to the last such FMU in the order; Jacobi steps them first and rolls back only them.
+        """
+        s = self.system
+        names = [n for n in self.order if s.components[n].event_output] if self.events == "split" else []
+        if not names:
+            return [], []
+        if s.algorithm == "jacobi":
+            self.order = names + [n for n in self.order if n not in names]
+            rollback = names
+        else:
+            last = max(self.order.index(n) for n in names)
+            rollback = self.order[:last + 1]
+        unable = [n for n in rollback if not s.components[n].can_save_state]
+        if unable:
+            msg = ("the events of %s are stepped over, not split off: %s cannot save its state "
+                   "(canGetAndSetFMUstate)" % (", ".join(names), ", ".join(unable)))
+            self.warnings.append(msg)
+            self.log("warning: " + msg)
+            return [], []
+        return names, rollback
+
+    def _feedthrough_order(self, plans):
+        """The plans with feedthrough outputs, each after those whose feedthrough outputs feed it
+        (so that one pass gives every such output its end-of-step value); a loop of feedthrough
+        (an algebraic loop) is broken in execution order."""
+        ft_sources = {(name, v) for name, plan in plans.items() for (c, v), slot in self._slot_map.items()
+                      if c == name and slot in plan.ft_slots}
+        waiting = [name for name in self.order if plans[name].feedthrough]
+        needs = {name: {c.source[0] for c in self.system.connections
+                        if c.target[0] == name and c.source in ft_sources and c.source[0] != name} for name in waiting}
+        order = []
+        while waiting:
+            ready = [n for n in waiting if not (needs[n] & set(waiting))] or waiting[:1]
+            order.append(ready[0])
+            waiting.remove(ready[0])
+        return [plans[name] for name in order]
 
     def _initialize(self, plans, cur):
         s = self.system
@@ -120,6 +209,8 @@ class Master:
             for w in plan.instance.warnings():
                 self.warnings.append("%s: %s" % (name, w))
                 self.log("warning: %s: %s" % (name, w))
+        for plan in self._feedthrough_order(plans):   # outputs with feedthrough, from every input's initial value
+            self._update_feedthrough(plan, cur, cur, True, exact=True)
 
     @staticmethod
     def _set_inputs(plan, cur, prev):
@@ -137,10 +228,35 @@ class Master:
             for k, slot in enumerate(plan.out_slots):
                 cur[slot] = values[k]
 
+    @staticmethod
+    def _update_feedthrough(plan, cur, prev, recording, exact, ratio=1.0):
+        """Give the FMU the end-of-step values of its inputs, then read its outputs with feedthrough.
+
+        exact: every source is at the end of the step; else a source not yet stepped (Gauss-Seidel,
+        a cycle) is extrapolated linearly, u_n + ratio (u_n - u_{n-1}), ratio = this step's length
+        over the last one's."""
+        if not (plan.ft_slots or (recording and plan.ft_recorded)):
+            return
+        values = plan.in_values
+        for k, (slot, extrapolated) in enumerate(plan.end_terms):
+            values[k] = cur[slot] + ratio * (cur[slot] - prev[slot]) if extrapolated and not exact else cur[slot]
+        set_real, _, get_real, comp = plan.raw
+        inst = plan.instance
+        status = set_real(comp, plan.in_vrs, len(values), values)
+        if status > 1:
+            raise FmuFailure(inst.name, inst.RAW_NAMES[0], status, inst.failure_log(status))
+        if plan.ft_slots:
+            status = get_real(comp, plan.ft_vrs, len(plan.ft_slots), plan.ft_values)
+            if status > 1:
+                raise FmuFailure(inst.name, inst.RAW_NAMES[2], status, inst.failure_log(status))
+            for k, slot in enumerate(plan.ft_slots):
+                cur[slot] = plan.ft_values[k]
+
     # -- run ---------------------------------------------------------------------------
     def run(self):
         s = self.system
         self.out_dir.mkdir(parents=True, exist_ok=True)
+        self.event_components, self.rollback = self._setup_events()
         self._slot_map = self._slots()
         n_slots = len(self._slot_map)
         cur, prev = [0.0] * n_slots, [0.0] * n_slots
@@ -164,7 +280,8 @@ class Master:
             else:
                 first_step, next_record, wall_before = self._restore(cur, prev, recorder, summary)
             self._wall_before = wall_before
-            failure = self._loop(plans, cur, prev, recorder, summary, wall0, first_step, next_record)
+            loop = self._loop_iterative if self.coupling == "iterative" else self._loop
+            failure = loop(plans, cur, prev, recorder, summary, wall0, first_step, next_record)
         finally:
             t_end = recorder.last_time
             wall = time.perf_counter() - wall0 + wall_before
@@ -173,6 +290,15 @@ class Master:
             for inst in self.instances.values():
                 inst.close()
         result = summary.finish(finals, wall, t_end, failure)
+        result["coupling"] = self.coupling
+        result["events"] = {"split": self.events == "split", "reported_by": list(self.event_components),
+                            "steps_split": self.split_steps}
+        if self.coupling == "iterative":
+            it = self.iterations
+            result["coupling_iterations"] = {
+                "tolerance": self.tolerance, "max_allowed": self.max_iterations, "steps": it["steps"],
+                "mean_per_step": round(it["total"] / it["steps"], 3) if it["steps"] else None,
+                "max_per_step": it["max"], "steps_not_converged": it["not_converged"]}
         result["warnings"] = self.warnings
         if self.resume is not None:
             result["resumed_at_s"] = self.resume[0]["time"]
@@ -186,9 +312,10 @@ class Master:
     @staticmethod
     def _fast(plan):
         """A plan's FMI functions and buffers bound into one tuple, for the step loop."""
-        set_real, do_step, get_real = plan.instance.raw_functions()
-        return (set_real, do_step, get_real, plan.instance.fmu.component, plan.in_vrs, len(plan.in_vrs),
-                plan.in_values, plan.in_terms, plan.out_vrs, len(plan.out_vrs), plan.out_values, plan.out_slots)
+        set_real, do_step, get_real, comp = plan.raw
+        return (set_real, do_step, get_real, comp, plan.in_vrs, len(plan.in_vrs),
+                plan.in_values, plan.in_terms, plan.out_vrs, len(plan.out_vrs), plan.out_values, plan.out_slots,
+                plan if plan.feedthrough else None, plan.event_index)
 
     def _checkpoint(self, step, next_record, cur, prev, recorder, summary, wall):
         s = self.system
@@ -197,7 +324,8 @@ class Master:
                 "next_record": next_record, "cur": cur, "prev": prev, "summary": summary.state(),
                 "csv_offset": recorder.position(), "csv_last_time": recorder.last_time, "wall_time_s": wall,
                 "fmu_digests": {n: checkpoint.fmu_digest(c.fmu) for n, c in s.components.items()},
-                "warnings": self.warnings}
+                "warnings": self.warnings, "iterations": self.iterations, "h_last": self._h_last,
+                "split_steps": self.split_steps}
         checkpoint.write(self.out_dir, data, states)
 
     def _restore(self, cur, prev, recorder, summary):
@@ -213,83 +341,319 @@ class Master:
         cur[:], prev[:] = data["cur"], data["prev"]
         summary.restore(data["summary"])
         self.warnings = list(data["warnings"])
+        self.iterations = dict(data["iterations"])
+        self._h_last, self.split_steps = data["h_last"], data["split_steps"]
         recorder.open(self.instances, resume_at=(data["csv_offset"], data["csv_last_time"]))
         return data["step"], data["next_record"], data["wall_time_s"]
+
+    def _failed(self, plan, t, exc):
+        """Why the run stops after a bare FMI call failed (exc.function: the call's name, or its index in
+        Instance.RAW_NAMES)."""
+        inst = plan.instance
+        call = inst.RAW_NAMES[exc.function] if isinstance(exc.function, int) else exc.function
+        return "component '%s' failed at t = %.6g s: %s" % (
+            inst.name, t, FmuFailure(inst.name, call, exc.status, inst.failure_log(exc.status)))
+
+    def _after_step(self, step, t_next, cur, prev, recorder, summary, wall0, state):
+        """Sampling, recording, progress and checkpoints after a macro step; returns why the run stops, or None."""
+        s = self.system
+        total = sum(cur)
+        if total - total != 0.0:
+            return self._nonfinite(recorder, cur, t_next)
+        if state["sample"] is not None:
+            state["sample"](t_next, cur)
+        if step + 1 == state["next_record"] or step + 1 == s.steps:
+            state["next_record"] += state["every"]
+            bad = recorder.record(t_next)
+            if bad:
+                return "signal %s became %r at t = %.6g s" % (bad[0], bad[1], t_next)
+            if self.progress is not None:
+                now = time.perf_counter()
+                if now >= state["next_report"]:
+                    self.progress(t_next, s.start_time, s.stop_time, now - wall0)
+                    state["next_report"] = now + 2.0
+        if state["next_checkpoint"] and step + 1 == state["next_checkpoint"] and step + 1 < s.steps:
+            state["next_checkpoint"] += self.checkpoint_steps
+            self._checkpoint(step + 1, state["next_record"], cur, prev, recorder, summary,
+                             time.perf_counter() - wall0 + self._wall_before)
+        return None
+
+    def _loop_state(self, summary, first_step, next_record):
+        s = self.system
+        every = max(1, int(round(s.record_interval / s.step_size)))
+        return {"every": every, "next_record": next_record or every, "next_report": time.perf_counter() + 2.0,
+                "sample": summary.sample if summary.active else None,
+                "next_checkpoint": self.checkpoint_steps and (first_step // self.checkpoint_steps + 1)
+                * self.checkpoint_steps}
 
     def _loop(self, plans, cur, prev, recorder, summary, wall0, first_step=0, next_record=None):
         """Step from first_step to the stop time; returns None, or why the run stopped early."""
         s = self.system
         h, t0, n = s.step_size, s.start_time, s.steps
-        every = max(1, int(round(s.record_interval / h)))
         ordered = [plans[name] for name in self.order]
         fast = [self._fast(plan) for plan in ordered]
+        feedthrough = self._feedthrough_order(plans)
+        late = [plan for plan in feedthrough if plan.late]
+        rollback = [plans[name].instance for name in self.rollback]
         gauss_seidel = s.algorithm == "gauss-seidel"
-        sample = summary.sample if summary.active else None
-        next_record = next_record or every
-        next_checkpoint = self.checkpoint_steps and (first_step // self.checkpoint_steps + 1) * self.checkpoint_steps
-        next_report = time.perf_counter() + 2.0
+        update = self._update_feedthrough
+        margin = SPLIT_MARGIN * h
+        state = self._loop_state(summary, first_step, next_record)
         for step in range(first_step, n):
             t = t0 + step * h
+            t_next = t0 + (step + 1) * h
+            recording = step + 1 == state["next_record"] or step + 1 == n
             k = 0
             try:
+                if self._h_last is not None:    # the last step was split: the weights of a regular step do not hold
+                    self._h_last = self._advance(plans, t, t_next, cur, prev, self._h_last, recording, 1)
+                    if abs(self._h_last - h) <= margin:
+                        self._h_last = None
+                    stop = self._after_step(step, t_next, cur, prev, recorder, summary, wall0, state)
+                    if stop:
+                        return stop
+                    continue
+                event_at = None
+                if rollback:
+                    saved = [inst.save_state() for inst in rollback]
+                    start = (list(cur), list(prev))
                 # Gauss-Seidel: each FMU steps with the newest outputs of those before it.
                 # Jacobi: the outputs are read only once every FMU has stepped, so all step
                 # with the values at the start of the step.
                 for k, (set_real, do_step, get_real, comp, in_vrs, n_in, in_values, terms,
-                        out_vrs, n_out, out_values, out_slots) in enumerate(fast):
+                        out_vrs, n_out, out_values, out_slots, ft, ev) in enumerate(fast):
                     if n_in:
                         for i, (slot, a, b) in enumerate(terms):
                             in_values[i] = a * cur[slot] + b * prev[slot]
                         status = set_real(comp, in_vrs, n_in, in_values)
                         if status > 1:
-                            raise FMICallException("fmi2SetReal", status)
+                            raise FMICallException(0, status)
                     status = do_step(comp, t, h, 1)
                     if status > 1:
-                        raise FMICallException("fmi2DoStep", status)
-                    if gauss_seidel and n_out:
-                        status = get_real(comp, out_vrs, n_out, out_values)
-                        if status > 1:
-                            raise FMICallException("fmi2GetReal", status)
-                        for i, slot in enumerate(out_slots):
-                            prev[slot] = cur[slot]
-                            cur[slot] = out_values[i]
-                        total = sum(out_values)
-                        if total - total != 0.0:  # NaN or Inf: stop before it reaches another FMU
-                            break
-                if not gauss_seidel:
-                    prev[:] = cur
-                    for k, (_, _, get_real, comp, _, _, _, _, out_vrs, n_out, out_values, out_slots) in enumerate(fast):
+                        raise FMICallException(1, status)
+                    if gauss_seidel:
                         if n_out:
                             status = get_real(comp, out_vrs, n_out, out_values)
                             if status > 1:
-                                raise FMICallException("fmi2GetReal", status)
+                                raise FMICallException(2, status)
+                            for i, slot in enumerate(out_slots):
+                                prev[slot] = cur[slot]
+                                cur[slot] = out_values[i]
+                        if ev >= 0 and t + margin < out_values[ev] < t_next - margin:
+                            event_at = out_values[ev]
+                            break
+                        if ft is not None:
+                            update(ft, cur, prev, recording, exact=False)
+                        if n_out:
+                            total = sum(out_values)
+                            if total - total != 0.0:  # NaN or Inf: stop before it reaches another FMU
+                                break
+                    elif ev >= 0:   # Jacobi steps the FMUs with events first: none other has stepped yet
+                        status = get_real(comp, out_vrs, n_out, out_values)
+                        if status > 1:
+                            raise FMICallException(2, status)
+                        if t + margin < out_values[ev] < t_next - margin:
+                            event_at = out_values[ev]
+                            break
+                if event_at is not None:
+                    for inst, blob in zip(rollback, saved):
+                        inst.restore_state(blob)
+                    cur[:], prev[:] = start
+                    self._h_last = self._split(plans, t, event_at, t_next, cur, prev, h, recording, 1)
+                elif gauss_seidel:
+                    for plan in late:   # inputs from later in the cycle, now stepped
+                        update(plan, cur, prev, recording, exact=True)
+                else:
+                    prev[:] = cur
+                    for k, (_, _, get_real, comp, _, _, _, _, out_vrs, n_out, out_values, out_slots, _, _) in enumerate(fast):
+                        if n_out:
+                            status = get_real(comp, out_vrs, n_out, out_values)
+                            if status > 1:
+                                raise FMICallException(2, status)
                             for i, slot in enumerate(out_slots):
                                 cur[slot] = out_values[i]
+                    for plan in feedthrough:
+                        update(plan, cur, prev, recording, exact=True)
+                if rollback:
+                    for inst, blob in zip(rollback, saved):
+                        inst.free_state(blob)
             except FMICallException as exc:
-                inst = ordered[k].instance
-                return "component '%s' failed at t = %.6g s: %s" % (
-                    inst.name, t, FmuFailure(inst.name, exc.function, exc.status, inst.failure_log(exc.status)))
-            t_next = t0 + (step + 1) * h
-            total = sum(cur)
-            if total - total != 0.0:
-                return self._nonfinite(recorder, cur, t_next)
-            if sample is not None:
-                sample(t_next, cur)
-            if step + 1 == next_record or step + 1 == n:
-                next_record += every
-                bad = recorder.record(t_next)
-                if bad:
-                    return "signal %s became %r at t = %.6g s" % (bad[0], bad[1], t_next)
-                if self.progress is not None:
-                    now = time.perf_counter()
-                    if now >= next_report:
-                        self.progress(t_next, s.start_time, s.stop_time, now - wall0)
-                        next_report = now + 2.0
-            if next_checkpoint and step + 1 == next_checkpoint and step + 1 < n:
-                next_checkpoint += self.checkpoint_steps
-                self._checkpoint(step + 1, next_record, cur, prev, recorder, summary,
-                                 time.perf_counter() - wall0 + self._wall_before)
+                return self._failed(ordered[k], t, exc)
+            except FmuFailure as exc:
+                return "component '%s' failed at t = %.6g s: %s" % (exc.instance, t, exc)
+            stop = self._after_step(step, t_next, cur, prev, recorder, summary, wall0, state)
+            if stop:
+                return stop
         return None
+
+    # -- steps split at events ------------------------------------------------------------
+    def _advance(self, plans, t_a, t_b, cur, prev, h_last, recording, depth):
+        """Step every FMU from t_a to t_b, splitting at the events FMUs report; returns the length of
+        the last step taken. cur, prev: the values at t_a and at t_a - h_last."""
+        rollback = [plans[name].instance for name in self.rollback] if depth <= SPLIT_DEPTH else []
+        saved = [inst.save_state() for inst in rollback]
+        start = (list(cur), list(prev))
+        try:
+            event_at = self._general_step(plans, t_a, t_b - t_a, cur, prev, h_last, recording)
+            if event_at is None or not rollback:
+                return t_b - t_a
+            for inst, blob in zip(rollback, saved):
+                inst.restore_state(blob)
+            cur[:], prev[:] = start
+        finally:
+            for inst, blob in zip(rollback, saved):
+                inst.free_state(blob)
+        return self._split(plans, t_a, event_at, t_b, cur, prev, h_last, recording, depth + 1)
+
+    def _split(self, plans, t_a, t_event, t_b, cur, prev, h_last, recording, depth):
+        """Step from t_a to the event, then on to t_b; returns the length of the last step taken.
+
+        The outputs of the FMUs that report events may jump at the event: right after it they are
+        held, not extrapolated from their values before the jump (first order for one step)."""
+        self.split_steps += 1
+        h_last = self._advance(plans, t_a, t_event, cur, prev, h_last, recording, depth)
+        for (name, _), slot in self._slot_map.items():
+            if name in self.event_components:
+                prev[slot] = cur[slot]
+        return self._advance(plans, t_event, t_b, cur, prev, h_last, recording, depth)
+
+    def _general_step(self, plans, t, h, cur, prev, h_last, recording):
+        """One step of length h after one of length h_last (the hot loop's step for any pair of lengths).
+
+        Returns the time of an event an FMU reports inside the step (the step is then incomplete:
+        the FMUs after it have not stepped), or None."""
+        s = self.system
+        gauss_seidel = s.algorithm == "gauss-seidel"
+        zoh = s.input_approximation == "zoh"
+        ratio = h / h_last
+        margin = SPLIT_MARGIN * s.step_size
+        ordered = [plans[name] for name in self.order]
+        for plan in ordered:
+            inst = plan.instance
+            values = plan.in_values
+            for i, ((slot, _, _), (_, extrapolated)) in enumerate(zip(plan.in_terms, plan.end_terms)):
+                if zoh:
+                    values[i] = cur[slot]
+                elif gauss_seidel and not extrapolated:   # the source has stepped: mean of both ends
+                    values[i] = 0.5 * (cur[slot] + prev[slot])
+                else:
+                    values[i] = cur[slot] + 0.5 * ratio * (cur[slot] - prev[slot])
+            if plan.in_terms:
+                inst.set_reals(plan.in_vrs, values)
+            inst.do_step(t, h)
+            if gauss_seidel or plan.event_index >= 0:
+                if plan.out_slots:
+                    inst.get_reals(plan.out_vrs, plan.out_values)
+                if plan.event_index >= 0 and t + margin < plan.out_values[plan.event_index] < t + h - margin:
+                    return plan.out_values[plan.event_index]
+            if gauss_seidel:
+                for i, slot in enumerate(plan.out_slots):
+                    prev[slot] = cur[slot]
+                    cur[slot] = plan.out_values[i]
+                if plan.feedthrough:
+                    self._update_feedthrough(plan, cur, prev, recording, exact=False, ratio=ratio)
+        feedthrough = self._feedthrough_order(plans)
+        if gauss_seidel:
+            for plan in feedthrough:
+                if plan.late:
+                    self._update_feedthrough(plan, cur, prev, recording, exact=True)
+            return None
+        prev[:] = cur
+        for plan in ordered:
+            if plan.out_slots:
+                plan.instance.get_reals(plan.out_vrs, plan.out_values)
+                for i, slot in enumerate(plan.out_slots):
+                    cur[slot] = plan.out_values[i]
+        for plan in feedthrough:
+            self._update_feedthrough(plan, cur, prev, recording, exact=True)
+        return None
+
+    # -- iterative coupling ---------------------------------------------------------------
+    def _loop_iterative(self, plans, cur, prev, recorder, summary, wall0, first_step=0, next_record=None):
+        """Each step repeated from the FMUs' saved states until the coupled outputs at its end agree.
+
+        Iteration 0 is the explicit step. Then every input takes the midpoint (u_n + u_{n+1}) / 2 of
+        its source's values at the start of the step and at its end in the latest iteration (with
+        'zoh', the end value: an implicit hold), Gauss-Seidel using the values of this iteration
+        where the source has stepped already."""
+        s = self.system
+        h, t0, n = s.step_size, s.start_time, s.steps
+        ordered = [plans[name] for name in self.order]
+        gauss_seidel = s.algorithm == "gauss-seidel"
+        zoh = s.input_approximation == "zoh"
+        connected = sorted({slot for plan in ordered for slot, _, _ in plan.in_terms})
+        feedthrough = self._feedthrough_order(plans)
+        scale = [abs(x) for x in cur]   # the largest magnitude of each coupled value so far
+        state = self._loop_state(summary, first_step, next_record)
+        for step in range(first_step, n):
+            t = t0 + step * h
+            recording = step + 1 == state["next_record"] or step + 1 == n
+            start, before = list(cur), list(prev)
+            saved = {}
+            k = 0
+            try:
+                for plan in ordered:
+                    saved[plan.instance.name] = plan.instance.save_state()
+                end = None
+                for iteration in range(self.max_iterations + 1):
+                    if iteration:
+                        for plan in ordered:
+                            plan.instance.restore_state(saved[plan.instance.name])
+                    new = list(start) if end is None else list(end)
+                    for k, plan in enumerate(ordered):
+                        self._set_iterate_inputs(plan, start, before, new, end, zoh, gauss_seidel)
+                        plan.instance.do_step(t, h)
+                        if plan.out_slots:
+                            plan.instance.get_reals(plan.out_vrs, plan.out_values)
+                            for i, slot in enumerate(plan.out_slots):
+                                new[slot] = plan.out_values[i]
+                    for plan in feedthrough:
+                        self._update_feedthrough(plan, new, start, recording, exact=True)
+                    for i in connected:
+                        scale[i] = max(scale[i], abs(new[i]))
+                    change = 0.0 if end is None else max(
+                        (abs(new[i] - end[i]) / max(scale[i], 1e-300) for i in connected), default=0.0)
+                    end = new
+                    if iteration and change <= self.tolerance or not connected:
+                        break
+                else:
+                    self.iterations["not_converged"] += 1
+                    if self.iterations["not_converged"] == 1:
+                        msg = ("coupling did not converge within %d iterations at t = %g s (change %.3g of the "
+                               "values' scale, tolerance %g); the run goes on" % (self.max_iterations, t, change,
+                                                                                 self.tolerance))
+                        self.warnings.append(msg)
+                        self.log("warning: " + msg)
+            except FmuFailure as exc:
+                return "component '%s' failed at t = %.6g s: %s" % (exc.instance, t, exc)
+            finally:
+                for plan in ordered:
+                    if plan.instance.name in saved:
+                        plan.instance.free_state(saved[plan.instance.name])
+            done = iteration + 1
+            it = self.iterations
+            it["steps"] += 1
+            it["total"] += done
+            it["max"] = max(it["max"], done)
+            prev[:], cur[:] = start, end
+            stop = self._after_step(step, t0 + (step + 1) * h, cur, prev, recorder, summary, wall0, state)
+            if stop:
+                return stop
+        return None
+
+    @staticmethod
+    def _set_iterate_inputs(plan, start, before, new, end, zoh, gauss_seidel):
+        """Inputs of one FMU in one coupling iteration (see _loop_iterative)."""
+        values = plan.in_values
+        for k, ((slot, a, b), (_, extrapolated)) in enumerate(zip(plan.in_terms, plan.end_terms)):
+            if end is None:                      # iteration 0: the explicit step
+                known = gauss_seidel and not extrapolated
+                values[k] = a * (new[slot] if known else start[slot]) + b * (start[slot] if known else before[slot])
+            else:
+                latest = new[slot] if gauss_seidel and not extrapolated else end[slot]
+                values[k] = latest if zoh else 0.5 * (start[slot] + latest)
+        if plan.in_terms:
+            plan.instance.set_reals(plan.in_vrs, values)
 
     def _nonfinite(self, recorder, cur, t):
         """Record the row with the bad value and describe it (signal, time, the FMU's log)."""

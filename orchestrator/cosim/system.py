@@ -3,6 +3,7 @@
 `load_system` checks everything that can be checked without loading an FMU (it reads
 only the FMUs' modelDescription.xml) and raises UserError naming the file and line.
 """
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -11,8 +12,18 @@ from ..yamlio import LineDict, LineList, check_keys, load_yaml, require_mapping,
 
 ALGORITHMS = ("gauss-seidel", "jacobi")
 APPROXIMATIONS = ("midpoint", "zoh")
+COUPLINGS = ("explicit", "iterative")
+EVENTS = ("split", "ignore")
 TOP_KEYS = {"name", "description", "components", "connections", "experiment", "record", "report"}
-EXPERIMENT_KEYS = {"start_time", "stop_time", "step_size", "algorithm", "input_approximation"}
+#: The experiment's settings: key -> (default, allowed words or None for a number). Each is also an
+#: option of `orchestrator run`, `validate` and `export` (--stop-time for stop_time, ...), which wins.
+EXPERIMENT = {
+    "start_time": (0.0, None), "stop_time": (10.0, None), "step_size": (1e-3, None),
+    "algorithm": ("gauss-seidel", ALGORITHMS), "input_approximation": ("midpoint", APPROXIMATIONS),
+    "coupling": ("explicit", COUPLINGS), "coupling_tolerance": (1e-9, None), "max_iterations": (30, None),
+    "events": ("split", EVENTS),
+}
+EXPERIMENT_KEYS = set(EXPERIMENT)
 RECORD_KEYS = {"interval", "signals"}
 REPORT_KEYS = {"power", "energy", "window", "displacement", "contacts"}
 
@@ -27,6 +38,7 @@ class Variable:
     unit: str
     description: str
     start: object
+    depends_on: tuple = None   # outputs: the inputs it depends on directly; None: every input (undeclared)
 
 
 @dataclass
@@ -36,9 +48,20 @@ class Component:
     start: dict
     model_description: object
     variables: dict     # name -> Variable
+    event_output: str = None   # output with the time of the first discontinuity in the last step (annotation)
+
+    @property
+    def can_save_state(self):
+        cs = self.model_description.coSimulation
+        return bool(cs and cs.canGetAndSetFMUstate)
 
     def outputs(self):
         return [v for v in self.variables.values() if v.causality == "output"]
+
+    def feedthrough(self, output, inputs):
+        """Whether `output` depends directly on any of `inputs` (names), as the model structure declares."""
+        deps = self.variables[output].depends_on
+        return bool(inputs) and (deps is None or any(name in deps for name in inputs))
 
 
 @dataclass
@@ -63,6 +86,14 @@ class System:
     record_interval: float
     record_signals: list                     # [(component, variable)]
     report: dict = field(default_factory=dict)
+    coupling: str = "explicit"               # or 'iterative': steps repeated until the coupled values agree
+    coupling_tolerance: float = 1e-9         # relative, for 'iterative'
+    max_iterations: int = 30                 # per step, for 'iterative'
+    events: str = "split"                    # or 'ignore': steps split at the discontinuities FMUs report
+
+    def experiment(self):
+        """The experiment's settings by key (as in the file's experiment section)."""
+        return {key: getattr(self, key) for key in EXPERIMENT}
 
     @property
     def steps(self):
@@ -70,6 +101,21 @@ class System:
 
 
 _model_descriptions = {}
+#: Annotation (FMI 2.0 VendorAnnotations tool, FMI 3.0 Annotation type) by which an FMU names its event-time output
+EVENTS_ANNOTATION = "org.wec-fmu"
+
+
+def _event_output(path):
+    """The output an FMU declares as the time of the first discontinuity in its last step, or None."""
+    import zipfile
+    from xml.etree import ElementTree as ET
+    with zipfile.ZipFile(path) as z:
+        root = ET.fromstring(z.read("modelDescription.xml"))
+    for node in (root.find("VendorAnnotations/Tool[@name='%s']/Events" % EVENTS_ANNOTATION),
+                 root.find("Annotations/Annotation[@type='%s']/Events" % EVENTS_ANNOTATION)):
+        if node is not None and node.get("timeOutput"):
+            return node.get("timeOutput")
+    return None
 #: FMI 3.0 types under the FMI 2.0 names the master uses
 _TYPES = {"Float64": "Real", "Float32": "Real", "Int32": "Integer", "Int64": "Integer", "UInt64": "Integer",
           "Int8": "Integer", "Int16": "Integer", "UInt8": "Integer", "UInt16": "Integer", "UInt32": "Integer"}
@@ -84,8 +130,20 @@ def read_fmu_variables(path):
         variables = {v.name: Variable(v.name, v.valueReference, _TYPES.get(v.type, v.type), v.causality, v.variability,
                                       v.unit or (v.declaredType.unit if v.declaredType else None) or "1",
                                       v.description or "", v.start) for v in md.modelVariables}
-        _model_descriptions[key] = (md, variables)
-    return _model_descriptions[key]
+        for unknown in md.outputs:
+            if unknown.dependencies is not None and unknown.variable.name in variables:
+                variables[unknown.variable.name].depends_on = tuple(d.name for d in unknown.dependencies)
+        event = _event_output(path)
+        if event is not None and (event not in variables or variables[event].causality != "output"):
+            event = None
+        _model_descriptions[key] = (md, variables, event)
+    return _model_descriptions[key][:2]
+
+
+def event_output(path):
+    """The event-time output an FMU declares (see EVENTS_ANNOTATION), or None."""
+    read_fmu_variables(path)
+    return _model_descriptions[(str(path), Path(path).stat().st_mtime)][2]
 
 
 def _number(path, line, where, value):
@@ -136,8 +194,47 @@ def _check_start(path, line, where, comp, var, value):
     return _number(path, line, where, value)
 
 
-def load_system(path, overrides=(), stop_time=None, step_size=None, algorithm=None, input_approximation=None):
-    """Read and check a system file; CLI options override the file's values."""
+def _experiment(path, exp, options):
+    """The experiment settings of the file's section, each overridden by options[key] when not None."""
+    values, places = {}, {}
+    for key, (default, words) in EXPERIMENT.items():
+        option = options.pop(key, None)
+        if option is not None:
+            value, place = option, ("--" + key.replace("_", "-"), 0)
+        else:
+            value, place = exp.get(key, default), (path, exp.line_of(key) if key in exp else 0)
+        where = "experiment." + key
+        if words is None:
+            value = _number(place[0], place[1], where, value)
+            if not math.isfinite(value):
+                raise UserError(place[0], place[1], where, "%r is not a finite number" % value)
+        elif value not in words:
+            raise UserError(place[0], place[1], where, "unknown %s '%s'%s; use %s"
+                            % (key.replace("_", " "), value, suggest(value, words), " or ".join(words)))
+        values[key], places[key] = value, place
+    if options:
+        raise TypeError("unknown experiment options: %s" % ", ".join(options))
+    start, stop, step = values["start_time"], values["stop_time"], values["step_size"]
+    if not step > 0:
+        raise UserError(*places["step_size"], "experiment.step_size", "step size %g s must be > 0" % step)
+    if not stop > start:
+        raise UserError(*places["stop_time"], "experiment.stop_time",
+                        "stop time %g s must be after the start time %g s" % (stop, start))
+    n_steps = (stop - start) / step
+    if abs(n_steps - round(n_steps)) > 1e-6 * max(1.0, n_steps):
+        raise UserError(*places["step_size"], "experiment.step_size",
+                        "the interval %g s is not a whole number of steps of %g s" % (stop - start, step))
+    if not values["coupling_tolerance"] > 0:
+        raise UserError(*places["coupling_tolerance"], "experiment.coupling_tolerance", "must be > 0")
+    if values["max_iterations"] < 1 or values["max_iterations"] != int(values["max_iterations"]):
+        raise UserError(*places["max_iterations"], "experiment.max_iterations", "must be a whole number >= 1")
+    values["max_iterations"] = int(values["max_iterations"])
+    return values, places
+
+
+def load_system(path, overrides=(), **options):
+    """Read and check a system file. options: the experiment settings (EXPERIMENT: stop_time,
+    step_size, algorithm, ...), each overriding the file's value when not None."""
     path = Path(path)
     doc = load_yaml(path)
     require_mapping(path, doc, "top level")
@@ -162,7 +259,7 @@ def load_system(path, overrides=(), stop_time=None, step_size=None, algorithm=No
             md, variables = read_fmu_variables(fmu)
         except Exception as exc:  # a zip that is not an FMU
             raise UserError(path, node.line_of("fmu"), where + ".fmu", "cannot read FMU '%s': %s" % (fmu, exc)) from None
-        components[name] = Component(name, fmu, {}, md, variables)
+        components[name] = Component(name, fmu, {}, md, variables, event_output(fmu))
         start = node.get("start") or LineDict()
         require_mapping(path, start, where + ".start", node, "start")
         for var, value in start.items():
@@ -207,33 +304,15 @@ def load_system(path, overrides=(), stop_time=None, step_size=None, algorithm=No
     exp = doc.get("experiment") or LineDict()
     require_mapping(path, exp, "experiment", doc, "experiment")
     check_keys(path, exp, "experiment", EXPERIMENT_KEYS)
-    start_time = _number(path, exp.line_of("start_time"), "experiment.start_time", exp.get("start_time", 0.0))
-    stop = _number(path, exp.line_of("stop_time"), "experiment.stop_time", exp.get("stop_time", 10.0))
-    step = _number(path, exp.line_of("step_size"), "experiment.step_size", exp.get("step_size", 1e-3))
-    where_stop = ("--stop-time", 0) if stop_time is not None else (path, exp.line_of("stop_time"))
-    where_step = ("--step-size", 0) if step_size is not None else (path, exp.line_of("step_size"))
-    stop = stop if stop_time is None else float(stop_time)
-    step = step if step_size is None else float(step_size)
-    if not step > 0:
-        raise UserError(where_step[0], where_step[1], "experiment.step_size", "step size %g s must be > 0" % step)
-    if not stop > start_time:
-        raise UserError(where_stop[0], where_stop[1], "experiment.stop_time",
-                        "stop time %g s must be after the start time %g s" % (stop, start_time))
-    n_steps = (stop - start_time) / step
-    if abs(n_steps - round(n_steps)) > 1e-6 * max(1.0, n_steps):
-        raise UserError(where_step[0], where_step[1], "experiment.step_size",
-                        "the interval %g s is not a whole number of steps of %g s" % (stop - start_time, step))
-    algo = algorithm or exp.get("algorithm", "gauss-seidel")
-    if algo not in ALGORITHMS:
-        raise UserError(path if not algorithm else "--algorithm", exp.line_of("algorithm") if not algorithm else 0,
-                        "experiment.algorithm", "unknown algorithm '%s'%s; use %s"
-                        % (algo, suggest(algo, ALGORITHMS), " or ".join(ALGORITHMS)))
-    approx = input_approximation or exp.get("input_approximation", "midpoint")
-    if approx not in APPROXIMATIONS:
-        raise UserError(path if not input_approximation else "--input-approximation",
-                        exp.line_of("input_approximation") if not input_approximation else 0,
-                        "experiment.input_approximation", "unknown input approximation '%s'%s; use %s"
-                        % (approx, suggest(approx, APPROXIMATIONS), " or ".join(APPROXIMATIONS)))
+    experiment, places = _experiment(path, exp, dict(options))
+    start_time, stop, step = experiment["start_time"], experiment["stop_time"], experiment["step_size"]
+    if experiment["coupling"] == "iterative":
+        unable = [c.name for c in components.values() if not c.can_save_state]
+        if unable:
+            raise UserError(*places["coupling"], "experiment.coupling",
+                            "iterative coupling repeats steps from saved FMU states, and %s cannot save its state "
+                            "(its model description has no canGetAndSetFMUstate); use coupling explicit"
+                            % ", ".join("'%s' (%s)" % (n, components[n].fmu.name) for n in unable))
 
     rec = doc.get("record") or LineDict()
     require_mapping(path, rec, "record", doc, "record")
@@ -264,7 +343,7 @@ def load_system(path, overrides=(), stop_time=None, step_size=None, algorithm=No
             raise UserError(path, rep.line_of("window"), "report.window", "expected [t_start, t_end] in s")
         w0, w1 = (_number(path, rep.line_of("window"), "report.window", x) for x in w)
         w1 = min(w1, stop)
-        if stop_time is not None and w0 >= w1:   # --stop-time cut the window away: use the last half
+        if options.get("stop_time") is not None and w0 >= w1:   # --stop-time cut the window away: use the last half
             w0, w1 = start_time + 0.5 * (stop - start_time), stop
         if not (start_time <= w0 < w1):
             raise UserError(path, rep.line_of("window"), "report.window",
@@ -274,4 +353,6 @@ def load_system(path, overrides=(), stop_time=None, step_size=None, algorithm=No
         report["window"] = (start_time + 0.5 * (stop - start_time), stop)
 
     return System(path, str(doc.get("name", path.stem)), str(doc.get("description", "")), components, connections,
-                  start_time, stop, step, algo, approx, interval, signals, report)
+                  start_time, stop, step, experiment["algorithm"], experiment["input_approximation"], interval, signals,
+                  report, experiment["coupling"], experiment["coupling_tolerance"], experiment["max_iterations"],
+                  experiment["events"])
