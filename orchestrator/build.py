@@ -7,12 +7,10 @@ from pathlib import Path
 
 from .chains.derive import generated_module, module_name
 from .errors import UserError
+from .resources import BLOCKS, CHAINS, WECPHYS
 
-REPO = Path(__file__).resolve().parent.parent
-BLOCKS = REPO / "blocks"
-CHAINS = BLOCKS / "chains"
 #: Files every FMU carries in resources/ beside its slave script (pythonfmu itself is added by pythonfmu).
-SHARED_FILES = [BLOCKS / "wec_common.py", BLOCKS / "wec_fmi.py", BLOCKS / "wecphys"]
+SHARED_FILES = [BLOCKS / "wec_common.py", BLOCKS / "wec_fmi.py", WECPHYS]
 #: Slave scripts of the blocks that are not chains: script -> extra project files.
 FIXED_BLOCKS = {BLOCKS / "sine_wave.py": [], BLOCKS / "linear_generator.py": []}
 
@@ -100,10 +98,7 @@ def stage_chain(chain_path, stage_root):
     module = module_name(spec.name)
     shutil.copy2(module_path, stage / (module + ".py"))
     script = stage / (spec.name.lower() + ".py")
-    try:
-        chain_label = Path(chain_path).resolve().relative_to(REPO)
-    except ValueError:
-        chain_label = Path(chain_path).name
+    chain_label = Path(chain_path).name
     script.write_text(_CHAIN_SCRIPT.format(name=spec.name, chain=chain_label, module=module))
     return spec.name, script, [stage / (module + ".py"), BLOCKS / "chain_buoy.py"], derived_now
 
@@ -112,7 +107,7 @@ def build(chains=None, out_dir="fmus", build_dir=None, log=print, fmi=2):
     """Build SineWave, LinearGenerator and a buoy FMU per chain file into out_dir (FMI 2.0 or 3.0)."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    build_dir = Path(build_dir) if build_dir else REPO / "build"
+    build_dir = Path(build_dir or "build")
     chains = [Path(c) for c in chains] if chains else default_chains()
     for c in chains:
         if not c.exists():
@@ -123,7 +118,7 @@ def build(chains=None, out_dir="fmus", build_dir=None, log=print, fmi=2):
         name, script, extra, derived_now = stage_chain(c, build_dir)
         jobs.append((script, extra, "%s in %.2f s" % ("derived" if derived_now else "derivation cached",
                                                       time.perf_counter() - t0)))
-    shared = SHARED_FILES if fmi == 2 else [BLOCKS / "wec_common.py", BLOCKS / "wec_fmi3.py", BLOCKS / "wecphys"]
+    shared = SHARED_FILES if fmi == 2 else [BLOCKS / "wec_common.py", BLOCKS / "wec_fmi3.py", WECPHYS]
     built = []
     for script, extra, derivation in jobs:
         t0 = time.perf_counter()

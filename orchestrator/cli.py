@@ -33,7 +33,7 @@ def _experiment_options(args):
 def _load(args):
     """The system file with the command line's --set overrides and experiment options."""
     from .cosim.system import load_system
-    return load_system(args.system, args.set or (), **_experiment_options(args))
+    return load_system(args.system, args.set or (), fmu_dir=args.fmus, **_experiment_options(args))
 
 
 def cmd_validate(args):
@@ -72,12 +72,13 @@ def cmd_run(args):
     from .cosim.master import run_system
     resume = None
     if args.resume:
-        if args.system or args.set or args.out or any(v is not None for v in _experiment_options(args).values()):
+        if args.system or args.set or args.out or args.fmus or any(
+                v is not None for v in _experiment_options(args).values()):
             raise UserError("--resume", 0, "", "give only --resume DIR (and --checkpoint-every, --quiet): the "
                             "system, its options and the output folder are those of the checkpoint")
         resume = checkpoint.read(args.resume)
         prov = resume[0]["provenance"]
-        args.system, args.set, args.out = prov["system"], prov["overrides"], args.resume
+        args.system, args.set, args.out, args.fmus = prov["system"], prov["overrides"], args.resume, prov["fmus"]
         for key, value in prov["options"].items():
             setattr(args, key, value)
         args.checkpoint_every = args.checkpoint_every or prov["checkpoint_every"]
@@ -87,7 +88,7 @@ def cmd_run(args):
         raise UserError("--checkpoint-every", 0, "", "the interval %g s must be > 0" % args.checkpoint_every)
     s = _load(args)
     out = args.out or "results/%s" % s.name
-    provenance = {"system": str(Path(args.system).resolve()), "overrides": list(args.set or ()),
+    provenance = {"system": str(Path(args.system).resolve()), "overrides": list(args.set or ()), "fmus": args.fmus,
                   "options": _experiment_options(args), "checkpoint_every": args.checkpoint_every}
     try:
         result = run_system(s, out, progress=None if args.quiet else _progress, log=_warn,
@@ -128,7 +129,7 @@ def cmd_derive(args):
 def cmd_paper(args):
     from .studies.paper import reproduce
     reproduce(args.out, workers=args.workers, stop_time=args.stop_time, step_size=args.step_size,
-              heights=args.heights, periods=args.periods, load_rule=args.load_rule)
+              heights=args.heights, periods=args.periods, load_rule=args.load_rule, fmu_dir=args.fmus)
     return 0
 
 
@@ -146,6 +147,7 @@ def parser():
     experiment = argparse.ArgumentParser(add_help=False)   # the options a system file's experiment also sets
     group = experiment.add_argument_group("experiment (override the system file's experiment section)")
     group.add_argument("--set", action="append", metavar="COMP.VAR=VALUE", help="override a start value (SI units)")
+    group.add_argument("--fmus", metavar="DIR", help="where to look for an FMU that is not where the system file says")
     group.add_argument("--start-time", type=float, metavar="S", help="start time [s]")
     group.add_argument("--stop-time", type=float, metavar="S", help="stop time [s]")
     group.add_argument("--step-size", type=float, metavar="H", help="communication step [s]")
@@ -200,6 +202,8 @@ def parser():
     pp.add_argument("--periods", type=float, nargs="+", default=[1.5, 3.5], metavar="T", help="wave periods [s]")
     pp.add_argument("--load-rule", action="store_true",
                     help="R_load = omega L + 10 R instead of the paper's values")
+    pp.add_argument("--fmus", default="fmus", metavar="DIR",
+                    help="the built FMUs, where the shipped systems do not find them beside them (default fmus)")
     pp.set_defaults(func=cmd_paper)
     return p
 

@@ -35,3 +35,58 @@ def run_cli(*args):
     p = subprocess.run([sys.executable, "-m", "orchestrator.cli", *map(str, args)], capture_output=True,
                        text=True, cwd=REPO, timeout=600)
     return p.returncode, p.stdout, p.stderr
+
+
+FAULTY = '''
+from wec_fmi import CheckedSlave, balance_loader_reference
+
+balance_loader_reference(globals(), locals())
+
+
+class FaultyBlock(CheckedSlave):
+    """Test block: outputs 1 N, then fails at t >= fail_at: mode 0 raises in doStep, 1 outputs NaN,
+    2 raises in getReal, 3 raises in setReal (of its input u)."""
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.parameter("fail_at", 0.5, "s", "time of the failure")
+        self.parameter("mode", 0.0, "1", "0 raise in doStep, 1 NaN, 2 raise in getReal, 3 raise in setReal")
+        self.input("u", "m", "an input")
+        self.output("F", "N", "a force")
+        self.t = 0.0
+
+    def initialize(self):
+        self.F = 1.0
+
+    def do_step(self, t, h):
+        self.t = t + h
+        if self.t > self.fail_at + 1e-12:
+            if self.mode == 0.0:
+                raise RuntimeError("faulty block broke on purpose at t = %g s" % t)
+            if self.mode == 1.0:
+                self.F = float("nan")
+        return True
+
+    def get_real(self, vrs):
+        if self.mode == 2.0 and self.t > self.fail_at + 1e-12:
+            raise RuntimeError("faulty block refused getReal on purpose")
+        return super().get_real(vrs)
+
+    def set_real(self, vrs, values):
+        if self.mode == 3.0 and self.t > self.fail_at + 1e-12:
+            raise RuntimeError("faulty block refused setReal on purpose")
+        return super().set_real(vrs, values)
+'''
+
+
+@pytest.fixture(scope="session")
+def faulty_fmu(tmp_path_factory):
+    """A test block that fails on purpose (built without FMU-state support)."""
+    from pythonfmu import FmuBuilder
+    from orchestrator.build import BLOCKS
+    d = tmp_path_factory.mktemp("faulty")
+    script = d / "faulty_block_for_tests.py"
+    script.write_text(FAULTY)
+    import sys
+    sys.path.insert(0, str(BLOCKS))
+    return FmuBuilder.build_FMU(script, dest=d, project_files=[str(BLOCKS / "wec_common.py"), str(BLOCKS / "wec_fmi.py")])

@@ -41,6 +41,10 @@ CASES = [
     ("step negative", GOOD.replace("step_size: 0.01", "step_size: -0.01"), 9, "must be > 0"),
     ("stop before start", GOOD.replace("stop_time: 1.0", "start_time: 2.0, stop_time: 1.0"), 9, "stop time 1 s must be after the start time 2 s"),
     ("not a number", GOOD.replace("H: 1.75", "H: tall"), 3, "expected a number"),
+    ("comma in a component name", GOOD.replace("  buoy: {fmu", "  'bu,oy': {fmu"), 4, "component name 'bu,oy' is not a name"),
+    ("component name prefix", GOOD.replace("  buoy: {fmu", "  wave.x: {fmu"), 4,
+     "'wave.x' starts with the name of component 'wave' and a dot"),
+    ("system name not a name", "name: ../../escaped\n" + GOOD, 1, "system name '../../escaped' is not a name"),
 ]
 
 
@@ -51,6 +55,26 @@ def test_bad_system_file(write_system, name, text, line, message):
     assert len(lines) == 1, lines
     assert lines[0].startswith("error: %s:%d: " % (path, line)), lines[0]
     assert message in lines[0]
+
+
+def test_dotted_component_names_connect(write_system, tmp_path):
+    """Component names may hold dots (a system nested in an SSP keeps its path): signals are split at the
+    longest component name they start with."""
+    text = GOOD.replace("  buoy: {fmu", "  float.buoy: {fmu").replace("buoy.F_wave", "float.buoy.F_wave")
+    text = text.replace("from: buoy.z", "from: float.buoy.z")
+    path = write_system(text)
+    code, out, err = run_cli("run", path, "--out", tmp_path / "out", "--quiet", "--set", "float.buoy.m=300")
+    assert code == 0, err
+    header = (tmp_path / "out" / "results.csv").read_text().splitlines()[0]
+    assert "float.buoy.z [m]" in header
+
+
+def test_validate_takes_every_experiment_option(write_system):
+    path = write_system(GOOD)
+    code, out, err = run_cli("validate", path, "--input-approximation", "zoh", "--algorithm", "jacobi",
+                             "--step-size", "0.02")
+    assert code == 0, err
+    assert "50 steps of 0.02 s (jacobi, zoh inputs, explicit coupling)" in out
 
 
 def test_bad_override_on_the_command_line(write_system):
@@ -65,15 +89,25 @@ def test_bad_step_on_the_command_line(write_system):
 
 
 def test_no_fmu_is_loaded_before_the_checks(write_system, monkeypatch):
-    """The checks use only modelDescription.xml: instantiating is never reached."""
-    import orchestrator.cosim.fmi as fmi
+    """The checks read only modelDescription.xml: no FMU is unpacked or instantiated, for a good file or a bad one."""
+    import fmpy
+    import fmpy.fmi2
+    import fmpy.fmi3
     from orchestrator.errors import UserError
     from orchestrator.cosim.system import load_system
-    monkeypatch.setattr(fmi, "Instance", None)
-    monkeypatch.setattr(fmi, "Instance3", None)
-    path = write_system(GOOD.replace("to: generator.z", "to: generator.P"))
+    touched = []
+
+    def forbidden(name):
+        def call(*args, **kwargs):
+            touched.append(name)
+            raise AssertionError("%s called while checking a system file" % name)
+        return call
+    for module, name in ((fmpy, "extract"), (fmpy.fmi2.FMU2Slave, "__init__"), (fmpy.fmi3.FMU3Slave, "__init__")):
+        monkeypatch.setattr(module, name, forbidden(name))
+    assert load_system(write_system(GOOD)).components["buoy"].variables["z"].causality == "output"
     with pytest.raises(UserError):
-        load_system(path)
+        load_system(write_system(GOOD.replace("to: generator.z", "to: generator.P"), "bad.yaml"))
+    assert touched == []
 
 
 def test_parameter_out_of_range_stops_the_run(write_system, tmp_path):
@@ -90,45 +124,6 @@ def test_breaking_wave_warns(write_system, tmp_path):
     assert "breaking limit" in err
 
 
-FAULTY = '''
-from wec_fmi import CheckedSlave, balance_loader_reference
-
-balance_loader_reference(globals(), locals())
-
-
-class FaultyBlock(CheckedSlave):
-    """Test block: outputs 1 N, then fails at t >= fail_at (mode 0: raises, mode 1: NaN)."""
-
-    def __init__(self, **kwargs):
-        super().__init__(**kwargs)
-        self.parameter("fail_at", 0.5, "s", "time of the failure")
-        self.parameter("mode", 0.0, "1", "0 raise, 1 NaN")
-        self.output("F", "N", "a force")
-
-    def initialize(self):
-        self.F = 1.0
-
-    def do_step(self, t, h):
-        if t + h > self.fail_at + 1e-12:
-            if self.mode == 0.0:
-                raise RuntimeError("faulty block broke on purpose at t = %g s" % t)
-            self.F = float("nan")
-        return True
-'''
-
-
-@pytest.fixture(scope="module")
-def faulty_fmu(tmp_path_factory):
-    from pythonfmu import FmuBuilder
-    from orchestrator.build import BLOCKS
-    d = tmp_path_factory.mktemp("faulty")
-    script = d / "faulty_block_for_tests.py"
-    script.write_text(FAULTY)
-    import sys
-    sys.path.insert(0, str(BLOCKS))
-    return FmuBuilder.build_FMU(script, dest=d, project_files=[str(BLOCKS / "wec_common.py"), str(BLOCKS / "wec_fmi.py")])
-
-
 def _faulty_system(write_system, faulty_fmu, mode):
     return write_system("""
 components:
@@ -136,12 +131,18 @@ components:
   buoy: {fmu: {fmus}/Buoy1DoF.fmu}
 connections:
   - {from: faulty.F, to: buoy.F_wave}
+  - {from: buoy.z, to: faulty.u}
 experiment: {stop_time: 1.0, step_size: 0.01}
 record: {interval: 0.01, signals: [buoy.z, faulty.F]}
 """ % (faulty_fmu, mode))
 
 
-@pytest.mark.parametrize("mode, expect", [(0, "faulty block broke on purpose"), (1, "faulty.F became nan")])
+@pytest.mark.parametrize("mode, expect", [(0, "failed in fmi2DoStep (status fatal); FMU log: [fatal] Fatal py exception "
+                                              "encountered: [doStep] PyObject_CallMethod\nRuntimeError('faulty block broke on purpose"),
+                                          (1, "faulty.F became nan"),
+                                          (2, "failed in fmi2GetReal (status fatal)"),
+                                          (3, "failed in fmi2SetReal (status fatal)")],
+                         ids=["doStep raises", "NaN output", "getReal raises", "setReal raises"])
 def test_failure_mid_run_keeps_the_rows(write_system, faulty_fmu, tmp_path, mode, expect):
     import json
     path = _faulty_system(write_system, faulty_fmu, mode)

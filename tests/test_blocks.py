@@ -133,19 +133,52 @@ def test_buoy_stop_located_inside_the_step(fmus):
     assert r["W_F_wave"][-1] == pytest.approx(r["E_mech"][-1] + r["E_stop"][-1], rel=1e-7)
 
 
+def _stop_reference(force, h, m=M, k=K, z_max=Z_MAX):
+    """The 1-DoF buoy at its stops under a force held over each step, solved exactly step by step (no
+    project code): free motion z(s) = F/k + (z0 - F/k) cos(wn s) + v0/wn sin(wn s), an inelastic impact
+    where |z| reaches z_max (the rate zeroed), held there while the net force pushes outward."""
+    from scipy.optimize import brentq
+    z, v, held, hits, rows = 0.0, 0.0, 0, 0, []
+
+    def free(z0, v0, F, s):
+        zf = F / k
+        return (zf + (z0 - zf) * math.cos(WN * s) + v0 / WN * math.sin(WN * s),
+                -(z0 - zf) * WN * math.sin(WN * s) + v0 * math.cos(WN * s))
+    for F in force:
+        left = h
+        while left > 0.0:
+            if held and (F - k * held * z_max) * held <= 0.0:   # the net force points back inside: released
+                held = 0
+            if held:
+                break
+            samples = np.linspace(0.0, left, 65)
+            excess = [abs(free(z, v, F, s)[0]) - z_max for s in samples]
+            cross = next((i for i, e in enumerate(excess) if e > 0.0), None)
+            if cross is None:
+                z, v = free(z, v, F, left)
+                break
+            s_hit = brentq(lambda s: abs(free(z, v, F, s)[0]) - z_max, samples[cross - 1], samples[cross], xtol=1e-15)
+            held = 1 if free(z, v, F, s_hit)[0] > 0 else -1
+            z, v, hits, left = held * z_max, 0.0, hits + 1, left - s_hit
+        rows.append((z, hits))
+    return np.array(rows)
+
+
 def test_buoy_stop_release_and_count(fmus):
-    """A force that pushes out past the stop, then back: never beyond z_max, contacts counted."""
+    """A force that pushes past the stop and back, held over each 1 ms step: the FMU's heave and its count
+    of contacts equal those of the exact step-by-step solution."""
     from fmpy import simulate_fmu
-    t = np.linspace(0, 20, 20001)
-    signal = np.array(list(zip(t, 30000.0 * np.sin(2 * np.pi * t / 3.5), np.zeros_like(t))),
+    h, T = 1e-3, 20.0
+    t = np.arange(0.0, T + h / 2, h)
+    force = 30000.0 * np.sin(2 * np.pi * t / 3.5)
+    signal = np.array(list(zip(t, force, np.zeros_like(t))),
                       dtype=[("time", np.float64), ("F_wave", np.float64), ("F_pto", np.float64)])
-    r = simulate_fmu(str(fmus / "Buoy1DoF.fmu"), stop_time=20.0, output_interval=0.001, input=signal)
-    assert np.max(np.abs(r["z"])) <= Z_MAX
+    r = simulate_fmu(str(fmus / "Buoy1DoF.fmu"), stop_time=T, step_size=h, output_interval=h, input=signal)
+    reference = _stop_reference(force[:len(r) - 1], h)
+    assert r["stop_hits"][-1] == reference[-1, 1] >= 10
+    assert np.array_equal(r["stop_hits"][1:], reference[:, 1])
+    assert np.max(np.abs(r["z"][1:] - reference[:, 0])) < 1e-8
     assert np.max(np.abs(r["z"])) == Z_MAX
-    hits = r["stop_hits"][-1]
-    assert 5 <= hits <= 40
-    touches = np.sum(np.diff((np.abs(r["z"]) == Z_MAX).astype(int)) == 1)
-    assert touches <= hits
 
 
 def test_generator_rl_step_response(fmus):
@@ -225,3 +258,70 @@ def test_breaking_wave_is_warned_not_refused(fmus):
     finally:
         inst.close()
 
+
+
+def test_sine_wave_width_scales_the_force(fmus):
+    """F = E_w width sin(...): E_w [J/m2 = N/m] times a crest width [m] is a force [N]."""
+    one = simulate(fmus / "SineWave.fmu", 2.0, 0.01, {"width": 1.0})
+    three = simulate(fmus / "SineWave.fmu", 2.0, 0.01, {"width": 3.0})
+    assert np.allclose(three["F"], 3.0 * one["F"], rtol=1e-14, atol=0)
+    assert three["amplitude"][-1] == pytest.approx(3.0 * wave_energy_density(1.75, 1030.0), rel=1e-15)
+
+
+def test_generator_flux_follows_its_travel(fmus):
+    """Unless a is set, B(z) = B0 (1 - (z / z_max)^2): zero at the end of the generator's travel."""
+    r = simulate(fmus / "LinearGenerator.fmu", 0.02, 0.01, {"z_max": 3.0}, inputs={"z": 1.5, "v": 0.0})
+    assert r["B"][-1] == pytest.approx(0.75 * (1 - 0.25), rel=1e-14)
+    r = simulate(fmus / "LinearGenerator.fmu", 0.02, 0.01, {"z_max": 3.0}, inputs={"z": 3.0, "v": 0.0})
+    assert abs(r["B"][-1]) < 1e-15
+
+
+def _generator(fmus, start, inputs=None):
+    from orchestrator.cosim.fmi import Instance
+    from orchestrator.cosim.system import Component, read_fmu_variables
+    path = fmus / "LinearGenerator.fmu"
+    md, variables = read_fmu_variables(path)
+    inst = Instance(Component("generator", path, {}, md, variables), 0.0, 1.0)
+    inst.set_start_values({**start, **(inputs or {})})
+    inst.enter_initialization()
+    return inst
+
+
+def test_generator_refuses_a_field_that_changes_sign_inside_its_travel(fmus):
+    from orchestrator.cosim.fmi import FmuFailure
+    inst = _generator(fmus, {"a": 0.5})          # B0 - a z_max^2 = 0.75 - 2 < 0
+    try:
+        with pytest.raises(FmuFailure) as err:
+            inst.exit_initialization()
+        assert "changes sign at |z| = 1.225 m, inside the travel z_max = 2 m" in str(err.value)
+    finally:
+        inst.close()
+
+
+def test_generator_warns_once_where_the_field_changed_sign(fmus):
+    """Driven beyond its travel (a buoy whose limit is larger than the generator's z_max), B < 0: a warning."""
+    inst = _generator(fmus, {}, {"z": 2.5, "v": 0.1})
+    try:
+        inst.exit_initialization()
+        for k in range(3):
+            inst.do_step(k * 0.01, 0.01)
+        warnings = [w for w in inst.warnings() if "changed sign" in w]
+        assert len(warnings) == 1 and warnings[0].startswith("[warning]") and "z_max = 2 m" in warnings[0]
+    finally:
+        inst.close()
+
+
+def test_nonfinite_input_is_refused_with_an_error_in_the_log(fmus):
+    from orchestrator.cosim.fmi import FmuFailure
+    inst = _generator(fmus, {})
+    try:
+        inst.exit_initialization()
+        vrs, values = inst.real_buffers(["z", "v"])
+        values[0], values[1] = 0.0, float("nan")
+        inst.set_reals(vrs, values)
+        with pytest.raises(FmuFailure) as err:
+            inst.do_step(0.0, 0.01)
+        assert any(w.startswith("[error]") and "non-finite input at t = 0 s" in w for w in inst.warnings())
+        assert "discard" in str(err.value)   # pythonfmu 0.7's do_step can only report fmi2Discard
+    finally:
+        inst.close()

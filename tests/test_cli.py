@@ -58,7 +58,7 @@ def _independent_mean_power(H, T, R_load, t0, t1, dt=1e-4):
 
 def test_paper_cli_on_a_short_grid(fmus, tmp_path):
     out = tmp_path / "paper"
-    code, stdout, err = run_cli("paper", "--out", out, "--stop-time", "12", "--heights", "0.25", "1.75",
+    code, stdout, err = run_cli("paper", "--out", out, "--stop-time", "12", "--heights", "0.25", "1.75", "1.75",
                                 "--periods", "1.5", "3.5", "--workers", "2")
     assert code == 0, err
     for name in ("fig8_displacement_H0.25m.png", "fig9_displacement_H1.75m.png", "table4_mean_power.png",
@@ -66,20 +66,28 @@ def test_paper_cli_on_a_short_grid(fmus, tmp_path):
         assert (out / name).stat().st_size > 100, name
     report = (out / "report.md").read_text()
     assert "Averaging window of the mean power: [6, 12] s." in report and "## Assumptions" in report
+    assert "The wave's phase at t = 0" in report and "Table 4 two-way" in report
     rows = list(csv.DictReader(open(out / "table4_mean_power.csv")))
-    assert len(rows) == 8
+    # 2 heights (1.75 given twice: one cell) x 2 periods x (1-DoF at 3 phases + 2-DoF, one-way; both two-way)
+    assert len(rows) == 2 * 2 * 6
     summaries = json.loads((out / "summary.json").read_text())
+    assert len({x["run_dir"] for x in summaries}) == 24   # a folder of its own for every run
     for row in rows:
         s = next(x for x in summaries if x["model"] == row["model"] and x["H"] == float(row["H [m]"])
-                 and x["T"] == float(row["T [s]"]))
+                 and x["T"] == float(row["T [s]"]) and x["coupling"] == row["coupling"]
+                 and abs(x["phase"] - float(row["phase [rad]"])) < 1e-5)
         assert float(row["mean power [W]"]) == pytest.approx(s["mean_power_W"], rel=1e-5)
+        if row["coupling"] == "two-way":   # fed back, the load gets no more than the wave gives
+            assert float(row["load energy [J]"]) < float(row["wave work on the buoy [J]"])
     # the 1-DoF Table 4 value against an independent implementation
-    one = next(x for x in summaries if x["model"] == "1-DoF" and x["H"] == 1.75 and x["T"] == 3.5)
+    one = next(x for x in summaries if x["model"] == "1-DoF" and x["H"] == 1.75 and x["T"] == 3.5
+               and x["coupling"] == "one-way" and x["phase"] == 0.0)
     assert one["R_load"] == 1.317
     assert one["mean_power_W"] == pytest.approx(_independent_mean_power(1.75, 3.5, 1.317, 6.0, 12.0), rel=1e-3)
-    # small waves: 2-DoF and 1-DoF agree (the centrifugal term is negligible), large ones differ
-    small = [x["mean_power_W"] for x in summaries if x["H"] == 0.25 and x["T"] == 3.5]
-    assert small[0] == pytest.approx(small[1], rel=1e-2)
+    # small waves: 2-DoF and 1-DoF agree (the centrifugal term is negligible)
+    small = [x["mean_power_W"] for x in summaries if x["H"] == 0.25 and x["T"] == 3.5 and x["phase"] == 0.0
+             and x["coupling"] == "one-way"]
+    assert len(small) == 2 and small[0] == pytest.approx(small[1], rel=1e-2)
 
 
 def test_fmpy_cli_runs_each_fmu_alone(fmus, tmp_path):
@@ -93,3 +101,16 @@ def test_fmpy_cli_runs_each_fmu_alone(fmus, tmp_path):
     rows = list(csv.DictReader(open(out)))
     z = float(rows[-1]["z"])
     assert z == pytest.approx(0.5 * math.cos(math.sqrt(40.0) * 2.0), abs=1e-8)
+
+
+def test_progress_lines_on_a_long_run(fmus, tmp_path):
+    """Without --quiet a run longer than 2 s of wall time reports its progress on stderr."""
+    import re
+    code, out, err = run_cli("run", REPO / "systems" / "paper_2dof.yaml", "--stop-time", "60", "--out", tmp_path)
+    assert code == 0, err
+    lines = [line for line in err.splitlines() if line.strip().startswith("t = ")]
+    assert lines, err
+    m = re.match(r"\s*t = ([\d.]+) / 60.00 s \(\s*(\d+)%\), ([\d.]+) s elapsed, about (\d+) s left", lines[0])
+    assert m, lines[0]
+    t, percent = float(m.group(1)), int(m.group(2))
+    assert 0 < t < 60 and percent == round(100 * t / 60) and float(m.group(3)) >= 2.0

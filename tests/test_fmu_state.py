@@ -74,6 +74,46 @@ def test_restored_fmu_continues_bit_identically(fmus, name):
         b.close()
 
 
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_state_saved_before_initialization_restores_there(fmus, name):
+    """A state taken before initialization, restored into another instance before its initialization,
+    gives the same run as the original (the start values travel with it; nothing is initialized twice)."""
+    start, inputs = CASES[name]
+    md = read_model_description(str(fmus / ("%s.fmu" % name)))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    outputs = [v.name for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
+
+    def instance():
+        fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(fmus / ("%s.fmu" % name))),
+                        modelIdentifier=md.coSimulation.modelIdentifier, instanceName="s")
+        fmu.instantiate()
+        fmu.setupExperiment(startTime=0.0)
+        return fmu
+
+    def run(fmu):
+        for k, value in inputs.items():
+            fmu.setReal([vr[k]], [value])
+        fmu.enterInitializationMode()
+        fmu.exitInitializationMode()
+        rows = []
+        for i in range(100):
+            fmu.doStep(i * 0.01, 0.01)
+            rows.append(fmu.getReal([vr[n] for n in outputs]))
+        return np.array(rows)
+    a, b = instance(), instance()
+    try:
+        for k, value in start.items():
+            a.setReal([vr[k]], [value])
+        blob = a.serializeFMUstate(a.getFMUstate())
+        reference = run(a)
+        b.setFMUstate(b.deSerializeFMUstate(blob))
+        assert np.array_equal(run(b), reference)
+    finally:
+        for fmu in (a, b):
+            fmu.terminate()
+            fmu.freeInstance()
+
+
 @pytest.mark.parametrize("blob, reason", [
     (b"\x00garbage", "not a JSON state"),
     (b'{"format": "wec-fmu-state/2", "model": "SineWave", "variables": {}, "internal": {}}', "of FMU 'SineWave'"),

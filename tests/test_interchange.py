@@ -108,6 +108,8 @@ BAD_SSP = [
      "parameter files (source=...) are not supported"),
     ("nested system", lambda t: t.replace("<ssd:Elements>", '<ssd:Elements><ssd:System name="inner"/>', 1),
      "only FMU components are supported"),
+    ("step size missing", lambda t: t.replace('step_size="0.001"', ""), "step_size None is not a number (missing)"),
+    ("step size not a number", lambda t: t.replace('step_size="0.001"', 'step_size="1ms"'), "step_size '1ms' is not a number"),
 ]
 
 
@@ -126,6 +128,20 @@ def test_not_a_zip(tmp_path):
     bad.write_text("hello")
     code, _, err = run_cli("import", bad, "--out", tmp_path / "x.yaml")
     assert code == 2 and "not a zip archive" in err
+
+
+@pytest.mark.parametrize("old, new, message", [
+    ('<Real value="1.317" />', '<Real value="abc" />', "<InitialValue variable=\"R_load\">: value 'abc' is not a number"),
+    ("<BaseStepSize>0.001</BaseStepSize>", "<BaseStepSize>1ms</BaseStepSize>",
+     "<BaseStepSize>: BaseStepSize (seconds) '1ms' is not a number"),
+])
+def test_osp_numbers_that_are_not_numbers(fmus, tmp_path, old, new, message):
+    xml = export_osp(load_system(REPO / "systems" / "paper_1dof.yaml"), tmp_path / "osp")
+    assert old in xml.read_text()
+    xml.write_text(xml.read_text().replace(old, new))
+    code, _, err = run_cli("import", tmp_path / "osp", "--out", tmp_path / "x.yaml")
+    lines = err.strip().splitlines()
+    assert code == 2 and len(lines) == 1 and str(xml) in lines[0] and message in lines[0], lines
 
 
 def test_bad_osp_is_refused(fmus, tmp_path):

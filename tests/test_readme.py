@@ -17,3 +17,24 @@ def test_readme_tables_match_the_fmus(fmus, name):
     table = readme_tables.variable_table(fmus / ("%s.fmu" % name))
     assert section.lstrip("\n").startswith(table + "\n"), (
         "README's table of %s.fmu is not that of the built FMU: run tools/readme_tables.py" % name)
+
+
+def test_the_two_commands_do_what_the_readme_says():
+    """`make run` sets up, builds and reproduces the paper; `make test` sets up, builds and runs the tests;
+    CI runs `make test` (as .ci/run says)."""
+    import re
+    make = (REPO / "Makefile").read_text()
+
+    def recipe(target):
+        m = re.search(r"^%s:([^\n]*)\n((?:\t[^\n]*\n)*)" % target, make, re.M)
+        assert m, "Makefile has no target %s" % target
+        return m.group(1).split(), m.group(2)
+    run_deps, run_body = recipe("run")
+    test_deps, test_body = recipe("test")
+    build_deps, build_body = recipe("build")
+    assert "build" in run_deps and "orchestrator paper" in run_body
+    assert "build" in test_deps and "pytest" in test_body
+    assert "orchestrator build" in build_body and "$(STAMP)" in build_deps
+    assert "make test" in (REPO / ".ci" / "run").read_text()
+    setup = README.split("## Set-up", 1)[1].split("\n## ", 1)[0]
+    assert "make run" in setup and "make test" in setup

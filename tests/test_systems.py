@@ -82,8 +82,10 @@ def test_coupled_energy_balance(fmus, tmp_path):
     # the wave's work computed independently from the recorded force and velocity (trapezoid, 10 ms samples)
     v = np.gradient(data["buoy.z"], data["time"])
     assert np.trapezoid(data["wave.F"] * v, data["time"]) == pytest.approx(work, rel=1e-2)
-    # the feedback takes power out: less heave than the one-way paper system
-    assert summary["max_abs_displacement_m"] < 0.5
+    # the feedback takes power out: less heave, and less load energy, than the one-way system in the same wave
+    one_way = run_system(load_system(REPO_SYSTEMS / "paper_1dof.yaml", stop_time=20.0), tmp_path / "one_way")
+    assert summary["max_abs_displacement_m"] < 0.8 * one_way["max_abs_displacement_m"]
+    assert e["generator.E"] < one_way["energy_totals_J"]["generator.E"]
 
 
 def test_travel_limit_in_the_steepest_wave(fmus, tmp_path):
@@ -132,3 +134,29 @@ def test_3dof_system_runs(fmus, tmp_path):
     data, _ = read_csv(tmp_path / "results.csv")
     assert summary["complete"] and np.max(np.abs(data["buoy.phi"])) > 1e-4
     assert json.loads((tmp_path / "summary.json").read_text())["system"] == "buoy3dof"
+
+
+def test_mean_power_by_trapezoid_when_no_energy_is_reported(write_system, tmp_path):
+    """Without report.energy the mean power is the trapezoidal mean of the power at every step."""
+    path = write_system("""
+components:
+  wave: {fmu: {fmus}/SineWave.fmu, start: {H: 1.75, T: 3.5}}
+  buoy: {fmu: {fmus}/Buoy1DoF.fmu}
+  generator: {fmu: {fmus}/LinearGenerator.fmu}
+connections:
+  - {from: wave.F, to: buoy.F_wave}
+  - {from: buoy.z, to: generator.z}
+  - {from: buoy.v, to: generator.v}
+experiment: {stop_time: 8.0, step_size: 0.001}
+record: {interval: 0.001, signals: [generator.P, generator.E]}
+report: {power: generator.P, window: [2.0, 8.0]}
+""")
+    summary = run_system(load_system(path), tmp_path / "out")
+    data, _ = read_csv(tmp_path / "out" / "results.csv")
+    window = data["time"] >= 2.0 - 1e-9
+    assert summary["mean_power_method"].startswith("trapezoidal mean of generator.P")
+    assert summary["mean_power_W"] == pytest.approx(np.trapezoid(data["generator.P"][window], data["time"][window]) / 6.0,
+                                                    rel=1e-12)
+    # and the trapezoid agrees with the exact energy difference to its own accuracy (1 ms samples)
+    exact = (data["generator.E"][-1] - data["generator.E"][window][0]) / 6.0
+    assert summary["mean_power_W"] == pytest.approx(exact, rel=1e-4)

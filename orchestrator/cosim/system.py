@@ -4,6 +4,7 @@
 only the FMUs' modelDescription.xml) and raises UserError naming the file and line.
 """
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -152,12 +153,45 @@ def _number(path, line, where, value):
     return float(value)
 
 
+#: A system name: it names the default output folder, results/<name>.
+SYSTEM_NAME = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_-]*$")
+#: A component name: identifiers joined by dots (a system nested in an SSP keeps its path: outer.inner.motor).
+COMPONENT_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*$")
+
+
+def split_signal(text, components):
+    """'component.variable' -> (component, variable): the longest component name the text starts with
+    (component names may hold dots, and so may FMI variable names); component None if none does."""
+    best = None
+    for name in components:
+        if text.startswith(name + ".") and (best is None or len(name) > len(best)):
+            best = name
+    if best is None:
+        return (text.split(".", 1)[0] if "." in text else text), None
+    return best, text[len(best) + 1:]
+
+
+def _check_component_names(path, comps_node):
+    names = list(comps_node)
+    for name in names:
+        if not isinstance(name, str) or not COMPONENT_NAME.match(name):
+            raise UserError(path, comps_node.line_of(name), "components.%s" % (name,),
+                            "component name %r is not a name: letters, digits and _ (not starting with a digit), "
+                            "parts joined by '.'; rename the component" % (name,))
+    for name in names:
+        for other in names:
+            if other != name and other.startswith(name + "."):
+                raise UserError(path, comps_node.line_of(other), "components.%s" % other,
+                                "'%s' starts with the name of component '%s' and a dot: 'x.y' could not be told "
+                                "apart; rename one of them" % (other, name))
+
+
 def _signal(path, line, where, text, components, causalities=None):
     """'component.variable' -> (component, variable), checked against the FMUs."""
     if not isinstance(text, str) or "." not in text:
         raise UserError(path, line, where, "expected 'component.variable', got %r" % (text,))
-    comp, var = text.split(".", 1)
-    if comp not in components:
+    comp, var = split_signal(text, components)
+    if var is None:
         raise UserError(path, line, where, "unknown component '%s'%s; components: %s"
                         % (comp, suggest(comp, components), ", ".join(components)))
     variables = components[comp].variables
@@ -171,16 +205,15 @@ def _signal(path, line, where, text, components, causalities=None):
 
 
 def parse_override(text):
-    """'comp.var=value' from --set -> (comp, var, value)."""
+    """'comp.var=value' from --set -> ('comp.var', value)."""
     if "=" not in text or "." not in text.split("=", 1)[0]:
         raise UserError("--set", 0, text, "expected component.variable=value")
     name, value = text.split("=", 1)
-    comp, var = name.strip().split(".", 1)
     try:
         number = float(value)
     except ValueError:
         raise UserError("--set", 0, text, "value '%s' is not a number" % value) from None
-    return comp, var, number
+    return name.strip(), number
 
 
 def _check_start(path, line, where, comp, var, value):
@@ -232,9 +265,11 @@ def _experiment(path, exp, options):
     return values, places
 
 
-def load_system(path, overrides=(), **options):
+def load_system(path, overrides=(), fmu_dir=None, **options):
     """Read and check a system file. options: the experiment settings (EXPERIMENT: stop_time,
-    step_size, algorithm, ...), each overriding the file's value when not None."""
+    step_size, algorithm, ...), each overriding the file's value when not None. fmu_dir: where to
+    look for an FMU (by its file name) that is not where the file says (the shipped systems of a
+    wheel install, whose FMUs `orchestrator build` wrote elsewhere)."""
     path = Path(path)
     doc = load_yaml(path)
     require_mapping(path, doc, "top level")
@@ -245,16 +280,19 @@ def load_system(path, overrides=(), **options):
     require_mapping(path, comps_node, "components", doc, "components")
     if not comps_node:
         raise UserError(path, doc.line_of("components"), "components", "no components")
+    _check_component_names(path, comps_node)
     components = {}
     for name, node in comps_node.items():
         where = "components.%s" % name
         require_mapping(path, node, where, comps_node, name)
         check_keys(path, node, where, {"fmu", "start"}, required=("fmu",))
         fmu = (base / str(node["fmu"])).resolve()
+        if not fmu.is_file() and fmu_dir is not None and (Path(fmu_dir) / fmu.name).is_file():
+            fmu = (Path(fmu_dir) / fmu.name).resolve()
         if not fmu.is_file():
             raise UserError(path, node.line_of("fmu"), where + ".fmu",
-                            "FMU file '%s' not found (looked for %s); run `orchestrator build` or fix the path"
-                            % (node["fmu"], fmu))
+                            "FMU file '%s' not found (looked for %s%s); run `orchestrator build` or fix the path"
+                            % (node["fmu"], fmu, " and in %s" % Path(fmu_dir).resolve() if fmu_dir else ""))
         try:
             md, variables = read_fmu_variables(fmu)
         except Exception as exc:  # a zip that is not an FMU
@@ -266,8 +304,9 @@ def load_system(path, overrides=(), **options):
             components[name].start[var] = _check_start(path, start.line_of(var), "%s.start.%s" % (where, var),
                                                        components[name], var, value)
     for text in overrides:
-        comp, var, value = parse_override(text)
-        if comp not in components:
+        name, value = parse_override(text)
+        comp, var = split_signal(name, components)
+        if var is None:
             raise UserError("--set", 0, text, "unknown component '%s'%s" % (comp, suggest(comp, components)))
         components[comp].start[var] = _check_start("--set", 0, text, components[comp], var, value)
 
@@ -352,7 +391,12 @@ def load_system(path, overrides=(), **options):
     elif "power" in report:
         report["window"] = (start_time + 0.5 * (stop - start_time), stop)
 
-    return System(path, str(doc.get("name", path.stem)), str(doc.get("description", "")), components, connections,
+    name = doc.get("name", path.stem)
+    if not isinstance(name, str) or not SYSTEM_NAME.match(name):
+        raise UserError(path, doc.line_of("name") if "name" in doc else 0, "name",
+                        "system name %r is not a name (letters, digits, _ and -): it names the output folder "
+                        "results/<name>; rename the system" % (name,))
+    return System(path, name, str(doc.get("description", "")), components, connections,
                   start_time, stop, step, experiment["algorithm"], experiment["input_approximation"], interval, signals,
                   report, experiment["coupling"], experiment["coupling_tolerance"], experiment["max_iterations"],
                   experiment["events"])

@@ -1,5 +1,6 @@
 """What SSP and OSP import share: checked references to FMU variables, and writing the system file."""
 import io
+import re
 import zipfile
 from pathlib import Path
 from xml.etree import ElementTree as ET
@@ -11,6 +12,17 @@ from ..errors import UserError
 
 def fail(path, element, message):
     raise UserError(path, 0, element, message)
+
+
+def number(path, element, text, what="value"):
+    """float(text), or a UserError naming the file and the element."""
+    try:
+        value = float(text)
+    except (TypeError, ValueError):
+        fail(path, element, "%s %r is not a number%s" % (what, text, "" if text is not None else " (missing)"))
+    if value != value or value in (float("inf"), float("-inf")):
+        fail(path, element, "%s %r is not a finite number" % (what, text))
+    return value
 
 
 def describe(el):
@@ -49,8 +61,15 @@ def import_system(path, out_yaml):
     return _write_imported(path, doc, fmus, out_yaml)
 
 
+def system_name(text, fallback):
+    """A system name (letters, digits, _ and -) made from another tool's name for a system."""
+    name = re.sub(r"[^A-Za-z0-9_-]+", "_", str(text or "")).strip("_")
+    return name or fallback
+
+
 def _write_imported(path, doc, fmus, out_yaml):
     out_yaml = Path(out_yaml)
+    doc["name"] = system_name(doc.get("name"), system_name(out_yaml.stem, "imported"))
     fmu_dir = out_yaml.parent / (out_yaml.stem + "_fmus")
     fmu_dir.mkdir(parents=True, exist_ok=True)
     for arc, data in fmus.items():

@@ -3,7 +3,7 @@ import shutil
 from pathlib import Path
 from xml.etree import ElementTree as ET
 
-from .common import check_variables, fail
+from .common import check_variables, fail, number
 
 OSP = "http://opensimulationplatform.com/MSMI/OSPSystemStructure"
 
@@ -76,7 +76,7 @@ def read_osp(path):
                 value = iv.find("o:Integer", ns)
             if value is None:
                 fail(xml, '<InitialValue variable="%s">' % iv.get("variable"), "only Real and Integer values are supported")
-            start[iv.get("variable")] = float(value.get("value"))
+            start[iv.get("variable")] = number(xml, '<InitialValue variable="%s">' % iv.get("variable"), value.get("value"))
         components[sim.get("name")] = {"fmu": source, "start": start}
     connections = []
     for vc in root.findall("o:Connections/o:VariableConnection", ns):
@@ -94,6 +94,6 @@ def read_osp(path):
     for key, tag in (("start_time", "StartTime"), ("step_size", "BaseStepSize")):
         el = root.find("o:%s" % tag, ns)
         if el is not None:
-            experiment[key] = float(el.text)
+            experiment[key] = number(xml, "<%s>" % tag, el.text and el.text.strip(), "%s (seconds)" % tag)
     return {"name": xml.parent.name, "components": components, "connections": connections,
             "experiment": experiment}, fmus

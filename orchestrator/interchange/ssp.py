@@ -6,7 +6,7 @@ import zipfile
 from pathlib import Path
 from xml.etree import ElementTree as ET
 
-from .common import check_variables, describe, fail
+from .common import check_variables, describe, fail, number
 
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
@@ -164,10 +164,7 @@ def read_ssp(path):
                     value = p.find("ssv:Integer", NS)
                 if value is None or value.get("value") is None:
                     fail(path, describe(p), "only Real and Integer parameter values are supported")
-                try:
-                    start[p.get("name")] = float(value.get("value"))
-                except ValueError:
-                    fail(path, describe(p), "value %r is not a number" % value.get("value"))
+                start[p.get("name")] = number(path, describe(p), value.get("value"))
         components[el.get("name")] = {"fmu": source, "start": start}
     connections = []
     for c in system.findall("ssd:Connections/ssd:Connection", NS):
@@ -188,14 +185,20 @@ def read_ssp(path):
     if exp is not None:
         for key, attr in (("start_time", "startTime"), ("stop_time", "stopTime")):
             if exp.get(attr) is not None:
-                experiment[key] = float(exp.get(attr))
+                experiment[key] = number(path, describe(exp), exp.get(attr), attr)
         ours = exp.find("ssd:Annotations/ssc:Annotation[@type='%s']/experiment" % ANNOTATION, NS)
         if ours is not None:
-            experiment["step_size"] = float(ours.get("step_size"))
+            experiment["step_size"] = number(path, describe(ours), ours.get("step_size"), "step_size")
             experiment["algorithm"] = ours.get("algorithm")
             experiment["input_approximation"] = ours.get("input_approximation")
-            extra = json.loads(ours.text or "{}")
-            doc["record"] = {"interval": float(ours.get("record_interval")), "signals": extra.get("record", [])}
+            try:
+                extra = json.loads(ours.text or "{}")
+            except ValueError as exc:
+                fail(path, describe(ours), "the recording and report settings are not JSON (%s)" % exc)
+            if not isinstance(extra, dict):
+                fail(path, describe(ours), "the recording and report settings are not a JSON object")
+            doc["record"] = {"interval": number(path, describe(ours), ours.get("record_interval"), "record_interval"),
+                             "signals": extra.get("record", [])}
             if extra.get("report"):
                 doc["report"] = extra["report"]
     doc["experiment"] = experiment

@@ -1,30 +1,35 @@
-"""`orchestrator paper`: the paper's grid of runs, Figs 8-10 and Table 4, and a report."""
+"""`orchestrator paper`: the paper's grid of runs, Figs 8-10 and Table 4, and a report that tells
+what Table 4 depends on (the wave's phase, the one-way coupling)."""
 import json
-import multiprocessing
-import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
+import math
 from pathlib import Path
 
-from ..build import REPO
+from ..errors import UserError
+from ..resources import SYSTEMS
 
-SYSTEMS = REPO / "systems"
-MODELS = {"1-DoF": SYSTEMS / "paper_1dof.yaml", "2-DoF": SYSTEMS / "paper_2dof.yaml"}
+#: model -> (one-way system, two-way system)
+MODELS = {"1-DoF": ("paper_1dof.yaml", "coupled_1dof.yaml"), "2-DoF": ("paper_2dof.yaml", "coupled_2dof.yaml")}
 FIGURES = {0.25: 8, 1.75: 9, 2.5: 10}   # wave height [m] -> figure number in the paper
 PLOT_SPAN = 20.0  # s of each run shown in the figures
+#: phases of the wave at t = 0 [rad] of the 1-DoF runs that show how Table 4 depends on it
+PHASES = (0.0, math.pi / 4, math.pi / 2)
 
 ASSUMPTIONS = [
-    "Wave force, eq. (16): F(t) = E_w * A_ref * sin(2 pi t / T), E_w = rho g H^2 / 8, A_ref = 1 m2 "
-    "(the paper uses E_w itself as the amplitude), no start-up ramp, from rest.",
+    "Wave force, eq. (16): F(t) = E_w * width * sin(2 pi t / T + phase), E_w = rho g H^2 / 8, crest width 1 m "
+    "(E_w [J/m2 = N/m] times a length is a force; the paper uses E_w itself as the amplitude), phase 0, no "
+    "start-up ramp, from rest.",
     "Static buoyancy equals gravity; the dynamic buoyancy is part of the wave force: only the spring k "
     "restores the buoy (no hydrostatic stiffness, no radiation damping).",
     "Nothing damps the buoy, so the free oscillation at the natural period 2 pi sqrt(m/k) = 0.993 s "
-    "started at t = 0 never dies out: the motion and the power beat between the wave and natural periods.",
+    "started at t = 0 never dies out: the motion and the power beat between the wave and natural periods, "
+    "and the mean power depends on the wave's phase at t = 0 (table below).",
     "One-way coupling as in the paper: the generator sees the buoy's z and v; its reaction force is not "
-    "fed back (systems/coupled_1dof.yaml does feed it back).",
+    "fed back, so nothing takes the generator's energy out of the buoy (Table 4 two-way feeds it back).",
     "Flux density B(z) = B0 - a z^2 with B0 = 0.75 T and a = B0 / z_max^2 = 0.1875 T/m2 (the paper gives "
-    "no curvature).",
+    "no curvature): B falls to zero at the end of the travel.",
     "Travel limit |z| <= z_max = 2 m: an inelastic hard stop (rate zeroed at contact, joint held while the "
-    "net force pushes outward), located inside the step; contacts are counted.",
+    "net force pushes outward), located inside the step; contacts are counted, and the master splits its "
+    "step at each contact.",
     "2-DoF: pitch inertia I = m (3 r^2 + h^2) / 12 = 395.8 kg m2 (solid cylinder about a diameter); the "
     "external torque is tau = lever * F with lever = 0.5 m (the paper gives no size); no pitch restoring "
     "moment, so the buoy turns and the centrifugal term m z omega^2 softens the spring.",
@@ -34,160 +39,124 @@ ASSUMPTIONS = [
 ]
 
 
-def _job_name(model, H, T):
-    return "%s_H%g_T%g" % (model.replace("-", "").lower(), H, T)
+def _unique(values, option):
+    """The values in order, each once (duplicates merged: a grid has one cell per value)."""
+    out = []
+    for v in values:
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+            raise UserError(option, 0, "", "%r is not a positive number" % (v,))
+        if v not in out:
+            out.append(v)
+    return out
 
 
-def run_job(job):
-    """One run of the grid (in a worker process); returns its summary."""
-    from ..cosim.master import run_system
-    from ..cosim.system import load_system
-    overrides = ["wave.H=%r" % job["H"], "wave.T=%r" % job["T"], "generator.R_load=%r" % job["R_load"]]
-    system = load_system(job["system"], overrides, stop_time=job["stop_time"], step_size=job["step_size"])
-    if "window" in job:
-        system.report["window"] = tuple(job["window"])
-    result = run_system(system, job["out"], progress=None, log=lambda msg: None)
-    result.update({k: job[k] for k in ("model", "H", "T", "R_load")})
-    return result
-
-
-def grid(out, heights, periods, stop_time, step_size, load_rule):
+def grid(out, heights, periods, stop_time, step_size, load_rule, fmu_dir=None):
+    """The runs: every model one-way (Table 4 as the paper defines it) and two-way, and the 1-DoF one-way
+    runs again at other phases of the wave. Each run's folder is numbered: unique by construction."""
     from wecphys.generator import paper_load, paper_load_rule
-    jobs = []
+    if not stop_time > 0 or not step_size > 0:
+        raise UserError("--stop-time" if not stop_time > 0 else "--step-size", 0, "", "must be > 0")
     window = (min(10.0, 0.5 * stop_time), stop_time)
+    cases = []
     for H in heights:
         for T in periods:
             R_load = paper_load_rule(T, 0.045, 0.48) if load_rule else paper_load(T)
-            for model, system in MODELS.items():
-                jobs.append({"model": model, "H": H, "T": T, "R_load": R_load, "system": str(system),
-                             "out": str(Path(out) / "runs" / _job_name(model, H, T)), "stop_time": stop_time,
-                             "step_size": step_size, "window": window})
-    return jobs
+            for model, files in MODELS.items():
+                for coupling, phases in (("one-way", PHASES if model == "1-DoF" else PHASES[:1]),
+                                         ("two-way", PHASES[:1])):
+                    for phase in phases:
+                        label = "%s_%s_H%g_T%g%s" % (model.replace("-", "").lower(), coupling.replace("-", ""), H, T,
+                                                     "_phase%.4g" % phase if phase else "")
+                        cases.append({"model": model, "coupling": coupling, "H": H, "T": T, "phase": phase,
+                                      "R_load": R_load, "system": str(SYSTEMS / files[coupling == "two-way"]),
+                                      "stop_time": stop_time, "step_size": step_size, "window": window,
+                                      "fmu_dir": str(fmu_dir) if fmu_dir else None,
+                                      "out": str(Path(out) / "runs" / ("%03d_%s" % (len(cases), label)))})
+    return cases
 
 
-def _worker_context():
-    """Workers forked from a clean server process that has loaded no FMU.
-
-    forkserver (POSIX) gives fast starts and workers that leave with os._exit, which spares them
-    the interpreter finalization with pythonfmu's libraries loaded (seen to corrupt the heap at
-    exit now and then); elsewhere spawn.
-    """
-    if "forkserver" in multiprocessing.get_all_start_methods():
-        context = multiprocessing.get_context("forkserver")
-        context.set_forkserver_preload(["orchestrator.cosim.master", "orchestrator.cosim.system"])
-        return context
-    return multiprocessing.get_context("spawn")
-
-
-def run_grid(jobs, workers, log=print):
-    """Run the jobs, in `workers` processes (1: in this process); results in job order."""
-    results = [None] * len(jobs)
-    t0 = time.perf_counter()
-
-    def done(i, r):
-        log("  [%d/%d] %s H = %g m, T = %g s: mean power %.4g W, max |z| %.3g m, %d stop contacts (%.1f s)"
-            % (sum(x is not None for x in results), len(jobs), r["model"], r["H"], r["T"], r["mean_power_W"],
-               r["max_abs_displacement_m"], r.get("stop_contacts", 0), r["wall_time_s"]))
-
-    if workers <= 1:
-        for i, job in enumerate(jobs):
-            results[i] = run_job(job)
-            done(i, results[i])
-    else:
-        # the slower 2-DoF runs first, so that no worker is left with a long run at the end
-        by_cost = sorted(range(len(jobs)), key=lambda i: jobs[i]["model"] != "2-DoF")
-        with ProcessPoolExecutor(max_workers=workers, mp_context=_worker_context()) as pool:
-            futures = {pool.submit(run_job, jobs[i]): i for i in by_cost}
-            for future in as_completed(futures):
-                i = futures[future]
-                results[i] = future.result()
-                done(i, results[i])
-    return results, time.perf_counter() - t0
+def run_case(case):
+    """One run of the grid (in a worker process); returns its summary with the case's figures."""
+    from ..cosim.master import run_system
+    from ..cosim.system import load_system
+    overrides = ["wave.H=%r" % case["H"], "wave.T=%r" % case["T"], "wave.phase=%r" % case["phase"],
+                 "generator.R_load=%r" % case["R_load"]]
+    system = load_system(case["system"], overrides, fmu_dir=case["fmu_dir"], stop_time=case["stop_time"],
+                         step_size=case["step_size"])
+    system.report["window"] = tuple(case["window"])
+    result = run_system(system, case["out"], progress=None, log=lambda msg: None)
+    result.update({k: case[k] for k in ("model", "coupling", "H", "T", "phase", "R_load")})
+    result["run_dir"] = case["out"]
+    return result
 
 
-def plot_figures(results, out):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from ..cosim.results import column, read_results
-
-    paths = []
-    heights = sorted({r["H"] for r in results})
-    periods = sorted({r["T"] for r in results})
-    for H in heights:
-        fig, axes = plt.subplots(1, len(periods), figsize=(6 * len(periods), 4.6), squeeze=False)
-        for ax, T in zip(axes[0], periods):
-            for r in results:
-                if r["H"] == H and r["T"] == T:
-                    _, data = read_results(Path(r["run_dir"]) / "results.csv")
-                    t = column(data, "time")
-                    n = sum(1 for x in t if x <= PLOT_SPAN + 1e-9)
-                    ax.plot(t[:n], column(data, "buoy.z")[:n], label="%s (max |z| %.2f m, %d contacts)"
-                            % (r["model"], r["max_abs_displacement_m"], r.get("stop_contacts", 0)),
-                            lw=1.0 if r["model"] == "1-DoF" else 1.4, ls="-" if r["model"] == "1-DoF" else "--")
-            ax.axhline(2.0, color="grey", lw=0.6, ls=":")
-            ax.axhline(-2.0, color="grey", lw=0.6, ls=":", label="travel limit |z| = 2 m")
-            ax.set_title("H = %g m, T = %g s" % (H, T))
-            ax.set_xlabel("time t [s]")
-            ax.set_ylabel("buoy displacement z [m]")
-            ax.grid(alpha=0.3)
-            ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=3, frameon=False)
-        number = FIGURES.get(H)
-        fig.suptitle("%sbuoy displacement, 1-DoF and 2-DoF, H = %g m" % ("Fig. %d counterpart: " % number
-                                                                        if number else "", H))
-        fig.tight_layout()
-        name = "fig%s_displacement_H%gm.png" % (number if number else "", H)
-        fig.savefig(Path(out) / name, dpi=110)
-        plt.close(fig)
-        paths.append(name)
-
-    fig, ax = plt.subplots(figsize=(7, 4))
-    width = 0.8 / (len(periods) * 2)
-    k = 0
-    for T in periods:
-        for model in MODELS:
-            vals = [next(r["mean_power_W"] for r in results if r["H"] == H and r["T"] == T and r["model"] == model)
-                    for H in heights]
-            ax.bar([i + k * width for i in range(len(heights))], vals, width, label="%s, T = %g s" % (model, T))
-            k += 1
-    ax.set_xticks([i + 0.4 - width / 2 for i in range(len(heights))], ["H = %g m" % H for H in heights])
-    ax.set_ylabel("mean power [W]")
-    ax.set_yscale("log")
-    ax.set_title("Table 4 counterpart: mean expected power")
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3, axis="y")
-    fig.tight_layout()
-    fig.savefig(Path(out) / "table4_mean_power.png", dpi=110)
-    plt.close(fig)
-    return paths + ["table4_mean_power.png"]
+def wave_work(result):
+    """The work the wave does on the buoy over the run [J]: its force, and its torque on a pitching buoy."""
+    e = result["energy_totals_J"]
+    return e["buoy.W_F_wave"] + e.get("buoy.W_tau_wave", 0.0)
 
 
-def write_table(results, out):
-    rows = sorted(results, key=lambda r: (r["H"], r["T"], r["model"]))
-    with open(Path(out) / "table4_mean_power.csv", "w") as f:
-        f.write("H [m],T [s],model,R_load [ohm],mean power [W],max |z| [m],stop contacts,"
-                "window start [s],window end [s],breaking wave\n")
-        for r in rows:
-            f.write("%g,%g,%s,%r,%.6g,%.6g,%d,%g,%g,%s\n" % (
-                r["H"], r["T"], r["model"], r["R_load"], r["mean_power_W"], r["max_abs_displacement_m"],
-                r.get("stop_contacts", 0), r["power_window_s"][0], r["power_window_s"][1],
-                "yes" if any("break" in w for w in r["warnings"]) else "no"))
-    heights = sorted({r["H"] for r in results})
-    periods = sorted({r["T"] for r in results})
+def _pick(results, **match):
+    return next(r for r in results if all(r[k] == v for k, v in match.items()))
+
+
+def _table(results, heights, periods, coupling, note):
     head = ["H [m]"] + ["%s, T = %g s [W]" % (m, T) for T in periods for m in MODELS]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for H in heights:
         cells = ["%g" % H]
         for T in periods:
             for m in MODELS:
-                r = next(x for x in results if x["H"] == H and x["T"] == T and x["model"] == m)
+                r = _pick(results, H=H, T=T, model=m, coupling=coupling, phase=0.0)
                 cells.append("%.4g%s" % (r["mean_power_W"], " *" if r.get("stop_contacts") else ""))
         lines.append("| " + " | ".join(cells) + " |")
-    table = "\n".join(lines)
+    return "\n".join(lines) + "\n\n" + note
+
+
+def write_tables(results, out, heights, periods):
+    """Table 4 (CSV with every run, and markdown one-way and two-way); returns the markdown tables."""
+    rows = sorted(results, key=lambda r: (r["H"], r["T"], r["model"], r["coupling"], r["phase"]))
+    with open(Path(out) / "table4_mean_power.csv", "w") as f:
+        f.write("H [m],T [s],model,coupling,phase [rad],R_load [ohm],mean power [W],max |z| [m],stop contacts,"
+                "wave work on the buoy [J],load energy [J],window start [s],window end [s],breaking wave\n")
+        for r in rows:
+            e = r["energy_totals_J"]
+            f.write("%g,%g,%s,%s,%.6g,%r,%.6g,%.6g,%d,%.6g,%.6g,%g,%g,%s\n" % (
+                r["H"], r["T"], r["model"], r["coupling"], r["phase"], r["R_load"], r["mean_power_W"],
+                r["max_abs_displacement_m"], r.get("stop_contacts", 0), wave_work(r), e["generator.E"],
+                r["power_window_s"][0], r["power_window_s"][1],
+                "yes" if any("break" in w for w in r["warnings"]) else "no"))
+    star = "`*`: the buoy reached its travel limit (stop contacts) in that run."
+    one = _table(results, heights, periods, "one-way", star)
+    two = _table(results, heights, periods, "two-way", star)
     (Path(out) / "table4_mean_power.md").write_text(
-        "# Table 4 counterpart: mean expected power\n\n" + table +
-        "\n\n`*`: the buoy reached its travel limit (stop contacts) in that run.\n")
-    return table
+        "# Table 4 counterpart: mean expected power\n\nOne-way, as the paper defines it:\n\n%s\n\n"
+        "Two-way (the generator's reaction fed back to the buoy):\n\n%s\n" % (one, two))
+    return one, two
+
+
+def _phase_table(results, heights, periods):
+    head = ["H [m]", "T [s]"] + ["phase %.4g rad [W]" % p for p in PHASES] + ["max / min"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for H in heights:
+        for T in periods:
+            powers = [_pick(results, H=H, T=T, model="1-DoF", coupling="one-way", phase=p)["mean_power_W"]
+                      for p in PHASES]
+            lines.append("| %g | %g | %s | %.3g |" % (H, T, " | ".join("%.4g" % w for w in powers),
+                                                     max(powers) / min(powers)))
+    return "\n".join(lines)
+
+
+def _energy_table(results):
+    lines = ["| model | coupling | H [m] | T [s] | wave work on the buoy [J] | load energy [J] | load / work |",
+             "|---|---|---|---|---|---|---|"]
+    for r in sorted(results, key=lambda r: (r["H"], r["T"], r["model"], r["coupling"])):
+        if r["phase"]:
+            continue
+        work, load = wave_work(r), r["energy_totals_J"]["generator.E"]
+        lines.append("| %s | %s | %g | %g | %.4g | %.4g | %s |" % (r["model"], r["coupling"], r["H"], r["T"], work, load,
+                                                                 "%.3g" % (load / work) if work > 0 else "-"))
+    return "\n".join(lines)
 
 
 def _pitch_figures(result, m=250.0, k=10000.0):
@@ -200,18 +169,37 @@ def _pitch_figures(result, m=250.0, k=10000.0):
     return "%.4g" % column(data, "buoy.theta")[-1], "%.3g" % (m * max(w * w for w in omega) / k)
 
 
-def write_report(results, out, table, figures, wall, workers):
+def write_report(results, out, tables, figures, wall, workers, heights, periods):
     r0 = results[0]
+    one = _pick(results, model="1-DoF", coupling="one-way", phase=0.0, H=heights[len(heights) // 2],
+                T=periods[-1])
+    phases = [_pick(results, model="1-DoF", coupling="one-way", phase=p, H=one["H"], T=one["T"])["mean_power_W"]
+              for p in PHASES]
+    e = one["energy_totals_J"]
     lines = ["# Reproduction of the paper's power-buoy results", "",
-             "Runs: %d (wave heights %s m x periods %s s x models 1-DoF, 2-DoF), each %g s simulated at a "
-             "communication step of %g s (%s, %s inputs); %d worker processes, %.1f s wall in all."
-             % (len(results), ", ".join("%g" % h for h in sorted({r["H"] for r in results})),
-                ", ".join("%g" % t for t in sorted({r["T"] for r in results})), r0["stop_time_s"],
-                r0["step_size_s"], r0["algorithm"], r0["input_approximation"], workers, wall), "",
+             "Runs: %d (wave heights %s m x periods %s s x models 1-DoF, 2-DoF, one-way and two-way, and the 1-DoF "
+             "one-way runs at %d phases of the wave), each %g s simulated at a communication step of %g s (%s, %s "
+             "inputs); %d worker processes, %.1f s wall in all."
+             % (len(results), ", ".join("%g" % h for h in heights), ", ".join("%g" % t for t in periods), len(PHASES),
+                r0["stop_time_s"], r0["step_size_s"], r0["algorithm"], r0["input_approximation"], workers, wall), "",
              "Averaging window of the mean power: [%g, %g] s." % tuple(r0["power_window_s"]), "",
-             "## Table 4: mean expected power", "", table, "",
-             "`*`: the buoy reached its travel limit in that run.", "",
-             "## Figures 8-10: buoy displacement (first %g s)" % PLOT_SPAN, ""]
+             "## Table 4: mean expected power", "", "As the paper defines it (one-way: the generator's reaction "
+             "force is not fed back to the buoy):", "", tables[0], "",
+             "## What Table 4 depends on", "",
+             "**The wave's phase at t = 0.** Nothing damps the paper's buoy, so the free oscillation at its natural "
+             "period, started by the wave at t = 0, never dies out, and the mean power depends on how the wave "
+             "starts: 1-DoF at H = %g m, T = %g s gives %s W for phases %s rad. Every 1-DoF run:"
+             % (one["H"], one["T"], ", ".join("%.4g" % w for w in phases), ", ".join("%.4g" % p for p in PHASES)),
+             "", _phase_table(results, heights, periods), "",
+             "**The one-way coupling.** Without the generator's reaction force on the buoy, the load takes energy "
+             "that the wave never put into the buoy: at H = %g m, T = %g s (1-DoF) the load receives %.4g J while "
+             "the wave does %.4g J of work on the buoy over the %g s. So the paper's Table 4 is an upper "
+             "estimate, not a power the device could deliver. Fed back (two-way), the books close: the load "
+             "receives less than the wave's work." % (one["H"], one["T"], e["generator.E"], wave_work(one),
+                                                      r0["stop_time_s"]), "",
+             _energy_table(results), "",
+             "Table 4 two-way (the generator's reaction force fed back to the buoy):", "", tables[1], "",
+             "## Figures 8-10: buoy displacement (first %g s, one-way, phase 0)" % PLOT_SPAN, ""]
     lines += ["![%s](%s)" % (f, f) for f in figures]
     lines += ["", "## Assumptions", ""] + ["- " + a for a in ASSUMPTIONS]
     warnings = sorted({w for r in results for w in r["warnings"]})
@@ -221,31 +209,40 @@ def write_report(results, out, table, figures, wall, workers):
               "The 2-DoF buoy turns (no pitch restoring moment): its pitch after the run and the largest "
               "centrifugal softening m omega^2 / k are listed; at 1 the spring no longer holds the buoy and "
               "it runs to its stop.", "",
-              "| model | H [m] | T [s] | R_load [ohm] | mean power [W] | max abs z [m] | stop contacts | "
-              "final pitch [rad] | max m omega^2 / k | wall [s] |", "|---|---|---|---|---|---|---|---|---|---|"]
-    for r in sorted(results, key=lambda r: (r["H"], r["T"], r["model"])):
+              "| model | coupling | phase [rad] | H [m] | T [s] | R_load [ohm] | mean power [W] | max abs z [m] | "
+              "stop contacts | final pitch [rad] | max m omega^2 / k | wall [s] | folder |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in sorted(results, key=lambda r: (r["H"], r["T"], r["model"], r["coupling"], r["phase"])):
         pitch = _pitch_figures(r)
-        lines.append("| %s | %g | %g | %.5g | %.5g | %.4g | %d | %s | %s | %.1f |" % (
-            r["model"], r["H"], r["T"], r["R_load"], r["mean_power_W"], r["max_abs_displacement_m"],
-            r.get("stop_contacts", 0), pitch[0], pitch[1], r["wall_time_s"]))
-    lines += ["", "Each run's signals are in runs/<run>/results.csv and its summary in runs/<run>/summary.json."]
+        lines.append("| %s | %s | %.4g | %g | %g | %.5g | %.5g | %.4g | %d | %s | %s | %.1f | %s |" % (
+            r["model"], r["coupling"], r["phase"], r["H"], r["T"], r["R_load"], r["mean_power_W"],
+            r["max_abs_displacement_m"], r.get("stop_contacts", 0), pitch[0], pitch[1], r["wall_time_s"],
+            Path(r["run_dir"]).name))
+    lines += ["", "Each run's signals are in runs/<folder>/results.csv and its summary in runs/<folder>/summary.json."]
     (Path(out) / "report.md").write_text("\n".join(lines) + "\n")
 
 
 def reproduce(out, workers=2, stop_time=60.0, step_size=1e-3, heights=(0.25, 1.75, 2.5), periods=(1.5, 3.5),
-              load_rule=False, log=print):
-    """Run the grid and write the figures, the table and the report into out."""
+              load_rule=False, fmu_dir="fmus", log=print):
+    """Run the grid and write the figures, the tables and the report into out."""
+    from .plots import plot_paper_figures, plot_table4
+    from .runner import run_cases
     out = Path(out)
+    heights, periods = _unique(heights, "--heights"), _unique(periods, "--periods")
+    cases = grid(out, heights, periods, stop_time, step_size, load_rule, fmu_dir)
     out.mkdir(parents=True, exist_ok=True)
-    jobs = grid(out, heights, periods, stop_time, step_size, load_rule)
-    log("paper: %d runs of %g s at a %g s step, %d workers" % (len(jobs), stop_time, step_size, workers))
-    results, wall = run_grid(jobs, workers, log)
-    for job, r in zip(jobs, results):
-        r["run_dir"] = job["out"]
-    figures = plot_figures(results, out)
-    table = write_table(results, out)
-    write_report(results, out, table, figures, wall, workers)
+    log("paper: %d runs of %g s at a %g s step, %d workers" % (len(cases), stop_time, step_size, workers))
+
+    def done(k, total, r):
+        log("  [%d/%d] %s %s H = %g m, T = %g s, phase %.3g: mean power %.4g W, max |z| %.3g m, %d stop contacts "
+            "(%.1f s)" % (k, total, r["model"], r["coupling"], r["H"], r["T"], r["phase"], r["mean_power_W"],
+                          r["max_abs_displacement_m"], r.get("stop_contacts", 0), r["wall_time_s"]))
+    results, wall = run_cases(run_case, cases, workers, done)
+    figures = plot_paper_figures(results, out, heights, periods, PLOT_SPAN, FIGURES)
+    figures.append(plot_table4(results, out, heights, periods, list(MODELS)))
+    tables = write_tables(results, out, heights, periods)
+    write_report(results, out, tables, figures, wall, workers, heights, periods)
     (out / "summary.json").write_text(json.dumps(results, indent=2) + "\n")
-    log("paper: %.1f s; Table 4:\n%s\nwritten: %s/report.md, table4_mean_power.csv/.md, %s"
-        % (wall, table, out, ", ".join(figures)))
+    log("paper: %.1f s; Table 4 (one-way):\n%s\nwritten: %s/report.md, table4_mean_power.csv/.md, %s"
+        % (wall, tables[0], out, ", ".join(figures)))
     return results

@@ -1,0 +1,41 @@
+"""The package works as a wheel install, not only as the editable one of a checkout: `pip install .`,
+then `orchestrator build` and `orchestrator paper` from any folder."""
+import subprocess
+import sys
+
+from conftest import REPO
+
+RUN = """
+import sys
+# leave the checkout's editable install out: only the installed copy may be found
+sys.meta_path = [f for f in sys.meta_path if "editable" not in type(f).__module__.lower()]
+sys.path.insert(0, %r)
+import orchestrator
+assert orchestrator.__file__.startswith(%r), orchestrator.__file__
+from orchestrator.cli import main
+sys.exit(main(sys.argv[1:]))
+"""
+
+
+def test_wheel_install_builds_the_fmus_and_runs_the_paper(tmp_path):
+    site = tmp_path / "site"
+    pip = subprocess.run([sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--target", str(site),
+                          str(REPO)], capture_output=True, text=True, timeout=600)
+    assert pip.returncode == 0, pip.stderr[-2000:]
+    for shipped in ("wec_blocks/chains/buoy2dof.yaml", "wec_blocks/sine_wave.py", "wec_systems/paper_1dof.yaml",
+                    "wecphys/chain.py", "orchestrator/cosim/master.py"):
+        assert (site / shipped).is_file(), shipped
+    work = tmp_path / "work"
+    work.mkdir()
+    code = RUN % (str(site), str(site))
+
+    def orchestrator(*args):
+        return subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True, cwd=work,
+                              timeout=900)
+    build = orchestrator("build")
+    assert build.returncode == 0, build.stderr[-2000:]
+    assert {p.name for p in (work / "fmus").glob("*.fmu")} >= {"SineWave.fmu", "Buoy1DoF.fmu", "LinearGenerator.fmu"}
+    paper = orchestrator("paper", "--out", "paper", "--stop-time", "2", "--heights", "0.25", "--periods", "3.5",
+                         "--workers", "1")
+    assert paper.returncode == 0, paper.stderr[-2000:]
+    assert (work / "paper" / "report.md").is_file() and (work / "paper" / "table4_mean_power.csv").is_file()
