@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: run test build clean bench
+.PHONY: run test build clean bench coverage
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -21,6 +21,12 @@ run: build
 
 test: build
 	$(BIN)/python -m pytest -q
+
+coverage: build   # the tests under coverage, subprocesses and the FMUs' slave code included (pyproject.toml)
+	rm -f .coverage .coverage.*
+	$(BIN)/python -m coverage run -m pytest -q
+	$(BIN)/python -m coverage combine -q
+	$(BIN)/python -m coverage report
 
 bench: build
 	$(BIN)/python benchmarks/run_benchmarks.py

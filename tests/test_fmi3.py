@@ -99,3 +99,47 @@ def test_fmi3_state_round_trip(fmus3):
         assert again == run
     finally:
         inst.close()
+
+
+def _refusal_log(path, fmi3, logging_on):
+    """(status of exitInitializationMode, messages logged) for Buoy1DoF with m = -1, with logging on or off."""
+    from fmpy import extract
+    from fmpy.fmi1 import FMICallException
+    md = read_model_description(str(path))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    messages = []
+    if fmi3:
+        from fmpy.fmi3 import FMU3Slave
+        fmu = FMU3Slave(guid=md.guid, unzipDirectory=extract(str(path)), modelIdentifier="Buoy1DoF", instanceName="b")
+        fmu.instantiate(loggingOn=logging_on, logMessage=lambda env, status, cat, msg: messages.append(msg.decode()))
+        fmu.setFloat64([vr["m"]], [-1.0])
+        fmu.enterInitializationMode()
+    else:
+        from fmpy.fmi2 import FMU2Slave, defaultCallbacks, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
+        callbacks = fmi2CallbackFunctions()
+        callbacks.logger = fmi2CallbackLoggerTYPE(lambda env, inst, status, cat, msg: messages.append(msg.decode()))
+        callbacks.allocateMemory, callbacks.freeMemory = defaultCallbacks.allocateMemory, defaultCallbacks.freeMemory
+        fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(path)), modelIdentifier="Buoy1DoF", instanceName="b")
+        fmu.instantiate(callbacks=callbacks, loggingOn=logging_on)
+        fmu.setupExperiment(startTime=0.0)
+        fmu.setReal([vr["m"]], [-1.0])
+        fmu.enterInitializationMode()
+    try:
+        fmu.exitInitializationMode()
+        status = 0
+    except FMICallException as exc:
+        status = exc.status
+    return status, messages
+
+
+@pytest.mark.parametrize("fmi3", [False, True], ids=["FMI 2.0", "FMI 3.0"])
+def test_parameter_out_of_range_reason_in_the_log(fmus3, fmi3):
+    """What pythonfmu allows: an exception in exitInitializationMode is fmi2Fatal / fmi3Fatal in both (neither
+    can return an error status there); pythonfmu3 passes the reason to the logger whatever the logging
+    setting, pythonfmu 0.7 only with logging on."""
+    path = (fmus3 if fmi3 else FMUS) / "Buoy1DoF.fmu"
+    for logging_on in (True, False):
+        status, messages = _refusal_log(path, fmi3, logging_on)
+        assert status == 4   # fatal
+        reason = any("m = -1 kg must be > 0" in m for m in messages)
+        assert reason == (logging_on or fmi3), (logging_on, messages)
