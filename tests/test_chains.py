@@ -194,3 +194,25 @@ def test_user_chain_builds_an_fmu(tmp_path):
     assert (tmp_path / "fmus" / "MyBuoy.fmu").exists()
     r = simulate(tmp_path / "fmus" / "MyBuoy.fmu", 2.0, 0.01, inputs={"F_wave": 30000.0, "tau_wave": 0.0, "F_pto": 0.0})
     assert np.max(r["z"]) == 1.5
+
+
+@pytest.mark.parametrize("payload, message", [
+    ("__import__('os').system('touch pwned') + m", "calling __import__('os').system(...) is not allowed"),
+    ("m.__class__", "'m.__class__' is not allowed"),
+    ("(lambda: 1)() + m", "is not allowed"),
+    ("9**9**9", "an exponent must be a number"),
+    ("m**99", "the exponent 99 is larger than 16"),
+    ("'abc'", "only numbers are allowed"),
+    ("m" + " + m" * 150, "longer than 400 characters"),
+    ("open('x')", "calling open(...) is not allowed"),
+])
+def test_formulas_are_read_by_a_whitelist(tmp_path, payload, message):
+    """A chain formula is parsed, never run: code in it is refused in one line naming the entry, and runs nothing."""
+    text = (REPO / "blocks" / "chains" / "buoy1dof.yaml").read_text().replace("    mass: m\n", '    mass: "%s"\n' % payload)
+    path = tmp_path / "chain.yaml"
+    path.write_text(text)
+    code, out, err = run_cli("derive", path)
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert code == 2 and len(lines) == 1, err
+    assert "bodies[0] (buoy).mass" in lines[0] and message in lines[0], lines[0]
+    assert not (REPO / "pwned").exists() and not (tmp_path / "pwned").exists()

@@ -4,6 +4,7 @@ A chain file is YAML; see blocks/chains/*.yaml and the README. Every problem is 
 UserError naming the file, the line and the entry.
 """
 import keyword
+import math
 import re
 from dataclasses import dataclass, field
 
@@ -11,6 +12,7 @@ import numpy as np
 import sympy as sp
 
 from ..errors import UserError
+from ..formula import FormulaError, parse
 from ..yamlio import LineDict, check_keys, load_yaml, require_mapping, suggest
 
 JOINT_TYPES = ("revolute", "prismatic")
@@ -99,27 +101,24 @@ def _identifier(path, line, where, name):
 
 
 def _expr(path, line, where, value, params, allow_q=False):
-    """A number or a formula of parameters ('90 deg', 'm*r**2/2', 'q + 90deg')."""
+    """A number or a formula of parameters ('90 deg', 'm*r**2/2', 'q + 90deg'), read by formula.parse."""
     if isinstance(value, bool):
         raise UserError(path, line, where, "expected a number or a formula, got %r" % value)
     if isinstance(value, (int, float)):
+        if not math.isfinite(value):
+            raise UserError(path, line, where, "%r is not a finite number" % value)
         return sp.nsimplify(value) if float(value).is_integer() else sp.Float(value)
-    if not isinstance(value, str):
-        raise UserError(path, line, where, "expected a number or a formula, got %r" % (value,))
-    text = re.sub(r"(\d|\))\s*deg\b", r"\1*pi/180", value.strip())
     names = dict(params)
-    names["pi"] = sp.pi
     if allow_q:
         names[JOINT_VARIABLE] = sp.Symbol(JOINT_VARIABLE, real=True)
     try:
-        expr = sp.sympify(text, locals=names)
-    except (sp.SympifyError, SyntaxError, TypeError):
-        raise UserError(path, line, where, "cannot read formula '%s'" % value) from None
-    unknown = [str(s) for s in expr.free_symbols if str(s) not in names]
-    if unknown:
-        raise UserError(path, line, where, "unknown name '%s' in '%s'%s; declare it under parameters"
-                        % (unknown[0], value, suggest(unknown[0], list(params))))
-    return expr
+        return parse(value, names)
+    except FormulaError as exc:
+        unknown = re.match(r"unknown name '(\w+)'", str(exc))
+        if unknown:
+            raise UserError(path, line, where, "unknown name '%s' in '%s'%s; declare it under parameters"
+                            % (unknown.group(1), value, suggest(unknown.group(1), list(params)))) from None
+        raise UserError(path, line, where, str(exc)) from None
 
 
 def _vector(path, line, where, value, params, n):
@@ -287,7 +286,10 @@ def load_chain(path):
         if unit != spec.joints[jidx].units[3]:
             raise UserError(path, inode.line_of("unit"), where + ".unit", "a %s joint takes a generalized force in %s, not %s"
                             % (spec.joints[jidx].type, spec.joints[jidx].units[3], unit))
-        spec.inputs.append(Input(iname, jidx, float(inode.get("gain", 1.0)), unit, str(inode["description"])))
+        gain = inode.get("gain", 1.0)
+        if isinstance(gain, bool) or not isinstance(gain, (int, float)) or not math.isfinite(gain):
+            raise UserError(path, inode.line_of("gain"), where + ".gain", "expected a finite number, got %r" % (gain,))
+        spec.inputs.append(Input(iname, jidx, float(gain), unit, str(inode["description"])))
     _check_names_unique(path, spec)
     return spec
 
