@@ -1,7 +1,9 @@
-"""Buoy FMUs from kinematic chains: the slave behind Buoy1DoF, Buoy2DoF, Buoy3DoF, ...
+"""Buoy FMUs from kinematic chains and floating bodies: the slave behind Buoy1DoF, Buoy2DoF,
+Buoy3DoF, PaperCylinderBuoy, ...
 
-`orchestrator build` writes, per chain, a short script that subclasses ChainBuoy with the
-chain's generated dynamics module; nothing here is specific to one chain.
+`orchestrator build` writes, per chain file or body file, a short script that subclasses ChainBuoy
+with the generated dynamics module; nothing here is specific to one chain or body. A body's module
+adds radiation memory (RADIATION), integrated with the motion (wecphys.chain).
 """
 from wec_fmi import CheckedSlave
 from wecphys.chain import ChainDynamics
@@ -19,8 +21,8 @@ class ChainBuoy(CheckedSlave):
         for p in chain["parameters"]:
             self.parameter(p["name"], p["start"], p["unit"], p["description"], p["min"], p["max"],
                            p["exclusive_min"])
-        self.parameter("max_substep", 1e-3, "s", "Longest internal RK4 sub-step; a communication step is split "
-                       "into equal sub-steps no longer than this", 0.0, exclusive_min=True)
+        self.parameter("max_substep", chain.get("max_substep", 1e-3), "s", "Longest internal RK4 sub-step; a "
+                       "communication step is split into equal sub-steps no longer than this", 0.0, exclusive_min=True)
         self._inputs = [inp["name"] for inp in chain["inputs"]]
         for inp in chain["inputs"]:
             self.input(inp["name"], inp["unit"], inp["description"])
@@ -37,6 +39,15 @@ class ChainBuoy(CheckedSlave):
         self.output("E_damping", "J", "Energy dissipated by joint damping since the start", accumulated=True)
         self.output("E_stop", "J", "Kinetic energy lost in stop impacts since the start", accumulated=True)
         self.counter("stop_hits", "Number of contacts with the travel limits")
+        self.radiating = [j for j in chain["joints"] if j.get("radiation_output")] if getattr(
+            self.model, "RADIATION", None) else []
+        for j in self.radiating:
+            self.output(j["radiation_output"], j["units"][3], "Radiation %s on the body from its memory, the "
+                        "convolution of the impulse response with the rate of %s (A_inf is in the inertia)"
+                        % ("force" if j["type"] == "prismatic" else "moment", j["name"]))
+        if self.radiating:
+            self.output("E_rad", "J", "Work of the body against the radiation force since the start (radiated "
+                        "away, and held in the radiation memory)", accumulated=True)
         if any(j["limit"] for j in chain["joints"]):
             self.output("t_event", "s", "Time of the first stop contact in the last step (where a rate jumps), or the "
                         "end of the step when there was none; declared in the model description's annotations")
@@ -82,6 +93,11 @@ class ChainBuoy(CheckedSlave):
         for name, w in zip(self._inputs, d.work):
             setattr(self, "W_" + name, w)
         self.E_damping, self.E_stop, self.stop_hits = d.damping_loss, d.stop_loss, d.stop_hits
+        if self.radiating:
+            forces = d.radiation_force()
+            for j in self.radiating:
+                setattr(self, j["radiation_output"], forces[self.model.CHAIN["joints"].index(j)])
+            self.E_rad = d.radiated
 
     def step(self, current_time, step_size):
         impact = self.dynamics.advance([getattr(self, name) for name in self._inputs], step_size)

@@ -29,7 +29,8 @@ BASE_UNITS = {
 class BlockMixin:
     """Declaring variables, checking parameters, inputs and FMU states, for either FMI version.
 
-    A backend provides _declare(kind, name, unit, description, minimum, maximum, calculated),
+    A backend provides _declare(kind, name, unit, description, minimum, maximum, calculated) (kinds:
+    parameter, input, output, counter, integer, string, file),
     the statuses ERROR and WARNING, and log(); it calls _host_sets(names) before the host's
     values are set and inputs_changed() after, and writes each output's input dependencies
     (self.dependencies) into the model structure.
@@ -57,6 +58,20 @@ class BlockMixin:
         self._ranges.append((name, unit, minimum, exclusive_min, maximum))
         self._kinds[name] = "parameter"
         self._declare("parameter", name, unit, description, minimum, maximum)
+
+    def integer_parameter(self, name, start, description, minimum=None, maximum=None):
+        """A whole-number parameter (FMI Integer / Int32): a seed, a count."""
+        setattr(self, name, int(start))
+        self._ranges.append((name, "", minimum, False, maximum))
+        self._kinds[name] = "parameter"
+        self._declare("integer", name, None, description, minimum, maximum)
+
+    def string_parameter(self, name, start, description, file=False):
+        """A text parameter (FMI String); file: it holds a file path, declared with the type `File`, which the
+        orchestrator resolves against the system file (another host passes it on as it is)."""
+        setattr(self, name, str(start))
+        self._kinds[name] = "parameter"
+        self._declare("file" if file else "string", name, None, description)
 
     def input(self, name, unit, description, start=0.0):
         setattr(self, name, float(start))
@@ -123,6 +138,7 @@ class BlockMixin:
         problems = []
         for name, unit, lo, exclusive, hi in self._ranges:
             value = getattr(self, name)
+            unit = unit or "(a whole number)"
             if not math.isfinite(value):
                 problems.append("%s = %r %s is not a finite number" % (name, value, unit))
             elif lo is not None and (value < lo or (exclusive and value <= lo)):
@@ -183,8 +199,8 @@ class BlockMixin:
         variables = state.get("variables")
         if not isinstance(variables, dict) or set(variables) != set(self._state_names()[0]):
             return "the state's variables do not match this FMU's"
-        if any(isinstance(x, bool) or not isinstance(x, (int, float)) for x in variables.values()):
-            return "the state holds a value that is not a number"
+        if any(isinstance(x, bool) or not isinstance(x, (int, float, str)) for x in variables.values()):
+            return "the state holds a value that is not a number or a text"
         if not isinstance(state.get("internal"), dict) or not isinstance(state.get("initialized"), bool):
             return "the state has no internal part"
         if isinstance(state.get("start_time"), bool) or not isinstance(state.get("start_time"), (int, float)):

@@ -5,7 +5,7 @@ Bundled into every FMI 2.0 FMU next to its slave script; standard library and py
 import ctypes
 from xml.etree.ElementTree import Element, SubElement
 
-from pythonfmu import DefaultExperiment, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
+from pythonfmu import DefaultExperiment, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
 from pythonfmu.enums import Fmi2Initial, Fmi2Status
 
 from wec_common import BASE_UNITS, BlockMixin
@@ -61,6 +61,7 @@ class CheckedSlave(BlockMixin, Fmi2Slave):
     ERROR, WARNING = Fmi2Status.error, Fmi2Status.warning
 
     def __init__(self, **kwargs):
+        self._integer_ranges, self._files = {}, set()
         super().__init__(**kwargs)
         self._init_block()
         self._real_vars = None
@@ -69,6 +70,17 @@ class CheckedSlave(BlockMixin, Fmi2Slave):
         if kind == "counter":
             self.register_variable(Integer(name, causality=Fmi2Causality.output, variability=Fmi2Variability.discrete,
                                            initial=Fmi2Initial.exact, description=description))
+            return
+        if kind == "integer":
+            self.register_variable(Integer(name, causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed,
+                                           description=description))
+            self._integer_ranges[name] = (minimum, maximum)
+            return
+        if kind in ("string", "file"):
+            self.register_variable(String(name, causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed,
+                                          description=description))
+            if kind == "file":
+                self._files.add(name)
             return
         causality = {"parameter": Fmi2Causality.parameter, "input": Fmi2Causality.input,
                      "output": Fmi2Causality.output}[kind]
@@ -120,6 +132,10 @@ class CheckedSlave(BlockMixin, Fmi2Slave):
         self._host_sets([self.vars[vr].name for vr in vrs if vr in self.vars])
         super().set_integer(vrs, values)
 
+    def set_string(self, vrs, values):
+        self._host_sets([self.vars[vr].name for vr in vrs if vr in self.vars])
+        super().set_string(vrs, values)
+
     def to_xml(self, model_options=dict()):
         root = super().to_xml(model_options)
         used = sorted({v.unit for v in self.vars.values() if isinstance(v, UnitReal)})
@@ -129,6 +145,18 @@ class CheckedSlave(BlockMixin, Fmi2Slave):
             exponents = BASE_UNITS[unit]
             SubElement(node, "BaseUnit", {k: str(v) for k, v in exponents.items()})
         root.insert(list(root).index(root.find("CoSimulation")) + 1, definitions)
+        for node in root.find("ModelVariables"):
+            child = node[0]
+            if node.get("name") in self._integer_ranges:
+                for key, value in zip(("min", "max"), self._integer_ranges[node.get("name")]):
+                    if value is not None:
+                        child.set(key, str(int(value)))
+            if node.get("name") in self._files:
+                child.set("declaredType", "File")
+        if self._files:
+            types = Element("TypeDefinitions")
+            SubElement(SubElement(types, "SimpleType", {"name": "File", "description": "A file path"}), "String")
+            root.insert(list(root).index(definitions) + 1, types)
         if self.event_time_output:
             vendor = Element("VendorAnnotations")
             tool = SubElement(vendor, "Tool", {"name": self.ANNOTATION})

@@ -3,9 +3,9 @@
 `orchestrator build --fmi 3` bundles this module, with the slave scripts importing it in
 place of wec_fmi; the physics (wecphys) and wec_common are the same files.
 """
-from xml.etree.ElementTree import SubElement
+from xml.etree.ElementTree import Element, SubElement
 
-from pythonfmu3 import DefaultExperiment, Fmi3Causality, Fmi3Slave, Fmi3Variability, Float64, Int32, Unit
+from pythonfmu3 import DefaultExperiment, Fmi3Causality, Fmi3Slave, Fmi3Variability, Float64, Int32, String, Unit
 from pythonfmu3.enums import Fmi3Initial, Fmi3Status
 from pythonfmu3.fmi3slave import Fmi3StepResult
 
@@ -28,6 +28,7 @@ class CheckedSlave(BlockMixin, Fmi3Slave):
     ERROR, WARNING = Fmi3Status.error, Fmi3Status.warning
 
     def __init__(self, **kwargs):
+        self._integer_ranges, self._files = {}, set()
         super().__init__(**kwargs)
         self._init_block()
         self._units = set()
@@ -39,6 +40,17 @@ class CheckedSlave(BlockMixin, Fmi3Slave):
         if kind == "counter":
             self.register_variable(Int32(name, causality=Fmi3Causality.output, variability=Fmi3Variability.discrete,
                                          initial=Fmi3Initial.exact, description=description))
+            return
+        if kind == "integer":
+            self.register_variable(Int32(name, causality=Fmi3Causality.parameter, variability=Fmi3Variability.fixed,
+                                         description=description))
+            self._integer_ranges[name] = (minimum, maximum)
+            return
+        if kind in ("string", "file"):
+            self.register_variable(String(name, causality=Fmi3Causality.parameter, variability=Fmi3Variability.fixed,
+                                          description=description))
+            if kind == "file":
+                self._files.add(name)
             return
         if unit not in BASE_UNITS:
             raise ValueError("unit %r of %s is not in wec_common.BASE_UNITS" % (unit, name))
@@ -74,12 +86,28 @@ class CheckedSlave(BlockMixin, Fmi3Slave):
         self._host_sets([self.vars[vr].name for vr in vrs if vr in self.vars])
         super().set_int32(vrs, values)
 
+    def set_string(self, vrs, values):
+        self._host_sets([self.vars[vr].name for vr in vrs if vr in self.vars])
+        super().set_string(vrs, values)
+
     def to_xml(self, model_options=dict()):
         root = super().to_xml(model_options)
         vr = {v.name: v.value_reference for v in self.vars.values()}
         for node in root.find("ModelStructure").findall("Output"):
             name = next(n for n, r in vr.items() if str(r) == node.get("valueReference"))
             node.set("dependencies", " ".join(str(vr[d]) for d in self.dependencies.get(name, ())))
+        for node in root.find("ModelVariables"):
+            if node.get("name") in self._integer_ranges:
+                for key, value in zip(("min", "max"), self._integer_ranges[node.get("name")]):
+                    if value is not None:
+                        node.set(key, str(int(value)))
+            if node.get("name") in self._files:
+                node.set("declaredType", "File")
+        if self._files:
+            types = Element("TypeDefinitions")
+            SubElement(types, "StringType", {"name": "File", "description": "A file path"})
+            after = [root.find(tag) for tag in ("UnitDefinitions", "CoSimulation")]
+            root.insert(list(root).index(next(n for n in after if n is not None)) + 1, types)
         if self.event_time_output:
             annotation = SubElement(SubElement(root, "Annotations"), "Annotation", {"type": self.ANNOTATION})
             SubElement(annotation, "Events", {"timeOutput": self.event_time_output})

@@ -20,7 +20,7 @@ def _warn(msg):
 
 def cmd_build(args):
     from .build import build
-    build(args.chains or None, args.out or ("fmus" if args.fmi == 2 else "fmus/fmi3"), fmi=args.fmi)
+    build(args.files or None, args.out or ("fmus" if args.fmi == 2 else "fmus/fmi3"), fmi=args.fmi)
     return 0
 
 
@@ -138,8 +138,9 @@ def parser():
                                 "run systems of them, reproduce the paper.")
     sub = p.add_subparsers(dest="command", required=True)
 
-    b = sub.add_parser("build", help="build fmus/*.fmu (blocks, and a buoy FMU per chain file)")
-    b.add_argument("chains", nargs="*", help="chain files (default: blocks/chains/*.yaml)")
+    b = sub.add_parser("build", help="build fmus/*.fmu: the blocks, a buoy FMU per chain file, and a buoy and two "
+                       "wave FMUs per body file")
+    b.add_argument("files", nargs="*", help="chain and body files (default: blocks/chains/*.yaml, blocks/bodies/*.yaml)")
     b.add_argument("--out", help="output folder (default fmus, or fmus/fmi3 with --fmi 3)")
     b.add_argument("--fmi", type=int, choices=(2, 3), default=2, help="FMI version (default 2)")
     b.set_defaults(func=cmd_build)

@@ -1,10 +1,11 @@
-"""Time integration of a kinematic-chain buoy: D(q) q'' + C(q, q') q' + dV/dq = Q.
+"""Time integration of a buoy: D(q) q'' + C(q, q') q' + dV/dq + F_rad = Q.
 
-The chain's D, C and V come from a generated model module (see
-`orchestrator.derive`); this module only integrates. Travel limits on joints are
-inelastic hard stops located inside the step, like Simulink's limited integrator:
-at contact the joint rate is zeroed, and the joint is held while the forces push
-it outward.
+D, C and V come from a generated model module: a kinematic chain's (`orchestrator.chains.derive`)
+or a floating body's (`orchestrator.hydro.model`); this module only integrates. A body's module
+adds radiation memory as a state-space model, RADIATION = {"A", "B", "C"}: x' = A x + B q',
+F_rad = C x (the Cummins equation's convolution), integrated with the body's state. Travel limits
+on joints are inelastic hard stops located inside the step, like Simulink's limited integrator:
+at contact the joint rate is zeroed, and the joint is held while the forces push it outward.
 """
 import math
 
@@ -73,6 +74,11 @@ class ChainDynamics:
         self.stop_loss = 0.0      # J, kinetic energy lost in stop impacts
         self.work = [0.0] * len(self.input_map)  # J, work of each input
         self.damping_loss = 0.0   # J, energy dissipated by joint damping
+        radiation = getattr(model, "RADIATION", None)
+        self.rad_A, self.rad_B, self.rad_C = ((radiation["A"], radiation["B"], radiation["C"]) if radiation
+                                              else ([], [], [[] for _ in joints]))
+        self.x = [0.0] * len(self.rad_A)   # radiation states
+        self.radiated = 0.0       # J, work of the body against the radiation force
         for i, lim in self.limits:
             if abs(self.q[i]) >= lim:
                 self.q[i] = math.copysign(lim, self.q[i])
@@ -83,7 +89,8 @@ class ChainDynamics:
     def state(self):
         return {"q": list(self.q), "qd": list(self.qd), "qdd": list(self.qdd),
                 "held": sorted([j, s] for j, s in self.held.items()), "stop_hits": self.stop_hits,
-                "stop_loss": self.stop_loss, "work": list(self.work), "damping_loss": self.damping_loss}
+                "stop_loss": self.stop_loss, "work": list(self.work), "damping_loss": self.damping_loss,
+                "x": list(self.x), "radiated": self.radiated}
 
     def restore(self, data):
         self.q = [float(x) for x in data["q"]]
@@ -94,6 +101,8 @@ class ChainDynamics:
         self.stop_loss = float(data["stop_loss"])
         self.work = [float(x) for x in data["work"]]
         self.damping_loss = float(data["damping_loss"])
+        self.x = [float(x) for x in data["x"]]
+        self.radiated = float(data["radiated"])
 
     # -- energies --------------------------------------------------------------
     def kinetic_energy(self, q=None, qd=None):
@@ -119,10 +128,19 @@ class ChainDynamics:
             Q[j] += gain * value
         return Q
 
-    def accelerations(self, q, qd, Q, held):
+    def radiation_force(self, x=None):
+        """F_rad = C x per joint [N or N.m] (zero without radiation)."""
+        x = self.x if x is None else x
+        return [sum(c * xi for c, xi in zip(row, x)) for row in self.rad_C]
+
+    def accelerations(self, q, qd, Q, held, x=None):
         """q'' with the joints in `held` locked (their q'' = 0)."""
         D, h = self.model.dynamics_terms(q, qd, self.p)
-        rhs = [Q[i] - h[i] - self.damping[i] * qd[i] for i in range(self.n)]
+        if self.rad_A:
+            f_rad = self.radiation_force(x)
+            rhs = [Q[i] - h[i] - self.damping[i] * qd[i] - f_rad[i] for i in range(self.n)]
+        else:
+            rhs = [Q[i] - h[i] - self.damping[i] * qd[i] for i in range(self.n)]
         if not held:
             return solve_linear(D, rhs)
         free = [i for i in range(self.n) if i not in held]
@@ -134,12 +152,20 @@ class ChainDynamics:
         return qdd
 
     def _derivative(self, y, Q, held):
+        """y = q, q', the inputs' works, the damping loss (and the radiation states x, the radiated energy)."""
         n = self.n
         q, qd = y[:n], y[n:2 * n]
-        qdd = self.accelerations(q, qd, Q, held)
         powers = [gain * value * qd[j] for (j, gain), value in zip(self.input_map, self._u)]
         dissipated = sum(c * v * v for c, v in zip(self.damping, qd))
-        return qd + qdd + powers + [dissipated]
+        if not self.rad_A:
+            return qd + self.accelerations(q, qd, Q, held) + powers + [dissipated]
+        start = 2 * n + len(self.input_map) + 1
+        x = y[start:start + len(self.rad_A)]
+        qdd = self.accelerations(q, qd, Q, held, x)
+        xd = [sum(a * xi for a, xi in zip(row_a, x)) + sum(b * v for b, v in zip(row_b, qd))
+              for row_a, row_b in zip(self.rad_A, self.rad_B)]
+        radiated = sum(f * v for f, v in zip(self.radiation_force(x), qd))
+        return qd + qdd + powers + [dissipated] + xd + [radiated]
 
     def _rk4(self, y, Q, h, held):
         d = self._derivative
@@ -220,7 +246,7 @@ class ChainDynamics:
             while remaining > 0.0:
                 if self.held:
                     self._release_check(Q)
-                y = self.q + self.qd + self.work + [self.damping_loss]
+                y = self.q + self.qd + self.work + [self.damping_loss] + self.x + ([self.radiated] if self.x else [])
                 y_new = self._rk4(y, Q, remaining, self.held)
                 hit = self._first_contact(y, y_new)
                 if hit is None:
@@ -244,10 +270,13 @@ class ChainDynamics:
         self.qdd = self.accelerations(self.q, self.qd, self.generalized_forces(u), self.held)
 
     def _unpack(self, y):
-        n = self.n
+        n, m = self.n, len(self.input_map)
         self.q = y[:n]
         self.qd = y[n:2 * n]
-        self.work = y[2 * n:2 * n + len(self.input_map)]
-        self.damping_loss = y[-1]
+        self.work = y[2 * n:2 * n + m]
+        self.damping_loss = y[2 * n + m]
+        if self.x:
+            self.x = y[2 * n + m + 1:-1]
+            self.radiated = y[-1]
         for i in self.held:
             self.qd[i] = 0.0

@@ -1,0 +1,68 @@
+"""The regular-wave FMU of a floating body: its free-surface elevation and the wave excitation on it.
+
+`orchestrator build` writes, per body file, a short script that subclasses RegularWave with the
+body's excitation data module (X(omega) from its BEM solve); nothing here is specific to one body.
+"""
+import math
+
+from wec_fmi import CheckedSlave
+from wecphys import wave
+from wecphys.excitation import ExcitationCoefficients, WaveTrain, regular_components
+
+#: the outputs of the excitation of each degree of freedom
+EXCITATION = {"heave": ("F_exc", "N", "Wave excitation force on the body (heave)"),
+              "pitch": ("M_exc", "N.m", "Wave excitation moment on the body (pitch)")}
+
+
+class WaveBlock(CheckedSlave):
+    """What the regular and the irregular wave share: the body's coefficients, eta and the excitation outputs."""
+    author = "wec-fmu"
+    data = None   # the body's excitation module, set by the per-body subclass
+
+    def _declare_outputs(self):
+        self.coefficients = ExcitationCoefficients(self.data.OMEGAS, self.data.X)
+        self.output("eta", "m", "Free-surface elevation of the incident wave at the body")
+        for dof in self.data.DOFS:
+            name, unit, text = EXCITATION[dof]
+            self.output(name, unit, text)
+        self.train = None
+
+    def band_text(self):
+        lo, hi = self.coefficients.band
+        return "[%.4g, %.4g] rad/s (periods %.4g to %.4g s)" % (lo, hi, 2 * math.pi / hi, 2 * math.pi / lo)
+
+    def _update(self, t):
+        eta, forces = self.train(t)
+        self.eta = eta
+        for dof, f in zip(self.data.DOFS, forces):
+            setattr(self, EXCITATION[dof][0], f)
+
+    def step(self, current_time, step_size):
+        self._update(current_time + step_size)
+
+
+class RegularWave(WaveBlock):
+    """eta = H/2 ramp(t) cos(2 pi t / T + phase); the excitation Re(X(2 pi / T) eta) from the body's BEM data."""
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.description = ("Regular wave at floating body %s: eta = H/2 ramp(t) cos(2 pi t / T + phase) and the wave "
+                            "excitation from the body's BEM excitation coefficients" % self.data.BODY)
+        self.parameter("H", 1.75, "m", "Wave height (crest to trough)", 0.0)
+        self.parameter("T", 3.5, "s", "Wave period (inside the body's BEM band)", 0.0, exclusive_min=True)
+        self.parameter("phase", 0.0, "rad", "Phase of the wave at t = 0")
+        self.parameter("t_ramp", 0.0, "s", "Cosine start-up ramp duration (0: none)", 0.0)
+        self._declare_outputs()
+
+    def initialize(self):
+        omega = 2 * math.pi / self.T
+        lo, hi = self.coefficients.band
+        if not lo <= omega <= hi:
+            self.refuse("%s: the period T = %g s (omega = %.4g rad/s) is outside the BEM band of body %s, %s: give "
+                        "a period inside it, or solve the body over a wider band"
+                        % (self.instance_name, self.T, omega, self.data.BODY, self.band_text()))
+        warning = wave.breaking_warning(self.H, self.T)
+        if warning:
+            self.warn("%s: %s" % (self.instance_name, warning))
+        self.train = WaveTrain(regular_components(self.H, self.T, self.phase), self.coefficients, self.t_ramp)
+        self._update(self.start_time)
