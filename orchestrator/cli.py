@@ -126,6 +126,30 @@ def cmd_derive(args):
     return 0
 
 
+def cmd_hydro(args):
+    from .hydro.bem import hydro_dataset, read_dataset
+    from .hydro.body import load_body
+    from .hydro.model import body_data
+    spec = load_body(args.body)
+    path, solved = hydro_dataset(spec, out=args.out, log=lambda msg: print(msg, file=sys.stderr))
+    ds = read_dataset(path)
+    data = body_data(spec, path)
+    print("%s: %s %s (%d panels, BEM %s s; %d frequencies %.3g to %.3g rad/s and infinity)"
+          % (args.body, "solved into" if solved else "unchanged, cached in", path, ds.attrs["wec_fmu_panels"],
+             ds.attrs["wec_fmu_solve_time_s"], len(data.omegas), data.omegas[0], data.omegas[-1]))
+    print("  mass %.6g kg, hydrostatic stiffness %s, A_inf %s" % (
+        spec.mass, [[round(x, 1) for x in row] for row in data.stiffness],
+        [[round(x, 1) for x in row] for row in data.added_mass_inf]))
+    for pair, (order, e_b, e_a) in data.fits.items():
+        print("  radiation %s: state space of order %d, errors %.2f %% (B), %.2f %% (A - A_inf)"
+              % (pair, order, 100 * e_b, 100 * e_a))
+    if args.report:
+        from .hydro.report import write_report
+        for png in write_report(spec, path, args.report):
+            print("  wrote %s" % png)
+    return 0
+
+
 def cmd_paper(args):
     from .studies.paper import reproduce
     reproduce(args.out, workers=args.workers, stop_time=args.stop_time, step_size=args.step_size,
@@ -192,6 +216,12 @@ def parser():
     i.add_argument("source", help="FILE.ssp, or an OSP folder / OspSystemStructure.xml")
     i.add_argument("--out", required=True, help="SYSTEM.yaml to write (its FMUs go to a folder beside it)")
     i.set_defaults(func=cmd_import)
+
+    hy = sub.add_parser("hydro", help="solve a body's BEM problems with Capytaine (cached) and fit its radiation memory")
+    hy.add_argument("body", help="body YAML file (blocks/bodies/*.yaml)")
+    hy.add_argument("--out", metavar="FILE.nc", help="the dataset (default build/hydro/<body>.nc)")
+    hy.add_argument("--report", metavar="DIR", help="draw A, B, |X|, the impulse response and the radiation fit")
+    hy.set_defaults(func=cmd_hydro)
 
     pp = sub.add_parser("paper", help="reproduce the paper: Figs 8-10 and Table 4")
     pp.add_argument("--out", default="results/paper", metavar="DIR")

@@ -121,6 +121,8 @@ class Instance:
                 self._call("fmi2SetInteger", self.fmu.setInteger, [var.vr], [int(value)])
             elif var.type == "Boolean":
                 self._call("fmi2SetBoolean", self.fmu.setBoolean, [var.vr], [bool(value)])
+            elif var.type == "String":
+                self._call("fmi2SetString", self.fmu.setString, [var.vr], [str(value)])
 
     def enter_initialization(self):
         self._call("fmi2EnterInitializationMode", self.fmu.enterInitializationMode)
@@ -268,6 +270,8 @@ class Instance3(Instance):
                 self._call("fmi3SetInt32", self.fmu.setInt32, [var.vr], [int(value)])
             elif var.type == "Boolean":
                 self._call("fmi3SetBoolean", self.fmu.setBoolean, [var.vr], [bool(value)])
+            elif var.type == "String":
+                self._call("fmi3SetString", self.fmu.setString, [var.vr], [str(value)])
 
     def enter_initialization(self):
         self._call("fmi3EnterInitializationMode", self.fmu.enterInitializationMode,

@@ -40,6 +40,7 @@ class Variable:
     description: str
     start: object
     depends_on: tuple = None   # outputs: the inputs it depends on directly; None: every input (undeclared)
+    declared_type: str = None  # the name of its type definition, if any ('File': a file path)
 
 
 @dataclass
@@ -130,7 +131,8 @@ def read_fmu_variables(path):
         md = read_model_description(str(path), validate=False)
         variables = {v.name: Variable(v.name, v.valueReference, _TYPES.get(v.type, v.type), v.causality, v.variability,
                                       v.unit or (v.declaredType.unit if v.declaredType else None) or "1",
-                                      v.description or "", v.start) for v in md.modelVariables}
+                                      v.description or "", v.start, None,
+                                      v.declaredType.name if v.declaredType else None) for v in md.modelVariables}
         for unknown in md.outputs:
             if unknown.dependencies is not None and unknown.variable.name in variables:
                 variables[unknown.variable.name].depends_on = tuple(d.name for d in unknown.dependencies)
@@ -205,18 +207,30 @@ def _signal(path, line, where, text, components, causalities=None):
 
 
 def parse_override(text):
-    """'comp.var=value' from --set -> ('comp.var', value)."""
+    """'comp.var=value' from --set -> ('comp.var', the value as text: _check_start reads it by the variable's type)."""
     if "=" not in text or "." not in text.split("=", 1)[0]:
         raise UserError("--set", 0, text, "expected component.variable=value")
     name, value = text.split("=", 1)
+    return name.strip(), value
+
+
+def _from_text(path, line, where, text, kind):
+    """A --set value (text) read as the variable's kind: a number or true/false."""
+    if kind == "Boolean":
+        words = {"true": True, "false": False, "1": True, "0": False}
+        if text.strip().lower() not in words:
+            raise UserError(path, line, where, "expected true or false, got %r" % text)
+        return words[text.strip().lower()]
     try:
-        number = float(value)
+        return float(text) if kind == "Real" else int(text) if text.strip().lstrip("+-").isdigit() else float(text)
     except ValueError:
-        raise UserError("--set", 0, text, "value '%s' is not a number" % value) from None
-    return name.strip(), number
+        raise UserError(path, line, where, "value '%s' is not a number (%s expects one)" % (text, kind)) from None
 
 
-def _check_start(path, line, where, comp, var, value):
+def _check_start(path, line, where, comp, var, value, base=None):
+    """The start value `value` of comp.var, checked against the variable's type: a Real takes a finite number,
+    an Integer a whole one, a Boolean true or false, a String a text (a file path, where the FMU declares the
+    type File, resolved against base: the system file's folder, or the working directory for --set)."""
     if var not in comp.variables:
         raise UserError(path, line, where, "unknown variable '%s' of component '%s' (%s)%s"
                         % (var, comp.name, comp.fmu.name, suggest(var, comp.variables)))
@@ -224,7 +238,26 @@ def _check_start(path, line, where, comp, var, value):
     if v.causality not in ("parameter", "input"):
         raise UserError(path, line, where, "'%s' is an %s of %s; only parameters and inputs take start values"
                         % (var, v.causality, comp.fmu.name))
-    return _number(path, line, where, value)
+    if isinstance(value, str) and v.type != "String" and path == "--set":
+        value = _from_text(path, line, where, value, v.type)
+    if v.type == "String":
+        if not isinstance(value, str):
+            raise UserError(path, line, where, "%s is a String; give a text, got %r" % (var, value))
+        if v.declared_type == "File" and value:
+            return str((Path(base or ".") / value).resolve())
+        return value
+    if v.type == "Boolean":
+        if not isinstance(value, bool):
+            raise UserError(path, line, where, "%s is a Boolean; give true or false, got %r" % (var, value))
+        return value
+    number = _number(path, line, where, value)
+    if not math.isfinite(number):
+        raise UserError(path, line, where, "%r is not a finite number" % (value,))
+    if v.type == "Integer":
+        if number != int(number):
+            raise UserError(path, line, where, "%s is an Integer; give a whole number, got %r" % (var, value))
+        return int(number)
+    return number
 
 
 def _experiment(path, exp, options):
@@ -302,7 +335,7 @@ def load_system(path, overrides=(), fmu_dir=None, **options):
         require_mapping(path, start, where + ".start", node, "start")
         for var, value in start.items():
             components[name].start[var] = _check_start(path, start.line_of(var), "%s.start.%s" % (where, var),
-                                                       components[name], var, value)
+                                                       components[name], var, value, base)
     for text in overrides:
         name, value = parse_override(text)
         comp, var = split_signal(name, components)

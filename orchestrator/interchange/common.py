@@ -25,6 +25,46 @@ def number(path, element, text, what="value"):
     return value
 
 
+#: the value types of SSP parameter values and OSP initial values (the same names in both)
+VALUE_TYPES = ("Real", "Integer", "Boolean", "String")
+
+
+def typed_value(kind, value):
+    """(element name, value attribute) of a start value of FMI type `kind` (Real, Integer, Boolean, String)."""
+    if kind == "Boolean":
+        return "Boolean", "true" if value else "false"
+    if kind == "Integer":
+        return "Integer", str(int(value))
+    if kind == "String":
+        return "String", str(value)
+    return "Real", repr(float(value))
+
+
+def read_typed(path, element, node, find):
+    """The value of a typed value element (<Real value=..>, <Integer ..>, <Boolean ..>, <String ..>) found under
+    node by find(tag); a UserError naming the element otherwise."""
+    for kind in VALUE_TYPES:
+        typed = find(node, kind)
+        if typed is None:
+            continue
+        text = typed.get("value")
+        if kind == "String":
+            if text is None:
+                fail(path, element, "the String value is missing")
+            return text
+        if kind == "Boolean":
+            if str(text).strip().lower() not in ("true", "false", "1", "0"):
+                fail(path, element, "Boolean value %r is not true or false" % text)
+            return str(text).strip().lower() in ("true", "1")
+        value = number(path, element, text)
+        if kind == "Integer":
+            if value != int(value):
+                fail(path, element, "Integer value %r is not a whole number" % text)
+            return int(value)
+        return value
+    fail(path, element, "no value: expected one of %s" % ", ".join("<%s value=...>" % k for k in VALUE_TYPES))
+
+
 def describe(el):
     attrs = " ".join('%s="%s"' % kv for kv in el.attrib.items())
     return "<%s%s>" % (el.tag.split("}")[-1], " " + attrs if attrs else "")

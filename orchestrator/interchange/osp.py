@@ -3,7 +3,7 @@ import shutil
 from pathlib import Path
 from xml.etree import ElementTree as ET
 
-from .common import check_variables, fail, number
+from .common import check_variables, fail, number, read_typed, typed_value
 
 OSP = "http://opensimulationplatform.com/MSMI/OSPSystemStructure"
 
@@ -33,7 +33,8 @@ def export_osp(system, out_dir):
             init = ET.SubElement(sim, "InitialValues")
             for name, value in comp.start.items():
                 iv = ET.SubElement(init, "InitialValue", {"variable": name})
-                ET.SubElement(iv, "Real", {"value": _number(value)})
+                kind, text = typed_value(comp.variables[name].type, value)
+                ET.SubElement(iv, kind, {"value": text})
     conns = ET.SubElement(root, "Connections")
     for c in system.connections:
         vc = ET.SubElement(conns, "VariableConnection")
@@ -71,12 +72,8 @@ def read_osp(path):
         fmus[source] = fmu.read_bytes()
         start = {}
         for iv in sim.findall("o:InitialValues/o:InitialValue", ns):
-            value = iv.find("o:Real", ns)
-            if value is None:
-                value = iv.find("o:Integer", ns)
-            if value is None:
-                fail(xml, '<InitialValue variable="%s">' % iv.get("variable"), "only Real and Integer values are supported")
-            start[iv.get("variable")] = number(xml, '<InitialValue variable="%s">' % iv.get("variable"), value.get("value"))
+            start[iv.get("variable")] = read_typed(xml, '<InitialValue variable="%s">' % iv.get("variable"), iv,
+                                                   lambda node, kind: node.find("o:" + kind, ns))
         components[sim.get("name")] = {"fmu": source, "start": start}
     connections = []
     for vc in root.findall("o:Connections/o:VariableConnection", ns):

@@ -6,7 +6,7 @@ import zipfile
 from pathlib import Path
 from xml.etree import ElementTree as ET
 
-from .common import check_variables, describe, fail, number
+from .common import VALUE_TYPES, check_variables, describe, fail, number, read_typed, typed_value
 
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
@@ -67,7 +67,7 @@ def ssd_tree(system, fmu_paths):
                 attrs = {"unit": v.unit} if v.unit and v.unit != "1" else {}
                 ET.SubElement(c, _q(SSC, "Real"), attrs)
             else:
-                ET.SubElement(c, _q(SSC, "Integer"))
+                ET.SubElement(c, _q(SSC, v.type if v.type in VALUE_TYPES else "Real"))
         if comp.start:
             bindings = ET.SubElement(el, _q(SSD, "ParameterBindings"))
             binding = ET.SubElement(bindings, _q(SSD, "ParameterBinding"))
@@ -76,7 +76,8 @@ def ssd_tree(system, fmu_paths):
             params = ET.SubElement(pset, _q(SSV, "Parameters"))
             for name, value in comp.start.items():
                 p = ET.SubElement(params, _q(SSV, "Parameter"), {"name": name})
-                ET.SubElement(p, _q(SSV, "Real"), {"value": _number(value)})
+                kind, text = typed_value(comp.variables[name].type, value)
+                ET.SubElement(p, _q(SSV, kind), {"value": text})
     connections = ET.SubElement(sysel, _q(SSD, "Connections"))
     for c in system.connections:
         ET.SubElement(connections, _q(SSD, "Connection"), {"startElement": c.source[0], "startConnector": c.source[1],
@@ -159,12 +160,7 @@ def read_ssp(path):
             if binding.get("source"):
                 fail(path, describe(binding), "parameter files (source=...) are not supported; inline the values")
             for p in binding.findall("ssd:ParameterValues/ssv:ParameterSet/ssv:Parameters/ssv:Parameter", NS):
-                value = p.find("ssv:Real", NS)
-                if value is None:
-                    value = p.find("ssv:Integer", NS)
-                if value is None or value.get("value") is None:
-                    fail(path, describe(p), "only Real and Integer parameter values are supported")
-                start[p.get("name")] = number(path, describe(p), value.get("value"))
+                start[p.get("name")] = read_typed(path, describe(p), p, lambda node, kind: node.find("ssv:" + kind, NS))
         components[el.get("name")] = {"fmu": source, "start": start}
     connections = []
     for c in system.findall("ssd:Connections/ssd:Connection", NS):
