@@ -11,7 +11,12 @@ g: 9.81               # m/s2
 dofs: [heave]
 mass: equilibrium     # kg: rho times the displaced volume
 travel: 2.0           # m, the buoy's heave limit |z| <= 2 m (as the paper's)
-# 0.1 to 5 rad/s (periods 1.3 to 63 s): the paper's 1.5 s and 3.5 s waves and the sea states of a site;
-# above it the panels grow too large for the wavelength (Haskind within 5 % up to there)
-frequencies: {min: 0.1, max: 5.0, count: 50}
-mesh: {resolution: [24, 96, 8]}   # radial, azimuthal, vertical panels: 2 688 below the waterline
+# The BEM grid runs to 8 rad/s, where the heave damping has fallen to 1 % of its peak, so that the
+# radiation memory (the impulse response) is not cut short; the waves may go to 5 rad/s (periods 1.26
+# to 63 s: the paper's 1.5 s and 3.5 s and the sea states of a site), where the excitation agrees with
+# the damping (Haskind) within 4 %.
+frequencies: {min: 0.1, max: 8.0, count: 80}
+waves: {max: 5.0}
+# radial, azimuthal, vertical panels: 2 688 below the waterline; a lid 5 cm down removes the irregular
+# frequencies of the interior (the first at 6.3 rad/s)
+mesh: {resolution: [24, 96, 8], lid: -0.05}

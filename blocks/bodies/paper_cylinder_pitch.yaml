@@ -9,5 +9,6 @@ g: 9.81
 dofs: [heave, pitch]
 mass: equilibrium     # kg; the pitch inertia of the uniform solid about its centre, m (3 r^2 + h^2) / 12
 travel: 2.0
-frequencies: {min: 0.1, max: 5.0, count: 50}
-mesh: {resolution: [24, 96, 8]}
+frequencies: {min: 0.1, max: 8.0, count: 80}   # as paper_cylinder.yaml
+waves: {max: 5.0}
+mesh: {resolution: [24, 96, 8], lid: -0.05}

@@ -103,17 +103,20 @@ def components(density, f_low, f_high, count, seed):
     """The components of an irregular sea: [(omega [rad/s], amplitude [m], phase [rad])].
 
     The band [f_low, f_high] [Hz] is cut into `count` equal bins; each bin has one component at a
-    frequency drawn uniformly inside it (so the sea does not repeat itself), of amplitude
-    sqrt(2 S(f) df), with a phase drawn uniformly; density(f) [m^2/Hz]. The same seed gives the
-    same components (Python's Mersenne Twister, random.Random(seed)).
+    frequency drawn uniformly inside it (so the sea does not repeat itself) and carries the bin's
+    energy: amplitude sqrt(2 integral_bin S df) (Simpson's rule), with a phase drawn uniformly;
+    density(f) [m^2/Hz]. The same seed gives the same components (Python's Mersenne Twister,
+    random.Random(seed)).
     """
     rng = random.Random(seed)
     df = (f_high - f_low) / count
     out = []
     for k in range(count):
-        f = f_low + (k + rng.random()) * df
+        lo = f_low + k * df
+        f = lo + rng.random() * df
         phase = 2.0 * math.pi * rng.random()
-        out.append((2.0 * math.pi * f, math.sqrt(2.0 * density(f) * df), phase))
+        energy = df / 6.0 * (density(lo) + 4.0 * density(lo + 0.5 * df) + density(lo + df))
+        out.append((2.0 * math.pi * f, math.sqrt(2.0 * energy), phase))
     return out
 
 

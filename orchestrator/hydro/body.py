@@ -14,7 +14,7 @@ GEOMETRIES = {"cylinder": {"type", "radius", "height", "draft"}, "sphere": {"typ
               "mesh": {"type", "file"}}
 DOFS = ("heave", "pitch")
 TOP_KEYS = {"name", "description", "geometry", "water_depth", "rho", "g", "dofs", "mass", "center_of_mass",
-            "inertia", "frequencies", "mesh", "travel"}
+            "inertia", "frequencies", "waves", "mesh", "travel"}
 
 
 @dataclass
@@ -31,6 +31,7 @@ class BodySpec:
     center_of_mass: tuple          # m
     inertia: float                 # kg.m2, about the centre of mass and the y axis (pitch); None without pitch
     omegas: list                   # rad/s, the BEM frequency grid
+    wave_max: float                # rad/s: the wave FMUs accept waves up to this frequency (a part of the grid)
     resolution: tuple              # Capytaine's mesh resolution for the geometry
     lid: float = None              # z of the lid that removes irregular frequencies (m, below 0), or None
     travel: float = 2.0            # m: the heave travel limit |z| <= travel of the buoy FMU
@@ -174,6 +175,13 @@ def load_body(path):
         raise UserError(path, freq.line, "frequencies", "the frequency grid is empty: give min < max [rad/s] and a "
                         "whole count >= 2 (got min %g, max %g, count %r)" % (w0, w1, count))
     omegas = [w0 + (w1 - w0) * k / (count - 1) for k in range(count)]
+    waves = doc.get("waves") or {}
+    require_mapping(path, waves, "waves", doc, "waves")
+    check_keys(path, waves, "waves", {"max"})
+    wave_max = _positive(path, waves, "max", "waves.max", w1)
+    if not w0 < wave_max <= w1:
+        raise UserError(path, waves.line_of("max"), "waves.max", "the waves' band must end inside the frequency grid "
+                        "(%g to %g rad/s), got %g" % (w0, w1, wave_max))
 
     mesh = doc["mesh"]
     require_mapping(path, mesh, "mesh", doc, "mesh")
@@ -194,5 +202,5 @@ def load_body(path):
         raise UserError(path, mesh.line_of("lid"), "mesh.lid", "the lid is a depth below the free surface, z < 0 m")
     travel = _positive(path, doc, "travel", "travel", 2.0)
     return BodySpec(path, name, str(doc.get("description", "")), geometry, depth, rho, g, dofs, float(mass),
-                    tuple(float(x) for x in com), inertia, omegas, tuple(resolution), lid, travel, lines)
+                    tuple(float(x) for x in com), inertia, omegas, wave_max, tuple(resolution), lid, travel, lines)
 

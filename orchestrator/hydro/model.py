@@ -34,7 +34,7 @@ class BodyData:
     """The numbers a body's FMUs carry, from its BEM dataset."""
     name: str
     dofs: list
-    omegas: list           # rad/s, finite
+    omegas: list           # rad/s, finite: the waves' band (a part of the BEM grid)
     mass_matrix: list      # M + A_inf, dofs x dofs [kg, kg.m2]
     rigid_mass: list       # M
     added_mass_inf: list   # A_inf
@@ -78,11 +78,12 @@ def body_data(spec, dataset_path):
         B_rad[k:k + ss.order, r] = ss.B[:, 0]
         C_rad[c, k:k + ss.order] = ss.C[0]
         k += ss.order
+    waves = finite & (omegas <= spec.wave_max * (1 + 1e-12))
     X = ds.excitation_force.sel(wave_direction=0.0)
-    excitation = {d: [(float(np.real(x)), -float(np.imag(x))) for x in X.sel(influenced_dof=DOF_NAMES[d]).values[finite]]
+    excitation = {d: [(float(np.real(x)), -float(np.imag(x))) for x in X.sel(influenced_dof=DOF_NAMES[d]).values[waves]]
                   for d in spec.dofs}      # conjugate: Capytaine's e^{-i omega t} to e^{+i omega t}
     total = [[M[a][b] + A_inf[a][b] for b in range(len(names))] for a in range(len(names))]
-    return BodyData(spec.name, list(spec.dofs), [float(w) for w in omegas[finite]], total, M, A_inf,
+    return BodyData(spec.name, list(spec.dofs), [float(w) for w in omegas[waves]], total, M, A_inf,
                     matrix("hydrostatic_stiffness"), {"A": A_rad.tolist(), "B": B_rad.tolist(), "C": C_rad.tolist()},
                     fits, excitation, spec.travel, spec.rho, spec.g)
 
