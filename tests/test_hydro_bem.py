@@ -105,3 +105,60 @@ def test_vector_fitting_recovers_a_known_system():
     ss = fit_state_space(w, K.imag / w + 1000.0, K.real, 1000.0)
     assert ss.order == 4 and ss.error_damping < 1e-9 and ss.error_added_mass < 1e-9
     assert np.allclose(np.sort_complex(np.linalg.eigvals(ss.A)), np.sort_complex(np.linalg.eigvals(A)), atol=1e-8)
+
+
+def _box_stl(path, length, width, height, n):
+    """An ASCII STL of a closed box centred at the origin, n x n triangle pairs a face, normals outwards."""
+    half = np.array([length, width, height]) / 2
+    facets = []
+    for axis in range(3):
+        u, v = [a for a in range(3) if a != axis]
+        for sign in (-1.0, 1.0):
+            for i in range(n):
+                for j in range(n):
+                    corners = []
+                    for di, dj in ((0, 0), (1, 0), (1, 1), (0, 1)):
+                        p = np.zeros(3)
+                        p[axis] = sign * half[axis]
+                        p[u] = -half[u] + 2 * half[u] * (i + di) / n
+                        p[v] = -half[v] + 2 * half[v] * (j + dj) / n
+                        corners.append(p)
+                    for tri in ((0, 1, 2), (0, 2, 3)):
+                        a, b, c = (corners[k] for k in tri)
+                        if np.dot(np.cross(b - a, c - a), np.eye(3)[axis] * sign) < 0:
+                            b, c = c, b
+                        facets.append((a, b, c))
+    lines = ["solid box"]
+    for a, b, c in facets:
+        normal = np.cross(b - a, c - a)
+        normal /= np.linalg.norm(normal)
+        lines += ["facet normal %g %g %g" % tuple(normal), " outer loop"]
+        lines += ["  vertex %.9g %.9g %.9g" % tuple(p) for p in (a, b, c)]
+        lines += [" endloop", "endfacet"]
+    path.write_text("\n".join(lines + ["endsolid box"]) + "\n")
+
+
+def test_a_mesh_file_body_floats_by_archimedes(tmp_path):
+    """A hull read from an STL file (a 2 m x 2 m x 1 m box, waterline at mid-height): the mass from equilibrium
+    is rho times the 2 m3 below the water, the heave stiffness rho g times the 4 m2 waterplane, and the BEM
+    damping of the heave is positive and obeys Haskind within the tolerance of this coarse mesh."""
+    _box_stl(tmp_path / "box.stl", 2.0, 2.0, 1.0, 8)
+    (tmp_path / "box.yaml").write_text("""
+name: box
+geometry: {type: mesh, file: box.stl}
+water_depth: infinite
+rho: 1025.0
+g: 9.81
+dofs: [heave]
+mass: equilibrium
+travel: 0.4
+frequencies: {min: 0.5, max: 2.0, count: 4}
+waves: {max: 2.0}
+mesh: {}
+""")
+    spec = load_body(tmp_path / "box.yaml")
+    assert spec.mass == pytest.approx(1025.0 * 2.0, rel=1e-9)
+    ds, _ = solve(spec, log=lambda m: None)
+    stiffness = float(ds.hydrostatic_stiffness.sel(influenced_dof="Heave", radiating_dof="Heave"))
+    assert stiffness == pytest.approx(1025.0 * 9.81 * 4.0, rel=1e-6)
+    assert haskind_deviation(ds, 2.0) < 0.05

@@ -54,7 +54,7 @@ class FmuFailure(Exception):
 
     def __init__(self, instance, call, status, messages):
         self.instance, self.call, self.status, self.messages = instance, call, status, messages
-        log = " | ".join(m for m in messages if m) or "(the FMU logged nothing)"
+        log = " | ".join(" ".join(m.split()) for m in messages if m and m.strip()) or "(the FMU logged nothing)"
         super().__init__("%s failed in %s (status %s); FMU log: %s" % (instance, call, STATUS.get(status, status), log))
 
 

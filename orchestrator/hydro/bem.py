@@ -8,6 +8,7 @@ complex values split along a `complex` dimension; Capytaine's phasors are x(t) =
 """
 import hashlib
 import math
+import warnings
 import time
 from pathlib import Path
 
@@ -32,7 +33,7 @@ def mesh_properties(path, line, mesh_file):
     file; refuses one Capytaine cannot read or that is not a closed hull."""
     cpt = _capytaine()
     try:
-        mesh = cpt.load_mesh(str(mesh_file)).merged()
+        mesh = _load_mesh(mesh_file).merged()
     except Exception as exc:
         raise UserError(path, line, "geometry.file", "Capytaine cannot read %s: %s" % (mesh_file, exc)) from None
     volumes = [_divergence_volume(mesh, axis) for axis in range(3)]
@@ -53,6 +54,14 @@ def mesh_properties(path, line, mesh_file):
     return volume, below, centroid, second[0] + second[2]
 
 
+def _load_mesh(mesh_file):
+    """A mesh file read by Capytaine (STL and the like through meshio); meshio's format-guessing warnings hidden."""
+    cpt = _capytaine()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return cpt.load_mesh(str(mesh_file))
+
+
 def _divergence_volume(mesh, axis):
     return float(np.sum(mesh.faces_areas * mesh.faces_normals[:, axis] * mesh.faces_centers[:, axis]))
 
@@ -70,7 +79,7 @@ def floating_body(spec):
         mesh = cpt.mesh_sphere(radius=geo["radius"], center=(0, 0, geo["radius"] - geo["draft"]),
                                resolution=spec.resolution, axial_symmetry=True).immersed_part()
     else:
-        mesh = cpt.load_mesh(str(geo["file"])).immersed_part()
+        mesh = _load_mesh(geo["file"]).immersed_part()
     lid = None
     if spec.lid is not None:
         if geo["type"] == "mesh":
