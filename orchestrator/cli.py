@@ -152,9 +152,26 @@ def cmd_hydro(args):
 
 def cmd_paper(args):
     from .studies.paper import reproduce
-    reproduce(args.out, workers=args.workers, stop_time=args.stop_time, step_size=args.step_size,
+    reproduce(args.out, workers=args.workers, scheduler=args.scheduler, stop_time=args.stop_time, step_size=args.step_size,
               heights=args.heights, periods=args.periods, load_rule=args.load_rule, fmu_dir=args.fmus)
     return 0
+
+
+def _executor_options(p):
+    """--workers / --scheduler: where the many runs of a study go (Dask)."""
+    group = p.add_mutually_exclusive_group()
+    group.add_argument("--workers", type=int, metavar="N",
+                       help="worker processes of a local Dask cluster (default: the number of cores)")
+    group.add_argument("--scheduler", metavar="tcp://HOST:PORT",
+                       help="an existing Dask cluster's scheduler (its workers need this package installed and "
+                       "the same paths)")
+
+
+def cmd_sweep(args):
+    from .studies.sweep import run_sweep
+    records, _ = run_sweep(args.sweep, args.out, workers=args.workers, scheduler=args.scheduler, fmu_dir=args.fmus,
+                           log=_warn)
+    return 0 if all(r["status"] == "ok" for r in records) else 1
 
 
 def parser():
@@ -223,9 +240,17 @@ def parser():
     hy.add_argument("--report", metavar="DIR", help="draw A, B, |X|, the impulse response and the radiation fit")
     hy.set_defaults(func=cmd_hydro)
 
+    sw = sub.add_parser("sweep", help="run a system over a grid of start values or the rows of a CSV, on Dask")
+    sw.add_argument("sweep", help="sweep YAML file (system, parameters or cases, stop_time, step_size, collect)")
+    sw.add_argument("--out", metavar="DIR", help="output folder (default results/sweeps/<sweep name>); a sweep "
+                    "started again into the same folder reruns only what did not finish")
+    sw.add_argument("--fmus", metavar="DIR", help="where to look for an FMU that is not where the system file says")
+    _executor_options(sw)
+    sw.set_defaults(func=cmd_sweep)
+
     pp = sub.add_parser("paper", help="reproduce the paper: Figs 8-10 and Table 4")
     pp.add_argument("--out", default="results/paper", metavar="DIR")
-    pp.add_argument("--workers", type=int, default=2, help="parallel worker processes (default 2)")
+    _executor_options(pp)
     pp.add_argument("--stop-time", type=float, default=60.0, metavar="S", help="simulated time per run [s]")
     pp.add_argument("--step-size", type=float, default=1e-3, metavar="H", help="communication step [s]")
     pp.add_argument("--heights", type=float, nargs="+", default=[0.25, 1.75, 2.5], metavar="H",

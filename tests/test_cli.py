@@ -68,10 +68,13 @@ def test_paper_cli_on_a_short_grid(fmus, tmp_path):
     assert "Averaging window of the mean power: [6, 12] s." in report and "## Assumptions" in report
     assert "The wave's phase at t = 0" in report and "Table 4 two-way" in report
     rows = list(csv.DictReader(open(out / "table4_mean_power.csv")))
-    # 2 heights (1.75 given twice: one cell) x 2 periods x (1-DoF at 3 phases + 2-DoF, one-way; both two-way)
-    assert len(rows) == 2 * 2 * 6
+    # 2 heights (1.75 given twice: one cell) x 2 periods x (1-DoF at 3 phases + 2-DoF, one-way; both two-way;
+    # the BEM model two-way)
+    assert len(rows) == 2 * 2 * 7
     summaries = json.loads((out / "summary.json").read_text())
-    assert len({x["run_dir"] for x in summaries}) == 24   # a folder of its own for every run
+    assert len({x["run_dir"] for x in summaries}) == 28   # a folder of its own for every run
+    cases = list(csv.DictReader(open(out / "cases.csv")))
+    assert len(cases) == 28 and {c["status"] for c in cases} == {"ok"}
     for row in rows:
         s = next(x for x in summaries if x["model"] == row["model"] and x["H"] == float(row["H [m]"])
                  and x["T"] == float(row["T [s]"]) and x["coupling"] == row["coupling"]
@@ -88,6 +91,14 @@ def test_paper_cli_on_a_short_grid(fmus, tmp_path):
     small = [x["mean_power_W"] for x in summaries if x["H"] == 0.25 and x["T"] == 3.5 and x["phase"] == 0.0
              and x["coupling"] == "one-way"]
     assert len(small) == 2 and small[0] == pytest.approx(small[1], rel=1e-2)
+    # the BEM runs against the frequency domain (the report's ladder, last row): in small waves the generator's
+    # flux is B0 (B0 - a z^2 within 0.2 %), so the linearized model holds; the free motion has died out by 6 s
+    from orchestrator.studies.paper_hydro import Ladder, heave_amplitude
+    ladder = Ladder(fmus, REPO / "build" / "hydro" / "paper_cylinder.nc")
+    assert "## The paper's model against BEM hydrodynamics" in report and (out / "paper_vs_bem.png").is_file()
+    for T in (1.5, 3.5):
+        bem = next(x for x in summaries if x["model"] == "BEM" and x["H"] == 0.25 and x["T"] == T)
+        assert heave_amplitude(bem) == pytest.approx(ladder.steps(0.25, T, bem["R_load"])[-1][1], rel=2e-2)
 
 
 def test_fmpy_cli_runs_each_fmu_alone(fmus, tmp_path):

@@ -207,7 +207,7 @@ def _signal(path, line, where, text, components, causalities=None):
 
 
 def parse_override(text):
-    """'comp.var=value' from --set -> ('comp.var', the value as text: _check_start reads it by the variable's type)."""
+    """'comp.var=value' from --set -> ('comp.var', the value as text: check_start reads it by the variable's type)."""
     if "=" not in text or "." not in text.split("=", 1)[0]:
         raise UserError("--set", 0, text, "expected component.variable=value")
     name, value = text.split("=", 1)
@@ -227,10 +227,11 @@ def _from_text(path, line, where, text, kind):
         raise UserError(path, line, where, "value '%s' is not a number (%s expects one)" % (text, kind)) from None
 
 
-def _check_start(path, line, where, comp, var, value, base=None):
+def check_start(path, line, where, comp, var, value, base=None, from_text=False):
     """The start value `value` of comp.var, checked against the variable's type: a Real takes a finite number,
     an Integer a whole one, a Boolean true or false, a String a text (a file path, where the FMU declares the
-    type File, resolved against base: the system file's folder, or the working directory for --set)."""
+    type File, resolved against base: the system file's folder, or the working directory for --set).
+    from_text: the value is text to read by the variable's type (--set, a CSV cell)."""
     if var not in comp.variables:
         raise UserError(path, line, where, "unknown variable '%s' of component '%s' (%s)%s"
                         % (var, comp.name, comp.fmu.name, suggest(var, comp.variables)))
@@ -238,7 +239,7 @@ def _check_start(path, line, where, comp, var, value, base=None):
     if v.causality not in ("parameter", "input"):
         raise UserError(path, line, where, "'%s' is an %s of %s; only parameters and inputs take start values"
                         % (var, v.causality, comp.fmu.name))
-    if isinstance(value, str) and v.type != "String" and path == "--set":
+    if isinstance(value, str) and v.type != "String" and from_text:
         value = _from_text(path, line, where, value, v.type)
     if v.type == "String":
         if not isinstance(value, str):
@@ -334,14 +335,14 @@ def load_system(path, overrides=(), fmu_dir=None, **options):
         start = node.get("start") or LineDict()
         require_mapping(path, start, where + ".start", node, "start")
         for var, value in start.items():
-            components[name].start[var] = _check_start(path, start.line_of(var), "%s.start.%s" % (where, var),
+            components[name].start[var] = check_start(path, start.line_of(var), "%s.start.%s" % (where, var),
                                                        components[name], var, value, base)
     for text in overrides:
         name, value = parse_override(text)
         comp, var = split_signal(name, components)
         if var is None:
             raise UserError("--set", 0, text, "unknown component '%s'%s" % (comp, suggest(comp, components)))
-        components[comp].start[var] = _check_start("--set", 0, text, components[comp], var, value)
+        components[comp].start[var] = check_start("--set", 0, text, components[comp], var, value, from_text=True)
 
     connections, driven = [], {}
     conn_node = doc.get("connections") or LineList()

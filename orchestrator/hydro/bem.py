@@ -31,7 +31,6 @@ def _capytaine():
 def mesh_properties(path, line, mesh_file):
     """(volume, volume below z = 0 [m3], centroid [m], pitch inertia per kg of a uniform solid [m2]) of a mesh
     file; refuses one Capytaine cannot read or that is not a closed hull."""
-    cpt = _capytaine()
     try:
         mesh = _load_mesh(mesh_file).merged()
     except Exception as exc:

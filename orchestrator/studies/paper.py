@@ -51,49 +51,51 @@ def _unique(values, option):
 
 
 def grid(out, heights, periods, stop_time, step_size, load_rule, fmu_dir=None):
-    """The runs: every model one-way (Table 4 as the paper defines it) and two-way, and the 1-DoF one-way
-    runs again at other phases of the wave. Each run's folder is numbered: unique by construction."""
+    """The runs: every model one-way (Table 4 as the paper defines it) and two-way, the 1-DoF one-way runs again
+    at other phases of the wave, and the BEM runs of the same waves. Each run's folder is numbered."""
     from wecphys.generator import paper_load, paper_load_rule
+    from .engine import Case
+    from .paper_hydro import hydro_cases
     if not stop_time > 0 or not step_size > 0:
         raise UserError("--stop-time" if not stop_time > 0 else "--step-size", 0, "", "must be > 0")
     window = (min(10.0, 0.5 * stop_time), stop_time)
+
+    def load_of(T):
+        return paper_load_rule(T, 0.045, 0.48) if load_rule else paper_load(T)
     cases = []
     for H in heights:
         for T in periods:
-            R_load = paper_load_rule(T, 0.045, 0.48) if load_rule else paper_load(T)
+            R_load = load_of(T)
             for model, files in MODELS.items():
                 for coupling, phases in (("one-way", PHASES if model == "1-DoF" else PHASES[:1]),
                                          ("two-way", PHASES[:1])):
                     for phase in phases:
                         label = "%s_%s_H%g_T%g%s" % (model.replace("-", "").lower(), coupling.replace("-", ""), H, T,
                                                      "_phase%.4g" % phase if phase else "")
-                        cases.append({"model": model, "coupling": coupling, "H": H, "T": T, "phase": phase,
-                                      "R_load": R_load, "system": str(SYSTEMS / files[coupling == "two-way"]),
-                                      "stop_time": stop_time, "step_size": step_size, "window": window,
-                                      "fmu_dir": str(fmu_dir) if fmu_dir else None,
-                                      "out": str(Path(out) / "runs" / ("%03d_%s" % (len(cases), label)))})
+                        cases.append(Case(str(SYSTEMS / files[coupling == "two-way"]),
+                                          {"wave.H": H, "wave.T": T, "wave.phase": phase, "generator.R_load": R_load},
+                                          str(Path(out) / "runs" / ("%03d_%s" % (len(cases), label))),
+                                          stop_time=stop_time, step_size=step_size, window=window, fmu_dir=fmu_dir,
+                                          labels={"model": model, "coupling": coupling, "H": H, "T": T,
+                                                  "phase": phase, "R_load": R_load}))
+    cases += hydro_cases(out, heights, periods, stop_time, window, load_of, fmu_dir, len(cases))
     return cases
 
 
-def run_case(case):
-    """One run of the grid (in a worker process); returns its summary with the case's figures."""
-    from ..cosim.master import run_system
-    from ..cosim.system import load_system
-    overrides = ["wave.H=%r" % case["H"], "wave.T=%r" % case["T"], "wave.phase=%r" % case["phase"],
-                 "generator.R_load=%r" % case["R_load"]]
-    system = load_system(case["system"], overrides, fmu_dir=case["fmu_dir"], stop_time=case["stop_time"],
-                         step_size=case["step_size"])
-    system.report["window"] = tuple(case["window"])
-    result = run_system(system, case["out"], progress=None, log=lambda msg: None)
-    result.update({k: case[k] for k in ("model", "coupling", "H", "T", "phase", "R_load")})
-    result["run_dir"] = case["out"]
-    return result
+def results_of(cases, records):
+    """The runs' summaries with the case's labels and folder; RunError naming the runs that failed."""
+    from ..errors import RunError
+    failed = ["%s (%s): %s" % (Path(c.out).name, c.system, r["error"]) for c, r in zip(cases, records)
+              if r["status"] != "ok"]
+    if failed:
+        raise RunError("%d of %d runs failed: %s" % (len(failed), len(cases), "; ".join(failed)))
+    return [dict(r["summary"], **c.labels, run_dir=c.out) for c, r in zip(cases, records)]
 
 
 def wave_work(result):
     """The work the wave does on the buoy over the run [J]: its force, and its torque on a pitching buoy."""
     e = result["energy_totals_J"]
-    return e["buoy.W_F_wave"] + e.get("buoy.W_tau_wave", 0.0)
+    return e.get("buoy.W_F_wave", e.get("buoy.W_F_exc", 0.0)) + e.get("buoy.W_tau_wave", 0.0)
 
 
 def _pick(results, **match):
@@ -159,17 +161,20 @@ def _energy_table(results):
     return "\n".join(lines)
 
 
-def _pitch_figures(result, m=250.0, k=10000.0):
-    """(final pitch, max m omega^2 / k) of a 2-DoF run as text, '-' for 1-DoF."""
+def _pitch_figures(result, fmu_dir):
+    """(final pitch, max m omega^2 / k) of a 2-DoF run as text, '-' for 1-DoF (m, k: the buoy FMU's)."""
     from ..cosim.results import column, read_results
+    from .paper_hydro import fmu_start_values
     if result["model"] != "2-DoF":
         return "-", "-"
+    buoy = fmu_start_values(Path(fmu_dir or "fmus") / "Buoy2DoF.fmu")
+    m, k = buoy["m"], buoy["k"]
     _, data = read_results(Path(result["run_dir"]) / "results.csv")
     omega = column(data, "buoy.omega")
     return "%.4g" % column(data, "buoy.theta")[-1], "%.3g" % (m * max(w * w for w in omega) / k)
 
 
-def write_report(results, out, tables, figures, wall, workers, heights, periods):
+def write_report(results, out, tables, figures, facts, heights, periods, bem_section, fmu_dir):
     r0 = results[0]
     one = _pick(results, model="1-DoF", coupling="one-way", phase=0.0, H=heights[len(heights) // 2],
                 T=periods[-1])
@@ -179,9 +184,10 @@ def write_report(results, out, tables, figures, wall, workers, heights, periods)
     lines = ["# Reproduction of the paper's power-buoy results", "",
              "Runs: %d (wave heights %s m x periods %s s x models 1-DoF, 2-DoF, one-way and two-way, and the 1-DoF "
              "one-way runs at %d phases of the wave), each %g s simulated at a communication step of %g s (%s, %s "
-             "inputs); %d worker processes, %.1f s wall in all."
+             "inputs), on Dask: %.1f s wall for the %d runs that ran (%d reused from an earlier run into this folder)."
              % (len(results), ", ".join("%g" % h for h in heights), ", ".join("%g" % t for t in periods), len(PHASES),
-                r0["stop_time_s"], r0["step_size_s"], r0["algorithm"], r0["input_approximation"], workers, wall), "",
+                r0["stop_time_s"], r0["step_size_s"], r0["algorithm"], r0["input_approximation"], facts["wall_time_s"],
+                facts["cases_run"], facts["cases_reused"]), "",
              "Averaging window of the mean power: [%g, %g] s." % tuple(r0["power_window_s"]), "",
              "## Table 4: mean expected power", "", "As the paper defines it (one-way: the generator's reaction "
              "force is not fed back to the buoy):", "", tables[0], "",
@@ -201,6 +207,7 @@ def write_report(results, out, tables, figures, wall, workers, heights, periods)
              "Table 4 two-way (the generator's reaction force fed back to the buoy):", "", tables[1], "",
              "## Figures 8-10: buoy displacement (first %g s, one-way, phase 0)" % PLOT_SPAN, ""]
     lines += ["![%s](%s)" % (f, f) for f in figures]
+    lines += ["", bem_section]
     lines += ["", "## Assumptions", ""] + ["- " + a for a in ASSUMPTIONS]
     warnings = sorted({w for r in results for w in r["warnings"]})
     if warnings:
@@ -213,7 +220,7 @@ def write_report(results, out, tables, figures, wall, workers, heights, periods)
               "stop contacts | final pitch [rad] | max m omega^2 / k | wall [s] | folder |",
               "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in sorted(results, key=lambda r: (r["H"], r["T"], r["model"], r["coupling"], r["phase"])):
-        pitch = _pitch_figures(r)
+        pitch = _pitch_figures(r, fmu_dir)
         lines.append("| %s | %s | %.4g | %g | %g | %.5g | %.5g | %.4g | %d | %s | %s | %.1f | %s |" % (
             r["model"], r["coupling"], r["phase"], r["H"], r["T"], r["R_load"], r["mean_power_W"],
             r["max_abs_displacement_m"], r.get("stop_contacts", 0), pitch[0], pitch[1], r["wall_time_s"],
@@ -222,27 +229,32 @@ def write_report(results, out, tables, figures, wall, workers, heights, periods)
     (Path(out) / "report.md").write_text("\n".join(lines) + "\n")
 
 
-def reproduce(out, workers=2, stop_time=60.0, step_size=1e-3, heights=(0.25, 1.75, 2.5), periods=(1.5, 3.5),
-              load_rule=False, fmu_dir="fmus", log=print):
-    """Run the grid and write the figures, the tables and the report into out."""
+def reproduce(out, workers=None, scheduler=None, stop_time=60.0, step_size=1e-3, heights=(0.25, 1.75, 2.5),
+              periods=(1.5, 3.5), load_rule=False, fmu_dir="fmus", log=print):
+    """Run the grid on Dask (the sweep engine) and write the figures, the tables and the report into out."""
+    from ..hydro.bem import hydro_dataset
+    from ..hydro.body import load_body
+    from ..resources import BODIES
+    from .paper_hydro import BODY, comparison
     from .plots import plot_paper_figures, plot_table4
-    from .runner import run_cases
+    from .sweep import run_study_cases
     out = Path(out)
     heights, periods = _unique(heights, "--heights"), _unique(periods, "--periods")
+    dataset, _ = hydro_dataset(load_body(BODIES / ("%s.yaml" % BODY)), log=log)
     cases = grid(out, heights, periods, stop_time, step_size, load_rule, fmu_dir)
     out.mkdir(parents=True, exist_ok=True)
-    log("paper: %d runs of %g s at a %g s step, %d workers" % (len(cases), stop_time, step_size, workers))
-
-    def done(k, total, r):
-        log("  [%d/%d] %s %s H = %g m, T = %g s, phase %.3g: mean power %.4g W, max |z| %.3g m, %d stop contacts "
-            "(%.1f s)" % (k, total, r["model"], r["coupling"], r["H"], r["T"], r["phase"], r["mean_power_W"],
-                          r["max_abs_displacement_m"], r.get("stop_contacts", 0), r["wall_time_s"]))
-    results, wall = run_cases(run_case, cases, workers, done)
+    log("paper: %d runs of %g s (the paper's models at a %g s step, the BEM model at its system's)"
+        % (len(cases), stop_time, step_size))
+    records, facts = run_study_cases(cases, out, workers=workers, scheduler=scheduler, log=log)
+    everything = results_of(cases, records)
+    results = [r for r in everything if r["model"] in MODELS]
     figures = plot_paper_figures(results, out, heights, periods, PLOT_SPAN, FIGURES)
     figures.append(plot_table4(results, out, heights, periods, list(MODELS)))
-    tables = write_tables(results, out, heights, periods)
-    write_report(results, out, tables, figures, wall, workers, heights, periods)
-    (out / "summary.json").write_text(json.dumps(results, indent=2) + "\n")
-    log("paper: %.1f s; Table 4 (one-way):\n%s\nwritten: %s/report.md, table4_mean_power.csv/.md, %s"
-        % (wall, tables[0], out, ", ".join(figures)))
-    return results
+    tables = write_tables(everything, out, heights, periods)
+    bem_section, bem_figure = comparison(everything, out, heights, periods, fmu_dir, dataset)
+    figures.append(bem_figure)
+    write_report(results, out, tables, figures[:-1], facts, heights, periods, bem_section, fmu_dir)
+    (out / "summary.json").write_text(json.dumps(everything, indent=2) + "\n")
+    log("paper: %.1f s; Table 4 (one-way):\n%s\nwritten: %s/report.md, cases.csv, table4_mean_power.csv/.md, %s"
+        % (facts["wall_time_s"], tables[0], out, ", ".join(figures)))
+    return everything

@@ -1,0 +1,205 @@
+"""Many independent runs on Dask (`dask.distributed`): a local cluster of worker processes, or an
+existing cluster by its scheduler address, with no change to the cases.
+
+A case is a system file, start values for some of its variables and run options. Its key digests
+everything the run depends on (the system file, the FMUs, the start values, the options), so that a
+case already finished in its folder (its `case.json` holds the same key and status ok) is not run
+again: a sweep that was killed is resumed by starting it again. A case that fails is recorded with
+its message and the others go on; a worker that dies mid-case is replaced by its nanny and the case
+is run again elsewhere (the scheduler's allowed failures, `distributed.scheduler.allowed-failures`).
+"""
+import hashlib
+import json
+import logging
+import os
+import time
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..errors import UserError
+
+#: seconds to wait for a scheduler given by its address
+CONNECT_TIMEOUT = 10.0
+#: the record a finished case leaves in its folder
+CASE_FILE = "case.json"
+
+
+@dataclass
+class Case:
+    """One run: the system file, start values ('component.variable' -> value), run options and its folder."""
+    system: str
+    parameters: dict
+    out: str
+    stop_time: float = None     # s; None: the system file's
+    step_size: float = None     # s
+    window: tuple = None        # s, the averaging window of the mean power; None: the system file's
+    fmu_dir: str = None
+    key: str = ""
+    labels: dict = field(default_factory=dict)   # the study's own columns (model, coupling, seed...)
+
+
+def file_digest(path, _cache={}):
+    """SHA-256 of a file's bytes (cached by path, size and modification time)."""
+    st = os.stat(path)
+    token = (str(path), st.st_size, st.st_mtime_ns)
+    if token not in _cache:
+        h = hashlib.sha256()
+        with open(path, "rb") as f:
+            for block in iter(lambda: f.read(1 << 20), b""):
+                h.update(block)
+        _cache[token] = h.hexdigest()
+    return _cache[token]
+
+
+def assign_keys(cases):
+    """Give every case its key: the digest of the system file, its FMUs, the start values and the options."""
+    from ..cosim.system import load_system
+    fmus = {}
+    for case in cases:
+        where = (case.system, case.fmu_dir)
+        if where not in fmus:
+            system = load_system(case.system, fmu_dir=case.fmu_dir)
+            fmus[where] = {name: file_digest(c.fmu) for name, c in system.components.items()}
+        text = json.dumps({"system": file_digest(case.system), "fmus": fmus[where],
+                           "parameters": sorted((k, repr(v)) for k, v in case.parameters.items()),
+                           "options": [repr(case.stop_time), repr(case.step_size),
+                                       repr(tuple(case.window) if case.window else None)]}, sort_keys=True)
+        case.key = hashlib.sha256(text.encode()).hexdigest()[:16]
+    return cases
+
+
+def run_case(case):
+    """Run one case (in a worker) into its folder; returns its record: key, status ('ok' or 'failed'),
+    error, the run's summary. The record is also written to the folder's case.json."""
+    from ..cosim.master import run_system
+    from ..cosim.system import load_system
+    from ..errors import RunError
+    out = Path(case.out)
+    record = {"key": case.key, "status": "failed", "error": None, "summary": None, "run_dir": str(out)}
+    try:
+        overrides = ["%s=%s" % (name, value if isinstance(value, str) else repr(value))
+                     for name, value in case.parameters.items()]
+        system = load_system(case.system, overrides, fmu_dir=case.fmu_dir, stop_time=case.stop_time,
+                             step_size=case.step_size)
+        if case.window:
+            system.report["window"] = tuple(case.window)
+        summary = run_system(system, out, progress=None, log=lambda message: None)
+        record.update(status="ok", summary=summary)
+    except (UserError, RunError) as exc:
+        record["error"] = " ".join(str(exc).split())
+        summary_file = out / "summary.json"
+        if summary_file.is_file():
+            record["summary"] = json.loads(summary_file.read_text())
+    except Exception as exc:   # an FMU that failed in a way the master does not know: recorded, not raised
+        record["error"] = "%s: %s" % (type(exc).__name__, " ".join(str(exc).split()))
+    out.mkdir(parents=True, exist_ok=True)
+    _write_atomic(out / CASE_FILE, json.dumps(record, indent=1) + "\n")
+    return record
+
+
+def _write_atomic(path, text):
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+def finished_record(case):
+    """The record of a case that already finished ok in its folder with the same key, else None."""
+    path = Path(case.out) / CASE_FILE
+    try:
+        record = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+    return record if record.get("key") == case.key and record.get("status") == "ok" else None
+
+
+@contextmanager
+def dask_client(workers=None, scheduler=None):
+    """A Dask client: on a new local cluster of `workers` processes (default: the cores), one thread each, or
+    on the cluster whose scheduler is at `scheduler` (tcp://HOST:PORT)."""
+    from dask.distributed import Client, LocalCluster
+    if scheduler:
+        try:
+            client = Client(scheduler, timeout=CONNECT_TIMEOUT)
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise UserError("--scheduler", 0, scheduler, "cannot reach a Dask scheduler there within %g s (%s): "
+                            "start one (`dask scheduler`, and workers with `dask worker ADDRESS`) or leave out "
+                            "--scheduler to run on a local cluster" % (CONNECT_TIMEOUT, " ".join(str(exc).split())
+                                                                      or type(exc).__name__)) from None
+        try:
+            yield client
+        finally:
+            client.close()
+        return
+    n = workers or os.cpu_count() or 1
+    if n < 1:
+        raise UserError("--workers", 0, "", "%d workers: give 1 or more" % n)
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                           silence_logs=logging.ERROR)
+    client = Client(cluster)
+    try:
+        yield client
+    finally:
+        client.close()
+        cluster.close()
+
+
+def describe(client):
+    """'N workers (local cluster)' or 'N workers at ADDRESS'."""
+    info = client.scheduler_info()
+    n = len(info.get("workers", {}))
+    return "%d worker%s at %s" % (n, "s" if n != 1 else "", info.get("address", "?"))
+
+
+def run_cases(cases, function=run_case, workers=None, scheduler=None, done=None, log=print):
+    """Run the cases on Dask; returns (records in case order, facts: wall time [s], cases run, reused).
+
+    Cases that finished before (same key, status ok) are not run again. done(record, case) is called in this
+    process as each case finishes (and for each reused case first), so that the caller can write its table as
+    it goes; a KeyboardInterrupt cancels what is left and propagates."""
+    from dask.distributed import as_completed
+    records = [None] * len(cases)
+    pending = []
+    for i, case in enumerate(cases):
+        previous = finished_record(case)
+        if previous is not None:
+            records[i] = previous
+            if done:
+                done(previous, case)
+        else:
+            pending.append(i)
+    reused = len(cases) - len(pending)
+    if reused:
+        log("  %d of %d cases already finished in their folders: not run again" % (reused, len(cases)))
+    t0 = time.perf_counter()
+    if pending:
+        with dask_client(workers, scheduler) as client:
+            log("  %d cases on %s" % (len(pending), describe(client)))
+            futures = {client.submit(function, cases[i], pure=False, key="wec-case-%s-%d" % (cases[i].key, i)): i
+                       for i in pending}
+            try:
+                for k, future in enumerate(as_completed(futures), 1):
+                    i = futures[future]
+                    try:
+                        records[i] = future.result()
+                    except Exception as exc:   # the worker died too often, or the task could not run at all
+                        records[i] = {"key": cases[i].key, "status": "failed", "summary": None,
+                                      "run_dir": cases[i].out,
+                                      "error": "%s: %s" % (type(exc).__name__, " ".join(str(exc).split()))}
+                    if done:
+                        done(records[i], cases[i])
+                    elapsed = time.perf_counter() - t0
+                    log("  [%d/%d] %s %s (%.1f s elapsed, about %.0f s left)" % (
+                        k + reused, len(cases), _label(cases[i]), records[i]["status"] if records[i]["status"] != "ok"
+                        else "done", elapsed, elapsed / k * (len(pending) - k)))
+            except BaseException:
+                client.cancel(list(futures))
+                raise
+    return records, {"wall_time_s": time.perf_counter() - t0, "cases_run": len(pending), "cases_reused": reused}
+
+
+def _label(case):
+    """The case in a progress line: its study's labels, or else its start values."""
+    return ", ".join("%s = %s" % (k, "%.6g" % v if isinstance(v, float) else v)
+                     for k, v in (case.labels or case.parameters).items())

@@ -1,0 +1,283 @@
+"""`orchestrator sweep`: one system run over a grid of start values, or over the rows of a CSV file, on Dask.
+
+A sweep file (YAML; paths relative to it):
+
+    system: ../systems/hydro_regular.yaml
+    parameters: {wave.H: [1.0, 2.0], wave.T: [6.0, 8.0]}   # the full grid; or
+    # cases: cases_in.csv                                  # one column per component.variable
+    stop_time: 300.0      # s (optional: the system file's)
+    step_size: 0.01       # s (optional)
+    collect: [mean_power_W, max_abs_displacement_m, stop_contacts]   # summary keys (this is the default)
+
+It writes DIR/cases.csv (one row per case: its start values, status, the collected figures, the error of a
+failed case, the run folder), DIR/runs/case-<key>/ (each run's results.csv, summary.json, case.json) and
+DIR/sweep.json.
+"""
+import csv
+import itertools
+import json
+import math
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..errors import UserError
+from ..yamlio import check_keys, load_yaml, require_mapping, suggest
+from .engine import Case, assign_keys, run_cases
+
+SWEEP_KEYS = {"system", "parameters", "cases", "stop_time", "step_size", "collect"}
+DEFAULT_COLLECT = ("mean_power_W", "max_abs_displacement_m", "stop_contacts")
+#: the summary keys with one number each (a sweep collects these, or one entry of the dictionaries below)
+SCALAR_KEYS = ("mean_power_W", "max_abs_displacement_m", "stop_contacts", "stopped_at_s", "macro_steps",
+               "wall_time_s", "steps_per_second", "complete")
+DICT_KEYS = ("energy_totals_J", "counters")
+#: a column header of a cases file: component.variable, with its unit in brackets if wanted
+HEADER = re.compile(r"^\s*([A-Za-z_][\w.]*)\s*(?:\[([^\]]*)\])?\s*$")
+
+
+@dataclass
+class Sweep:
+    path: Path
+    system: Path
+    columns: list        # [(component, variable)]
+    rows: list           # [(line, [value per column])]: line 0 for a grid
+    stop_time: float
+    step_size: float
+    collect: list
+
+
+def _positive(path, doc, key):
+    if key not in doc:
+        return None
+    value = doc[key]
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value) and value > 0):
+        raise UserError(path, doc.line_of(key), key, "%r is not a positive number of seconds" % (value,))
+    return float(value)
+
+
+def _collect(path, doc):
+    if "collect" not in doc:
+        return list(DEFAULT_COLLECT)
+    node = doc["collect"]
+    if not isinstance(node, list) or not node:
+        raise UserError(path, doc.line_of("collect"), "collect", "expected a list of summary keys, e.g. [%s]"
+                        % ", ".join(DEFAULT_COLLECT))
+    for i, key in enumerate(node):
+        head = str(key).split(".", 1)[0]
+        if not (key in SCALAR_KEYS or (head in DICT_KEYS and "." in str(key))):
+            raise UserError(path, node.line_of(i), "collect[%d]" % i, "unknown summary key %r%s; collect one of %s, "
+                            "or energy_totals_J.<component.variable>, counters.<component.variable>"
+                            % (key, suggest(key, SCALAR_KEYS + DICT_KEYS), ", ".join(SCALAR_KEYS)))
+    return [str(k) for k in node]
+
+
+def _variable(path, line, where, name, system):
+    from ..cosim.system import split_signal
+    comp, var = split_signal(str(name), system.components)
+    if var is None or var not in system.components[comp].variables:
+        choices = system.components[comp].variables if var is not None else system.components
+        raise UserError(path, line, where, "unknown variable '%s' of system %s%s" % (name, system.path.name,
+                                                                                    suggest(var or comp, choices)))
+    return comp, var
+
+
+def load_sweep(path, fmu_dir=None):
+    """Read and check a sweep file: the system, every start value against its variable's type, the options."""
+    from ..cosim.system import check_start, load_system
+    path = Path(path)
+    doc = load_yaml(path)
+    require_mapping(path, doc, "top level")
+    check_keys(path, doc, "top level", SWEEP_KEYS, required=("system",))
+    if ("parameters" in doc) == ("cases" in doc):
+        raise UserError(path, doc.line_of("parameters") if "parameters" in doc else 0, "",
+                        "give either parameters (a grid) or cases (a CSV file), one of the two")
+    system_path = (path.parent / str(doc["system"])).resolve()
+    system = load_system(system_path, fmu_dir=fmu_dir)
+    columns, rows = [], []
+    if "parameters" in doc:
+        node = doc["parameters"]
+        require_mapping(path, node, "parameters", doc, "parameters")
+        if not node:
+            raise UserError(path, doc.line_of("parameters"), "parameters", "no parameters: name at least one "
+                            "component.variable with its values")
+        values = []
+        for name, items in node.items():
+            where = "parameters.%s" % name
+            comp, var = _variable(path, node.line_of(name), where, name, system)
+            items = items if isinstance(items, list) else [items]
+            if not items:
+                raise UserError(path, node.line_of(name), where, "the list of values is empty: the grid would have "
+                                "no case; give at least one value")
+            columns.append((comp, var))
+            values.append([check_start(path, node.line_of(name), where, system.components[comp], var, v, path.parent)
+                           for v in items])
+        rows = [(0, list(combo)) for combo in itertools.product(*values)]
+    else:
+        columns, rows = _read_cases(path.parent / str(doc["cases"]), system)
+    return Sweep(path, system_path, columns, rows, _positive(path, doc, "stop_time"), _positive(path, doc, "step_size"),
+                 _collect(path, doc))
+
+
+def _read_cases(csv_path, system):
+    """(columns, rows) of a cases CSV: a header of component.variable [unit], one case a row."""
+    from ..cosim.system import check_start
+    try:
+        with open(csv_path, newline="", encoding="utf-8") as f:
+            lines = list(csv.reader(f))
+    except OSError as exc:
+        raise UserError(csv_path, 0, "", "cannot read the cases file: %s" % (exc.strerror or exc)) from None
+    except (csv.Error, UnicodeDecodeError) as exc:
+        raise UserError(csv_path, 0, "", "not a CSV text file: %s" % exc) from None
+    numbered = [(n, row) for n, row in enumerate(lines, 1) if any(cell.strip() for cell in row)]
+    if not numbered:
+        raise UserError(csv_path, 0, "", "empty: give a header of component.variable names and one row a case")
+    head_line, header = numbered[0]
+    columns = []
+    for j, cell in enumerate(header):
+        m = HEADER.match(cell)
+        if not m:
+            raise UserError(csv_path, head_line, "column %d" % (j + 1), "header %r is not component.variable "
+                            "(optionally followed by its unit in brackets)" % cell)
+        comp, var = _variable(csv_path, head_line, "column %d" % (j + 1), m.group(1), system)
+        unit = system.components[comp].variables[var].unit
+        if m.group(2) is not None and m.group(2).strip() != unit:
+            raise UserError(csv_path, head_line, "column %d" % (j + 1), "%s is in %s, not %s: fix the header"
+                            % (m.group(1), unit, m.group(2).strip()))
+        columns.append((comp, var))
+    if len(set(columns)) != len(columns):
+        raise UserError(csv_path, head_line, "header", "a variable is named twice")
+    rows = []
+    for n, row in numbered[1:]:
+        if len(row) != len(columns):
+            raise UserError(csv_path, n, "", "malformed row: %d fields where the header has %d" % (len(row), len(columns)))
+        values = []
+        for (comp, var), cell in zip(columns, row):
+            where = "column %s.%s" % (comp, var)
+            if not cell.strip():
+                raise UserError(csv_path, n, where, "empty cell: give a value")
+            values.append(check_start(csv_path, n, where, system.components[comp], var, cell.strip(), csv_path.parent,
+                                      from_text=True))
+        rows.append((n, values))
+    if not rows:
+        raise UserError(csv_path, head_line, "", "a header and no case: add one row a case")
+    return columns, rows
+
+
+def sweep_cases(sweep, out, fmu_dir=None):
+    """The Cases of a sweep, keyed; each runs into out/runs/case-<key>."""
+    cases = [Case(str(sweep.system), {"%s.%s" % c: v for c, v in zip(sweep.columns, values)}, "",
+                  sweep.stop_time, sweep.step_size, fmu_dir=fmu_dir, labels={"row": line} if line else {})
+             for line, values in sweep.rows]
+    assign_keys(cases)
+    for case in cases:
+        case.out = str(Path(out) / "runs" / ("case-%s" % case.key))
+    return cases
+
+
+def collected(summary, key):
+    """The figure `key` of a run's summary ('energy_totals_J.generator.E' reaches into a dictionary), or None."""
+    if not summary:
+        return None
+    if key in summary:
+        return summary[key]
+    head, _, rest = key.partition(".")
+    return (summary.get(head) or {}).get(rest)
+
+
+def _relative(path, base):
+    try:
+        return str(Path(path).resolve().relative_to(Path(base).resolve()))
+    except ValueError:
+        return str(path)
+
+
+class CasesTable:
+    """DIR/cases.csv: a row appended as each case finishes (nothing is lost if the sweep is killed), the whole
+    table rewritten in case order at the end."""
+
+    def __init__(self, path, names, units, collect):
+        self.path, self.names, self.collect = Path(path), names, collect
+        self.header = (["case"] + ["%s [%s]" % (n, units[n]) if units.get(n, "1") != "1" else n for n in names]
+                       + ["status"] + list(collect) + ["error", "run_dir", "key"])
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._file = open(self.path, "w", newline="")
+        self._writer = csv.writer(self._file)
+        self._writer.writerow(self.header)
+        self._file.flush()
+
+    def row(self, index, case, record):
+        def cell(v):
+            return "" if v is None else repr(v) if isinstance(v, float) else v
+        return ([index] + [cell(case.parameters.get(n)) for n in self.names] + [record["status"]]
+                + [cell(collected(record.get("summary"), k)) for k in self.collect]
+                + [record.get("error") or "", _relative(case.out, self.path.parent), case.key])
+
+    def append(self, index, case, record):
+        self._writer.writerow(self.row(index, case, record))
+        self._file.flush()
+
+    def close(self):
+        self._file.close()
+
+    def finish(self, cases, records):
+        self.close()
+        tmp = self.path.with_name(self.path.name + ".tmp")
+        with open(tmp, "w", newline="") as f:
+            writer = csv.writer(f)
+            writer.writerow(self.header)
+            for i, (case, record) in enumerate(zip(cases, records)):
+                if record is not None:
+                    writer.writerow(self.row(i, case, record))
+        tmp.replace(self.path)
+
+
+def parameter_columns(cases):
+    """(names, units): the start values the cases set, in order of first appearance, and their units."""
+    from ..cosim.system import load_system, split_signal
+    names, units, systems = [], {}, {}
+    for case in cases:
+        for name in case.parameters:
+            if name not in units:
+                if (case.system, case.fmu_dir) not in systems:
+                    systems[(case.system, case.fmu_dir)] = load_system(case.system, fmu_dir=case.fmu_dir)
+                components = systems[(case.system, case.fmu_dir)].components
+                comp, var = split_signal(name, components)
+                names.append(name)
+                units[name] = components[comp].variables[var].unit
+    return names, units
+
+
+def run_study_cases(cases, out, collect=DEFAULT_COLLECT, workers=None, scheduler=None, log=print):
+    """Run keyed cases on Dask with out/cases.csv kept up to date; returns (records, engine facts)."""
+    index = {id(c): i for i, c in enumerate(cases)}
+    names, units = parameter_columns(cases)
+    table = CasesTable(Path(out) / "cases.csv", names, units, collect)
+    records = None
+    try:
+        records, facts = run_cases(cases, workers=workers, scheduler=scheduler,
+                                   done=lambda record, case: table.append(index[id(case)], case, record), log=log)
+    finally:
+        if records is None:   # interrupted: the finished rows stay in cases.csv, in the order they finished
+            table.close()
+    table.finish(cases, records)
+    return records, facts
+
+
+def run_sweep(path, out=None, workers=None, scheduler=None, fmu_dir=None, log=print):
+    """Run a sweep file into out (default results/sweeps/<sweep name>); returns (records, out)."""
+    sweep = load_sweep(path, fmu_dir)
+    out = Path(out or Path("results") / "sweeps" / Path(path).stem)
+    cases = sweep_cases(sweep, out, fmu_dir)
+    log("sweep %s: %d cases of %s" % (path, len(cases), sweep.system.name))
+    records, facts = run_study_cases(cases, out, sweep.collect, workers, scheduler, log)
+    failed = [(c, r) for c, r in zip(cases, records) if r["status"] != "ok"]
+    (out / "sweep.json").write_text(json.dumps({
+        "sweep": str(Path(path).resolve()), "system": str(sweep.system), "cases": len(cases),
+        "ok": len(cases) - len(failed), "failed": len(failed), **facts}, indent=2) + "\n")
+    log("sweep: %d cases, %d ok, %d failed, %d run now, %d reused, %.1f s; written %s/cases.csv"
+        % (len(cases), len(cases) - len(failed), len(failed), facts["cases_run"], facts["cases_reused"],
+           facts["wall_time_s"], out))
+    for case, record in failed[:5]:
+        log("  failed: %s: %s" % (", ".join("%s = %s" % kv for kv in case.parameters.items()), record["error"]))
+    return records, out
+
