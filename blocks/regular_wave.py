@@ -20,6 +20,7 @@ class WaveBlock(CheckedSlave):
     data = None   # the body's excitation module, set by the per-body subclass
 
     def _declare_outputs(self):
+        self.water = {"density": self.data.RHO, "gravity": self.data.G, "depth": self.data.WATER_DEPTH}
         self.coefficients = ExcitationCoefficients(self.data.OMEGAS, self.data.X)
         self.output("eta", "m", "Free-surface elevation of the incident wave at the body")
         for dof in self.data.DOFS:

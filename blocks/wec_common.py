@@ -41,6 +41,18 @@ class BlockMixin:
     event_time_output = None
     #: The annotation's tool name (FMI 2.0 VendorAnnotations) or type (FMI 3.0 Annotations).
     ANNOTATION = "org.wec-fmu"
+    #: The water a wave block's sea lives in, {"density": kg/m3, "gravity": m/s2, "depth": m or "inf"}: declared
+    #: in the same annotations, so that a master computes the sea's energy flux as the FMU's BEM data assume.
+    water = None
+
+    def annotation_elements(self):
+        """[(tag, attributes)] of this block's annotation, or []."""
+        elements = []
+        if self.event_time_output:
+            elements.append(("Events", {"timeOutput": self.event_time_output}))
+        if self.water:
+            elements.append(("Water", {k: repr(float(v)) if v != float("inf") else "inf" for k, v in self.water.items()}))
+        return elements
 
     def _init_block(self):
         self._ranges = []        # (name, unit, min, exclusive_min, max)

@@ -157,10 +157,11 @@ class CheckedSlave(BlockMixin, Fmi2Slave):
             types = Element("TypeDefinitions")
             SubElement(SubElement(types, "SimpleType", {"name": "File", "description": "A file path"}), "String")
             root.insert(list(root).index(definitions) + 1, types)
-        if self.event_time_output:
+        if self.annotation_elements():
             vendor = Element("VendorAnnotations")
             tool = SubElement(vendor, "Tool", {"name": self.ANNOTATION})
-            SubElement(tool, "Events", {"timeOutput": self.event_time_output})
+            for tag, attributes in self.annotation_elements():
+                SubElement(tool, tag, attributes)
             root.insert(list(root).index(root.find("ModelVariables")), vendor)
         self._write_model_structure(root)
         return root

@@ -108,9 +108,10 @@ class CheckedSlave(BlockMixin, Fmi3Slave):
             SubElement(types, "StringType", {"name": "File", "description": "A file path"})
             after = [root.find(tag) for tag in ("UnitDefinitions", "CoSimulation")]
             root.insert(list(root).index(next(n for n in after if n is not None)) + 1, types)
-        if self.event_time_output:
+        if self.annotation_elements():
             annotation = SubElement(SubElement(root, "Annotations"), "Annotation", {"type": self.ANNOTATION})
-            SubElement(annotation, "Events", {"timeOutput": self.event_time_output})
+            for tag, attributes in self.annotation_elements():
+                SubElement(annotation, tag, attributes)
         return root
 
     def __init_time_tracking(self):

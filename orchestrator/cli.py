@@ -1,4 +1,4 @@
-"""The `orchestrator` command: build, validate, run, derive, paper."""
+"""The `orchestrator` command: build, validate, run, export, import, derive, hydro, sweep, power-matrix, aep, paper."""
 import argparse
 import sys
 from pathlib import Path
@@ -174,6 +174,22 @@ def cmd_sweep(args):
     return 0 if all(r["status"] == "ok" for r in records) else 1
 
 
+def cmd_power_matrix(args):
+    from .studies.power_matrix import power_matrix
+    bins, _ = power_matrix(args.system, args.hm0, args.te, spectrum=args.spectrum, duration=args.duration,
+                           seeds=args.seeds, out=args.out, workers=args.workers, scheduler=args.scheduler,
+                           fmu_dir=args.fmus, log=_warn)
+    return 0 if all(b["seeds_failed"] == 0 for b in bins) else 1
+
+
+def cmd_aep(args):
+    from .studies.aep import annual_energy
+    annual_energy(args.power_matrix, args.sea_states, args.out, hm0_column=args.hm0_column,
+                  period_column=args.period_column, time_column=args.time_column, period_kind=args.period_kind,
+                  log=_warn)
+    return 0
+
+
 def parser():
     p = argparse.ArgumentParser(prog="orchestrator", description="Power-buoy co-simulation: build the FMUs, "
                                 "run systems of them, reproduce the paper.")
@@ -247,6 +263,34 @@ def parser():
     sw.add_argument("--fmus", metavar="DIR", help="where to look for an FMU that is not where the system file says")
     _executor_options(sw)
     sw.set_defaults(func=cmd_sweep)
+
+    pm = sub.add_parser("power-matrix", help="mean power per sea state (Hm0, Te bins) in irregular seas, on Dask")
+    pm.add_argument("system", help="system YAML file with an irregular-wave component (e.g. systems/hydro_irregular.yaml)")
+    pm.add_argument("--hm0", required=True, metavar="START:STOP:STEP", help="significant wave height bin centres [m]")
+    pm.add_argument("--te", required=True, metavar="START:STOP:STEP", help="energy period bin centres [s]")
+    pm.add_argument("--spectrum", default="jonswap", choices=("jonswap", "pierson-moskowitz"),
+                    help="spectrum shape (default jonswap, with the wave component's gamma)")
+    pm.add_argument("--duration", type=float, metavar="S", help="simulated time per run [s] (default: the system's)")
+    pm.add_argument("--seeds", type=int, default=1, metavar="K", help="random seas per bin, averaged (default 1)")
+    pm.add_argument("--out", metavar="DIR", help="output folder (default results/power_matrix/<system name>)")
+    pm.add_argument("--fmus", metavar="DIR", help="where to look for an FMU that is not where the system file says")
+    _executor_options(pm)
+    pm.set_defaults(func=cmd_power_matrix)
+
+    ae = sub.add_parser("aep", help="annual energy production: a site's sea states over a power matrix")
+    ae.add_argument("--power-matrix", required=True, metavar="FILE", help="power_matrix.csv of `orchestrator "
+                    "power-matrix` (its power_matrix.json beside it gives the bins and the spectrum)")
+    ae.add_argument("--sea-states", required=True, metavar="FILE", help="a CSV of sea states (hourly or any "
+                    "interval) or an NDBC standard meteorological file")
+    ae.add_argument("--out", metavar="DIR", help="output folder (default: aep/ beside the power matrix)")
+    ae.add_argument("--hm0-column", metavar="NAME", help="Hm0 column [m] (default significant_wave_height_0; "
+                    "NDBC: WVHT)")
+    ae.add_argument("--period-column", metavar="NAME", help="period column [s] (default peak_period_0; NDBC: DPD)")
+    ae.add_argument("--time-column", metavar="NAME", help="time column of a CSV (default time_index)")
+    ae.add_argument("--period-kind", choices=("tp", "te", "tz"), help="what the period column holds: peak (tp, "
+                    "default), energy (te) or mean zero-crossing period (tz, NDBC's APD); converted to Te by the "
+                    "matrix's spectrum shape")
+    ae.set_defaults(func=cmd_aep)
 
     pp = sub.add_parser("paper", help="reproduce the paper: Figs 8-10 and Table 4")
     pp.add_argument("--out", default="results/paper", metavar="DIR")

@@ -107,17 +107,25 @@ _model_descriptions = {}
 EVENTS_ANNOTATION = "org.wec-fmu"
 
 
-def _event_output(path):
-    """The output an FMU declares as the time of the first discontinuity in its last step, or None."""
+def fmu_annotation(path, tag):
+    """The attributes of element `tag` in an FMU's org.wec-fmu annotation (FMI 2.0 VendorAnnotations, FMI 3.0
+    Annotations), or None: Events (timeOutput), Water (density, gravity, depth)."""
     import zipfile
     from xml.etree import ElementTree as ET
     with zipfile.ZipFile(path) as z:
         root = ET.fromstring(z.read("modelDescription.xml"))
-    for node in (root.find("VendorAnnotations/Tool[@name='%s']/Events" % EVENTS_ANNOTATION),
-                 root.find("Annotations/Annotation[@type='%s']/Events" % EVENTS_ANNOTATION)):
-        if node is not None and node.get("timeOutput"):
-            return node.get("timeOutput")
+    for node in (root.find("VendorAnnotations/Tool[@name='%s']/%s" % (EVENTS_ANNOTATION, tag)),
+                 root.find("Annotations/Annotation[@type='%s']/%s" % (EVENTS_ANNOTATION, tag))):
+        if node is not None:
+            return dict(node.attrib)
     return None
+
+
+def _event_output(path):
+    """The output an FMU declares as the time of the first discontinuity in its last step, or None."""
+    return (fmu_annotation(path, "Events") or {}).get("timeOutput") or None
+
+
 #: FMI 3.0 types under the FMI 2.0 names the master uses
 _TYPES = {"Float64": "Real", "Float32": "Real", "Int32": "Integer", "Int64": "Integer", "UInt64": "Integer",
           "Int8": "Integer", "Int16": "Integer", "UInt8": "Integer", "UInt16": "Integer", "UInt32": "Integer"}

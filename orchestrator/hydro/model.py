@@ -45,6 +45,7 @@ class BodyData:
     travel: float
     rho: float
     g: float
+    water_depth: float     # m (inf: deep water)
 
 
 def body_data(spec, dataset_path):
@@ -85,7 +86,7 @@ def body_data(spec, dataset_path):
     total = [[M[a][b] + A_inf[a][b] for b in range(len(names))] for a in range(len(names))]
     return BodyData(spec.name, list(spec.dofs), [float(w) for w in omegas[waves]], total, M, A_inf,
                     matrix("hydrostatic_stiffness"), {"A": A_rad.tolist(), "B": B_rad.tolist(), "C": C_rad.tolist()},
-                    fits, excitation, spec.travel, spec.rho, spec.g)
+                    fits, excitation, spec.travel, spec.rho, spec.g, spec.water_depth)
 
 
 def _parameters(data):
@@ -195,5 +196,6 @@ def generate_excitation_module(data):
         "OMEGAS = %r" % (tuple(data.omegas),),
         "X = %s" % pprint.pformat({d: tuple(v) for d, v in data.excitation.items()}, width=110),
         "RHO, G = %r, %r" % (data.rho, data.g),
+        "WATER_DEPTH = %s" % ("float('inf')" if math.isinf(data.water_depth) else repr(data.water_depth)),
         "",
     ])

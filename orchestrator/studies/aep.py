@@ -1,0 +1,211 @@
+"""`orchestrator aep`: the annual energy production of a device at a site, from its power matrix and the
+site's record of sea states.
+
+The record is binned into the matrix's bins (edges halfway between the centres), each record weighted by its
+duration: the time to the next usable record, at most MAX_GAP times the record's median interval (a longer
+gap counts as missing data, the record standing for its median interval). The mean power is the
+hours-weighted mean of the matrix's power over the record, the sea states outside the matrix (and bins whose
+runs all failed) producing nothing; the annual energy is that mean power times 8766 h, whatever the record's
+length.
+"""
+import csv
+import json
+import math
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import UserError
+from .power_matrix import heat_map, spectrum_density, te_over_tp
+
+HOURS_PER_YEAR = 8766.0   # h, the mean year (365.25 days), as IEC TS 62600-100 and MHKiT take it
+MAX_GAP = 3.0
+#: the column names the CSV flags default to (the WPTO hindcast's, as MHKiT ships it)
+CSV_DEFAULTS = {"time": "time_index", "hm0": "significant_wave_height_0", "period": "peak_period_0"}
+NDBC_DEFAULTS = {"hm0": "WVHT", "period": "DPD"}
+PERIOD_KINDS = ("tp", "te", "tz")
+
+
+def period_to_te(kind, spectrum, gamma):
+    """The factor that turns a period of the kind (tp: peak, te: energy, tz: mean zero-crossing, like NDBC's APD)
+    into the energy period Te, for the matrix's spectrum shape (MHKiT)."""
+    if kind == "te":
+        return 1.0
+    ratio = te_over_tp(spectrum, gamma)
+    if kind == "tp":
+        return ratio
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        import mhkit.wave.resource as resource
+    f = np.linspace(0.002, 2.0, 8000)
+    S = spectrum_density(spectrum, 1.0, 10.0, gamma, f)
+    tz = float(np.asarray(resource.average_zero_crossing_period(S)).ravel()[0])
+    return ratio * 10.0 / tz
+
+
+def read_power_matrix(path):
+    """(bins {(Hm0, Te): mean power W}, meta) from power_matrix.csv and the power_matrix.json beside it."""
+    path = Path(path)
+    try:
+        with open(path, newline="") as f:
+            rows = list(csv.reader(f))
+    except OSError as exc:
+        raise UserError(path, 0, "", "cannot read the power matrix: %s" % (exc.strerror or exc)) from None
+    if not rows:
+        raise UserError(path, 0, "", "empty: expected the power_matrix.csv that `orchestrator power-matrix` writes")
+    header = [h.strip() for h in rows[0]]
+    missing = [c for c in ("Hm0_m", "Te_s", "mean_power_W") if c not in header]
+    if missing:
+        raise UserError(path, 1, "header", "no column %s: expected the power_matrix.csv of `orchestrator "
+                        "power-matrix` (Hm0_m, Te_s, mean_power_W)" % ", ".join(missing))
+    col = {c: header.index(c) for c in ("Hm0_m", "Te_s", "mean_power_W")}
+    bins = {}
+    for n, row in enumerate(rows[1:], 2):
+        if not any(cell.strip() for cell in row):
+            continue
+        try:
+            h, t, p = (float(row[col[c]]) for c in ("Hm0_m", "Te_s", "mean_power_W"))
+        except (ValueError, IndexError):
+            raise UserError(path, n, "", "malformed row: expected numbers under Hm0_m, Te_s, mean_power_W") from None
+        bins[(h, t)] = p
+    if not bins:
+        raise UserError(path, 0, "", "no bins")
+    meta_path = path.with_name("power_matrix.json")
+    meta = json.loads(meta_path.read_text()) if meta_path.is_file() else {}
+    return bins, meta
+
+
+def _edges(centres, step):
+    c = np.array(sorted(centres))
+    if step is None:
+        steps = np.diff(c)
+        if len(c) > 1 and np.ptp(steps) > 1e-6 * steps.mean():
+            raise ValueError("the bin centres are not evenly spaced")
+        step = steps[0] if len(c) > 1 else 1.0
+    return np.concatenate([c - step / 2, [c[-1] + step / 2]]), list(c)
+
+
+def read_sea_states(path, hm0_column=None, period_column=None, time_column=None):
+    """(times [numpy datetime64], Hm0 [m], period [s], dropped rows) of a CSV of sea states or an NDBC standard
+    meteorological file (read with MHKiT); rows without a finite positive Hm0 and period are dropped."""
+    import pandas as pd
+    path = Path(path)
+    try:
+        head = path.open(encoding="utf-8", errors="replace").readline()
+    except OSError as exc:
+        raise UserError(path, 0, "", "cannot read the sea states: %s" % (exc.strerror or exc)) from None
+    if head.lstrip().startswith(("#YY", "YY")):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            from mhkit.wave.io import ndbc
+            try:
+                frame, _ = ndbc.read_file(str(path))
+            except Exception as exc:
+                raise UserError(path, 0, "", "MHKiT cannot read it as an NDBC file: %s" % exc) from None
+        names = {"hm0": hm0_column or NDBC_DEFAULTS["hm0"], "period": period_column or NDBC_DEFAULTS["period"]}
+        times = frame.index
+    else:
+        try:
+            frame = pd.read_csv(path)
+        except Exception as exc:
+            raise UserError(path, 0, "", "not a CSV of sea states: %s" % " ".join(str(exc).split())) from None
+        names = {"hm0": hm0_column or CSV_DEFAULTS["hm0"], "period": period_column or CSV_DEFAULTS["period"]}
+        tcol = time_column or CSV_DEFAULTS["time"]
+        if tcol not in frame.columns:
+            raise UserError(path, 1, "header", "no time column %r (the columns: %s): name it with --time-column"
+                            % (tcol, ", ".join(map(str, frame.columns))))
+        times = pd.to_datetime(frame[tcol], errors="coerce", utc=True)
+    for what, name in names.items():
+        if name not in frame.columns:
+            raise UserError(path, 1, "header", "no column %r (the columns: %s): name the %s column with --%s-column"
+                            % (name, ", ".join(map(str, frame.columns)), "Hm0" if what == "hm0" else "period",
+                               what))
+    hm0 = pd.to_numeric(pd.Series(np.asarray(frame[names["hm0"]])), errors="coerce").to_numpy(float)
+    period = pd.to_numeric(pd.Series(np.asarray(frame[names["period"]])), errors="coerce").to_numpy(float)
+    t = pd.to_datetime(pd.Series(np.asarray(times)), errors="coerce", utc=True)
+    good = (np.isfinite(hm0) & np.isfinite(period) & (hm0 > 0) & (period > 0) & ~t.isna().to_numpy()
+            & (hm0 < 90) & (period < 90))   # NDBC writes 99 and 999 for missing values
+    if not good.any():
+        raise UserError(path, 0, "", "no usable record: no row has a time and finite positive values under %r and "
+                        "%r" % (names["hm0"], names["period"]))
+    order = np.argsort(t[good].to_numpy())
+    return (t[good].to_numpy()[order], hm0[good][order], period[good][order], int((~good).sum()), names)
+
+
+def durations_h(times):
+    """Hours each record stands for (see the module's docstring)."""
+    if len(times) == 1:
+        return np.array([1.0])
+    gaps = np.diff(times).astype("timedelta64[s]").astype(float) / 3600.0
+    typical = float(np.median(gaps[gaps > 0])) if (gaps > 0).any() else 1.0
+    hours = np.append(gaps, typical)
+    return np.where(hours > MAX_GAP * typical, typical, hours)
+
+
+def annual_energy(power_matrix_file, sea_states, out=None, hm0_column=None, period_column=None, time_column=None,
+                  period_kind=None, spectrum=None, gamma=None, log=print):
+    """Bin the record, weight the matrix; writes out/occurrence.csv, aep.json, occurrence.png."""
+    bins, meta = read_power_matrix(power_matrix_file)
+    spectrum = spectrum or meta.get("spectrum", "jonswap")
+    gamma = gamma if gamma is not None else meta.get("gamma", 3.3 if spectrum == "jonswap" else 1.0)
+    times, hm0, period, dropped, names = read_sea_states(sea_states, hm0_column, period_column, time_column)
+    if period_kind is None:
+        period_kind = "tz" if names["period"] == "APD" else "te" if names["period"].lower().startswith(
+            ("te", "energy")) else "tp"
+    if period_kind not in PERIOD_KINDS:
+        raise UserError("--period-kind", 0, period_kind, "use one of %s" % ", ".join(PERIOD_KINDS))
+    factor = period_to_te(period_kind, spectrum, gamma)
+    te = period * factor
+    hours = durations_h(times)
+    try:
+        h_edges, h_centres = _edges({h for h, _ in bins}, meta.get("hm0_bins_m", {}).get("step"))
+        t_edges, t_centres = _edges({t for _, t in bins}, meta.get("te_bins_s", {}).get("step"))
+    except ValueError as exc:
+        raise UserError(power_matrix_file, 0, "", "%s: give the power_matrix.json beside it" % exc) from None
+    occurrence = np.histogram2d(hm0, te, bins=[h_edges, t_edges], weights=hours)[0]
+    hours_total = float(hours.sum())
+    hours_inside = float(occurrence.sum())
+    if hours_inside == 0:
+        raise UserError(sea_states, 0, "", "no record falls inside the power matrix %s (Hm0 %g to %g m, Te %g to %g s); "
+                        "the records span Hm0 %.3g to %.3g m, Te %.3g to %.3g s: widen the matrix"
+                        % (power_matrix_file, h_edges[0], h_edges[-1], t_edges[0], t_edges[-1], hm0.min(), hm0.max(),
+                           te.min(), te.max()))
+    power = np.array([[bins.get((h, t), math.nan) for t in t_centres] for h in h_centres])
+    no_power = float(occurrence[~np.isfinite(power)].sum())
+    energy_Wh = float(np.nansum(np.where(np.isfinite(power), power, 0.0) * occurrence))
+    mean_power = energy_Wh / hours_total
+    out = Path(out or Path(power_matrix_file).parent / "aep")
+    out.mkdir(parents=True, exist_ok=True)
+    with open(out / "occurrence.csv", "w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(["Hm0_m", "Te_s", "hours", "mean_power_W", "energy_MWh"])
+        for i, h in enumerate(h_centres):
+            for j, t in enumerate(t_centres):
+                writer.writerow(["%g" % h, "%g" % t, repr(float(occurrence[i, j])), repr(float(power[i, j])),
+                                 repr(float(power[i, j] * occurrence[i, j] / 1e6)) if np.isfinite(power[i, j])
+                                 else "nan"])
+    result = {
+        "aep_MWh": mean_power * HOURS_PER_YEAR / 1e6, "mean_power_W": mean_power, "hours_total": hours_total,
+        "hours_outside": hours_total - hours_inside, "hours_in_bins_without_power": no_power,
+        "outside_treatment": "sea states outside the matrix, and in bins whose runs all failed, produce nothing "
+                             "(their hours count in hours_total at zero power)",
+        "hours_per_year": HOURS_PER_YEAR,
+        "record": {"file": str(Path(sea_states).resolve()), "first": str(times[0]), "last": str(times[-1]),
+                   "records_used": int(len(times)), "rows_dropped": dropped, "hm0_column": names["hm0"],
+                   "period_column": names["period"], "period_kind": period_kind,
+                   "te_over_period": factor, "max_gap_factor": MAX_GAP},
+        "power_matrix": str(Path(power_matrix_file).resolve()), "spectrum": spectrum, "gamma": gamma,
+    }
+    (out / "aep.json").write_text(json.dumps(result, indent=2) + "\n")
+    kw = np.where(np.isfinite(power), power / 1e3, math.nan)
+    overlay = [["%.3g kW" % kw[i, j] if np.isfinite(kw[i, j]) else "-" for j in range(len(t_centres))]
+               for i in range(len(h_centres))]
+    heat_map(occurrence, h_centres, t_centres, "occurrence [h]", 1.0, out / "occurrence.png",
+             "Occurrence at %s (%d records, %.0f h; %.0f h outside the matrix), power per cell: AEP %.4g MWh"
+             % (Path(sea_states).name, len(times), hours_total, hours_total - hours_inside,
+                result["aep_MWh"]), overlay=overlay)
+    log("aep: %.4g MWh a year (mean power %.4g W over %.0f h of record, %.0f h outside the matrix); written "
+        "%s/occurrence.csv, aep.json, occurrence.png" % (result["aep_MWh"], mean_power, hours_total,
+                                                         result["hours_outside"], out))
+    return result, out

@@ -1,0 +1,228 @@
+"""`orchestrator power-matrix`: the mean power of a device in irregular seas, binned by Hm0 and Te (the IEC TS
+62600-100 way), one sea per bin centre and K seeds each, run on Dask; the capture length (mean power over the
+wave energy flux, the flux from MHKiT); heat maps.
+
+Te is the energy period m_-1 / m0 of the spectrum. The irregular-wave FMU takes a peak period Tp: for a spectrum
+of fixed shape Te / Tp is a constant, computed here from MHKiT's spectrum (0.857 for Pierson-Moskowitz, 0.903
+for JONSWAP with gamma = 3.3), and each bin runs Tp = Te / (Te / Tp).
+"""
+import csv
+import json
+import math
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import UserError
+from .engine import Case, assign_keys
+from .sweep import run_study_cases
+
+SPECTRA = ("jonswap", "pierson-moskowitz")
+#: the variables that mark an irregular-wave component
+WAVE_VARIABLES = ("Hs", "Tp", "seed", "spectrum")
+#: the density [kg/m3] and gravity [m/s2] where a wave FMU does not declare its water (MHKiT's defaults)
+DEFAULT_WATER = {"density": 1025.0, "gravity": 9.80665, "depth": math.inf}
+
+
+def parse_range(text, option):
+    """Bin centres START:STOP:STEP (STOP included when on the grid) -> (centres, step)."""
+    parts = str(text).split(":")
+    try:
+        start, stop, step = (float(p) for p in parts)
+    except ValueError:
+        raise UserError(option, 0, str(text), "expected START:STOP:STEP in SI units, e.g. 0.5:5.5:1") from None
+    if not all(math.isfinite(x) for x in (start, stop, step)) or step <= 0 or stop < start or start <= 0:
+        raise UserError(option, 0, str(text), "need 0 < START <= STOP and STEP > 0")
+    n = int(math.floor((stop - start) / step + 1e-9)) + 1
+    if n > 200:
+        raise UserError(option, 0, str(text), "%d bins: at most 200 along an axis" % n)
+    return [round(start + k * step, 12) for k in range(n)], step
+
+
+def _mhkit_resource():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        import mhkit.wave.resource as resource
+    return resource
+
+
+def spectrum_density(spectrum, Hm0, Tp, gamma, f):
+    """MHKiT's spectrum S(f) [m^2/Hz] (pandas, index f [Hz])."""
+    resource = _mhkit_resource()
+    if spectrum == "jonswap":
+        return resource.jonswap_spectrum(f, Tp, Hm0, gamma)
+    return resource.pierson_moskowitz_spectrum(f, Tp, Hm0)
+
+
+def _grid(Tp):
+    fp = 1.0 / Tp
+    return np.linspace(0.02 * fp, 20.0 * fp, 8000)
+
+
+def te_over_tp(spectrum, gamma):
+    """Te / Tp of the spectrum's shape (MHKiT's spectrum and energy period, on a grid to 20 fp)."""
+    resource = _mhkit_resource()
+    S = spectrum_density(spectrum, 1.0, 10.0, gamma, _grid(10.0))
+    return float(np.asarray(resource.energy_period(S)).ravel()[0]) / 10.0
+
+
+def energy_flux(spectrum, Hm0, Tp, gamma, water):
+    """The sea state's energy flux per metre of crest [W/m] (MHKiT), deep water unless the water has a depth."""
+    resource = _mhkit_resource()
+    S = spectrum_density(spectrum, Hm0, Tp, gamma, _grid(Tp))
+    depth = water["depth"]
+    deep = math.isinf(depth)
+    J = resource.energy_flux(S, 1000.0 if deep else depth, deep=deep, rho=water["density"], g=water["gravity"])
+    return float(np.asarray(J).ravel()[0])
+
+
+def wave_component(system):
+    """(name, water) of the system's irregular-wave component (the one with Hs, Tp, seed, spectrum)."""
+    from ..cosim.system import fmu_annotation
+    names = [n for n, c in system.components.items() if all(v in c.variables for v in WAVE_VARIABLES)]
+    if not names:
+        raise UserError(system.path, 0, "components", "no irregular-wave component (one with the parameters %s, "
+                        "such as <Body>IrregularWave.fmu): a power matrix needs one" % ", ".join(WAVE_VARIABLES))
+    name = "wave" if "wave" in names else names[0]
+    attributes = fmu_annotation(system.components[name].fmu, "Water") or {}
+    water = {k: float(attributes.get(k, DEFAULT_WATER[k])) for k in DEFAULT_WATER}
+    return name, water
+
+
+def matrix_cases(system_path, hm0s, tes, spectrum, gamma, ratio, duration, seeds, out, fmu_dir, wave, window):
+    cases = []
+    for Hm0 in hm0s:
+        for Te in tes:
+            Tp = Te / ratio
+            for seed in range(1, seeds + 1):
+                cases.append(Case(str(system_path), {"%s.spectrum" % wave: spectrum, "%s.Hs" % wave: Hm0,
+                                                     "%s.Tp" % wave: Tp, "%s.gamma" % wave: gamma,
+                                                     "%s.seed" % wave: seed}, "", stop_time=duration, window=window,
+                                  fmu_dir=fmu_dir, labels={"Hm0": Hm0, "Te": Te, "seed": seed}))
+    assign_keys(cases)
+    for case in cases:
+        case.out = str(Path(out) / "runs" / ("Hm0_%g_Te_%g_seed_%d-%s" % (case.labels["Hm0"], case.labels["Te"],
+                                                                          case.labels["seed"], case.key)))
+    return cases
+
+
+def power_matrix(system_file, hm0, te, spectrum="jonswap", duration=None, seeds=1, out=None, workers=None,
+                 scheduler=None, fmu_dir=None, log=print):
+    """Run the matrix; writes out/power_matrix.csv, capture_length.csv, power_matrix.json and the heat maps.
+    Returns the bins: [{Hm0_m, Te_s, Tp_s, mean_power_W, ...}]."""
+    from ..cosim.system import load_system
+    if spectrum not in SPECTRA:
+        raise UserError("--spectrum", 0, spectrum, "use one of %s" % ", ".join(SPECTRA))
+    if seeds < 1:
+        raise UserError("--seeds", 0, "", "%d seeds: give 1 or more" % seeds)
+    (hm0s, hm0_step), (tes, te_step) = parse_range(hm0, "--hm0"), parse_range(te, "--te")
+    system = load_system(system_file, fmu_dir=fmu_dir, stop_time=duration)
+    wave, water = wave_component(system)
+    gamma = float(system.components[wave].start.get("gamma", system.components[wave].variables["gamma"].start)
+                  if "gamma" in system.components[wave].variables else 3.3)
+    if spectrum == "pierson-moskowitz":
+        gamma = 1.0
+    ratio = te_over_tp(spectrum, gamma)
+    window = system.report.get("window")
+    if window is None or "power" not in system.report and "energy" not in system.report:
+        raise UserError(system.path, 0, "report", "the system reports no power: give report.power (or report.energy) "
+                        "and its window")
+    if duration is not None and not window[0] < duration:
+        raise UserError("--duration", 0, "", "the run of %g s ends before the system's averaging window starts "
+                        "(%g s, report.window): give a longer duration" % (duration, window[0]))
+    duration = system.stop_time
+    window = (window[0], duration)
+    out = Path(out or Path("results") / "power_matrix" / system.name)
+    cases = matrix_cases(system.path, hm0s, tes, spectrum, gamma, ratio, duration, seeds, out, fmu_dir, wave, window)
+    log("power matrix of %s: %d Hm0 x %d Te bins x %d seeds = %d runs of %g s (%s, Te / Tp = %.4f)"
+        % (system.path.name, len(hm0s), len(tes), seeds, len(cases), duration, spectrum, ratio))
+    records, facts = run_study_cases(cases, out, log=log)
+    bins = summarize(cases, records, hm0s, tes, spectrum, gamma, ratio, water)
+    meta = {"system": str(system.path), "wave_component": wave, "spectrum": spectrum, "gamma": gamma,
+            "te_over_tp": ratio, "hm0_bins_m": {"centres": hm0s, "step": hm0_step},
+            "te_bins_s": {"centres": tes, "step": te_step}, "duration_s": duration, "window_s": list(window),
+            "seeds": seeds, "water": {k: (v if math.isfinite(v) else "inf") for k, v in water.items()},
+            "runs": len(cases), "runs_failed": sum(r["status"] != "ok" for r in records), **facts}
+    write_outputs(out, bins, hm0s, tes, meta)
+    log("power matrix: %d runs (%d failed), %.1f s; written %s/power_matrix.csv, capture_length.csv, "
+        "power_matrix.png, capture_length.png" % (len(cases), meta["runs_failed"], facts["wall_time_s"], out))
+    return bins, out
+
+
+def summarize(cases, records, hm0s, tes, spectrum, gamma, ratio, water):
+    """One row a bin: the mean power over its seeds and their spread, the flux, the capture length."""
+    by_bin = {}
+    for case, record in zip(cases, records):
+        by_bin.setdefault((case.labels["Hm0"], case.labels["Te"]), []).append(record)
+    bins = []
+    for Hm0 in hm0s:
+        for Te in tes:
+            recs = by_bin[(Hm0, Te)]
+            ok = [r["summary"] for r in recs if r["status"] == "ok" and "mean_power_W" in (r["summary"] or {})]
+            powers = np.array([s["mean_power_W"] for s in ok])
+            J = energy_flux(spectrum, Hm0, Te / ratio, gamma, water)
+            mean = float(powers.mean()) if len(powers) else math.nan
+            bins.append({"Hm0_m": Hm0, "Te_s": Te, "Tp_s": Te / ratio, "mean_power_W": mean,
+                         "std_power_W": float(powers.std(ddof=1)) if len(powers) > 1 else (0.0 if len(powers) else math.nan),
+                         "min_power_W": float(powers.min()) if len(powers) else math.nan,
+                         "max_power_W": float(powers.max()) if len(powers) else math.nan,
+                         "seeds_ok": len(powers), "seeds_failed": len(recs) - len(powers),
+                         "energy_flux_W_per_m": J, "capture_length_m": mean / J,
+                         "max_abs_z_m": max((s.get("max_abs_displacement_m", math.nan) for s in ok), default=math.nan),
+                         "stop_contacts": sum(s.get("stop_contacts", 0) for s in ok)})
+    return bins
+
+
+def write_outputs(out, bins, hm0s, tes, meta):
+    out = Path(out)
+    keys = list(bins[0])
+    with open(out / "power_matrix.csv", "w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(keys)
+        for b in bins:
+            writer.writerow([repr(b[k]) if isinstance(b[k], float) else b[k] for k in keys])
+    with open(out / "capture_length.csv", "w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(["Hm0_m \\ Te_s"] + ["%g" % te for te in tes])
+        for Hm0 in hm0s:
+            writer.writerow(["%g" % Hm0] + ["%.6g" % b["capture_length_m"] for b in bins if b["Hm0_m"] == Hm0])
+    (out / "power_matrix.json").write_text(json.dumps(meta, indent=2) + "\n")
+    grid = {k: np.array([[next(b[k] for b in bins if b["Hm0_m"] == h and b["Te_s"] == t) for t in tes] for h in hm0s])
+            for k in ("mean_power_W", "capture_length_m")}
+    heat_map(grid["mean_power_W"], hm0s, tes, "mean power [kW]", 1e-3, out / "power_matrix.png",
+             "Power matrix of %s (%s, %d seeds a bin, %g s each)" % (Path(meta["system"]).stem, meta["spectrum"],
+                                                                    meta["seeds"], meta["duration_s"]))
+    heat_map(grid["capture_length_m"], hm0s, tes, "capture length [m]", 1.0, out / "capture_length.png",
+             "Capture length of %s: mean power / wave energy flux (MHKiT)" % Path(meta["system"]).stem)
+
+
+def heat_map(values, hm0s, tes, label, scale, path, title, overlay=None):
+    """A heat map of values[Hm0 bin][Te bin] with every cell labelled; overlay: a second matrix printed under
+    each value (e.g. the hours of occurrence)."""
+    from .plots import _pyplot
+    plt = _pyplot()
+    import textwrap
+    width = max(6.5, 2.2 + 0.9 * len(tes))
+    fig, ax = plt.subplots(figsize=(width, max(4.5, 2.0 + (0.75 if overlay is not None else 0.5) * len(hm0s))),
+                           layout="constrained")
+    data = np.ma.masked_invalid(values * scale)
+    image = ax.imshow(data, origin="lower", aspect="auto", cmap="viridis",
+                      extent=(-0.5, len(tes) - 0.5, -0.5, len(hm0s) - 0.5))
+    for i in range(len(hm0s)):
+        for j in range(len(tes)):
+            v = values[i][j] * scale
+            text = "-" if not np.isfinite(v) else "%.3g" % v
+            if overlay is not None:
+                text += "\n%s" % overlay[i][j]
+            ax.text(j, i, text, ha="center", va="center", fontsize=7,
+                    color="white" if np.isfinite(v) and v < 0.5 * (np.nanmax(data) or 1) else "black")
+    ax.set_xticks(range(len(tes)), ["%g" % t for t in tes])
+    ax.set_yticks(range(len(hm0s)), ["%g" % h for h in hm0s])
+    ax.set_xlabel("energy period Te [s] (bin centre)")
+    ax.set_ylabel("significant wave height Hm0 [m] (bin centre)")
+    ax.set_title("\n".join(textwrap.wrap(title, int(width * 11))), fontsize=9)
+    fig.colorbar(image, ax=ax, label=label)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
