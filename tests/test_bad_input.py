@@ -138,7 +138,7 @@ record: {interval: 0.01, signals: [buoy.z, faulty.F]}
 
 
 @pytest.mark.parametrize("mode, expect", [(0, "failed in fmi2DoStep (status fatal); FMU log: [fatal] Fatal py exception "
-                                              "encountered: [doStep] PyObject_CallMethod\nRuntimeError('faulty block broke on purpose"),
+                                              "encountered: [doStep] PyObject_CallMethod RuntimeError('faulty block broke on purpose"),
                                           (1, "faulty.F became nan"),
                                           (2, "failed in fmi2GetReal (status fatal)"),
                                           (3, "failed in fmi2SetReal (status fatal)")],

@@ -49,12 +49,19 @@ def release_all_pythonfmu_states():
 atexit.register(release_all_pythonfmu_states)
 
 
+#: the start of the line pythonfmu logs after a slave's exception (the slave's own message says what went wrong)
+PYTHONFMU_TRAILER = "Fatal py exception encountered"
+
+
 class FmuFailure(Exception):
     """An FMI call returned error or fatal; carries the call and the FMU's log."""
 
     def __init__(self, instance, call, status, messages):
         self.instance, self.call, self.status, self.messages = instance, call, status, messages
-        log = " | ".join(" ".join(m.split()) for m in messages if m and m.strip()) or "(the FMU logged nothing)"
+        lines = [" ".join(m.split()) for m in messages if m and m.strip()]
+        # pythonfmu adds a line of its own after the slave's message: 'Fatal py exception encountered: [call] ...'
+        told = [m for m in lines if PYTHONFMU_TRAILER not in m]
+        log = " | ".join(told or lines) or "(the FMU logged nothing)"
         super().__init__("%s failed in %s (status %s); FMU log: %s" % (instance, call, STATUS.get(status, status), log))
 
 

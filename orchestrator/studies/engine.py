@@ -135,8 +135,9 @@ def dask_client(workers=None, scheduler=None):
     n = workers or os.cpu_count() or 1
     if n < 1:
         raise UserError("--workers", 0, "", "%d workers: give 1 or more" % n)
+    # no dashboard; the scheduler's HTTP endpoints on a free port rather than a warning that 8787 is taken
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                           silence_logs=logging.ERROR)
+                           scheduler_kwargs={"dashboard_address": ":0"}, silence_logs=logging.ERROR)
     client = Client(cluster)
     try:
         yield client

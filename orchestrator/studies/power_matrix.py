@@ -117,6 +117,7 @@ def power_matrix(system_file, hm0, te, spectrum="jonswap", duration=None, seeds=
     if seeds < 1:
         raise UserError("--seeds", 0, "", "%d seeds: give 1 or more" % seeds)
     (hm0s, hm0_step), (tes, te_step) = parse_range(hm0, "--hm0"), parse_range(te, "--te")
+    window = load_system(system_file, fmu_dir=fmu_dir).report.get("window")   # the file's, before --duration
     system = load_system(system_file, fmu_dir=fmu_dir, stop_time=duration)
     wave, water = wave_component(system)
     gamma = float(system.components[wave].start.get("gamma", system.components[wave].variables["gamma"].start)
@@ -124,7 +125,6 @@ def power_matrix(system_file, hm0, te, spectrum="jonswap", duration=None, seeds=
     if spectrum == "pierson-moskowitz":
         gamma = 1.0
     ratio = te_over_tp(spectrum, gamma)
-    window = system.report.get("window")
     if window is None or "power" not in system.report and "energy" not in system.report:
         raise UserError(system.path, 0, "report", "the system reports no power: give report.power (or report.energy) "
                         "and its window")
