@@ -4,10 +4,11 @@
 
 (a) macro steps per second of paper_2dof at a 1 ms step;
 (b) the master's overhead: its wall time over the time of the same FMU calls made bare;
-(c) the paper grid serial and with 2 workers;
+(c) the sweep engine (Dask): 24 cases serial and on 2 workers, its overhead per case, its throughput;
 (d) peak memory of a 1-hour run against a 1-minute run (results streamed to disk);
 (e) derivation time per chain, and generated against hand-written D, C, dV/dq (2-DoF);
-(f) paper_2dof in the orchestrator, in libcosim and in fmpy's SSP runner (same step, Jacobi, hold).
+(f) paper_2dof in the orchestrator, in libcosim and in fmpy's SSP runner (same step, Jacobi, hold);
+(g) BEM solve times and hydro_irregular's simulated time over wall time.
 Ratios are measured within one run of this script, since machines are noisy.
 """
 import argparse
@@ -68,12 +69,77 @@ def master_time(system_path, stop_time):
         return run_system(system, out, log=lambda m: None)["wall_time_s"]
 
 
-def paper_grid(workers, stop_time):
-    from orchestrator.studies.paper import grid, run_grid
+def _sweep_cases(out, stop_time, n_heights=6, n_periods=4):
+    """A 24-case grid of coupled_1dof (wave heights x periods), keyed as a sweep keys them."""
+    from orchestrator.studies.engine import Case, assign_keys
+    cases = [Case(str(SYSTEMS / "coupled_1dof.yaml"), {"wave.H": 0.25 + 0.35 * i, "wave.T": 1.5 + 0.7 * j}, "",
+                  stop_time=stop_time) for i in range(n_heights) for j in range(n_periods)]
+    assign_keys(cases)
+    for k, case in enumerate(cases):
+        case.out = str(Path(out) / ("case%02d" % k))
+    return cases
+
+
+def _local_cluster(workers):
+    import logging
+    from dask.distributed import LocalCluster
+    return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+                        scheduler_kwargs={"dashboard_address": ":0"}, silence_logs=logging.ERROR)
+
+
+def sweep_figures(stop_time):
+    """(bare serial wall, engine wall on 1 worker, on 2 workers, cluster start-up) of the 24-case sweep [s]."""
+    from orchestrator.studies.engine import run_case, run_cases
+    with tempfile.TemporaryDirectory() as d:
+        cases = _sweep_cases(Path(d) / "bare", stop_time)
+        t0 = time.perf_counter()
+        for case in cases:
+            assert run_case(case)["status"] == "ok"
+        bare = time.perf_counter() - t0
+        walls = {}
+        for workers in (1, 2):
+            t0 = time.perf_counter()
+            cluster = _local_cluster(workers)
+            startup = time.perf_counter() - t0
+            try:
+                records, facts = run_cases(_sweep_cases(Path(d) / ("w%d" % workers), stop_time),
+                                           scheduler=cluster.scheduler_address, log=lambda m: None)
+                assert all(r["status"] == "ok" for r in records)
+                walls[workers] = facts["wall_time_s"]
+            finally:
+                cluster.close()
+    return bare, walls[1], walls[2], startup
+
+
+def _trivial(case):
+    return {"key": case.key, "status": "ok", "summary": None, "run_dir": case.out}
+
+
+def scheduler_throughput(n):
+    """Trivial cases per second through the engine on a 2-worker local cluster (the ceiling of large sweeps)."""
+    from orchestrator.studies.engine import Case, run_cases
+    cluster = _local_cluster(2)
+    try:
+        with tempfile.TemporaryDirectory() as d:
+            cases = [Case("", {"k": k}, str(Path(d) / str(k)), key="%016x" % k) for k in range(n)]
+            _, facts = run_cases(cases, function=_trivial, scheduler=cluster.scheduler_address, log=lambda m: None)
+    finally:
+        cluster.close()
+    return n / facts["wall_time_s"]
+
+
+def bem_and_hydro_figures(stop_time):
+    """(BEM solve times [s] of the shipped bodies, hydro_irregular simulated / wall time at its shipped step)."""
+    from orchestrator.hydro.bem import solve
+    from orchestrator.hydro.body import load_body
+    solves = {}
+    for name in ("paper_cylinder", "sphere_r5"):
+        dataset, wall = solve(load_body(REPO / "blocks" / "bodies" / ("%s.yaml" % name)), log=lambda m: None)
+        solves[name] = (wall, dataset.attrs.get("wec_fmu_panels", 0))
+    system = load_system(SYSTEMS / "hydro_irregular.yaml", stop_time=stop_time)
     with tempfile.TemporaryDirectory() as out:
-        jobs = grid(out, (0.25, 1.75, 2.5), (1.5, 3.5), stop_time, 1e-3, False)
-        _, wall = run_grid(jobs, workers, log=lambda m: None)
-    return wall
+        result = run_system(system, out, log=lambda m: None)
+    return solves, stop_time / result["wall_time_s"]
 
 
 PEAK = """
@@ -190,13 +256,31 @@ def main():
     report["master_overhead_ratio"] = full / bare
     print("    bare calls %.2f s, master %.2f s: ratio %.3f (target <= 1.3)" % (bare, full, full / bare))
 
-    print("(c) the paper grid (12 runs), serial and with 2 workers")
-    T = 2.0 if quick else 20.0
-    serial = paper_grid(1, T)
-    parallel = paper_grid(2, T)
-    report["paper_grid_speedup"] = serial / parallel
-    print("    %g s per run: serial %.1f s, 2 workers %.1f s: speed-up %.2f (target >= 1.7)"
-          % (T, serial, parallel, serial / parallel))
+    print("(c) the sweep engine (Dask): 24 cases of coupled_1dof, bare in-process serial and on local clusters")
+    T = 3.0 if quick else 10.0
+    bare, one, two, startup = sweep_figures(T)
+    report["sweep_speedup_2_workers"] = bare / two
+    report["sweep_overhead_per_case"] = (one - bare) / bare
+    print("    %g s per case: bare serial %.1f s; engine on 1 worker %.1f s (overhead %.1f %% a case, target <= 5 %%); "
+          "on 2 workers %.1f s: speed-up %.2f (target >= 1.8); cluster start-up %.1f s (not in these walls)"
+          % (T, bare, one, 100 * (one - bare) / bare, two, bare / two, startup))
+    n = 500 if quick else 2000
+    rate = scheduler_throughput(n)
+    report["scheduler_cases_per_second"] = rate
+    print("    throughput of trivial cases: %.0f cases/s (%d cases, 2 workers)" % (rate, n))
+    per_case = bare / 24
+    print("    on paper, 10 000 cases of %.2f s each: time = 10 000 x %.2f s / workers + 10 000 / %.0f cases/s:"
+          % (per_case, per_case, rate))
+    for workers in (1, 2, 8, 32, 128, 512):
+        print("      %4d workers: %8.0f s" % (workers, 10000 * per_case / workers + 10000 / rate))
+
+    print("(g) hydrodynamics: BEM solves (Capytaine), hydro_irregular at its 10 ms step")
+    solves, realtime = bem_and_hydro_figures(120.0 if quick else 600.0)
+    for name, (seconds, panels) in solves.items():
+        print("    BEM %-15s %5.1f s (%d panels, the body's whole frequency grid)" % (name, seconds, panels))
+    report["bem_solve_s"] = {k: v[0] for k, v in solves.items()}
+    report["hydro_irregular_realtime_factor"] = realtime
+    print("    hydro_irregular: %.0f x real time (target >= 50: an hour of sea in <= 72 s)" % realtime)
 
     print("(d) peak memory, paper_1dof at a 10 ms step (and RK4 sub-step), results streamed to disk")
     short = peak_memory(60.0, 0.01)

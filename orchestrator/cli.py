@@ -134,9 +134,11 @@ def cmd_hydro(args):
     path, solved = hydro_dataset(spec, out=args.out, log=lambda msg: print(msg, file=sys.stderr))
     ds = read_dataset(path)
     data = body_data(spec, path)
-    print("%s: %s %s (%d panels, BEM %s s; %d frequencies %.3g to %.3g rad/s and infinity)"
-          % (args.body, "solved into" if solved else "unchanged, cached in", path, ds.attrs["wec_fmu_panels"],
-             ds.attrs["wec_fmu_solve_time_s"], len(data.omegas), data.omegas[0], data.omegas[-1]))
+    finite = [w for w in ds.omega.values if w < float("inf")]
+    print("%s: %s %s (%d panels, BEM %s s at %d frequencies %.3g to %.3g rad/s and infinity; the wave FMUs take "
+          "%.3g to %.3g rad/s)" % (args.body, "solved into" if solved else "unchanged, cached in", path,
+                                   ds.attrs["wec_fmu_panels"], ds.attrs["wec_fmu_solve_time_s"], len(finite), finite[0],
+                                   finite[-1], data.omegas[0], data.omegas[-1]))
     print("  mass %.6g kg, hydrostatic stiffness %s, A_inf %s" % (
         spec.mass, [[round(x, 1) for x in row] for row in data.stiffness],
         [[round(x, 1) for x in row] for row in data.added_mass_inf]))
