@@ -48,6 +48,9 @@ def format_summary(result, out_dir):
     lines = ["%s: %s at t = %g s, %d steps in %.2f s wall (%s steps/s)"
              % (result["system"], "complete" if result["complete"] else "INCOMPLETE", result["stopped_at_s"],
                 result["macro_steps"], result["wall_time_s"], result["steps_per_second"])]
+    if result.get("stopped_by"):
+        lines.append("  stopped by %s at t = %g s: %s" % (result["stopped_by"]["component"], result["stopped_by"]["at_s"],
+                                                          result["stopped_by"]["reason"]))
     if "resumed_at_s" in result:
         lines.append("  resumed from the checkpoint at t = %g s" % result["resumed_at_s"])
     if "mean_power_W" in result:

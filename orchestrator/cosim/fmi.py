@@ -83,9 +83,13 @@ class Instance:
         self._callbacks.allocateMemory = defaultCallbacks.allocateMemory
         self._callbacks.freeMemory = defaultCallbacks.freeMemory
         self._alive = False
-        self._call("fmi2Instantiate", self.fmu.instantiate, callbacks=self._callbacks, loggingOn=True)
-        self._alive = True
-        self._call("fmi2SetupExperiment", self.fmu.setupExperiment, startTime=start_time, stopTime=stop_time)
+        try:
+            self._call("fmi2Instantiate", self.fmu.instantiate, callbacks=self._callbacks, loggingOn=True)
+            self._alive = True
+            self._call("fmi2SetupExperiment", self.fmu.setupExperiment, startTime=start_time, stopTime=stop_time)
+        except BaseException:
+            self.close()
+            raise
 
     def _log(self, env, instance, status, category, message):
         text = message.decode("utf-8", "replace") if message else ""
@@ -95,6 +99,18 @@ class Instance:
     def alive(self):
         """False once freed, or after fmi2Fatal."""
         return self._alive
+
+    #: FMI 3.0's terminateSimulation flag of the last doStep (a ctypes boolean), None for FMI 2.0
+    terminate_flag = None
+
+    def completed_to(self, t):
+        """After fmi2Discard: whether the FMU reached t all the same (fmi2LastSuccessfulTime >= t)."""
+        from fmpy.fmi2 import fmi2LastSuccessfulTime
+        try:
+            last = self.fmu.getRealStatus(fmi2LastSuccessfulTime)
+        except Exception:   # an FMU that does not tell
+            return False
+        return last >= t - 1e-9 * max(1.0, abs(t))
 
     def warnings(self):
         """Warnings and errors the FMU has logged so far."""
@@ -118,18 +134,37 @@ class Instance:
         except Exception as exc:
             raise FmuFailure(self.name, name, 3, self.warnings() + [str(exc)]) from None
 
+    #: FMI 2.0: the fmpy method behind each FMI type (an Enumeration is an Integer)
+    ACCESSORS = {"Real": "Real", "Integer": "Integer", "Enumeration": "Integer", "Boolean": "Boolean",
+                 "String": "String"}
+    PREFIX = "fmi2"
+
+    def _accessor(self, fmi_type):
+        name = self.ACCESSORS.get(fmi_type)
+        if name is None:
+            raise FmuFailure(self.name, "%sGet/Set" % self.PREFIX, 3, ["this master cannot read or write a %s "
+                                                                       "variable" % fmi_type])
+        return name
+
+    def get_values(self, fmi_type, vrs, n_values):
+        """The values of variables of one FMI type (n_values in all: arrays count their elements)."""
+        name = self._accessor(fmi_type)
+        values = self._call("%sGet%s" % (self.PREFIX, name), getattr(self.fmu, "get" + name), list(vrs))
+        if fmi_type == "Boolean":
+            return [bool(v) for v in values]
+        if fmi_type == "String":
+            return [v.decode("utf-8", "replace") if isinstance(v, bytes) else (v or "") for v in values]
+        return list(values)
+
+    def set_values(self, fmi_type, vrs, values):
+        name = self._accessor(fmi_type)
+        self._call("%sSet%s" % (self.PREFIX, name), getattr(self.fmu, "set" + name), list(vrs), list(values))
+
     def set_start_values(self, values):
-        """Set parameters and inputs by name (before initialization)."""
+        """Set parameters and inputs by name (before initialization); an array takes the list of its values."""
         for name, value in values.items():
             var = self.component.variables[name]
-            if var.type == "Real":
-                self._call("fmi2SetReal", self.fmu.setReal, [var.vr], [float(value)])
-            elif var.type == "Integer":
-                self._call("fmi2SetInteger", self.fmu.setInteger, [var.vr], [int(value)])
-            elif var.type == "Boolean":
-                self._call("fmi2SetBoolean", self.fmu.setBoolean, [var.vr], [bool(value)])
-            elif var.type == "String":
-                self._call("fmi2SetString", self.fmu.setString, [var.vr], [str(value)])
+            self.set_values(var.fmi_type, [var.vr], value if var.shape else [value])
 
     def enter_initialization(self):
         self._call("fmi2EnterInitializationMode", self.fmu.enterInitializationMode)
@@ -258,27 +293,30 @@ class Instance3(Instance):
         self.fmu = FMU3Slave(guid=md.guid, unzipDirectory=self.unzip_dir,
                              modelIdentifier=md.coSimulation.modelIdentifier, instanceName=component.name)
         self._alive = False
-        self._call("fmi3InstantiateCoSimulation", self.fmu.instantiate, loggingOn=True, logMessage=self._log3)
+        try:
+            self._call("fmi3InstantiateCoSimulation", self.fmu.instantiate, loggingOn=True, logMessage=self._log3)
+        except BaseException:
+            shutil.rmtree(self.unzip_dir, ignore_errors=True)
+            raise
         self._alive = True
         from ctypes import byref
         from fmpy.fmi3 import fmi3Boolean, fmi3Float64
         self._flags = [fmi3Boolean(), fmi3Boolean(), fmi3Boolean(), fmi3Float64()]
         self._flag_refs = [byref(f) for f in self._flags]
+        self.terminate_flag = self._flags[1]
 
     def _log3(self, env, status, category, message):
         self._log(env, None, status, category, message)
 
-    def set_start_values(self, values):
-        for name, value in values.items():
-            var = self.component.variables[name]
-            if var.type == "Real":
-                self._call("fmi3SetFloat64", self.fmu.setFloat64, [var.vr], [float(value)])
-            elif var.type == "Integer":
-                self._call("fmi3SetInt32", self.fmu.setInt32, [var.vr], [int(value)])
-            elif var.type == "Boolean":
-                self._call("fmi3SetBoolean", self.fmu.setBoolean, [var.vr], [bool(value)])
-            elif var.type == "String":
-                self._call("fmi3SetString", self.fmu.setString, [var.vr], [str(value)])
+    ACCESSORS = {t: t for t in ("Float64", "Float32", "Int8", "UInt8", "Int16", "UInt16", "Int32", "UInt32", "Int64",
+                                "UInt64", "Boolean", "String", "Binary")}
+    ACCESSORS["Enumeration"] = "Int64"
+    PREFIX = "fmi3"
+
+    def get_values(self, fmi_type, vrs, n_values):
+        name = self._accessor(fmi_type)
+        values = self._call("fmi3Get%s" % name, getattr(self.fmu, "get" + name), list(vrs), n_values)
+        return [bool(v) for v in values] if fmi_type == "Boolean" else list(values)
 
     def enter_initialization(self):
         self._call("fmi3EnterInitializationMode", self.fmu.enterInitializationMode,
@@ -324,6 +362,93 @@ class Instance3(Instance):
         return (("fmi3GetFMUState", f.getFMUState), ("fmi3SerializeFMUState", f.serializeFMUState),
                 ("fmi3DeserializeFMUState", f.deserializeFMUState), ("fmi3SetFMUState", f.setFMUState),
                 ("fmi3FreeFMUState", f.freeFMUState))
+
+
+class Reader:
+    """Reads a fixed list of variables of one instance (any type, array elements) with one call per FMI type;
+    scalar Reals through the bare buffers."""
+
+    def __init__(self, instance, names):
+        self.instance, self.names = instance, list(names)
+        variables = instance.component.variables
+        self._groups = {}     # FMI type -> [value references, number of values, {vr: offset}]
+        self._where = []      # per name: (FMI type, index in that type's values)
+        for name in self.names:
+            v = variables[name]
+            whole = variables[v.parent] if v.parent else v
+            group = self._groups.setdefault(v.fmi_type, [[], 0, {}])
+            if whole.vr not in group[2]:
+                group[2][whole.vr] = group[1]
+                group[0].append(whole.vr)
+                group[1] += whole.size
+            self._where.append((v.fmi_type, group[2][whole.vr] + (v.element or 0)))
+        self._buffers = {}
+        for fmi_type, (vrs, n, _) in self._groups.items():
+            if fmi_type in ("Real", "Float64") and n == len(vrs):
+                buffers = (c_uint * len(vrs))(*vrs), (c_double * n)()
+                self._buffers[fmi_type] = buffers
+
+    def read(self):
+        """The values, in the order of the names."""
+        values = {}
+        for fmi_type, (vrs, n, _) in self._groups.items():
+            if fmi_type in self._buffers:
+                vr_array, buffer = self._buffers[fmi_type]
+                self.instance.get_reals(vr_array, buffer)
+                values[fmi_type] = list(buffer)
+            else:
+                values[fmi_type] = self.instance.get_values(fmi_type, vrs, n)
+        return [values[t][i] for t, i in self._where]
+
+
+class Writer:
+    """Sets a fixed list of input variables of one instance (any type, array elements) with one call per FMI
+    type. An array is set whole: its elements not in the list keep their last values (the start values first)."""
+
+    def __init__(self, instance, names, start):
+        from .types import from_text
+        self.instance, self.names = instance, list(names)
+        variables = instance.component.variables
+        self._groups = {}     # FMI type -> [value references, values]
+        self._where = []
+        for name in self.names:
+            v = variables[name]
+            whole = variables[v.parent] if v.parent else v
+            group = self._groups.setdefault(v.fmi_type, [[], [], {}])
+            if whole.vr not in group[2]:
+                group[2][whole.vr] = len(group[1])
+                group[0].append(whole.vr)
+                initial = start.get(whole.name)
+                if initial is None:
+                    text = str(whole.start) if whole.start is not None else ""
+                    parts = text.split() if whole.shape else [text]
+                    initial = []
+                    for part in (parts or [""]) * (whole.size if len(parts) < 2 else 1):
+                        try:
+                            initial.append(from_text(part, whole.fmi_type, whole.items) if part else None)
+                        except ValueError:
+                            initial.append(None)
+                    initial = [_zero(whole.fmi_type) if x is None else x for x in initial][:whole.size]
+                elif not whole.shape:
+                    initial = [initial]
+                group[1].extend(initial)
+            self._where.append((v.fmi_type, group[2][whole.vr] + (v.element or 0)))
+
+    def current(self, name):
+        t, i = self._where[self.names.index(name)]
+        return self._groups[t][1][i]
+
+    def write(self, values):
+        for (t, i), value in zip(self._where, values):
+            self._groups[t][1][i] = value
+        for fmi_type, (vrs, current, _) in self._groups.items():
+            self.instance.set_values(fmi_type, vrs, current)
+
+
+def _zero(fmi_type):
+    from .types import family
+    return {"Real": 0.0, "Integer": 0, "Enumeration": 1, "Boolean": False, "String": "", "Binary": b""}.get(
+        family(fmi_type), 0)
 
 
 def open_instance(component, start_time, stop_time):

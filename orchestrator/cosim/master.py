@@ -22,13 +22,16 @@ from fmpy.fmi1 import FMICallException
 
 from . import checkpoint
 from ..errors import RunError, UserError
-from .fmi import FmuFailure, open_instance
+from .fmi import FmuFailure, Reader, Writer, open_instance
 from .results import CsvRecorder, SummaryBuilder
+from .types import from_json, to_json
 
 #: An event closer than this fraction of the step to either end of a (sub-)step is not split off.
 SPLIT_MARGIN = 1e-6
 #: Nested splits of one step at most (each split halves no interval in particular: a bound, not a goal).
 SPLIT_DEPTH = 6
+#: What a step loop returns when an FMU asked to stop (fmi2Discard, terminateSimulation): not a failure.
+STOPPED = "stopped"
 
 
 def execution_order(system):
@@ -50,8 +53,9 @@ class _Plan:
     instance: object    # fmi.Instance or fmi.Instance3
     in_vrs: object
     in_values: object
-    in_terms: list      # (slot, weight of current value, weight of previous value), one per connected input
-    end_terms: list     # (slot, source not yet stepped in this step): how to form the end-of-step input
+    in_terms: list      # (slot, weight of current value, weight of previous value, offset), one per connected
+                        # input: the weights carry the connection's factor, the offset its offset
+    end_terms: list     # (slot, source not yet stepped in this step, factor, offset): the end-of-step input
     out_vrs: object
     out_values: object
     out_slots: list
@@ -62,10 +66,19 @@ class _Plan:
     late: bool          # a feedthrough input comes from a component stepped after this one (Gauss-Seidel)
     event_index: int = -1   # position in out_values of the FMU's event-time output (-1: none)
     raw: tuple = None       # (set_real, do_step, get_real, component): the bare FMI calls (Instance.raw_functions)
+    typed_in: object = None     # fmi.Writer of the inputs off the fast path (other types, array elements), or None
+    typed_terms: list = None    # per such input: (source slot or None, held key or None, FMI type, factor, offset)
+    typed_out: object = None    # fmi.Reader of the outputs off the fast path that others read, or None
+    typed_keys: list = None     # their keys in Master.held
 
     @property
     def feedthrough(self):
         return bool(self.ft_slots) or self.ft_recorded
+
+
+def comp_var(system, signal):
+    """The Variable of a (component, variable) signal."""
+    return system.components[signal[0]].variables[signal[1]]
 
 
 def _weights(approximation, source_first):
@@ -102,7 +115,10 @@ class Master:
         self._h_last = None    # length of the last step when it was split (the next step's weights differ)
         self.order = execution_order(system)
         self.instances = {}
-        self.warnings = []
+        self.warnings = list(system.warnings)
+        self.held = {}              # the values off the fast path (other types, array elements): (comp, var) -> value
+        self._stop_request = None   # (plan index, time) of an FMU that asked to stop (FMI 3.0 terminateSimulation)
+        self.stopped_by = None      # who stopped the run early, when and why
 
     # -- set-up ------------------------------------------------------------------------
     def _slots(self):
@@ -115,9 +131,14 @@ class Master:
         wanted += [(name, s.components[name].event_output) for name in self.event_components]
         slots = {}
         for sig in wanted:
-            if sig not in slots and s.components[sig[0]].variables[sig[1]].type == "Real":
+            if sig not in slots and s.components[sig[0]].variables[sig[1]].fast:
                 slots[sig] = len(slots)
         return slots
+
+    def _is_fast(self, connection):
+        comps = self.system.components
+        return (comps[connection.source[0]].variables[connection.source[1]].fast
+                and comps[connection.target[0]].variables[connection.target[1]].fast)
 
     def _plan(self, slots):
         s = self.system
@@ -127,25 +148,36 @@ class Master:
         for name in self.order:
             inst = self.instances[name]
             comp = s.components[name]
-            conns = [c for c in s.connections if c.target[0] == name]
-            connected = [c.target[1] for c in conns]
+            every = [c for c in s.connections if c.target[0] == name]
+            conns = [c for c in every if self._is_fast(c)]
+            connected = [c.target[1] for c in every]
             terms, end_terms = [], []
             for c in conns:
                 stepped_before = gauss_seidel and position[c.source[0]] < position[name]
-                terms.append((slots[c.source], *_weights(s.input_approximation, stepped_before)))
-                end_terms.append((slots[c.source], gauss_seidel and not stepped_before))
-            in_vrs, in_values = inst.real_buffers(connected)
+                a, b = _weights(s.input_approximation, stepped_before)
+                terms.append((slots[c.source], c.factor * a, c.factor * b, c.offset))
+                end_terms.append((slots[c.source], gauss_seidel and not stepped_before, c.factor, c.offset))
+            typed = [c for c in every if not self._is_fast(c)]
+            typed_in = Writer(inst, [c.target[1] for c in typed], comp.start) if typed else None
+            typed_terms = [(slots.get(c.source) if comp_var(s, c.source).fast else None,
+                            None if comp_var(s, c.source).fast else c.source, comp_var(s, c.target).fmi_type,
+                            c.factor, c.offset) for c in typed]
+            typed_keys = sorted({c.source for c in s.connections if c.source[0] == name and not self._is_fast(c)
+                                 and not comp_var(s, c.source).fast})
+            typed_out = Reader(inst, [v for _, v in typed_keys]) if typed_keys else None
+            in_vrs, in_values = inst.real_buffers([c.target[1] for c in conns])
             outs = [sig for sig in slots if sig[0] == name]
             out_vrs, out_values = inst.real_buffers([sig[1] for sig in outs])
             ft = [sig for sig in outs if comp.feedthrough(sig[1], connected)]
             ft_vrs, ft_values = inst.real_buffers([sig[1] for sig in ft])
             recorded = [v for c, v in s.record_signals if c == name]
             ft_recorded = any(comp.feedthrough(v, connected) for v in recorded)
-            late = any(extrapolated for _, extrapolated in end_terms)
+            late = any(t[1] for t in end_terms)
             event = (name, comp.event_output) if name in self.event_components else None
             plans[name] = _Plan(inst, in_vrs, in_values, terms, end_terms, out_vrs, out_values,
                                 [slots[o] for o in outs], ft_vrs, ft_values, [slots[o] for o in ft], ft_recorded,
-                                late, outs.index(event) if event else -1, (*inst.raw_functions(), inst.fmu.component))
+                                late, outs.index(event) if event else -1, (*inst.raw_functions(), inst.fmu.component),
+                                typed_in, typed_terms, typed_out, typed_keys)
         return plans
 
     def _setup_events(self):
@@ -204,8 +236,12 @@ class Master:
         for name in self.order:
             plan = plans[name]
             self._set_inputs(plan, cur, cur)
+            if plan.typed_in is not None:
+                self._typed_set(plan, cur)
             plan.instance.exit_initialization()
             self._read_outputs(plan, cur)
+            if plan.typed_out is not None:
+                self._typed_get(plan)
             for w in plan.instance.warnings():
                 self.warnings.append("%s: %s" % (name, w))
                 self.log("warning: %s: %s" % (name, w))
@@ -215,10 +251,40 @@ class Master:
     @staticmethod
     def _set_inputs(plan, cur, prev):
         values = plan.in_values
-        for k, (slot, a, b) in enumerate(plan.in_terms):
-            values[k] = a * cur[slot] + b * prev[slot]
+        for k, (slot, a, b, c) in enumerate(plan.in_terms):
+            values[k] = a * cur[slot] + b * prev[slot] + c
         if plan.in_terms:
             plan.instance.set_reals(plan.in_vrs, values)
+
+    def _typed_set(self, plan, cur):
+        """Set the inputs off the fast path, each from its source's latest value (held over the step)."""
+        from .types import convert
+        if plan.typed_in is None:
+            return
+        values = []
+        for (slot, key, target, factor, offset), name in zip(plan.typed_terms, plan.typed_in.names):
+            if slot is not None:
+                value = cur[slot]
+            elif key in self.held:
+                value = self.held[key]
+            else:   # the source has not been read yet (initialization, a source later in the order): keep it
+                value = plan.typed_in.current(name)
+            try:
+                value = convert(value, target)
+            except (ValueError, TypeError) as exc:
+                raise FmuFailure(plan.instance.name, "%sSet%s" % (plan.instance.PREFIX, target), 3,
+                                 ["input %s cannot take %r: %s" % (name, value, exc)]) from None
+            if factor != 1.0 or offset != 0.0:
+                value = factor * value + offset
+            values.append(value)
+        plan.typed_in.write(values)
+
+    def _typed_get(self, plan):
+        """Read the outputs off the fast path that others take, into self.held."""
+        if plan.typed_out is None:
+            return
+        for key, value in zip(plan.typed_keys, plan.typed_out.read()):
+            self.held[key] = value
 
     @staticmethod
     def _read_outputs(plan, cur):
@@ -238,8 +304,9 @@ class Master:
         if not (plan.ft_slots or (recording and plan.ft_recorded)):
             return
         values = plan.in_values
-        for k, (slot, extrapolated) in enumerate(plan.end_terms):
-            values[k] = cur[slot] + ratio * (cur[slot] - prev[slot]) if extrapolated and not exact else cur[slot]
+        for k, (slot, extrapolated, f, c) in enumerate(plan.end_terms):
+            values[k] = f * (cur[slot] + ratio * (cur[slot] - prev[slot]) if extrapolated and not exact
+                             else cur[slot]) + c
         set_real, _, get_real, comp = plan.raw
         inst = plan.instance
         status = set_real(comp, plan.in_vrs, len(values), values)
@@ -282,6 +349,8 @@ class Master:
             self._wall_before = wall_before
             loop = self._loop_iterative if self.coupling == "iterative" else self._loop
             failure = loop(plans, cur, prev, recorder, summary, wall0, first_step, next_record)
+            if failure == STOPPED:
+                failure = None
         finally:
             t_end = recorder.last_time
             wall = time.perf_counter() - wall0 + wall_before
@@ -300,6 +369,8 @@ class Master:
                 "mean_per_step": round(it["total"] / it["steps"], 3) if it["steps"] else None,
                 "max_per_step": it["max"], "steps_not_converged": it["not_converged"]}
         result["warnings"] = self.warnings
+        if self.stopped_by is not None:
+            result["stopped_by"] = self.stopped_by
         if self.resume is not None:
             result["resumed_at_s"] = self.resume[0]["time"]
         if failure is None:
@@ -315,7 +386,8 @@ class Master:
         set_real, do_step, get_real, comp = plan.raw
         return (set_real, do_step, get_real, comp, plan.in_vrs, len(plan.in_vrs),
                 plan.in_values, plan.in_terms, plan.out_vrs, len(plan.out_vrs), plan.out_values, plan.out_slots,
-                plan if plan.feedthrough else None, plan.event_index)
+                plan if plan.feedthrough else None, plan.event_index,
+                plan if plan.typed_in is not None or plan.typed_out is not None else None)
 
     def _checkpoint(self, step, next_record, cur, prev, recorder, summary, wall):
         s = self.system
@@ -325,7 +397,8 @@ class Master:
                 "csv_offset": recorder.position(), "csv_last_time": recorder.last_time, "wall_time_s": wall,
                 "fmu_digests": {n: checkpoint.fmu_digest(c.fmu) for n, c in s.components.items()},
                 "warnings": self.warnings, "iterations": self.iterations, "h_last": self._h_last,
-                "split_steps": self.split_steps}
+                "split_steps": self.split_steps,
+                "held": [[c, v, to_json(value)] for (c, v), value in self.held.items()]}
         checkpoint.write(self.out_dir, data, states)
 
     def _restore(self, cur, prev, recorder, summary):
@@ -343,6 +416,7 @@ class Master:
         self.warnings = list(data["warnings"])
         self.iterations = dict(data["iterations"])
         self._h_last, self.split_steps = data["h_last"], data["split_steps"]
+        self.held = {(c, v): from_json(value) for c, v, value in data.get("held", [])}
         recorder.open(self.instances, resume_at=(data["csv_offset"], data["csv_last_time"]))
         return data["step"], data["next_record"], data["wall_time_s"]
 
@@ -392,6 +466,7 @@ class Master:
         h, t0, n = s.step_size, s.start_time, s.steps
         ordered = [plans[name] for name in self.order]
         fast = [self._fast(plan) for plan in ordered]
+        flags = [plan.instance.terminate_flag for plan in ordered]
         feedthrough = self._feedthrough_order(plans)
         late = [plan for plan in feedthrough if plan.late]
         rollback = [plans[name].instance for name in self.rollback]
@@ -421,16 +496,22 @@ class Master:
                 # Jacobi: the outputs are read only once every FMU has stepped, so all step
                 # with the values at the start of the step.
                 for k, (set_real, do_step, get_real, comp, in_vrs, n_in, in_values, terms,
-                        out_vrs, n_out, out_values, out_slots, ft, ev) in enumerate(fast):
+                        out_vrs, n_out, out_values, out_slots, ft, ev, typed) in enumerate(fast):
                     if n_in:
-                        for i, (slot, a, b) in enumerate(terms):
-                            in_values[i] = a * cur[slot] + b * prev[slot]
+                        for i, (slot, a, b, c) in enumerate(terms):
+                            in_values[i] = a * cur[slot] + b * prev[slot] + c
                         status = set_real(comp, in_vrs, n_in, in_values)
                         if status > 1:
                             raise FMICallException(0, status)
+                    if typed is not None:
+                        self._typed_set(typed, cur)
                     status = do_step(comp, t, h, 1)
                     if status > 1:
-                        raise FMICallException(1, status)
+                        if not (status == 2 and ordered[k].instance.completed_to(t_next)):
+                            raise FMICallException(1, status)
+                        self._stop_request = (k, t_next)   # discarded, yet it reached the end of the step
+                    if flags[k] is not None and flags[k].value:
+                        self._stop_request = (k, t_next)
                     if gauss_seidel:
                         if n_out:
                             status = get_real(comp, out_vrs, n_out, out_values)
@@ -439,6 +520,8 @@ class Master:
                             for i, slot in enumerate(out_slots):
                                 prev[slot] = cur[slot]
                                 cur[slot] = out_values[i]
+                        if typed is not None:
+                            self._typed_get(typed)
                         if ev >= 0 and t + margin < out_values[ev] < t_next - margin:
                             event_at = out_values[ev]
                             break
@@ -465,26 +548,55 @@ class Master:
                         update(plan, cur, prev, recording, exact=True)
                 else:
                     prev[:] = cur
-                    for k, (_, _, get_real, comp, _, _, _, _, out_vrs, n_out, out_values, out_slots, _, _) in enumerate(fast):
+                    for k, (_, _, get_real, comp, _, _, _, _, out_vrs, n_out, out_values, out_slots, _, _,
+                            typed) in enumerate(fast):
                         if n_out:
                             status = get_real(comp, out_vrs, n_out, out_values)
                             if status > 1:
                                 raise FMICallException(2, status)
                             for i, slot in enumerate(out_slots):
                                 cur[slot] = out_values[i]
+                        if typed is not None:
+                            self._typed_get(typed)
                     for plan in feedthrough:
                         update(plan, cur, prev, recording, exact=True)
                 if rollback:
                     for inst, blob in zip(rollback, saved):
                         inst.free_state(blob)
             except FMICallException as exc:
+                if exc.function == 1 and exc.status == 2:
+                    return self._discarded(ordered[k].instance, t, recorder)
                 return self._failed(ordered[k], t, exc)
             except FmuFailure as exc:
+                if exc.status == 2:
+                    return self._discarded(self.instances[exc.instance], t, recorder)
                 return "component '%s' failed at t = %.6g s: %s" % (exc.instance, t, exc)
             stop = self._after_step(step, t_next, cur, prev, recorder, summary, wall0, state)
             if stop:
                 return stop
+            if self._stop_request is not None:
+                return self._terminated(ordered[self._stop_request[0]].instance, t_next, recorder)
         return None
+
+    # -- an FMU that asks to stop -----------------------------------------------------------
+    def _discarded(self, instance, t, recorder):
+        """fmi2Discard from doStep: the step from t did not complete; the run ends cleanly at t."""
+        self.stopped_by = {"component": instance.name, "at_s": t,
+                           "reason": "%s returned %sDiscard for the step from t = %.6g s" % (
+                               instance.RAW_NAMES[1], instance.PREFIX, t)}
+        if recorder.last_time < t - 1e-12 * max(1.0, abs(t)):
+            recorder.record(t)
+        return STOPPED
+
+    def _terminated(self, instance, t, recorder):
+        """FMI 3.0 terminateSimulation from doStep: the step completed; the run ends cleanly at its end."""
+        self.stopped_by = {"component": instance.name, "at_s": t,
+                           "reason": ("fmi3DoStep set terminateSimulation in the step to t = %.6g s" % t
+                                      if instance.PREFIX == "fmi3" else "fmi2DoStep returned fmi2Discard after "
+                                      "completing the step to t = %.6g s (its last successful time)" % t)}
+        if recorder.last_time < t - 1e-12 * max(1.0, abs(t)):
+            recorder.record(t)
+        return STOPPED
 
     # -- steps split at events ------------------------------------------------------------
     def _advance(self, plans, t_a, t_b, cur, prev, h_last, recording, depth):
@@ -531,16 +643,20 @@ class Master:
         for plan in ordered:
             inst = plan.instance
             values = plan.in_values
-            for i, ((slot, _, _), (_, extrapolated)) in enumerate(zip(plan.in_terms, plan.end_terms)):
+            for i, (slot, extrapolated, f, c) in enumerate(plan.end_terms):
                 if zoh:
-                    values[i] = cur[slot]
+                    values[i] = f * cur[slot] + c
                 elif gauss_seidel and not extrapolated:   # the source has stepped: mean of both ends
-                    values[i] = 0.5 * (cur[slot] + prev[slot])
+                    values[i] = f * 0.5 * (cur[slot] + prev[slot]) + c
                 else:
-                    values[i] = cur[slot] + 0.5 * ratio * (cur[slot] - prev[slot])
+                    values[i] = f * (cur[slot] + 0.5 * ratio * (cur[slot] - prev[slot])) + c
             if plan.in_terms:
                 inst.set_reals(plan.in_vrs, values)
+            if plan.typed_in is not None:
+                self._typed_set(plan, cur)
             inst.do_step(t, h)
+            if inst.terminate_flag is not None and inst.terminate_flag.value:
+                self._stop_request = (self.order.index(inst.name), t + h)
             if gauss_seidel or plan.event_index >= 0:
                 if plan.out_slots:
                     inst.get_reals(plan.out_vrs, plan.out_values)
@@ -550,6 +666,8 @@ class Master:
                 for i, slot in enumerate(plan.out_slots):
                     prev[slot] = cur[slot]
                     cur[slot] = plan.out_values[i]
+                if plan.typed_out is not None:
+                    self._typed_get(plan)
                 if plan.feedthrough:
                     self._update_feedthrough(plan, cur, prev, recording, exact=False, ratio=ratio)
         feedthrough = self._feedthrough_order(plans)
@@ -564,6 +682,8 @@ class Master:
                 plan.instance.get_reals(plan.out_vrs, plan.out_values)
                 for i, slot in enumerate(plan.out_slots):
                     cur[slot] = plan.out_values[i]
+            if plan.typed_out is not None:
+                self._typed_get(plan)
         for plan in feedthrough:
             self._update_feedthrough(plan, cur, prev, recording, exact=True)
         return None
@@ -581,7 +701,7 @@ class Master:
         ordered = [plans[name] for name in self.order]
         gauss_seidel = s.algorithm == "gauss-seidel"
         zoh = s.input_approximation == "zoh"
-        connected = sorted({slot for plan in ordered for slot, _, _ in plan.in_terms})
+        connected = sorted({term[0] for plan in ordered for term in plan.in_terms})
         feedthrough = self._feedthrough_order(plans)
         scale = [abs(x) for x in cur]   # the largest magnitude of each coupled value so far
         state = self._loop_state(summary, first_step, next_record)
@@ -602,7 +722,11 @@ class Master:
                     new = list(start) if end is None else list(end)
                     for k, plan in enumerate(ordered):
                         self._set_iterate_inputs(plan, start, before, new, end, zoh, gauss_seidel)
+                        if plan.typed_in is not None:
+                            self._typed_set(plan, new)
                         plan.instance.do_step(t, h)
+                        if plan.typed_out is not None:
+                            self._typed_get(plan)
                         if plan.out_slots:
                             plan.instance.get_reals(plan.out_vrs, plan.out_values)
                             for i, slot in enumerate(plan.out_slots):
@@ -625,6 +749,8 @@ class Master:
                         self.warnings.append(msg)
                         self.log("warning: " + msg)
             except FmuFailure as exc:
+                if exc.status == 2:
+                    return self._discarded(self.instances[exc.instance], t, recorder)
                 return "component '%s' failed at t = %.6g s: %s" % (exc.instance, t, exc)
             finally:
                 for plan in ordered:
@@ -639,19 +765,24 @@ class Master:
             stop = self._after_step(step, t0 + (step + 1) * h, cur, prev, recorder, summary, wall0, state)
             if stop:
                 return stop
+            asking = [p.instance for p in ordered if p.instance.terminate_flag is not None
+                      and p.instance.terminate_flag.value]
+            if asking:
+                return self._terminated(asking[0], t0 + (step + 1) * h, recorder)
         return None
 
     @staticmethod
     def _set_iterate_inputs(plan, start, before, new, end, zoh, gauss_seidel):
         """Inputs of one FMU in one coupling iteration (see _loop_iterative)."""
         values = plan.in_values
-        for k, ((slot, a, b), (_, extrapolated)) in enumerate(zip(plan.in_terms, plan.end_terms)):
+        for k, ((slot, a, b, c), (_, extrapolated, f, _)) in enumerate(zip(plan.in_terms, plan.end_terms)):
             if end is None:                      # iteration 0: the explicit step
                 known = gauss_seidel and not extrapolated
-                values[k] = a * (new[slot] if known else start[slot]) + b * (start[slot] if known else before[slot])
+                values[k] = (a * (new[slot] if known else start[slot]) + b * (start[slot] if known else before[slot])
+                             + c)
             else:
                 latest = new[slot] if gauss_seidel and not extrapolated else end[slot]
-                values[k] = latest if zoh else 0.5 * (start[slot] + latest)
+                values[k] = f * (latest if zoh else 0.5 * (start[slot] + latest)) + c
         if plan.in_terms:
             plan.instance.set_reals(plan.in_vrs, values)
 
@@ -670,17 +801,10 @@ class Master:
             if not inst.alive:   # after fmi2Fatal nothing may be asked of it
                 continue
             comp = self.system.components[name]
-            reals = [v.name for v in comp.outputs() if v.type == "Real" and v.unit == "J"]
-            ints = [v.name for v in comp.outputs() if v.type == "Integer"]
+            names = [v.name for v in comp.outputs() if (v.fast and v.unit == "J") or v.type == "Integer"]
             try:
-                if reals:
-                    vrs, vals = inst.real_buffers(reals)
-                    inst.get_reals(vrs, vals)
-                    finals.update({(name, r): vals[i] for i, r in enumerate(reals)})
-                if ints:
-                    vrs, vals = inst.integer_buffers(ints)
-                    inst.get_integers(vrs, vals)
-                    finals.update({(name, r): vals[i] for i, r in enumerate(ints)})
+                if names:
+                    finals.update({(name, n): value for n, value in zip(names, Reader(inst, names).read())})
             except FmuFailure:
                 continue
         return finals

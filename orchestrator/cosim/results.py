@@ -2,6 +2,8 @@
 import csv
 import math
 
+from .types import to_json
+
 
 def header_name(component, variable):
     """CSV column name with unit, e.g. 'buoy.z [m]'."""
@@ -36,6 +38,7 @@ class CsvRecorder:
         return self._file.tell()
 
     def _prepare(self, instances):
+        from .fmi import Reader
         s = self.system
         columns = ["time [s]"]
         by_comp = {}
@@ -43,29 +46,20 @@ class CsvRecorder:
             by_comp.setdefault(comp, []).append(var)
         for comp, names in by_comp.items():
             variables = s.components[comp].variables
-            reals = [n for n in names if variables[n].type == "Real"]
-            ints = [n for n in names if variables[n].type in ("Integer", "Boolean")]
-            inst = instances[comp]
-            if reals:
-                vrs, vals = inst.real_buffers(reals)
-                self._reads.append((inst.get_reals, vrs, vals, ["%s.%s" % (comp, n) for n in reals]))
-                columns += [header_name(comp, variables[n]) for n in reals]
-            if ints:
-                vrs, vals = inst.integer_buffers(ints)
-                self._reads.append((inst.get_integers, vrs, vals, ["%s.%s" % (comp, n) for n in ints]))
-                columns += [header_name(comp, variables[n]) for n in ints]
+            self._reads.append((Reader(instances[comp], names), ["%s.%s" % (comp, n) for n in names]))
+            columns += [header_name(comp, variables[n]) for n in names]
         self._columns = columns
 
     def record(self, t):
         """Write the row at time t; returns (signal, value) of a non-finite value, else None."""
+        from .types import csv_text
         row = [repr(t)]
         bad = None
-        for get, vrs, vals, names in self._reads:
-            get(vrs, vals)
-            for k, v in enumerate(vals):
+        for reader, names in self._reads:
+            for k, v in enumerate(reader.read()):
                 if bad is None and isinstance(v, float) and not math.isfinite(v):
                     bad = (names[k], v)
-                row.append(repr(v))
+                row.append(csv_text(v))
         self._file.write(",".join(row) + "\n")
         self.last_time = t
         return bad
@@ -148,7 +142,8 @@ class SummaryBuilder:
             "macro_steps": steps_done,
             "wall_time_s": round(wall, 4),
             "steps_per_second": round(steps_done / wall, 1) if wall > 0 else None,
-            "start_values": {c.name: c.start for c in s.components.values() if c.start},
+            "start_values": {c.name: {k: to_json(v) for k, v in c.start.items()} for c in s.components.values()
+                             if c.start},
         }
         rep = s.report
         if self.window is not None and self._t_end is not None and self._t_end > self._t_start:

@@ -26,6 +26,7 @@ EXPERIMENT = {
 }
 EXPERIMENT_KEYS = set(EXPERIMENT)
 RECORD_KEYS = {"interval", "signals"}
+CONNECTION_KEYS = {"from", "to", "unit_check", "factor", "offset"}
 REPORT_KEYS = {"power", "energy", "window", "displacement", "contacts"}
 
 
@@ -33,7 +34,7 @@ REPORT_KEYS = {"power", "energy", "window", "displacement", "contacts"}
 class Variable:
     name: str
     vr: int
-    type: str          # 'Real', 'Integer', 'Boolean', 'String'
+    type: str          # the family: 'Real', 'Integer', 'Boolean', 'String', 'Enumeration', 'Binary', 'Clock'
     causality: str
     variability: str
     unit: str
@@ -41,6 +42,25 @@ class Variable:
     start: object
     depends_on: tuple = None   # outputs: the inputs it depends on directly; None: every input (undeclared)
     declared_type: str = None  # the name of its type definition, if any ('File': a file path)
+    fmi_type: str = None       # the FMI type itself: Real, Float64, Float32, Int8 ... UInt64, Boolean, ...
+    shape: tuple = ()          # an FMI 3.0 array's dimensions; () for a scalar
+    items: dict = None         # an Enumeration's items, name -> value
+    element: int = None        # an element of an array (0-based, row-major): 'y[2]' is element 1 of 'y'
+    parent: str = None         # the array an element belongs to
+    unit_declared: bool = True  # False where the FMU declares no unit (then unit is '1')
+
+    @property
+    def size(self):
+        """The number of values: 1 for a scalar, the product of the dimensions for an array."""
+        n = 1
+        for d in self.shape:
+            n *= d
+        return n
+
+    @property
+    def fast(self):
+        """Whether the master moves it on its fast path: a scalar FMI 2.0 Real or FMI 3.0 Float64."""
+        return self.fmi_type in ("Real", "Float64") and not self.shape and self.element is None
 
 
 @dataclass
@@ -58,12 +78,15 @@ class Component:
         return bool(cs and cs.canGetAndSetFMUstate)
 
     def outputs(self):
-        return [v for v in self.variables.values() if v.causality == "output"]
+        """The outputs one value each: scalars and the elements of arrays (not the arrays themselves)."""
+        return [v for v in self.variables.values() if v.causality == "output" and not v.shape]
 
     def feedthrough(self, output, inputs):
-        """Whether `output` depends directly on any of `inputs` (names), as the model structure declares."""
+        """Whether `output` depends directly on any of `inputs` (names; an element stands for its array), as the
+        model structure declares."""
         deps = self.variables[output].depends_on
-        return bool(inputs) and (deps is None or any(name in deps for name in inputs))
+        names = {self.variables[n].parent or n for n in inputs}
+        return bool(inputs) and (deps is None or any(name in deps for name in names))
 
 
 @dataclass
@@ -71,6 +94,8 @@ class Connection:
     source: tuple       # (component, variable)
     target: tuple
     line: int = 0
+    factor: float = 1.0     # target = factor * source + offset (a Real target; SSP's linear transformation)
+    offset: float = 0.0
 
 
 @dataclass
@@ -92,6 +117,7 @@ class System:
     coupling_tolerance: float = 1e-9         # relative, for 'iterative'
     max_iterations: int = 30                 # per step, for 'iterative'
     events: str = "split"                    # or 'ignore': steps split at the discontinuities FMUs report
+    warnings: list = field(default_factory=list)   # what validate and run tell before running (units, ...)
 
     def experiment(self):
         """The experiment's settings by key (as in the file's experiment section)."""
@@ -126,24 +152,53 @@ def _event_output(path):
     return (fmu_annotation(path, "Events") or {}).get("timeOutput") or None
 
 
-#: FMI 3.0 types under the FMI 2.0 names the master uses
-_TYPES = {"Float64": "Real", "Float32": "Real", "Int32": "Integer", "Int64": "Integer", "UInt64": "Integer",
-          "Int8": "Integer", "Int16": "Integer", "UInt8": "Integer", "UInt16": "Integer", "UInt32": "Integer"}
+def _shape(md_variable, starts):
+    """The dimensions of an FMI 3.0 array variable (each a number, or the start of a structural parameter)."""
+    shape = []
+    for d in md_variable.dimensions or ():
+        if d.start is not None:
+            shape.append(int(d.start))
+        else:
+            shape.append(int(float(starts.get(d.valueReference, 0) or 0)))
+    return tuple(shape)
+
+
+def _items(md_variable):
+    declared = md_variable.declaredType
+    if declared is None or not getattr(declared, "items", None):
+        return None
+    return {item.name: int(item.value) for item in declared.items}
 
 
 def read_fmu_variables(path):
-    """(model description, {name: Variable}) of an FMU, read from its modelDescription.xml."""
+    """(model description, {name: Variable}) of an FMU, read from its modelDescription.xml. An FMI 3.0 array
+    'y' of n values also gives its elements 'y[1]' ... 'y[n]' (1-based, row-major)."""
     from fmpy import read_model_description
+    from .types import family
     key = (str(path), Path(path).stat().st_mtime)
     if key not in _model_descriptions:
         md = read_model_description(str(path), validate=False)
-        variables = {v.name: Variable(v.name, v.valueReference, _TYPES.get(v.type, v.type), v.causality, v.variability,
-                                      v.unit or (v.declaredType.unit if v.declaredType else None) or "1",
-                                      v.description or "", v.start, None,
-                                      v.declaredType.name if v.declaredType else None) for v in md.modelVariables}
+        starts = {v.valueReference: v.start for v in md.modelVariables if v.causality == "structuralParameter"}
+        variables = {}
+        for v in md.modelVariables:
+            unit = v.unit or (v.declaredType.unit if v.declaredType is not None else None)
+            var = Variable(v.name, v.valueReference, family(v.type), v.causality, v.variability, unit or "1",
+                           v.description or "", v.start, None, v.declaredType.name if v.declaredType else None,
+                           v.type, _shape(v, starts), _items(v), unit_declared=bool(unit))
+            variables[v.name] = var
+            if var.shape:
+                for k in range(var.size):
+                    name = "%s[%d]" % (v.name, k + 1)
+                    variables[name] = Variable(name, var.vr, var.type, var.causality, var.variability, var.unit,
+                                               var.description, None, None, var.declared_type, var.fmi_type, (),
+                                               var.items, k, v.name, var.unit_declared)
         for unknown in md.outputs:
             if unknown.dependencies is not None and unknown.variable.name in variables:
-                variables[unknown.variable.name].depends_on = tuple(d.name for d in unknown.dependencies)
+                deps = tuple(d.name for d in unknown.dependencies)
+                variables[unknown.variable.name].depends_on = deps
+                for other in variables.values():
+                    if other.parent == unknown.variable.name:
+                        other.depends_on = deps
         event = _event_output(path)
         if event is not None and (event not in variables or variables[event].causality != "output"):
             event = None
@@ -214,6 +269,43 @@ def _signal(path, line, where, text, components, causalities=None):
     return comp, var
 
 
+def _check_connection(path, line, where, node, svar, dvar):
+    """(factor, offset, warning or None) of a connection: the types must connect (types.can_connect); a unitless
+    variable may drive or be driven by any unit, with a warning unless unit_check is false; two different
+    declared units need a factor and an offset (target = factor * source + offset, SSP's linear transformation)."""
+    from .types import can_connect, family
+    if not can_connect(svar.fmi_type, dvar.fmi_type):
+        raise UserError(path, line, where, "%s is %s, %s is %s: an output of that type cannot drive that input (a "
+                        "Real takes Real, Integer and Boolean; an Integer takes Integer and Enumeration; the others "
+                        "their own type)" % (node["from"], svar.fmi_type, node["to"], dvar.fmi_type))
+    if svar.type == dvar.type == "Enumeration" and svar.declared_type and dvar.declared_type and (
+            svar.declared_type != dvar.declared_type):
+        raise UserError(path, line, where, "%s is an enumeration %s, %s one of %s: connect enumerations of one type"
+                        % (node["from"], svar.declared_type, node["to"], dvar.declared_type))
+    unit_check = node.get("unit_check", True)
+    if not isinstance(unit_check, bool):
+        raise UserError(path, node.line_of("unit_check"), where + ".unit_check", "expected true or false")
+    transformed = "factor" in node or "offset" in node
+    factor = _number(path, node.line_of("factor"), where + ".factor", node.get("factor", 1.0))
+    offset = _number(path, node.line_of("offset"), where + ".offset", node.get("offset", 0.0))
+    if transformed and family(dvar.fmi_type) != "Real":
+        raise UserError(path, line, where, "factor and offset apply to a Real input; %s is %s"
+                        % (node["to"], dvar.fmi_type))
+    if not (math.isfinite(factor) and math.isfinite(offset)):
+        raise UserError(path, line, where, "factor and offset must be finite numbers")
+    warning = None
+    if svar.unit != dvar.unit and not transformed:
+        if svar.unit_declared and dvar.unit_declared:
+            raise UserError(path, line, where, "units differ: %s is in %s, %s is in %s; connect variables of one "
+                            "unit, or give factor and offset (%s = factor x %s + offset)"
+                            % (node["from"], svar.unit, node["to"], dvar.unit, node["to"], node["from"]))
+        if unit_check:
+            warning = ("%s: %s (%s) drives %s (%s): one declares no unit; taken as is (unit_check: false says "
+                       "you know)" % (where, node["from"], svar.unit if svar.unit_declared else "no unit", node["to"],
+                                      dvar.unit if dvar.unit_declared else "no unit"))
+    return factor, offset, warning
+
+
 def parse_override(text):
     """'comp.var=value' from --set -> ('comp.var', the value as text: check_start reads it by the variable's type)."""
     if "=" not in text or "." not in text.split("=", 1)[0]:
@@ -222,51 +314,41 @@ def parse_override(text):
     return name.strip(), value
 
 
-def _from_text(path, line, where, text, kind):
-    """A --set value (text) read as the variable's kind: a number or true/false."""
-    if kind == "Boolean":
-        words = {"true": True, "false": False, "1": True, "0": False}
-        if text.strip().lower() not in words:
-            raise UserError(path, line, where, "expected true or false, got %r" % text)
-        return words[text.strip().lower()]
-    try:
-        return float(text) if kind == "Real" else int(text) if text.strip().lstrip("+-").isdigit() else float(text)
-    except ValueError:
-        raise UserError(path, line, where, "value '%s' is not a number (%s expects one)" % (text, kind)) from None
-
-
 def check_start(path, line, where, comp, var, value, base=None, from_text=False):
-    """The start value `value` of comp.var, checked against the variable's type: a Real takes a finite number,
-    an Integer a whole one, a Boolean true or false, a String a text (a file path, where the FMU declares the
-    type File, resolved against base: the system file's folder, or the working directory for --set).
-    from_text: the value is text to read by the variable's type (--set, a CSV cell)."""
+    """The start value `value` of comp.var, checked against the variable's FMI type (types.check_value): a Real
+    takes a finite number, an Integer a whole one in its range, a Boolean true or false, an Enumeration a value
+    or an item name, a String a text (a file path, where the FMU declares the type File, resolved against base:
+    the system file's folder, or the working directory for --set), a Binary hexadecimal bytes, an array a list
+    of its size. from_text: the value is text to read by the variable's type (--set, a CSV cell)."""
+    from .types import check_value, from_text as read_text
     if var not in comp.variables:
         raise UserError(path, line, where, "unknown variable '%s' of component '%s' (%s)%s"
                         % (var, comp.name, comp.fmu.name, suggest(var, comp.variables)))
     v = comp.variables[var]
     if v.causality not in ("parameter", "input"):
-        raise UserError(path, line, where, "'%s' is an %s of %s; only parameters and inputs take start values"
-                        % (var, v.causality, comp.fmu.name))
-    if isinstance(value, str) and v.type != "String" and from_text:
-        value = _from_text(path, line, where, value, v.type)
-    if v.type == "String":
-        if not isinstance(value, str):
-            raise UserError(path, line, where, "%s is a String; give a text, got %r" % (var, value))
-        if v.declared_type == "File" and value:
-            return str((Path(base or ".") / value).resolve())
-        return value
-    if v.type == "Boolean":
-        if not isinstance(value, bool):
-            raise UserError(path, line, where, "%s is a Boolean; give true or false, got %r" % (var, value))
-        return value
-    number = _number(path, line, where, value)
-    if not math.isfinite(number):
-        raise UserError(path, line, where, "%r is not a finite number" % (value,))
-    if v.type == "Integer":
-        if number != int(number):
-            raise UserError(path, line, where, "%s is an Integer; give a whole number, got %r" % (var, value))
-        return int(number)
-    return number
+        raise UserError(path, line, where, "'%s' is %s %s of %s; only parameters and inputs take start values"
+                        % (var, "a" if v.causality.startswith(("p", "l", "c")) else "an", v.causality,
+                           comp.fmu.name))
+    if v.element is not None:
+        raise UserError(path, line, where, "'%s' is an element of the array %s: give the whole array, a list of %d "
+                        "values" % (var, v.parent, comp.variables[v.parent].size))
+    try:
+        if v.shape:
+            if from_text and isinstance(value, str):
+                value = value.replace(",", " ").replace("[", " ").replace("]", " ").split()
+            if not isinstance(value, list) or len(value) != v.size:
+                raise ValueError("%s is an array of %d values %s: give a list of %d" % (
+                    var, v.size, "x".join(map(str, v.shape)), v.size))
+            return [check_value(read_text(x, v.fmi_type, v.items) if isinstance(x, str) and v.type != "String"
+                                else x, v.fmi_type, v.items) for x in value]
+        if from_text and isinstance(value, str) and v.type not in ("String",):
+            value = read_text(value, v.fmi_type, v.items)
+        value = check_value(value, v.fmi_type, v.items)
+    except ValueError as exc:
+        raise UserError(path, line, where, "%s: %s" % (var, exc)) from None
+    if v.type == "String" and v.declared_type == "File" and value:
+        return str((Path(base or ".") / value).resolve())
+    return value
 
 
 def _experiment(path, exp, options):
@@ -352,7 +434,7 @@ def load_system(path, overrides=(), fmu_dir=None, **options):
             raise UserError("--set", 0, text, "unknown component '%s'%s" % (comp, suggest(comp, components)))
         components[comp].start[var] = check_start("--set", 0, text, components[comp], var, value, from_text=True)
 
-    connections, driven = [], {}
+    connections, driven, warnings = [], {}, []
     conn_node = doc.get("connections") or LineList()
     if not isinstance(conn_node, list):
         raise UserError(path, doc.line_of("connections"), "connections", "expected a list of {from: a.x, to: b.y}")
@@ -360,7 +442,7 @@ def load_system(path, overrides=(), fmu_dir=None, **options):
         where = "connections[%d]" % i
         line = conn_node.line_of(i)
         require_mapping(path, node, where)
-        check_keys(path, node, where, {"from", "to"}, required=("from", "to"))
+        check_keys(path, node, where, CONNECTION_KEYS, required=("from", "to"))
         src = _signal(path, node.line_of("from"), where + ".from", node["from"], components, ("output",))
         dst = _signal(path, node.line_of("to"), where + ".to", node["to"], components)
         dvar = components[dst[0]].variables[dst[1]]
@@ -368,19 +450,28 @@ def load_system(path, overrides=(), fmu_dir=None, **options):
             raise UserError(path, node.line_of("to"), where + ".to", "'%s' is an %s, not an input: an output can only "
                             "drive inputs" % (node["to"], dvar.causality))
         svar = components[src[0]].variables[src[1]]
-        if svar.type != "Real" or dvar.type != "Real":
-            raise UserError(path, line, where, "only Real variables can be connected (%s is %s, %s is %s)"
-                            % (node["from"], svar.type, node["to"], dvar.type))
-        if svar.unit != dvar.unit:
-            raise UserError(path, line, where, "units differ: %s is in %s, %s is in %s; connect variables of one unit"
-                            % (node["from"], svar.unit, node["to"], dvar.unit))
-        if dst in driven:
-            raise UserError(path, node.line_of("to"), where + ".to", "input '%s' is already driven by connections[%d] "
-                            "(line %d); an input takes one source" % (node["to"], driven[dst][0], driven[dst][1]))
         if src[0] == dst[0]:
             raise UserError(path, line, where, "a component cannot feed itself")
-        driven[dst] = (i, line)
-        connections.append(Connection(src, dst, line))
+        factor, offset, warning = _check_connection(path, line, where, node, svar, dvar)
+        if warning:
+            warnings.append(warning)
+        if svar.shape or dvar.shape:
+            if svar.size != dvar.size or not (svar.shape and dvar.shape):
+                raise UserError(path, line, where, "%s has %d values, %s has %d: connect arrays of one size, or "
+                                "element to element (%s[1], ...)" % (node["from"], svar.size, node["to"], dvar.size,
+                                                                       node["from"]))
+            pairs = [((src[0], "%s[%d]" % (src[1], k + 1)), (dst[0], "%s[%d]" % (dst[1], k + 1)))
+                     for k in range(svar.size)]
+        else:
+            pairs = [(src, dst)]
+        for a, b in pairs:
+            if b in driven or (dvar.shape and (b[0], dvar.name) in driven) or (
+                    dvar.element is not None and (b[0], dvar.parent) in driven):
+                raise UserError(path, node.line_of("to"), where + ".to", "input '%s' is already driven by "
+                                "connections[%d] (line %d); an input takes one source"
+                                % (node["to"], *driven.get(b, driven.get((b[0], dvar.parent or dvar.name), (0, 0)))))
+            driven[b] = (i, line)
+            connections.append(Connection(a, b, line, factor, offset))
 
     exp = doc.get("experiment") or LineDict()
     require_mapping(path, exp, "experiment", doc, "experiment")
@@ -406,10 +497,16 @@ def load_system(path, overrides=(), fmu_dir=None, **options):
         sig_node = rec["signals"]
         if not isinstance(sig_node, list):
             raise UserError(path, rec.line_of("signals"), "record.signals", "expected a list of component.variable")
-        signals = [_signal(path, sig_node.line_of(i), "record.signals[%d]" % i, s, components)
-                   for i, s in enumerate(sig_node)]
+        signals = []
+        for i, text in enumerate(sig_node):
+            comp, var = _signal(path, sig_node.line_of(i), "record.signals[%d]" % i, text, components)
+            v = components[comp].variables[var]
+            if v.type == "Clock":
+                raise UserError(path, sig_node.line_of(i), "record.signals[%d]" % i, "%s is a Clock: a clock has "
+                                "no value to record" % text)
+            signals += ([(comp, "%s[%d]" % (var, k + 1)) for k in range(v.size)] if v.shape else [(comp, var)])
     else:
-        signals = [(c.name, v.name) for c in components.values() for v in c.outputs()]
+        signals = [(c.name, v.name) for c in components.values() for v in c.outputs() if v.type != "Clock"]
 
     rep = doc.get("report") or LineDict()
     require_mapping(path, rep, "report", doc, "report")
@@ -418,6 +515,10 @@ def load_system(path, overrides=(), fmu_dir=None, **options):
     for key in ("power", "energy", "displacement", "contacts"):
         if key in rep:
             report[key] = _signal(path, rep.line_of(key), "report." + key, rep[key], components)
+            if key != "contacts" and not components[report[key][0]].variables[report[key][1]].fast:
+                raise UserError(path, rep.line_of(key), "report." + key, "%s is %s: the report reads a scalar Real "
+                                "(Float64) output" % (rep[key], components[report[key][0]].variables[
+                                    report[key][1]].fmi_type))
     if "window" in rep:
         w = rep["window"]
         if not isinstance(w, list) or len(w) != 2:
@@ -441,4 +542,4 @@ def load_system(path, overrides=(), fmu_dir=None, **options):
     return System(path, name, str(doc.get("description", "")), components, connections,
                   start_time, stop, step, experiment["algorithm"], experiment["input_approximation"], interval, signals,
                   report, experiment["coupling"], experiment["coupling_tolerance"], experiment["max_iterations"],
-                  experiment["events"])
+                  experiment["events"], warnings)
