@@ -183,3 +183,22 @@ def test_two_way_energy_books(fmus, tmp_path, system):
              + e["generator.E"] + e["generator.E_mag"])
     assert work > 1e4
     assert abs(work - books) / work < 1e-4
+
+
+def test_a_big_sea_at_the_travel_limit_does_not_hang_and_keeps_the_books(fmus, tmp_path):
+    """Regression: Hs = 4.5 m at the 2 m travel limit; a buoy released at rest at its stop that came back to it
+    within the same sub-step was located at s = 0 for ever (doStep never returned, at t = 110 s). It now stays
+    held to the end of the sub-step; every contact is still counted and the books close."""
+    s = load_system(REPO / "systems" / "hydro_irregular.yaml", ["wave.Hs=4.5", "wave.Tp=8.8564", "wave.seed=1"],
+                    stop_time=200.0)
+    for signal in [("buoy", "E_mech"), ("buoy", "W_F_exc"), ("buoy", "E_rad"), ("buoy", "E_stop"),
+                   ("generator", "E_coil"), ("generator", "E_mag")]:
+        if signal not in s.record_signals:
+            s.record_signals.append(signal)
+    summary = run_system(s, tmp_path, log=lambda m: None)
+    d, _ = read_csv(tmp_path / "results.csv")
+    e = summary["energy_totals_J"]
+    books = (d["buoy.E_mech"][-1] - d["buoy.E_mech"][0] + e["buoy.E_rad"] + e["buoy.E_stop"] + e["generator.E_coil"]
+             + e["generator.E"] + e["generator.E_mag"])
+    assert summary["stop_contacts"] >= 5 and np.max(np.abs(d["buoy.z"])) <= 2.0 + 1e-9
+    assert abs(e["buoy.W_F_exc"] - books) / e["buoy.W_F_exc"] < 1e-4

@@ -10,6 +10,8 @@ at contact the joint rate is zeroed, and the joint is held while the forces push
 import math
 
 _LOCATE_TOL = 1e-13  # fraction of a sub-step to which a stop contact is located
+#: contacts in one sub-step at most (each one shortens what is left of it): beyond, doStep fails, never loops
+MAX_CONTACTS_PER_SUBSTEP = 64
 _LOCATE_MAX_ITER = 80
 
 
@@ -213,9 +215,11 @@ class ChainDynamics:
                 break
         return s_hi
 
-    def _release_check(self, Q):
-        """Free each held joint whose unconstrained acceleration points back inside."""
+    def _release_check(self, Q, keep=()):
+        """Free each held joint (but those in keep) whose unconstrained acceleration points back inside."""
         for i in list(self.held):
+            if i in keep:
+                continue
             others = {j: s for j, s in self.held.items() if j != i}
             qdd = self.accelerations(self.q, self.qd, Q, others)
             if qdd[i] * self.held[i] < 0.0:
@@ -243,15 +247,26 @@ class ChainDynamics:
         first_impact = None
         for k in range(n_sub):
             remaining = h_sub
-            while remaining > 0.0:
+            pinned = set()   # joints that left their stop and came back within this sub-step: held to its end
+            for _ in range(MAX_CONTACTS_PER_SUBSTEP):
+                if remaining <= 0.0:
+                    break
                 if self.held:
-                    self._release_check(Q)
+                    self._release_check(Q, keep=pinned)
                 y = self.q + self.qd + self.work + [self.damping_loss] + self.x + ([self.radiated] if self.x else [])
                 y_new = self._rk4(y, Q, remaining, self.held)
                 hit = self._first_contact(y, y_new)
                 if hit is None:
                     self._unpack(y_new)
                     remaining = 0.0
+                    continue
+                joint, lim = hit
+                side = 1 if y[joint] > 0 else -1
+                if abs(y[joint]) >= lim - _LOCATE_TOL * max(1.0, lim) and side * y[self.n + joint] <= 0.0:
+                    # released at rest at the stop, and back at it within the sub-step: no new contact (no rate
+                    # to lose), it stays held to the end of the sub-step
+                    self.held[joint] = side
+                    pinned.add(joint)
                     continue
                 s = self._locate(y, Q, remaining, *hit)
                 self._unpack(self._rk4(y, Q, s * remaining, self.held))
@@ -261,6 +276,10 @@ class ChainDynamics:
                 remaining *= (1.0 - s)
                 if remaining < 1e-15:
                     break
+            else:
+                raise ValueError("more than %d stop contacts in one sub-step of %g s: the motion at the travel "
+                                 "limit does not settle (a smaller max_substep may help)"
+                                 % (MAX_CONTACTS_PER_SUBSTEP, h_sub))
         self.qdd = self.accelerations(self.q, self.qd, Q, self.held)
         return first_impact
 
