@@ -38,6 +38,8 @@ def _load(args):
 
 def cmd_validate(args):
     s = _load(args)
+    for warning in s.warnings:
+        print("warning: %s" % warning, file=sys.stderr)
     print("%s: OK: %d components, %d connections, %d steps of %g s (%s, %s inputs, %s coupling), %d signals "
           "recorded" % (args.system, len(s.components), len(s.connections), s.steps, s.step_size, s.algorithm,
                         s.input_approximation, s.coupling, len(s.record_signals)))

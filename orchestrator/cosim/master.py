@@ -116,6 +116,8 @@ class Master:
         self.order = execution_order(system)
         self.instances = {}
         self.warnings = list(system.warnings)
+        for warning in system.warnings:
+            log("warning: " + warning)
         self.held = {}              # the values off the fast path (other types, array elements): (comp, var) -> value
         self._stop_request = None   # (plan index, time) of an FMU that asked to stop (FMI 3.0 terminateSimulation)
         self.stopped_by = None      # who stopped the run early, when and why

@@ -152,6 +152,47 @@ def _event_output(path):
     return (fmu_annotation(path, "Events") or {}).get("timeOutput") or None
 
 
+def platform_folders(fmi_version):
+    """The binaries/ folder names this machine's FMUs use: FMI 2.0's and FMI 3.0's platform names."""
+    import platform
+    import sys
+    machine = platform.machine().lower()
+    bits64 = sys.maxsize > 2 ** 32
+    system = {"linux": "linux", "darwin": "darwin", "win32": "win"}.get(sys.platform, sys.platform)
+    if str(fmi_version).startswith("3"):
+        arch = {"amd64": "x86_64", "x86_64": "x86_64", "arm64": "aarch64", "aarch64": "aarch64"}.get(machine, machine)
+        return ["%s-%s" % (arch, {"win": "windows"}.get(system, system))]
+    return ["%s%s" % (system, "64" if bits64 else "32")]
+
+
+def check_runnable(fmu, md):
+    """Why this master cannot run the FMU here (one sentence naming what it has), or None."""
+    import zipfile
+    version = str(md.fmiVersion)
+    if not version.startswith(("2", "3")):
+        return "it is an FMI %s FMU; the master runs FMI 2.0 and 3.0" % version
+    if md.coSimulation is None:
+        kinds = [k for k, v in (("model exchange", md.modelExchange),
+                                ("scheduled execution", getattr(md, "scheduledExecution", None))) if v is not None]
+        if not (version.startswith("2") and md.modelExchange is not None):
+            return "it offers %s only; the master runs co-simulation FMUs and FMI 2.0 model exchange" % (
+                " and ".join(kinds) or "no interface")
+    identifier = (md.coSimulation or md.modelExchange).modelIdentifier
+    with zipfile.ZipFile(fmu) as z:
+        names = z.namelist()
+    platforms = sorted({n.split("/")[1] for n in names if n.startswith("binaries/") and n.count("/") >= 2
+                        and n.split("/")[1] and not n.endswith("/")})
+    wanted = platform_folders(version)
+    suffix = {"linux": ".so", "darwin": ".dylib", "win": ".dll", "windows": ".dll"}
+    for folder in wanted:
+        ext = next((e for k, e in suffix.items() if folder.endswith(k) or folder.startswith(k)), ".so")
+        if "binaries/%s/%s%s" % (folder, identifier, ext) in names:
+            return None
+    if not platforms:
+        return "it has no binaries at all (a source-code FMU: compile it for %s first)" % wanted[0]
+    return "it has no binary for this platform, %s (it has: %s)" % (wanted[0], ", ".join(platforms))
+
+
 def _shape(md_variable, starts):
     """The dimensions of an FMI 3.0 array variable (each a number, or the start of a structural parameter)."""
     shape = []
@@ -405,7 +446,7 @@ def load_system(path, overrides=(), fmu_dir=None, **options):
     if not comps_node:
         raise UserError(path, doc.line_of("components"), "components", "no components")
     _check_component_names(path, comps_node)
-    components = {}
+    components, warnings = {}, []
     for name, node in comps_node.items():
         where = "components.%s" % name
         require_mapping(path, node, where, comps_node, name)
@@ -421,7 +462,14 @@ def load_system(path, overrides=(), fmu_dir=None, **options):
             md, variables = read_fmu_variables(fmu)
         except Exception as exc:  # a zip that is not an FMU
             raise UserError(path, node.line_of("fmu"), where + ".fmu", "cannot read FMU '%s': %s" % (fmu, exc)) from None
+        problem = check_runnable(fmu, md)
+        if problem:
+            raise UserError(path, node.line_of("fmu"), where + ".fmu", "cannot run %s: %s" % (fmu.name, problem))
         components[name] = Component(name, fmu, {}, md, variables, event_output(fmu))
+        if md.coSimulation is None:
+            from .model_exchange import RELATIVE_TOLERANCE
+            warnings.append("%s (%s) offers model exchange only: the master wraps it as co-simulation (CVODE, "
+                            "relative tolerance %g, events located)" % (name, fmu.name, RELATIVE_TOLERANCE))
         start = node.get("start") or LineDict()
         require_mapping(path, start, where + ".start", node, "start")
         for var, value in start.items():
@@ -434,7 +482,7 @@ def load_system(path, overrides=(), fmu_dir=None, **options):
             raise UserError("--set", 0, text, "unknown component '%s'%s" % (comp, suggest(comp, components)))
         components[comp].start[var] = check_start("--set", 0, text, components[comp], var, value, from_text=True)
 
-    connections, driven, warnings = [], {}, []
+    connections, driven = [], {}
     conn_node = doc.get("connections") or LineList()
     if not isinstance(conn_node, list):
         raise UserError(path, doc.line_of("connections"), "connections", "expected a list of {from: a.x, to: b.y}")
