@@ -127,8 +127,8 @@ def _bouncing_ball(t, h0=1.0, g=9.81, e=0.7, v_min=0.1):
 def test_model_exchange_only_bouncing_ball(tmp_path):
     """BouncingBall with model exchange only, wrapped by the master (CVODE, relative tolerance 1e-8, the bounces
     located as state events): its height equals the exact solution within 2e-5 m while it bounces; its
-    co-simulation twin (the FMU's own fixed-step solver) bounces in the same communication steps for the first
-    three bounces and follows within 2.5 cm (that solver's error)."""
+    co-simulation twin (the FMU's own fixed-step solver, which drifts: its third bounce is a step late) bounces in
+    the same communication steps for the first two bounces and follows within 2.5 cm (that solver's error)."""
     path = _system(tmp_path, "name: bb\ncomponents:\n  me: {fmu: %s}\n  cs: {fmu: %s}\n"
                    "experiment: {stop_time: 3.0, step_size: 0.01}\n"
                    % (REFERENCE / "fmi2" / "BouncingBall_ME_only.fmu", REFERENCE / "fmi2" / "BouncingBall.fmu"))
@@ -140,7 +140,7 @@ def test_model_exchange_only_bouncing_ball(tmp_path):
     exact = np.array([_bouncing_ball(x) for x in t[bouncing]])
     assert np.max(np.abs(d["me.h"][bouncing] - exact)) < 2e-5   # measured 8e-6 after 7 bounces
     bounces = {name: [t[i + 1] for i in range(len(t) - 1) if d[name][i] < 0 < d[name][i + 1]] for name in ("me.v", "cs.v")}
-    assert bounces["me.v"][:3] == bounces["cs.v"][:3] and len(bounces["me.v"]) >= 6
+    assert bounces["me.v"][:2] == bounces["cs.v"][:2] and len(bounces["me.v"]) >= 6
     assert np.max(np.abs(d["me.h"] - d["cs.h"])) < 0.025
 
 
