@@ -103,12 +103,16 @@ BAD_SSP = [
     ("malformed", lambda t: t.replace("</ssd:System>", "") if not t.startswith("__keep__") else t, "malformed XML"),
     ("missing fmu", _keep_all_but("Buoy1DoF.fmu"), "its FMU 'resources/Buoy1DoF.fmu' is not in the archive"),
     ("unknown variable", lambda t: t.replace('endConnector="F_wave"', 'endConnector="F_wav"'), "unknown variable 'F_wav'"),
-    ("unknown component", lambda t: t.replace('endElement="generator"', 'endElement="gen"', 1), "unknown component 'gen'"),
-    ("parameter file", lambda t: t.replace("<ssd:ParameterBinding>", '<ssd:ParameterBinding source="p.ssv">', 1),
-     "parameter files (source=...) are not supported"),
-    ("nested system", lambda t: t.replace("<ssd:Elements>", '<ssd:Elements><ssd:System name="inner"/>', 1),
-     "only FMU components are supported"),
-    ("step size missing", lambda t: t.replace('step_size="0.001"', ""), "step_size None is not a number (missing)"),
+    ("unknown component", lambda t: t.replace('endElement="generator"', 'endElement="gen"', 1),
+     "refers to unknown element 'gen'"),
+    ("missing parameter file", lambda t: t.replace("<ssd:ParameterBinding>", '<ssd:ParameterBinding source="p.ssv">', 1),
+     "its parameter file 'p.ssv' is not in the archive"),
+    ("an attribute SSP does not allow", lambda t: t.replace('<ssd:Connector name="z"', '<ssd:Connector type="Real" name="z"', 1),
+     "not valid SSP 1.0: Element 'Connector', attribute 'type': The attribute 'type' is not allowed"),
+    ("an unsupported transformation", lambda t: t.replace(
+        'endConnector="z" />', 'endConnector="z"><ssc:BooleanMappingTransformation><ssc:MapEntry source="true" '
+        'target="false"/></ssc:BooleanMappingTransformation></ssd:Connection>', 1).replace(
+        'endConnector="z"></ssd:Connection>', 'endConnector="z"/>'), "BooleanMappingTransformation is not supported"),
     ("step size not a number", lambda t: t.replace('step_size="0.001"', 'step_size="1ms"'), "step_size '1ms' is not a number"),
 ]
 

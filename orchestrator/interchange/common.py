@@ -30,13 +30,18 @@ VALUE_TYPES = ("Real", "Integer", "Boolean", "String")
 
 
 def typed_value(kind, value):
-    """(element name, value attribute) of a start value of FMI type `kind` (Real, Integer, Boolean, String)."""
+    """(element name, value attribute) of a start value of a variable of the type family `kind` (Real, Integer,
+    Boolean, String, Enumeration, Binary)."""
     if kind == "Boolean":
         return "Boolean", "true" if value else "false"
     if kind == "Integer":
         return "Integer", str(int(value))
+    if kind == "Enumeration":
+        return "Integer", str(int(value))
     if kind == "String":
         return "String", str(value)
+    if kind == "Binary":
+        return "Binary", bytes(value).hex()
     return "Real", repr(float(value))
 
 
@@ -86,7 +91,8 @@ def check_variables(path, components, connections, fmus, element="ssd:Connection
                       "unknown variable %r of %s" % (var, c["fmu"]))
     for conn in connections:
         for end in ("from", "to"):
-            comp, var = conn[end].split(".", 1)
+            comp = max((n for n in components if conn[end].startswith(n + ".")), key=len)
+            var = conn[end][len(comp) + 1:]
             if var not in known[comp]:
                 fail(path, "%s %s -> %s" % (element, conn["from"], conn["to"]),
                       "unknown variable %r of component %s (%s)" % (var, comp, components[comp]["fmu"]))
@@ -97,7 +103,9 @@ def import_system(path, out_yaml):
     from .ssp import read_ssp
     """Write a system YAML (and its FMUs, in a folder beside it) from an SSP archive or an OSP configuration."""
     path = Path(path)
-    doc, fmus = read_osp(path) if path.is_dir() or path.suffix == ".xml" else read_ssp(path)
+    ssp_folder = path.is_dir() and (path / "SystemStructure.ssd").is_file()
+    osp = not ssp_folder and (path.is_dir() or path.suffix == ".xml")
+    doc, fmus = read_osp(path) if osp else read_ssp(path)
     return _write_imported(path, doc, fmus, out_yaml)
 
 
@@ -112,10 +120,16 @@ def _write_imported(path, doc, fmus, out_yaml):
     doc["name"] = system_name(doc.get("name"), system_name(out_yaml.stem, "imported"))
     fmu_dir = out_yaml.parent / (out_yaml.stem + "_fmus")
     fmu_dir.mkdir(parents=True, exist_ok=True)
-    for arc, data in fmus.items():
-        (fmu_dir / Path(arc).name).write_bytes(data)
+    files, taken = {}, set()
+    for arc in sorted(fmus):   # two FMUs of one file name in different folders keep both: folder_name.fmu
+        name = Path(arc).name
+        if name in taken:
+            name = re.sub(r"[^A-Za-z0-9_.-]", "_", str(arc).replace("/", "_"))
+        taken.add(name)
+        files[arc] = name
+        (fmu_dir / name).write_bytes(fmus[arc])
     for comp in doc["components"].values():
-        comp["fmu"] = "%s/%s" % (fmu_dir.name, Path(comp["fmu"]).name)
+        comp["fmu"] = "%s/%s" % (fmu_dir.name, files[comp["fmu"]])
         if not comp["start"]:
             del comp["start"]
     header = "# Imported from %s by `orchestrator import`; units: SI.\n" % Path(path).name

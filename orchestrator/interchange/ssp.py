@@ -2,11 +2,13 @@
 parameter sets) and import back into a system file's contents.
 """
 import json
+import posixpath
+import re
 import zipfile
 from pathlib import Path
 from xml.etree import ElementTree as ET
 
-from .common import VALUE_TYPES, check_variables, describe, fail, number, read_typed, typed_value
+from .common import check_variables, describe, fail, number, typed_value
 
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
@@ -16,6 +18,8 @@ FMU_TYPE = "application/x-fmu-sharedlibrary"
 #: our annotation in DefaultExperiment: the step, the algorithm and what to record (SSP has no place for them)
 ANNOTATION = "org.wec-fmu.experiment"
 _SI = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
+#: the connector types of SSP 1.0 (ssc:GTypeChoice)
+CONNECTOR_TYPES = ("Real", "Integer", "Boolean", "String", "Enumeration", "Binary")
 
 for prefix, uri in NS.items():
     ET.register_namespace(prefix, uri)
@@ -47,8 +51,9 @@ def _connectors(comp, system):
     used |= {v for c, v in system.record_signals if c == comp.name}
     out = []
     for v in comp.variables.values():
-        if v.name in used and v.causality in ("input", "output", "parameter"):
-            out.append(v)
+        wanted = v.name in used or (v.parent is not None and v.parent in used)
+        if wanted and not v.shape and v.causality in ("input", "output", "parameter"):
+            out.append(v)    # SSP 1.0 connectors are scalars: an array's elements stand for it
     return out
 
 
@@ -57,6 +62,7 @@ def ssd_tree(system, fmu_paths):
     root = ET.Element(_q(SSD, "SystemStructureDescription"), {"version": "1.0", "name": system.name})
     sysel = ET.SubElement(root, _q(SSD, "System"), {"name": system.name})
     elements = ET.SubElement(sysel, _q(SSD, "Elements"))
+    enumerations = {}
     for comp in system.components.values():
         el = ET.SubElement(elements, _q(SSD, "Component"), {"name": comp.name, "source": fmu_paths[comp.name],
                                                               "type": FMU_TYPE})
@@ -66,8 +72,11 @@ def ssd_tree(system, fmu_paths):
             if v.type == "Real":
                 attrs = {"unit": v.unit} if v.unit and v.unit != "1" else {}
                 ET.SubElement(c, _q(SSC, "Real"), attrs)
+            elif v.type == "Enumeration":
+                ET.SubElement(c, _q(SSC, "Enumeration"), {"name": v.declared_type or "Enumeration"})
+                enumerations[v.declared_type or "Enumeration"] = v.items or {}
             else:
-                ET.SubElement(c, _q(SSC, v.type if v.type in VALUE_TYPES else "Real"))
+                ET.SubElement(c, _q(SSC, v.type if v.type in CONNECTOR_TYPES else "Real"))
         if comp.start:
             bindings = ET.SubElement(el, _q(SSD, "ParameterBindings"))
             binding = ET.SubElement(bindings, _q(SSD, "ParameterBinding"))
@@ -75,13 +84,29 @@ def ssd_tree(system, fmu_paths):
             pset = ET.SubElement(values, _q(SSV, "ParameterSet"), {"version": "1.0", "name": comp.name})
             params = ET.SubElement(pset, _q(SSV, "Parameters"))
             for name, value in comp.start.items():
-                p = ET.SubElement(params, _q(SSV, "Parameter"), {"name": name})
-                kind, text = typed_value(comp.variables[name].type, value)
-                ET.SubElement(p, _q(SSV, kind), {"value": text})
-    connections = ET.SubElement(sysel, _q(SSD, "Connections"))
-    for c in system.connections:
-        ET.SubElement(connections, _q(SSD, "Connection"), {"startElement": c.source[0], "startConnector": c.source[1],
-                                                           "endElement": c.target[0], "endConnector": c.target[1]})
+                var = comp.variables[name]
+                if var.shape:   # SSP 1.0 parameter values are scalars: an array goes element by element
+                    items = [("%s[%d]" % (name, k + 1), x) for k, x in enumerate(value)]
+                else:
+                    items = [(name, value)]
+                for item, x in items:
+                    p = ET.SubElement(params, _q(SSV, "Parameter"), {"name": item})
+                    kind, text = typed_value(var.type, x)
+                    ET.SubElement(p, _q(SSV, kind), {"value": text})
+    if system.connections:   # the SSP 1.0 XSD wants one Connection at least in a Connections element
+        connections = ET.SubElement(sysel, _q(SSD, "Connections"))
+        for c in system.connections:
+            el = ET.SubElement(connections, _q(SSD, "Connection"), {
+                "startElement": c.source[0], "startConnector": c.source[1], "endElement": c.target[0],
+                "endConnector": c.target[1]})
+            if c.factor != 1.0 or c.offset != 0.0:
+                ET.SubElement(el, _q(SSC, "LinearTransformation"), {"factor": repr(c.factor), "offset": repr(c.offset)})
+    if enumerations:
+        eel = ET.SubElement(root, _q(SSD, "Enumerations"))
+        for name, items in enumerations.items():
+            e = ET.SubElement(eel, _q(SSC, "Enumeration"), {"name": name})
+            for item, value in (items or {"1": 1}).items():
+                ET.SubElement(e, _q(SSC, "Item"), {"name": item, "value": str(value)})
     units = _units(system)
     used = {v.unit for comp in system.components.values() for v in _connectors(comp, system) if v.unit != "1"}
     if used:
@@ -121,81 +146,91 @@ def export_ssp(system, out_file):
     return out_file
 
 
+def _identifier(name):
+    """A component name part as an identifier (letters, digits, _; not starting with a digit)."""
+    text = re.sub(r"[^A-Za-z0-9_]", "_", name or "") or "component"
+    return "_" + text if text[0].isdigit() else text
+
+
+def _fmu_problem(name, data):
+    """Why the master cannot run an FMU given as bytes (check_runnable), or None."""
+    import tempfile
+    from fmpy import read_model_description
+    from ..cosim.system import check_runnable
+    with tempfile.TemporaryDirectory() as d:
+        fmu = Path(d) / Path(name).name
+        fmu.write_bytes(data)
+        try:
+            md = read_model_description(str(fmu), validate=False)
+        except Exception as exc:
+            return "it is not an FMU that can be read (%s)" % " ".join(str(exc).split())
+        return check_runnable(fmu, md)
+
+
 def read_ssp(path):
-    """(system dict for a YAML file, {archive path: FMU bytes}) of an SSP archive, checked."""
-    path = Path(path)
-    try:
-        with zipfile.ZipFile(path) as z:
-            names = set(z.namelist())
-            if "SystemStructure.ssd" not in names:
-                fail(path, "SystemStructure.ssd", "the archive has no SystemStructure.ssd")
-            root = ET.fromstring(z.read("SystemStructure.ssd"))
-            fmus = {n: z.read(n) for n in names if n.lower().endswith(".fmu")}
-    except zipfile.BadZipFile:
-        fail(path, "", "not a zip archive (an .ssp file is a zip of SystemStructure.ssd and the FMUs)")
-    except ET.ParseError as exc:
-        fail(path, "SystemStructure.ssd", "malformed XML: %s" % exc)
-    if root.tag != _q(SSD, "SystemStructureDescription"):
-        fail(path, "SystemStructure.ssd", "the root element is %s, not ssd:SystemStructureDescription" % root.tag)
+    """(system dict for a YAML file, {archive member: FMU bytes}) of an SSP archive or unpacked SSP folder, checked
+    (see ssp_import for what is supported)."""
+    from .ssp_import import Archive, connections_and_starts, flatten, _step_size
+    archive = Archive(path)
+    root, flat = flatten(archive)
+    where = archive.where("SystemStructure.ssd")
+    fmu_members = [n for n in archive.names if n.lower().endswith(".fmu")]
+    missing = {name: flat.sources[name] for name, member in flat.components.items() if not member}
+    if missing and not fmu_members:
+        fail(archive.path, "", "the archive holds no FMU at all; its SSD refers to %s (some tools' test archives keep "
+             "the FMUs apart): put them into the archive" % ", ".join(sorted(set(missing.values()))))
+    if not flat.components:
+        fail(archive.path, "", "the archive holds no FMU at all, and its systems have no FMU components (only %s): "
+             "there is nothing to run" % ("nested systems, connectors and parameter bindings" if len(flat.system_paths) > 1
+                                          else "connectors and parameter bindings"))
+    for name, source in missing.items():
+        fail(where, "<Component name=\"%s\">" % name.rsplit(".", 1)[-1], "its FMU %r is not in the archive (it holds "
+             "%s)" % (source, ", ".join(fmu_members)))
+    fmus = {member: archive.read(member) for member in set(flat.components.values())}
+    for name, member in flat.components.items():
+        problem = _fmu_problem(member, fmus[member])
+        if problem:
+            fail(where, "<Component name=\"%s\" source=\"%s\">" % (name.rsplit(".", 1)[-1], flat.sources[name]),
+                 "cannot run %s: %s" % (posixpath.basename(member), problem))
+    names = {flat_name: ".".join(_identifier(part) for part in flat_name.split(".")) for flat_name in flat.components}
+    connections, starts = connections_and_starts(flat)
+    components = {names[n]: {"fmu": member, "start": {}} for n, member in flat.components.items()}
+    for (kind, comp, var), value in starts.items():
+        components[names[comp]]["start"][var] = value
+    conn_list = []
+    for (_, a, av), (_, b, bv), factor, offset in connections:
+        entry = {"from": "%s.%s" % (names[a], av), "to": "%s.%s" % (names[b], bv)}
+        if factor != 1.0 or offset != 0.0:
+            entry.update(factor=factor, offset=offset)
+        conn_list.append(entry)
+    check_variables(where, components, conn_list, fmus)
     system = root.find("ssd:System", NS)
-    if system is None:
-        fail(path, "SystemStructure.ssd", "no <ssd:System>")
-    for el in system.iter():
-        tag = el.tag.split("}")[-1]
-        if tag in ("SignalDictionaries", "SignalDictionary", "LinearTransformation", "BooleanMappingTransformation",
-                   "IntegerMappingTransformation", "EnumerationMappingTransformation", "ParameterMapping"):
-            fail(path, describe(el), "%s is not supported by this importer" % tag)
-    components = {}
-    elements = system.find("ssd:Elements", NS)
-    for el in (elements if elements is not None else []):
-        if el.tag != _q(SSD, "Component"):
-            fail(path, describe(el), "only FMU components are supported (no nested systems or signal dictionaries)")
-        if el.get("type", FMU_TYPE) != FMU_TYPE:
-            fail(path, describe(el), "component type %s is not supported" % el.get("type"))
-        source = el.get("source", "")
-        if source not in fmus:
-            fail(path, describe(el), "its FMU %r is not in the archive" % source)
-        start = {}
-        for binding in el.findall("ssd:ParameterBindings/ssd:ParameterBinding", NS):
-            if binding.get("source"):
-                fail(path, describe(binding), "parameter files (source=...) are not supported; inline the values")
-            for p in binding.findall("ssd:ParameterValues/ssv:ParameterSet/ssv:Parameters/ssv:Parameter", NS):
-                start[p.get("name")] = read_typed(path, describe(p), p, lambda node, kind: node.find("ssv:" + kind, NS))
-        components[el.get("name")] = {"fmu": source, "start": start}
-    connections = []
-    for c in system.findall("ssd:Connections/ssd:Connection", NS):
-        if c.find("ssc:LinearTransformation", NS) is not None or c.find("ssd:LinearTransformation", NS) is not None:
-            fail(path, describe(c), "connections with transformations are not supported")
-        a, b = c.get("startElement"), c.get("endElement")
-        if a is None or b is None:
-            fail(path, describe(c), "connections to the system's own connectors are not supported")
-        for name in (a, b):
-            if name not in components:
-                fail(path, describe(c), "refers to unknown component %r" % name)
-        connections.append({"from": "%s.%s" % (a, c.get("startConnector")), "to": "%s.%s" % (b, c.get("endConnector"))})
-    check_variables(path, components, connections, fmus)
-    doc = {"name": system.get("name") or root.get("name") or path.stem, "components": components,
-           "connections": connections}
+    doc = {"name": system.get("name") or root.get("name") or Path(path).stem, "components": components,
+           "connections": conn_list}
     exp = root.find("ssd:DefaultExperiment", NS)
     experiment = {}
     if exp is not None:
         for key, attr in (("start_time", "startTime"), ("stop_time", "stopTime")):
             if exp.get(attr) is not None:
-                experiment[key] = number(path, describe(exp), exp.get(attr), attr)
-        ours = exp.find("ssd:Annotations/ssc:Annotation[@type='%s']/experiment" % ANNOTATION, NS)
-        if ours is not None:
-            experiment["step_size"] = number(path, describe(ours), ours.get("step_size"), "step_size")
-            experiment["algorithm"] = ours.get("algorithm")
-            experiment["input_approximation"] = ours.get("input_approximation")
-            try:
-                extra = json.loads(ours.text or "{}")
-            except ValueError as exc:
-                fail(path, describe(ours), "the recording and report settings are not JSON (%s)" % exc)
-            if not isinstance(extra, dict):
-                fail(path, describe(ours), "the recording and report settings are not a JSON object")
-            doc["record"] = {"interval": number(path, describe(ours), ours.get("record_interval"), "record_interval"),
-                             "signals": extra.get("record", [])}
-            if extra.get("report"):
-                doc["report"] = extra["report"]
+                experiment[key] = number(where, describe(exp), exp.get(attr), attr)
+    step = _step_size(root, where)
+    if step is not None:
+        experiment["step_size"] = step
+    if "start_time" in experiment and "stop_time" not in experiment:
+        experiment["stop_time"] = experiment["start_time"] + 10.0
+    ours = exp.find("ssd:Annotations/ssc:Annotation[@type='%s']/experiment" % ANNOTATION, NS) if exp is not None else None
+    if ours is not None:
+        experiment["algorithm"] = ours.get("algorithm")
+        experiment["input_approximation"] = ours.get("input_approximation")
+        try:
+            extra = json.loads(ours.text or "{}")
+        except ValueError as exc:
+            fail(where, describe(ours), "the recording and report settings are not JSON (%s)" % exc)
+        if not isinstance(extra, dict):
+            fail(where, describe(ours), "the recording and report settings are not a JSON object")
+        doc["record"] = {"interval": number(where, describe(ours), ours.get("record_interval"), "record_interval"),
+                         "signals": extra.get("record", [])}
+        if extra.get("report"):
+            doc["report"] = extra["report"]
     doc["experiment"] = experiment
     return doc, fmus
