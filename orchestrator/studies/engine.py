@@ -12,7 +12,9 @@ import hashlib
 import json
 import logging
 import os
+import re
 import time
+import zipfile
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -52,6 +54,30 @@ def file_digest(path, _cache={}):
     return _cache[token]
 
 
+_BUILD_STAMP = re.compile(rb'\s(guid|instantiationToken|generationDateAndTime)="[^"]*"')
+
+
+def fmu_digest(path, _cache={}):
+    """SHA-256 of what an FMU is: its members' names and contents, without the zip's timestamps
+    and the stamps a build writes into modelDescription.xml (GUID, date), so that rebuilding the
+    same FMU keeps its cases' keys. A folder or a file that is not a zip falls back to its bytes."""
+    st = os.stat(path)
+    token = (str(path), st.st_size, st.st_mtime_ns)
+    if token not in _cache:
+        try:
+            with zipfile.ZipFile(path) as z:
+                h = hashlib.sha256()
+                for info in sorted(z.infolist(), key=lambda i: i.filename):
+                    data = z.read(info)
+                    if info.filename == "modelDescription.xml":
+                        data = _BUILD_STAMP.sub(b"", data)
+                    h.update(info.filename.encode() + b"\0" + hashlib.sha256(data).digest())
+                _cache[token] = h.hexdigest()
+        except (zipfile.BadZipFile, IsADirectoryError):
+            _cache[token] = file_digest(path)
+    return _cache[token]
+
+
 def assign_keys(cases):
     """Give every case its key: the digest of the system file, its FMUs, the start values and the options."""
     from ..cosim.system import load_system
@@ -60,7 +86,7 @@ def assign_keys(cases):
         where = (case.system, case.fmu_dir)
         if where not in fmus:
             system = load_system(case.system, fmu_dir=case.fmu_dir)
-            fmus[where] = {name: file_digest(c.fmu) for name, c in system.components.items()}
+            fmus[where] = {name: fmu_digest(c.fmu) for name, c in system.components.items()}
         text = json.dumps({"system": file_digest(case.system), "fmus": fmus[where],
                            "parameters": sorted((k, repr(v)) for k, v in case.parameters.items()),
                            "options": [repr(case.stop_time), repr(case.step_size),
