@@ -20,9 +20,11 @@ run: build
 	$(BIN)/orchestrator paper --out results/paper
 
 test: build
+	tools/system_packages.sh
 	$(BIN)/python -m pytest -q
 
 coverage: build   # the tests under coverage, subprocesses and the FMUs' slave code included (pyproject.toml)
+	tools/system_packages.sh
 	rm -f .coverage .coverage.*
 	$(BIN)/python -m coverage run -m pytest -q
 	$(BIN)/python -m coverage combine -q
