@@ -1,9 +1,10 @@
 """The `orchestrator` command: build, validate, run, export, import, derive, hydro, sweep, power-matrix, aep, paper."""
 import argparse
+import signal
 import sys
 from pathlib import Path
 
-from .errors import RunError, UserError
+from .errors import Interrupted, RunError, UserError
 
 
 def _progress(t, t0, t1, wall):
@@ -75,6 +76,7 @@ def format_summary(result, out_dir):
 def cmd_run(args):
     from .cosim import checkpoint
     from .cosim.master import run_system
+    from .cosim.results import WriteFailure
     resume = None
     if args.resume:
         if args.system or args.set or args.out or args.fmus or any(
@@ -84,8 +86,8 @@ def cmd_run(args):
         resume = checkpoint.read(args.resume)
         prov = resume[0]["provenance"]
         args.system, args.set, args.out, args.fmus = prov["system"], prov["overrides"], args.resume, prov["fmus"]
-        for key, value in prov["options"].items():
-            setattr(args, key, value)
+        for key, value in _experiment_options(args).items():
+            setattr(args, key, prov["options"].get(key))
         args.checkpoint_every = args.checkpoint_every or prov["checkpoint_every"]
     elif not args.system:
         raise UserError("orchestrator run", 0, "", "give a system file (or --resume DIR)")
@@ -100,8 +102,10 @@ def cmd_run(args):
                             checkpoint_every=args.checkpoint_every, provenance=provenance, resume=resume)
     except RunError as exc:
         print("%s: run stopped: %s" % (args.system, exc), file=sys.stderr)
-        print("  rows recorded so far are kept in %s/results.csv (marked incomplete)" % out, file=sys.stderr)
-        return 1
+        print("  rows recorded so far are kept in %s/results.csv%s%s" % (
+            out, "" if isinstance(exc, WriteFailure) else " (marked incomplete)",
+            "; continue with --resume %s" % out if (Path(out) / "checkpoint.json").exists() else ""), file=sys.stderr)
+        return 128 + exc.signum if isinstance(exc, Interrupted) else 1
     print(format_summary(result, out))
     return 0
 
@@ -315,8 +319,17 @@ def parser():
     return p
 
 
+def _terminated(signum, frame):
+    """SIGTERM outside a run's step loop: unwind (closing Dask clusters and FMU instances), exit 143."""
+    raise SystemExit(128 + signum)
+
+
 def main(argv=None):
     args = parser().parse_args(argv)
+    try:
+        signal.signal(signal.SIGTERM, _terminated)
+    except ValueError:   # not the main thread
+        pass
     try:
         return args.func(args)
     except UserError as exc:

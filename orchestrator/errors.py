@@ -8,6 +8,9 @@ class UserError(Exception):
         self.path, self.line, self.where, self.message = path, line, where, message
         super().__init__(self.text())
 
+    def __reduce__(self):   # picklable, so that a worker process can hand it back
+        return UserError, (self.path, self.line, self.where, self.message)
+
     def text(self):
         place = str(self.path) if self.path else "<input>"
         if self.line:
@@ -18,4 +21,15 @@ class UserError(Exception):
 
 
 class RunError(Exception):
-    """A run that stopped part-way (an FMU failed, or a signal became NaN or Inf)."""
+    """A run that stopped part-way (an FMU failed, a signal became NaN or Inf, the disk filled)."""
+
+
+class Interrupted(RunError):
+    """A run stopped at a step boundary by SIGINT or SIGTERM; the CLI exits with 128 + the signal number."""
+
+    def __init__(self, message, signum):
+        super().__init__(message)
+        self.signum = signum
+
+    def __reduce__(self):
+        return Interrupted, (str(self), self.signum)

@@ -1,5 +1,15 @@
-"""YAML loading that remembers line numbers, and strict key checking with suggestions."""
+"""YAML loading that remembers line numbers, and strict key checking with suggestions.
+
+Input is bounded: a regular file of at most MAX_BYTES, UTF-8 (or UTF-16/32 with a byte-order mark),
+at most MAX_ALIASES alias references and MAX_NODES nodes (an alias bomb is refused before it is
+expanded). Numbers follow YAML 1.2 as users write them: `1e-3` and `1e4` are floats (PyYAML's YAML 1.1
+resolver reads them as strings); integers longer than MAX_DIGITS digits are refused.
+"""
+import codecs
 import difflib
+import os
+import re
+import stat
 
 import yaml
 
@@ -25,8 +35,49 @@ class LineList(list):
         return lines[index] if index < len(lines) else self.line
 
 
+MAX_BYTES = 4 * 1024 * 1024     # of a YAML file
+MAX_ALIASES = 200
+MAX_NODES = 200_000
+MAX_DIGITS = 100                # of an integer literal
+_BOMS = [(codecs.BOM_UTF32_LE, "utf-32"), (codecs.BOM_UTF32_BE, "utf-32"), (codecs.BOM_UTF8, "utf-8-sig"),
+         (codecs.BOM_UTF16_LE, "utf-16"), (codecs.BOM_UTF16_BE, "utf-16")]
+#: YAML 1.2 core schema floats (and PyYAML's .inf/.nan spellings)
+_FLOAT_12 = re.compile(r"""^(?:[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?
+                            |[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$""", re.X)
+
+
 class _Loader(yaml.SafeLoader):
-    pass
+    """SafeLoader with bounded aliases and nodes."""
+
+    def __init__(self, stream):
+        super().__init__(stream)
+        self._aliases = 0
+        self._nodes = 0
+
+    def compose_node(self, parent, index):
+        if self.check_event(yaml.AliasEvent):
+            self._aliases += 1
+            if self._aliases > MAX_ALIASES:
+                raise yaml.composer.ComposerError(None, None, "more than %d aliases (*name): the file is refused "
+                                                  "as an alias bomb; write the values out" % MAX_ALIASES,
+                                                  self.peek_event().start_mark)
+        self._nodes += 1
+        if self._nodes > MAX_NODES:
+            raise yaml.composer.ComposerError(None, None, "more than %d nodes" % MAX_NODES,
+                                              self.peek_event().start_mark)
+        return super().compose_node(parent, index)
+
+
+def _construct_int(loader, node):
+    digits = re.sub(r"[^0-9a-fA-F]", "", loader.construct_scalar(node))
+    if len(digits) > MAX_DIGITS:
+        raise yaml.constructor.ConstructorError(None, None, "a number of %d digits is out of range"
+                                                % len(digits), node.start_mark)
+    return yaml.constructor.SafeConstructor.construct_yaml_int(loader, node)
+
+
+_Loader.add_implicit_resolver("tag:yaml.org,2002:float", _FLOAT_12, list("-+0123456789."))
+_Loader.add_constructor("tag:yaml.org,2002:int", _construct_int)
 
 
 def _construct_mapping(loader, node):
@@ -36,6 +87,10 @@ def _construct_mapping(loader, node):
     out.key_lines = {}
     for key_node, value_node in node.value:
         key = loader.construct_object(key_node, deep=True)
+        if isinstance(key, (list, dict)):
+            raise yaml.constructor.ConstructorError(None, None, "a key must be a name or a number, not a %s"
+                                                    % ("list" if isinstance(key, list) else "mapping"),
+                                                    key_node.start_mark)
         if key in out:
             raise yaml.constructor.ConstructorError(
                 None, None, "duplicate key %r" % (key,), key_node.start_mark)
@@ -55,24 +110,54 @@ _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _constru
 _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_SEQUENCE_TAG, _construct_sequence)
 
 
-def load_yaml(path):
-    """Parse a YAML file into LineDict/LineList; syntax errors become UserError."""
+def read_text(path, max_bytes=MAX_BYTES):
+    """A text file's content: a regular file of at most max_bytes, UTF-8 or UTF-16/32 with a byte-order
+    mark; anything else is a UserError naming the fix."""
     try:
-        text = open(path, encoding="utf-8").read()
+        st = os.stat(path)
+        if not stat.S_ISREG(st.st_mode):
+            raise UserError(path, 0, "", "not a regular file (a folder, a device or a pipe); give a file")
+        if st.st_size > max_bytes:
+            raise UserError(path, 0, "", "the file has %d bytes, more than the %d allowed; is it the right file?"
+                            % (st.st_size, max_bytes))
+        with open(path, "rb") as f:
+            data = f.read(max_bytes + 1)
     except FileNotFoundError:
         raise UserError(path, 0, "", "file not found") from None
     except OSError as exc:
         raise UserError(path, 0, "", "cannot read the file: %s" % exc.strerror) from None
+    if len(data) > max_bytes:
+        raise UserError(path, 0, "", "the file has more than the %d bytes allowed" % max_bytes)
+    encoding = next((enc for bom, enc in _BOMS if data.startswith(bom)), "utf-8")
+    try:
+        text = data.decode(encoding)
+    except UnicodeDecodeError as exc:
+        line = data[:exc.start].count(b"\n") + 1
+        raise UserError(path, line, "", "not %s text (byte 0x%02x at offset %d); save the file as UTF-8"
+                        % (encoding.upper().replace("-SIG", ""), data[exc.start], exc.start)) from None
+    if "\x00" in text:
+        raise UserError(path, text[:text.index("\x00")].count("\n") + 1, "", "the file holds a NUL character: "
+                        "it is not a text file (or it was damaged); save it as UTF-8 text")
+    return text.lstrip("\ufeff")
+
+
+def load_yaml(path):
+    """Parse a YAML file into LineDict/LineList; syntax errors become UserError."""
+    text = read_text(path)
     try:
         data = yaml.load(text, Loader=_Loader)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         line = mark.line + 1 if mark else 0
         problem = exc.problem or str(exc)
+        if isinstance(exc, (yaml.constructor.ConstructorError, yaml.composer.ComposerError)):
+            raise UserError(path, line, "", "YAML: %s" % problem) from None
         raise UserError(path, line, "", "YAML syntax error: %s; fix the indentation or quoting there"
                         % problem) from None
     except yaml.YAMLError as exc:
         raise UserError(path, 0, "", "YAML error: %s" % exc) from None
+    except RecursionError:
+        raise UserError(path, 0, "", "the YAML is nested too deeply") from None
     return data
 
 

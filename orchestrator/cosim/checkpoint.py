@@ -11,6 +11,7 @@ import os
 from pathlib import Path
 
 from ..errors import UserError
+from .outdir import write_atomic
 
 FORMAT = "wec-fmu-checkpoint/1"
 FILE = "checkpoint.json"
@@ -20,17 +21,92 @@ def fmu_digest(path):
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
+def system_digest(provenance):
+    """SHA-256 of what the run was loaded from: the system file's content, the overrides, the options and
+    the FMU folder (a run continues only with exactly these)."""
+    try:
+        content = Path(provenance["system"]).read_bytes()
+    except OSError as exc:
+        raise UserError(provenance["system"], 0, "--resume", "cannot read the run's system file: %s"
+                        % exc.strerror) from None
+    text = json.dumps({k: provenance.get(k) for k in ("overrides", "options", "fmus")}, sort_keys=True)
+    return hashlib.sha256(content + b"\0" + text.encode()).hexdigest()
+
+
+def _field(path, data, key, kind, check=None, fix="the checkpoint is damaged; start the run again without --resume"):
+    value = data.get(key)
+    ok = isinstance(value, kind) and not isinstance(value, bool) if kind is not bool else isinstance(value, bool)
+    if ok and check is not None:
+        try:
+            ok = bool(check(value))
+        except (TypeError, ValueError, ArithmeticError):
+            ok = False
+    if not ok:
+        raise UserError(path, 0, key, "%r is not a valid value; %s" % (value if len(repr(value)) < 80 else
+                                                                      repr(value)[:77] + "...", fix))
+    return value
+
+
+def check(out_dir, data, system, n_slots, csv_path, header):
+    """Range-check every field the master restores, against the loaded system and the CSV on disk; a
+    damaged checkpoint, a changed system or a CSV that does not end where the checkpoint says is refused,
+    naming the field."""
+    path = Path(out_dir) / FILE
+    prov = _field(path, data, "provenance", dict)
+    if data.get("system_digest") != system_digest(prov):
+        raise UserError(path, 0, "system_digest", "the system file %s, its overrides or options have changed since "
+                        "the checkpoint was written; a run continues only with the system it started with: "
+                        "start it again without --resume" % prov.get("system"))
+    steps, h, t0 = system.steps, system.step_size, system.start_time
+    step = _field(path, data, "step", int, lambda v: 0 < v < steps)
+    _field(path, data, "time", float, lambda v: abs(v - (t0 + step * h)) <= 1e-9 * max(1.0, abs(v)))
+    _field(path, data, "next_record", int, lambda v: step < v <= step + steps)
+    for key in ("cur", "prev"):
+        _field(path, data, key, list, lambda v: len(v) == n_slots and all(
+            isinstance(x, (int, float)) and not isinstance(x, bool) for x in v))
+    _field(path, data, "csv_last_time", float, lambda v: t0 <= v <= t0 + step * h + 1e-9 * max(1.0, abs(v)))
+    _field(path, data, "wall_time_s", float, lambda v: v >= 0)
+    _field(path, data, "summary", dict)
+    _field(path, data, "warnings", list)
+    _field(path, data, "iterations", dict, lambda v: all(isinstance(v.get(k), int) for k in
+                                                           ("steps", "total", "max", "not_converged")))
+    _field(path, data, "split_steps", int, lambda v: v >= 0)
+    if data.get("h_last") is not None:
+        _field(path, data, "h_last", float, lambda v: 0 < v <= h * (1 + 1e-9))
+    _field(path, data, "held", list, lambda v: all(isinstance(x, list) and len(x) == 3 for x in v))
+    _field(path, data, "fmu_digests", dict)
+    try:
+        size = os.path.getsize(csv_path)
+        with open(csv_path, "rb") as f:
+            first = f.readline().rstrip(b"\n").decode("utf-8", "replace")
+            offset = data.get("csv_offset")
+            at_row = False
+            if isinstance(offset, int) and not isinstance(offset, bool) and len(first) < offset <= size:
+                f.seek(offset - 1)
+                at_row = f.read(1) == b"\n"
+    except OSError as exc:
+        raise UserError(csv_path, 0, "--resume", "cannot read the run's results: %s; start the run again without "
+                        "--resume" % exc.strerror) from None
+    if first != header:
+        raise UserError(csv_path, 1, "header", "the columns are not those this system records; start the run "
+                        "again without --resume")
+    if not at_row:
+        raise UserError(path, 0, "csv_offset", "%r is not the end of a row within %s (%d bytes): the checkpoint or "
+                        "the CSV is damaged; start the run again without --resume" % (data.get("csv_offset"),
+                                                                                      csv_path, size))
+
+
 def write(out_dir, data, fmu_states):
     """Write the checkpoint: `data` (JSON-able master state) and {component: state bytes}."""
     doc = dict(data, format=FORMAT,
                fmu_states={name: base64.b64encode(blob).decode("ascii") for name, blob in fmu_states.items()})
     path = Path(out_dir) / FILE
-    tmp = path.with_suffix(".tmp")
-    with open(tmp, "w") as f:
-        json.dump(doc, f)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
+    try:
+        write_atomic(path, json.dumps(doc))
+    except OSError as exc:
+        from .results import WriteFailure
+        raise WriteFailure("cannot write the checkpoint %s: %s; the previous checkpoint is kept"
+                           % (path, exc.strerror)) from None
 
 
 def read(out_dir):
@@ -47,8 +123,16 @@ def read(out_dir):
         raise UserError(path, 0, "--resume", "not a %s file" % FORMAT)
     try:
         states = {name: base64.b64decode(blob, validate=True) for name, blob in doc.pop("fmu_states").items()}
-    except (KeyError, ValueError, AttributeError) as exc:
+    except (KeyError, ValueError, AttributeError, TypeError) as exc:
         raise UserError(path, 0, "fmu_states", "the FMU states are damaged (%s)" % exc) from None
+    prov = _field(path, doc, "provenance", dict)
+    _field(prov, prov, "system", str)
+    _field(prov, prov, "overrides", list, lambda v: all(isinstance(x, str) for x in v))
+    _field(prov, prov, "options", dict)
+    if prov.get("fmus") is not None:
+        _field(prov, prov, "fmus", str)
+    if prov.get("checkpoint_every") is not None:
+        _field(prov, prov, "checkpoint_every", float, lambda v: v > 0)
     return doc, states
 
 

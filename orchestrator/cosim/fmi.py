@@ -5,7 +5,7 @@ import os
 import shutil
 from ctypes import byref, c_double, c_int, c_uint
 
-from fmpy import extract
+from ..archives import extract
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, defaultCallbacks
 

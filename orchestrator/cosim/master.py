@@ -14,16 +14,18 @@ saved states until the coupled values at its end agree within a tolerance.
 """
 import json
 import math
+import signal
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
 from fmpy.fmi1 import FMICallException
 
-from . import checkpoint
-from ..errors import RunError, UserError
+from . import checkpoint, outdir
+from ..errors import Interrupted, RunError, UserError
 from .fmi import FmuFailure, Reader, Writer, open_instance
-from .results import CsvRecorder, SummaryBuilder
+from .outdir import write_atomic
+from .results import CsvRecorder, SummaryBuilder, WriteFailure
 from .types import from_json, to_json
 
 #: An event closer than this fraction of the step to either end of a (sub-)step is not split off.
@@ -105,6 +107,7 @@ class Master:
         self.checkpoint_steps = (max(1, int(round(checkpoint_every / system.step_size)))
                                  if checkpoint_every else None)
         self.provenance = provenance or {}
+        self.system_digest = checkpoint.system_digest(self.provenance) if checkpoint_every else None
         self.resume = resume
         self.coupling = system.coupling
         self.tolerance = system.coupling_tolerance
@@ -121,6 +124,7 @@ class Master:
         self.held = {}              # the values off the fast path (other types, array elements): (comp, var) -> value
         self._stop_request = None   # (plan index, time) of an FMU that asked to stop (FMI 3.0 terminateSimulation)
         self.stopped_by = None      # who stopped the run early, when and why
+        self.interrupt = {"signum": None}   # set by SIGINT/SIGTERM (outdir.stop_on_signals)
 
     # -- set-up ------------------------------------------------------------------------
     def _slots(self):
@@ -323,8 +327,11 @@ class Master:
 
     # -- run ---------------------------------------------------------------------------
     def run(self):
+        with outdir.locked(self.out_dir, outdir.command_line()), outdir.stop_on_signals(self.interrupt):
+            return self._run()
+
+    def _run(self):
         s = self.system
-        self.out_dir.mkdir(parents=True, exist_ok=True)
         self.event_components, self.rollback = self._setup_events()
         self._slot_map = self._slots()
         n_slots = len(self._slot_map)
@@ -353,6 +360,8 @@ class Master:
             failure = loop(plans, cur, prev, recorder, summary, wall0, first_step, next_record)
             if failure == STOPPED:
                 failure = None
+        except WriteFailure as exc:
+            failure = str(exc)
         finally:
             t_end = recorder.last_time
             wall = time.perf_counter() - wall0 + wall_before
@@ -375,10 +384,21 @@ class Master:
             result["stopped_by"] = self.stopped_by
         if self.resume is not None:
             result["resumed_at_s"] = self.resume[0]["time"]
+        signum = self.interrupt.get("signum")
+        if signum is not None and failure:
+            result["signal"] = signal.Signals(signum).name
+            result["checkpoint"] = self.interrupt.get("checkpoint")
         if failure is None:
             checkpoint.remove(self.out_dir)
-        (self.out_dir / "summary.json").write_text(json.dumps(result, indent=2) + "\n")
+        try:
+            write_atomic(self.out_dir / "summary.json", json.dumps(result, indent=2) + "\n")
+        except OSError as exc:
+            failure = "%s; and summary.json could not be written: %s" % (failure or "the run finished",
+                                                                        exc.strerror)
+            raise RunError(failure) from None
         if failure:
+            if signum is not None:
+                raise Interrupted(failure, signum)
             raise RunError(failure)
         return result
 
@@ -398,6 +418,7 @@ class Master:
                 "next_record": next_record, "cur": cur, "prev": prev, "summary": summary.state(),
                 "csv_offset": recorder.position(), "csv_last_time": recorder.last_time, "wall_time_s": wall,
                 "fmu_digests": {n: checkpoint.fmu_digest(c.fmu) for n, c in s.components.items()},
+                "system_digest": self.system_digest,
                 "warnings": self.warnings, "iterations": self.iterations, "h_last": self._h_last,
                 "split_steps": self.split_steps,
                 "held": [[c, v, to_json(value)] for (c, v), value in self.held.items()]}
@@ -406,6 +427,8 @@ class Master:
     def _restore(self, cur, prev, recorder, summary):
         """Put the FMUs and the master back to a checkpoint; returns (step, next_record, wall so far)."""
         data, states = self.resume
+        recorder.prepare(self.instances)
+        checkpoint.check(self.out_dir, data, self.system, len(cur), recorder.path, recorder.header())
         checkpoint.check_fmus(self.out_dir, data, self.system)
         for name, inst in self.instances.items():
             try:
@@ -413,12 +436,16 @@ class Master:
             except (FmuFailure, KeyError) as exc:
                 raise UserError(self.out_dir / checkpoint.FILE, 0, "fmu_states.%s" % name,
                                 "the state cannot be restored: %s" % exc) from None
-        cur[:], prev[:] = data["cur"], data["prev"]
-        summary.restore(data["summary"])
+        cur[:], prev[:] = [float(x) for x in data["cur"]], [float(x) for x in data["prev"]]
+        try:
+            summary.restore(data["summary"])
+            self.held = {(c, v): from_json(value) for c, v, value in data["held"]}
+        except (KeyError, TypeError, ValueError) as exc:
+            raise UserError(self.out_dir / checkpoint.FILE, 0, "summary/held", "damaged (%s); start the run "
+                            "again without --resume" % exc) from None
         self.warnings = list(data["warnings"])
         self.iterations = dict(data["iterations"])
         self._h_last, self.split_steps = data["h_last"], data["split_steps"]
-        self.held = {(c, v): from_json(value) for c, v, value in data.get("held", [])}
         recorder.open(self.instances, resume_at=(data["csv_offset"], data["csv_last_time"]))
         return data["step"], data["next_record"], data["wall_time_s"]
 
@@ -433,6 +460,8 @@ class Master:
     def _after_step(self, step, t_next, cur, prev, recorder, summary, wall0, state):
         """Sampling, recording, progress and checkpoints after a macro step; returns why the run stops, or None."""
         s = self.system
+        if self.interrupt["signum"] is not None:
+            return self._interrupted(step, t_next, cur, prev, recorder, summary, wall0, state)
         total = sum(cur)
         if total - total != 0.0:
             return self._nonfinite(recorder, cur, t_next)
@@ -453,6 +482,22 @@ class Master:
             self._checkpoint(step + 1, state["next_record"], cur, prev, recorder, summary,
                              time.perf_counter() - wall0 + self._wall_before)
         return None
+
+    def _interrupted(self, step, t_next, cur, prev, recorder, summary, wall0, state):
+        """SIGINT or SIGTERM arrived during the step to t_next: the step is complete, so record it (when a
+        row falls due), checkpoint (when checkpoints are on) and stop."""
+        s = self.system
+        name = signal.Signals(self.interrupt["signum"]).name
+        if state["sample"] is not None:
+            state["sample"](t_next, cur)
+        if step + 1 == state["next_record"] or step + 1 == s.steps:
+            state["next_record"] += state["every"]
+            recorder.record(t_next)
+        if self.checkpoint_steps and step + 1 < s.steps:
+            self._checkpoint(step + 1, state["next_record"], cur, prev, recorder, summary,
+                             time.perf_counter() - wall0 + self._wall_before)
+            self.interrupt["checkpoint"] = str(self.out_dir / checkpoint.FILE)
+        return "interrupted by %s at t = %.6g s (step boundary)" % (name, t_next)
 
     def _loop_state(self, summary, first_step, next_record):
         s = self.system

@@ -10,7 +10,7 @@ they may jump). It cannot save its state (no rollback, no iterative coupling).
 """
 import shutil
 
-from fmpy import extract
+from ..archives import extract
 from fmpy.fmi2 import FMU2Model, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, defaultCallbacks
 
 from .fmi import FmuFailure, Instance

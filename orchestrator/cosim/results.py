@@ -1,8 +1,16 @@
 """Recording (CSV streamed to disk) and the run summary (mean power, extremes, energies)."""
 import csv
 import math
+import os
 
+from ..errors import RunError
+from .outdir import truncate_to_whole_rows
 from .types import to_json
+
+
+class WriteFailure(RunError):
+    """The results could not be written (full disk, a file-size limit, a folder gone); what was written
+    before is kept, cut to whole rows."""
 
 
 def header_name(component, variable):
@@ -19,26 +27,61 @@ class CsvRecorder:
         self.last_time = system.start_time
         self._file = None
         self._reads = []
+        self._columns = None
 
     def open(self, instances, resume_at=None):
         """Prepare the reads and the file; resume_at=(byte offset, time) continues a checkpointed file."""
-        self._prepare(instances)
-        if resume_at is None:
-            self._file = open(self.path, "w", buffering=1 << 16)
-            self._file.write(",".join(self._columns) + "\n")
-        else:
-            offset, self.last_time = resume_at
-            self._file = open(self.path, "r+", buffering=1 << 16)
-            self._file.seek(offset)
-            self._file.truncate()
+        self.prepare(instances)
+        try:
+            if resume_at is None:
+                self._file = open(self.path, "w", buffering=1 << 16)
+                self._file.write(",".join(self._columns) + "\n")
+            else:
+                offset, self.last_time = resume_at
+                self._file = open(self.path, "r+", buffering=1 << 16)
+                self._file.seek(offset)
+                self._file.truncate()
+        except OSError as exc:
+            self._failed(exc)
+
+    def header(self):
+        """The CSV's header line (columns with units)."""
+        return ",".join(self._columns)
 
     def position(self):
-        """Byte offset of the end of what is written (flushed)."""
-        self._file.flush()
-        return self._file.tell()
+        """Byte offset of the end of what is written, flushed and synced to the disk (a checkpoint taken
+        after it finds every row it counts)."""
+        try:
+            self._file.flush()
+            os.fsync(self._file.fileno())
+            return self._file.tell()
+        except OSError as exc:
+            self._failed(exc)
 
-    def _prepare(self, instances):
+    def _failed(self, exc):
+        """A write failed: close, cut the file to its whole rows, and stop the run saying what is kept."""
+        f, self._file = self._file, None
+        if f is not None:
+            try:
+                f.close()
+            except OSError:
+                pass
+        try:
+            truncate_to_whole_rows(self.path)
+            with open(self.path, "rb") as f:
+                f.seek(max(0, f.seek(0, os.SEEK_END) - 65536))
+                last = f.read().splitlines()[-1:] or [b""]
+            self.last_time = float(last[0].split(b",")[0])
+        except (OSError, ValueError):
+            pass
+        raise WriteFailure("cannot write %s: %s; the rows up to t = %g s are kept (whole rows); free some "
+                           "space or give another --out" % (self.path, exc.strerror or exc, self.last_time)) from None
+
+    def prepare(self, instances):
+        """The reads of the recorded signals and the columns (once)."""
         from .fmi import Reader
+        if self._columns is not None:
+            return
         s = self.system
         columns = ["time [s]"]
         by_comp = {}
@@ -60,18 +103,29 @@ class CsvRecorder:
                 if bad is None and isinstance(v, float) and not math.isfinite(v):
                     bad = (names[k], v)
                 row.append(csv_text(v))
-        self._file.write(",".join(row) + "\n")
+        try:
+            self._file.write(",".join(row) + "\n")
+        except OSError as exc:
+            self._failed(exc)
         self.last_time = t
         return bad
 
     def close(self, incomplete=None):
+        """Close the file, with the INCOMPLETE marker after the last row when the run stopped early (a
+        disk too full to take the marker keeps the rows, cut to whole rows)."""
         if self._file is None:
             return
-        if incomplete:
-            self._file.write("# INCOMPLETE: the run stopped at t = %r s: %s\n"
-                             % (self.last_time, incomplete.replace("\n", " ")))
-        self._file.close()
-        self._file = None
+        try:
+            if incomplete:
+                self._file.write("# INCOMPLETE: the run stopped at t = %r s: %s\n"
+                                 % (self.last_time, incomplete.replace("\n", " ")))
+            self._file.close()
+            self._file = None
+        except OSError as exc:
+            try:
+                self._failed(exc)
+            except WriteFailure:
+                pass
 
 
 class SummaryBuilder:

@@ -180,6 +180,15 @@ def check_runnable(fmu, md):
     identifier = (md.coSimulation or md.modelExchange).modelIdentifier
     with zipfile.ZipFile(fmu) as z:
         names = z.namelist()
+        if str(md.generationTool or "").lower().startswith("pythonfmu"):
+            # pythonfmu's binary loads the slave named by resources/slavemodule.txt, and crashes without it
+            if "resources/slavemodule.txt" not in names:
+                return ("it was made by pythonfmu but has no resources/slavemodule.txt (its binary would crash "
+                        "loading the slave); rebuild it")
+            module = z.read("resources/slavemodule.txt")[:200].decode("utf-8", "replace").strip()
+            if "resources/%s.py" % module not in names:
+                return ("it was made by pythonfmu but its slave resources/%s.py is missing (its binary would crash); "
+                        "rebuild it" % module)
     platforms = sorted({n.split("/")[1] for n in names if n.startswith("binaries/") and n.count("/") >= 2
                         and n.split("/")[1] and not n.endswith("/")})
     wanted = platform_folders(version)
@@ -218,6 +227,7 @@ def read_fmu_variables(path):
     from .types import family
     key = (str(path), Path(path).stat().st_mtime)
     if key not in _model_descriptions:
+        _check_archive(path)
         md = read_model_description(str(path), validate=False)
         starts = {v.valueReference: v.start for v in md.modelVariables if v.causality == "structuralParameter"}
         variables = {}
@@ -247,6 +257,28 @@ def read_fmu_variables(path):
     return _model_descriptions[key][:2]
 
 
+def _check_archive(path):
+    """Refuse, before fmpy reads it, an FMU whose zip is unsafe or unbounded (ValueError saying why)."""
+    import zipfile
+    from .. import archives
+    try:
+        z = zipfile.ZipFile(path)
+    except zipfile.BadZipFile:
+        raise ValueError("not a zip archive (an FMU is a zip of modelDescription.xml, binaries/ and resources/)") from None
+    with z:
+        for info in z.infolist():
+            problem = archives.member_problem(info)
+            if problem:
+                raise ValueError("refused: %s" % problem)
+        try:
+            size = z.getinfo("modelDescription.xml").file_size
+        except KeyError:
+            raise ValueError("it has no modelDescription.xml") from None
+        if size > archives.MAX_XML:
+            raise ValueError("its modelDescription.xml unpacks to %d bytes, more than the %d allowed"
+                             % (size, archives.MAX_XML))
+
+
 def event_output(path):
     """The event-time output an FMU declares (see EVENTS_ANNOTATION), or None."""
     read_fmu_variables(path)
@@ -254,9 +286,16 @@ def event_output(path):
 
 
 def _number(path, line, where, value):
+    """A finite number of a system file, as a float."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise UserError(path, line, where, "expected a number, got %r" % (value,))
-    return float(value)
+    try:
+        value = float(value)
+    except OverflowError:
+        raise UserError(path, line, where, "the number is out of range") from None
+    if not math.isfinite(value):
+        raise UserError(path, line, where, "%r is not a finite number" % value)
+    return value
 
 
 #: A system name: it names the default output folder, results/<name>.
