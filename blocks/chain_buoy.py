@@ -6,7 +6,7 @@ with the generated dynamics module; nothing here is specific to one chain or bod
 adds radiation memory (RADIATION), integrated with the motion (wecphys.chain).
 """
 from wec_fmi import CheckedSlave
-from wecphys.chain import ChainDynamics
+from wecphys.chain import MAX_SUBSTEPS_PER_STEP, MIN_SUBSTEP, MIN_TRAVEL, ChainDynamics
 
 
 class ChainBuoy(CheckedSlave):
@@ -18,11 +18,15 @@ class ChainBuoy(CheckedSlave):
         super().__init__(**kwargs)
         chain = self.model.CHAIN
         self.description = chain["description"]
+        limits = {j["limit"] for j in chain["joints"] if j["limit"]}
         for p in chain["parameters"]:
-            self.parameter(p["name"], p["start"], p["unit"], p["description"], p["min"], p["max"],
-                           p["exclusive_min"])
+            if p["name"] in limits and (p["min"] is None or p["min"] < MIN_TRAVEL):   # a travel of at least MIN_TRAVEL
+                self.parameter(p["name"], p["start"], p["unit"], p["description"], MIN_TRAVEL, p["max"])
+            else:
+                self.parameter(p["name"], p["start"], p["unit"], p["description"], p["min"], p["max"],
+                               p["exclusive_min"])
         self.parameter("max_substep", chain.get("max_substep", 1e-3), "s", "Longest internal RK4 sub-step; a "
-                       "communication step is split into equal sub-steps no longer than this", 0.0, exclusive_min=True)
+                       "communication step is split into equal sub-steps no longer than this", MIN_SUBSTEP)
         self._inputs = [inp["name"] for inp in chain["inputs"]]
         for inp in chain["inputs"]:
             self.input(inp["name"], inp["unit"], inp["description"])
@@ -98,6 +102,13 @@ class ChainBuoy(CheckedSlave):
             for j in self.radiating:
                 setattr(self, j["radiation_output"], forces[self.model.CHAIN["joints"].index(j)])
             self.E_rad = d.radiated
+
+    def do_step(self, current_time, step_size):
+        if step_size > MAX_SUBSTEPS_PER_STEP * self.max_substep:
+            return self.step_refused("%s: a step of %g s needs more than %d sub-steps of max_substep = %g s; take "
+                                     "shorter communication steps" % (self.instance_name, step_size,
+                                                                      MAX_SUBSTEPS_PER_STEP, self.max_substep))
+        return super().do_step(current_time, step_size)
 
     def step(self, current_time, step_size):
         impact = self.dynamics.advance([getattr(self, name) for name in self._inputs], step_size)

@@ -64,6 +64,7 @@ class BlockMixin:
         self.start_time = 0.0
         self.inputs_pending = False   # inputs set since the outputs with feedthrough were computed
         self._state_access = None
+        self.terminated = False
 
     def parameter(self, name, start, unit, description, minimum=None, maximum=None, exclusive_min=False):
         setattr(self, name, float(start))
@@ -126,6 +127,8 @@ class BlockMixin:
         an error status) for outputs, and for fixed parameters after initialization. Before it,
         remembers what was set. The backend sets the values, then calls inputs_changed() once the
         block runs, so that the outputs with direct feedthrough follow their inputs."""
+        if self.terminated:
+            self.refuse("%s: %s set after terminate; instantiate the FMU again" % (self.instance_name, ", ".join(names)))
         if not self.initialized:
             bad = [n for n in names if self._kinds.get(n) in ("output", "counter")]
             if bad:
@@ -162,7 +165,13 @@ class BlockMixin:
 
     # -- stepping ----------------------------------------------------------------------------
     def do_step(self, current_time, step_size):
-        """Check the inputs, then step() the block; the outputs then follow the inputs set before."""
+        """Check the call and the inputs, then step() the block; the outputs then follow the inputs set before."""
+        if self.terminated or not self.initialized:
+            return self.step_refused("%s: doStep %s" % (self.instance_name, "after terminate" if self.terminated
+                                                         else "before the end of initialization"))
+        if not (step_size >= 0.0 and math.isfinite(step_size) and math.isfinite(current_time)):
+            return self.step_refused("%s: doStep from t = %r s with step %r s: the step must be finite and >= 0"
+                                     % (self.instance_name, current_time, step_size))
         bad = {n: getattr(self, n) for n in self._input_names if not math.isfinite(getattr(self, n))}
         if bad:
             return self.step_refused("%s: non-finite input at t = %g s: %s" % (self.instance_name, current_time, bad))
@@ -170,12 +179,16 @@ class BlockMixin:
         self.inputs_pending = False
         return True
 
+    def terminate(self):
+        """After fmi2Terminate/fmi3Terminate the FMU only answers gets (its final values)."""
+        self.terminated = True
+
     def step(self, current_time, step_size):
         """Advance the physics over [current_time, current_time + step_size] and publish the outputs."""
 
     # -- FMU state (get/set and serialization) ------------------------------------------
-    # pythonfmu turns any exception in these into a fatal status and releases the instance,
-    # so a state that does not fit is refused by logging an error and leaving the FMU as it is.
+    # pythonfmu turns any exception in these into a fatal status (it has no error status for them),
+    # so a state that does not fit is refused with fatal, the reason logged at error level.
 
     def internal_state(self):
         """What the block keeps beyond its FMI variables, as JSON-able data (blocks override)."""
@@ -227,9 +240,7 @@ class BlockMixin:
             state = self._state_dict(state)
             problem = self._state_problem(state)
             if problem:
-                self.log("%s: FMU state refused, the FMU keeps its current state: %s" % (self.instance_name, problem),
-                         self.ERROR)
-                return
+                self.refuse("%s: FMU state refused: %s" % (self.instance_name, problem))
             initialized, start_time, internal = state["initialized"], state["start_time"], state["internal"]
             values = [state["variables"][name] for name in names]
         self.__dict__.update(zip(names, values))

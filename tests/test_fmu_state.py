@@ -114,38 +114,73 @@ def test_state_saved_before_initialization_restores_there(fmus, name):
             fmu.freeInstance()
 
 
-@pytest.mark.parametrize("blob, reason", [
-    (b"\x00garbage", "not a JSON state"),
-    (b'{"format": "wec-fmu-state/2", "model": "SineWave", "variables": {}, "internal": {}}', "of FMU 'SineWave'"),
-    (b'{"format": "other"}', "unknown format"),
-])
-def test_foreign_or_corrupt_state_is_refused(fmus, blob, reason):
-    messages = []
+def _logged_instance(fmus, name="Buoy1DoF"):
+    """(fmu, vr, messages) of an instance with logging on, initialized with z0 = 0.5 m."""
     from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, defaultCallbacks
+    messages = []
 
     def log(env, instance, status, category, message):
         messages.append(message.decode())
     callbacks = fmi2CallbackFunctions()
     callbacks.logger = fmi2CallbackLoggerTYPE(log)
     callbacks.allocateMemory, callbacks.freeMemory = defaultCallbacks.allocateMemory, defaultCallbacks.freeMemory
-    path = fmus / "Buoy1DoF.fmu"
+    path = fmus / ("%s.fmu" % name)
     md = read_model_description(str(path))
     vr = {v.name: v.valueReference for v in md.modelVariables}
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(path)), modelIdentifier="Buoy1DoF", instanceName="b")
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(path)), modelIdentifier=name, instanceName="b")
+    fmu._keep = callbacks
     fmu.instantiate(callbacks=callbacks, loggingOn=True)
-    try:
-        fmu.setupExperiment(startTime=0.0)
-        fmu.setReal([vr["z0"]], [0.5])
-        fmu.enterInitializationMode()
-        fmu.exitInitializationMode()
-        for i in range(10):
-            fmu.doStep(i * 0.01, 0.01)
-        before = fmu.getReal([vr["z"], vr["v"]])
+    fmu.setupExperiment(startTime=0.0)
+    fmu.setReal([vr["z0"]], [0.5])
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    return fmu, vr, messages
+
+
+@pytest.mark.parametrize("blob, reason", [
+    (b"\x00garbage", "not a JSON state"),
+    (b'{"format": "wec-fmu-state/2", "model": "SineWave", "variables": {}, "internal": {}}', "of FMU 'SineWave'"),
+    (b'{"format": "other"}', "unknown format"),
+])
+def test_foreign_or_corrupt_state_is_refused(fmus, blob, reason):
+    """pythonfmu 0.7 has no fmi2Error for fmi2SetFMUstate: the refusal is fmi2Fatal (the instance is released by
+    pythonfmu itself, so it is not freed again), with the reason in the log."""
+    from fmpy.fmi1 import FMICallException
+    fmu, vr, messages = _logged_instance(fmus)
+    for i in range(10):
+        fmu.doStep(i * 0.01, 0.01)
+    with pytest.raises(FMICallException) as refused:
         fmu.setFMUstate(fmu.deSerializeFMUstate(blob))
+    assert refused.value.status == 4    # fmi2Fatal
+    assert any("FMU state refused" in m and reason in m for m in messages), messages
+
+
+@pytest.mark.parametrize("misuse, reason", [
+    (lambda fmu, vr: fmu.doStep(0.0, -0.01), "the step must be finite and >= 0"),
+    (lambda fmu, vr: fmu.doStep(0.0, float("nan")), "the step must be finite and >= 0"),
+    (lambda fmu, vr: (fmu.terminate(), fmu.doStep(0.0, 0.01)), "doStep after terminate"),
+])
+def test_misuse_of_dostep_is_refused(fmus, misuse, reason):
+    """A negative or NaN step, or doStep after fmi2Terminate: not fmi2OK (pythonfmu 0.7 turns the refusal into
+    fmi2Discard, its only non-fatal status for doStep), the reason logged; the FMU is not changed by it."""
+    from fmpy.fmi1 import FMICallException
+    fmu, vr, messages = _logged_instance(fmus)
+    try:
+        before = fmu.getReal([vr["z"], vr["v"]])
+        with pytest.raises(FMICallException) as refused:
+            misuse(fmu, vr)
+        assert refused.value.status == 2    # fmi2Discard
+        assert any(reason in m for m in messages), messages
         assert fmu.getReal([vr["z"], vr["v"]]) == before
-        assert any("FMU state refused" in m and reason in m for m in messages), messages
-        fmu.doStep(0.1, 0.01)   # still alive and stepping
-        assert fmu.getReal([vr["z"]])[0] == pytest.approx(0.5 * np.cos(np.sqrt(40.0) * 0.11), abs=1e-9)
     finally:
-        fmu.terminate()
         fmu.freeInstance()
+
+
+@pytest.mark.parametrize("name, value", [("z", 1.0), ("z_max", 3.0)])
+def test_writes_to_outputs_or_fixed_parameters_after_initialization_are_refused(fmus, name, value):
+    from fmpy.fmi1 import FMICallException
+    fmu, vr, messages = _logged_instance(fmus)
+    with pytest.raises(FMICallException) as refused:
+        fmu.setReal([vr[name]], [value])
+    assert refused.value.status == 4    # fmi2Fatal: pythonfmu 0.7 has no fmi2Error
+    assert any("cannot be set after initialization" in m for m in messages), messages

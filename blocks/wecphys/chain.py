@@ -12,6 +12,9 @@ import math
 _LOCATE_TOL = 1e-13  # fraction of a sub-step to which a stop contact is located
 #: contacts in one sub-step at most (each one shortens what is left of it): beyond, doStep fails, never loops
 MAX_CONTACTS_PER_SUBSTEP = 64
+MIN_TRAVEL = 1e-3            # m or rad: the smallest travel limit (a smaller one is no travel to integrate)
+MIN_SUBSTEP = 1e-6           # s: the shortest max_substep
+MAX_SUBSTEPS_PER_STEP = 1_000_000   # a communication step needing more RK4 sub-steps is refused
 _LOCATE_MAX_ITER = 80
 
 

@@ -48,6 +48,8 @@ class Variable:
     element: int = None        # an element of an array (0-based, row-major): 'y[2]' is element 1 of 'y'
     parent: str = None         # the array an element belongs to
     unit_declared: bool = True  # False where the FMU declares no unit (then unit is '1')
+    minimum: float = None      # the declared min and max (Real and Integer variables), if any
+    maximum: float = None
 
     @property
     def size(self):
@@ -220,6 +222,15 @@ def _items(md_variable):
     return {item.name: int(item.value) for item in declared.items}
 
 
+def _bound(text):
+    """A declared min or max as a number (None where absent or not a finite number)."""
+    try:
+        value = float(text)
+    except (TypeError, ValueError):
+        return None
+    return value if math.isfinite(value) else None
+
+
 def read_fmu_variables(path):
     """(model description, {name: Variable}) of an FMU, read from its modelDescription.xml. An FMI 3.0 array
     'y' of n values also gives its elements 'y[1]' ... 'y[n]' (1-based, row-major)."""
@@ -235,7 +246,8 @@ def read_fmu_variables(path):
             unit = v.unit or (v.declaredType.unit if v.declaredType is not None else None)
             var = Variable(v.name, v.valueReference, family(v.type), v.causality, v.variability, unit or "1",
                            v.description or "", v.start, None, v.declaredType.name if v.declaredType else None,
-                           v.type, _shape(v, starts), _items(v), unit_declared=bool(unit))
+                           v.type, _shape(v, starts), _items(v), unit_declared=bool(unit),
+                           minimum=_bound(v.min), maximum=_bound(v.max))
             variables[v.name] = var
             if var.shape:
                 for k in range(var.size):
@@ -426,6 +438,12 @@ def check_start(path, line, where, comp, var, value, base=None, from_text=False)
         value = check_value(value, v.fmi_type, v.items)
     except ValueError as exc:
         raise UserError(path, line, where, "%s: %s" % (var, exc)) from None
+    for x in value if isinstance(value, list) else [value]:
+        if v.type in ("Real", "Integer") and not isinstance(x, bool):
+            if v.minimum is not None and x < v.minimum or v.maximum is not None and x > v.maximum:
+                raise UserError(path, line, where, "%s = %r %s is outside the range %s declares for it: [%s, %s]"
+                                % (var, x, v.unit, comp.fmu.name, "%g" % v.minimum if v.minimum is not None else
+                                   "-inf", "%g" % v.maximum if v.maximum is not None else "inf"))
     if v.type == "String" and v.declared_type == "File" and value:
         return str((Path(base or ".") / value).resolve())
     return value

@@ -39,14 +39,21 @@ ASSUMPTIONS = [
 ]
 
 
-def _unique(values, option):
-    """The values in order, each once (duplicates merged: a grid has one cell per value)."""
-    out = []
+def _unique(values, option, log=print):
+    """The values in order, each once (duplicates merged and said: a grid has one cell per value); two
+    values the tables would print alike (%g) are refused."""
+    out, shown = [], {}
     for v in values:
         if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
             raise UserError(option, 0, "", "%r is not a positive number" % (v,))
-        if v not in out:
-            out.append(v)
+        if v in out:
+            log("paper: %s %g given twice: run once" % (option, v))
+            continue
+        if "%g" % v in shown:
+            raise UserError(option, 0, "", "%r and %r both print as %g in the tables and folder names; give "
+                            "values that differ in their first 6 digits" % (shown["%g" % v], v, v))
+        shown["%g" % v] = v
+        out.append(v)
     return out
 
 
@@ -164,10 +171,10 @@ def _energy_table(results):
 def _pitch_figures(result, fmu_dir):
     """(final pitch, max m omega^2 / k) of a 2-DoF run as text, '-' for 1-DoF (m, k: the buoy FMU's)."""
     from ..cosim.results import column, read_results
-    from .paper_hydro import fmu_start_values
+    from .paper_hydro import fmu_start_values, shipped_fmu
     if result["model"] != "2-DoF":
         return "-", "-"
-    buoy = fmu_start_values(Path(fmu_dir or "fmus") / "Buoy2DoF.fmu")
+    buoy = fmu_start_values(shipped_fmu("Buoy2DoF.fmu", fmu_dir))
     m, k = buoy["m"], buoy["k"]
     _, data = read_results(Path(result["run_dir"]) / "results.csv")
     omega = column(data, "buoy.omega")
@@ -239,7 +246,7 @@ def reproduce(out, workers=None, scheduler=None, stop_time=60.0, step_size=1e-3,
     from .plots import plot_paper_figures, plot_table4
     from .sweep import run_study_cases
     out = Path(out)
-    heights, periods = _unique(heights, "--heights"), _unique(periods, "--periods")
+    heights, periods = _unique(heights, "--heights", log), _unique(periods, "--periods", log)
     dataset, _ = hydro_dataset(load_body(BODIES / ("%s.yaml" % BODY)), log=log)
     cases = grid(out, heights, periods, stop_time, step_size, load_rule, fmu_dir)
     out.mkdir(parents=True, exist_ok=True)

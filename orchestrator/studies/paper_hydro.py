@@ -15,6 +15,16 @@ HYDRO_SYSTEM = "hydro_regular.yaml"
 BODY = "paper_cylinder"
 
 
+def shipped_fmu(name, fmu_dir=None):
+    """A built FMU where the shipped systems find it (fmus/ beside systems/, else fmu_dir), as load_system does."""
+    from ..errors import UserError
+    for candidate in (SYSTEMS.parent / "fmus" / name, Path(fmu_dir or "fmus") / name):
+        if candidate.is_file():
+            return candidate
+    raise UserError(Path(fmu_dir or "fmus") / name, 0, "--fmus", "FMU not found (nor in %s); run `orchestrator "
+                    "build` or give --fmus DIR" % (SYSTEMS.parent / "fmus"))
+
+
 def fmu_start_values(fmu):
     """{parameter: start value as a float} of an FMU's numeric parameters (its defaults: one source of truth)."""
     from ..cosim.system import read_fmu_variables
@@ -28,10 +38,9 @@ class Ladder:
 
     def __init__(self, fmu_dir, dataset):
         from ..hydro.bem import read_dataset
-        fmu_dir = Path(fmu_dir)
-        self.paper = fmu_start_values(fmu_dir / "Buoy1DoF.fmu")
-        self.sine = fmu_start_values(fmu_dir / "SineWave.fmu")
-        self.gen = fmu_start_values(fmu_dir / "LinearGenerator.fmu")
+        self.paper = fmu_start_values(shipped_fmu("Buoy1DoF.fmu", fmu_dir))
+        self.sine = fmu_start_values(shipped_fmu("SineWave.fmu", fmu_dir))
+        self.gen = fmu_start_values(shipped_fmu("LinearGenerator.fmu", fmu_dir))
         ds = read_dataset(dataset)
         finite = np.isfinite(ds.omega.values)
         sel = {"influenced_dof": "Heave", "radiating_dof": "Heave"}
@@ -82,8 +91,10 @@ class Ladder:
 def hydro_cases(out, heights, periods, stop_time, window, load_of, fmu_dir, first):
     """The BEM runs: hydro_regular.yaml in each wave of the grid, from rest and without ramp as the paper's,
     with the paper's spring k on the buoy."""
+    from ..cosim.system import load_system
     from .engine import Case
-    k = fmu_start_values(Path(fmu_dir or "fmus") / "Buoy1DoF.fmu")["k"]
+    paper = load_system(SYSTEMS / "paper_1dof.yaml", fmu_dir=fmu_dir)   # finds the FMUs as every run does
+    k = fmu_start_values(paper.components["buoy"].fmu)["k"]
     cases = []
     for H in heights:
         for T in periods:

@@ -248,18 +248,21 @@ def parameter_columns(cases):
 
 
 def run_study_cases(cases, out, collect=DEFAULT_COLLECT, workers=None, scheduler=None, log=print):
-    """Run keyed cases on Dask with out/cases.csv kept up to date; returns (records, engine facts)."""
+    """Run keyed cases on Dask with out/cases.csv kept up to date; returns (records, engine facts). The study
+    folder is locked for the study's time (a second study into it is refused)."""
+    from ..cosim import outdir
     index = {id(c): i for i, c in enumerate(cases)}
     names, units = parameter_columns(cases)
-    table = CasesTable(Path(out) / "cases.csv", names, units, collect)
-    records = None
-    try:
-        records, facts = run_cases(cases, workers=workers, scheduler=scheduler,
-                                   done=lambda record, case: table.append(index[id(case)], case, record), log=log)
-    finally:
-        if records is None:   # interrupted: the finished rows stay in cases.csv, in the order they finished
-            table.close()
-    table.finish(cases, records)
+    with outdir.locked(out, outdir.command_line()):
+        table = CasesTable(Path(out) / "cases.csv", names, units, collect)
+        records = None
+        try:
+            records, facts = run_cases(cases, workers=workers, scheduler=scheduler,
+                                       done=lambda record, case: table.append(index[id(case)], case, record), log=log)
+        finally:
+            if records is None:   # interrupted: the finished rows stay in cases.csv, in the order they finished
+                table.close()
+        table.finish(cases, records)
     return records, facts
 
 
