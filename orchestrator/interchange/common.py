@@ -77,8 +77,9 @@ def describe(el):
 
 def _fmu_variables(data):
     """Variable names of an FMU given as bytes (its modelDescription.xml only)."""
+    from ..archives import read_member
     with zipfile.ZipFile(io.BytesIO(data)) as z:
-        md = ET.fromstring(z.read("modelDescription.xml"))
+        md = ET.fromstring(read_member(z, "modelDescription.xml", "an FMU of the archive"))
     return {v.get("name") for v in md.find("ModelVariables")}
 
 

@@ -52,8 +52,10 @@ def read_osp(path):
     xml = path / "OspSystemStructure.xml" if path.is_dir() else path
     if not xml.is_file():
         fail(xml, "", "no OspSystemStructure.xml here")
+    from ..archives import MAX_XML
+    from ..yamlio import read_text
     try:
-        root = ET.parse(xml).getroot()
+        root = ET.fromstring(read_text(xml, MAX_XML))
     except ET.ParseError as exc:
         fail(xml, "", "malformed XML: %s" % exc)
     ns = {"o": OSP}
@@ -69,6 +71,10 @@ def read_osp(path):
         fmu = (xml.parent / source)
         if not fmu.is_file():
             fail(xml, '<Simulator name="%s" source="%s">' % (sim.get("name"), source), "the FMU %s is missing" % fmu)
+        from .ssp import MAX_FMU
+        if fmu.stat().st_size > MAX_FMU:
+            fail(xml, '<Simulator name="%s" source="%s">' % (sim.get("name"), source), "the FMU has more than the "
+                 "%d bytes allowed" % MAX_FMU)
         fmus[source] = fmu.read_bytes()
         start = {}
         for iv in sim.findall("o:InitialValues/o:InitialValue", ns):

@@ -152,15 +152,21 @@ def _identifier(name):
     return "_" + text if text[0].isdigit() else text
 
 
+#: bytes: the largest FMU an SSP archive may hold (FMUs are read into memory to be checked and written out)
+MAX_FMU = 1024 * 1024 * 1024
+
+
 def _fmu_problem(name, data):
     """Why the master cannot run an FMU given as bytes (check_runnable), or None."""
     import tempfile
     from fmpy import read_model_description
     from ..cosim.system import check_runnable
+    from ..cosim.system import _check_archive
     with tempfile.TemporaryDirectory() as d:
         fmu = Path(d) / Path(name).name
         fmu.write_bytes(data)
         try:
+            _check_archive(fmu)
             md = read_model_description(str(fmu), validate=False)
         except Exception as exc:
             return "it is not an FMU that can be read (%s)" % " ".join(str(exc).split())
@@ -186,7 +192,7 @@ def read_ssp(path):
     for name, source in missing.items():
         fail(where, "<Component name=\"%s\">" % name.rsplit(".", 1)[-1], "its FMU %r is not in the archive (it holds "
              "%s)" % (source, ", ".join(fmu_members)))
-    fmus = {member: archive.read(member) for member in set(flat.components.values())}
+    fmus = {member: archive.read(member, MAX_FMU) for member in set(flat.components.values())}
     for name, member in flat.components.items():
         problem = _fmu_problem(member, fmus[member])
         if problem:

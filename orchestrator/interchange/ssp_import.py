@@ -12,10 +12,10 @@ and the element (element order and the version string are let pass: tools differ
 """
 import posixpath
 import re
-import zipfile
 from pathlib import Path
 from xml.etree import ElementTree as ET
 
+from .. import archives
 from .common import describe, fail, number
 
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
@@ -47,18 +47,22 @@ class Archive:
                                 if p.is_file())
             self._zip = None
         else:
-            try:
-                self._zip = zipfile.ZipFile(self.path)
-            except zipfile.BadZipFile:
-                fail(self.path, "", "not a zip archive (an .ssp file is a zip of SystemStructure.ssd and the FMUs)")
-            except OSError as exc:
-                fail(self.path, "", "cannot read it: %s" % (exc.strerror or exc))
+            self._zip = archives.open_zip(self.path, "an .ssp file (a zip of SystemStructure.ssd and the FMUs)")
+            for info in self._zip.infolist():
+                problem = archives.member_problem(info)
+                if problem:
+                    fail(self.path, "", "refused: %s" % problem)
             self.names = [n for n in self._zip.namelist() if not n.endswith("/")]
 
-    def read(self, name):
+    def read(self, name, limit=archives.MAX_XML):
+        """A member's bytes; one whose size exceeds limit is refused before it is read."""
         if self._zip is not None:
-            return self._zip.read(name)
-        return (self.path / name).read_bytes()
+            return archives.read_member(self._zip, name, self.path, limit)
+        path = self.path / name
+        size = path.stat().st_size
+        if size > limit:
+            fail(self.where(name), "", "%d bytes, more than the %d allowed for this member" % (size, limit))
+        return path.read_bytes()
 
     def where(self, name):
         """How a member is named in messages: ARCHIVE/member."""
