@@ -100,10 +100,9 @@ def cmd_run(args):
     try:
         result = run_system(s, out, progress=None if args.quiet else _progress, log=_warn,
                             checkpoint_every=args.checkpoint_every, provenance=provenance, resume=resume)
-    except RunError as exc:
-        print("%s: run stopped: %s" % (args.system, exc), file=sys.stderr)
-        print("  rows recorded so far are kept in %s/results.csv%s%s" % (
-            out, "" if isinstance(exc, WriteFailure) else " (marked incomplete)",
+    except RunError as exc:   # one line: why it stopped, what is kept, how to go on
+        print("%s: run stopped: %s; the rows recorded so far are kept in %s/results.csv%s%s" % (
+            args.system, exc, out, "" if isinstance(exc, WriteFailure) else " (marked incomplete)",
             "; continue with --resume %s" % out if (Path(out) / "checkpoint.json").exists() else ""), file=sys.stderr)
         return 128 + exc.signum if isinstance(exc, Interrupted) else 1
     print(format_summary(result, out))

@@ -1,8 +1,8 @@
 """YAML loading that remembers line numbers, and strict key checking with suggestions.
 
 Input is bounded: a regular file of at most MAX_BYTES, UTF-8 (or UTF-16/32 with a byte-order mark),
-at most MAX_ALIASES alias references and MAX_NODES nodes (an alias bomb is refused before it is
-expanded). Numbers follow YAML 1.2 as users write them: `1e-3` and `1e4` are floats (PyYAML's YAML 1.1
+at most MAX_ALIASES alias references, MAX_NODES nodes and MAX_EXPANDED nodes once the aliases are
+expanded (an alias bomb is refused before it is expanded). Numbers follow YAML 1.2 as users write them: `1e-3` and `1e4` are floats (PyYAML's YAML 1.1
 resolver reads them as strings); integers longer than MAX_DIGITS digits are refused.
 """
 import codecs
@@ -36,8 +36,9 @@ class LineList(list):
 
 
 MAX_BYTES = 4 * 1024 * 1024     # of a YAML file
-MAX_ALIASES = 200
-MAX_NODES = 200_000
+MAX_ALIASES = 1000
+MAX_NODES = 200_000             # nodes written in the file
+MAX_EXPANDED = 1_000_000        # nodes once every alias is expanded
 MAX_DIGITS = 100                # of an integer literal
 _BOMS = [(codecs.BOM_UTF32_LE, "utf-32"), (codecs.BOM_UTF32_BE, "utf-32"), (codecs.BOM_UTF8, "utf-8-sig"),
          (codecs.BOM_UTF16_LE, "utf-16"), (codecs.BOM_UTF16_BE, "utf-16")]
@@ -66,6 +67,28 @@ class _Loader(yaml.SafeLoader):
             raise yaml.composer.ComposerError(None, None, "more than %d nodes" % MAX_NODES,
                                               self.peek_event().start_mark)
         return super().compose_node(parent, index)
+
+    def compose_document(self):
+        node = super().compose_document()
+        weights = {}
+
+        def weight(n):   # nodes of n with its aliases expanded (each anchored node counted once per use)
+            if id(n) not in weights:
+                if isinstance(n, yaml.SequenceNode):
+                    total = 1 + sum(weight(c) for c in n.value)
+                elif isinstance(n, yaml.MappingNode):
+                    total = 1 + sum(weight(k) + weight(v) for k, v in n.value)
+                else:
+                    total = 1
+                weights[id(n)] = total
+                if total > MAX_EXPANDED:
+                    raise yaml.composer.ComposerError(None, None, "its aliases (*name) expand to more than %d values: "
+                                                      "the file is refused as an alias bomb; write the values out"
+                                                      % MAX_EXPANDED, n.start_mark)
+            return weights[id(n)]
+        if node is not None:
+            weight(node)
+        return node
 
 
 def _construct_int(loader, node):

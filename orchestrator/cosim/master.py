@@ -628,9 +628,11 @@ class Master:
     # -- an FMU that asks to stop -----------------------------------------------------------
     def _discarded(self, instance, t, recorder):
         """fmi2Discard from doStep: the step from t did not complete; the run ends cleanly at t."""
+        told = [" ".join(m.split()) for m in instance.failure_log(2) if m and m.strip()]
         self.stopped_by = {"component": instance.name, "at_s": t,
-                           "reason": "%s returned %sDiscard for the step from t = %.6g s" % (
-                               instance.RAW_NAMES[1], instance.PREFIX, t)}
+                           "reason": "%s returned %sDiscard for the step from t = %.6g s%s" % (
+                               instance.RAW_NAMES[1], instance.PREFIX, t,
+                               "; FMU log: " + " | ".join(told[-3:]) if told else "")}
         if recorder.last_time < t - 1e-12 * max(1.0, abs(t)):
             recorder.record(t)
         return STOPPED
