@@ -4,7 +4,7 @@ import signal
 import sys
 from pathlib import Path
 
-from .errors import Interrupted, RunError, UserError
+from .errors import Interrupted, RunError, UserError, one_line
 
 
 def _progress(t, t0, t1, wall):
@@ -101,9 +101,9 @@ def cmd_run(args):
         result = run_system(s, out, progress=None if args.quiet else _progress, log=_warn,
                             checkpoint_every=args.checkpoint_every, provenance=provenance, resume=resume)
     except RunError as exc:   # one line: why it stopped, what is kept, how to go on
-        print("%s: run stopped: %s; the rows recorded so far are kept in %s/results.csv%s%s" % (
+        print(one_line("%s: run stopped: %s; the rows recorded so far are kept in %s/results.csv%s%s" % (
             args.system, exc, out, "" if isinstance(exc, WriteFailure) else " (marked incomplete)",
-            "; continue with --resume %s" % out if (Path(out) / "checkpoint.json").exists() else ""), file=sys.stderr)
+            "; continue with --resume %s" % out if (Path(out) / "checkpoint.json").exists() else "")), file=sys.stderr)
         return 128 + exc.signum if isinstance(exc, Interrupted) else 1
     print(format_summary(result, out))
     return 0

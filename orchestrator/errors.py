@@ -12,12 +12,17 @@ class UserError(Exception):
         return UserError, (self.path, self.line, self.where, self.message)
 
     def text(self):
+        """One line: control characters from the input (a key with a newline...) are shown escaped."""
         place = str(self.path) if self.path else "<input>"
         if self.line:
             place += ":%d" % self.line
-        if self.where:
-            return "%s: %s: %s" % (place, self.where, self.message)
-        return "%s: %s" % (place, self.message)
+        text = "%s: %s: %s" % (place, self.where, self.message) if self.where else "%s: %s" % (place, self.message)
+        return one_line(text)
+
+
+def one_line(text):
+    """text with its control characters escaped (\\n, \\x1e), so that it prints as one line."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in str(text))
 
 
 class RunError(Exception):

@@ -223,9 +223,9 @@ def load_chain(path):
         for key in ("stiffness", "damping", "limit"):
             if key in jnode and jnode[key] is not None:
                 pname = jnode[key]
-                if pname not in spec.parameters:
+                if not isinstance(pname, str) or pname not in spec.parameters:
                     raise UserError(path, jnode.line_of(key), "%s.%s" % (where, key),
-                                    "'%s' is not a declared parameter%s" % (pname, suggest(pname, list(spec.parameters))))
+                                    "%r is not a declared parameter%s" % (pname, suggest(pname, list(spec.parameters))))
                 setattr(joint, key, pname)
         if joint.limit and jtype != "prismatic":
             raise UserError(path, jnode.line_of("limit"), where + ".limit", "travel limits are for prismatic joints only")

@@ -71,7 +71,9 @@ def check(out_dir, data, system, n_slots, csv_path, header):
     _field(path, data, "iterations", dict, lambda v: all(isinstance(v.get(k), int) for k in
                                                            ("steps", "total", "max", "not_converged")))
     _field(path, data, "split_steps", int, lambda v: v >= 0)
-    if data.get("h_last") is not None:
+    if "h_last" not in data:
+        raise UserError(path, 0, "h_last", "missing; the checkpoint is damaged; start the run again without --resume")
+    if data["h_last"] is not None:
         _field(path, data, "h_last", float, lambda v: 0 < v <= h * (1 + 1e-9))
     _field(path, data, "held", list, lambda v: all(isinstance(x, list) and len(x) == 3 for x in v))
     _field(path, data, "fmu_digests", dict)
