@@ -82,10 +82,8 @@ def _sweep_cases(out, stop_time, n_heights=6, n_periods=4):
 
 
 def _local_cluster(workers):
-    import logging
-    from dask.distributed import LocalCluster
-    return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
-                        scheduler_kwargs={"dashboard_address": ":0"}, silence_logs=logging.ERROR)
+    from orchestrator.studies.engine import local_cluster
+    return local_cluster(workers)
 
 
 def sweep_figures(stop_time):

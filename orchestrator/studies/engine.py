@@ -144,7 +144,7 @@ def finished_record(case):
 def dask_client(workers=None, scheduler=None):
     """A Dask client: on a new local cluster of `workers` processes (default: the cores), one thread each, or
     on the cluster whose scheduler is at `scheduler` (tcp://HOST:PORT)."""
-    from dask.distributed import Client, LocalCluster
+    from dask.distributed import Client
     if scheduler:
         try:
             client = Client(scheduler, timeout=CONNECT_TIMEOUT)
@@ -161,15 +161,31 @@ def dask_client(workers=None, scheduler=None):
     n = workers or os.cpu_count() or 1
     if n < 1:
         raise UserError("--workers", 0, "", "%d workers: give 1 or more" % n)
-    # no dashboard; the scheduler's HTTP endpoints on a free port rather than a warning that 8787 is taken
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                           scheduler_kwargs={"dashboard_address": ":0"}, silence_logs=logging.ERROR)
+    cluster = local_cluster(n)
     client = Client(cluster)
     try:
         yield client
     finally:
         client.close()
         cluster.close()
+
+
+#: Dask settings of a local cluster's workers: Dask's statistical profiler (every 10 ms) and the event loop's 20 ms
+#: tick take the GIL from the running case, which made a case 10 % slower in a worker than alone
+#: (`make bench` (c)); for a cluster of your own (--scheduler) set them in its workers' Dask configuration.
+WORKER_SETTINGS = {"distributed.worker.profile.enabled": False, "distributed.admin.tick.interval": "1000ms",
+                   "distributed.admin.system-monitor.interval": "2000ms"}
+
+
+def local_cluster(n):
+    """A local Dask cluster of n worker processes of one thread each, with WORKER_SETTINGS (the nannies hand
+    this process's Dask configuration to the workers); no dashboard (the scheduler's HTTP endpoints on a
+    free port rather than a warning that 8787 is taken)."""
+    import dask
+    from dask.distributed import LocalCluster
+    with dask.config.set(WORKER_SETTINGS):
+        return LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                            scheduler_kwargs={"dashboard_address": ":0"}, silence_logs=logging.ERROR)
 
 
 def describe(client):
