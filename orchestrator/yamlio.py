@@ -133,16 +133,27 @@ _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _constru
 _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_SEQUENCE_TAG, _construct_sequence)
 
 
+def check_regular(path, max_bytes, what="the file"):
+    """Refuse (UserError) a path that is not a regular file of at most max_bytes: a FIFO or a device would
+    block or never end."""
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        raise UserError(path, 0, "", "file not found") from None
+    except OSError as exc:
+        raise UserError(path, 0, "", "cannot read %s: %s" % (what, exc.strerror)) from None
+    if not stat.S_ISREG(st.st_mode):
+        raise UserError(path, 0, "", "not a regular file (a folder, a device or a pipe); give a file")
+    if st.st_size > max_bytes:
+        raise UserError(path, 0, "", "%s has %d bytes, more than the %d allowed; is it the right file?"
+                        % (what, st.st_size, max_bytes))
+
+
 def read_text(path, max_bytes=MAX_BYTES):
     """A text file's content: a regular file of at most max_bytes, UTF-8 or UTF-16/32 with a byte-order
     mark; anything else is a UserError naming the fix."""
+    check_regular(path, max_bytes)
     try:
-        st = os.stat(path)
-        if not stat.S_ISREG(st.st_mode):
-            raise UserError(path, 0, "", "not a regular file (a folder, a device or a pipe); give a file")
-        if st.st_size > max_bytes:
-            raise UserError(path, 0, "", "the file has %d bytes, more than the %d allowed; is it the right file?"
-                            % (st.st_size, max_bytes))
         with open(path, "rb") as f:
             data = f.read(max_bytes + 1)
     except FileNotFoundError:

@@ -380,3 +380,27 @@ def test_archive_member_names_outside_are_refused(fmus, tmp_path, member):
     code, _, err = run_cli("import", ssp, "--out", tmp_path / "imported.yaml")
     assert code == 2 and "points outside the archive" in _one_line(err)
     assert not (tmp_path.parent / "evil.txt").exists()
+
+
+def test_pipes_named_as_data_files_are_refused(tmp_path):
+    """A FIFO given as a sweep's cases file, a site's sea states or a checkpoint would block for ever."""
+    fifo = tmp_path / "cases.csv"
+    os.mkfifo(fifo)
+    sweep = tmp_path / "sweep.yaml"
+    sweep.write_text("system: %s\ncases: cases.csv\n" % SYSTEM)
+    code, _, err = run_cli("sweep", sweep, "--out", tmp_path / "out")
+    assert code == 2 and "not a regular file" in _one_line(err)
+    matrix = tmp_path / "power_matrix.csv"
+    matrix.write_text("Hm0_m,Te_s,mean_power_W\n1.0,8.0,100.0\n")
+    code, _, err = run_cli("aep", "--power-matrix", matrix, "--sea-states", fifo, "--out", tmp_path / "aep")
+    assert code == 2 and "not a regular file" in _one_line(err)
+    (tmp_path / "run").mkdir()
+    os.mkfifo(tmp_path / "run" / "checkpoint.json")
+    code, _, err = run_cli("run", "--resume", tmp_path / "run")
+    assert code == 2 and "no checkpoint here" in _one_line(err)   # not a regular file: not taken for one
+
+
+def test_a_checkpoint_that_is_not_text(tmp_path):
+    (tmp_path / "checkpoint.json").write_bytes(b"\xff\xfe\x00garbage")
+    code, _, err = run_cli("run", "--resume", tmp_path)
+    assert code == 2 and "not valid JSON" in _one_line(err)

@@ -117,9 +117,11 @@ def read(out_dir):
     if not path.is_file():
         raise UserError(path, 0, "--resume", "no checkpoint here; run with --checkpoint-every S to write one "
                         "(a run that finished removes its checkpoint)")
+    from ..yamlio import check_regular
+    check_regular(path, 1024 * 1024 * 1024, "the checkpoint")
     try:
-        doc = json.loads(path.read_text())
-    except ValueError as exc:
+        doc = json.loads(path.read_bytes().decode("utf-8"))
+    except ValueError as exc:   # UnicodeDecodeError included
         raise UserError(path, 0, "--resume", "the checkpoint is not valid JSON (%s)" % exc) from None
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         raise UserError(path, 0, "--resume", "not a %s file" % FORMAT)

@@ -90,7 +90,9 @@ def read_sea_states(path, hm0_column=None, period_column=None, time_column=None)
     """(times [numpy datetime64], Hm0 [m], period [s], dropped rows) of a CSV of sea states or an NDBC standard
     meteorological file (read with MHKiT); rows without a finite positive Hm0 and period are dropped."""
     import pandas as pd
+    from ..yamlio import check_regular
     path = Path(path)
+    check_regular(path, 2 * 1024 * 1024 * 1024, "the sea states")
     try:
         head = path.open(encoding="utf-8", errors="replace").readline()
     except OSError as exc:

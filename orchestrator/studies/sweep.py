@@ -121,6 +121,8 @@ def load_sweep(path, fmu_dir=None):
 def _read_cases(csv_path, system):
     """(columns, rows) of a cases CSV: a header of component.variable [unit], one case a row."""
     from ..cosim.system import check_start
+    from ..yamlio import check_regular
+    check_regular(csv_path, 256 * 1024 * 1024, "the cases file")
     try:
         with open(csv_path, newline="", encoding="utf-8") as f:
             lines = list(csv.reader(f))
