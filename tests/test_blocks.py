@@ -221,7 +221,7 @@ def test_generator_steady_amplitude(fmus):
 @pytest.mark.parametrize("fmu, name, value, text", [
     ("Buoy1DoF", "m", -1.0, "m = -1 kg must be > 0"),
     ("Buoy1DoF", "k", -5.0, "k = -5 N/m must be >= 0"),
-    ("Buoy1DoF", "z_max", 0.0, "z_max = 0 m must be > 0"),
+    ("Buoy1DoF", "z_max", 0.0, "z_max = 0 m must be >= 0.001"),
     ("Buoy1DoF", "z0", 3.0, "exceeds the travel limit"),
     ("Buoy2DoF", "I", 0.0, "I = 0 kg.m2 must be > 0"),
     ("LinearGenerator", "L", 0.0, "L = 0 H must be > 0"),

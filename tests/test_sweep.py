@@ -116,7 +116,9 @@ def test_a_killed_sweep_resumes_without_rerunning_what_finished(cluster, tmp_pat
 
 
 def test_a_failing_case_is_recorded_and_the_others_finish(cluster, tmp_path):
-    (tmp_path / "cases.csv").write_text("generator.R_load [Ohm],wave.T [s]\n1.317,3.5\n-1.0,3.5\n2.0,1.5\n")
+    # a = 1 T/m2 passes the declared range (a >= 0) but makes B(z) change sign inside the 2 m travel: the
+    # generator refuses it at initialization, so that case fails at run time
+    (tmp_path / "cases.csv").write_text("generator.a [T/m2],wave.T [s]\n0.1,3.5\n1.0,3.5\n0.1,1.5\n")
     sweep = tmp_path / "sweep.yaml"
     sweep.write_text("system: %s\ncases: cases.csv\nstop_time: 1.0\ncollect: [mean_power_W, energy_totals_J.generator.E]\n"
                      % SYSTEM)
@@ -124,8 +126,8 @@ def test_a_failing_case_is_recorded_and_the_others_finish(cluster, tmp_path):
     assert code == 1, err
     rows = _rows(tmp_path / "s")
     assert [r["status"] for r in rows] == ["ok", "failed", "ok"]
-    assert "R_load = -1 Ohm must be >= 0" in rows[1]["error"] and rows[1]["mean_power_W"] == ""
-    assert float(rows[0]["energy_totals_J.generator.E"]) > 0 and "failed: generator.R_load = -1.0" in err
+    assert "changes sign" in rows[1]["error"] and rows[1]["mean_power_W"] == ""
+    assert float(rows[0]["energy_totals_J.generator.E"]) > 0 and "failed: generator.a = 1.0" in err
 
 
 BAD_SWEEPS = [
