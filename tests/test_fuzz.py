@@ -1,5 +1,5 @@
 """Fuzzing (Hypothesis, fixed seed, bounded budget) of what users and attackers hand the orchestrator:
-system files, chain files, SSP archives and checkpoints.
+system files, chain files, SSP archives, OSP configurations and checkpoints.
 
 Properties, for every input: the exit code is 0, 1 (a run that failed) or 2 (bad input, one line); never a
 traceback; no call takes more than 60 s; nothing is written outside the output folder; every CSV written
@@ -355,3 +355,47 @@ def test_fuzz_checkpoints(checkpointed, tmp_path_factory, data):
     _check(code, err, root, out, rows=code != 2)
     if code == 0:   # resumed: the CSV continues the original's rows exactly
         assert (out / "results.csv").read_bytes()[:doc["csv_offset"]] == csv[:doc["csv_offset"]]
+
+
+# -- OSP configurations -------------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def exported_osp(tmp_path_factory, fmus):
+    folder = tmp_path_factory.mktemp("osp") / "paper_1dof"
+    code, _, err = cli("export", SYSTEM, "--format", "osp", "--out", folder)
+    assert code == 0, err
+    return folder
+
+
+@st.composite
+def osp_mutant(draw, text):
+    import re
+    for _ in range(draw(st.integers(1, 3))):
+        kind = draw(st.sampled_from(["attribute", "delete", "xml"]))
+        if kind == "attribute":
+            m = draw(st.sampled_from(list(re.finditer(r'(\w+)="([^"]*)"', text))))
+            value = draw(NASTY_TEXT | st.text(alphabet="abc.0123456789-e/", max_size=10))
+            value = value.replace("&", "&amp;").replace('"', "&quot;").replace("<", "&lt;")
+            text = text[:m.start(2)] + value + text[m.end(2):]
+        elif kind == "delete":
+            i = draw(st.integers(0, len(text)))
+            text = text[:i] + text[i + draw(st.integers(1, 200)):]
+        else:
+            text = text.replace("<Connections>", draw(st.sampled_from([
+                "<Connections><SignalConnection/>", "<Connections><VariableConnection/>",
+                "<Connections><VariableConnection><Variable/></VariableConnection>"])), 1)
+    return text
+
+
+@seed(20261219)
+@settings(FUZZ, max_examples=300)
+@given(st.data())
+def test_fuzz_osp_configurations(exported_osp, tmp_path_factory, data):
+    root = tmp_path_factory.mktemp("fuzz_osp")
+    folder = root / "in"
+    shutil.copytree(exported_osp, folder)
+    xml = folder / "OspSystemStructure.xml"
+    xml.write_text(data.draw(osp_mutant(xml.read_text())))
+    before = _snapshot(root)
+    code, _, err = cli("import", folder, "--out", root / "out" / "system.yaml")
+    _check(code, err, root, root / "out")
+    assert _outside(before, root, root / "out") == []

@@ -404,3 +404,52 @@ def test_a_checkpoint_that_is_not_text(tmp_path):
     (tmp_path / "checkpoint.json").write_bytes(b"\xff\xfe\x00garbage")
     code, _, err = run_cli("run", "--resume", tmp_path)
     assert code == 2 and "not valid JSON" in _one_line(err)
+
+
+def _exported_ssp(tmp_path, edit_ssd=None, replace_member=None):
+    """paper_1dof exported as SSP, with its SSD edited (a function of the text) or a member replaced."""
+    ssp = tmp_path / "x.ssp"
+    assert run_cli("export", SYSTEM, "--format", "ssp", "--out", ssp)[0] == 0
+    out = tmp_path / "edited.ssp"
+    with zipfile.ZipFile(ssp) as zi, zipfile.ZipFile(out, "w") as zo:
+        for info in zi.infolist():
+            data = zi.read(info)
+            if info.filename == "SystemStructure.ssd" and edit_ssd:
+                data = edit_ssd(data.decode()).encode()
+            if replace_member and info.filename.endswith(replace_member[0]):
+                data = replace_member[1]
+            zo.writestr(info, data)
+    return out
+
+
+def test_an_ssp_system_name_cannot_name_a_path(fmus, tmp_path):
+    import re
+    ssp = _exported_ssp(tmp_path, lambda t: re.sub(r'<ssd:System name="[^"]*"', '<ssd:System name="../../../escaped"', t))
+    code, out, err = run_cli("import", ssp, "--out", tmp_path / "imported.yaml")
+    assert code == 0, err
+    assert "name: escaped" in (tmp_path / "imported.yaml").read_text()
+    code, _, err = run_cli("run", tmp_path / "imported.yaml", "--stop-time", "0.1", "--quiet", "--out", tmp_path / "o")
+    assert code == 0, err
+    assert not (tmp_path.parent.parent / "escaped").exists()
+
+
+@pytest.mark.parametrize("edit, replace, message", [
+    (lambda t: t.replace('ssv:Real value="1.75"', 'ssv:Real value="abc"'), None, "value 'abc' is not a number"),
+    (lambda t: t.replace('ssv:Real value="1.75"', 'ssv:Real value="1e999"'), None, "1e999"),
+    (None, ("SineWave.fmu", b"not a zip"), "it is not an FMU that can be read"),
+])
+def test_ssp_values_and_members_that_are_not_what_they_say(fmus, tmp_path, edit, replace, message):
+    ssp = _exported_ssp(tmp_path, edit, replace)
+    code, _, err = run_cli("import", ssp, "--out", tmp_path / "imported.yaml")
+    assert code == 2 and message in _one_line(err)
+
+
+def test_osp_numbers_that_are_not_numbers(fmus, tmp_path):
+    osp = tmp_path / "osp"
+    assert run_cli("export", SYSTEM, "--format", "osp", "--out", osp)[0] == 0
+    xml = osp / "OspSystemStructure.xml"
+    text = xml.read_text()
+    assert 'value="1.75"' in text
+    xml.write_text(text.replace('value="1.75"', 'value="1,75"', 1))
+    code, _, err = run_cli("import", osp, "--out", tmp_path / "imported.yaml")
+    assert code == 2 and "1,75" in _one_line(err)
