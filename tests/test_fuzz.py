@@ -245,22 +245,27 @@ def exported_ssp(tmp_path_factory, fmus):
         return {info.filename: z.read(info) for info in z.infolist()}
 
 
+def _xml_edit(draw, text, kind):
+    """XML text with one attribute value replaced by a nasty one (escaped: the XML stays well formed), or a
+    run of up to 200 characters deleted."""
+    import re
+    if kind == "attribute":
+        m = draw(st.sampled_from(list(re.finditer(r'(\w+)="([^"]*)"', text))))
+        value = draw(NASTY_TEXT | st.text(alphabet="abc.0123456789-e/", max_size=10))
+        value = value.replace("&", "&amp;").replace('"', "&quot;").replace("<", "&lt;")
+        return text[:m.start(2)] + value + text[m.end(2):]
+    i = draw(st.integers(0, len(text)))
+    return text[:i] + text[i + draw(st.integers(1, 200)):]
+
+
 @st.composite
 def ssp_mutant(draw, members):
     members = dict(members)
     ssd = members["SystemStructure.ssd"].decode()
     for _ in range(draw(st.integers(1, 3))):
         kind = draw(st.sampled_from(["attribute", "delete", "member", "xml"]))
-        if kind == "attribute":
-            import re
-            attrs = list(re.finditer(r'(\w+)="([^"]*)"', ssd))
-            m = draw(st.sampled_from(attrs))
-            value = draw(NASTY_TEXT | st.text(alphabet="abc.0123456789-e/", max_size=10))
-            value = value.replace('"', "&quot;").replace("<", "&lt;").replace("&", "&amp;")
-            ssd = ssd[:m.start(2)] + value + ssd[m.end(2):]
-        elif kind == "delete":
-            i = draw(st.integers(0, len(ssd)))
-            ssd = ssd[:i] + ssd[i + draw(st.integers(1, 200)):]
+        if kind in ("attribute", "delete"):
+            ssd = _xml_edit(draw, ssd, kind)
         elif kind == "member":
             name = draw(st.sampled_from(["../../evil.txt", "/abs.txt", "resources/x.ssv", "resources/SineWave.fmu",
                                          "resources/%s" % ("a" * 50)]))
@@ -368,17 +373,10 @@ def exported_osp(tmp_path_factory, fmus):
 
 @st.composite
 def osp_mutant(draw, text):
-    import re
     for _ in range(draw(st.integers(1, 3))):
         kind = draw(st.sampled_from(["attribute", "delete", "xml"]))
-        if kind == "attribute":
-            m = draw(st.sampled_from(list(re.finditer(r'(\w+)="([^"]*)"', text))))
-            value = draw(NASTY_TEXT | st.text(alphabet="abc.0123456789-e/", max_size=10))
-            value = value.replace("&", "&amp;").replace('"', "&quot;").replace("<", "&lt;")
-            text = text[:m.start(2)] + value + text[m.end(2):]
-        elif kind == "delete":
-            i = draw(st.integers(0, len(text)))
-            text = text[:i] + text[i + draw(st.integers(1, 200)):]
+        if kind in ("attribute", "delete"):
+            text = _xml_edit(draw, text, kind)
         else:
             text = text.replace("<Connections>", draw(st.sampled_from([
                 "<Connections><SignalConnection/>", "<Connections><VariableConnection/>",
