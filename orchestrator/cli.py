@@ -48,8 +48,10 @@ def cmd_validate(args):
 
 
 def format_summary(result, out_dir):
+    state = "INCOMPLETE" if not result["complete"] else "ended at an FMU's request" if result.get("stopped_by") \
+        else "complete"
     lines = ["%s: %s at t = %g s, %d steps in %.2f s wall (%s steps/s)"
-             % (result["system"], "complete" if result["complete"] else "INCOMPLETE", result["stopped_at_s"],
+             % (result["system"], state, result["stopped_at_s"],
                 result["macro_steps"], result["wall_time_s"], result["steps_per_second"])]
     if result.get("stopped_by"):
         lines.append("  stopped by %s at t = %g s: %s" % (result["stopped_by"]["component"], result["stopped_by"]["at_s"],
