@@ -69,6 +69,13 @@ class Instance:
     """One instantiated FMU: start values, initialization, stepping and array-based I/O."""
     #: The FMI functions behind raw_functions(), as their FMI version names them (for messages).
     RAW_NAMES = ("fmi2SetReal", "fmi2DoStep", "fmi2GetReal")
+    #: fmpy's class for the FMU's interface
+    FMU_CLASS = FMU2Slave
+
+    @staticmethod
+    def interface(md):
+        """The model description's part for the interface this class runs."""
+        return md.coSimulation
 
     def __init__(self, component, start_time, stop_time):
         self.name = component.name
@@ -76,8 +83,8 @@ class Instance:
         self.messages = []
         md = component.model_description
         self.unzip_dir = extract(str(component.fmu))
-        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=self.unzip_dir,
-                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName=component.name)
+        self.fmu = self.FMU_CLASS(guid=md.guid, unzipDirectory=self.unzip_dir,
+                                  modelIdentifier=self.interface(md).modelIdentifier, instanceName=component.name)
         self._callbacks = fmi2CallbackFunctions()
         self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
         self._callbacks.allocateMemory = defaultCallbacks.allocateMemory

@@ -8,10 +8,8 @@ by the FMI event iteration (fmi2NewDiscreteStates), after which the solver resta
 sets before a step are held over it (set in continuous-time mode; the solver restarts at each step, where
 they may jump). It cannot save its state (no rollback, no iterative coupling).
 """
-import shutil
 
-from ..archives import extract
-from fmpy.fmi2 import FMU2Model, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, defaultCallbacks
+from fmpy.fmi2 import FMU2Model
 
 from .fmi import FmuFailure, Instance
 
@@ -35,33 +33,21 @@ class _Flag:
 class ModelExchangeInstance(Instance):
     """An FMI 2.0 model-exchange FMU behind the co-simulation interface of Instance (see the module docstring)."""
     RAW_NAMES = ("fmi2SetReal", "doStep of the model-exchange wrapper (CVODE)", "fmi2GetReal")
+    FMU_CLASS = FMU2Model
+
+    @staticmethod
+    def interface(md):
+        return md.modelExchange
 
     def __init__(self, component, start_time, stop_time):
-        self.name = component.name
-        self.component = component
-        self.messages = []
         md = component.model_description
-        self.unzip_dir = extract(str(component.fmu))
-        self.fmu = FMU2Model(guid=md.guid, unzipDirectory=self.unzip_dir,
-                             modelIdentifier=md.modelExchange.modelIdentifier, instanceName=component.name)
-        self._callbacks = fmi2CallbackFunctions()
-        self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
-        self._callbacks.allocateMemory = defaultCallbacks.allocateMemory
-        self._callbacks.freeMemory = defaultCallbacks.freeMemory
         self.nx, self.nz = md.numberOfContinuousStates, md.numberOfEventIndicators
         self.completed_step_needed = bool(md.modelExchange.needsCompletedIntegratorStep)
         self.time, self.stop_time = start_time, stop_time
         self.next_event = None
         self.solver = None
         self.terminate_flag = _Flag()
-        self._alive = False
-        try:
-            self._call("fmi2Instantiate", self.fmu.instantiate, callbacks=self._callbacks, loggingOn=True)
-            self._alive = True
-            self._call("fmi2SetupExperiment", self.fmu.setupExperiment, startTime=start_time, stopTime=stop_time)
-        except BaseException:
-            self.close()
-            raise
+        super().__init__(component, start_time, stop_time)
 
     def exit_initialization(self):
         from fmpy.sundials import CVodeSolver
@@ -142,12 +128,5 @@ class ModelExchangeInstance(Instance):
 
     def close(self):
         self.solver = None
-        if self._alive:
-            for function in (self.fmu.terminate, self.fmu.freeInstance):
-                try:
-                    function()
-                except Exception:
-                    pass
-            self._alive = False
-        shutil.rmtree(self.unzip_dir, ignore_errors=True)
+        super().close()
 
