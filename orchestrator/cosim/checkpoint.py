@@ -25,7 +25,7 @@ def system_digest(provenance):
     """SHA-256 of what the run was loaded from: the system file's content, the overrides, the options and
     the FMU folder (a run continues only with exactly these)."""
     try:
-        content = Path(provenance["system"]).read_bytes()
+        content = Path(provenance["system"]).read_bytes() if provenance.get("system") else b""
     except OSError as exc:
         raise UserError(provenance["system"], 0, "--resume", "cannot read the run's system file: %s"
                         % exc.strerror) from None
