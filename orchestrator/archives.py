@@ -42,8 +42,22 @@ def open_zip(path, what="an FMU"):
     return z
 
 
-def member_problem(info):
-    """Why a member must not be extracted (unsafe name, link, special file), or None."""
+def problem(z):
+    """Why the archive's members must not be read or extracted (an unsafe name, a link or special file, a
+    member too large, a name twice), or None."""
+    seen = set()
+    for info in z.infolist():
+        why = _member_problem(info)
+        if why is None and info.filename in seen:
+            why = "%r appears twice" % info.filename
+        if why:
+            return why
+        seen.add(info.filename)
+    return None
+
+
+def _member_problem(info):
+    """Why one member must not be extracted (unsafe name, link, special file, too large), or None."""
     name = info.filename
     parts = PurePosixPath(name.replace("\\", "/")).parts
     if name.startswith(("/", "\\")) or ".." in parts or (parts and ":" in parts[0]):
@@ -67,7 +81,7 @@ def read_member(z, name, where, limit=MAX_XML):
                         % (info.file_size, limit))
     try:
         with z.open(info) as f:
-            return f.read(limit + 1)[:limit + 1]
+            return f.read()   # zipfile stops at the declared size, checked above
     except (zipfile.BadZipFile, OSError, NotImplementedError, EOFError, RuntimeError) as exc:
         raise UserError(where, 0, name, "cannot unpack it: %s" % exc) from None
 
@@ -80,14 +94,9 @@ def extract(path, what="an FMU"):
         total = sum(i.file_size for i in infos)
         if total > MAX_TOTAL:
             raise UserError(path, 0, "", "unpacks to %d bytes, more than the %d allowed" % (total, MAX_TOTAL))
-        seen = set()
-        for info in infos:
-            problem = member_problem(info)
-            if problem is None and info.filename in seen:
-                problem = "%r appears twice" % info.filename
-            if problem:
-                raise UserError(path, 0, "", "refused: %s" % problem)
-            seen.add(info.filename)
+        why = problem(z)
+        if why:
+            raise UserError(path, 0, "", "refused: %s" % why)
         target = Path(tempfile.mkdtemp(prefix="fmu_"))
         try:
             for info in infos:

@@ -458,10 +458,10 @@ class Master:
             inst.name, t, FmuFailure(inst.name, call, exc.status, inst.failure_log(exc.status)))
 
     def _after_step(self, step, t_next, cur, prev, recorder, summary, wall0, state):
-        """Sampling, recording, progress and checkpoints after a macro step; returns why the run stops, or None."""
+        """Sampling, recording, progress and checkpoints after a macro step; returns why the run stops, or None.
+        After SIGINT or SIGTERM (outdir.stop_on_signals) the step is complete: its row is written when one
+        falls due, a checkpoint when checkpoints are on, and the run stops."""
         s = self.system
-        if self.interrupt["signum"] is not None:
-            return self._interrupted(step, t_next, cur, prev, recorder, summary, wall0, state)
         total = sum(cur)
         if total - total != 0.0:
             return self._nonfinite(recorder, cur, t_next)
@@ -477,27 +477,18 @@ class Master:
                 if now >= state["next_report"]:
                     self.progress(t_next, s.start_time, s.stop_time, now - wall0)
                     state["next_report"] = now + 2.0
-        if state["next_checkpoint"] and step + 1 == state["next_checkpoint"] and step + 1 < s.steps:
-            state["next_checkpoint"] += self.checkpoint_steps
+        signum = self.interrupt["signum"]
+        due = state["next_checkpoint"] and step + 1 == state["next_checkpoint"]
+        if (due or signum is not None and self.checkpoint_steps) and step + 1 < s.steps:
+            if due:
+                state["next_checkpoint"] += self.checkpoint_steps
             self._checkpoint(step + 1, state["next_record"], cur, prev, recorder, summary,
                              time.perf_counter() - wall0 + self._wall_before)
+            if signum is not None:
+                self.interrupt["checkpoint"] = str(self.out_dir / checkpoint.FILE)
+        if signum is not None:
+            return "interrupted by %s at t = %.6g s (step boundary)" % (signal.Signals(signum).name, t_next)
         return None
-
-    def _interrupted(self, step, t_next, cur, prev, recorder, summary, wall0, state):
-        """SIGINT or SIGTERM arrived during the step to t_next: the step is complete, so record it (when a
-        row falls due), checkpoint (when checkpoints are on) and stop."""
-        s = self.system
-        name = signal.Signals(self.interrupt["signum"]).name
-        if state["sample"] is not None:
-            state["sample"](t_next, cur)
-        if step + 1 == state["next_record"] or step + 1 == s.steps:
-            state["next_record"] += state["every"]
-            recorder.record(t_next)
-        if self.checkpoint_steps and step + 1 < s.steps:
-            self._checkpoint(step + 1, state["next_record"], cur, prev, recorder, summary,
-                             time.perf_counter() - wall0 + self._wall_before)
-            self.interrupt["checkpoint"] = str(self.out_dir / checkpoint.FILE)
-        return "interrupted by %s at t = %.6g s (step boundary)" % (name, t_next)
 
     def _loop_state(self, summary, first_step, next_record):
         s = self.system

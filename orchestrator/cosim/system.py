@@ -278,10 +278,9 @@ def _check_archive(path):
     except zipfile.BadZipFile:
         raise ValueError("not a zip archive (an FMU is a zip of modelDescription.xml, binaries/ and resources/)") from None
     with z:
-        for info in z.infolist():
-            problem = archives.member_problem(info)
-            if problem:
-                raise ValueError("refused: %s" % problem)
+        why = archives.problem(z)
+        if why:
+            raise ValueError("refused: %s" % why)
         try:
             size = z.getinfo("modelDescription.xml").file_size
         except KeyError:

@@ -48,10 +48,9 @@ class Archive:
             self._zip = None
         else:
             self._zip = archives.open_zip(self.path, "an .ssp file (a zip of SystemStructure.ssd and the FMUs)")
-            for info in self._zip.infolist():
-                problem = archives.member_problem(info)
-                if problem:
-                    fail(self.path, "", "refused: %s" % problem)
+            why = archives.problem(self._zip)
+            if why:
+                fail(self.path, "", "refused: %s" % why)
             self.names = [n for n in self._zip.namelist() if not n.endswith("/")]
 
     def read(self, name, limit=archives.MAX_XML):
