@@ -22,7 +22,8 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
 
-from orchestrator.cosim.master import Master, execution_order, run_system  # noqa: E402
+from orchestrator.cosim.kernel import Kernel  # noqa: E402
+from orchestrator.cosim.runner import run_system  # noqa: E402
 from orchestrator.cosim.system import load_system  # noqa: E402
 
 SYSTEMS = REPO / "systems"
@@ -39,13 +40,9 @@ def bare_loop_time(system_path, stop_time):
     """The same FMU calls as the master's Gauss-Seidel loop (the same bare ctypes functions, the same
     buffers), with nothing else: no input interpolation, status checks, statistics or recording."""
     system = load_system(system_path, stop_time=stop_time)
-    master = Master(system, tempfile.mkdtemp(), log=lambda m: None)
-    master.event_components, master.rollback = master._setup_events()
-    master._slot_map = master._slots()
-    cur = [0.0] * len(master._slot_map)
-    plans = {}
-    master._initialize(plans, cur)
-    ordered = [plans[n] for n in execution_order(system)]
+    kernel = Kernel(system, warn=lambda m: None)
+    kernel.initialize()
+    ordered = [kernel.plans[n] for n in kernel.order]
     calls = [(*p.instance.raw_functions(), p.instance.fmu.component, p.in_vrs, p.in_values, p.out_vrs, p.out_values)
              for p in ordered]
     h, t0, n = system.step_size, system.start_time, system.steps
@@ -59,15 +56,14 @@ def bare_loop_time(system_path, stop_time):
             if len(out_vrs):
                 get_real(comp, out_vrs, len(out_vrs), out_values)
     wall = time.perf_counter() - wall0
-    for inst in master.instances.values():
-        inst.close()
+    kernel.close()
     return wall
 
 
 def master_time(system_path, stop_time, events=None):
     system = load_system(system_path, stop_time=stop_time, events=events)
     with tempfile.TemporaryDirectory() as out:
-        return run_system(system, out, log=lambda m: None)["wall_time_s"]
+        return run_system(system, out, warn=lambda m: None)["wall_time_s"]
 
 
 def _sweep_cases(out, stop_time, n_heights=6, n_periods=4):
@@ -144,7 +140,7 @@ def bem_and_hydro_figures(stop_time):
         solves[name] = (wall, dataset.attrs.get("wec_fmu_panels", 0))
     system = load_system(SYSTEMS / "hydro_irregular.yaml", stop_time=stop_time)
     with tempfile.TemporaryDirectory() as out:
-        result = run_system(system, out, log=lambda m: None)
+        result = run_system(system, out, warn=lambda m: None)
     return solves, stop_time / result["wall_time_s"]
 
 
@@ -152,10 +148,10 @@ PEAK = """
 import sys, tempfile
 sys.path.insert(0, %r)
 from orchestrator.cosim.system import load_system
-from orchestrator.cosim.master import run_system
+from orchestrator.cosim.runner import run_system
 s = load_system(%r, ["buoy.max_substep=%r"], stop_time=%r, step_size=%r)
 with tempfile.TemporaryDirectory() as out:
-    r = run_system(s, out, log=lambda m: None)
+    r = run_system(s, out, warn=lambda m: None)
     import os
     size = os.path.getsize(out + "/results.csv")
 # VmHWM: this process image's peak (ru_maxrss would keep the forking parent's peak across exec)

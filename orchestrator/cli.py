@@ -19,6 +19,10 @@ def _warn(msg):
     sys.stderr.write(msg + "\n")
 
 
+def _warning(msg):
+    _warn("warning: " + msg)
+
+
 def cmd_build(args):
     from .build import build
     build(args.files or None, args.out or ("fmus" if args.fmi == 2 else "fmus/fmi3"), fmi=args.fmi)
@@ -77,7 +81,7 @@ def format_summary(result, out_dir):
 
 def cmd_run(args):
     from .cosim import checkpoint
-    from .cosim.master import run_system
+    from .cosim.runner import run_system
     from .cosim.results import WriteFailure
     resume = None
     if args.resume:
@@ -100,8 +104,9 @@ def cmd_run(args):
     provenance = {"system": str(Path(args.system).resolve()), "overrides": list(args.set or ()), "fmus": args.fmus,
                   "options": _experiment_options(args), "checkpoint_every": args.checkpoint_every}
     try:
-        result = run_system(s, out, progress=None if args.quiet else _progress, log=_warn,
-                            checkpoint_every=args.checkpoint_every, provenance=provenance, resume=resume)
+        result = run_system(s, out, progress=None if args.quiet else _progress, warn=_warning,
+                            checkpoint_every=args.checkpoint_every, provenance=provenance, resume=resume,
+                            handle_signals=True)
     except RunError as exc:   # one line: why it stopped, what is kept, how to go on
         print(one_line("%s: run stopped: %s; the rows recorded so far are kept in %s/results.csv%s%s" % (
             args.system, exc, out, "" if isinstance(exc, WriteFailure) else " (marked incomplete)",
@@ -231,6 +236,9 @@ def parser():
     group.add_argument("--max-iterations", type=int, metavar="N", help="iterations per step at most (default 30)")
     group.add_argument("--events", choices=("split", "ignore"),
                        help="split (default): roll a step back and split it where an FMU reports a discontinuity")
+    group.add_argument("--feedthrough", choices=("correct", "none"),
+                       help="correct (default): outputs with direct feedthrough are read after the FMU has the "
+                       "end-of-step inputs; none: read right after doStep, as plain Jacobi/Gauss-Seidel masters do")
 
     r = sub.add_parser("run", parents=[experiment], help="run a system file")
     r.add_argument("system", nargs="?", help="system YAML file")

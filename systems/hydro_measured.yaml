@@ -1,5 +1,5 @@
 # The paper's cylinder with BEM hydrodynamics in a measured sea: the spectrum an NDBC buoy recorded on
-# 13 January 2018 at 11:40 UTC (../shared/data/ndbc_spectral_density_2018-01.txt, MHKiT's example
+# 13 January 2018 at 11:40 UTC (data/ndbc_spectral_density_2018-01.txt, MHKiT's example
 # data), two-way with the paper's linear generator. Units: SI.
 name: hydro_measured
 description: The paper's cylinder with BEM hydrodynamics in a measured NDBC spectrum (2018-01-13 11:40), two-way
@@ -8,7 +8,7 @@ components:
     fmu: ../fmus/PaperCylinderIrregularWave.fmu
     start:
       spectrum: measured
-      spectrum_file: ../../shared/data/ndbc_spectral_density_2018-01.txt   # relative to this file
+      spectrum_file: ../data/ndbc_spectral_density_2018-01.txt   # relative to this file
       spectrum_time: "2018-01-13 11:40"
       seed: 1
       n_components: 200

@@ -10,6 +10,10 @@ from orchestrator.cosim import fmi  # noqa: F401  releases pythonfmu's interpret
 
 REPO = Path(__file__).resolve().parent.parent
 FMUS = REPO / "fmus"
+#: other people's FMUs, SSP archives and the C host fmusim: beside the clone in CI, maybe not elsewhere
+INTEROP = REPO.parent / "shared" / "interop"
+needs_interop = pytest.mark.skipif(not INTEROP.is_dir(), reason="%s (other people's FMUs and SSP archives) is not "
+                                   "beside this clone; CI has it" % INTEROP)
 
 
 @pytest.fixture(scope="session")
@@ -18,6 +22,14 @@ def fmus():
     from orchestrator.build import build
     build(out_dir=FMUS, log=lambda msg: None)
     return FMUS
+
+
+@pytest.fixture(scope="session")
+def fmus3(fmus):
+    """The FMI 3.0 builds of the same blocks (fmus/fmi3)."""
+    from orchestrator.build import build
+    build(out_dir=FMUS / "fmi3", fmi=3, log=lambda msg: None)
+    return FMUS / "fmi3"
 
 
 @pytest.fixture

@@ -230,7 +230,8 @@ def test_generator_steady_amplitude(fmus):
 ])
 def test_parameter_out_of_range_is_refused(fmus, name, value, text, fmu):
     from orchestrator.cosim.fmi import FmuFailure, Instance
-    from orchestrator.cosim.system import Component, read_fmu_variables
+    from orchestrator.cosim.introspect import read_fmu_variables
+    from orchestrator.cosim.system import Component
     path = fmus / ("%s.fmu" % fmu)
     md, variables = read_fmu_variables(path)
     inst = Instance(Component("blk", path, {}, md, variables), 0.0, 1.0)
@@ -246,7 +247,8 @@ def test_parameter_out_of_range_is_refused(fmus, name, value, text, fmu):
 
 def test_breaking_wave_is_warned_not_refused(fmus):
     from orchestrator.cosim.fmi import Instance
-    from orchestrator.cosim.system import Component, read_fmu_variables
+    from orchestrator.cosim.introspect import read_fmu_variables
+    from orchestrator.cosim.system import Component
     path = fmus / "SineWave.fmu"
     md, variables = read_fmu_variables(path)
     inst = Instance(Component("wave", path, {}, md, variables), 0.0, 1.0)
@@ -278,7 +280,8 @@ def test_generator_flux_follows_its_travel(fmus):
 
 def _generator(fmus, start, inputs=None):
     from orchestrator.cosim.fmi import Instance
-    from orchestrator.cosim.system import Component, read_fmu_variables
+    from orchestrator.cosim.introspect import read_fmu_variables
+    from orchestrator.cosim.system import Component
     path = fmus / "LinearGenerator.fmu"
     md, variables = read_fmu_variables(path)
     inst = Instance(Component("generator", path, {}, md, variables), 0.0, 1.0)

@@ -8,7 +8,7 @@ from scipy.integrate import solve_ivp
 
 from conftest import REPO, run_cli
 from helpers import read_csv
-from orchestrator.cosim.master import run_system
+from orchestrator.cosim.runner import run_system
 from orchestrator.cosim.system import load_system
 
 COUPLED = REPO / "systems" / "coupled_1dof.yaml"
@@ -19,7 +19,7 @@ N, L_COIL, R, L, B0 = 200.0, 0.4823, 0.045, 0.48, 0.75
 
 def _load_energy(tmp_path, step, algorithm, overrides, stop_time):
     system = load_system(COUPLED, overrides, stop_time=stop_time, step_size=step, algorithm=algorithm)
-    summary = run_system(system, tmp_path / ("%s_%g" % (algorithm, step)), log=lambda m: None)
+    summary = run_system(system, tmp_path / ("%s_%g" % (algorithm, step)), warn=lambda m: None)
     return summary["energy_totals_J"]["generator.E"], summary
 
 
@@ -48,7 +48,7 @@ def test_energy_books_close_with_many_stop_contacts(tmp_path, fmus, algorithm):
     """60 s of H = 4.5 m, T = 3.5 s two-way, 30+ impacts: the wave's work equals the change of mechanical
     energy + the energy lost at the stops + coil loss + load energy + magnetic energy, to 1e-5."""
     system = load_system(COUPLED, ["wave.H=4.5", "wave.T=3.5"], algorithm=algorithm)
-    summary = run_system(system, tmp_path, log=lambda m: None)
+    summary = run_system(system, tmp_path, warn=lambda m: None)
     e = summary["energy_totals_J"]
     data, _ = read_csv(tmp_path / "results.csv")
     assert summary["stop_contacts"] >= 30

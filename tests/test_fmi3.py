@@ -6,17 +6,10 @@ from fmpy.validation import validate_fmu
 
 from conftest import FMUS, REPO
 from helpers import simulate
-from orchestrator.cosim.master import run_system
+from orchestrator.cosim.runner import run_system
 from orchestrator.cosim.system import load_system
 
 NAMES = ["SineWave", "Buoy1DoF", "Buoy2DoF", "Buoy3DoF", "LinearGenerator"]
-
-
-@pytest.fixture(scope="module")
-def fmus3(fmus):
-    from orchestrator.build import build
-    build(out_dir=FMUS / "fmi3", fmi=3, log=lambda msg: None)
-    return FMUS / "fmi3"
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -73,7 +66,8 @@ def test_systems_of_fmi3_or_mixed_fmus(fmus3, tmp_path, versions):
 
 def test_fmi3_state_round_trip(fmus3):
     from orchestrator.cosim.fmi import open_instance
-    from orchestrator.cosim.system import Component, read_fmu_variables
+    from orchestrator.cosim.introspect import read_fmu_variables
+    from orchestrator.cosim.system import Component
     path = fmus3 / "Buoy2DoF.fmu"
     md, variables = read_fmu_variables(path)
     inst = open_instance(Component("b", path, {}, md, variables), 0.0, 10.0)

@@ -12,10 +12,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import REPO, run_cli
+from conftest import INTEROP, REPO, run_cli
 from helpers import read_csv
 
-FMUSIM = REPO.parent / "shared" / "interop" / "bin" / "fmusim"
+FMUSIM = INTEROP / "bin" / "fmusim"
 CASES = [  # (FMU, start values, outputs compared)
     ("SineWave.fmu", {"H": 2.0, "T": 3.5, "phase": 0.5}, ["F", "eta", "E_w"]),
     ("Buoy1DoF.fmu", {"z0": 0.5, "v0": -0.2, "c": 300.0}, ["z", "v", "a", "E_mech", "stop_hits"]),

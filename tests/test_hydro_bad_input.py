@@ -4,7 +4,7 @@ import pytest
 from conftest import REPO, run_cli
 
 CYLINDER = (REPO / "blocks" / "bodies" / "paper_cylinder.yaml").read_text()
-NDBC = REPO.parent / "shared" / "data" / "ndbc_spectral_density_2018-01.txt"
+NDBC = REPO / "data" / "ndbc_spectral_density_2018-01.txt"
 
 
 def _one_line(code, err):

@@ -7,7 +7,7 @@ import pytest
 
 from conftest import REPO
 from helpers import read_csv, simulate
-from orchestrator.cosim.master import run_system
+from orchestrator.cosim.runner import run_system
 from orchestrator.cosim.system import load_system
 from orchestrator.hydro.bem import read_dataset
 
@@ -45,7 +45,7 @@ experiment: {stop_time: %r, step_size: %r}
 record: {interval: %r, signals: %s}
 """ % (wave, wave_start, buoy_start, stop, step, step, signals), name)
     out = tmp_path / name.replace(".yaml", "")
-    summary = run_system(load_system(path), out, log=lambda m: None)
+    summary = run_system(load_system(path), out, warn=lambda m: None)
     return read_csv(out / "results.csv")[0], summary
 
 
@@ -175,7 +175,7 @@ def test_two_way_energy_books(fmus, tmp_path, system):
                    ("generator", "E_coil"), ("generator", "E_mag")]:
         if signal not in s.record_signals:
             s.record_signals.append(signal)
-    summary = run_system(s, tmp_path, log=lambda m: None)
+    summary = run_system(s, tmp_path, warn=lambda m: None)
     d, _ = read_csv(tmp_path / "results.csv")
     e = summary["energy_totals_J"]
     work = e["buoy.W_F_exc"]
@@ -195,7 +195,7 @@ def test_a_big_sea_at_the_travel_limit_does_not_hang_and_keeps_the_books(fmus, t
                    ("generator", "E_coil"), ("generator", "E_mag")]:
         if signal not in s.record_signals:
             s.record_signals.append(signal)
-    summary = run_system(s, tmp_path, log=lambda m: None)
+    summary = run_system(s, tmp_path, warn=lambda m: None)
     d, _ = read_csv(tmp_path / "results.csv")
     e = summary["energy_totals_J"]
     books = (d["buoy.E_mech"][-1] - d["buoy.E_mech"][0] + e["buoy.E_rad"] + e["buoy.E_stop"] + e["generator.E_coil"]

@@ -23,7 +23,7 @@ def test_wheel_install_builds_the_fmus_and_runs_the_paper(tmp_path):
                           str(REPO)], capture_output=True, text=True, timeout=600)
     assert pip.returncode == 0, pip.stderr[-2000:]
     for shipped in ("wec_blocks/chains/buoy2dof.yaml", "wec_blocks/sine_wave.py", "wec_systems/paper_1dof.yaml",
-                    "wecphys/chain.py", "orchestrator/cosim/master.py"):
+                    "wecphys/chain.py", "orchestrator/cosim/kernel.py"):
         assert (site / shipped).is_file(), shipped
     work = tmp_path / "work"
     work.mkdir()

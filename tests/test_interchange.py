@@ -7,7 +7,7 @@ import pytest
 from conftest import REPO, run_cli
 from helpers import read_csv
 from orchestrator.interchange import export_osp, export_ssp, import_system
-from orchestrator.cosim.master import run_system
+from orchestrator.cosim.runner import run_system
 from orchestrator.interchange.peers import run_fmpy_ssp, run_libcosim
 from orchestrator.cosim.system import load_system
 
@@ -21,7 +21,7 @@ def _reference(name, tmp_path):
     system = load_system(REPO / "systems" / ("%s.yaml" % name), stop_time=STOP, algorithm="jacobi",
                          input_approximation="zoh")
     system.record_interval = STEP
-    run_system(system, tmp_path / "ours", log=lambda m: None)
+    run_system(system, tmp_path / "ours", warn=lambda m: None)
     data, _ = read_csv(tmp_path / "ours" / "results.csv")
     return system, data
 
@@ -61,7 +61,7 @@ def test_yaml_ssp_yaml_round_trip(fmus, tmp_path, name):
     code, out, err = run_cli("import", tmp_path / "s.ssp", "--out", tmp_path / "back" / "system.yaml")
     assert code == 0, err
     for label, path in (("original", REPO / "systems" / ("%s.yaml" % name)), ("back", tmp_path / "back" / "system.yaml")):
-        run_system(load_system(path, stop_time=STOP), tmp_path / label, log=lambda m: None)
+        run_system(load_system(path, stop_time=STOP), tmp_path / label, warn=lambda m: None)
     assert (tmp_path / "back" / "results.csv").read_bytes() == (tmp_path / "original" / "results.csv").read_bytes()
 
 

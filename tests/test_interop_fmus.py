@@ -10,12 +10,13 @@ import numpy as np
 import pytest
 from fmpy import read_model_description, simulate_fmu
 
-from conftest import REPO, run_cli
-from orchestrator.cosim.master import run_system
+from conftest import INTEROP, REPO, needs_interop, run_cli
+from orchestrator.cosim.runner import run_system
 from orchestrator.cosim.system import load_system
 
-REFERENCE = REPO.parent / "shared" / "interop" / "reference-fmus"
-SSP = REPO.parent / "shared" / "interop" / "ssp"
+REFERENCE = INTEROP / "reference-fmus"
+SSP = INTEROP / "ssp"
+pytestmark = needs_interop
 CO_SIMULATION = sorted(p for p in REFERENCE.glob("fmi*/*.fmu") if read_model_description(str(p)).coSimulation)
 
 
@@ -41,7 +42,7 @@ def test_reference_fmu_alone_equals_fmpy(tmp_path, fmu):
     stop = float(experiment.stopTime) if experiment and experiment.stopTime else 3.0
     path = _system(tmp_path, "name: alone\ncomponents:\n  m: {fmu: %s}\nexperiment: {stop_time: %r, step_size: %r}\n"
                    % (fmu, stop, h))
-    run_system(load_system(path), tmp_path / "out", log=lambda m: None)
+    run_system(load_system(path), tmp_path / "out", warn=lambda m: None)
     ours = _results(tmp_path / "out" / "results.csv")
     reference = simulate_fmu(str(fmu), stop_time=stop, step_size=h, output_interval=h)
     assert np.array_equal(np.array(ours["time"], float), reference["time"])

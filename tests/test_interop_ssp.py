@@ -8,11 +8,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import REPO, run_cli
-from orchestrator.cosim.master import run_system
+from conftest import INTEROP, REPO, needs_interop, run_cli
+from orchestrator.cosim.runner import run_system
 from orchestrator.cosim.system import load_system
 
-ARCHIVES = REPO.parent / "shared" / "interop" / "ssp"
+ARCHIVES = INTEROP / "ssp"
+pytestmark = needs_interop
 
 
 def _import(tmp_path, archive):
@@ -32,7 +33,7 @@ def test_linear_transformation_is_applied(tmp_path):
     factor 2 and offset 3, so Add1.y = k1 u1 + k2 u2 = 1 x 3 + 1 x 0."""
     code, lines, out = _import(tmp_path, ARCHIVES / "oms_LinearTransformation.ssp")
     assert code == 0, lines
-    summary = run_system(load_system(out), tmp_path / "run", log=lambda m: None)
+    summary = run_system(load_system(out), tmp_path / "run", warn=lambda m: None)
     assert summary["complete"] and _last(tmp_path / "run")["Add1.y"] == 3.0
 
 
@@ -47,7 +48,7 @@ def test_system_connectors_and_parameter_files(tmp_path):
     assert system.step_size == 0.001 and system.stop_time == 4.0
     assert system.components["addP"].start == {"k1": 30.0, "u1": -20.0, "k2": -1.0}
     assert system.components["addI"].start == {"k2": 20.0}
-    run_system(system, tmp_path / "run", log=lambda m: None)
+    run_system(system, tmp_path / "run", warn=lambda m: None)
     assert _last(tmp_path / "run")["addP.y"] == -600.0
 
 
@@ -156,13 +157,13 @@ def test_a_nested_system_is_flattened_and_runs_as_the_flat_one(fmus, tmp_path):
     assert {(c.source, c.target) for c in system.connections} == {
         (("wave", "F"), ("float.buoy", "F_wave")), (("float.buoy", "z"), ("generator", "z")),
         (("float.buoy", "v"), ("generator", "v"))}
-    run_system(system, tmp_path / "nested", log=lambda m: None)
+    run_system(system, tmp_path / "nested", warn=lambda m: None)
     flat = load_system(REPO / "systems" / "paper_1dof.yaml", stop_time=2.0)
     flat.record_signals = [("buoy", "z"), ("generator", "P")]
     system.record_signals = [("float.buoy", "z"), ("generator", "P")]
     system.record_interval = flat.record_interval
-    run_system(flat, tmp_path / "flat", log=lambda m: None)
-    run_system(system, tmp_path / "nested", log=lambda m: None)
+    run_system(flat, tmp_path / "flat", warn=lambda m: None)
+    run_system(system, tmp_path / "nested", warn=lambda m: None)
     a, b = (np.loadtxt(tmp_path / d / "results.csv", delimiter=",", skiprows=1) for d in ("flat", "nested"))
     assert np.array_equal(a, b)
     folder = tmp_path / "unpacked"
@@ -206,7 +207,7 @@ def test_exports_are_valid_against_the_ssp_xsd(fmus, tmp_path):
     from lxml import etree
     from orchestrator.interchange import export_ssp
     schema = etree.XMLSchema(file=str(Path(fmpy.__file__).parent / "ssp" / "schema" / "SystemStructureDescription.xsd"))
-    ft = REPO.parent / "shared" / "interop" / "reference-fmus" / "fmi3" / "Feedthrough.fmu"
+    ft = INTEROP / "reference-fmus" / "fmi3" / "Feedthrough.fmu"
     typed = tmp_path / "typed.yaml"
     typed.write_text("name: typed\ncomponents:\n  a: {fmu: %s, start: {Int32_input: 3, Boolean_input: true, "
                      "String_input: hi, Binary_input: cafe, Enumeration_input: Option 2}}\n  b: {fmu: %s}\n"

@@ -12,8 +12,8 @@ import pytest
 from conftest import REPO, run_cli
 from orchestrator.hydro.bem import read_dataset
 
-PACWAVE = REPO.parent / "shared" / "data" / "pacwave_1995_hindcast.csv"
-NDBC = REPO.parent / "shared" / "data" / "ndbc_46097_stdmet_2019-04.txt"
+PACWAVE = REPO / "data" / "pacwave_1995_hindcast.csv"
+NDBC = REPO / "data" / "ndbc_46097_stdmet_2019-04.txt"
 
 
 @pytest.fixture(autouse=True)

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from helpers import read_csv
-from orchestrator.cosim.master import execution_order, run_system
+from orchestrator.cosim.kernel import execution_order
+from orchestrator.cosim.runner import run_system
 from orchestrator.cosim.system import load_system
 from wecphys.wave import forced_oscillator_from_rest, wave_energy_density
 

@@ -18,24 +18,56 @@ def header_name(component, variable):
     return "%s.%s [%s]" % (component, variable.name, variable.unit)
 
 
-class CsvRecorder:
-    """Writes one row per output interval; nothing is kept in memory."""
+class Rows:
+    """The recorded signals of a run (record.signals, in that order): their columns and their values now."""
 
-    def __init__(self, path, system):
-        self.path = path
+    def __init__(self, system):
         self.system = system
-        self.last_time = system.start_time
-        self._file = None
-        self._reads = []
-        self._columns = None
+        self.signals = ["%s.%s" % sig for sig in system.record_signals]
+        self.columns = ["time [s]"] + [header_name(c, system.components[c].variables[v])
+                                       for c, v in system.record_signals]
+        self.units = {"time": "s", **{"%s.%s" % (c, v): system.components[c].variables[v].unit
+                                     for c, v in system.record_signals}}
+        self._reads = None
 
-    def open(self, instances, resume_at=None):
-        """Prepare the reads and the file; resume_at=(byte offset, time) continues a checkpointed file."""
-        self.prepare(instances)
+    def prepare(self, instances):
+        """One read per FMU of its recorded signals (once the FMUs are instantiated)."""
+        from .fmi import Reader
+        if self._reads is not None:
+            return
+        by_comp = {}
+        for k, (comp, var) in enumerate(self.system.record_signals):
+            by_comp.setdefault(comp, []).append((k, var))
+        self._reads = [(Reader(instances[comp], [v for _, v in items]), [k for k, _ in items])
+                       for comp, items in by_comp.items()]
+
+    def read(self):
+        """(values in record.signals order, (signal, value) of the first non-finite Real or None)."""
+        values = [None] * len(self.signals)
+        bad = None
+        for reader, places in self._reads:
+            for k, v in zip(places, reader.read()):
+                if bad is None and isinstance(v, float) and not math.isfinite(v):
+                    bad = (self.signals[k], v)
+                values[k] = v
+        return values, bad
+
+
+class CsvRecorder:
+    """Writes one row per output interval to a CSV file; nothing is kept in memory."""
+
+    def __init__(self, path, rows, start_time):
+        self.path = path
+        self.rows = rows
+        self.last_time = start_time
+        self._file = None
+
+    def open(self, resume_at=None):
+        """Create the file with its header, or resume_at=(byte offset, time) continues a checkpointed file."""
         try:
             if resume_at is None:
                 self._file = open(self.path, "w", buffering=1 << 16)
-                self._file.write(",".join(self._columns) + "\n")
+                self._file.write(self.header() + "\n")
             else:
                 offset, self.last_time = resume_at
                 self._file = open(self.path, "r+", buffering=1 << 16)
@@ -46,7 +78,7 @@ class CsvRecorder:
 
     def header(self):
         """The CSV's header line (columns with units)."""
-        return ",".join(self._columns)
+        return ",".join(self.rows.columns)
 
     def position(self):
         """Byte offset of the end of what is written, flushed and synced to the disk (a checkpoint taken
@@ -77,38 +109,14 @@ class CsvRecorder:
         raise WriteFailure("cannot write %s: %s; the rows up to t = %g s are kept (whole rows); free some "
                            "space or give another --out" % (self.path, exc.strerror or exc, self.last_time)) from None
 
-    def prepare(self, instances):
-        """The reads of the recorded signals and the columns (once)."""
-        from .fmi import Reader
-        if self._columns is not None:
-            return
-        s = self.system
-        columns = ["time [s]"]
-        by_comp = {}
-        for comp, var in s.record_signals:
-            by_comp.setdefault(comp, []).append(var)
-        for comp, names in by_comp.items():
-            variables = s.components[comp].variables
-            self._reads.append((Reader(instances[comp], names), ["%s.%s" % (comp, n) for n in names]))
-            columns += [header_name(comp, variables[n]) for n in names]
-        self._columns = columns
-
-    def record(self, t):
-        """Write the row at time t; returns (signal, value) of a non-finite value, else None."""
+    def write(self, t, values):
+        """Write the row of time t."""
         from .types import csv_text
-        row = [repr(t)]
-        bad = None
-        for reader, names in self._reads:
-            for k, v in enumerate(reader.read()):
-                if bad is None and isinstance(v, float) and not math.isfinite(v):
-                    bad = (names[k], v)
-                row.append(csv_text(v))
         try:
-            self._file.write(",".join(row) + "\n")
+            self._file.write(repr(t) + "".join("," + csv_text(v) for v in values) + "\n")
         except OSError as exc:
             self._failed(exc)
         self.last_time = t
-        return bad
 
     def close(self, incomplete=None):
         """Close the file, with the INCOMPLETE marker after the last row when the run stopped early (a
@@ -126,6 +134,21 @@ class CsvRecorder:
                 self._failed(exc)
             except WriteFailure:
                 pass
+
+
+class MemoryRecorder:
+    """Keeps every row in memory (the Python API's Result)."""
+
+    def __init__(self, rows, start_time):
+        self.rows = rows
+        self.last_time = start_time
+        self.times = []
+        self.values = []
+
+    def write(self, t, values):
+        self.times.append(t)
+        self.values.append(values)
+        self.last_time = t
 
 
 class SummaryBuilder:

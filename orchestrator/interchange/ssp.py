@@ -160,13 +160,13 @@ def _fmu_problem(name, data):
     """Why the master cannot run an FMU given as bytes (check_runnable), or None."""
     import tempfile
     from fmpy import read_model_description
-    from ..cosim.system import check_runnable
-    from ..cosim.system import _check_archive
+    from ..cosim.introspect import check_runnable
+    from ..cosim.introspect import check_archive
     with tempfile.TemporaryDirectory() as d:
         fmu = Path(d) / Path(name).name
         fmu.write_bytes(data)
         try:
-            _check_archive(fmu)
+            check_archive(fmu)
             md = read_model_description(str(fmu), validate=False)
         except Exception as exc:
             return "it is not an FMU that can be read (%s)" % " ".join(str(exc).split())

@@ -98,7 +98,7 @@ def assign_keys(cases):
 def run_case(case):
     """Run one case (in a worker) into its folder; returns its record: key, status ('ok' or 'failed'),
     error, the run's summary. The record is also written to the folder's case.json."""
-    from ..cosim.master import run_system
+    from ..cosim.runner import run_system
     from ..cosim.system import load_system
     from ..errors import RunError
     out = Path(case.out)
@@ -110,7 +110,7 @@ def run_case(case):
                              step_size=case.step_size)
         if case.window:
             system.report["window"] = tuple(case.window)
-        summary = run_system(system, out, progress=None, log=lambda message: None)
+        summary = run_system(system, out, warn=lambda message: None)
         record.update(status="ok", summary=summary)
     except (UserError, RunError) as exc:
         record["error"] = " ".join(str(exc).split())

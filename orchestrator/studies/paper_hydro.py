@@ -27,7 +27,7 @@ def shipped_fmu(name, fmu_dir=None):
 
 def fmu_start_values(fmu):
     """{parameter: start value as a float} of an FMU's numeric parameters (its defaults: one source of truth)."""
-    from ..cosim.system import read_fmu_variables
+    from ..cosim.introspect import read_fmu_variables
     _, variables = read_fmu_variables(fmu)
     return {n: float(v.start) for n, v in variables.items()
             if v.causality == "parameter" and v.type in ("Real", "Integer") and v.start is not None}

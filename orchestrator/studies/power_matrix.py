@@ -79,7 +79,7 @@ def energy_flux(spectrum, Hm0, Tp, gamma, water):
 
 def wave_component(system):
     """(name, water) of the system's irregular-wave component (the one with Hs, Tp, seed, spectrum)."""
-    from ..cosim.system import fmu_annotation
+    from ..cosim.introspect import fmu_annotation
     names = [n for n, c in system.components.items() if all(v in c.variables for v in WAVE_VARIABLES)]
     if not names:
         raise UserError(system.path, 0, "components", "no irregular-wave component (one with the parameters %s, "

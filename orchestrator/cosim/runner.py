@@ -1,0 +1,299 @@
+"""A run of one System: the kernel stepped to the stop time, with recording, summary and checkpoints.
+
+In memory by default (the Python API); with an output folder the run holds the folder's lock and
+streams DIR/results.csv, writes DIR/summary.json and, when asked, DIR/checkpoint.json. SIGINT and
+SIGTERM stop it at a step boundary only where the caller asks (the CLI): library code takes over
+no process.
+"""
+from __future__ import annotations
+
+import json
+import logging
+import signal
+import time
+from pathlib import Path
+from typing import Any, Callable, Optional
+
+from ..errors import Interrupted, RunError, UserError
+from . import checkpoint, outdir
+from .fmi import FmuFailure, Instance
+from .kernel import Kernel, StepDiscarded, StepFailed
+from .outdir import write_atomic
+from .results import CsvRecorder, MemoryRecorder, Rows, SummaryBuilder, WriteFailure
+from .system import System
+from .types import from_json, to_json
+
+LOG = logging.getLogger(__name__)
+
+#: What the step loop returns when an FMU asked to stop (fmi2Discard, terminateSimulation): not a failure.
+STOPPED = "stopped"
+
+Progress = Callable[[float, float, float, float], None]
+
+
+class Runner:
+    """Runs one System to its stop time (or to where it must stop)."""
+
+    def __init__(self, system: System, out_dir: Optional[str | Path] = None, progress: Optional[Progress] = None,
+                 warn: Callable[[str], None] = LOG.warning, checkpoint_every: Optional[float] = None,
+                 provenance: Optional[dict] = None, resume: Optional[tuple] = None, memory: bool = False,
+                 handle_signals: bool = False):
+        """out_dir: the folder for results.csv and summary.json (None: nothing written); progress: called as
+        progress(t, t_start, t_stop, wall) at most every 2 s; checkpoint_every: simulated seconds between
+        checkpoints (needs out_dir); provenance: how the system was loaded (file, overrides, options), stored in
+        checkpoints; resume: (data, states) of checkpoint.read() to continue from; memory: keep every row in
+        memory (self.memory); handle_signals: SIGINT and SIGTERM stop the run at a step boundary."""
+        if (checkpoint_every or resume) and out_dir is None:
+            raise ValueError("checkpoints and resuming need an output folder")
+        self.system = system
+        self.out_dir = Path(out_dir) if out_dir is not None else None
+        self.progress = progress
+        self.warn = warn
+        self.checkpoint_steps = (max(1, int(round(checkpoint_every / system.step_size)))
+                                 if checkpoint_every else None)
+        self.provenance = provenance or {}
+        self.system_digest = checkpoint.system_digest(self.provenance) if checkpoint_every else None
+        self.resume = resume
+        self.handle_signals = handle_signals
+        self.kernel = Kernel(system, warn)
+        self.rows = Rows(system)
+        self.csv = CsvRecorder(self.out_dir / "results.csv", self.rows, system.start_time) if self.out_dir else None
+        self.memory = MemoryRecorder(self.rows, system.start_time) if memory else None
+        self.recorders = [r for r in (self.csv, self.memory) if r is not None]
+        self.stopped_by: Optional[dict] = None      # who stopped the run early, when and why
+        self.interrupt: dict[str, Any] = {"signum": None}   # set by SIGINT/SIGTERM (outdir.stop_on_signals)
+        self._wall_before = 0.0
+
+    def record(self, t: float) -> Optional[tuple[str, Any]]:
+        """A row at time t into every recorder; returns (signal, value) of a non-finite value, else None."""
+        values, bad = self.rows.read()
+        for recorder in self.recorders:
+            recorder.write(t, values)
+        self._t_recorded = t
+        return bad
+
+    def run(self) -> dict:
+        """Run; returns the summary (raises RunError, or Interrupted, if the run stopped early)."""
+        if self.out_dir is None:
+            return self._run()
+        with outdir.locked(self.out_dir, outdir.command_line()):
+            if not self.handle_signals:
+                return self._run()
+            with outdir.stop_on_signals(self.interrupt):
+                return self._run()
+
+    def _run(self) -> dict:
+        s = self.system
+        kernel = self.kernel
+        summary = SummaryBuilder(s, kernel.slots)
+        self._summary = summary
+        self._t_recorded = s.start_time
+        wall0 = time.perf_counter()
+        failure = None
+        first_step, next_record = 0, None
+        try:
+            try:
+                kernel.initialize()
+            except FmuFailure as exc:
+                raise UserError(s.path, 0, "initialization", str(exc)) from None
+            self.rows.prepare(kernel.instances)
+            if self.resume is None:
+                if self.csv is not None:
+                    self.csv.open()
+                self.record(s.start_time)
+                summary.sample(s.start_time, kernel.cur)
+            else:
+                first_step, next_record, self._wall_before = self._restore(summary)
+            failure = self._loop(summary, wall0, first_step, next_record)
+            if failure == STOPPED:
+                failure = None
+        except WriteFailure as exc:
+            failure = str(exc)
+        finally:
+            t_end = self.csv.last_time if self.csv is not None else self._t_recorded
+            wall = time.perf_counter() - wall0 + self._wall_before
+            finals = kernel.final_values() if kernel.instances else {}
+            if self.csv is not None:
+                self.csv.close(incomplete=failure)
+            kernel.close()
+        return self._finish(summary, finals, wall, t_end, failure)
+
+    def _finish(self, summary: SummaryBuilder, finals: dict, wall: float, t_end: float, failure: Optional[str]) -> dict:
+        kernel = self.kernel
+        result = summary.finish(finals, wall, t_end, failure)
+        result["coupling"] = self.system.coupling
+        result["feedthrough"] = self.system.feedthrough
+        result["events"] = {"split": self.system.events == "split", "reported_by": list(kernel.event_components),
+                            "steps_split": kernel.split_steps}
+        if self.system.coupling == "iterative":
+            it = kernel.iterations
+            result["coupling_iterations"] = {
+                "tolerance": self.system.coupling_tolerance, "max_allowed": self.system.max_iterations,
+                "steps": it["steps"], "mean_per_step": round(it["total"] / it["steps"], 3) if it["steps"] else None,
+                "max_per_step": it["max"], "steps_not_converged": it["not_converged"]}
+        result["warnings"] = kernel.warnings
+        if self.stopped_by is not None:
+            result["stopped_by"] = self.stopped_by
+        if self.resume is not None:
+            result["resumed_at_s"] = self.resume[0]["time"]
+        signum = self.interrupt.get("signum")
+        if signum is not None and failure:
+            result["signal"] = signal.Signals(signum).name
+            result["checkpoint"] = self.interrupt.get("checkpoint")
+        if self.out_dir is not None:
+            if failure is None:
+                checkpoint.remove(self.out_dir)
+            try:
+                write_atomic(self.out_dir / "summary.json", json.dumps(result, indent=2) + "\n")
+            except OSError as exc:
+                raise RunError("%s; and summary.json could not be written: %s" % (failure or "the run finished",
+                                                                                  exc.strerror)) from None
+        self.summary = result
+        if failure:
+            if signum is not None:
+                raise Interrupted(failure, signum)
+            raise RunError(failure)
+        return result
+
+    # -- the step loop ---------------------------------------------------------------------
+    def _loop(self, summary: SummaryBuilder, wall0: float, first_step: int, next_record: Optional[int]) -> Optional[str]:
+        """Step from first_step to the stop time; returns None, or why the run stopped early."""
+        s = self.system
+        kernel = self.kernel
+        h, t0, n = s.step_size, s.start_time, s.steps
+        every = max(1, int(round(s.record_interval / h)))
+        state = {"every": every, "next_record": next_record or every, "next_report": time.perf_counter() + 2.0,
+                 "sample": summary.sample if summary.active else None,
+                 "next_checkpoint": self.checkpoint_steps and (first_step // self.checkpoint_steps + 1)
+                 * self.checkpoint_steps}
+        advance = kernel.advance
+        for step in range(first_step, n):
+            recording = step + 1 == state["next_record"] or step + 1 == n
+            try:
+                advance(step, recording)
+            except StepDiscarded as exc:
+                return self._discarded(exc.instance, exc.time)
+            except StepFailed as exc:
+                return str(exc)
+            stop = self._after_step(step, t0 + (step + 1) * h, summary, wall0, state)
+            if stop:
+                return stop
+            if kernel.stop_request is not None:
+                return self._terminated(*kernel.stop_request)
+        return None
+
+    def _after_step(self, step: int, t_next: float, summary: SummaryBuilder, wall0: float, state: dict) -> Optional[str]:
+        """Sampling, recording, progress and checkpoints after a macro step; returns why the run stops, or None.
+        After SIGINT or SIGTERM (outdir.stop_on_signals) the step is complete: its row is written when one
+        falls due, a checkpoint when checkpoints are on, and the run stops."""
+        s = self.system
+        cur = self.kernel.cur
+        total = sum(cur)
+        if total - total != 0.0:
+            return self._nonfinite(t_next)
+        if state["sample"] is not None:
+            state["sample"](t_next, cur)
+        if step + 1 == state["next_record"] or step + 1 == s.steps:
+            state["next_record"] += state["every"]
+            bad = self.record(t_next)
+            if bad:
+                return "signal %s became %r at t = %.6g s" % (bad[0], bad[1], t_next)
+            if self.progress is not None:
+                now = time.perf_counter()
+                if now >= state["next_report"]:
+                    self.progress(t_next, s.start_time, s.stop_time, now - wall0)
+                    state["next_report"] = now + 2.0
+        signum = self.interrupt["signum"]
+        due = state["next_checkpoint"] and step + 1 == state["next_checkpoint"]
+        if (due or signum is not None and self.checkpoint_steps) and step + 1 < s.steps:
+            if due:
+                state["next_checkpoint"] += self.checkpoint_steps
+            self._checkpoint(step + 1, state["next_record"], summary, time.perf_counter() - wall0 + self._wall_before)
+            if signum is not None:
+                self.interrupt["checkpoint"] = str(self.out_dir / checkpoint.FILE)
+        if signum is not None:
+            return "interrupted by %s at t = %.6g s (step boundary)" % (signal.Signals(signum).name, t_next)
+        return None
+
+    def _nonfinite(self, t: float) -> str:
+        """Record the row with the bad value and describe it (signal, time, the FMU's log)."""
+        self.record(t)
+        kernel = self.kernel
+        sig = next(sig for sig, slot in kernel.slots.items() if not kernel.cur[slot] - kernel.cur[slot] == 0.0)
+        return ("signal %s.%s became %r at t = %.6g s; FMU log of %s: %s"
+                % (sig[0], sig[1], kernel.cur[kernel.slots[sig]], t, sig[0],
+                   " | ".join(kernel.instances[sig[0]].warnings()) or "(nothing logged)"))
+
+    # -- an FMU that asks to stop -----------------------------------------------------------
+    def _discarded(self, instance: Instance, t: float) -> str:
+        """fmi2Discard from doStep: the step from t did not complete; the run ends cleanly at t."""
+        told = [" ".join(m.split()) for m in instance.failure_log(2) if m and m.strip()]
+        self.stopped_by = {"component": instance.name, "at_s": t,
+                           "reason": "%s returned %sDiscard for the step from t = %.6g s%s" % (
+                               instance.RAW_NAMES[1], instance.PREFIX, t,
+                               "; FMU log: " + " | ".join(told[-3:]) if told else "")}
+        if self._t_recorded < t - 1e-12 * max(1.0, abs(t)):
+            self.record(t)
+        return STOPPED
+
+    def _terminated(self, instance: Instance, t: float) -> str:
+        """FMI 3.0 terminateSimulation from doStep: the step completed; the run ends cleanly at its end."""
+        self.stopped_by = {"component": instance.name, "at_s": t,
+                           "reason": ("fmi3DoStep set terminateSimulation in the step to t = %.6g s" % t
+                                      if instance.PREFIX == "fmi3" else "fmi2DoStep returned fmi2Discard after "
+                                      "completing the step to t = %.6g s (its last successful time)" % t)}
+        if self._t_recorded < t - 1e-12 * max(1.0, abs(t)):
+            self.record(t)
+        return STOPPED
+
+    # -- checkpoints -------------------------------------------------------------------------
+    def _checkpoint(self, step: int, next_record: int, summary: SummaryBuilder, wall: float) -> None:
+        s = self.system
+        kernel = self.kernel
+        assert self.out_dir is not None and self.csv is not None
+        states = {name: inst.get_state() for name, inst in kernel.instances.items()}
+        data = {"provenance": self.provenance, "step": step, "time": s.start_time + step * s.step_size,
+                "next_record": next_record, "cur": kernel.cur, "prev": kernel.prev, "summary": summary.state(),
+                "csv_offset": self.csv.position(), "csv_last_time": self.csv.last_time, "wall_time_s": wall,
+                "fmu_digests": {n: checkpoint.fmu_digest(c.fmu) for n, c in s.components.items()},
+                "system_digest": self.system_digest,
+                "warnings": kernel.warnings, "iterations": kernel.iterations, "h_last": kernel.h_last,
+                "split_steps": kernel.split_steps,
+                "held": [[c, v, to_json(value)] for (c, v), value in kernel.held.items()]}
+        checkpoint.write(self.out_dir, data, states)
+
+    def _restore(self, summary: SummaryBuilder) -> tuple[int, int, float]:
+        """Put the FMUs and the kernel back to a checkpoint; returns (step, next_record, wall so far)."""
+        assert self.out_dir is not None and self.csv is not None and self.resume is not None
+        data, states = self.resume
+        kernel = self.kernel
+        checkpoint.check(self.out_dir, data, self.system, len(kernel.cur), self.csv.path, self.csv.header())
+        checkpoint.check_fmus(self.out_dir, data, self.system)
+        for name, inst in kernel.instances.items():
+            try:
+                inst.set_state(states[name])
+            except (FmuFailure, KeyError) as exc:
+                raise UserError(self.out_dir / checkpoint.FILE, 0, "fmu_states.%s" % name,
+                                "the state cannot be restored: %s" % exc) from None
+        kernel.cur[:], kernel.prev[:] = [float(x) for x in data["cur"]], [float(x) for x in data["prev"]]
+        try:
+            summary.restore(data["summary"])
+            kernel.held = {(c, v): from_json(value) for c, v, value in data["held"]}
+        except (KeyError, TypeError, ValueError) as exc:
+            raise UserError(self.out_dir / checkpoint.FILE, 0, "summary/held", "damaged (%s); start the run "
+                            "again without --resume" % exc) from None
+        kernel.warnings = list(data["warnings"])
+        kernel.iterations = dict(data["iterations"])
+        kernel.h_last, kernel.split_steps = data["h_last"], data["split_steps"]
+        kernel.rescale()
+        self.csv.open(resume_at=(data["csv_offset"], data["csv_last_time"]))
+        self._t_recorded = data["csv_last_time"]
+        return data["step"], data["next_record"], data["wall_time_s"]
+
+
+def run_system(system: System, out_dir: Optional[str | Path] = None, progress: Optional[Progress] = None,
+               warn: Callable[[str], None] = LOG.warning, **options: Any) -> dict:
+    """Run a checked System; returns the summary dict (raises RunError if it stopped early).
+
+    options: checkpoint_every, provenance, resume, memory, handle_signals (see Runner)."""
+    return Runner(system, out_dir, progress, warn, **options).run()
