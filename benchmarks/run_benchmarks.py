@@ -149,7 +149,7 @@ import sys, tempfile
 sys.path.insert(0, %r)
 from orchestrator.cosim.system import load_system
 from orchestrator.cosim.runner import run_system
-s = load_system(%r, ["buoy.max_substep=%r"], stop_time=%r, step_size=%r)
+s = load_system(%r, {"buoy.max_substep": %r}, stop_time=%r, step_size=%r)
 with tempfile.TemporaryDirectory() as out:
     r = run_system(s, out, warn=lambda m: None)
     import os

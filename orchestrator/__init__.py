@@ -1,2 +1,17 @@
-"""Fixed-step co-simulation master for power-buoy FMUs, and its tools."""
-__version__ = "0.1.0"
+"""wec-fmu: wave-energy converters as a block diagram of FMUs, and the co-simulation master that runs them.
+
+The Python API (see orchestrator.api): ``load_system``, ``simulate`` -> ``Result``, ``resume``, ``sweep``,
+``power_matrix``, ``annual_energy``. The ``orchestrator`` command is a thin layer over it.
+"""
+from importlib.metadata import PackageNotFoundError, version
+
+from .api import (Interrupted, Result, RunError, System, UserError, annual_energy, load_system, power_matrix, resume,
+                  simulate, sweep)
+
+try:
+    __version__ = version("wec-fmu")
+except PackageNotFoundError:   # a source tree that is not installed
+    __version__ = "unknown"
+
+__all__ = ["Interrupted", "Result", "RunError", "System", "UserError", "__version__", "annual_energy", "load_system",
+           "power_matrix", "resume", "simulate", "sweep"]

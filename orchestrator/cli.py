@@ -35,10 +35,22 @@ def _experiment_options(args):
     return {key: getattr(args, key) for key in EXPERIMENT}
 
 
+def _start_values(args):
+    """{'component.variable': text} of the command line's --set options (read by each variable's type)."""
+    values = {}
+    for text in args.set or ():
+        if "=" not in text or "." not in text.split("=", 1)[0]:
+            raise UserError("--set", 0, text, "expected component.variable=value")
+        name, value = text.split("=", 1)
+        values[name.strip()] = value
+    return values
+
+
 def _load(args):
-    """The system file with the command line's --set overrides and experiment options."""
+    """The system file with the command line's --set start values and experiment options."""
     from .cosim.system import load_system
-    return load_system(args.system, args.set or (), fmu_dir=args.fmus, **_experiment_options(args))
+    return load_system(args.system, _start_values(args), fmu_dir=args.fmus, origin="--set",
+                       **_experiment_options(args))
 
 
 def cmd_validate(args):
@@ -90,19 +102,18 @@ def cmd_run(args):
             raise UserError("--resume", 0, "", "give only --resume DIR (and --checkpoint-every, --quiet): the "
                             "system, its options and the output folder are those of the checkpoint")
         resume = checkpoint.read(args.resume)
-        prov = resume[0]["provenance"]
-        args.system, args.set, args.out, args.fmus = prov["system"], prov["overrides"], args.resume, prov["fmus"]
-        for key, value in _experiment_options(args).items():
-            setattr(args, key, prov["options"].get(key))
-        args.checkpoint_every = args.checkpoint_every or prov["checkpoint_every"]
+        s = checkpoint.system_of(resume[0])
+        out = args.resume
+        args.system = s.provenance["system"] or "<dict>"
+        args.checkpoint_every = args.checkpoint_every or resume[0]["provenance"].get("checkpoint_every")
     elif not args.system:
         raise UserError("orchestrator run", 0, "", "give a system file (or --resume DIR)")
+    else:
+        s = _load(args)
+        out = args.out or "results/%s" % s.name
     if args.checkpoint_every is not None and not args.checkpoint_every > 0:
         raise UserError("--checkpoint-every", 0, "", "the interval %g s must be > 0" % args.checkpoint_every)
-    s = _load(args)
-    out = args.out or "results/%s" % s.name
-    provenance = {"system": str(Path(args.system).resolve()), "overrides": list(args.set or ()), "fmus": args.fmus,
-                  "options": _experiment_options(args), "checkpoint_every": args.checkpoint_every}
+    provenance = dict(s.provenance, checkpoint_every=args.checkpoint_every)
     try:
         result = run_system(s, out, progress=None if args.quiet else _progress, warn=_warning,
                             checkpoint_every=args.checkpoint_every, provenance=provenance, resume=resume,
@@ -192,16 +203,18 @@ def cmd_sweep(args):
 
 
 def cmd_power_matrix(args):
-    from .studies.power_matrix import power_matrix
-    bins, _ = power_matrix(args.system, args.hm0, args.te, spectrum=args.spectrum, duration=args.duration,
-                           seeds=args.seeds, out=args.out, workers=args.workers, scheduler=args.scheduler,
-                           fmu_dir=args.fmus, log=_warn)
+    from .studies.power_matrix import parse_range, power_matrix
+    (hm0s, hm0_step), (tes, te_step) = parse_range(args.hm0, "--hm0"), parse_range(args.te, "--te")
+    bins, _, _ = power_matrix(args.system, hm0s, tes, hm0_step, te_step, spectrum=args.spectrum,
+                              duration=args.duration, seeds=args.seeds, out=args.out, workers=args.workers,
+                              scheduler=args.scheduler, fmu_dir=args.fmus, log=_warn)
     return 0 if all(b["seeds_failed"] == 0 for b in bins) else 1
 
 
 def cmd_aep(args):
     from .studies.aep import annual_energy
-    annual_energy(args.power_matrix, args.sea_states, args.out, hm0_column=args.hm0_column,
+    annual_energy(args.power_matrix, args.sea_states, args.out or Path(args.power_matrix).parent / "aep",
+                  hm0_column=args.hm0_column,
                   period_column=args.period_column, time_column=args.time_column, period_kind=args.period_kind,
                   log=_warn)
     return 0

@@ -195,6 +195,19 @@ def load_yaml(path):
     return data
 
 
+def as_document(value):
+    """A plain mapping or list (a system given in Python) as load_yaml returns a file: LineDict and LineList,
+    every line 0 (messages then name the place by its keys)."""
+    if isinstance(value, dict):
+        doc = LineDict()
+        for key, item in value.items():
+            doc[key] = as_document(item)
+        return doc
+    if isinstance(value, (list, tuple)):
+        return LineList(as_document(item) for item in value)
+    return value
+
+
 def suggest(name, choices):
     """' (did you mean X?)' for the nearest choice, or ''."""
     close = difflib.get_close_matches(str(name), [str(c) for c in choices], n=1, cutoff=0.5)

@@ -25,8 +25,8 @@ def _load_energy(tmp_path, step, algorithm, overrides, stop_time):
 
 @pytest.mark.parametrize("algorithm", ["gauss-seidel", "jacobi"])
 @pytest.mark.parametrize("case, overrides, contacts", [
-    ("no contacts", ["wave.H=2.5", "wave.T=1.5", "generator.R_load=2.4606"], False),
-    ("stop contacts", ["wave.H=4.5", "wave.T=3.5"], True),
+    ("no contacts", {"wave.H": 2.5, "wave.T": 1.5, "generator.R_load": 2.4606}, False),
+    ("stop contacts", {"wave.H": 4.5, "wave.T": 3.5}, True),
 ])
 def test_two_way_coupling_is_second_order(tmp_path, fmus, algorithm, case, overrides, contacts):
     """The load energy after 10 s as the step halves (2, 1, 0.5, 0.25 ms): successive differences shrink
@@ -47,7 +47,7 @@ def test_two_way_coupling_is_second_order(tmp_path, fmus, algorithm, case, overr
 def test_energy_books_close_with_many_stop_contacts(tmp_path, fmus, algorithm):
     """60 s of H = 4.5 m, T = 3.5 s two-way, 30+ impacts: the wave's work equals the change of mechanical
     energy + the energy lost at the stops + coil loss + load energy + magnetic energy, to 1e-5."""
-    system = load_system(COUPLED, ["wave.H=4.5", "wave.T=3.5"], algorithm=algorithm)
+    system = load_system(COUPLED, {"wave.H": 4.5, "wave.T": 3.5}, algorithm=algorithm)
     summary = run_system(system, tmp_path, warn=lambda m: None)
     e = summary["energy_totals_J"]
     data, _ = read_csv(tmp_path / "results.csv")
@@ -67,7 +67,7 @@ def test_feedthrough_outputs_are_those_of_the_reported_instant(tmp_path, fmus):
     text = COUPLED.read_text().replace("signals: [wave.F, buoy.z,", "signals: [wave.F, buoy.a, generator.B, buoy.z,")
     path.write_text(text.replace("../fmus", str(fmus)))
     for algorithm in ("gauss-seidel", "jacobi"):
-        run_system(load_system(path, ["wave.H=2.5", "wave.T=1.5"], stop_time=5.0, algorithm=algorithm),
+        run_system(load_system(path, {"wave.H": 2.5, "wave.T": 1.5}, stop_time=5.0, algorithm=algorithm),
                    tmp_path / algorithm, log=lambda m: None)
         d, _ = read_csv(tmp_path / algorithm / "results.csv")
         a = B0 / 4.0
@@ -94,7 +94,7 @@ def test_iterative_coupling_holds_stiff_feedback(tmp_path, fmus):
     """A generator with 50 times the turns (a force factor 50x, its damping 2500x): at a 2 ms step the
     explicit coupling blows up, the iterative one (steps repeated from saved FMU states until the coupled
     values agree) follows the independent solution; the summary gives the iterations per step."""
-    overrides, stop, step = ["generator.N=10000"], 2.0, 2e-3
+    overrides, stop, step = {"generator.N": 10000}, 2.0, 2e-3
     reference = _coupled_reference(10000.0, stop)
     explicit = run_system(load_system(COUPLED, overrides, stop_time=stop, step_size=step), tmp_path / "explicit",
                           log=lambda m: None)

@@ -189,7 +189,7 @@ def test_a_big_sea_at_the_travel_limit_does_not_hang_and_keeps_the_books(fmus, t
     """Regression: Hs = 4.5 m at the 2 m travel limit; a buoy released at rest at its stop that came back to it
     within the same sub-step was located at s = 0 for ever (doStep never returned, at t = 110 s). It now stays
     held to the end of the sub-step; every contact is still counted and the books close."""
-    s = load_system(REPO / "systems" / "hydro_irregular.yaml", ["wave.Hs=4.5", "wave.Tp=8.8564", "wave.seed=1"],
+    s = load_system(REPO / "systems" / "hydro_irregular.yaml", {"wave.Hs": 4.5, "wave.Tp": 8.8564, "wave.seed": 1},
                     stop_time=200.0)
     for signal in [("buoy", "E_mech"), ("buoy", "W_F_exc"), ("buoy", "E_rad"), ("buoy", "E_stop"),
                    ("generator", "E_coil"), ("generator", "E_mag")]:

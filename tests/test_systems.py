@@ -91,7 +91,7 @@ def test_coupled_energy_balance(fmus, tmp_path):
 
 def test_travel_limit_in_the_steepest_wave(fmus, tmp_path):
     """H = 2.5 m, T = 1.5 s exceeds 2 m in the free solution: the stop holds and counts contacts."""
-    system = load_system(REPO_SYSTEMS / "paper_1dof.yaml", ["wave.H=2.5", "wave.T=1.5", "generator.R_load=2.4606"],
+    system = load_system(REPO_SYSTEMS / "paper_1dof.yaml", {"wave.H": 2.5, "wave.T": 1.5, "generator.R_load": 2.4606},
                          stop_time=10.0)
     summary = run_system(system, tmp_path)
     data, _ = read_csv(tmp_path / "results.csv")

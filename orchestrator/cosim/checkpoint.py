@@ -13,7 +13,7 @@ from pathlib import Path
 from ..errors import UserError
 from .outdir import write_atomic
 
-FORMAT = "wec-fmu-checkpoint/1"
+FORMAT = "wec-fmu-checkpoint/2"
 FILE = "checkpoint.json"
 
 
@@ -22,14 +22,15 @@ def fmu_digest(path):
 
 
 def system_digest(provenance):
-    """SHA-256 of what the run was loaded from: the system file's content, the overrides, the options and
-    the FMU folder (a run continues only with exactly these)."""
+    """SHA-256 of what the run was loaded from (System.provenance): the system file's content or the
+    document, the start values, the options and the FMU folder (a run continues only with exactly these)."""
     try:
         content = Path(provenance["system"]).read_bytes() if provenance.get("system") else b""
     except OSError as exc:
         raise UserError(provenance["system"], 0, "--resume", "cannot read the run's system file: %s"
                         % exc.strerror) from None
-    text = json.dumps({k: provenance.get(k) for k in ("overrides", "options", "fmus")}, sort_keys=True)
+    text = json.dumps({k: provenance.get(k) for k in ("document", "start_values", "options", "fmus")},
+                      sort_keys=True)
     return hashlib.sha256(content + b"\0" + text.encode()).hexdigest()
 
 
@@ -130,14 +131,26 @@ def read(out_dir):
     except (KeyError, ValueError, AttributeError, TypeError) as exc:
         raise UserError(path, 0, "fmu_states", "the FMU states are damaged (%s)" % exc) from None
     prov = _field(path, doc, "provenance", dict)
-    _field(prov, prov, "system", str)
-    _field(prov, prov, "overrides", list, lambda v: all(isinstance(x, str) for x in v))
+    if prov.get("document") is None:
+        _field(prov, prov, "system", str)
+    else:
+        _field(prov, prov, "document", dict)
+    _field(prov, prov, "start_values", dict, lambda v: all(isinstance(x, str) for x in v))
     _field(prov, prov, "options", dict)
     if prov.get("fmus") is not None:
         _field(prov, prov, "fmus", str)
     if prov.get("checkpoint_every") is not None:
         _field(prov, prov, "checkpoint_every", float, lambda v: v > 0)
     return doc, states
+
+
+def system_of(data):
+    """The System a checkpoint's run was loaded from (its provenance: file or document, start values,
+    options, FMU folder)."""
+    from .system import EXPERIMENT, load_system
+    prov = data["provenance"]
+    options = {k: v for k, v in prov["options"].items() if k in EXPERIMENT}
+    return load_system(prov["system"] or prov["document"], prov["start_values"], fmu_dir=prov["fmus"], **options)
 
 
 def check_fmus(out_dir, data, system):

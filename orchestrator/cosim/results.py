@@ -1,7 +1,10 @@
-"""Recording (CSV streamed to disk) and the run summary (mean power, extremes, energies)."""
+"""Recording (CSV streamed to disk, or rows kept in memory), the run summary (mean power, extremes,
+energies) and the Result of the Python API."""
 import csv
 import math
 import os
+
+import numpy as np
 
 from ..errors import RunError
 from .outdir import truncate_to_whole_rows
@@ -264,3 +267,80 @@ def column(data, signal):
         if name.split(" [")[0] == signal:
             return values
     raise KeyError(signal)
+
+
+class Result:
+    """The recorded signals of a run as numpy arrays, with their units and the run's summary.
+
+    ``result.time`` [s], ``result["buoy.z"]`` (one array a recorded signal, in record.signals order),
+    ``result.units["buoy.z"]``, ``result.summary`` (as summary.json), ``result.out`` (the output
+    folder, or None for a run in memory); ``to_xarray()`` and ``to_pandas()`` give the same table.
+    """
+
+    def __init__(self, time, columns, units, summary, out=None):
+        self.time = np.asarray(time, dtype=float)
+        self._columns = columns
+        self.units = units
+        self.summary = summary
+        self.out = out
+
+    @classmethod
+    def from_rows(cls, rows, times, values, summary, out=None):
+        """From a recorder's rows (each a list of values in rows.signals order)."""
+        columns = {}
+        for k, name in enumerate(rows.signals):
+            column = [row[k] for row in values]
+            kinds = {type(v) for v in column}
+            dtype = float if kinds <= {float} else bool if kinds == {bool} else int if kinds <= {int} else object
+            columns[name] = np.array(column, dtype=dtype)
+        return cls(times, columns, dict(rows.units), summary, out)
+
+    @classmethod
+    def from_csv(cls, path, summary, out=None):
+        """From a results.csv (comment lines skipped; every column read as numbers)."""
+        names, data = read_results(path)
+        units = {}
+        columns = {}
+        for name in names:
+            signal, _, unit = name.partition(" [")
+            units[signal] = unit.rstrip("]") or "1"
+            columns[signal] = np.array(data[name], dtype=float)
+        time = columns.pop("time")
+        return cls(time, columns, units, summary, out)
+
+    def keys(self):
+        """The recorded signals' names ('component.variable')."""
+        return list(self._columns)
+
+    def __getitem__(self, name):
+        try:
+            return self._columns[name]
+        except KeyError:
+            raise KeyError("%r was not recorded; recorded: %s" % (name, ", ".join(self._columns))) from None
+
+    def __contains__(self, name):
+        return name in self._columns
+
+    def __len__(self):
+        return len(self.time)
+
+    def __repr__(self):
+        return "<Result of %s: %d rows, t = %g to %g s, %d signals>" % (
+            self.summary.get("system", "?"), len(self.time), self.time[0] if len(self.time) else math.nan,
+            self.time[-1] if len(self.time) else math.nan, len(self._columns))
+
+    def to_xarray(self):
+        """An xarray.Dataset: one variable a signal along the coordinate ``time``; units in attrs."""
+        import xarray as xr
+        data = {name: ("time", values, {"units": self.units.get(name, "1")}) for name, values in self._columns.items()}
+        ds = xr.Dataset(data, coords={"time": ("time", self.time, {"units": "s"})})
+        ds.attrs.update({"system": str(self.summary.get("system", "")), "complete": int(bool(
+            self.summary.get("complete")))})
+        return ds
+
+    def to_pandas(self):
+        """A pandas.DataFrame indexed by time [s], one column a signal; units in ``df.attrs["units"]``."""
+        import pandas as pd
+        df = pd.DataFrame(self._columns, index=pd.Index(self.time, name="time"))
+        df.attrs["units"] = dict(self.units)
+        return df

@@ -51,7 +51,7 @@ class Runner:
         self.warn = warn
         self.checkpoint_steps = (max(1, int(round(checkpoint_every / system.step_size)))
                                  if checkpoint_every else None)
-        self.provenance = provenance or {}
+        self.provenance = provenance or system.provenance
         self.system_digest = checkpoint.system_digest(self.provenance) if checkpoint_every else None
         self.resume = resume
         self.handle_signals = handle_signals

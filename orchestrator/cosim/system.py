@@ -3,13 +3,15 @@
 `load_system` checks everything that can be checked without loading an FMU (it reads
 only the FMUs' modelDescription.xml) and raises UserError naming the file and line.
 """
+import json
 import math
 import re
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import UserError
-from ..yamlio import LineDict, LineList, check_keys, load_yaml, require_mapping, suggest
+from ..yamlio import LineDict, LineList, as_document, check_keys, load_yaml, require_mapping, suggest
 from .introspect import check_runnable, event_output, read_fmu_variables
 
 ALGORITHMS = ("gauss-seidel", "jacobi")
@@ -88,6 +90,8 @@ class System:
     events: str = "split"                    # or 'ignore': steps split at the discontinuities FMUs report
     feedthrough: str = "correct"             # or 'none': outputs read right after doStep, as plain masters do
     warnings: list = field(default_factory=list)   # what validate and run tell before running (units, ...)
+    provenance: dict = field(default_factory=dict)  # what it was loaded from: system (file) or document,
+    #                                                start_values, fmus, options (load_system's arguments)
 
     def experiment(self):
         """The experiment's settings by key (as in the file's experiment section)."""
@@ -199,14 +203,6 @@ def _check_connection(path, line, where, node, svar, dvar):
     return factor, offset, warning
 
 
-def parse_override(text):
-    """'comp.var=value' from --set -> ('comp.var', the value as text: check_start reads it by the variable's type)."""
-    if "=" not in text or "." not in text.split("=", 1)[0]:
-        raise UserError("--set", 0, text, "expected component.variable=value")
-    name, value = text.split("=", 1)
-    return name.strip(), value
-
-
 def check_start(path, line, where, comp, var, value, base=None, from_text=False):
     """The start value `value` of comp.var, checked against the variable's FMI type (types.check_value): a Real
     takes a finite number, an Integer a whole one in its range, a Boolean true or false, an Enumeration a value
@@ -288,16 +284,29 @@ def _experiment(path, exp, options):
     return values, places
 
 
-def load_system(path, overrides=(), fmu_dir=None, **options):
-    """Read and check a system file. options: the experiment settings (EXPERIMENT: stop_time,
-    step_size, algorithm, ...), each overriding the file's value when not None. fmu_dir: where to
-    look for an FMU (by its file name) that is not where the file says (the shipped systems of a
-    wheel install, whose FMUs `orchestrator build` wrote elsewhere)."""
-    path = Path(path)
-    doc = load_yaml(path)
+def load_system(source, start_values=None, fmu_dir=None, origin="start_values", **options):
+    """Read and check a system: a YAML file, or the same document as a mapping (relative paths in it are
+    then taken from the working directory). start_values: {'component.variable': value} over the file's
+    start values; a value given as text for a variable that is not a String is read by the variable's
+    type (as --set and a cases CSV give them). origin: how errors in start_values name them ('--set').
+    options: the experiment settings (EXPERIMENT: stop_time, step_size, algorithm, ...), each overriding
+    the file's value when not None. fmu_dir: where to look for an FMU (by its file name) that is not
+    where the file says (the shipped systems of a wheel install, whose FMUs `orchestrator build` wrote
+    elsewhere)."""
+    from .types import to_json
+    if isinstance(source, Mapping):
+        path, doc, base = Path("<dict>"), as_document(source), Path.cwd()
+    else:
+        path = Path(source)
+        doc = load_yaml(path)
+        base = path.parent
+    provenance = {"system": None if isinstance(source, Mapping) else str(path.resolve()),
+                  "document": json.loads(json.dumps(source, default=str)) if isinstance(source, Mapping) else None,
+                  "start_values": {k: to_json(v) for k, v in (start_values or {}).items()},
+                  "fmus": None if fmu_dir is None else str(fmu_dir),
+                  "options": {k: v for k, v in options.items() if v is not None}}
     require_mapping(path, doc, "top level")
     check_keys(path, doc, "top level", TOP_KEYS, required=("components",))
-    base = path.parent
 
     comps_node = doc["components"]
     require_mapping(path, comps_node, "components", doc, "components")
@@ -333,12 +342,12 @@ def load_system(path, overrides=(), fmu_dir=None, **options):
         for var, value in start.items():
             components[name].start[var] = check_start(path, start.line_of(var), "%s.start.%s" % (where, var),
                                                        components[name], var, value, base)
-    for text in overrides:
-        name, value = parse_override(text)
-        comp, var = split_signal(name, components)
+    for name, value in (start_values or {}).items():
+        comp, var = split_signal(str(name), components)
         if var is None:
-            raise UserError("--set", 0, text, "unknown component '%s'%s" % (comp, suggest(comp, components)))
-        components[comp].start[var] = check_start("--set", 0, text, components[comp], var, value, from_text=True)
+            raise UserError(origin, 0, name, "unknown component '%s'%s" % (comp, suggest(comp, components)))
+        components[comp].start[var] = check_start(origin, 0, name, components[comp], var, value,
+                                                  from_text=isinstance(value, str))
 
     connections, driven = [], {}
     conn_node = doc.get("connections") or LineList()
@@ -448,4 +457,4 @@ def load_system(path, overrides=(), fmu_dir=None, **options):
     return System(path, name, str(doc.get("description", "")), components, connections,
                   start_time, stop, step, experiment["algorithm"], experiment["input_approximation"], interval, signals,
                   report, experiment["coupling"], experiment["coupling_tolerance"], experiment["max_iterations"],
-                  experiment["events"], experiment["feedthrough"], warnings)
+                  experiment["events"], experiment["feedthrough"], warnings, provenance)

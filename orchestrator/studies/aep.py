@@ -145,10 +145,35 @@ def durations_h(times):
     return np.where(hours > MAX_GAP * typical, typical, hours)
 
 
-def annual_energy(power_matrix_file, sea_states, out=None, hm0_column=None, period_column=None, time_column=None,
+def matrix_bins(power_matrix):
+    """(bins {(Hm0, Te): mean power W}, meta, where from) of a power matrix: the xarray.Dataset that
+    power_matrix returns, its power_matrix.nc, its power_matrix.csv (with the .json beside it) or their folder."""
+    if hasattr(power_matrix, "data_vars"):
+        ds, where = power_matrix, "<dataset>"
+    else:
+        where = Path(power_matrix)
+        if where.is_dir():
+            where = where / "power_matrix.csv"
+        if where.suffix != ".nc":
+            bins, meta = read_power_matrix(where)
+            return bins, meta, where
+        import xarray as xr
+        try:
+            ds = xr.load_dataset(where)
+        except (OSError, ValueError) as exc:
+            raise UserError(where, 0, "", "cannot read the power matrix: %s" % exc) from None
+    if "mean_power_W" not in ds or "wec_fmu_power_matrix" not in ds.attrs:
+        raise UserError(where, 0, "", "not a power matrix of `orchestrator power-matrix` (mean_power_W along Hm0 x Te)")
+    power = ds["mean_power_W"]
+    bins = {(float(h), float(t)): float(power.sel(Hm0=h, Te=t)) for h in ds.Hm0.values for t in ds.Te.values}
+    return bins, json.loads(ds.attrs["wec_fmu_power_matrix"]), where
+
+
+def annual_energy(power_matrix, sea_states, out=None, hm0_column=None, period_column=None, time_column=None,
                   period_kind=None, spectrum=None, gamma=None, log=print):
-    """Bin the record, weight the matrix; writes out/occurrence.csv, aep.json, occurrence.png."""
-    bins, meta = read_power_matrix(power_matrix_file)
+    """Bin the record, weight the matrix; returns (the result as aep.json has it, out). With out, writes
+    out/occurrence.csv, aep.json, occurrence.png."""
+    bins, meta, power_matrix_file = matrix_bins(power_matrix)
     spectrum = spectrum or meta.get("spectrum", "jonswap")
     gamma = gamma if gamma is not None else meta.get("gamma", 3.3 if spectrum == "jonswap" else 1.0)
     times, hm0, period, dropped, names = read_sea_states(sea_states, hm0_column, period_column, time_column)
@@ -177,16 +202,6 @@ def annual_energy(power_matrix_file, sea_states, out=None, hm0_column=None, peri
     no_power = float(occurrence[~np.isfinite(power)].sum())
     energy_Wh = float(np.nansum(np.where(np.isfinite(power), power, 0.0) * occurrence))
     mean_power = energy_Wh / hours_total
-    out = Path(out or Path(power_matrix_file).parent / "aep")
-    out.mkdir(parents=True, exist_ok=True)
-    with open(out / "occurrence.csv", "w", newline="") as f:
-        writer = csv.writer(f)
-        writer.writerow(["Hm0_m", "Te_s", "hours", "mean_power_W", "energy_MWh"])
-        for i, h in enumerate(h_centres):
-            for j, t in enumerate(t_centres):
-                writer.writerow(["%g" % h, "%g" % t, repr(float(occurrence[i, j])), repr(float(power[i, j])),
-                                 repr(float(power[i, j] * occurrence[i, j] / 1e6)) if np.isfinite(power[i, j])
-                                 else "nan"])
     result = {
         "aep_MWh": mean_power * HOURS_PER_YEAR / 1e6, "mean_power_W": mean_power, "hours_total": hours_total,
         "hours_outside": hours_total - hours_inside, "hours_in_bins_without_power": no_power,
@@ -197,8 +212,24 @@ def annual_energy(power_matrix_file, sea_states, out=None, hm0_column=None, peri
                    "records_used": int(len(times)), "rows_dropped": dropped, "hm0_column": names["hm0"],
                    "period_column": names["period"], "period_kind": period_kind,
                    "te_over_period": factor, "max_gap_factor": MAX_GAP},
-        "power_matrix": str(Path(power_matrix_file).resolve()), "spectrum": spectrum, "gamma": gamma,
+        "power_matrix": str(Path(power_matrix_file).resolve()) if power_matrix_file != "<dataset>" else meta.get(
+            "system", "<dataset>"), "spectrum": spectrum, "gamma": gamma,
+        "occurrence_h": {"Hm0_m": h_centres, "Te_s": t_centres, "hours": occurrence.tolist()},
     }
+    log("aep: %.4g MWh a year (mean power %.4g W over %.0f h of record, %.0f h outside the matrix)"
+        % (result["aep_MWh"], mean_power, hours_total, result["hours_outside"]))
+    if out is None:
+        return result, None
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    with open(out / "occurrence.csv", "w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(["Hm0_m", "Te_s", "hours", "mean_power_W", "energy_MWh"])
+        for i, h in enumerate(h_centres):
+            for j, t in enumerate(t_centres):
+                writer.writerow(["%g" % h, "%g" % t, repr(float(occurrence[i, j])), repr(float(power[i, j])),
+                                 repr(float(power[i, j] * occurrence[i, j] / 1e6)) if np.isfinite(power[i, j])
+                                 else "nan"])
     (out / "aep.json").write_text(json.dumps(result, indent=2) + "\n")
     kw = np.where(np.isfinite(power), power / 1e3, math.nan)
     overlay = [["%.3g kW" % kw[i, j] if np.isfinite(kw[i, j]) else "-" for j in range(len(t_centres))]
@@ -207,7 +238,5 @@ def annual_energy(power_matrix_file, sea_states, out=None, hm0_column=None, peri
              "Occurrence at %s (%d records, %.0f h; %.0f h outside the matrix), power per cell: AEP %.4g MWh"
              % (Path(sea_states).name, len(times), hours_total, hours_total - hours_inside,
                 result["aep_MWh"]), overlay=overlay)
-    log("aep: %.4g MWh a year (mean power %.4g W over %.0f h of record, %.0f h outside the matrix); written "
-        "%s/occurrence.csv, aep.json, occurrence.png" % (result["aep_MWh"], mean_power, hours_total,
-                                                         result["hours_outside"], out))
+    log("aep: written %s/occurrence.csv, aep.json, occurrence.png" % out)
     return result, out

@@ -104,9 +104,7 @@ def run_case(case):
     out = Path(case.out)
     record = {"key": case.key, "status": "failed", "error": None, "summary": None, "run_dir": str(out)}
     try:
-        overrides = ["%s=%s" % (name, value if isinstance(value, str) else repr(value))
-                     for name, value in case.parameters.items()]
-        system = load_system(case.system, overrides, fmu_dir=case.fmu_dir, stop_time=case.stop_time,
+        system = load_system(case.system, case.parameters, fmu_dir=case.fmu_dir, stop_time=case.stop_time,
                              step_size=case.step_size)
         if case.window:
             system.report["window"] = tuple(case.window)

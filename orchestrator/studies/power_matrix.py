@@ -25,6 +25,9 @@ WAVE_VARIABLES = ("Hs", "Tp", "seed", "spectrum")
 DEFAULT_WATER = {"density": 1025.0, "gravity": 9.80665, "depth": math.inf}
 
 
+MAX_BINS = 200   # along an axis
+
+
 def parse_range(text, option):
     """Bin centres START:STOP:STEP (STOP included when on the grid) -> (centres, step)."""
     parts = str(text).split(":")
@@ -35,9 +38,32 @@ def parse_range(text, option):
     if not all(math.isfinite(x) for x in (start, stop, step)) or step <= 0 or stop < start or start <= 0:
         raise UserError(option, 0, str(text), "need 0 < START <= STOP and STEP > 0")
     n = int(math.floor((stop - start) / step + 1e-9)) + 1
-    if n > 200:
-        raise UserError(option, 0, str(text), "%d bins: at most 200 along an axis" % n)
+    if n > MAX_BINS:
+        raise UserError(option, 0, str(text), "%d bins: at most %d along an axis" % (n, MAX_BINS))
     return [round(start + k * step, 12) for k in range(n)], step
+
+
+def check_bins(centres, step, option):
+    """(centres as floats, bin width): positive, finite, increasing, evenly spaced; the width is their spacing
+    unless given (it must be, for a single bin)."""
+    try:
+        values = [float(x) for x in centres]
+    except (TypeError, ValueError):
+        raise UserError(option, 0, "", "expected a sequence of bin centres (numbers, SI units)") from None
+    if not values or len(values) > MAX_BINS:
+        raise UserError(option, 0, "", "%d bins: give 1 to %d" % (len(values), MAX_BINS))
+    if not all(math.isfinite(x) and x > 0 for x in values) or any(b <= a for a, b in zip(values, values[1:])):
+        raise UserError(option, 0, "", "bin centres must be positive, finite and increasing")
+    steps = np.diff(values)
+    if len(values) > 1 and np.ptp(steps) > 1e-6 * steps.mean():
+        raise UserError(option, 0, "", "bin centres must be evenly spaced (the bins' edges lie half-way)")
+    if step is None:
+        if len(values) == 1:
+            raise UserError(option, 0, "", "one bin: give its width too")
+        step = float(steps[0])
+    if not (math.isfinite(step) and step > 0):
+        raise UserError(option, 0, "", "the bin width must be a positive number")
+    return values, float(step)
 
 
 def _mhkit_resource():
@@ -107,16 +133,17 @@ def matrix_cases(system_path, hm0s, tes, spectrum, gamma, ratio, duration, seeds
     return cases
 
 
-def power_matrix(system_file, hm0, te, spectrum="jonswap", duration=None, seeds=1, out=None, workers=None,
-                 scheduler=None, fmu_dir=None, log=print):
-    """Run the matrix; writes out/power_matrix.csv, capture_length.csv, power_matrix.json and the heat maps.
-    Returns the bins: [{Hm0_m, Te_s, Tp_s, mean_power_W, ...}]."""
+def power_matrix(system_file, hm0s, tes, hm0_step=None, te_step=None, spectrum="jonswap", duration=None, seeds=1,
+                 out=None, workers=None, scheduler=None, fmu_dir=None, log=print):
+    """Run the matrix (bin centres hm0s [m] x tes [s]); writes out/power_matrix.csv, power_matrix.nc,
+    capture_length.csv, power_matrix.json and the heat maps. Returns (the bins [{Hm0_m, Te_s, Tp_s,
+    mean_power_W, ...}], out, the matrix as an xarray.Dataset)."""
     from ..cosim.system import load_system
     if spectrum not in SPECTRA:
         raise UserError("--spectrum", 0, spectrum, "use one of %s" % ", ".join(SPECTRA))
     if seeds < 1:
         raise UserError("--seeds", 0, "", "%d seeds: give 1 or more" % seeds)
-    (hm0s, hm0_step), (tes, te_step) = parse_range(hm0, "--hm0"), parse_range(te, "--te")
+    (hm0s, hm0_step), (tes, te_step) = check_bins(hm0s, hm0_step, "hm0"), check_bins(tes, te_step, "te")
     window = load_system(system_file, fmu_dir=fmu_dir).report.get("window")   # the file's, before --duration
     system = load_system(system_file, fmu_dir=fmu_dir, stop_time=duration)
     wave, water = wave_component(system)
@@ -144,10 +171,33 @@ def power_matrix(system_file, hm0, te, spectrum="jonswap", duration=None, seeds=
             "te_bins_s": {"centres": tes, "step": te_step}, "duration_s": duration, "window_s": list(window),
             "seeds": seeds, "water": {k: (v if math.isfinite(v) else "inf") for k, v in water.items()},
             "runs": len(cases), "runs_failed": sum(r["status"] != "ok" for r in records), **facts}
-    write_outputs(out, bins, hm0s, tes, meta)
+    dataset = to_dataset(bins, hm0s, tes, meta)
+    write_outputs(out, bins, hm0s, tes, meta, dataset)
     log("power matrix: %d runs (%d failed), %.1f s; written %s/power_matrix.csv, capture_length.csv, "
-        "power_matrix.png, capture_length.png" % (len(cases), meta["runs_failed"], facts["wall_time_s"], out))
-    return bins, out
+        "power_matrix.nc, power_matrix.png, capture_length.png" % (len(cases), meta["runs_failed"],
+                                                                   facts["wall_time_s"], out))
+    return bins, out, dataset
+
+
+#: the units of a bin's figures
+BIN_UNITS = {"Tp_s": "s", "mean_power_W": "W", "std_power_W": "W", "min_power_W": "W", "max_power_W": "W",
+             "seeds_ok": "1", "seeds_failed": "1", "energy_flux_W_per_m": "W/m", "capture_length_m": "m",
+             "max_abs_z_m": "m", "stop_contacts": "1"}
+
+
+def to_dataset(bins, hm0s, tes, meta):
+    """The matrix as an xarray.Dataset along Hm0 [m] x Te [s], one variable a figure of the bins (units in attrs);
+    the study's facts as JSON in attrs['wec_fmu_power_matrix']."""
+    import xarray as xr
+    cell = {(b["Hm0_m"], b["Te_s"]): b for b in bins}
+    data = {key: (("Hm0", "Te"), np.array([[cell[(h, t)][key] for t in tes] for h in hm0s], dtype=float),
+                  {"units": unit}) for key, unit in BIN_UNITS.items()}
+    return xr.Dataset(data, coords={"Hm0": ("Hm0", np.array(hm0s), {"units": "m", "long_name": "significant wave "
+                                                                     "height (bin centre)"}),
+                                    "Te": ("Te", np.array(tes), {"units": "s", "long_name": "energy period (bin "
+                                                                 "centre)"})},
+                      attrs={"wec_fmu_power_matrix": json.dumps(meta), "spectrum": meta["spectrum"],
+                             "system": meta["system"]})
 
 
 def summarize(cases, records, hm0s, tes, spectrum, gamma, ratio, water):
@@ -174,8 +224,9 @@ def summarize(cases, records, hm0s, tes, spectrum, gamma, ratio, water):
     return bins
 
 
-def write_outputs(out, bins, hm0s, tes, meta):
+def write_outputs(out, bins, hm0s, tes, meta, dataset):
     out = Path(out)
+    dataset.to_netcdf(out / "power_matrix.nc")
     keys = list(bins[0])
     with open(out / "power_matrix.csv", "w", newline="") as f:
         writer = csv.writer(f)

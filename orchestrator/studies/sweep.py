@@ -44,6 +44,7 @@ class Sweep:
     stop_time: float
     step_size: float
     collect: list
+    grid: list = None    # a grid's values per column (rows are their product), None for a table of cases
 
 
 def _positive(path, doc, key):
@@ -63,12 +64,17 @@ def _collect(path, doc):
         raise UserError(path, doc.line_of("collect"), "collect", "expected a list of summary keys, e.g. [%s]"
                         % ", ".join(DEFAULT_COLLECT))
     for i, key in enumerate(node):
-        head = str(key).split(".", 1)[0]
-        if not (key in SCALAR_KEYS or (head in DICT_KEYS and "." in str(key))):
-            raise UserError(path, node.line_of(i), "collect[%d]" % i, "unknown summary key %r%s; collect one of %s, "
-                            "or energy_totals_J.<component.variable>, counters.<component.variable>"
-                            % (key, suggest(key, SCALAR_KEYS + DICT_KEYS), ", ".join(SCALAR_KEYS)))
+        check_collect_key(path, node.line_of(i), key, "collect[%d]" % i)
     return [str(k) for k in node]
+
+
+def check_collect_key(path, line, key, where="collect"):
+    """A summary key a sweep can collect (a scalar of the summary, or energy_totals_J./counters. a signal)."""
+    head = str(key).split(".", 1)[0]
+    if not (key in SCALAR_KEYS or (head in DICT_KEYS and "." in str(key))):
+        raise UserError(path, line, where, "unknown summary key %r%s; collect one of %s, "
+                        "or energy_totals_J.<component.variable>, counters.<component.variable>"
+                        % (key, suggest(key, SCALAR_KEYS + DICT_KEYS), ", ".join(SCALAR_KEYS)))
 
 
 def _variable(path, line, where, name, system):
@@ -93,34 +99,39 @@ def load_sweep(path, fmu_dir=None):
                         "give either parameters (a grid) or cases (a CSV file), one of the two")
     system_path = (path.parent / str(doc["system"])).resolve()
     system = load_system(system_path, fmu_dir=fmu_dir)
-    columns, rows = [], []
     if "parameters" in doc:
         node = doc["parameters"]
         require_mapping(path, node, "parameters", doc, "parameters")
-        if not node:
-            raise UserError(path, doc.line_of("parameters"), "parameters", "no parameters: name at least one "
-                            "component.variable with its values")
-        values = []
-        for name, items in node.items():
-            where = "parameters.%s" % name
-            comp, var = _variable(path, node.line_of(name), where, name, system)
-            items = items if isinstance(items, list) else [items]
-            if not items:
-                raise UserError(path, node.line_of(name), where, "the list of values is empty: the grid would have "
-                                "no case; give at least one value")
-            columns.append((comp, var))
-            values.append([check_start(path, node.line_of(name), where, system.components[comp], var, v, path.parent)
-                           for v in items])
-        rows = [(0, list(combo)) for combo in itertools.product(*values)]
+        columns, rows, values = grid_rows(path, system, node, node.line_of)
     else:
-        columns, rows = _read_cases(path.parent / str(doc["cases"]), system)
+        (columns, rows), values = _read_cases(path.parent / str(doc["cases"]), system), None
     return Sweep(path, system_path, columns, rows, _positive(path, doc, "stop_time"), _positive(path, doc, "step_size"),
-                 _collect(path, doc))
+                 _collect(path, doc), values)
+
+
+def grid_rows(path, system, parameters, line_of=lambda name: 0):
+    """(columns, rows, values per column) of a grid: {component.variable: [values]}, each value checked against
+    its variable's type (a text value read by the type); the rows are the product of the values."""
+    from ..cosim.system import check_start
+    if not parameters:
+        raise UserError(path, 0, "parameters", "no parameters: name at least one component.variable with its values")
+    columns, values = [], []
+    for name, items in parameters.items():
+        where = "parameters.%s" % name
+        comp, var = _variable(path, line_of(name), where, name, system)
+        items = list(items) if isinstance(items, (list, tuple)) or hasattr(items, "tolist") else [items]
+        if not items:
+            raise UserError(path, line_of(name), where, "the list of values is empty: the grid would have "
+                            "no case; give at least one value")
+        columns.append((comp, var))
+        values.append([check_start(path, line_of(name), where, system.components[comp], var,
+                                   v.item() if hasattr(v, "item") else v, Path(path).parent,
+                                   from_text=isinstance(v, str)) for v in items])
+    return columns, [(0, list(combo)) for combo in itertools.product(*values)], values
 
 
 def _read_cases(csv_path, system):
     """(columns, rows) of a cases CSV: a header of component.variable [unit], one case a row."""
-    from ..cosim.system import check_start
     from ..yamlio import check_regular
     check_regular(csv_path, 256 * 1024 * 1024, "the cases file")
     try:
@@ -133,35 +144,46 @@ def _read_cases(csv_path, system):
     numbered = [(n, row) for n, row in enumerate(lines, 1) if any(cell.strip() for cell in row)]
     if not numbered:
         raise UserError(csv_path, 0, "", "empty: give a header of component.variable names and one row a case")
+    return table_rows(csv_path, system, numbered, csv_path.parent)
+
+
+def table_rows(path, system, numbered, base):
+    """(columns, rows) of a table of cases: numbered = [(line, cells)], the first the header (component.variable,
+    optionally with its unit in brackets), then one case a row; each cell checked against its variable's type."""
+    from ..cosim.system import check_start
     head_line, header = numbered[0]
     columns = []
     for j, cell in enumerate(header):
-        m = HEADER.match(cell)
+        m = HEADER.match(str(cell))
         if not m:
-            raise UserError(csv_path, head_line, "column %d" % (j + 1), "header %r is not component.variable "
+            raise UserError(path, head_line, "column %d" % (j + 1), "header %r is not component.variable "
                             "(optionally followed by its unit in brackets)" % cell)
-        comp, var = _variable(csv_path, head_line, "column %d" % (j + 1), m.group(1), system)
+        comp, var = _variable(path, head_line, "column %d" % (j + 1), m.group(1), system)
         unit = system.components[comp].variables[var].unit
         if m.group(2) is not None and m.group(2).strip() != unit:
-            raise UserError(csv_path, head_line, "column %d" % (j + 1), "%s is in %s, not %s: fix the header"
+            raise UserError(path, head_line, "column %d" % (j + 1), "%s is in %s, not %s: fix the header"
                             % (m.group(1), unit, m.group(2).strip()))
         columns.append((comp, var))
     if len(set(columns)) != len(columns):
-        raise UserError(csv_path, head_line, "header", "a variable is named twice")
+        raise UserError(path, head_line, "header", "a variable is named twice")
     rows = []
     for n, row in numbered[1:]:
         if len(row) != len(columns):
-            raise UserError(csv_path, n, "", "malformed row: %d fields where the header has %d" % (len(row), len(columns)))
+            raise UserError(path, n, "", "malformed row: %d fields where the header has %d" % (len(row), len(columns)))
         values = []
         for (comp, var), cell in zip(columns, row):
             where = "column %s.%s" % (comp, var)
-            if not cell.strip():
-                raise UserError(csv_path, n, where, "empty cell: give a value")
-            values.append(check_start(csv_path, n, where, system.components[comp], var, cell.strip(), csv_path.parent,
-                                      from_text=True))
+            if isinstance(cell, str):
+                cell = cell.strip()
+                if not cell:
+                    raise UserError(path, n, where, "empty cell: give a value")
+            elif hasattr(cell, "item"):
+                cell = cell.item()
+            values.append(check_start(path, n, where, system.components[comp], var, cell, base,
+                                      from_text=isinstance(cell, str)))
         rows.append((n, values))
     if not rows:
-        raise UserError(csv_path, head_line, "", "a header and no case: add one row a case")
+        raise UserError(path, head_line, "", "a header and no case: add one row a case")
     return columns, rows
 
 
@@ -268,21 +290,65 @@ def run_study_cases(cases, out, collect=DEFAULT_COLLECT, workers=None, scheduler
     return records, facts
 
 
-def run_sweep(path, out=None, workers=None, scheduler=None, fmu_dir=None, log=print):
-    """Run a sweep file into out (default results/sweeps/<sweep name>); returns (records, out)."""
-    sweep = load_sweep(path, fmu_dir)
-    out = Path(out or Path("results") / "sweeps" / Path(path).stem)
+def execute(sweep, out, workers=None, scheduler=None, fmu_dir=None, log=print):
+    """Run a Sweep's cases into out (out/cases.csv, out/sweep.json, out/runs/); returns (cases, records)."""
+    out = Path(out)
     cases = sweep_cases(sweep, out, fmu_dir)
-    log("sweep %s: %d cases of %s" % (path, len(cases), sweep.system.name))
+    log("sweep %s: %d cases of %s" % (sweep.path, len(cases), sweep.system.name))
     records, facts = run_study_cases(cases, out, sweep.collect, workers, scheduler, log)
     failed = [(c, r) for c, r in zip(cases, records) if r["status"] != "ok"]
     (out / "sweep.json").write_text(json.dumps({
-        "sweep": str(Path(path).resolve()), "system": str(sweep.system), "cases": len(cases),
+        "sweep": str(sweep.path), "system": str(sweep.system), "cases": len(cases),
         "ok": len(cases) - len(failed), "failed": len(failed), **facts}, indent=2) + "\n")
     log("sweep: %d cases, %d ok, %d failed, %d run now, %d reused, %.1f s; written %s/cases.csv"
         % (len(cases), len(cases) - len(failed), len(failed), facts["cases_run"], facts["cases_reused"],
            facts["wall_time_s"], out))
     for case, record in failed[:5]:
         log("  failed: %s: %s" % (", ".join("%s = %s" % kv for kv in case.parameters.items()), record["error"]))
+    return cases, records
+
+
+def run_sweep(path, out=None, workers=None, scheduler=None, fmu_dir=None, log=print):
+    """Run a sweep file into out (default results/sweeps/<sweep name>); returns (records, out)."""
+    sweep = load_sweep(path, fmu_dir)
+    sweep.path = Path(path).resolve()
+    out = Path(out or Path("results") / "sweeps" / Path(path).stem)
+    _, records = execute(sweep, out, workers, scheduler, fmu_dir, log)
     return records, out
 
+
+def to_dataset(sweep, cases, records):
+    """The sweep's collected figures as an xarray.Dataset: a grid along one dimension a parameter (its values as
+    coordinates), a table of cases along `case` (each parameter a coordinate); `status` and `error` per case."""
+    import numpy as np
+    import xarray as xr
+    names = ["%s.%s" % c for c in sweep.columns]
+    units = parameter_columns(cases)[1]
+    if sweep.grid is not None:
+        dims = names
+        shape = [len(v) for v in sweep.grid]
+        coords = {n: (n, np.array(v, dtype=object if any(isinstance(x, str) for x in v) else None),
+                      {"units": units.get(n, "1")}) for n, v in zip(names, sweep.grid)}
+    else:
+        dims, shape = ["case"], [len(cases)]
+        coords = {"case": ("case", np.arange(len(cases)))}
+        for k, n in enumerate(names):
+            column = [values[k] for _, values in sweep.rows]
+            coords[n] = ("case", np.array(column, dtype=object if any(isinstance(x, str) for x in column) else None),
+                         {"units": units.get(n, "1")})
+    data = {}
+    for key in sweep.collect:
+        column = [collected(r.get("summary"), key) if r else None for r in records]
+        values = np.array([np.nan if v is None else float(v) for v in column]).reshape(shape)
+        data[key] = (dims, values, {"units": summary_unit(key)})
+    data["status"] = (dims, np.array([r["status"] for r in records], dtype=object).reshape(shape))
+    data["error"] = (dims, np.array([r.get("error") or "" for r in records], dtype=object).reshape(shape))
+    return xr.Dataset(data, coords=coords, attrs={"system": str(sweep.system)})
+
+
+def summary_unit(key):
+    """The SI unit of a summary figure, from its name's suffix (mean_power_W: W, max_abs_displacement_m: m)."""
+    for suffix, unit in (("_W", "W"), ("_J", "J"), ("_m", "m"), ("_s", "s")):
+        if key.endswith(suffix) or suffix[1:] + "." in key:
+            return unit
+    return "1"

@@ -1,0 +1,342 @@
+"""The Python API: load and run systems of FMUs, sweep them, and get a device's power matrix and annual
+energy, with typed values in and numpy / xarray out. The `orchestrator` command is a thin layer over
+these functions.
+
+The examples run from the repository's root once the FMUs are built (`make build`).
+"""
+from __future__ import annotations
+
+import logging
+import tempfile
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any, Callable, Optional, Union
+
+from .cosim import checkpoint
+from .cosim.results import Result
+from .cosim.runner import Progress, Runner
+from .cosim.system import EXPERIMENT, System
+from .cosim.system import load_system as _load_system
+from .errors import Interrupted, RunError, UserError
+
+LOG = logging.getLogger("orchestrator")
+
+PathLike = Union[str, Path]
+SystemSource = Union[System, PathLike, Mapping]
+
+__all__ = ["Interrupted", "Result", "RunError", "System", "UserError", "annual_energy", "load_system", "power_matrix",
+           "resume", "simulate", "sweep"]
+
+
+def load_system(source: PathLike | Mapping, start_values: Optional[Mapping[str, Any]] = None, *,
+                fmu_dir: Optional[PathLike] = None, **experiment: Any) -> System:
+    """Read and check a system of FMUs.
+
+    Parameters
+    ----------
+    source : path or mapping
+        A system YAML file, or the same document as a Python mapping (its relative FMU paths are then
+        taken from the working directory).
+    start_values : mapping, optional
+        ``{"component.variable": value}`` over the file's start values, in SI units (a number, a
+        bool, a text, a list for an array).
+    fmu_dir : path, optional
+        Where to look for an FMU that is not where the file says.
+    **experiment
+        Experiment settings over the file's: ``stop_time``, ``step_size`` [s], ``algorithm``
+        ('gauss-seidel', 'jacobi'), ``input_approximation`` ('midpoint', 'zoh'), ``coupling``,
+        ``events``, ``feedthrough`` ...
+
+    Returns
+    -------
+    System
+        The checked system (its FMUs' model descriptions read, nothing instantiated).
+
+    Raises
+    ------
+    UserError
+        A problem in the input, naming the file, the place and the fix.
+
+    Examples
+    --------
+    >>> import orchestrator
+    >>> s = orchestrator.load_system("systems/hydro_regular.yaml", {"wave.H": 2.0}, stop_time=20.0)
+    >>> s.components["wave"].start["H"], s.stop_time, s.steps
+    (2.0, 20.0, 2000)
+    """
+    unknown = set(experiment) - set(EXPERIMENT)
+    if unknown:
+        raise TypeError("unknown experiment settings: %s (known: %s)" % (", ".join(sorted(unknown)),
+                                                                       ", ".join(EXPERIMENT)))
+    return _load_system(source, dict(start_values or {}), fmu_dir=fmu_dir, **experiment)
+
+
+def _system(source: SystemSource, start_values: Optional[Mapping[str, Any]], fmu_dir: Optional[PathLike],
+            experiment: dict) -> System:
+    """A System from any source; a System given with changes is loaded again from its provenance with them."""
+    if isinstance(source, System):
+        if not start_values and fmu_dir is None and all(v is None for v in experiment.values()):
+            return source
+        prov = source.provenance
+        values = dict(prov.get("start_values") or {}, **dict(start_values or {}))
+        options = dict(prov.get("options") or {}, **{k: v for k, v in experiment.items() if v is not None})
+        return load_system(prov["system"] or prov["document"], values, fmu_dir=fmu_dir or prov.get("fmus"),
+                           **options)
+    return load_system(source, start_values, fmu_dir=fmu_dir, **experiment)
+
+
+def simulate(system: SystemSource, start_values: Optional[Mapping[str, Any]] = None, *,
+             stop_time: Optional[float] = None, step_size: Optional[float] = None, out: Optional[PathLike] = None,
+             fmu_dir: Optional[PathLike] = None, checkpoint_every: Optional[float] = None,
+             progress: Optional[Progress] = None, handle_signals: bool = False, **experiment: Any) -> Result:
+    """Run a system of FMUs to its stop time.
+
+    Parameters
+    ----------
+    system : System, path or mapping
+        A loaded System, a system YAML file or its document as a mapping.
+    start_values : mapping, optional
+        ``{"component.variable": value}`` [SI units] over the system's start values.
+    stop_time, step_size : float, optional
+        [s], over the system's experiment; other experiment settings as keywords (see load_system).
+    out : path, optional
+        An output folder: results.csv and summary.json are written there as `orchestrator run` writes
+        them (the folder is locked for the run). Without it the run stays in memory.
+    checkpoint_every : float, optional
+        [s] of simulated time between checkpoints in ``out`` (continue with :func:`resume`).
+    progress : callable, optional
+        ``progress(t, t_start, t_stop, wall_s)``, called at most every 2 s.
+    handle_signals : bool
+        SIGINT and SIGTERM stop the run at a step boundary (main thread only; the CLI sets it).
+
+    Returns
+    -------
+    Result
+        ``result.time`` [s], ``result["buoy.z"]`` (numpy arrays), ``result.units``,
+        ``result.summary``, ``to_xarray()``, ``to_pandas()``.
+
+    Raises
+    ------
+    UserError
+        Bad input (file, place, fix).
+    RunError
+        The run stopped early (an FMU failed, a value became NaN): ``exc.result`` holds what was recorded
+        (and ``out`` keeps it); Interrupted (a RunError) after SIGINT or SIGTERM with handle_signals.
+
+    Examples
+    --------
+    >>> import orchestrator
+    >>> r = orchestrator.simulate("systems/hydro_regular.yaml", {"wave.H": 2.0}, stop_time=20.0)
+    >>> r.units["buoy.z"], len(r.time), float(r.time[-1])   # recorded every 50 ms
+    ('m', 401, 20.0)
+    >>> bool(abs(r["buoy.z"]).max() < 2.0), r.summary["complete"]
+    (True, True)
+    """
+    loaded = _system(system, start_values, fmu_dir, dict(experiment, stop_time=stop_time, step_size=step_size))
+    runner = Runner(loaded, out, progress, LOG.warning, checkpoint_every=checkpoint_every, memory=True,
+                    handle_signals=handle_signals)
+    folder = Path(out) if out is not None else None
+    assert runner.memory is not None
+    try:
+        summary = runner.run()
+    except RunError as exc:   # what was recorded goes with the error
+        exc.result = Result.from_rows(runner.rows, runner.memory.times, runner.memory.values,
+                                      getattr(runner, "summary", {}), folder)
+        raise
+    return Result.from_rows(runner.rows, runner.memory.times, runner.memory.values, summary, folder)
+
+
+def resume(folder: PathLike, *, checkpoint_every: Optional[float] = None, progress: Optional[Progress] = None,
+           handle_signals: bool = False) -> Result:
+    """Continue a checkpointed run (``simulate(..., out=DIR, checkpoint_every=S)`` or `orchestrator run
+    --checkpoint-every S`) in its folder, to the same results as a run that was never stopped.
+
+    Returns
+    -------
+    Result
+        Every row of DIR/results.csv, those before the checkpoint included.
+
+    Examples
+    --------
+    A run stopped part-way (here by a SIGINT 1 s after it started, as Ctrl-C would) and continued:
+
+    >>> import orchestrator, os, signal, tempfile
+    >>> folder = tempfile.mkdtemp()
+    >>> _ = signal.signal(signal.SIGALRM, lambda *_: os.kill(os.getpid(), signal.SIGINT))
+    >>> _ = signal.setitimer(signal.ITIMER_REAL, 1.0)
+    >>> try:
+    ...     orchestrator.simulate("systems/paper_2dof.yaml", stop_time=60.0, out=folder, checkpoint_every=1.0,
+    ...                           handle_signals=True)
+    ... except orchestrator.Interrupted as exc:
+    ...     print("stopped at t = %.1f s" % exc.result.time[-1] if exc.result.time[-1] < 60 else "too fast")
+    stopped at t = ...
+    >>> r = orchestrator.resume(folder)
+    >>> r.summary["complete"], len(r.time), float(r.time[-1])
+    (True, 6001, 60.0)
+    """
+    data, states = checkpoint.read(folder)
+    loaded = checkpoint.system_of(data)
+    every = checkpoint_every or data["provenance"].get("checkpoint_every")
+    runner = Runner(loaded, folder, progress, LOG.warning, checkpoint_every=every, resume=(data, states),
+                    provenance=dict(loaded.provenance, checkpoint_every=every), handle_signals=handle_signals)
+    summary = runner.run()
+    return Result.from_csv(Path(folder) / "results.csv", summary, Path(folder))
+
+
+def sweep(system: SystemSource, parameters: Optional[Mapping[str, Sequence[Any]]] = None, cases: Any = None, *,
+          stop_time: Optional[float] = None, step_size: Optional[float] = None,
+          collect: Sequence[str] = ("mean_power_W", "max_abs_displacement_m", "stop_contacts"),
+          out: Optional[PathLike] = None, workers: Optional[int] = None, scheduler: Optional[str] = None,
+          fmu_dir: Optional[PathLike] = None, log: Callable[[str], None] = LOG.info):
+    """Run a system over a grid of start values or a table of cases, on Dask, and collect summary figures.
+
+    Parameters
+    ----------
+    system : System or path
+        A system file (or a System loaded from one: the workers load it again).
+    parameters : mapping, optional
+        A grid: ``{"component.variable": [values]}``; every combination is a case.
+    cases : pandas.DataFrame or mapping of columns, optional
+        A table: one column a ``component.variable`` (optionally ``"wave.H [m]"``), one row a case.
+    stop_time, step_size : float, optional
+        [s] of every run.
+    collect : sequence of str
+        Summary keys to gather (``mean_power_W``, ``max_abs_displacement_m``, ``stop_contacts``,
+        ``energy_totals_J.<component.variable>`` ...).
+    out : path, optional
+        The study folder (cases.csv, sweep.json, sweep.nc, one folder a run); started again into the same
+        folder, only the cases that did not finish run. Default: a temporary folder, removed after.
+    workers, scheduler
+        Dask: local worker processes (default: the number of cores), or a scheduler's address.
+
+    Returns
+    -------
+    xarray.Dataset
+        A grid along one dimension a parameter; a table along ``case``. One variable a collected figure
+        (units in attrs), and ``status``, ``error`` per case.
+
+    Examples
+    --------
+    >>> import orchestrator
+    >>> ds = orchestrator.sweep("systems/paper_1dof.yaml", {"wave.H": [0.25, 0.5]}, stop_time=2.0, workers=1)
+    >>> ds["mean_power_W"].dims, ds["wave.H"].values.tolist(), ds["wave.H"].attrs["units"]
+    (('wave.H',), [0.25, 0.5], 'm')
+    >>> round(float(ds["mean_power_W"][1] / ds["mean_power_W"][0]), 1)   # the paper's force grows as H^2
+    16.0
+    """
+    from .studies import sweep as study
+    if (parameters is None) == (cases is None):
+        raise TypeError("give either parameters (a grid) or cases (a table), one of the two")
+    path = system.provenance.get("system") if isinstance(system, System) else system
+    if not path or isinstance(path, Mapping):
+        raise TypeError("a sweep runs a system file (its workers load it): give its path")
+    loaded = load_system(path, fmu_dir=fmu_dir)
+    if parameters is not None:
+        columns, rows, grid = study.grid_rows("<parameters>", loaded, parameters)
+    else:
+        table = cases.to_dict(orient="list") if hasattr(cases, "to_dict") else dict(cases)
+        names = list(table)
+        lengths = {len(v) for v in table.values()}
+        if len(lengths) != 1:
+            raise UserError("<cases>", 0, "", "the columns have different lengths: %s" % sorted(lengths))
+        numbered = [(0, names)] + [(k + 1, [table[n][k] for n in names]) for k in range(lengths.pop())]
+        (columns, rows), grid = study.table_rows("<cases>", loaded, numbered, Path.cwd()), None
+    for key in collect:
+        study.check_collect_key("<collect>", 0, key)
+    spec = study.Sweep(Path("<api>"), Path(path).resolve(), columns, rows, stop_time, step_size, list(collect), grid)
+    with tempfile.TemporaryDirectory(prefix="wec-sweep-") as scratch:
+        folder = Path(out) if out is not None else Path(scratch)
+        cases_run, records = study.execute(spec, folder, workers, scheduler, fmu_dir, log)
+        dataset = study.to_dataset(spec, cases_run, records)
+        if out is not None:
+            dataset.to_netcdf(folder / "sweep.nc")
+    return dataset
+
+
+def power_matrix(system: SystemSource, hm0: Sequence[float], te: Sequence[float], *,
+                 hm0_step: Optional[float] = None, te_step: Optional[float] = None, spectrum: str = "jonswap",
+                 duration: Optional[float] = None, seeds: int = 1, out: Optional[PathLike] = None,
+                 workers: Optional[int] = None, scheduler: Optional[str] = None, fmu_dir: Optional[PathLike] = None,
+                 log: Callable[[str], None] = LOG.info):
+    """Mean power per sea state: a system with an irregular-wave component run over Hm0 x Te bins, on Dask.
+
+    Parameters
+    ----------
+    system : System or path
+        A system file with an irregular-wave component (e.g. ``systems/hydro_irregular.yaml``).
+    hm0, te : sequence of float
+        Bin centres, evenly spaced: significant wave height [m] and energy period [s].
+    hm0_step, te_step : float, optional
+        Bin widths (default: the spacing of the centres; needed for a single bin).
+    spectrum : str
+        'jonswap' (with the wave component's gamma) or 'pierson-moskowitz'.
+    duration : float, optional
+        [s] of each run (default: the system's); the mean power is taken over its second half.
+    seeds : int
+        Random seas per bin, averaged (the same seeds in every bin).
+    out : path, optional
+        The study folder (power_matrix.csv, power_matrix.nc, capture_length.csv, power_matrix.json, heat
+        maps, a folder a run). Default: results/power_matrix/<system name>.
+
+    Returns
+    -------
+    xarray.Dataset
+        Along ``Hm0`` [m] x ``Te`` [s]: ``mean_power_W``, its spread over the seeds, ``energy_flux_W_per_m``
+        and ``capture_length_m`` (MHKiT), ``max_abs_z_m``, ``stop_contacts`` (units in attrs).
+
+    Examples
+    --------
+    >>> import orchestrator, tempfile
+    >>> pm = orchestrator.power_matrix("systems/hydro_irregular.yaml", [1.0, 2.0], [7.0], te_step=2.0,
+    ...                                duration=120.0, out=tempfile.mkdtemp(), workers=1)
+    >>> pm["mean_power_W"].dims, pm["mean_power_W"].attrs["units"], pm.Hm0.attrs["units"]
+    (('Hm0', 'Te'), 'W', 'm')
+    >>> bool(pm["mean_power_W"].sel(Hm0=2.0) > pm["mean_power_W"].sel(Hm0=1.0))
+    True
+    """
+    from .studies.power_matrix import power_matrix as run_matrix
+    path = system.provenance.get("system") if isinstance(system, System) else system
+    if not path or isinstance(path, Mapping):
+        raise TypeError("a power matrix runs a system file (its workers load it): give its path")
+    _, _, dataset = run_matrix(path, hm0, te, hm0_step, te_step, spectrum=spectrum, duration=duration, seeds=seeds,
+                               out=out, workers=workers, scheduler=scheduler, fmu_dir=fmu_dir, log=log)
+    return dataset
+
+
+def annual_energy(power_matrix: Any, sea_states: PathLike, *, out: Optional[PathLike] = None,
+                  hm0_column: Optional[str] = None, period_column: Optional[str] = None,
+                  time_column: Optional[str] = None, period_kind: Optional[str] = None,
+                  log: Callable[[str], None] = LOG.info) -> dict:
+    """Annual energy production: a site's sea-state record binned into a power matrix's bins, weighted by it.
+
+    Parameters
+    ----------
+    power_matrix : xarray.Dataset or path
+        What :func:`power_matrix` returns, or its power_matrix.nc, power_matrix.csv or folder.
+    sea_states : path
+        A CSV of sea states (hourly or any interval; default columns ``significant_wave_height_0`` [m],
+        ``peak_period_0`` [s], ``time_index``) or an NDBC standard meteorological file (WVHT, DPD).
+    out : path, optional
+        Write occurrence.csv, aep.json and occurrence.png there.
+    period_kind : str, optional
+        What the period column holds: 'tp' (default), 'te' or 'tz'; converted to Te by the matrix's spectrum.
+
+    Returns
+    -------
+    dict
+        ``aep_MWh``, ``mean_power_W``, ``hours_total``, ``hours_outside`` (the matrix), ``occurrence_h``
+        (hours per bin), the record's facts.
+
+    Examples
+    --------
+    >>> import orchestrator, tempfile
+    >>> pm = orchestrator.power_matrix("systems/hydro_irregular.yaml", [2.0], [7.0], hm0_step=20.0, te_step=40.0,
+    ...                                duration=120.0, out=tempfile.mkdtemp(), workers=1)
+    >>> aep = orchestrator.annual_energy(pm, "data/pacwave_1995_hindcast.csv")
+    >>> round(aep["aep_MWh"] / (float(pm["mean_power_W"][0, 0]) * 8766e-6), 2)   # one bin: all year in it
+    1.0
+    """
+    from .studies.aep import annual_energy as run_aep
+    result, _ = run_aep(power_matrix, sea_states, out, hm0_column=hm0_column, period_column=period_column,
+                        time_column=time_column, period_kind=period_kind, log=log)
+    return result
