@@ -28,17 +28,15 @@ SLAVE_MODULES = ("chain_buoy", "regular_wave", "irregular_wave")
 #: wecphys, a generated model...) from its own resources folder, whatever the host process has imported
 #: under those names (another FMU's copies, whose folder may be gone, or the project's source tree), and
 #: leaves the process's modules as they were. pythonfmu and pythonfmu3 put the instance's resources folder
-#: first on sys.path before they import (and at each instantiation execute again) the script. pythonfmu's own
-#: package is left to the process (the builder checks the slave class against its Fmi2Slave; it has no lazy
-#: imports, so a copy from an FMU whose folder is gone keeps working).
+#: first on sys.path before they import (and at each instantiation execute again) the script; pythonfmu's
+#: builder (no slavemodule.txt there) imports it with nothing scoped.
 SCOPE_BEGIN = '''# -- added by `orchestrator build`: this FMU's own modules (see orchestrator/build.py, SCOPE_BEGIN)
 import os as _os
 import sys as _sys
-_HERE = (_sys.path[0] if _os.path.isfile(_os.path.join(str(_sys.path[0]), "slavemodule.txt"))
-         else _os.path.dirname(_os.path.abspath(__file__)))
-_OWN = {_n[:-3] if _n.endswith(".py") else _n for _n in _os.listdir(_HERE)
-        if (_n.endswith(".py") or _os.path.isfile(_os.path.join(_HERE, _n, "__init__.py")))
-        and not _n.startswith("pythonfmu")} - {__name__}
+_HERE = str(_sys.path[0])
+_OWN = ({_n[:-3] if _n.endswith(".py") else _n for _n in _os.listdir(_HERE)
+         if _n.endswith(".py") or _os.path.isfile(_os.path.join(_HERE, _n, "__init__.py"))} - {__name__}
+        if _os.path.isfile(_os.path.join(_HERE, "slavemodule.txt")) else set())
 _SAVED = {_n: _m for _n, _m in list(_sys.modules.items()) if _n.partition(".")[0] in _OWN}
 for _n in _SAVED:
     del _sys.modules[_n]
@@ -244,10 +242,41 @@ def blocks(sources=None, build_dir="build", log=print):
     return found
 
 
+#: in an FMU folder: the digest of what its FMUs were built from (sources_digest)
+STAMP = ".built-from"
+
+
+def sources_digest(fmi=2):
+    """SHA-256 of everything the shipped FMUs are built from: the blocks (slave scripts, physics, chain and body
+    files, meshes), the generators in orchestrator/ and the FMI toolkit's version."""
+    import hashlib
+    from importlib.metadata import version
+    here = Path(__file__).resolve().parent
+    files = sorted(p for p in BLOCKS.rglob("*") if p.is_file() and "__pycache__" not in p.parts)
+    files += [here / "build.py", here / "resources.py"] + sorted((here / "chains").glob("*.py")) + sorted(
+        (here / "hydro").glob("*.py"))
+    h = hashlib.sha256(("fmi%d %s" % (fmi, version("pythonfmu3" if fmi == 3 else "pythonfmu"))).encode())
+    for f in files:
+        name = "blocks/%s" % f.relative_to(BLOCKS) if f.is_relative_to(BLOCKS) else str(f.relative_to(here))
+        h.update(name.encode() + b"\0")
+        h.update(hashlib.sha256(f.read_bytes()).digest())
+    return h.hexdigest()
+
+
+def up_to_date(out_dir, fmi=2):
+    """Whether out_dir holds FMUs built (by build) from the current sources (the default blocks)."""
+    stamp = Path(out_dir) / STAMP
+    return stamp.is_file() and stamp.read_text().strip() == sources_digest(fmi)
+
+
 def build(sources=None, out_dir="fmus", build_dir=None, log=print, fmi=2):
-    """Build the registry's FMUs into out_dir (FMI 2.0 or 3.0); returns their paths."""
+    """Build the registry's FMUs into out_dir (FMI 2.0 or 3.0); returns their paths. A build of every shipped
+    block leaves out_dir/.built-from (see up_to_date)."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
+    stamp = out_dir / STAMP
+    if stamp.exists():
+        stamp.unlink()
     build_dir = Path(build_dir or "build")
     built = []
     for block in blocks(sources, build_dir, log):
@@ -257,4 +286,6 @@ def build(sources=None, out_dir="fmus", build_dir=None, log=print, fmi=2):
         log("built %s (FMI %d.0%s, %.1f s)" % (fmu, fmi, "; " + block.note if block.note else "",
                                                time.perf_counter() - t0))
         built.append(fmu)
+    if sources is None:
+        stamp.write_text(sources_digest(fmi) + "\n")
     return built

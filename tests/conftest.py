@@ -16,20 +16,29 @@ needs_interop = pytest.mark.skipif(not INTEROP.is_dir(), reason="%s (other peopl
                                    "beside this clone; CI has it" % INTEROP)
 
 
+def _built(out_dir, fmi):
+    """out_dir's FMUs, built from the current sources unless they are already (by `make build`, or by another
+    pytest-xdist worker: the build holds a lock)."""
+    import fcntl
+    from orchestrator.build import build, up_to_date
+    out_dir.mkdir(parents=True, exist_ok=True)
+    with open(REPO / "build.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not up_to_date(out_dir, fmi):
+            build(out_dir=out_dir, fmi=fmi, log=lambda msg: None)
+    return out_dir
+
+
 @pytest.fixture(scope="session")
 def fmus():
-    """The built FMU folder (built now, from the current sources)."""
-    from orchestrator.build import build
-    build(out_dir=FMUS, log=lambda msg: None)
-    return FMUS
+    """The built FMU folder (fmus/), from the current sources."""
+    return _built(FMUS, 2)
 
 
 @pytest.fixture(scope="session")
 def fmus3(fmus):
     """The FMI 3.0 builds of the same blocks (fmus/fmi3)."""
-    from orchestrator.build import build
-    build(out_dir=FMUS / "fmi3", fmi=3, log=lambda msg: None)
-    return FMUS / "fmi3"
+    return _built(FMUS / "fmi3", 3)
 
 
 @pytest.fixture

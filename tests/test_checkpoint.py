@@ -56,7 +56,7 @@ def test_resume_without_checkpoint(tmp_path):
 def test_resume_refuses_a_damaged_checkpoint(fmus, tmp_path):
     code, _, err = run_cli("run", SYSTEM, "--stop-time", "4", "--checkpoint-every", "1", "--out", tmp_path, "--quiet")
     assert code == 0
-    (tmp_path / "checkpoint.json").write_text('{"format": "wec-fmu-checkpoint/1", "fmu_states": {"buoy": "@@"}}')
+    (tmp_path / "checkpoint.json").write_text('{"format": "wec-fmu-checkpoint/2", "fmu_states": {"buoy": "@@"}}')
     code, _, err = run_cli("run", "--resume", tmp_path)
     assert code == 2 and "FMU states are damaged" in err
 

@@ -68,7 +68,7 @@ def test_feedthrough_outputs_are_those_of_the_reported_instant(tmp_path, fmus):
     path.write_text(text.replace("../fmus", str(fmus)))
     for algorithm in ("gauss-seidel", "jacobi"):
         run_system(load_system(path, {"wave.H": 2.5, "wave.T": 1.5}, stop_time=5.0, algorithm=algorithm),
-                   tmp_path / algorithm, log=lambda m: None)
+                   tmp_path / algorithm, warn=lambda m: None)
         d, _ = read_csv(tmp_path / algorithm / "results.csv")
         a = B0 / 4.0
         assert np.max(np.abs(d["generator.B"] - (B0 - a * d["buoy.z"] ** 2))) < 1e-14
@@ -97,9 +97,9 @@ def test_iterative_coupling_holds_stiff_feedback(tmp_path, fmus):
     overrides, stop, step = {"generator.N": 10000}, 2.0, 2e-3
     reference = _coupled_reference(10000.0, stop)
     explicit = run_system(load_system(COUPLED, overrides, stop_time=stop, step_size=step), tmp_path / "explicit",
-                          log=lambda m: None)
+                          warn=lambda m: None)
     iterative = run_system(load_system(COUPLED, overrides, stop_time=stop, step_size=step, coupling="iterative"),
-                           tmp_path / "iterative", log=lambda m: None)
+                           tmp_path / "iterative", warn=lambda m: None)
     E_ref = reference.sol(stop)[3]
     assert explicit["energy_totals_J"]["generator.E"] > 100 * E_ref        # unstable
     assert iterative["energy_totals_J"]["generator.E"] == pytest.approx(E_ref, rel=1e-3)

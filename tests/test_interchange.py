@@ -16,10 +16,10 @@ SIGNALS = ["buoy.z", "buoy.v", "generator.i", "generator.P"]
 STOP, STEP = 2.0, 1e-3
 
 
-def _reference(name, tmp_path):
-    """orchestrator run --algorithm jacobi --input-approximation zoh, recorded at every step."""
+def _reference(name, tmp_path, feedthrough=None):
+    """orchestrator run --algorithm jacobi --input-approximation zoh [--feedthrough F], recorded at every step."""
     system = load_system(REPO / "systems" / ("%s.yaml" % name), stop_time=STOP, algorithm="jacobi",
-                         input_approximation="zoh")
+                         input_approximation="zoh", feedthrough=feedthrough)
     system.record_interval = STEP
     run_system(system, tmp_path / "ours", warn=lambda m: None)
     data, _ = read_csv(tmp_path / "ours" / "results.csv")
@@ -49,6 +49,30 @@ def test_fmpy_ssp_runner_agrees(fmus, tmp_path, name):
         theirs = result[sig][:2000]          # fmpy may take one step more (its time accumulates)
         scale = max(1.0, np.max(np.abs(ours[sig])))
         assert np.max(np.abs(theirs - ours[sig][1:])) <= 1e-9 * scale, sig
+
+
+TWO_WAY = {"coupled_1dof": ["buoy.z", "buoy.v", "generator.i", "generator.P", "generator.F_pto"],
+           "hydro_regular": ["buoy.z", "buoy.v", "buoy.F_rad", "generator.P", "generator.F_pto"]}
+
+
+@pytest.mark.parametrize("name", sorted(TWO_WAY))
+def test_two_way_systems_equal_plain_jacobi_masters_with_feedthrough_none(fmus, tmp_path, name):
+    """A system whose generator feeds its force back to the buoy (a loop of feedthrough: the generator's force
+    depends directly on the buoy's velocity): with --feedthrough none the master reads every output right after
+    doStep, as libcosim and fmpy's SSP runner do, and equals both within 1e-9 at every step. The default
+    (feedthrough corrected) differs from them by more than that: the comparison can fail."""
+    signals = TWO_WAY[name]
+    system, ours = _reference(name, tmp_path, feedthrough="none")
+    _, corrected = _reference(name, tmp_path / "corrected")
+    ssp = export_ssp(system, tmp_path / ("%s.ssp" % name))
+    libcosim, _ = run_libcosim(ssp, STOP, STEP, signals, every_step=True)
+    fmpy_result, _ = run_fmpy_ssp(ssp, STOP, STEP)
+    for sig in signals:
+        scale = max(1.0, np.max(np.abs(ours[sig])))
+        for theirs in (np.array(libcosim[sig]), fmpy_result[sig][:2000]):
+            assert len(theirs) == 2000
+            assert np.max(np.abs(theirs - ours[sig][1:])) <= 1e-9 * scale, sig
+    assert max(np.max(np.abs(corrected[s] - ours[s])) / max(1.0, np.max(np.abs(ours[s]))) for s in signals) > 1e-7
 
 
 @pytest.mark.parametrize("name", SYSTEMS)

@@ -111,7 +111,7 @@ def test_an_fmu_in_the_projects_venv_uses_its_own_bundled_code(fmus, monkeypatch
     the FMU runs on its own copies and leaves the process's modules in place."""
     import types
     broken = {}
-    for name in ("wecphys", "wecphys.chain", "wec_common", "wec_fmi", "chain_buoy"):
+    for name in ("wecphys", "wecphys.chain", "wec_common", "wec_fmi", "chain_buoy", "pythonfmu", "pythonfmu.fmi2slave"):
         module = types.ModuleType(name)
         module.__getattr__ = lambda attr, name=name: (_ for _ in ()).throw(ImportError("%s is not the FMU's" % name))
         broken[name] = module
