@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: run test build clean bench coverage
+.PHONY: run test lint build clean bench coverage
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -13,15 +13,20 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 build: $(STAMP)
-	$(BIN)/orchestrator build
-	$(BIN)/orchestrator build --fmi 3
+	$(BIN)/orchestrator build --if-changed
+	$(BIN)/orchestrator build --fmi 3 --if-changed
 
 run: build
 	$(BIN)/orchestrator paper --out results/paper
 
-test: build
+lint: $(STAMP)   # style and types of the library (ruff, mypy)
+	$(BIN)/ruff check orchestrator
+	$(BIN)/ruff format --check orchestrator
+	$(BIN)/mypy
+
+test: build lint
 	tools/system_packages.sh
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n auto
 
 coverage: build   # the tests under coverage, subprocesses and the FMUs' slave code included (pyproject.toml)
 	tools/system_packages.sh

@@ -168,7 +168,7 @@ def peak_memory(stop_time, step):
 
 def derivation_figures():
     from orchestrator.chains.chain import load_chain
-    from orchestrator.chains.derive import derive, generate_module, check_regular
+    from orchestrator.chains.derive import check_regular, derive, generate_module
     rows = []
     for chain in sorted((REPO / "blocks" / "chains").glob("*.yaml")):
         t0 = time.perf_counter()

@@ -3,15 +3,39 @@
 The Python API (see orchestrator.api): ``load_system``, ``simulate`` -> ``Result``, ``resume``, ``sweep``,
 ``power_matrix``, ``annual_energy``. The ``orchestrator`` command is a thin layer over it.
 """
+
 from importlib.metadata import PackageNotFoundError, version
 
-from .api import (Interrupted, Result, RunError, System, UserError, annual_energy, load_system, power_matrix, resume,
-                  simulate, sweep)
+from .api import (
+    Interrupted,
+    Result,
+    RunError,
+    System,
+    UserError,
+    annual_energy,
+    load_system,
+    power_matrix,
+    resume,
+    simulate,
+    sweep,
+)
 
 try:
     __version__ = version("wec-fmu")
-except PackageNotFoundError:   # a source tree that is not installed
+except PackageNotFoundError:  # a source tree that is not installed
     __version__ = "unknown"
 
-__all__ = ["Interrupted", "Result", "RunError", "System", "UserError", "__version__", "annual_energy", "load_system",
-           "power_matrix", "resume", "simulate", "sweep"]
+__all__ = [
+    "Interrupted",
+    "Result",
+    "RunError",
+    "System",
+    "UserError",
+    "__version__",
+    "annual_energy",
+    "load_system",
+    "power_matrix",
+    "resume",
+    "simulate",
+    "sweep",
+]

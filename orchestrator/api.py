@@ -4,13 +4,14 @@ these functions.
 
 The examples run from the repository's root once the FMUs are built (`make build`).
 """
+
 from __future__ import annotations
 
 import logging
 import tempfile
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import Any, Callable, Optional, Union
+from typing import Any
 
 from .cosim import checkpoint
 from .cosim.results import Result
@@ -21,15 +22,31 @@ from .errors import Interrupted, RunError, UserError
 
 LOG = logging.getLogger("orchestrator")
 
-PathLike = Union[str, Path]
-SystemSource = Union[System, PathLike, Mapping]
+PathLike = str | Path
+SystemSource = System | PathLike | Mapping
 
-__all__ = ["Interrupted", "Result", "RunError", "System", "UserError", "annual_energy", "load_system", "power_matrix",
-           "resume", "simulate", "sweep"]
+__all__ = [
+    "Interrupted",
+    "Result",
+    "RunError",
+    "System",
+    "UserError",
+    "annual_energy",
+    "load_system",
+    "power_matrix",
+    "resume",
+    "simulate",
+    "sweep",
+]
 
 
-def load_system(source: PathLike | Mapping, start_values: Optional[Mapping[str, Any]] = None, *,
-                fmu_dir: Optional[PathLike] = None, **experiment: Any) -> System:
+def load_system(
+    source: PathLike | Mapping,
+    start_values: Mapping[str, Any] | None = None,
+    *,
+    fmu_dir: PathLike | None = None,
+    **experiment: Any,
+) -> System:
     """Read and check a system of FMUs.
 
     Parameters
@@ -66,13 +83,15 @@ def load_system(source: PathLike | Mapping, start_values: Optional[Mapping[str, 
     """
     unknown = set(experiment) - set(EXPERIMENT)
     if unknown:
-        raise TypeError("unknown experiment settings: %s (known: %s)" % (", ".join(sorted(unknown)),
-                                                                       ", ".join(EXPERIMENT)))
+        raise TypeError(
+            "unknown experiment settings: %s (known: %s)" % (", ".join(sorted(unknown)), ", ".join(EXPERIMENT))
+        )
     return _load_system(source, dict(start_values or {}), fmu_dir=fmu_dir, **experiment)
 
 
-def _system(source: SystemSource, start_values: Optional[Mapping[str, Any]], fmu_dir: Optional[PathLike],
-            experiment: dict) -> System:
+def _system(
+    source: SystemSource, start_values: Mapping[str, Any] | None, fmu_dir: PathLike | None, experiment: dict
+) -> System:
     """A System from any source; a System given with changes is loaded again from its provenance with them."""
     if isinstance(source, System):
         if not start_values and fmu_dir is None and all(v is None for v in experiment.values()):
@@ -80,15 +99,23 @@ def _system(source: SystemSource, start_values: Optional[Mapping[str, Any]], fmu
         prov = source.provenance
         values = dict(prov.get("start_values") or {}, **dict(start_values or {}))
         options = dict(prov.get("options") or {}, **{k: v for k, v in experiment.items() if v is not None})
-        return load_system(prov["system"] or prov["document"], values, fmu_dir=fmu_dir or prov.get("fmus"),
-                           **options)
+        return load_system(prov["system"] or prov["document"], values, fmu_dir=fmu_dir or prov.get("fmus"), **options)
     return load_system(source, start_values, fmu_dir=fmu_dir, **experiment)
 
 
-def simulate(system: SystemSource, start_values: Optional[Mapping[str, Any]] = None, *,
-             stop_time: Optional[float] = None, step_size: Optional[float] = None, out: Optional[PathLike] = None,
-             fmu_dir: Optional[PathLike] = None, checkpoint_every: Optional[float] = None,
-             progress: Optional[Progress] = None, handle_signals: bool = False, **experiment: Any) -> Result:
+def simulate(
+    system: SystemSource,
+    start_values: Mapping[str, Any] | None = None,
+    *,
+    stop_time: float | None = None,
+    step_size: float | None = None,
+    out: PathLike | None = None,
+    fmu_dir: PathLike | None = None,
+    checkpoint_every: float | None = None,
+    progress: Progress | None = None,
+    handle_signals: bool = False,
+    **experiment: Any,
+) -> Result:
     """Run a system of FMUs to its stop time.
 
     Parameters
@@ -133,21 +160,34 @@ def simulate(system: SystemSource, start_values: Optional[Mapping[str, Any]] = N
     (True, True)
     """
     loaded = _system(system, start_values, fmu_dir, dict(experiment, stop_time=stop_time, step_size=step_size))
-    runner = Runner(loaded, out, progress, LOG.warning, checkpoint_every=checkpoint_every, memory=True,
-                    handle_signals=handle_signals)
+    runner = Runner(
+        loaded,
+        out,
+        progress,
+        LOG.warning,
+        checkpoint_every=checkpoint_every,
+        memory=True,
+        handle_signals=handle_signals,
+    )
     folder = Path(out) if out is not None else None
     assert runner.memory is not None
     try:
         summary = runner.run()
-    except RunError as exc:   # what was recorded goes with the error
-        exc.result = Result.from_rows(runner.rows, runner.memory.times, runner.memory.values,
-                                      getattr(runner, "summary", {}), folder)
+    except RunError as exc:  # what was recorded goes with the error
+        exc.result = Result.from_rows(
+            runner.rows, runner.memory.times, runner.memory.values, getattr(runner, "summary", {}), folder
+        )
         raise
     return Result.from_rows(runner.rows, runner.memory.times, runner.memory.values, summary, folder)
 
 
-def resume(folder: PathLike, *, checkpoint_every: Optional[float] = None, progress: Optional[Progress] = None,
-           handle_signals: bool = False) -> Result:
+def resume(
+    folder: PathLike,
+    *,
+    checkpoint_every: float | None = None,
+    progress: Progress | None = None,
+    handle_signals: bool = False,
+) -> Result:
     """Continue a checkpointed run (``simulate(..., out=DIR, checkpoint_every=S)`` or `orchestrator run
     --checkpoint-every S`) in its folder, to the same results as a run that was never stopped.
 
@@ -177,17 +217,34 @@ def resume(folder: PathLike, *, checkpoint_every: Optional[float] = None, progre
     data, states = checkpoint.read(folder)
     loaded = checkpoint.system_of(data)
     every = checkpoint_every or data["provenance"].get("checkpoint_every")
-    runner = Runner(loaded, folder, progress, LOG.warning, checkpoint_every=every, resume=(data, states),
-                    provenance=dict(loaded.provenance, checkpoint_every=every), handle_signals=handle_signals)
+    runner = Runner(
+        loaded,
+        folder,
+        progress,
+        LOG.warning,
+        checkpoint_every=every,
+        resume=(data, states),
+        provenance=dict(loaded.provenance, checkpoint_every=every),
+        handle_signals=handle_signals,
+    )
     summary = runner.run()
     return Result.from_csv(Path(folder) / "results.csv", summary, Path(folder))
 
 
-def sweep(system: SystemSource, parameters: Optional[Mapping[str, Sequence[Any]]] = None, cases: Any = None, *,
-          stop_time: Optional[float] = None, step_size: Optional[float] = None,
-          collect: Sequence[str] = ("mean_power_W", "max_abs_displacement_m", "stop_contacts"),
-          out: Optional[PathLike] = None, workers: Optional[int] = None, scheduler: Optional[str] = None,
-          fmu_dir: Optional[PathLike] = None, log: Callable[[str], None] = LOG.info):
+def sweep(
+    system: SystemSource,
+    parameters: Mapping[str, Sequence[Any]] | None = None,
+    cases: Any = None,
+    *,
+    stop_time: float | None = None,
+    step_size: float | None = None,
+    collect: Sequence[str] = ("mean_power_W", "max_abs_displacement_m", "stop_contacts"),
+    out: PathLike | None = None,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    fmu_dir: PathLike | None = None,
+    log: Callable[[str], None] = LOG.info,
+):
     """Run a system over a grid of start values or a table of cases, on Dask, and collect summary figures.
 
     Parameters
@@ -225,6 +282,7 @@ def sweep(system: SystemSource, parameters: Optional[Mapping[str, Sequence[Any]]
     16.0
     """
     from .studies import sweep as study
+
     if (parameters is None) == (cases is None):
         raise TypeError("give either parameters (a grid) or cases (a table), one of the two")
     path = system.provenance.get("system") if isinstance(system, System) else system
@@ -253,11 +311,22 @@ def sweep(system: SystemSource, parameters: Optional[Mapping[str, Sequence[Any]]
     return dataset
 
 
-def power_matrix(system: SystemSource, hm0: Sequence[float], te: Sequence[float], *,
-                 hm0_step: Optional[float] = None, te_step: Optional[float] = None, spectrum: str = "jonswap",
-                 duration: Optional[float] = None, seeds: int = 1, out: Optional[PathLike] = None,
-                 workers: Optional[int] = None, scheduler: Optional[str] = None, fmu_dir: Optional[PathLike] = None,
-                 log: Callable[[str], None] = LOG.info):
+def power_matrix(
+    system: SystemSource,
+    hm0: Sequence[float],
+    te: Sequence[float],
+    *,
+    hm0_step: float | None = None,
+    te_step: float | None = None,
+    spectrum: str = "jonswap",
+    duration: float | None = None,
+    seeds: int = 1,
+    out: PathLike | None = None,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    fmu_dir: PathLike | None = None,
+    log: Callable[[str], None] = LOG.info,
+):
     """Mean power per sea state: a system with an irregular-wave component run over Hm0 x Te bins, on Dask.
 
     Parameters
@@ -295,18 +364,39 @@ def power_matrix(system: SystemSource, hm0: Sequence[float], te: Sequence[float]
     True
     """
     from .studies.power_matrix import power_matrix as run_matrix
+
     path = system.provenance.get("system") if isinstance(system, System) else system
     if not path or isinstance(path, Mapping):
         raise TypeError("a power matrix runs a system file (its workers load it): give its path")
-    _, _, dataset = run_matrix(path, hm0, te, hm0_step, te_step, spectrum=spectrum, duration=duration, seeds=seeds,
-                               out=out, workers=workers, scheduler=scheduler, fmu_dir=fmu_dir, log=log)
+    _, _, dataset = run_matrix(
+        path,
+        hm0,
+        te,
+        hm0_step,
+        te_step,
+        spectrum=spectrum,
+        duration=duration,
+        seeds=seeds,
+        out=out,
+        workers=workers,
+        scheduler=scheduler,
+        fmu_dir=fmu_dir,
+        log=log,
+    )
     return dataset
 
 
-def annual_energy(power_matrix: Any, sea_states: PathLike, *, out: Optional[PathLike] = None,
-                  hm0_column: Optional[str] = None, period_column: Optional[str] = None,
-                  time_column: Optional[str] = None, period_kind: Optional[str] = None,
-                  log: Callable[[str], None] = LOG.info) -> dict:
+def annual_energy(
+    power_matrix: Any,
+    sea_states: PathLike,
+    *,
+    out: PathLike | None = None,
+    hm0_column: str | None = None,
+    period_column: str | None = None,
+    time_column: str | None = None,
+    period_kind: str | None = None,
+    log: Callable[[str], None] = LOG.info,
+) -> dict:
     """Annual energy production: a site's sea-state record binned into a power matrix's bins, weighted by it.
 
     Parameters
@@ -337,6 +427,15 @@ def annual_energy(power_matrix: Any, sea_states: PathLike, *, out: Optional[Path
     1.0
     """
     from .studies.aep import annual_energy as run_aep
-    result, _ = run_aep(power_matrix, sea_states, out, hm0_column=hm0_column, period_column=period_column,
-                        time_column=time_column, period_kind=period_kind, log=log)
+
+    result, _ = run_aep(
+        power_matrix,
+        sea_states,
+        out,
+        hm0_column=hm0_column,
+        period_column=period_column,
+        time_column=time_column,
+        period_kind=period_kind,
+        log=log,
+    )
     return result

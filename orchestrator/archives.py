@@ -5,6 +5,7 @@ streaming with the declared size as a hard limit (zipfile stops a member at its 
 its CRC), so a 5 GiB member of zeros costs nothing but a refusal. Member names that would land outside
 the target (absolute, `..`, drive letters), symbolic links and duplicate names are refused.
 """
+
 import os
 import shutil
 import stat
@@ -14,9 +15,9 @@ from pathlib import Path, PurePosixPath
 
 from .errors import UserError
 
-MAX_XML = 64 * 1024 * 1024           # bytes: a modelDescription.xml, an SSD, SSV or SSM read into memory
+MAX_XML = 64 * 1024 * 1024  # bytes: a modelDescription.xml, an SSD, SSV or SSM read into memory
 MAX_MEMBER = 2 * 1024 * 1024 * 1024  # bytes: one extracted member
-MAX_TOTAL = 4 * 1024 * 1024 * 1024   # bytes: everything extracted from one archive
+MAX_TOTAL = 4 * 1024 * 1024 * 1024  # bytes: everything extracted from one archive
 MAX_MEMBERS = 100_000
 
 
@@ -62,7 +63,7 @@ def _member_problem(info):
     parts = PurePosixPath(name.replace("\\", "/")).parts
     if name.startswith(("/", "\\")) or ".." in parts or (parts and ":" in parts[0]):
         return "its name %r points outside the archive's folder" % name
-    kind = stat.S_IFMT(info.external_attr >> 16)   # 0: no Unix type recorded (a plain file)
+    kind = stat.S_IFMT(info.external_attr >> 16)  # 0: no Unix type recorded (a plain file)
     if kind and kind not in (stat.S_IFREG, stat.S_IFDIR):
         return "%r is a symbolic link or a special file, not a plain file" % name
     if info.file_size > MAX_MEMBER:
@@ -77,11 +78,12 @@ def read_member(z, name, where, limit=MAX_XML):
     except KeyError:
         raise UserError(where, 0, "", "the archive has no %s" % name) from None
     if info.file_size > limit:
-        raise UserError(where, 0, name, "unpacks to %d bytes, more than the %d allowed for this member"
-                        % (info.file_size, limit))
+        raise UserError(
+            where, 0, name, "unpacks to %d bytes, more than the %d allowed for this member" % (info.file_size, limit)
+        )
     try:
         with z.open(info) as f:
-            return f.read()   # zipfile stops at the declared size, checked above
+            return f.read()  # zipfile stops at the declared size, checked above
     except (zipfile.BadZipFile, OSError, NotImplementedError, EOFError, RuntimeError) as exc:
         raise UserError(where, 0, name, "cannot unpack it: %s" % exc) from None
 
@@ -112,8 +114,13 @@ def extract(path, what="an FMU"):
             raise UserError(path, 0, info.filename, "cannot unpack it: %s" % exc) from None
         except OSError as exc:
             shutil.rmtree(target, ignore_errors=True)
-            raise UserError(path, 0, "", "cannot unpack it into %s: %s; free some space there (or set TMPDIR)"
-                            % (tempfile.gettempdir(), exc.strerror or exc)) from None
+            raise UserError(
+                path,
+                0,
+                "",
+                "cannot unpack it into %s: %s; free some space there (or set TMPDIR)"
+                % (tempfile.gettempdir(), exc.strerror or exc),
+            ) from None
         except BaseException:
             shutil.rmtree(target, ignore_errors=True)
             raise

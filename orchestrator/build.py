@@ -8,6 +8,7 @@ that are made from data files, a build-time generator that writes the script and
   body's BEM solve (Capytaine, cached) and radiation fit (hydro.bem, hydro.model).
 A new block is a physics module, a short slave and one entry in BLOCKS or FAMILIES.
 """
+
 import re
 import shutil
 import sys
@@ -19,8 +20,10 @@ from .errors import UserError
 from .resources import BLOCKS, BODIES, CHAINS, WECPHYS
 
 #: Files every FMU carries in resources/ beside its slave script (pythonfmu itself is added by pythonfmu).
-SHARED_FILES = {2: [BLOCKS / "wec_common.py", BLOCKS / "wec_fmi.py", WECPHYS],
-                3: [BLOCKS / "wec_common.py", BLOCKS / "wec_fmi3.py", WECPHYS]}
+SHARED_FILES = {
+    2: [BLOCKS / "wec_common.py", BLOCKS / "wec_fmi.py", WECPHYS],
+    3: [BLOCKS / "wec_common.py", BLOCKS / "wec_fmi3.py", WECPHYS],
+}
 #: slave-side modules a generated script or a slave imports, with an FMI 3.0 copy of their own
 SLAVE_MODULES = ("chain_buoy", "regular_wave", "irregular_wave")
 
@@ -30,7 +33,7 @@ SLAVE_MODULES = ("chain_buoy", "regular_wave", "irregular_wave")
 #: leaves the process's modules as they were. pythonfmu and pythonfmu3 put the instance's resources folder
 #: first on sys.path before they import (and at each instantiation execute again) the script; pythonfmu's
 #: builder (no slavemodule.txt there) imports it with nothing scoped.
-SCOPE_BEGIN = '''# -- added by `orchestrator build`: this FMU's own modules (see orchestrator/build.py, SCOPE_BEGIN)
+SCOPE_BEGIN = """# -- added by `orchestrator build`: this FMU's own modules (see orchestrator/build.py, SCOPE_BEGIN)
 import os as _os
 import sys as _sys
 _HERE = str(_sys.path[0])
@@ -42,15 +45,15 @@ for _n in _SAVED:
     del _sys.modules[_n]
 _sys.path.insert(0, _HERE)
 # --
-'''
+"""
 #: Put last: the process's own modules back (the script's globals keep the FMU's).
-SCOPE_END = '''
+SCOPE_END = """
 # -- added by `orchestrator build`: the process's modules as they were (see SCOPE_BEGIN)
 _sys.path.remove(_HERE)
 for _n in [_n for _n in _sys.modules if _n.partition(".")[0] in _OWN]:
     del _sys.modules[_n]
 _sys.modules.update(_SAVED)
-'''
+"""
 
 
 def scoped_script(text):
@@ -76,15 +79,18 @@ class {name}({base}):
 @dataclass
 class Block:
     """What one FMU is built from."""
-    name: str                  # the FMU's model name
-    script: Path               # its slave script
-    files: list = field(default_factory=list)   # project files beside SHARED_FILES
-    note: str = ""             # said in the build log (a derivation or a BEM solve cached or done)
+
+    name: str  # the FMU's model name
+    script: Path  # its slave script
+    files: list = field(default_factory=list)  # project files beside SHARED_FILES
+    note: str = ""  # said in the build log (a derivation or a BEM solve cached or done)
 
 
 #: the fixed blocks: (FMU name, slave script, extra project files)
-BLOCKS_FIXED = [("SineWave", BLOCKS / "sine_wave.py", []),
-                ("LinearGenerator", BLOCKS / "linear_generator.py", [])]
+BLOCKS_FIXED: list[tuple[str, Path, list]] = [
+    ("SineWave", BLOCKS / "sine_wave.py", []),
+    ("LinearGenerator", BLOCKS / "linear_generator.py", []),
+]
 
 
 def camel(name):
@@ -100,48 +106,58 @@ def _stage(build_dir, name, slave, base, attribute, module_path, module, source,
     stage.mkdir(parents=True)
     shutil.copy2(module_path, stage / (module + ".py"))
     script = stage / (name.lower() + ".py")
-    script.write_text(_SCRIPT.format(name=name, slave=slave, base=base, attribute=attribute, module=module,
-                                     source=source))
+    script.write_text(
+        _SCRIPT.format(name=name, slave=slave, base=base, attribute=attribute, module=module, source=source)
+    )
     return script, [stage / (module + ".py"), BLOCKS / (slave + ".py"), *extra]
 
 
 def chain_blocks(chain_path, build_dir, log):
     """The buoy FMU of a chain file (its equations derived, or taken from the cache)."""
     from .chains.derive import generated_module, module_name
+
     t0 = time.perf_counter()
     spec, module_path, derived_now = generated_module(chain_path, Path(build_dir) / "derived")
     module = module_name(spec.name)
-    script, files = _stage(build_dir, spec.name, "chain_buoy", "ChainBuoy", "model", module_path, module,
-                           Path(chain_path).name)
+    script, files = _stage(
+        build_dir, spec.name, "chain_buoy", "ChainBuoy", "model", module_path, module, Path(chain_path).name
+    )
     note = "chain %s in %.2f s" % ("derived" if derived_now else "derivation cached", time.perf_counter() - t0)
     return [Block(spec.name, script, files, note)]
 
 
 def body_blocks(body_path, build_dir, log):
-    """The buoy, regular-wave and irregular-wave FMUs of a body file (its BEM solve cached in build/hydro)."""
+    """The buoy, regular-wave and irregular-wave FMUs of a body file (its BEM solve cached in
+    hydro.bem.cache_folder(): build/hydro, or $WEC_FMU_BEM_CACHE)."""
     from .hydro.bem import hydro_dataset
     from .hydro.body import load_body
     from .hydro.model import body_data, generate_buoy_module, generate_excitation_module
+
     spec = load_body(body_path)
     t0 = time.perf_counter()
-    dataset, solved = hydro_dataset(spec, cache_dir=Path(build_dir) / "hydro", log=log)
+    dataset, solved = hydro_dataset(spec, log=log)
     data = body_data(spec, dataset)
     derived = Path(build_dir) / "derived" / spec.name
     derived.mkdir(parents=True, exist_ok=True)
     model, excitation = spec.name + "_model", spec.name + "_excitation"
     (derived / (model + ".py")).write_text(generate_buoy_module(data, spec.description))
     (derived / (excitation + ".py")).write_text(generate_excitation_module(data))
-    note = "BEM %s in %.1f s, radiation fit %s" % ("solved" if solved else "cached", time.perf_counter() - t0,
-                                                   ", ".join("%s order %d" % (k, v[0]) for k, v in data.fits.items()))
+    note = "BEM %s in %.1f s, radiation fit %s" % (
+        "solved" if solved else "cached",
+        time.perf_counter() - t0,
+        ", ".join("%s order %d" % (k, v[0]) for k, v in data.fits.items()),
+    )
     base = camel(spec.name)
     source = Path(body_path).name
     blocks = []
     for suffix, slave, cls, attribute, module, extra in (
-            ("Buoy", "chain_buoy", "ChainBuoy", "model", model, ()),
-            ("RegularWave", "regular_wave", "RegularWave", "data", excitation, ()),
-            ("IrregularWave", "irregular_wave", "IrregularWave", "data", excitation, (BLOCKS / "regular_wave.py",))):
-        script, files = _stage(build_dir, base + suffix, slave, cls, attribute, derived / (module + ".py"), module,
-                               source, extra)
+        ("Buoy", "chain_buoy", "ChainBuoy", "model", model, ()),
+        ("RegularWave", "regular_wave", "RegularWave", "data", excitation, ()),
+        ("IrregularWave", "irregular_wave", "IrregularWave", "data", excitation, (BLOCKS / "regular_wave.py",)),
+    ):
+        script, files = _stage(
+            build_dir, base + suffix, slave, cls, attribute, derived / (module + ".py"), module, source, extra
+        )
         blocks.append(Block(base + suffix, script, files, note))
     return blocks
 
@@ -153,6 +169,7 @@ FAMILIES = [("chain", CHAINS, chain_blocks), ("body", BODIES, body_blocks)]
 def _family(path):
     """'chain' or 'body': which family a data file belongs to (by its top-level keys)."""
     from .yamlio import load_yaml
+
     doc = load_yaml(path)
     if isinstance(doc, dict) and "joints" in doc:
         return "chain"
@@ -174,17 +191,26 @@ def _scoped_block(block, build_dir, fmi):
 
 def _build_one(block, out_dir, fmi=2):
     from fmpy.validation import validate_fmu
+
     if fmi == 3:
         from pythonfmu3 import FmuBuilder
+
         options = {"canGetAndSetFMUState": "true", "canSerializeFMUState": "true"}
     else:
         from pythonfmu import FmuBuilder
+
         options = {"canGetAndSetFMUstate": "true", "canSerializeFMUstate": "true"}
     for folder in (BLOCKS, *sorted({str(Path(f).parent) for f in block.files}), Path(block.script).parent):
         if str(folder) not in sys.path:
             sys.path.insert(0, str(folder))
-    fmu = FmuBuilder.build_FMU(block.script, dest=out_dir, project_files=[str(p) for p in SHARED_FILES[fmi] + block.files],
-                               needsExecutionTool="true", canHandleVariableCommunicationStepSize="true", **options)
+    fmu = FmuBuilder.build_FMU(
+        block.script,
+        dest=out_dir,
+        project_files=[str(p) for p in SHARED_FILES[fmi] + block.files],
+        needsExecutionTool="true",
+        canHandleVariableCommunicationStepSize="true",
+        **options,
+    )
     problems = validate_fmu(str(fmu))
     if problems:
         raise RuntimeError("%s does not validate: %s" % (fmu, "; ".join(problems)))
@@ -251,10 +277,14 @@ def sources_digest(fmi=2):
     files, meshes), the generators in orchestrator/ and the FMI toolkit's version."""
     import hashlib
     from importlib.metadata import version
+
     here = Path(__file__).resolve().parent
     files = sorted(p for p in BLOCKS.rglob("*") if p.is_file() and "__pycache__" not in p.parts)
-    files += [here / "build.py", here / "resources.py"] + sorted((here / "chains").glob("*.py")) + sorted(
-        (here / "hydro").glob("*.py"))
+    files += (
+        [here / "build.py", here / "resources.py"]
+        + sorted((here / "chains").glob("*.py"))
+        + sorted((here / "hydro").glob("*.py"))
+    )
     h = hashlib.sha256(("fmi%d %s" % (fmi, version("pythonfmu3" if fmi == 3 else "pythonfmu"))).encode())
     for f in files:
         name = "blocks/%s" % f.relative_to(BLOCKS) if f.is_relative_to(BLOCKS) else str(f.relative_to(here))
@@ -283,8 +313,10 @@ def build(sources=None, out_dir="fmus", build_dir=None, log=print, fmi=2):
         t0 = time.perf_counter()
         staged = _scoped_block(_fmi3_block(block, build_dir) if fmi == 3 else block, build_dir, fmi)
         fmu = _build_one(staged, out_dir, fmi)
-        log("built %s (FMI %d.0%s, %.1f s)" % (fmu, fmi, "; " + block.note if block.note else "",
-                                               time.perf_counter() - t0))
+        log(
+            "built %s (FMI %d.0%s, %.1f s)"
+            % (fmu, fmi, "; " + block.note if block.note else "", time.perf_counter() - t0)
+        )
         built.append(fmu)
     if sources is None:
         stamp.write_text(sources_digest(fmi) + "\n")

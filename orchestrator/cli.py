@@ -1,4 +1,5 @@
 """The `orchestrator` command: build, validate, run, export, import, derive, hydro, sweep, power-matrix, aep, paper."""
+
 import argparse
 import signal
 import sys
@@ -10,8 +11,9 @@ from .errors import Interrupted, RunError, UserError, one_line
 def _progress(t, t0, t1, wall):
     frac = (t - t0) / (t1 - t0)
     eta = wall * (1 - frac) / frac if frac > 0 else float("nan")
-    sys.stderr.write("  t = %.2f / %.2f s (%3.0f%%), %.1f s elapsed, about %.0f s left\n"
-                     % (t, t1, 100 * frac, wall, eta))
+    sys.stderr.write(
+        "  t = %.2f / %.2f s (%3.0f%%), %.1f s elapsed, about %.0f s left\n" % (t, t1, 100 * frac, wall, eta)
+    )
     sys.stderr.flush()
 
 
@@ -25,6 +27,7 @@ def _warning(msg):
 
 def cmd_build(args):
     from .build import build
+
     build(args.files or None, args.out or ("fmus" if args.fmi == 2 else "fmus/fmi3"), fmi=args.fmi)
     return 0
 
@@ -32,6 +35,7 @@ def cmd_build(args):
 def _experiment_options(args):
     """The experiment options given on the command line (None where not given), by experiment key."""
     from .cosim.system import EXPERIMENT
+
     return {key: getattr(args, key) for key in EXPERIMENT}
 
 
@@ -49,29 +53,56 @@ def _start_values(args):
 def _load(args):
     """The system file with the command line's --set start values and experiment options."""
     from .cosim.system import load_system
-    return load_system(args.system, _start_values(args), fmu_dir=args.fmus, origin="--set",
-                       **_experiment_options(args))
+
+    return load_system(args.system, _start_values(args), fmu_dir=args.fmus, origin="--set", **_experiment_options(args))
 
 
 def cmd_validate(args):
     s = _load(args)
     for warning in s.warnings:
         print("warning: %s" % warning, file=sys.stderr)
-    print("%s: OK: %d components, %d connections, %d steps of %g s (%s, %s inputs, %s coupling), %d signals "
-          "recorded" % (args.system, len(s.components), len(s.connections), s.steps, s.step_size, s.algorithm,
-                        s.input_approximation, s.coupling, len(s.record_signals)))
+    print(
+        "%s: OK: %d components, %d connections, %d steps of %g s (%s, %s inputs, %s coupling), %d signals "
+        "recorded"
+        % (
+            args.system,
+            len(s.components),
+            len(s.connections),
+            s.steps,
+            s.step_size,
+            s.algorithm,
+            s.input_approximation,
+            s.coupling,
+            len(s.record_signals),
+        )
+    )
     return 0
 
 
 def format_summary(result, out_dir):
-    state = "INCOMPLETE" if not result["complete"] else "ended at an FMU's request" if result.get("stopped_by") \
+    state = (
+        "INCOMPLETE"
+        if not result["complete"]
+        else "ended at an FMU's request"
+        if result.get("stopped_by")
         else "complete"
-    lines = ["%s: %s at t = %g s, %d steps in %.2f s wall (%s steps/s)"
-             % (result["system"], state, result["stopped_at_s"],
-                result["macro_steps"], result["wall_time_s"], result["steps_per_second"])]
+    )
+    lines = [
+        "%s: %s at t = %g s, %d steps in %.2f s wall (%s steps/s)"
+        % (
+            result["system"],
+            state,
+            result["stopped_at_s"],
+            result["macro_steps"],
+            result["wall_time_s"],
+            result["steps_per_second"],
+        )
+    ]
     if result.get("stopped_by"):
-        lines.append("  stopped by %s at t = %g s: %s" % (result["stopped_by"]["component"], result["stopped_by"]["at_s"],
-                                                          result["stopped_by"]["reason"]))
+        lines.append(
+            "  stopped by %s at t = %g s: %s"
+            % (result["stopped_by"]["component"], result["stopped_by"]["at_s"], result["stopped_by"]["reason"])
+        )
     if "resumed_at_s" in result:
         lines.append("  resumed from the checkpoint at t = %g s" % result["resumed_at_s"])
     if "mean_power_W" in result:
@@ -82,9 +113,15 @@ def format_summary(result, out_dir):
         lines.append("  stop contacts: %d" % result["stop_contacts"])
     if result.get("coupling_iterations"):
         it = result["coupling_iterations"]
-        lines.append("  coupling iterations per step: mean %s, max %s (tolerance %g)%s"
-                     % (it["mean_per_step"], it["max_per_step"], it["tolerance"],
-                        ", %d steps not converged" % it["steps_not_converged"] if it["steps_not_converged"] else ""))
+        lines.append(
+            "  coupling iterations per step: mean %s, max %s (tolerance %g)%s"
+            % (
+                it["mean_per_step"],
+                it["max_per_step"],
+                it["tolerance"],
+                ", %d steps not converged" % it["steps_not_converged"] if it["steps_not_converged"] else "",
+            )
+        )
     if result.get("events", {}).get("steps_split"):
         lines.append("  steps split at events: %d" % result["events"]["steps_split"])
     lines.append("  results: %s/results.csv, %s/summary.json" % (out_dir, out_dir))
@@ -93,14 +130,25 @@ def format_summary(result, out_dir):
 
 def cmd_run(args):
     from .cosim import checkpoint
-    from .cosim.runner import run_system
     from .cosim.results import WriteFailure
+    from .cosim.runner import run_system
+
     resume = None
     if args.resume:
-        if args.system or args.set or args.out or args.fmus or any(
-                v is not None for v in _experiment_options(args).values()):
-            raise UserError("--resume", 0, "", "give only --resume DIR (and --checkpoint-every, --quiet): the "
-                            "system, its options and the output folder are those of the checkpoint")
+        if (
+            args.system
+            or args.set
+            or args.out
+            or args.fmus
+            or any(v is not None for v in _experiment_options(args).values())
+        ):
+            raise UserError(
+                "--resume",
+                0,
+                "",
+                "give only --resume DIR (and --checkpoint-every, --quiet): the "
+                "system, its options and the output folder are those of the checkpoint",
+            )
         resume = checkpoint.read(args.resume)
         s = checkpoint.system_of(resume[0])
         out = args.resume
@@ -115,13 +163,30 @@ def cmd_run(args):
         raise UserError("--checkpoint-every", 0, "", "the interval %g s must be > 0" % args.checkpoint_every)
     provenance = dict(s.provenance, checkpoint_every=args.checkpoint_every)
     try:
-        result = run_system(s, out, progress=None if args.quiet else _progress, warn=_warning,
-                            checkpoint_every=args.checkpoint_every, provenance=provenance, resume=resume,
-                            handle_signals=True)
-    except RunError as exc:   # one line: why it stopped, what is kept, how to go on
-        print(one_line("%s: run stopped: %s; the rows recorded so far are kept in %s/results.csv%s%s" % (
-            args.system, exc, out, "" if isinstance(exc, WriteFailure) else " (marked incomplete)",
-            "; continue with --resume %s" % out if (Path(out) / "checkpoint.json").exists() else "")), file=sys.stderr)
+        result = run_system(
+            s,
+            out,
+            progress=None if args.quiet else _progress,
+            warn=_warning,
+            checkpoint_every=args.checkpoint_every,
+            provenance=provenance,
+            resume=resume,
+            handle_signals=True,
+        )
+    except RunError as exc:  # one line: why it stopped, what is kept, how to go on
+        print(
+            one_line(
+                "%s: run stopped: %s; the rows recorded so far are kept in %s/results.csv%s%s"
+                % (
+                    args.system,
+                    exc,
+                    out,
+                    "" if isinstance(exc, WriteFailure) else " (marked incomplete)",
+                    "; continue with --resume %s" % out if (Path(out) / "checkpoint.json").exists() else "",
+                )
+            ),
+            file=sys.stderr,
+        )
         return 128 + exc.signum if isinstance(exc, Interrupted) else 1
     print(format_summary(result, out))
     return 0
@@ -129,6 +194,7 @@ def cmd_run(args):
 
 def cmd_export(args):
     from .interchange import export_osp, export_ssp
+
     s = _load(args)
     out = (export_ssp if args.format == "ssp" else export_osp)(s, args.out)
     print("wrote %s (%s)" % (out, args.format.upper()))
@@ -136,10 +202,11 @@ def cmd_export(args):
 
 
 def cmd_import(args):
-    from .interchange import import_system
     from .cosim.system import load_system
+    from .interchange import import_system
+
     out = import_system(args.source, args.out)
-    load_system(out)   # the imported file checks like any other
+    load_system(out)  # the imported file checks like any other
     print("wrote %s" % out)
     return 0
 
@@ -148,6 +215,7 @@ def cmd_derive(args):
     from .chains.chain import load_chain
     from .chains.derive import derive
     from .chains.text import derivation_text
+
     print(derivation_text(derive(load_chain(args.chain)), latex=args.latex))
     return 0
 
@@ -156,23 +224,44 @@ def cmd_hydro(args):
     from .hydro.bem import hydro_dataset, read_dataset
     from .hydro.body import load_body
     from .hydro.model import body_data
+
     spec = load_body(args.body)
-    path, solved = hydro_dataset(spec, out=args.out, log=lambda msg: print(msg, file=sys.stderr))
+    path, solved = hydro_dataset(spec, out=args.out, cache_dir=args.cache, log=lambda msg: print(msg, file=sys.stderr))
     ds = read_dataset(path)
     data = body_data(spec, path)
     finite = [w for w in ds.omega.values if w < float("inf")]
-    print("%s: %s %s (%d panels, BEM %s s at %d frequencies %.3g to %.3g rad/s and infinity; the wave FMUs take "
-          "%.3g to %.3g rad/s)" % (args.body, "solved into" if solved else "unchanged, cached in", path,
-                                   ds.attrs["wec_fmu_panels"], ds.attrs["wec_fmu_solve_time_s"], len(finite), finite[0],
-                                   finite[-1], data.omegas[0], data.omegas[-1]))
-    print("  mass %.6g kg, hydrostatic stiffness %s, A_inf %s" % (
-        spec.mass, [[round(x, 1) for x in row] for row in data.stiffness],
-        [[round(x, 1) for x in row] for row in data.added_mass_inf]))
+    print(
+        "%s: %s %s (%d panels, BEM %s s at %d frequencies %.3g to %.3g rad/s and infinity; the wave FMUs take "
+        "%.3g to %.3g rad/s)"
+        % (
+            args.body,
+            "solved into" if solved else "unchanged, cached in",
+            path,
+            ds.attrs["wec_fmu_panels"],
+            ds.attrs["wec_fmu_solve_time_s"],
+            len(finite),
+            finite[0],
+            finite[-1],
+            data.omegas[0],
+            data.omegas[-1],
+        )
+    )
+    print(
+        "  mass %.6g kg, hydrostatic stiffness %s, A_inf %s"
+        % (
+            spec.mass,
+            [[round(x, 1) for x in row] for row in data.stiffness],
+            [[round(x, 1) for x in row] for row in data.added_mass_inf],
+        )
+    )
     for pair, (order, e_b, e_a) in data.fits.items():
-        print("  radiation %s: state space of order %d, errors %.2f %% (B), %.2f %% (A - A_inf)"
-              % (pair, order, 100 * e_b, 100 * e_a))
+        print(
+            "  radiation %s: state space of order %d, errors %.2f %% (B), %.2f %% (A - A_inf)"
+            % (pair, order, 100 * e_b, 100 * e_a)
+        )
     if args.report:
         from .hydro.report import write_report
+
         for png in write_report(spec, path, args.report):
             print("  wrote %s" % png)
     return 0
@@ -180,59 +269,105 @@ def cmd_hydro(args):
 
 def cmd_paper(args):
     from .studies.paper import reproduce
-    reproduce(args.out, workers=args.workers, scheduler=args.scheduler, stop_time=args.stop_time, step_size=args.step_size,
-              heights=args.heights, periods=args.periods, load_rule=args.load_rule, fmu_dir=args.fmus)
+
+    reproduce(
+        args.out,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        stop_time=args.stop_time,
+        step_size=args.step_size,
+        heights=args.heights,
+        periods=args.periods,
+        load_rule=args.load_rule,
+        fmu_dir=args.fmus,
+    )
     return 0
 
 
 def _executor_options(p):
     """--workers / --scheduler: where the many runs of a study go (Dask)."""
     group = p.add_mutually_exclusive_group()
-    group.add_argument("--workers", type=int, metavar="N",
-                       help="worker processes of a local Dask cluster (default: the number of cores)")
-    group.add_argument("--scheduler", metavar="tcp://HOST:PORT",
-                       help="an existing Dask cluster's scheduler (its workers need this package installed and "
-                       "the same paths)")
+    group.add_argument(
+        "--workers",
+        type=int,
+        metavar="N",
+        help="worker processes of a local Dask cluster (default: the number of cores)",
+    )
+    group.add_argument(
+        "--scheduler",
+        metavar="tcp://HOST:PORT",
+        help="an existing Dask cluster's scheduler (its workers need this package installed and the same paths)",
+    )
 
 
 def cmd_sweep(args):
     from .studies.sweep import run_sweep
-    records, _ = run_sweep(args.sweep, args.out, workers=args.workers, scheduler=args.scheduler, fmu_dir=args.fmus,
-                           log=_warn)
+
+    records, _ = run_sweep(
+        args.sweep, args.out, workers=args.workers, scheduler=args.scheduler, fmu_dir=args.fmus, log=_warn
+    )
     return 0 if all(r["status"] == "ok" for r in records) else 1
 
 
 def cmd_power_matrix(args):
     from .studies.power_matrix import parse_range, power_matrix
+
     (hm0s, hm0_step), (tes, te_step) = parse_range(args.hm0, "--hm0"), parse_range(args.te, "--te")
-    bins, _, _ = power_matrix(args.system, hm0s, tes, hm0_step, te_step, spectrum=args.spectrum,
-                              duration=args.duration, seeds=args.seeds, out=args.out, workers=args.workers,
-                              scheduler=args.scheduler, fmu_dir=args.fmus, log=_warn)
+    bins, _, _ = power_matrix(
+        args.system,
+        hm0s,
+        tes,
+        hm0_step,
+        te_step,
+        spectrum=args.spectrum,
+        duration=args.duration,
+        seeds=args.seeds,
+        out=args.out,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        fmu_dir=args.fmus,
+        log=_warn,
+    )
     return 0 if all(b["seeds_failed"] == 0 for b in bins) else 1
 
 
 def cmd_aep(args):
     from .studies.aep import annual_energy
-    annual_energy(args.power_matrix, args.sea_states, args.out or Path(args.power_matrix).parent / "aep",
-                  hm0_column=args.hm0_column,
-                  period_column=args.period_column, time_column=args.time_column, period_kind=args.period_kind,
-                  log=_warn)
+
+    annual_energy(
+        args.power_matrix,
+        args.sea_states,
+        args.out or Path(args.power_matrix).parent / "aep",
+        hm0_column=args.hm0_column,
+        period_column=args.period_column,
+        time_column=args.time_column,
+        period_kind=args.period_kind,
+        log=_warn,
+    )
     return 0
 
 
 def parser():
-    p = argparse.ArgumentParser(prog="orchestrator", description="Power-buoy co-simulation: build the FMUs, "
-                                "run systems of them, reproduce the paper.")
+    p = argparse.ArgumentParser(
+        prog="orchestrator",
+        description="Power-buoy co-simulation: build the FMUs, run systems of them, reproduce the paper.",
+    )
     sub = p.add_subparsers(dest="command", required=True)
 
-    b = sub.add_parser("build", help="build fmus/*.fmu: the blocks, a buoy FMU per chain file, and a buoy and two "
-                       "wave FMUs per body file")
-    b.add_argument("files", nargs="*", help="chain and body files (default: blocks/chains/*.yaml, blocks/bodies/*.yaml)")
+    b = sub.add_parser(
+        "build",
+        help="build fmus/*.fmu: the blocks, a buoy FMU per chain file, and a buoy and two wave FMUs per body file",
+    )
+    b.add_argument(
+        "files", nargs="*", help="chain and body files (default: blocks/chains/*.yaml, blocks/bodies/*.yaml)"
+    )
     b.add_argument("--out", help="output folder (default fmus, or fmus/fmi3 with --fmi 3)")
     b.add_argument("--fmi", type=int, choices=(2, 3), default=2, help="FMI version (default 2)")
+    b.add_argument("--if-changed", action="store_true", help="do nothing when the FMUs in the output folder were "
+                   "built from the current sources (the shipped blocks)")
     b.set_defaults(func=cmd_build)
 
-    experiment = argparse.ArgumentParser(add_help=False)   # the options a system file's experiment also sets
+    experiment = argparse.ArgumentParser(add_help=False)  # the options a system file's experiment also sets
     group = experiment.add_argument_group("experiment (override the system file's experiment section)")
     group.add_argument("--set", action="append", metavar="COMP.VAR=VALUE", help="override a start value (SI units)")
     group.add_argument("--fmus", metavar="DIR", help="where to look for an FMU that is not where the system file says")
@@ -240,25 +375,43 @@ def parser():
     group.add_argument("--stop-time", type=float, metavar="S", help="stop time [s]")
     group.add_argument("--step-size", type=float, metavar="H", help="communication step [s]")
     group.add_argument("--algorithm", choices=("gauss-seidel", "jacobi"), help="master algorithm")
-    group.add_argument("--input-approximation", choices=("midpoint", "zoh"),
-                       help="midpoint (2nd order, default) or zero-order hold")
-    group.add_argument("--coupling", choices=("explicit", "iterative"),
-                       help="iterative: repeat each step from saved FMU states until the coupled values agree")
-    group.add_argument("--coupling-tolerance", type=float, metavar="TOL",
-                       help="relative agreement of the coupled values that ends the iterations (default 1e-9)")
+    group.add_argument(
+        "--input-approximation", choices=("midpoint", "zoh"), help="midpoint (2nd order, default) or zero-order hold"
+    )
+    group.add_argument(
+        "--coupling",
+        choices=("explicit", "iterative"),
+        help="iterative: repeat each step from saved FMU states until the coupled values agree",
+    )
+    group.add_argument(
+        "--coupling-tolerance",
+        type=float,
+        metavar="TOL",
+        help="relative agreement of the coupled values that ends the iterations (default 1e-9)",
+    )
     group.add_argument("--max-iterations", type=int, metavar="N", help="iterations per step at most (default 30)")
-    group.add_argument("--events", choices=("split", "ignore"),
-                       help="split (default): roll a step back and split it where an FMU reports a discontinuity")
-    group.add_argument("--feedthrough", choices=("correct", "none"),
-                       help="correct (default): outputs with direct feedthrough are read after the FMU has the "
-                       "end-of-step inputs; none: read right after doStep, as plain Jacobi/Gauss-Seidel masters do")
+    group.add_argument(
+        "--events",
+        choices=("split", "ignore"),
+        help="split (default): roll a step back and split it where an FMU reports a discontinuity",
+    )
+    group.add_argument(
+        "--feedthrough",
+        choices=("correct", "none"),
+        help="correct (default): outputs with direct feedthrough are read after the FMU has the "
+        "end-of-step inputs; none: read right after doStep, as plain Jacobi/Gauss-Seidel masters do",
+    )
 
     r = sub.add_parser("run", parents=[experiment], help="run a system file")
     r.add_argument("system", nargs="?", help="system YAML file")
     r.add_argument("--out", metavar="DIR", help="output folder (default results/<system name>)")
     r.add_argument("--quiet", action="store_true", help="no progress lines")
-    r.add_argument("--checkpoint-every", type=float, metavar="S",
-                   help="write DIR/checkpoint.json every S seconds of simulated time")
+    r.add_argument(
+        "--checkpoint-every",
+        type=float,
+        metavar="S",
+        help="write DIR/checkpoint.json every S seconds of simulated time",
+    )
     r.add_argument("--resume", metavar="DIR", help="continue the checkpointed run in DIR")
     r.set_defaults(func=cmd_run)
 
@@ -271,8 +424,9 @@ def parser():
     d.add_argument("--latex", action="store_true", help="LaTeX instead of text")
     d.set_defaults(func=cmd_derive)
 
-    e = sub.add_parser("export", parents=[experiment], help="write a system as an SSP 1.0 archive or an OSP "
-                       "configuration")
+    e = sub.add_parser(
+        "export", parents=[experiment], help="write a system as an SSP 1.0 archive or an OSP configuration"
+    )
     e.add_argument("system", help="system YAML file")
     e.add_argument("--format", choices=("ssp", "osp"), required=True)
     e.add_argument("--out", required=True, help="FILE.ssp, or the OSP folder")
@@ -283,26 +437,44 @@ def parser():
     i.add_argument("--out", required=True, help="SYSTEM.yaml to write (its FMUs go to a folder beside it)")
     i.set_defaults(func=cmd_import)
 
-    hy = sub.add_parser("hydro", help="solve a body's BEM problems with Capytaine (cached) and fit its radiation memory")
+    hy = sub.add_parser(
+        "hydro", help="solve a body's BEM problems with Capytaine (cached) and fit its radiation memory"
+    )
     hy.add_argument("body", help="body YAML file (blocks/bodies/*.yaml)")
-    hy.add_argument("--out", metavar="FILE.nc", help="the dataset (default build/hydro/<body>.nc)")
+    hy.add_argument("--out", metavar="FILE.nc", help="the dataset (default CACHE/<body>.nc)")
+    hy.add_argument(
+        "--cache",
+        metavar="DIR",
+        help="the folder of cached BEM solves (default $WEC_FMU_BEM_CACHE, "
+        "else build/hydro; `orchestrator build` uses the same)",
+    )
     hy.add_argument("--report", metavar="DIR", help="draw A, B, |X|, the impulse response and the radiation fit")
     hy.set_defaults(func=cmd_hydro)
 
     sw = sub.add_parser("sweep", help="run a system over a grid of start values or the rows of a CSV, on Dask")
     sw.add_argument("sweep", help="sweep YAML file (system, parameters or cases, stop_time, step_size, collect)")
-    sw.add_argument("--out", metavar="DIR", help="output folder (default results/sweeps/<sweep name>); a sweep "
-                    "started again into the same folder reruns only what did not finish")
+    sw.add_argument(
+        "--out",
+        metavar="DIR",
+        help="output folder (default results/sweeps/<sweep name>); a sweep "
+        "started again into the same folder reruns only what did not finish",
+    )
     sw.add_argument("--fmus", metavar="DIR", help="where to look for an FMU that is not where the system file says")
     _executor_options(sw)
     sw.set_defaults(func=cmd_sweep)
 
     pm = sub.add_parser("power-matrix", help="mean power per sea state (Hm0, Te bins) in irregular seas, on Dask")
-    pm.add_argument("system", help="system YAML file with an irregular-wave component (e.g. systems/hydro_irregular.yaml)")
+    pm.add_argument(
+        "system", help="system YAML file with an irregular-wave component (e.g. systems/hydro_irregular.yaml)"
+    )
     pm.add_argument("--hm0", required=True, metavar="START:STOP:STEP", help="significant wave height bin centres [m]")
     pm.add_argument("--te", required=True, metavar="START:STOP:STEP", help="energy period bin centres [s]")
-    pm.add_argument("--spectrum", default="jonswap", choices=("jonswap", "pierson-moskowitz"),
-                    help="spectrum shape (default jonswap, with the wave component's gamma)")
+    pm.add_argument(
+        "--spectrum",
+        default="jonswap",
+        choices=("jonswap", "pierson-moskowitz"),
+        help="spectrum shape (default jonswap, with the wave component's gamma)",
+    )
     pm.add_argument("--duration", type=float, metavar="S", help="simulated time per run [s] (default: the system's)")
     pm.add_argument("--seeds", type=int, default=1, metavar="K", help="random seas per bin, averaged (default 1)")
     pm.add_argument("--out", metavar="DIR", help="output folder (default results/power_matrix/<system name>)")
@@ -311,18 +483,32 @@ def parser():
     pm.set_defaults(func=cmd_power_matrix)
 
     ae = sub.add_parser("aep", help="annual energy production: a site's sea states over a power matrix")
-    ae.add_argument("--power-matrix", required=True, metavar="FILE", help="power_matrix.csv of `orchestrator "
-                    "power-matrix` (its power_matrix.json beside it gives the bins and the spectrum)")
-    ae.add_argument("--sea-states", required=True, metavar="FILE", help="a CSV of sea states (hourly or any "
-                    "interval) or an NDBC standard meteorological file")
+    ae.add_argument(
+        "--power-matrix",
+        required=True,
+        metavar="FILE",
+        help="power_matrix.csv of `orchestrator "
+        "power-matrix` (its power_matrix.json beside it gives the bins and the spectrum)",
+    )
+    ae.add_argument(
+        "--sea-states",
+        required=True,
+        metavar="FILE",
+        help="a CSV of sea states (hourly or any interval) or an NDBC standard meteorological file",
+    )
     ae.add_argument("--out", metavar="DIR", help="output folder (default: aep/ beside the power matrix)")
-    ae.add_argument("--hm0-column", metavar="NAME", help="Hm0 column [m] (default significant_wave_height_0; "
-                    "NDBC: WVHT)")
+    ae.add_argument(
+        "--hm0-column", metavar="NAME", help="Hm0 column [m] (default significant_wave_height_0; NDBC: WVHT)"
+    )
     ae.add_argument("--period-column", metavar="NAME", help="period column [s] (default peak_period_0; NDBC: DPD)")
     ae.add_argument("--time-column", metavar="NAME", help="time column of a CSV (default time_index)")
-    ae.add_argument("--period-kind", choices=("tp", "te", "tz"), help="what the period column holds: peak (tp, "
-                    "default), energy (te) or mean zero-crossing period (tz, NDBC's APD); converted to Te by the "
-                    "matrix's spectrum shape")
+    ae.add_argument(
+        "--period-kind",
+        choices=("tp", "te", "tz"),
+        help="what the period column holds: peak (tp, "
+        "default), energy (te) or mean zero-crossing period (tz, NDBC's APD); converted to Te by the "
+        "matrix's spectrum shape",
+    )
     ae.set_defaults(func=cmd_aep)
 
     pp = sub.add_parser("paper", help="reproduce the paper: Figs 8-10 and Table 4")
@@ -330,13 +516,15 @@ def parser():
     _executor_options(pp)
     pp.add_argument("--stop-time", type=float, default=60.0, metavar="S", help="simulated time per run [s]")
     pp.add_argument("--step-size", type=float, default=1e-3, metavar="H", help="communication step [s]")
-    pp.add_argument("--heights", type=float, nargs="+", default=[0.25, 1.75, 2.5], metavar="H",
-                    help="wave heights [m]")
+    pp.add_argument("--heights", type=float, nargs="+", default=[0.25, 1.75, 2.5], metavar="H", help="wave heights [m]")
     pp.add_argument("--periods", type=float, nargs="+", default=[1.5, 3.5], metavar="T", help="wave periods [s]")
-    pp.add_argument("--load-rule", action="store_true",
-                    help="R_load = omega L + 10 R instead of the paper's values")
-    pp.add_argument("--fmus", default="fmus", metavar="DIR",
-                    help="the built FMUs, where the shipped systems do not find them beside them (default fmus)")
+    pp.add_argument("--load-rule", action="store_true", help="R_load = omega L + 10 R instead of the paper's values")
+    pp.add_argument(
+        "--fmus",
+        default="fmus",
+        metavar="DIR",
+        help="the built FMUs, where the shipped systems do not find them beside them (default fmus)",
+    )
     pp.set_defaults(func=cmd_paper)
     return p
 
@@ -350,7 +538,7 @@ def main(argv=None):
     args = parser().parse_args(argv)
     try:
         signal.signal(signal.SIGTERM, _terminated)
-    except ValueError:   # not the main thread
+    except ValueError:  # not the main thread
         pass
     try:
         return args.func(args)

@@ -8,7 +8,7 @@ class UserError(Exception):
         self.path, self.line, self.where, self.message = path, line, where, message
         super().__init__(self.text())
 
-    def __reduce__(self):   # picklable, so that a worker process can hand it back
+    def __reduce__(self):  # picklable, so that a worker process can hand it back
         return UserError, (self.path, self.line, self.where, self.message)
 
     def text(self):
@@ -26,7 +26,10 @@ def one_line(text):
 
 
 class RunError(Exception):
-    """A run that stopped part-way (an FMU failed, a signal became NaN or Inf, the disk filled)."""
+    """A run that stopped part-way (an FMU failed, a signal became NaN or Inf, the disk filled). From the Python
+    API's simulate(), `result` holds what was recorded (an orchestrator.Result), else None."""
+
+    result = None
 
 
 class Interrupted(RunError):

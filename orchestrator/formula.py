@@ -7,21 +7,32 @@ else, strings, comprehensions...) is refused, and so are formulas too long or to
 whose exponent is not a small number (9**9**9 would not finish). The walk builds a sympy
 expression (chains) or a float (everything else).
 """
+
 import ast
 import math
 import re
 
 import sympy as sp
 
-MAX_LENGTH = 400         # characters
-MAX_NODES = 200          # syntax-tree nodes
-MAX_EXPONENT = 16        # |exponent| of a power
-MAX_DIGITS = 40          # of a number literal
-FUNCTIONS = {"sin": (sp.sin, math.sin), "cos": (sp.cos, math.cos), "tan": (sp.tan, math.tan),
-             "asin": (sp.asin, math.asin), "acos": (sp.acos, math.acos), "atan": (sp.atan, math.atan),
-             "sinh": (sp.sinh, math.sinh), "cosh": (sp.cosh, math.cosh), "tanh": (sp.tanh, math.tanh),
-             "sqrt": (sp.sqrt, math.sqrt), "exp": (sp.exp, math.exp), "log": (sp.log, math.log),
-             "abs": (sp.Abs, abs)}
+MAX_LENGTH = 400  # characters
+MAX_NODES = 200  # syntax-tree nodes
+MAX_EXPONENT = 16  # |exponent| of a power
+MAX_DIGITS = 40  # of a number literal
+FUNCTIONS = {
+    "sin": (sp.sin, math.sin),
+    "cos": (sp.cos, math.cos),
+    "tan": (sp.tan, math.tan),
+    "asin": (sp.asin, math.asin),
+    "acos": (sp.acos, math.acos),
+    "atan": (sp.atan, math.atan),
+    "sinh": (sp.sinh, math.sinh),
+    "cosh": (sp.cosh, math.cosh),
+    "tanh": (sp.tanh, math.tanh),
+    "sqrt": (sp.sqrt, math.sqrt),
+    "exp": (sp.exp, math.exp),
+    "log": (sp.log, math.log),
+    "abs": (sp.Abs, abs),
+}
 CONSTANTS = {"pi": (sp.pi, math.pi)}
 _DEG = re.compile(r"(\d|\))\s*deg\b")
 
@@ -66,8 +77,9 @@ def parse(text, names, symbolic=True):
     try:
         tree = ast.parse(source, mode="eval")
     except (SyntaxError, ValueError) as exc:
-        raise FormulaError("cannot read formula %r (%s)" % (text, exc.msg if isinstance(exc, SyntaxError) else exc)) \
-            from None
+        raise FormulaError(
+            "cannot read formula %r (%s)" % (text, exc.msg if isinstance(exc, SyntaxError) else exc)
+        ) from None
     if sum(1 for _ in ast.walk(tree)) > MAX_NODES:
         raise FormulaError("the formula has more than %d terms" % MAX_NODES)
     k = 0 if symbolic else 1
@@ -105,11 +117,19 @@ def parse(text, names, symbolic=True):
             if not symbolic and b == 0:
                 raise FormulaError("division by zero")
             return a / b
-        if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id in FUNCTIONS \
-                and len(node.args) == 1 and not node.keywords:
+        if (
+            isinstance(node, ast.Call)
+            and isinstance(node.func, ast.Name)
+            and node.func.id in FUNCTIONS
+            and len(node.args) == 1
+            and not node.keywords
+        ):
             return FUNCTIONS[node.func.id][k](walk(node.args[0]))
-        raise FormulaError("%s is not allowed in a formula (numbers, names, + - * / **, parentheses and %s)"
-                           % (_describe(node), ", ".join(sorted(FUNCTIONS))))
+        raise FormulaError(
+            "%s is not allowed in a formula (numbers, names, + - * / **, parentheses and %s)"
+            % (_describe(node), ", ".join(sorted(FUNCTIONS)))
+        )
+
     try:
         value = walk(tree)
     except (OverflowError, ZeroDivisionError, ValueError) as exc:

@@ -3,6 +3,7 @@
 In a checkout they are the repository's blocks/ and systems/; in a wheel install they are package
 data (wec_blocks, wec_systems). Built FMUs, BEM data and results go to the working directory.
 """
+
 import importlib.util
 from pathlib import Path
 

@@ -5,6 +5,7 @@ at most MAX_ALIASES alias references, MAX_NODES nodes and MAX_EXPANDED nodes onc
 expanded (an alias bomb is refused before it is expanded). Numbers follow YAML 1.2 as users write them: `1e-3` and `1e4` are floats (PyYAML's YAML 1.1
 resolver reads them as strings); integers longer than MAX_DIGITS digits are refused.
 """
+
 import codecs
 import difflib
 import os
@@ -18,6 +19,7 @@ from .errors import UserError
 
 class LineDict(dict):
     """A mapping that knows the line of each of its keys (1-based)."""
+
     line = 0
     key_lines = None
 
@@ -27,6 +29,7 @@ class LineDict(dict):
 
 class LineList(list):
     """A sequence that knows the line of each item (1-based)."""
+
     line = 0
     item_lines = None
 
@@ -35,16 +38,24 @@ class LineList(list):
         return lines[index] if index < len(lines) else self.line
 
 
-MAX_BYTES = 4 * 1024 * 1024     # of a YAML file
+MAX_BYTES = 4 * 1024 * 1024  # of a YAML file
 MAX_ALIASES = 1000
-MAX_NODES = 200_000             # nodes written in the file
-MAX_EXPANDED = 1_000_000        # nodes once every alias is expanded
-MAX_DIGITS = 100                # of an integer literal
-_BOMS = [(codecs.BOM_UTF32_LE, "utf-32"), (codecs.BOM_UTF32_BE, "utf-32"), (codecs.BOM_UTF8, "utf-8-sig"),
-         (codecs.BOM_UTF16_LE, "utf-16"), (codecs.BOM_UTF16_BE, "utf-16")]
+MAX_NODES = 200_000  # nodes written in the file
+MAX_EXPANDED = 1_000_000  # nodes once every alias is expanded
+MAX_DIGITS = 100  # of an integer literal
+_BOMS = [
+    (codecs.BOM_UTF32_LE, "utf-32"),
+    (codecs.BOM_UTF32_BE, "utf-32"),
+    (codecs.BOM_UTF8, "utf-8-sig"),
+    (codecs.BOM_UTF16_LE, "utf-16"),
+    (codecs.BOM_UTF16_BE, "utf-16"),
+]
 #: YAML 1.2 core schema floats (and PyYAML's .inf/.nan spellings)
-_FLOAT_12 = re.compile(r"""^(?:[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?
-                            |[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$""", re.X)
+_FLOAT_12 = re.compile(
+    r"""^(?:[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?
+                            |[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$""",
+    re.X,
+)
 
 
 class _Loader(yaml.SafeLoader):
@@ -59,20 +70,25 @@ class _Loader(yaml.SafeLoader):
         if self.check_event(yaml.AliasEvent):
             self._aliases += 1
             if self._aliases > MAX_ALIASES:
-                raise yaml.composer.ComposerError(None, None, "more than %d aliases (*name): the file is refused "
-                                                  "as an alias bomb; write the values out" % MAX_ALIASES,
-                                                  self.peek_event().start_mark)
+                raise yaml.composer.ComposerError(
+                    None,
+                    None,
+                    "more than %d aliases (*name): the file is refused "
+                    "as an alias bomb; write the values out" % MAX_ALIASES,
+                    self.peek_event().start_mark,
+                )
         self._nodes += 1
         if self._nodes > MAX_NODES:
-            raise yaml.composer.ComposerError(None, None, "more than %d nodes" % MAX_NODES,
-                                              self.peek_event().start_mark)
+            raise yaml.composer.ComposerError(
+                None, None, "more than %d nodes" % MAX_NODES, self.peek_event().start_mark
+            )
         return super().compose_node(parent, index)
 
     def compose_document(self):
         node = super().compose_document()
         weights = {}
 
-        def weight(n):   # nodes of n with its aliases expanded (each anchored node counted once per use)
+        def weight(n):  # nodes of n with its aliases expanded (each anchored node counted once per use)
             if id(n) not in weights:
                 if isinstance(n, yaml.SequenceNode):
                     total = 1 + sum(weight(c) for c in n.value)
@@ -82,10 +98,15 @@ class _Loader(yaml.SafeLoader):
                     total = 1
                 weights[id(n)] = total
                 if total > MAX_EXPANDED:
-                    raise yaml.composer.ComposerError(None, None, "its aliases (*name) expand to more than %d values: "
-                                                      "the file is refused as an alias bomb; write the values out"
-                                                      % MAX_EXPANDED, n.start_mark)
+                    raise yaml.composer.ComposerError(
+                        None,
+                        None,
+                        "its aliases (*name) expand to more than %d values: "
+                        "the file is refused as an alias bomb; write the values out" % MAX_EXPANDED,
+                        n.start_mark,
+                    )
             return weights[id(n)]
+
         if node is not None:
             weight(node)
         return node
@@ -94,8 +115,9 @@ class _Loader(yaml.SafeLoader):
 def _construct_int(loader, node):
     digits = re.sub(r"[^0-9a-fA-F]", "", loader.construct_scalar(node))
     if len(digits) > MAX_DIGITS:
-        raise yaml.constructor.ConstructorError(None, None, "a number of %d digits is out of range"
-                                                % len(digits), node.start_mark)
+        raise yaml.constructor.ConstructorError(
+            None, None, "a number of %d digits is out of range" % len(digits), node.start_mark
+        )
     return yaml.constructor.SafeConstructor.construct_yaml_int(loader, node)
 
 
@@ -111,12 +133,14 @@ def _construct_mapping(loader, node):
     for key_node, value_node in node.value:
         key = loader.construct_object(key_node, deep=True)
         if isinstance(key, (list, dict)):
-            raise yaml.constructor.ConstructorError(None, None, "a key must be a name or a number, not a %s"
-                                                    % ("list" if isinstance(key, list) else "mapping"),
-                                                    key_node.start_mark)
-        if key in out:
             raise yaml.constructor.ConstructorError(
-                None, None, "duplicate key %r" % (key,), key_node.start_mark)
+                None,
+                None,
+                "a key must be a name or a number, not a %s" % ("list" if isinstance(key, list) else "mapping"),
+                key_node.start_mark,
+            )
+        if key in out:
+            raise yaml.constructor.ConstructorError(None, None, "duplicate key %r" % (key,), key_node.start_mark)
         out[key] = loader.construct_object(value_node, deep=True)
         out.key_lines[key] = key_node.start_mark.line + 1
     return out
@@ -145,8 +169,12 @@ def check_regular(path, max_bytes, what="the file"):
     if not stat.S_ISREG(st.st_mode):
         raise UserError(path, 0, "", "not a regular file (a folder, a device or a pipe); give a file")
     if st.st_size > max_bytes:
-        raise UserError(path, 0, "", "%s has %d bytes, more than the %d allowed; is it the right file?"
-                        % (what, st.st_size, max_bytes))
+        raise UserError(
+            path,
+            0,
+            "",
+            "%s has %d bytes, more than the %d allowed; is it the right file?" % (what, st.st_size, max_bytes),
+        )
 
 
 def read_text(path, max_bytes=MAX_BYTES):
@@ -166,12 +194,21 @@ def read_text(path, max_bytes=MAX_BYTES):
     try:
         text = data.decode(encoding)
     except UnicodeDecodeError as exc:
-        line = data[:exc.start].count(b"\n") + 1
-        raise UserError(path, line, "", "not %s text (byte 0x%02x at offset %d); save the file as UTF-8"
-                        % (encoding.upper().replace("-SIG", ""), data[exc.start], exc.start)) from None
+        line = data[: exc.start].count(b"\n") + 1
+        raise UserError(
+            path,
+            line,
+            "",
+            "not %s text (byte 0x%02x at offset %d); save the file as UTF-8"
+            % (encoding.upper().replace("-SIG", ""), data[exc.start], exc.start),
+        ) from None
     if "\x00" in text:
-        raise UserError(path, text[:text.index("\x00")].count("\n") + 1, "", "the file holds a NUL character: "
-                        "it is not a text file (or it was damaged); save it as UTF-8 text")
+        raise UserError(
+            path,
+            text[: text.index("\x00")].count("\n") + 1,
+            "",
+            "the file holds a NUL character: it is not a text file (or it was damaged); save it as UTF-8 text",
+        )
     return text.lstrip("\ufeff")
 
 
@@ -186,8 +223,9 @@ def load_yaml(path):
         problem = exc.problem or str(exc)
         if isinstance(exc, (yaml.constructor.ConstructorError, yaml.composer.ComposerError)):
             raise UserError(path, line, "", "YAML: %s" % problem) from None
-        raise UserError(path, line, "", "YAML syntax error: %s; fix the indentation or quoting there"
-                        % problem) from None
+        raise UserError(
+            path, line, "", "YAML syntax error: %s; fix the indentation or quoting there" % problem
+        ) from None
     except yaml.YAMLError as exc:
         raise UserError(path, 0, "", "YAML error: %s" % exc) from None
     except RecursionError:
@@ -225,10 +263,12 @@ def check_keys(path, node, where, allowed, required=()):
     """Refuse unknown keys (suggesting the nearest allowed one) and missing required ones."""
     for key in node:
         if key not in allowed:
-            raise UserError(path, node.line_of(key), where,
-                            "unknown key '%s'%s; allowed keys: %s"
-                            % (key, suggest(key, allowed), ", ".join(sorted(allowed))))
+            raise UserError(
+                path,
+                node.line_of(key),
+                where,
+                "unknown key '%s'%s; allowed keys: %s" % (key, suggest(key, allowed), ", ".join(sorted(allowed))),
+            )
     for key in required:
         if key not in node:
-            raise UserError(path, getattr(node, "line", 0), where,
-                            "missing required key '%s'" % key)
+            raise UserError(path, getattr(node, "line", 0), where, "missing required key '%s'" % key)

@@ -20,6 +20,7 @@ def _built(out_dir, fmi):
     """out_dir's FMUs, built from the current sources unless they are already (by `make build`, or by another
     pytest-xdist worker: the build holds a lock)."""
     import fcntl
+
     from orchestrator.build import build, up_to_date
     out_dir.mkdir(parents=True, exist_ok=True)
     with open(REPO / "build.lock", "w") as lock:
@@ -104,6 +105,7 @@ class FaultyBlock(CheckedSlave):
 def faulty_fmu(tmp_path_factory):
     """A test block that fails on purpose (built without FMU-state support)."""
     from pythonfmu import FmuBuilder
+
     from orchestrator.build import BLOCKS
     d = tmp_path_factory.mktemp("faulty")
     script = d / "faulty_block_for_tests.py"

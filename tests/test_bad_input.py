@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-
 from conftest import run_cli
 from helpers import read_csv
 
@@ -93,8 +92,9 @@ def test_no_fmu_is_loaded_before_the_checks(write_system, monkeypatch):
     import fmpy
     import fmpy.fmi2
     import fmpy.fmi3
-    from orchestrator.errors import UserError
+
     from orchestrator.cosim.system import load_system
+    from orchestrator.errors import UserError
     touched = []
 
     def forbidden(name):

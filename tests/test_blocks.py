@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
-
 from helpers import simulate
 from wecphys.wave import wave_energy_density
 

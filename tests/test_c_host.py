@@ -9,7 +9,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 from fmpy import read_model_description
-
 from helpers import simulate
 
 HOST_SOURCE = Path(__file__).parent / "c_host" / "fmi2_host.c"

@@ -4,9 +4,9 @@ import random
 import numpy as np
 import pytest
 import sympy as sp
-
 from conftest import REPO, run_cli
 from helpers import simulate
+
 from orchestrator.chains.chain import load_chain
 from orchestrator.chains.derive import derive, generated_module
 from orchestrator.errors import UserError

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 import roboticstoolbox as rtb
 import sympy as sp
-
 from conftest import REPO
+
 from orchestrator.chains.chain import JOINT_VARIABLE, load_chain
 from orchestrator.chains.derive import derive, generate_module
 

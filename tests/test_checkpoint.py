@@ -5,7 +5,6 @@ import sys
 import time
 
 import pytest
-
 from conftest import REPO, run_cli
 
 SYSTEM = REPO / "systems" / "coupled_1dof.yaml"

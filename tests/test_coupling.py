@@ -4,10 +4,10 @@ import math
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
-
 from conftest import REPO, run_cli
 from helpers import read_csv
+from scipy.integrate import solve_ivp
+
 from orchestrator.cosim.runner import run_system
 from orchestrator.cosim.system import load_system
 

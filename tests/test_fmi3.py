@@ -1,11 +1,11 @@
 """The same blocks exported as FMI 3.0 (pythonfmu3): valid, and the same results as FMI 2.0."""
 import numpy as np
 import pytest
+from conftest import FMUS, REPO
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
-
-from conftest import FMUS, REPO
 from helpers import simulate
+
 from orchestrator.cosim.runner import run_system
 from orchestrator.cosim.system import load_system
 
@@ -65,7 +65,7 @@ def test_systems_of_fmi3_or_mixed_fmus(fmus3, tmp_path, versions):
 
 
 def test_fmi3_state_round_trip(fmus3):
-    from orchestrator.cosim.fmi import open_instance
+    from orchestrator.cosim.instances import open_instance
     from orchestrator.cosim.introspect import read_fmu_variables
     from orchestrator.cosim.system import Component
     path = fmus3 / "Buoy2DoF.fmu"

@@ -116,7 +116,7 @@ def test_state_saved_before_initialization_restores_there(fmus, name):
 
 def _logged_instance(fmus, name="Buoy1DoF"):
     """(fmu, vr, messages) of an instance with logging on, initialized with z0 = 0.5 m."""
-    from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, defaultCallbacks
+    from fmpy.fmi2 import defaultCallbacks, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
     messages = []
 
     def log(env, instance, status, category, message):

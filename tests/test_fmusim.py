@@ -11,8 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-from conftest import INTEROP, REPO, run_cli
+from conftest import INTEROP, run_cli
 from helpers import read_csv
 
 FMUSIM = INTEROP / "bin" / "fmusim"

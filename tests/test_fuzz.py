@@ -17,10 +17,9 @@ from pathlib import Path
 
 import pytest
 import yaml
+from conftest import REPO
 from hypothesis import HealthCheck, event, given, seed, settings
 from hypothesis import strategies as st
-
-from conftest import REPO
 
 SYSTEM = REPO / "systems" / "paper_1dof.yaml"
 CHAIN = REPO / "blocks" / "chains" / "buoy1dof.yaml"

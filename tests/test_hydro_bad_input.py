@@ -1,6 +1,5 @@
 """Bad hydro input: one line naming the file and the place, exit code 2."""
 import pytest
-
 from conftest import REPO, run_cli
 
 CYLINDER = (REPO / "blocks" / "bodies" / "paper_cylinder.yaml").read_text()

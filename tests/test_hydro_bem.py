@@ -3,8 +3,8 @@ import math
 
 import numpy as np
 import pytest
-
 from conftest import REPO
+
 from orchestrator.hydro.bem import floating_body, read_dataset, solve
 from orchestrator.hydro.body import load_body
 from orchestrator.hydro.radiation import StateSpace, fit_state_space

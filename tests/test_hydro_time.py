@@ -4,9 +4,9 @@ import math
 
 import numpy as np
 import pytest
-
 from conftest import REPO
 from helpers import read_csv, simulate
+
 from orchestrator.cosim.runner import run_system
 from orchestrator.cosim.system import load_system
 from orchestrator.hydro.bem import read_dataset

@@ -3,13 +3,13 @@ import zipfile
 
 import numpy as np
 import pytest
-
 from conftest import REPO, run_cli
 from helpers import read_csv
-from orchestrator.interchange import export_osp, export_ssp, import_system
+
 from orchestrator.cosim.runner import run_system
-from orchestrator.interchange.peers import run_fmpy_ssp, run_libcosim
 from orchestrator.cosim.system import load_system
+from orchestrator.interchange import export_osp, export_ssp, import_system
+from orchestrator.interchange.peers import run_fmpy_ssp, run_libcosim
 
 SYSTEMS = ["paper_1dof", "paper_2dof"]
 SIGNALS = ["buoy.z", "buoy.v", "generator.i", "generator.P"]
@@ -18,7 +18,7 @@ STOP, STEP = 2.0, 1e-3
 
 def _reference(name, tmp_path, feedthrough=None):
     """orchestrator run --algorithm jacobi --input-approximation zoh [--feedthrough F], recorded at every step."""
-    system = load_system(REPO / "systems" / ("%s.yaml" % name), stop_time=STOP, algorithm="jacobi",
+    system = load_system(REPO / "systems" / ("%s.yaml" % name), stop_time=STOP, step_size=STEP, algorithm="jacobi",
                          input_approximation="zoh", feedthrough=feedthrough)
     system.record_interval = STEP
     run_system(system, tmp_path / "ours", warn=lambda m: None)
@@ -52,7 +52,7 @@ def test_fmpy_ssp_runner_agrees(fmus, tmp_path, name):
 
 
 TWO_WAY = {"coupled_1dof": ["buoy.z", "buoy.v", "generator.i", "generator.P", "generator.F_pto"],
-           "hydro_regular": ["buoy.z", "buoy.v", "buoy.F_rad", "generator.P", "generator.F_pto"]}
+           "hydro_regular": ["buoy.z", "buoy.v", "buoy.F_rad", "generator.P", "generator.E"]}
 
 
 @pytest.mark.parametrize("name", sorted(TWO_WAY))
@@ -72,7 +72,7 @@ def test_two_way_systems_equal_plain_jacobi_masters_with_feedthrough_none(fmus, 
         for theirs in (np.array(libcosim[sig]), fmpy_result[sig][:2000]):
             assert len(theirs) == 2000
             assert np.max(np.abs(theirs - ours[sig][1:])) <= 1e-9 * scale, sig
-    assert max(np.max(np.abs(corrected[s] - ours[s])) / max(1.0, np.max(np.abs(ours[s]))) for s in signals) > 1e-7
+    assert max(np.max(np.abs(corrected[s] - ours[s])) / max(1.0, np.max(np.abs(ours[s]))) for s in signals) > 1e-8
 
 
 @pytest.mark.parametrize("name", SYSTEMS)

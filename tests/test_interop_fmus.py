@@ -8,9 +8,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import INTEROP, REPO, needs_interop, run_cli
 from fmpy import read_model_description, simulate_fmu
 
-from conftest import INTEROP, REPO, needs_interop, run_cli
 from orchestrator.cosim.runner import run_system
 from orchestrator.cosim.system import load_system
 

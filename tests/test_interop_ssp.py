@@ -7,8 +7,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from conftest import INTEROP, REPO, needs_interop, run_cli
+
 from orchestrator.cosim.runner import run_system
 from orchestrator.cosim.system import load_system
 
@@ -205,6 +205,7 @@ def test_exports_are_valid_against_the_ssp_xsd(fmus, tmp_path):
     SSD that fmpy's copy of the SSP 1.0 XSD accepts, start values typed (Integer, Boolean, String, Binary)."""
     import fmpy
     from lxml import etree
+
     from orchestrator.interchange import export_ssp
     schema = etree.XMLSchema(file=str(Path(fmpy.__file__).parent / "ssp" / "schema" / "SystemStructureDescription.xsd"))
     ft = INTEROP / "reference-fmus" / "fmi3" / "Feedthrough.fmu"

@@ -3,7 +3,6 @@ import math
 
 import numpy as np
 import pytest
-
 from wecphys.chain import solve_linear
 from wecphys.generator import CoilCircuit, paper_load, paper_load_rule
 from wecphys.wave import breaking_warning, deep_water_wavelength, ramp, steepness

@@ -8,8 +8,8 @@ import warnings
 import numpy as np
 import pandas as pd
 import pytest
-
 from conftest import REPO, run_cli
+
 from orchestrator.hydro.bem import read_dataset
 
 PACWAVE = REPO / "data" / "pacwave_1995_hindcast.csv"

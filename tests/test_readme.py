@@ -2,7 +2,6 @@
 import importlib.util
 
 import pytest
-
 from conftest import REPO
 
 README = (REPO / "README.md").read_text()

@@ -16,7 +16,6 @@ import time
 import zipfile
 
 import pytest
-
 from conftest import REPO, run_cli
 
 SYSTEM = REPO / "systems" / "paper_1dof.yaml"

@@ -11,7 +11,6 @@ import threading
 import time
 
 import pytest
-
 from conftest import REPO, run_cli
 
 SYSTEM = REPO / "systems" / "coupled_1dof.yaml"

@@ -4,12 +4,12 @@ import math
 
 import numpy as np
 import pytest
-
 from helpers import read_csv
+from wecphys.wave import forced_oscillator_from_rest, wave_energy_density
+
 from orchestrator.cosim.kernel import execution_order
 from orchestrator.cosim.runner import run_system
 from orchestrator.cosim.system import load_system
-from wecphys.wave import forced_oscillator_from_rest, wave_energy_density
 
 REPO_SYSTEMS = __import__("pathlib").Path(__file__).resolve().parent.parent / "systems"
 

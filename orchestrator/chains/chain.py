@@ -3,6 +3,7 @@
 A chain file is YAML; see blocks/chains/*.yaml and the README. Every problem is a
 UserError naming the file, the line and the entry.
 """
+
 import keyword
 import math
 import re
@@ -28,8 +29,8 @@ class Parameter:
     start: float
     unit: str
     description: str
-    min: float = None
-    max: float = None
+    min: float | None = None
+    max: float | None = None
     exclusive_min: bool = False
 
 
@@ -37,14 +38,14 @@ class Parameter:
 class Joint:
     name: str
     type: str
-    dh: dict            # DH entry -> sympy expression (in parameter symbols and q)
+    dh: dict  # DH entry -> sympy expression (in parameter symbols and q)
     rate: str
     acceleration: str
     start_position: str
     start_rate: str
-    stiffness: str = None
-    damping: str = None
-    limit: str = None
+    stiffness: str | None = None
+    damping: str | None = None
+    limit: str | None = None
     description: str = ""
     line: int = 0
 
@@ -57,8 +58,8 @@ class Joint:
 @dataclass
 class Body:
     name: str
-    link: int            # 0-based index of the joint whose link carries the body
-    mass: object         # sympy expressions
+    link: int  # 0-based index of the joint whose link carries the body
+    mass: object  # sympy expressions
     buoyancy: object
     centre: list
     inertia: list
@@ -116,8 +117,13 @@ def _expr(path, line, where, value, params, allow_q=False):
     except FormulaError as exc:
         unknown = re.match(r"unknown name '(\w+)'", str(exc))
         if unknown:
-            raise UserError(path, line, where, "unknown name '%s' in '%s'%s; declare it under parameters"
-                            % (unknown.group(1), value, suggest(unknown.group(1), list(params)))) from None
+            raise UserError(
+                path,
+                line,
+                where,
+                "unknown name '%s' in '%s'%s; declare it under parameters"
+                % (unknown.group(1), value, suggest(unknown.group(1), list(params))),
+            ) from None
         raise UserError(path, line, where, str(exc)) from None
 
 
@@ -132,8 +138,7 @@ def _inertia(path, line, where, value, params):
         return [[sp.Integer(0)] * 3 for _ in range(3)]
     if not isinstance(value, list) or len(value) != 3 or not all(isinstance(r, list) and len(r) == 3 for r in value):
         raise UserError(path, line, where, "expected a 3x3 matrix [[Ixx, Ixy, Ixz], [..], [..]] in kg.m2, or 0")
-    return [[_expr(path, line, "%s[%d][%d]" % (where, r, c), value[r][c], params) for c in range(3)]
-            for r in range(3)]
+    return [[_expr(path, line, "%s[%d][%d]" % (where, r, c), value[r][c], params) for c in range(3)] for r in range(3)]
 
 
 def _numeric(expr, spec):
@@ -143,13 +148,25 @@ def _numeric(expr, spec):
 def _parameter(path, node, name, spec_node):
     where = "parameters.%s" % name
     require_mapping(path, spec_node, where, node, name)
-    check_keys(path, spec_node, where, {"start", "unit", "description", "min", "max", "exclusive_min"},
-               required=("start", "unit", "description"))
+    check_keys(
+        path,
+        spec_node,
+        where,
+        {"start", "unit", "description", "min", "max", "exclusive_min"},
+        required=("start", "unit", "description"),
+    )
     for key in ("start", "min", "max"):
         if key in spec_node and (isinstance(spec_node[key], bool) or not isinstance(spec_node[key], (int, float))):
             raise UserError(path, spec_node.line_of(key), "%s.%s" % (where, key), "expected a number")
-    p = Parameter(name, float(spec_node["start"]), str(spec_node["unit"]), str(spec_node["description"]),
-                  spec_node.get("min"), spec_node.get("max"), bool(spec_node.get("exclusive_min", False)))
+    p = Parameter(
+        name,
+        float(spec_node["start"]),
+        str(spec_node["unit"]),
+        str(spec_node["description"]),
+        spec_node.get("min"),
+        spec_node.get("max"),
+        bool(spec_node.get("exclusive_min", False)),
+    )
     if p.min is not None and (p.start < p.min or (p.exclusive_min and p.start <= p.min)):
         raise UserError(path, spec_node.line_of("start"), where, "start %g is below its minimum %g" % (p.start, p.min))
     if p.max is not None and p.start > p.max:
@@ -162,8 +179,13 @@ def load_chain(path):
     path = str(path)
     doc = load_yaml(path)
     require_mapping(path, doc, "top level")
-    check_keys(path, doc, "top level", {"name", "description", "gravity", "parameters", "joints", "bodies", "inputs"},
-               required=("name", "joints", "bodies", "inputs"))
+    check_keys(
+        path,
+        doc,
+        "top level",
+        {"name", "description", "gravity", "parameters", "joints", "bodies", "inputs"},
+        required=("name", "joints", "bodies", "inputs"),
+    )
     name = _identifier(path, doc.line_of("name"), "name", doc["name"])
     spec = ChainSpec(path, name, str(doc.get("description", "")), [])
 
@@ -184,39 +206,66 @@ def load_chain(path):
         where = "joints[%d]" % idx
         line = joints.line_of(idx)
         require_mapping(path, jnode, where)
-        check_keys(path, jnode, where, {"name", "type", "dh", "rate", "acceleration", "start", "stiffness",
-                                        "damping", "limit", "description"}, required=("name", "type", "dh", "rate"))
+        check_keys(
+            path,
+            jnode,
+            where,
+            {"name", "type", "dh", "rate", "acceleration", "start", "stiffness", "damping", "limit", "description"},
+            required=("name", "type", "dh", "rate"),
+        )
         jname = _identifier(path, jnode.line_of("name"), where + ".name", jnode["name"])
         where = "joints[%d] (%s)" % (idx, jname)
         jtype = jnode["type"]
         if jtype not in JOINT_TYPES:
-            raise UserError(path, jnode.line_of("type"), where + ".type", "unknown joint type '%s'%s; use one of: %s"
-                            % (jtype, suggest(jtype, JOINT_TYPES), ", ".join(JOINT_TYPES)))
+            raise UserError(
+                path,
+                jnode.line_of("type"),
+                where + ".type",
+                "unknown joint type '%s'%s; use one of: %s"
+                % (jtype, suggest(jtype, JOINT_TYPES), ", ".join(JOINT_TYPES)),
+            )
         dh_node = jnode["dh"]
         require_mapping(path, dh_node, where + ".dh", jnode, "dh")
         check_keys(path, dh_node, where + ".dh", set(DH_KEYS), required=DH_KEYS)
-        dh = {key: _expr(path, dh_node.line_of(key), "%s.dh.%s" % (where, key), dh_node[key], symbols, allow_q=True)
-              for key in DH_KEYS}
+        dh = {
+            key: _expr(path, dh_node.line_of(key), "%s.dh.%s" % (where, key), dh_node[key], symbols, allow_q=True)
+            for key in DH_KEYS
+        }
         qsym = sp.Symbol(JOINT_VARIABLE, real=True)
         variable_entry = "theta" if jtype == "revolute" else "d"
         for key in DH_KEYS:
             has_q = qsym in dh[key].free_symbols
             if has_q != (key == variable_entry):
-                raise UserError(path, dh_node.line_of(key), "%s.dh.%s" % (where, key),
-                                "a %s joint has its variable q in dh.%s and only there"
-                                % (jtype, variable_entry))
+                raise UserError(
+                    path,
+                    dh_node.line_of(key),
+                    "%s.dh.%s" % (where, key),
+                    "a %s joint has its variable q in dh.%s and only there" % (jtype, variable_entry),
+                )
         start = jnode.get("start") or LineDict()
         require_mapping(path, start, where + ".start", jnode, "start")
         check_keys(path, start, where + ".start", {"position", "rate"})
         units = _UNITS[jtype]
-        joint = Joint(jname, jtype, dh, _identifier(path, jnode.line_of("rate"), where + ".rate", jnode["rate"]),
-                      _identifier(path, line, where + ".acceleration", jnode.get("acceleration", jname + "_ddot")),
-                      start.get("position", jname + "0"), start.get("rate", jnode["rate"] + "0"),
-                      description=str(jnode.get("description", "joint %s (%s)" % (jname, jtype))), line=line)
-        for key, unit, what in (("start_position", units[0], "Initial value of %s at t = 0: %s"
-                                 % (jname, joint.description)),
-                                ("start_rate", units[1], "Initial value of %s = d%s/dt at t = 0, the rate of %s (%s)"
-                                 % (joint.rate, jname, jname, joint.description))):
+        joint = Joint(
+            jname,
+            jtype,
+            dh,
+            _identifier(path, jnode.line_of("rate"), where + ".rate", jnode["rate"]),
+            _identifier(path, line, where + ".acceleration", jnode.get("acceleration", jname + "_ddot")),
+            start.get("position", jname + "0"),
+            start.get("rate", jnode["rate"] + "0"),
+            description=str(jnode.get("description", "joint %s (%s)" % (jname, jtype))),
+            line=line,
+        )
+        for key, unit, what in (
+            ("start_position", units[0], "Initial value of %s at t = 0: %s" % (jname, joint.description)),
+            (
+                "start_rate",
+                units[1],
+                "Initial value of %s = d%s/dt at t = 0, the rate of %s (%s)"
+                % (joint.rate, jname, jname, joint.description),
+            ),
+        ):
             pname = _identifier(path, line, where + ".start", getattr(joint, key))
             if pname not in spec.parameters:
                 spec.parameters[pname] = Parameter(pname, 0.0, unit, what)
@@ -224,11 +273,17 @@ def load_chain(path):
             if key in jnode and jnode[key] is not None:
                 pname = jnode[key]
                 if not isinstance(pname, str) or pname not in spec.parameters:
-                    raise UserError(path, jnode.line_of(key), "%s.%s" % (where, key),
-                                    "%r is not a declared parameter%s" % (pname, suggest(pname, list(spec.parameters))))
+                    raise UserError(
+                        path,
+                        jnode.line_of(key),
+                        "%s.%s" % (where, key),
+                        "%r is not a declared parameter%s" % (pname, suggest(pname, list(spec.parameters))),
+                    )
                 setattr(joint, key, pname)
         if joint.limit and jtype != "prismatic":
-            raise UserError(path, jnode.line_of("limit"), where + ".limit", "travel limits are for prismatic joints only")
+            raise UserError(
+                path, jnode.line_of("limit"), where + ".limit", "travel limits are for prismatic joints only"
+            )
         spec.joints.append(joint)
         joint_names.append(jname)
     symbols = spec.symbols()
@@ -241,32 +296,52 @@ def load_chain(path):
         where = "bodies[%d]" % idx
         line = bodies.line_of(idx)
         require_mapping(path, bnode, where)
-        check_keys(path, bnode, where, {"name", "link", "mass", "buoyancy", "centre", "inertia"},
-                   required=("name", "link", "mass"))
+        check_keys(
+            path,
+            bnode,
+            where,
+            {"name", "link", "mass", "buoyancy", "centre", "inertia"},
+            required=("name", "link", "mass"),
+        )
         bname = str(bnode["name"])
         where = "bodies[%d] (%s)" % (idx, bname)
         link = bnode["link"]
         if link not in joint_names:
-            raise UserError(path, bnode.line_of("link"), where + ".link",
-                            "link '%s' does not exist%s; links are named after their joints: %s"
-                            % (link, suggest(link, joint_names), ", ".join(joint_names)))
-        body = Body(bname, joint_names.index(link),
-                    _expr(path, bnode.line_of("mass"), where + ".mass", bnode["mass"], symbols),
-                    _expr(path, bnode.line_of("buoyancy"), where + ".buoyancy", bnode.get("buoyancy", 0), symbols),
-                    _vector(path, bnode.line_of("centre"), where + ".centre", bnode.get("centre", [0, 0, 0]), symbols, 3),
-                    _inertia(path, bnode.line_of("inertia"), where + ".inertia", bnode.get("inertia", 0), symbols),
-                    line)
+            raise UserError(
+                path,
+                bnode.line_of("link"),
+                where + ".link",
+                "link '%s' does not exist%s; links are named after their joints: %s"
+                % (link, suggest(link, joint_names), ", ".join(joint_names)),
+            )
+        body = Body(
+            bname,
+            joint_names.index(link),
+            _expr(path, bnode.line_of("mass"), where + ".mass", bnode["mass"], symbols),
+            _expr(path, bnode.line_of("buoyancy"), where + ".buoyancy", bnode.get("buoyancy", 0), symbols),
+            _vector(path, bnode.line_of("centre"), where + ".centre", bnode.get("centre", [0, 0, 0]), symbols, 3),
+            _inertia(path, bnode.line_of("inertia"), where + ".inertia", bnode.get("inertia", 0), symbols),
+            line,
+        )
         mass = _numeric(body.mass, spec)
         if mass < 0:
             raise UserError(path, bnode.line_of("mass"), where + ".mass", "negative mass %g kg; a mass is >= 0" % mass)
         inertia = np.array([[_numeric(e, spec) for e in row] for row in body.inertia])
         if not np.allclose(inertia, inertia.T, rtol=1e-12, atol=1e-12):
-            raise UserError(path, bnode.line_of("inertia"), where + ".inertia",
-                            "the inertia tensor is not symmetric; make I[r][c] equal I[c][r]")
+            raise UserError(
+                path,
+                bnode.line_of("inertia"),
+                where + ".inertia",
+                "the inertia tensor is not symmetric; make I[r][c] equal I[c][r]",
+            )
         if np.linalg.eigvalsh(inertia).min() < -1e-9 * max(1.0, abs(inertia).max()):
-            raise UserError(path, bnode.line_of("inertia"), where + ".inertia",
-                            "the inertia tensor is not positive (semi-)definite: eigenvalues %s kg.m2"
-                            % np.round(np.linalg.eigvalsh(inertia), 6).tolist())
+            raise UserError(
+                path,
+                bnode.line_of("inertia"),
+                where + ".inertia",
+                "the inertia tensor is not positive (semi-)definite: eigenvalues %s kg.m2"
+                % np.round(np.linalg.eigvalsh(inertia), 6).tolist(),
+            )
         spec.bodies.append(body)
 
     inputs = doc["inputs"]
@@ -278,14 +353,23 @@ def load_chain(path):
         check_keys(path, inode, where, {"joint", "gain", "unit", "description"}, required=("description",))
         jname = inode.get("joint")
         if jname not in joint_names:
-            raise UserError(path, inode.line_of("joint") if "joint" in inode else inputs.line_of(iname), where + ".joint",
-                            "input is mapped to no joint ('%s')%s; give one of: %s"
-                            % (jname, suggest(jname, joint_names), ", ".join(joint_names)))
+            raise UserError(
+                path,
+                inode.line_of("joint") if "joint" in inode else inputs.line_of(iname),
+                where + ".joint",
+                "input is mapped to no joint ('%s')%s; give one of: %s"
+                % (jname, suggest(jname, joint_names), ", ".join(joint_names)),
+            )
         jidx = joint_names.index(jname)
         unit = inode.get("unit", spec.joints[jidx].units[3])
         if unit != spec.joints[jidx].units[3]:
-            raise UserError(path, inode.line_of("unit"), where + ".unit", "a %s joint takes a generalized force in %s, not %s"
-                            % (spec.joints[jidx].type, spec.joints[jidx].units[3], unit))
+            raise UserError(
+                path,
+                inode.line_of("unit"),
+                where + ".unit",
+                "a %s joint takes a generalized force in %s, not %s"
+                % (spec.joints[jidx].type, spec.joints[jidx].units[3], unit),
+            )
         gain = inode.get("gain", 1.0)
         if isinstance(gain, bool) or not isinstance(gain, (int, float)) or not math.isfinite(gain):
             raise UserError(path, inode.line_of("gain"), where + ".gain", "expected a finite number, got %r" % (gain,))
@@ -302,5 +386,7 @@ def _check_names_unique(path, spec):
     names += [i.name for i in spec.inputs]
     for n in names:
         if n in seen:
-            raise UserError(path, 0, "names", "'%s' is used twice (parameters, joint outputs and inputs share one namespace)" % n)
+            raise UserError(
+                path, 0, "names", "'%s' is used twice (parameters, joint outputs and inputs share one namespace)" % n
+            )
         seen[n] = True

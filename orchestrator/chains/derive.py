@@ -7,36 +7,36 @@ kinetic energy and the inertia matrix D (eqs 8, 11); the Christoffel matrix C
 D q'' + C q' + dV/dq = tau (eqs 10, 13-15). The generated module is plain Python
 (math only) and is what the buoy FMUs run.
 """
+
 import hashlib
+import math
 import pprint
 from dataclasses import dataclass
 from pathlib import Path
-
-import math
 
 import numpy as np
 import sympy as sp
 from sympy.printing.pycode import PythonCodePrinter
 
-from .chain import JOINT_VARIABLE, load_chain
 from ..errors import UserError
+from .chain import JOINT_VARIABLE, load_chain
 
 
 @dataclass
 class Derivation:
     spec: object
-    q: list            # joint positions (sympy symbols named after the joints)
-    qd: list           # joint rates
-    qdd: list          # joint accelerations
-    A: list            # link transforms A_i (4x4)
-    H: list            # H_i = A_1 ... A_i
-    jacobians: dict    # body name -> (Jv 3xn, Jw 3xn)
+    q: list  # joint positions (sympy symbols named after the joints)
+    qd: list  # joint rates
+    qdd: list  # joint accelerations
+    A: list  # link transforms A_i (4x4)
+    H: list  # H_i = A_1 ... A_i
+    jacobians: dict  # body name -> (Jv 3xn, Jw 3xn)
     D: sp.Matrix
     C: sp.Matrix
     V: sp.Expr
     gradV: sp.Matrix
-    tau: sp.Matrix     # generalized forces: inputs, minus damping
-    inputs: list       # input symbols
+    tau: sp.Matrix  # generalized forces: inputs, minus damping
+    inputs: list  # input symbols
 
     def equations(self):
         """Euler-Lagrange equations, one per joint: lhs - rhs = 0 as (lhs, rhs)."""
@@ -49,10 +49,7 @@ class Derivation:
 def dh_transform(theta, d, a, alpha):
     """A_i = Rot(z, theta) Trans(z, d) Trans(x, a) Rot(x, alpha), eq. (4)."""
     ct, st, ca, sa = sp.cos(theta), sp.sin(theta), sp.cos(alpha), sp.sin(alpha)
-    return sp.Matrix([[ct, -st * ca, st * sa, a * ct],
-                      [st, ct * ca, -ct * sa, a * st],
-                      [0, sa, ca, d],
-                      [0, 0, 0, 1]])
+    return sp.Matrix([[ct, -st * ca, st * sa, a * ct], [st, ct * ca, -ct * sa, a * st], [0, sa, ca, d], [0, 0, 0, 1]])
 
 
 def _simplify(expr):
@@ -76,7 +73,7 @@ def derive(spec):
         A.append(Ai)
         T = (T * Ai).applyfunc(_simplify)
         H.append(T)
-    frames = [sp.eye(4)] + H                      # frames[i] = H_{i} (0 = base)
+    frames = [sp.eye(4)] + H  # frames[i] = H_{i} (0 = base)
     z_axis = [F[:3, 2] for F in frames]
     origin = [F[:3, 3] for F in frames]
 
@@ -85,33 +82,38 @@ def derive(spec):
     g = sp.Matrix(spec.gravity)
     jacobians = {}
     for body in spec.bodies:
-        i = body.link + 1                            # the body rides on frame i
+        i = body.link + 1  # the body rides on frame i
         R = frames[i][:3, :3]
         p_c = (R * sp.Matrix(body.centre) + origin[i]).applyfunc(_simplify)
         Jv, Jw = sp.zeros(3, n), sp.zeros(3, n)
         for j in range(i):
             if spec.joints[j].type == "prismatic":
-                Jv[:, j] = z_axis[j]                  # eq. (6)
+                Jv[:, j] = z_axis[j]  # eq. (6)
             else:
-                Jv[:, j] = z_axis[j].cross(p_c - origin[j])   # eq. (7)
+                Jv[:, j] = z_axis[j].cross(p_c - origin[j])  # eq. (7)
                 Jw[:, j] = z_axis[j]
         Jv, Jw = Jv.applyfunc(_simplify), Jw.applyfunc(_simplify)
         jacobians[body.name] = (Jv, Jw)
         I_body = sp.Matrix(body.inertia)
-        D += body.mass * Jv.T * Jv + Jw.T * R * I_body * R.T * Jw   # eqs (8), (11)
-        V += -(body.mass - body.buoyancy) * (g.T * p_c)[0]         # gravity and buoyancy
+        D += body.mass * Jv.T * Jv + Jw.T * R * I_body * R.T * Jw  # eqs (8), (11)
+        V += -(body.mass - body.buoyancy) * (g.T * p_c)[0]  # gravity and buoyancy
     D = D.applyfunc(_simplify)
     for j, qi in zip(spec.joints, q):
         if j.stiffness:
-            V += psym[j.stiffness] * qi ** 2 / 2                    # eq. (9): springs
+            V += psym[j.stiffness] * qi**2 / 2  # eq. (9): springs
     V = _simplify(V)
 
-    C = sp.zeros(n, n)                                              # eq. (12)
+    C = sp.zeros(n, n)  # eq. (12)
     for k in range(n):
         for jj in range(n):
-            C[k, jj] = _simplify(sum(
-                sp.Rational(1, 2) * (sp.diff(D[k, jj], q[i]) + sp.diff(D[k, i], q[jj]) - sp.diff(D[i, jj], q[k])) * qd[i]
-                for i in range(n)))
+            C[k, jj] = _simplify(
+                sum(
+                    sp.Rational(1, 2)
+                    * (sp.diff(D[k, jj], q[i]) + sp.diff(D[k, i], q[jj]) - sp.diff(D[i, jj], q[k]))
+                    * qd[i]
+                    for i in range(n)
+                )
+            )
     gradV = sp.Matrix([_simplify(sp.diff(V, qi)) for qi in q])
 
     inputs = [sp.Symbol(inp.name, real=True) for inp in spec.inputs]
@@ -127,26 +129,37 @@ def derive(spec):
 def check_regular(der, samples=20, seed=1):
     """Refuse a chain whose D is singular at its start state or at sampled states."""
     import random
+
     spec = der.spec
     values = {sp.Symbol(n, real=True): p.start for n, p in spec.parameters.items()}
     D_num = sp.lambdify(der.q, der.D.subs(values).tolist(), "math")
     rng = random.Random(seed)
     start = [spec.parameters[j.start_position].start for j in spec.joints]
-    states = [start] + [[rng.uniform(-math.pi, math.pi) if j.type == "revolute"
-                         else rng.uniform(-1.0, 1.0) * (spec.parameters[j.limit].start if j.limit else 1.0)
-                         for j in spec.joints] for _ in range(samples)]
+    states = [start] + [
+        [
+            rng.uniform(-math.pi, math.pi)
+            if j.type == "revolute"
+            else rng.uniform(-1.0, 1.0) * (spec.parameters[j.limit].start if j.limit else 1.0)
+            for j in spec.joints
+        ]
+        for _ in range(samples)
+    ]
     for state in states:
         D = np.array(D_num(*state), dtype=float)
         eig = np.linalg.eigvalsh(D)
         if eig.min() <= 1e-12 * max(1.0, abs(eig).max()):
-            raise UserError(spec.path, 0, "bodies",
-                            "the inertia matrix D is singular at %s (eigenvalues %s): every joint must move "
-                            "some mass or inertia; give the links masses or inertias"
-                            % (dict(zip([j.name for j in spec.joints], np.round(state, 4).tolist())),
-                               np.round(eig, 6).tolist()))
+            raise UserError(
+                spec.path,
+                0,
+                "bodies",
+                "the inertia matrix D is singular at %s (eigenvalues %s): every joint must move "
+                "some mass or inertia; give the links masses or inertias"
+                % (dict(zip([j.name for j in spec.joints], np.round(state, 4).tolist())), np.round(eig, 6).tolist()),
+            )
 
 
 # --- code generation -------------------------------------------------------------------
+
 
 class _Printer(PythonCodePrinter):
     def _print_Pow(self, expr, rational=False):
@@ -181,15 +194,15 @@ def _function(name, args, vectors, outputs, shape, doc):
     vals = [printer.doprint(sp.Float(e) if e.is_Number else e) for e in reduced]
     if shape[0] == "pair":
         n = shape[1]
-        D_rows = ", ".join("(%s,)" % ", ".join(vals[r * n:(r + 1) * n]) for r in range(n))
-        lines.append("    return (%s,), (%s,)" % (D_rows, ", ".join(vals[n * n:])))
+        D_rows = ", ".join("(%s,)" % ", ".join(vals[r * n : (r + 1) * n]) for r in range(n))
+        lines.append("    return (%s,), (%s,)" % (D_rows, ", ".join(vals[n * n :])))
     elif shape == "scalar":
         lines.append("    return %s" % vals[0])
     elif shape == "vector":
         lines.append("    return (%s,)" % ", ".join(vals))
     else:
         rows, cols = shape
-        body = ", ".join("(%s,)" % ", ".join(vals[r * cols:(r + 1) * cols]) for r in range(rows))
+        body = ", ".join("(%s,)" % ", ".join(vals[r * cols : (r + 1) * cols]) for r in range(rows))
         lines.append("    return (%s,)" % body)
     return "\n".join(lines)
 
@@ -199,15 +212,38 @@ def chain_metadata(spec):
     return {
         "name": spec.name,
         "description": spec.description,
-        "parameters": [{"name": p.name, "start": p.start, "unit": p.unit, "description": p.description,
-                        "min": p.min, "max": p.max, "exclusive_min": p.exclusive_min}
-                       for p in spec.parameters.values()],
-        "joints": [{"name": j.name, "type": j.type, "description": j.description, "rate": j.rate,
-                    "acceleration": j.acceleration,
-                    "units": list(j.units), "start_position": j.start_position, "start_rate": j.start_rate,
-                    "stiffness": j.stiffness, "damping": j.damping, "limit": j.limit} for j in spec.joints],
-        "inputs": [{"name": i.name, "joint": i.joint, "gain": i.gain, "unit": i.unit,
-                    "description": i.description} for i in spec.inputs],
+        "parameters": [
+            {
+                "name": p.name,
+                "start": p.start,
+                "unit": p.unit,
+                "description": p.description,
+                "min": p.min,
+                "max": p.max,
+                "exclusive_min": p.exclusive_min,
+            }
+            for p in spec.parameters.values()
+        ],
+        "joints": [
+            {
+                "name": j.name,
+                "type": j.type,
+                "description": j.description,
+                "rate": j.rate,
+                "acceleration": j.acceleration,
+                "units": list(j.units),
+                "start_position": j.start_position,
+                "start_rate": j.start_rate,
+                "stiffness": j.stiffness,
+                "damping": j.damping,
+                "limit": j.limit,
+            }
+            for j in spec.joints
+        ],
+        "inputs": [
+            {"name": i.name, "joint": i.joint, "gain": i.gain, "unit": i.unit, "description": i.description}
+            for i in spec.inputs
+        ],
     }
 
 
@@ -230,24 +266,36 @@ def generate_module(der):
         "",
         _function("mass_matrix", ["q", "p"], uq + up, D_flat, (n, n), "Inertia matrix D(q) [kg, kg.m, kg.m2]."),
         "",
-        _function("coriolis_matrix", ["q", "qd", "p"], uq + uqd + up, list(der.C), (n, n),
-                  "Christoffel matrix C(q, q'), eq. (12)."),
+        _function(
+            "coriolis_matrix",
+            ["q", "qd", "p"],
+            uq + uqd + up,
+            list(der.C),
+            (n, n),
+            "Christoffel matrix C(q, q'), eq. (12).",
+        ),
         "",
         _function("potential", ["q", "p"], uq + up, [der.V], "scalar", "Potential energy V(q) [J]."),
         "",
         _function("potential_gradient", ["q", "p"], uq + up, list(der.gradV), "vector", "dV/dq [N or N.m]."),
         "",
-        _function("bias_terms", ["q", "qd", "p"], uq + uqd + up, list(h), "vector",
-                  "C(q, q') q' + dV/dq [N or N.m]."),
+        _function("bias_terms", ["q", "qd", "p"], uq + uqd + up, list(h), "vector", "C(q, q') q' + dV/dq [N or N.m]."),
         "",
-        _function("dynamics_terms", ["q", "qd", "p"], uq + uqd + up, D_flat + list(h), ("pair", n),
-                  "(D(q), C(q, q') q' + dV/dq): the terms of D q'' = tau - h, in one pass."),
+        _function(
+            "dynamics_terms",
+            ["q", "qd", "p"],
+            uq + uqd + up,
+            D_flat + list(h),
+            ("pair", n),
+            "(D(q), C(q, q') q' + dV/dq): the terms of D q'' = tau - h, in one pass.",
+        ),
         "",
     ]
     return "\n".join(parts)
 
 
 # --- cache ----------------------------------------------------------------------------
+
 
 def _cache_key(chain_path):
     h = hashlib.sha256()
@@ -286,6 +334,7 @@ def generated_module(chain_path, cache_dir):
 def load_generated(path):
     """Import a generated module from its path (for tests and benchmarks)."""
     import importlib.util
+
     spec = importlib.util.spec_from_file_location(Path(path).stem, path)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)

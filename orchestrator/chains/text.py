@@ -1,4 +1,5 @@
 """A chain's derivation as text or LaTeX, step by step, as the paper does it."""
+
 import sympy as sp
 
 

@@ -4,6 +4,7 @@
 time (atomically: a killed run leaves the previous checkpoint whole); `--resume DIR` continues
 from it to the same result as an uninterrupted run.
 """
+
 import base64
 import hashlib
 import json
@@ -27,10 +28,10 @@ def system_digest(provenance):
     try:
         content = Path(provenance["system"]).read_bytes() if provenance.get("system") else b""
     except OSError as exc:
-        raise UserError(provenance["system"], 0, "--resume", "cannot read the run's system file: %s"
-                        % exc.strerror) from None
-    text = json.dumps({k: provenance.get(k) for k in ("document", "start_values", "options", "fmus")},
-                      sort_keys=True)
+        raise UserError(
+            provenance["system"], 0, "--resume", "cannot read the run's system file: %s" % exc.strerror
+        ) from None
+    text = json.dumps({k: provenance.get(k) for k in ("document", "start_values", "options", "fmus")}, sort_keys=True)
     return hashlib.sha256(content + b"\0" + text.encode()).hexdigest()
 
 
@@ -43,8 +44,12 @@ def _field(path, data, key, kind, check=None, fix="the checkpoint is damaged; st
         except (TypeError, ValueError, ArithmeticError):
             ok = False
     if not ok:
-        raise UserError(path, 0, key, "%r is not a valid value; %s" % (value if len(repr(value)) < 80 else
-                                                                      repr(value)[:77] + "...", fix))
+        raise UserError(
+            path,
+            0,
+            key,
+            "%r is not a valid value; %s" % (value if len(repr(value)) < 80 else repr(value)[:77] + "...", fix),
+        )
     return value
 
 
@@ -55,22 +60,37 @@ def check(out_dir, data, system, n_slots, csv_path, header):
     path = Path(out_dir) / FILE
     prov = _field(path, data, "provenance", dict)
     if data.get("system_digest") != system_digest(prov):
-        raise UserError(path, 0, "system_digest", "the system file %s, its overrides or options have changed since "
-                        "the checkpoint was written; a run continues only with the system it started with: "
-                        "start it again without --resume" % prov.get("system"))
+        raise UserError(
+            path,
+            0,
+            "system_digest",
+            "the system file %s, its overrides or options have changed since "
+            "the checkpoint was written; a run continues only with the system it started with: "
+            "start it again without --resume" % prov.get("system"),
+        )
     steps, h, t0 = system.steps, system.step_size, system.start_time
     step = _field(path, data, "step", int, lambda v: 0 < v < steps)
     _field(path, data, "time", float, lambda v: abs(v - (t0 + step * h)) <= 1e-9 * max(1.0, abs(v)))
     _field(path, data, "next_record", int, lambda v: step < v <= step + steps)
     for key in ("cur", "prev"):
-        _field(path, data, key, list, lambda v: len(v) == n_slots and all(
-            isinstance(x, (int, float)) and not isinstance(x, bool) for x in v))
+        _field(
+            path,
+            data,
+            key,
+            list,
+            lambda v: len(v) == n_slots and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v),
+        )
     _field(path, data, "csv_last_time", float, lambda v: t0 <= v <= t0 + step * h + 1e-9 * max(1.0, abs(v)))
     _field(path, data, "wall_time_s", float, lambda v: v >= 0)
     _field(path, data, "summary", dict)
     _field(path, data, "warnings", list)
-    _field(path, data, "iterations", dict, lambda v: all(isinstance(v.get(k), int) for k in
-                                                           ("steps", "total", "max", "not_converged")))
+    _field(
+        path,
+        data,
+        "iterations",
+        dict,
+        lambda v: all(isinstance(v.get(k), int) for k in ("steps", "total", "max", "not_converged")),
+    )
     _field(path, data, "split_steps", int, lambda v: v >= 0)
     if "h_last" not in data:
         raise UserError(path, 0, "h_last", "missing; the checkpoint is damaged; start the run again without --resume")
@@ -88,41 +108,61 @@ def check(out_dir, data, system, n_slots, csv_path, header):
                 f.seek(offset - 1)
                 at_row = f.read(1) == b"\n"
     except OSError as exc:
-        raise UserError(csv_path, 0, "--resume", "cannot read the run's results: %s; start the run again without "
-                        "--resume" % exc.strerror) from None
+        raise UserError(
+            csv_path,
+            0,
+            "--resume",
+            "cannot read the run's results: %s; start the run again without --resume" % exc.strerror,
+        ) from None
     if first != header:
-        raise UserError(csv_path, 1, "header", "the columns are not those this system records; start the run "
-                        "again without --resume")
+        raise UserError(
+            csv_path, 1, "header", "the columns are not those this system records; start the run again without --resume"
+        )
     if not at_row:
-        raise UserError(path, 0, "csv_offset", "%r is not the end of a row within %s (%d bytes): the checkpoint or "
-                        "the CSV is damaged; start the run again without --resume" % (data.get("csv_offset"),
-                                                                                      csv_path, size))
+        raise UserError(
+            path,
+            0,
+            "csv_offset",
+            "%r is not the end of a row within %s (%d bytes): the checkpoint or "
+            "the CSV is damaged; start the run again without --resume" % (data.get("csv_offset"), csv_path, size),
+        )
 
 
 def write(out_dir, data, fmu_states):
     """Write the checkpoint: `data` (JSON-able master state) and {component: state bytes}."""
-    doc = dict(data, format=FORMAT,
-               fmu_states={name: base64.b64encode(blob).decode("ascii") for name, blob in fmu_states.items()})
+    doc = dict(
+        data,
+        format=FORMAT,
+        fmu_states={name: base64.b64encode(blob).decode("ascii") for name, blob in fmu_states.items()},
+    )
     path = Path(out_dir) / FILE
     try:
         write_atomic(path, json.dumps(doc))
     except OSError as exc:
         from .results import WriteFailure
-        raise WriteFailure("cannot write the checkpoint %s: %s; the previous checkpoint is kept"
-                           % (path, exc.strerror)) from None
+
+        raise WriteFailure(
+            "cannot write the checkpoint %s: %s; the previous checkpoint is kept" % (path, exc.strerror)
+        ) from None
 
 
 def read(out_dir):
     """The checkpoint of a run folder, checked; returns (data, {component: state bytes})."""
     path = Path(out_dir) / FILE
     if not path.is_file():
-        raise UserError(path, 0, "--resume", "no checkpoint here; run with --checkpoint-every S to write one "
-                        "(a run that finished removes its checkpoint)")
+        raise UserError(
+            path,
+            0,
+            "--resume",
+            "no checkpoint here; run with --checkpoint-every S to write one "
+            "(a run that finished removes its checkpoint)",
+        )
     from ..yamlio import check_regular
+
     check_regular(path, 1024 * 1024 * 1024, "the checkpoint")
     try:
         doc = json.loads(path.read_bytes().decode("utf-8"))
-    except ValueError as exc:   # UnicodeDecodeError included
+    except ValueError as exc:  # UnicodeDecodeError included
         raise UserError(path, 0, "--resume", "the checkpoint is not valid JSON (%s)" % exc) from None
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         raise UserError(path, 0, "--resume", "not a %s file" % FORMAT)
@@ -148,6 +188,7 @@ def system_of(data):
     """The System a checkpoint's run was loaded from (its provenance: file or document, start values,
     options, FMU folder)."""
     from .system import EXPERIMENT, load_system
+
     prov = data["provenance"]
     options = {k: v for k, v in prov["options"].items() if k in EXPERIMENT}
     return load_system(prov["system"] or prov["document"], prov["start_values"], fmu_dir=prov["fmus"], **options)
@@ -157,9 +198,13 @@ def check_fmus(out_dir, data, system):
     """Refuse to resume with FMUs other than those the checkpoint was made with."""
     for name, comp in system.components.items():
         if data["fmu_digests"].get(name) != fmu_digest(comp.fmu):
-            raise UserError(Path(out_dir) / FILE, 0, "components.%s" % name,
-                            "%s has changed since the checkpoint was written; its state cannot be restored "
-                            "into another build" % comp.fmu)
+            raise UserError(
+                Path(out_dir) / FILE,
+                0,
+                "components.%s" % name,
+                "%s has changed since the checkpoint was written; its state cannot be restored "
+                "into another build" % comp.fmu,
+            )
 
 
 def remove(out_dir):

@@ -1,13 +1,15 @@
 """FMI 2.0 and 3.0 co-simulation calls on one FMU instance (fmpy underneath), with its log kept."""
+
 import atexit
 import ctypes
 import os
 import shutil
 from ctypes import byref, c_double, c_int, c_uint
 
-from ..archives import extract
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, defaultCallbacks
+from fmpy.fmi2 import FMU2Slave, defaultCallbacks, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
+
+from ..archives import extract
 
 STATUS = {0: "ok", 1: "warning", 2: "discard", 3: "error", 4: "fatal", 5: "pending"}
 
@@ -34,8 +36,11 @@ def release_all_pythonfmu_states():
     that other code, fmpy.simulate_fmu for one, loaded and let go)."""
     try:
         with open("/proc/self/maps") as maps:
-            paths = {line.split(None, 5)[5].strip().replace(" (deleted)", "") for line in maps
-                     if len(line.split(None, 5)) == 6 and "/binaries/" in line and ".so" in line}
+            paths = {
+                line.split(None, 5)[5].strip().replace(" (deleted)", "")
+                for line in maps
+                if len(line.split(None, 5)) == 6 and "/binaries/" in line and ".so" in line
+            }
     except OSError:
         return
     for path in paths:
@@ -67,6 +72,7 @@ class FmuFailure(Exception):
 
 class Instance:
     """One instantiated FMU: start values, initialization, stepping and array-based I/O."""
+
     #: The FMI functions behind raw_functions(), as their FMI version names them (for messages).
     RAW_NAMES = ("fmi2SetReal", "fmi2DoStep", "fmi2GetReal")
     #: fmpy's class for the FMU's interface
@@ -83,8 +89,12 @@ class Instance:
         self.messages = []
         md = component.model_description
         self.unzip_dir = extract(str(component.fmu))
-        self.fmu = self.FMU_CLASS(guid=md.guid, unzipDirectory=self.unzip_dir,
-                                  modelIdentifier=self.interface(md).modelIdentifier, instanceName=component.name)
+        self.fmu = self.FMU_CLASS(
+            guid=md.guid,
+            unzipDirectory=self.unzip_dir,
+            modelIdentifier=self.interface(md).modelIdentifier,
+            instanceName=component.name,
+        )
         self._callbacks = fmi2CallbackFunctions()
         self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
         self._callbacks.allocateMemory = defaultCallbacks.allocateMemory
@@ -113,9 +123,10 @@ class Instance:
     def completed_to(self, t):
         """After fmi2Discard: whether the FMU reached t all the same (fmi2LastSuccessfulTime >= t)."""
         from fmpy.fmi2 import fmi2LastSuccessfulTime
+
         try:
             last = self.fmu.getRealStatus(fmi2LastSuccessfulTime)
-        except Exception:   # an FMU that does not tell
+        except Exception:  # an FMU that does not tell
             return False
         return last >= t - 1e-9 * max(1.0, abs(t))
 
@@ -142,15 +153,21 @@ class Instance:
             raise FmuFailure(self.name, name, 3, self.warnings() + [str(exc)]) from None
 
     #: FMI 2.0: the fmpy method behind each FMI type (an Enumeration is an Integer)
-    ACCESSORS = {"Real": "Real", "Integer": "Integer", "Enumeration": "Integer", "Boolean": "Boolean",
-                 "String": "String"}
+    ACCESSORS = {
+        "Real": "Real",
+        "Integer": "Integer",
+        "Enumeration": "Integer",
+        "Boolean": "Boolean",
+        "String": "String",
+    }
     PREFIX = "fmi2"
 
     def _accessor(self, fmi_type):
         name = self.ACCESSORS.get(fmi_type)
         if name is None:
-            raise FmuFailure(self.name, "%sGet/Set" % self.PREFIX, 3, ["this master cannot read or write a %s "
-                                                                       "variable" % fmi_type])
+            raise FmuFailure(
+                self.name, "%sGet/Set" % self.PREFIX, 3, ["this master cannot read or write a %s variable" % fmi_type]
+            )
         return name
 
     def get_values(self, fmi_type, vrs, n_values):
@@ -191,9 +208,13 @@ class Instance:
     def _state_functions(self):
         """(FMI name, fmpy function) of the FMU-state calls: get, serialize, deserialize, set, free."""
         f = self.fmu
-        return (("fmi2GetFMUstate", f.getFMUstate), ("fmi2SerializeFMUstate", f.serializeFMUstate),
-                ("fmi2DeSerializeFMUstate", f.deSerializeFMUstate), ("fmi2SetFMUstate", f.setFMUstate),
-                ("fmi2FreeFMUstate", f.freeFMUstate))
+        return (
+            ("fmi2GetFMUstate", f.getFMUstate),
+            ("fmi2SerializeFMUstate", f.serializeFMUstate),
+            ("fmi2DeSerializeFMUstate", f.deSerializeFMUstate),
+            ("fmi2SetFMUstate", f.setFMUstate),
+            ("fmi2FreeFMUstate", f.freeFMUstate),
+        )
 
     def get_state(self):
         """The FMU's serialized state."""
@@ -249,6 +270,7 @@ class Instance:
     @staticmethod
     def _state_type():
         from fmpy.fmi2 import fmi2FMUstate
+
         return fmi2FMUstate()
 
     def raw_functions(self):
@@ -274,7 +296,7 @@ class Instance:
 
     def close(self):
         """Terminate and free the instance (errors ignored), and delete its unpacked files."""
-        release_pythonfmu_state(self.fmu.dll)   # the library stays loaded even after fmi2FreeInstance
+        release_pythonfmu_state(self.fmu.dll)  # the library stays loaded even after fmi2FreeInstance
         if self._alive:
             for function in (self.fmu.terminate, self.fmu.freeInstance):
                 try:
@@ -287,18 +309,24 @@ class Instance:
 
 class Instance3(Instance):
     """The same operations on an FMI 3.0 co-simulation FMU."""
+
     RAW_NAMES = ("fmi3SetFloat64", "fmi3DoStep", "fmi3GetFloat64")
 
     def __init__(self, component, start_time, stop_time):
         from fmpy.fmi3 import FMU3Slave
+
         self.name = component.name
         self.component = component
         self.messages = []
         self._times = (start_time, stop_time)
         md = component.model_description
         self.unzip_dir = extract(str(component.fmu))
-        self.fmu = FMU3Slave(guid=md.guid, unzipDirectory=self.unzip_dir,
-                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName=component.name)
+        self.fmu = FMU3Slave(
+            guid=md.guid,
+            unzipDirectory=self.unzip_dir,
+            modelIdentifier=md.coSimulation.modelIdentifier,
+            instanceName=component.name,
+        )
         self._alive = False
         try:
             self._call("fmi3InstantiateCoSimulation", self.fmu.instantiate, loggingOn=True, logMessage=self._log3)
@@ -307,7 +335,9 @@ class Instance3(Instance):
             raise
         self._alive = True
         from ctypes import byref
+
         from fmpy.fmi3 import fmi3Boolean, fmi3Float64
+
         self._flags = [fmi3Boolean(), fmi3Boolean(), fmi3Boolean(), fmi3Float64()]
         self._flag_refs = [byref(f) for f in self._flags]
         self.terminate_flag = self._flags[1]
@@ -315,8 +345,24 @@ class Instance3(Instance):
     def _log3(self, env, status, category, message):
         self._log(env, None, status, category, message)
 
-    ACCESSORS = {t: t for t in ("Float64", "Float32", "Int8", "UInt8", "Int16", "UInt16", "Int32", "UInt32", "Int64",
-                                "UInt64", "Boolean", "String", "Binary")}
+    ACCESSORS = {
+        t: t
+        for t in (
+            "Float64",
+            "Float32",
+            "Int8",
+            "UInt8",
+            "Int16",
+            "UInt16",
+            "Int32",
+            "UInt32",
+            "Int64",
+            "UInt64",
+            "Boolean",
+            "String",
+            "Binary",
+        )
+    }
     ACCESSORS["Enumeration"] = "Int64"
     PREFIX = "fmi3"
 
@@ -326,8 +372,12 @@ class Instance3(Instance):
         return [bool(v) for v in values] if fmi_type == "Boolean" else list(values)
 
     def enter_initialization(self):
-        self._call("fmi3EnterInitializationMode", self.fmu.enterInitializationMode,
-                   startTime=self._times[0], stopTime=self._times[1])
+        self._call(
+            "fmi3EnterInitializationMode",
+            self.fmu.enterInitializationMode,
+            startTime=self._times[0],
+            stopTime=self._times[1],
+        )
 
     def exit_initialization(self):
         self._call("fmi3ExitInitializationMode", self.fmu.exitInitializationMode)
@@ -348,9 +398,11 @@ class Instance3(Instance):
         """FMI 3.0's calls behind the FMI 2.0 signatures the step loop uses."""
         dll, refs = self.fmu.dll, self._flag_refs
         set_f, step, get_f = dll.fmi3SetFloat64, dll.fmi3DoStep, dll.fmi3GetFloat64
-        return (lambda c, vrs, n, values: set_f(c, vrs, n, values, n),
-                lambda c, t, h, flag: step(c, t, h, flag, *refs),
-                lambda c, vrs, n, values: get_f(c, vrs, n, values, n))
+        return (
+            lambda c, vrs, n, values: set_f(c, vrs, n, values, n),
+            lambda c, t, h, flag: step(c, t, h, flag, *refs),
+            lambda c, vrs, n, values: get_f(c, vrs, n, values, n),
+        )
 
     @property
     def _raw_state(self):
@@ -362,13 +414,18 @@ class Instance3(Instance):
     @staticmethod
     def _state_type():
         from fmpy.fmi3 import fmi3FMUState
+
         return fmi3FMUState()
 
     def _state_functions(self):
         f = self.fmu
-        return (("fmi3GetFMUState", f.getFMUState), ("fmi3SerializeFMUState", f.serializeFMUState),
-                ("fmi3DeserializeFMUState", f.deserializeFMUState), ("fmi3SetFMUState", f.setFMUState),
-                ("fmi3FreeFMUState", f.freeFMUState))
+        return (
+            ("fmi3GetFMUState", f.getFMUState),
+            ("fmi3SerializeFMUState", f.serializeFMUState),
+            ("fmi3DeserializeFMUState", f.deserializeFMUState),
+            ("fmi3SetFMUState", f.setFMUState),
+            ("fmi3FreeFMUState", f.freeFMUState),
+        )
 
 
 class Reader:
@@ -378,8 +435,8 @@ class Reader:
     def __init__(self, instance, names):
         self.instance, self.names = instance, list(names)
         variables = instance.component.variables
-        self._groups = {}     # FMI type -> [value references, number of values, {vr: offset}]
-        self._where = []      # per name: (FMI type, index in that type's values)
+        self._groups = {}  # FMI type -> [value references, number of values, {vr: offset}]
+        self._where = []  # per name: (FMI type, index in that type's values)
         for name in self.names:
             v = variables[name]
             whole = variables[v.parent] if v.parent else v
@@ -414,9 +471,10 @@ class Writer:
 
     def __init__(self, instance, names, start):
         from .types import from_text
+
         self.instance, self.names = instance, list(names)
         variables = instance.component.variables
-        self._groups = {}     # FMI type -> [value references, values]
+        self._groups = {}  # FMI type -> [value references, values]
         self._where = []
         for name in self.names:
             v = variables[name]
@@ -435,7 +493,7 @@ class Writer:
                             initial.append(from_text(part, whole.fmi_type, whole.items) if part else None)
                         except ValueError:
                             initial.append(None)
-                    initial = [_zero(whole.fmi_type) if x is None else x for x in initial][:whole.size]
+                    initial = [_zero(whole.fmi_type) if x is None else x for x in initial][: whole.size]
                 elif not whole.shape:
                     initial = [initial]
                 group[1].extend(initial)
@@ -454,17 +512,7 @@ class Writer:
 
 def _zero(fmi_type):
     from .types import family
+
     return {"Real": 0.0, "Integer": 0, "Enumeration": 1, "Boolean": False, "String": "", "Binary": b""}.get(
-        family(fmi_type), 0)
-
-
-def open_instance(component, start_time, stop_time):
-    """An Instance for the FMU's FMI version (2.0 or 3.0); a model-exchange-only FMI 2.0 FMU wrapped as
-    co-simulation (model_exchange.py)."""
-    md = component.model_description
-    if str(md.fmiVersion).startswith("3"):
-        return Instance3(component, start_time, stop_time)
-    if md.coSimulation is None and md.modelExchange is not None:
-        from .model_exchange import ModelExchangeInstance
-        return ModelExchangeInstance(component, start_time, stop_time)
-    return Instance(component, start_time, stop_time)
+        family(fmi_type), 0
+    )

@@ -1,6 +1,7 @@
 """What an FMU declares, read from its archive before it is loaded: variables (types, units, ranges,
 dependencies, array elements), the annotations of ours (event-time output, water), whether this
 master can run it here."""
+
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -10,22 +11,22 @@ from pathlib import Path
 class Variable:
     name: str
     vr: int
-    type: str          # the family: 'Real', 'Integer', 'Boolean', 'String', 'Enumeration', 'Binary', 'Clock'
+    type: str  # the family: 'Real', 'Integer', 'Boolean', 'String', 'Enumeration', 'Binary', 'Clock'
     causality: str
     variability: str
     unit: str
     description: str
     start: object
-    depends_on: tuple = None   # outputs: the inputs it depends on directly; None: every input (undeclared)
-    declared_type: str = None  # the name of its type definition, if any ('File': a file path)
-    fmi_type: str = None       # the FMI type itself: Real, Float64, Float32, Int8 ... UInt64, Boolean, ...
-    shape: tuple = ()          # an FMI 3.0 array's dimensions; () for a scalar
-    items: dict = None         # an Enumeration's items, name -> value
-    element: int = None        # an element of an array (0-based, row-major): 'y[2]' is element 1 of 'y'
-    parent: str = None         # the array an element belongs to
+    depends_on: tuple | None = None  # outputs: the inputs it depends on directly; None: every input (undeclared)
+    declared_type: str | None = None  # the name of its type definition, if any ('File': a file path)
+    fmi_type: str | None = None  # the FMI type itself: Real, Float64, Float32, Int8 ... UInt64, Boolean, ...
+    shape: tuple = ()  # an FMI 3.0 array's dimensions; () for a scalar
+    items: dict | None = None  # an Enumeration's items, name -> value
+    element: int | None = None  # an element of an array (0-based, row-major): 'y[2]' is element 1 of 'y'
+    parent: str | None = None  # the array an element belongs to
     unit_declared: bool = True  # False where the FMU declares no unit (then unit is '1')
-    minimum: float = None      # the declared min and max (Real and Integer variables), if any
-    maximum: float = None
+    minimum: float | None = None  # the declared min and max (Real and Integer variables), if any
+    maximum: float | None = None
 
     @property
     def size(self):
@@ -41,7 +42,7 @@ class Variable:
         return self.fmi_type in ("Real", "Float64") and not self.shape and self.element is None
 
 
-_model_descriptions = {}
+_model_descriptions: dict = {}
 #: Annotation (FMI 2.0 VendorAnnotations tool, FMI 3.0 Annotation type) by which an FMU names its event-time output
 EVENTS_ANNOTATION = "org.wec-fmu"
 
@@ -51,10 +52,13 @@ def fmu_annotation(path, tag):
     Annotations), or None: Events (timeOutput), Water (density, gravity, depth)."""
     import zipfile
     from xml.etree import ElementTree as ET
+
     with zipfile.ZipFile(path) as z:
         root = ET.fromstring(z.read("modelDescription.xml"))
-    for node in (root.find("VendorAnnotations/Tool[@name='%s']/%s" % (EVENTS_ANNOTATION, tag)),
-                 root.find("Annotations/Annotation[@type='%s']/%s" % (EVENTS_ANNOTATION, tag))):
+    for node in (
+        root.find("VendorAnnotations/Tool[@name='%s']/%s" % (EVENTS_ANNOTATION, tag)),
+        root.find("Annotations/Annotation[@type='%s']/%s" % (EVENTS_ANNOTATION, tag)),
+    ):
         if node is not None:
             return dict(node.attrib)
     return None
@@ -69,8 +73,9 @@ def platform_folders(fmi_version):
     """The binaries/ folder names this machine's FMUs use: FMI 2.0's and FMI 3.0's platform names."""
     import platform
     import sys
+
     machine = platform.machine().lower()
-    bits64 = sys.maxsize > 2 ** 32
+    bits64 = sys.maxsize > 2**32
     system = {"linux": "linux", "darwin": "darwin", "win32": "win"}.get(sys.platform, sys.platform)
     if str(fmi_version).startswith("3"):
         arch = {"amd64": "x86_64", "x86_64": "x86_64", "arm64": "aarch64", "aarch64": "aarch64"}.get(machine, machine)
@@ -81,29 +86,46 @@ def platform_folders(fmi_version):
 def check_runnable(fmu, md):
     """Why this master cannot run the FMU here (one sentence naming what it has), or None."""
     import zipfile
+
     version = str(md.fmiVersion)
     if not version.startswith(("2", "3")):
         return "it is an FMI %s FMU; the master runs FMI 2.0 and 3.0" % version
     if md.coSimulation is None:
-        kinds = [k for k, v in (("model exchange", md.modelExchange),
-                                ("scheduled execution", getattr(md, "scheduledExecution", None))) if v is not None]
+        kinds = [
+            k
+            for k, v in (
+                ("model exchange", md.modelExchange),
+                ("scheduled execution", getattr(md, "scheduledExecution", None)),
+            )
+            if v is not None
+        ]
         if not (version.startswith("2") and md.modelExchange is not None):
             return "it offers %s only; the master runs co-simulation FMUs and FMI 2.0 model exchange" % (
-                " and ".join(kinds) or "no interface")
+                " and ".join(kinds) or "no interface"
+            )
     identifier = (md.coSimulation or md.modelExchange).modelIdentifier
     with zipfile.ZipFile(fmu) as z:
         names = z.namelist()
         if str(md.generationTool or "").lower().startswith("pythonfmu"):
             # pythonfmu's binary loads the slave named by resources/slavemodule.txt, and crashes without it
             if "resources/slavemodule.txt" not in names:
-                return ("it was made by pythonfmu but has no resources/slavemodule.txt (its binary would crash "
-                        "loading the slave); rebuild it")
+                return (
+                    "it was made by pythonfmu but has no resources/slavemodule.txt (its binary would crash "
+                    "loading the slave); rebuild it"
+                )
             module = z.read("resources/slavemodule.txt")[:200].decode("utf-8", "replace").strip()
             if "resources/%s.py" % module not in names:
-                return ("it was made by pythonfmu but its slave resources/%s.py is missing (its binary would crash); "
-                        "rebuild it" % module)
-    platforms = sorted({n.split("/")[1] for n in names if n.startswith("binaries/") and n.count("/") >= 2
-                        and n.split("/")[1] and not n.endswith("/")})
+                return (
+                    "it was made by pythonfmu but its slave resources/%s.py is missing (its binary would crash); "
+                    "rebuild it" % module
+                )
+    platforms = sorted(
+        {
+            n.split("/")[1]
+            for n in names
+            if n.startswith("binaries/") and n.count("/") >= 2 and n.split("/")[1] and not n.endswith("/")
+        }
+    )
     wanted = platform_folders(version)
     suffix = {"linux": ".so", "darwin": ".dylib", "win": ".dll", "windows": ".dll"}
     for folder in wanted:
@@ -146,7 +168,9 @@ def read_fmu_variables(path):
     """(model description, {name: Variable}) of an FMU, read from its modelDescription.xml. An FMI 3.0 array
     'y' of n values also gives its elements 'y[1]' ... 'y[n]' (1-based, row-major)."""
     from fmpy import read_model_description
+
     from .types import family
+
     key = (str(path), Path(path).stat().st_mtime)
     if key not in _model_descriptions:
         check_archive(path)
@@ -155,17 +179,46 @@ def read_fmu_variables(path):
         variables = {}
         for v in md.modelVariables:
             unit = v.unit or (v.declaredType.unit if v.declaredType is not None else None)
-            var = Variable(v.name, v.valueReference, family(v.type), v.causality, v.variability, unit or "1",
-                           v.description or "", v.start, None, v.declaredType.name if v.declaredType else None,
-                           v.type, _shape(v, starts), _items(v), unit_declared=bool(unit),
-                           minimum=_bound(v.min), maximum=_bound(v.max))
+            var = Variable(
+                v.name,
+                v.valueReference,
+                family(v.type),
+                v.causality,
+                v.variability,
+                unit or "1",
+                v.description or "",
+                v.start,
+                None,
+                v.declaredType.name if v.declaredType else None,
+                v.type,
+                _shape(v, starts),
+                _items(v),
+                unit_declared=bool(unit),
+                minimum=_bound(v.min),
+                maximum=_bound(v.max),
+            )
             variables[v.name] = var
             if var.shape:
                 for k in range(var.size):
                     name = "%s[%d]" % (v.name, k + 1)
-                    variables[name] = Variable(name, var.vr, var.type, var.causality, var.variability, var.unit,
-                                               var.description, None, None, var.declared_type, var.fmi_type, (),
-                                               var.items, k, v.name, var.unit_declared)
+                    variables[name] = Variable(
+                        name,
+                        var.vr,
+                        var.type,
+                        var.causality,
+                        var.variability,
+                        var.unit,
+                        var.description,
+                        None,
+                        None,
+                        var.declared_type,
+                        var.fmi_type,
+                        (),
+                        var.items,
+                        k,
+                        v.name,
+                        var.unit_declared,
+                    )
         for unknown in md.outputs:
             if unknown.dependencies is not None and unknown.variable.name in variables:
                 deps = tuple(d.name for d in unknown.dependencies)
@@ -183,11 +236,15 @@ def read_fmu_variables(path):
 def check_archive(path):
     """Refuse, before fmpy reads it, an FMU whose zip is unsafe or unbounded (ValueError saying why)."""
     import zipfile
+
     from .. import archives
+
     try:
         z = zipfile.ZipFile(path)
     except zipfile.BadZipFile:
-        raise ValueError("not a zip archive (an FMU is a zip of modelDescription.xml, binaries/ and resources/)") from None
+        raise ValueError(
+            "not a zip archive (an FMU is a zip of modelDescription.xml, binaries/ and resources/)"
+        ) from None
     with z:
         why = archives.problem(z)
         if why:
@@ -197,8 +254,9 @@ def check_archive(path):
         except KeyError:
             raise ValueError("it has no modelDescription.xml") from None
         if size > archives.MAX_XML:
-            raise ValueError("its modelDescription.xml unpacks to %d bytes, more than the %d allowed"
-                             % (size, archives.MAX_XML))
+            raise ValueError(
+                "its modelDescription.xml unpacks to %d bytes, more than the %d allowed" % (size, archives.MAX_XML)
+            )
 
 
 def event_output(path):

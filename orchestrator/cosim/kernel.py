@@ -21,15 +21,16 @@ after doStep). Events: a step in which an FMU reports a discontinuity is rolled 
 FMUs' saved states and taken again as two steps that meet at it. Iterative coupling repeats the
 step from the saved states until the coupled values at its end agree within a tolerance.
 """
+
 from __future__ import annotations
 
 import logging
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable, Optional
+from typing import Any
 
-from fmpy.fmi1 import FMICallException
-
-from .fmi import FmuFailure, Instance, Reader, Writer, open_instance
+from .fmi import FmuFailure, Instance, Reader, Writer
+from .instances import open_instance
 from .system import System
 from .types import convert
 
@@ -55,6 +56,15 @@ class StepFailed(Exception):
     """An FMU call failed (error or fatal): the message names the component, the time and the FMU's log."""
 
 
+class _CallFailed(Exception):
+    """A bare FMI call of the pass returned error or worse: the FMU's place in the order, the call (its index in
+    Instance.RAW_NAMES) and the status."""
+
+    def __init__(self, index: int, function: int, status: int):
+        super().__init__(index, function, status)
+        self.index, self.function, self.status = index, function, status
+
+
 def execution_order(system: System) -> list[str]:
     """Components in dependency order (sources first); a cycle is broken in file order."""
     names = list(system.components)
@@ -74,8 +84,9 @@ def comp_var(system: System, signal: Signal):
     return system.components[signal[0]].variables[signal[1]]
 
 
-def input_weights(approximation: str, source_stepped: bool, ratio: float = 1.0,
-                  iterate: bool = False) -> tuple[float, float]:
+def input_weights(
+    approximation: str, source_stepped: bool, ratio: float = 1.0, iterate: bool = False
+) -> tuple[float, float]:
     """(weight of cur, weight of prev) of an input in one pass (see the module's docstring). In a
     Gauss-Seidel pass `cur` of a source that has stepped holds its end-of-step value and `prev` its
     start (explicit), or `prev` holds the start throughout (iterate)."""
@@ -89,6 +100,7 @@ def input_weights(approximation: str, source_stepped: bool, ratio: float = 1.0,
 @dataclass
 class Link:
     """A connected Real input: its source's slot, whether the source steps before it, factor, offset."""
+
     slot: int
     stepped_before: bool
     factor: float
@@ -98,25 +110,26 @@ class Link:
 @dataclass
 class Plan:
     """Per component: where its inputs come from and which outputs are read every step."""
-    instance: Any               # fmi.Instance or fmi.Instance3
-    links: list[Link]           # the connected Real inputs, in the order of in_vrs
+
+    instance: Any  # fmi.Instance or fmi.Instance3
+    links: list[Link]  # the connected Real inputs, in the order of in_vrs
     in_vrs: Any
     in_values: Any
     out_vrs: Any
     out_values: Any
     out_slots: list[int]
-    ft_vrs: Any                 # the outputs read every step that depend directly on connected inputs
+    ft_vrs: Any  # the outputs read every step that depend directly on connected inputs
     ft_values: Any
     ft_slots: list[int]
-    ft_recorded: bool           # some recorded output depends directly on a connected input
-    late: bool                  # a feedthrough input comes from a component stepped after this one (Gauss-Seidel)
-    event_index: int = -1       # position in out_values of the FMU's event-time output (-1: none)
-    raw: tuple = ()             # (set_real, do_step, get_real, component): the bare FMI calls
-    typed_in: Optional[Writer] = None   # the inputs off the fast path (other types, array elements)
-    typed_terms: list = field(default_factory=list)   # per such input: (source slot or None, held key or None,
+    ft_recorded: bool  # some recorded output depends directly on a connected input
+    late: bool  # a feedthrough input comes from a component stepped after this one (Gauss-Seidel)
+    event_index: int = -1  # position in out_values of the FMU's event-time output (-1: none)
+    raw: tuple = ()  # (set_real, do_step, get_real, component): the bare FMI calls
+    typed_in: Writer | None = None  # the inputs off the fast path (other types, array elements)
+    typed_terms: list = field(default_factory=list)  # per such input: (source slot or None, held key or None,
     #                                                    FMI type, factor, offset)
-    typed_out: Optional[Reader] = None  # the outputs off the fast path that others read
-    typed_keys: list = field(default_factory=list)    # their keys in Kernel.held
+    typed_out: Reader | None = None  # the outputs off the fast path that others read
+    typed_keys: list = field(default_factory=list)  # their keys in Kernel.held
 
     @property
     def feedthrough(self) -> bool:
@@ -139,11 +152,11 @@ class Kernel:
             warn(warning)
         self.order = execution_order(system)
         self.instances: dict[str, Instance] = {}
-        self.held: dict[Signal, Any] = {}   # the values off the fast path: (comp, var) -> value
+        self.held: dict[Signal, Any] = {}  # the values off the fast path: (comp, var) -> value
         self.split_steps = 0
-        self.h_last: Optional[float] = None  # length of the last step when it was split (the next step's weights differ)
+        self.h_last: float | None = None  # length of the last step when it was split (the next step's weights differ)
         self.iterations = {"steps": 0, "total": 0, "max": 0, "not_converged": 0}
-        self.stop_request: Optional[tuple[Instance, float]] = None   # an FMU asked to stop: (instance, time)
+        self.stop_request: tuple[Instance, float] | None = None  # an FMU asked to stop: (instance, time)
         self.event_components, self.rollback = self._setup_events()
         self.slots = self._slots()
         self.cur = [0.0] * len(self.slots)
@@ -179,8 +192,11 @@ class Kernel:
         the last such FMU in the order; Jacobi steps them first and rolls back only them.
         """
         s = self.system
-        names = ([n for n in self.order if s.components[n].event_output]
-                 if s.events == "split" and s.coupling == "explicit" else [])
+        names = (
+            [n for n in self.order if s.components[n].event_output]
+            if s.events == "split" and s.coupling == "explicit"
+            else []
+        )
         if not names:
             return [], []
         if s.algorithm == "jacobi":
@@ -188,11 +204,13 @@ class Kernel:
             rollback = names
         else:
             last = max(self.order.index(n) for n in names)
-            rollback = self.order[:last + 1]
+            rollback = self.order[: last + 1]
         unable = [n for n in rollback if not s.components[n].can_save_state]
         if unable:
-            msg = ("the events of %s are stepped over, not split off: %s cannot save its state "
-                   "(canGetAndSetFMUstate)" % (", ".join(names), ", ".join(unable)))
+            msg = (
+                "the events of %s are stepped over, not split off: %s cannot save its state "
+                "(canGetAndSetFMUstate)" % (", ".join(names), ", ".join(unable))
+            )
             self.warnings.append(msg)
             self.warn(msg)
             return [], []
@@ -207,15 +225,29 @@ class Kernel:
         every = [c for c in s.connections if c.target[0] == name]
         conns = [c for c in every if self._is_fast(c)]
         connected = [c.target[1] for c in every]
-        links = [Link(self.slots[c.source], gauss_seidel and position[c.source[0]] < position[name], c.factor,
-                      c.offset) for c in conns]
+        links = [
+            Link(self.slots[c.source], gauss_seidel and position[c.source[0]] < position[name], c.factor, c.offset)
+            for c in conns
+        ]
         typed = [c for c in every if not self._is_fast(c)]
         typed_in = Writer(inst, [c.target[1] for c in typed], comp.start) if typed else None
-        typed_terms = [(self.slots.get(c.source) if comp_var(s, c.source).fast else None,
-                        None if comp_var(s, c.source).fast else c.source, comp_var(s, c.target).fmi_type,
-                        c.factor, c.offset) for c in typed]
-        typed_keys = sorted({c.source for c in s.connections if c.source[0] == name and not self._is_fast(c)
-                             and not comp_var(s, c.source).fast})
+        typed_terms = [
+            (
+                self.slots.get(c.source) if comp_var(s, c.source).fast else None,
+                None if comp_var(s, c.source).fast else c.source,
+                comp_var(s, c.target).fmi_type,
+                c.factor,
+                c.offset,
+            )
+            for c in typed
+        ]
+        typed_keys = sorted(
+            {
+                c.source
+                for c in s.connections
+                if c.source[0] == name and not self._is_fast(c) and not comp_var(s, c.source).fast
+            }
+        )
         typed_out = Reader(inst, [v for _, v in typed_keys]) if typed_keys else None
         in_vrs, in_values = inst.real_buffers([c.target[1] for c in conns])
         outs = [sig for sig in self.slots if sig[0] == name]
@@ -227,9 +259,26 @@ class Kernel:
         ft_recorded = with_ft and any(comp.feedthrough(v, connected) for v in recorded)
         late = any(gauss_seidel and not link.stepped_before for link in links)
         event = (name, comp.event_output) if name in self.event_components else None
-        return Plan(inst, links, in_vrs, in_values, out_vrs, out_values, [self.slots[o] for o in outs], ft_vrs,
-                    ft_values, [self.slots[o] for o in ft], ft_recorded, late, outs.index(event) if event else -1,
-                    (*inst.raw_functions(), inst.fmu.component), typed_in, typed_terms, typed_out, typed_keys)
+        return Plan(
+            inst,
+            links,
+            in_vrs,
+            in_values,
+            out_vrs,
+            out_values,
+            [self.slots[o] for o in outs],
+            ft_vrs,
+            ft_values,
+            [self.slots[o] for o in ft],
+            ft_recorded,
+            late,
+            outs.index(event) if event else -1,
+            (*inst.raw_functions(), inst.fmu.component),
+            typed_in,
+            typed_terms,
+            typed_out,
+            typed_keys,
+        )
 
     def _feedthrough_order(self) -> list[Plan]:
         """The plans with feedthrough outputs, each after those whose feedthrough outputs feed it
@@ -238,8 +287,14 @@ class Kernel:
         plans = self.plans
         ft_sources = {sig for sig, slot in self.slots.items() if slot in plans[sig[0]].ft_slots}
         waiting = [name for name in self.order if plans[name].feedthrough]
-        needs = {name: {c.source[0] for c in self.system.connections
-                        if c.target[0] == name and c.source in ft_sources and c.source[0] != name} for name in waiting}
+        needs = {
+            name: {
+                c.source[0]
+                for c in self.system.connections
+                if c.target[0] == name and c.source in ft_sources and c.source[0] != name
+            }
+            for name in waiting
+        }
         order = []
         while waiting:
             ready = [n for n in waiting if not (needs[n] & set(waiting))] or waiting[:1]
@@ -273,9 +328,21 @@ class Kernel:
             for w in plan.instance.warnings():
                 self.warnings.append("%s: %s" % (name, w))
                 self.warn("%s: %s" % (name, w))
+        self._reads = [
+            (
+                p.raw[2],
+                p.raw[3],
+                p.out_vrs,
+                len(p.out_vrs),
+                p.out_values,
+                p.out_slots,
+                p if p.typed_in is not None or p.typed_out is not None else None,
+            )
+            for p in (self.plans[name] for name in self.order)
+        ]  # a Jacobi pass's reads, in order
         self._ft = self._feedthrough_order()
         self._late = [plan for plan in self._ft if plan.late]
-        for plan in self._ft:   # outputs with feedthrough, from every input's initial value
+        for plan in self._ft:  # outputs with feedthrough, from every input's initial value
             self._update_feedthrough(plan, cur, cur, True, exact=True)
         self.prev[:] = cur
         self.rescale()
@@ -299,13 +366,17 @@ class Kernel:
                 value = cur[slot]
             elif key in self.held:
                 value = self.held[key]
-            else:   # the source has not been read yet (initialization, a source later in the order): keep it
+            else:  # the source has not been read yet (initialization, a source later in the order): keep it
                 value = plan.typed_in.current(name)
             try:
                 value = convert(value, target)
             except (ValueError, TypeError) as exc:
-                raise FmuFailure(plan.instance.name, "%sSet%s" % (plan.instance.PREFIX, target), 3,
-                                 ["input %s cannot take %r: %s" % (name, value, exc)]) from None
+                raise FmuFailure(
+                    plan.instance.name,
+                    "%sSet%s" % (plan.instance.PREFIX, target),
+                    3,
+                    ["input %s cannot take %r: %s" % (name, value, exc)],
+                ) from None
             if factor != 1.0 or offset != 0.0:
                 value = factor * value + offset
             values.append(value)
@@ -319,8 +390,9 @@ class Kernel:
             self.held[key] = value
 
     @staticmethod
-    def _update_feedthrough(plan: Plan, cur: list[float], prev: list[float], recording: bool, exact: bool,
-                            ratio: float = 1.0) -> None:
+    def _update_feedthrough(
+        plan: Plan, cur: list[float], prev: list[float], recording: bool, exact: bool, ratio: float = 1.0
+    ) -> None:
         """Give the FMU the end-of-step values of its inputs, then read its outputs with feedthrough.
 
         exact: every source is at the end of the step; else a source not yet stepped (Gauss-Seidel,
@@ -363,15 +435,39 @@ class Kernel:
                     a, b = input_weights(approximation, link.stepped_before, ratio, iterate)
                     terms.append((link.slot, link.factor * a, link.factor * b, link.offset))
                 set_real, do_step, get_real, comp = plan.raw
-                tuples.append((set_real, do_step, get_real, comp, plan.in_vrs, len(plan.in_vrs), plan.in_values,
-                               terms, plan.out_vrs, len(plan.out_vrs), plan.out_values, plan.out_slots,
-                               plan if plan.feedthrough else None, plan.event_index,
-                               plan if plan.typed_in is not None or plan.typed_out is not None else None))
+                tuples.append(
+                    (
+                        set_real,
+                        do_step,
+                        get_real,
+                        comp,
+                        plan.in_vrs,
+                        len(plan.in_vrs),
+                        plan.in_values,
+                        terms,
+                        plan.out_vrs,
+                        len(plan.out_vrs),
+                        plan.out_values,
+                        plan.out_slots,
+                        plan if plan.feedthrough else None,
+                        plan.event_index,
+                        plan if plan.typed_in is not None or plan.typed_out is not None else None,
+                    )
+                )
             self._passes[key] = tuples
         return tuples
 
-    def _pass(self, t: float, h: float, cur: list[float], prev: list[float], ratio: float, recording: bool,
-              iterate: bool = False, events: bool = True) -> Optional[float]:
+    def _pass(
+        self,
+        t: float,
+        h: float,
+        cur: list[float],
+        prev: list[float],
+        ratio: float,
+        recording: bool,
+        iterate: bool = False,
+        events: bool = True,
+    ) -> float | None:
         """Step every FMU once from t to t + h; cur, prev: the values at t and at the last communication
         point (an iteration: the latest values of the end and the values at t). Returns the time of an
         event an FMU reports inside the step (the step is then incomplete and must be rolled back), or None.
@@ -384,24 +480,39 @@ class Kernel:
         margin = SPLIT_MARGIN * self.system.step_size
         update = self._update_feedthrough
         fast = self._pass_tuples(ratio, iterate)
-        k = 0
+        reads = self._reads
         try:
-            for k, (set_real, do_step, get_real, comp, in_vrs, n_in, in_values, terms,
-                    out_vrs, n_out, out_values, out_slots, ft, ev, typed) in enumerate(fast):
+            for k, (
+                set_real,
+                do_step,
+                get_real,
+                comp,
+                in_vrs,
+                n_in,
+                in_values,
+                terms,
+                out_vrs,
+                n_out,
+                out_values,
+                out_slots,
+                ft,
+                ev,
+                typed,
+            ) in enumerate(fast):
                 if n_in:
                     for i, (slot, a, b, c) in enumerate(terms):
                         in_values[i] = a * cur[slot] + b * prev[slot] + c
                     status = set_real(comp, in_vrs, n_in, in_values)
                     if status > 1:
-                        raise FMICallException(0, status)
+                        raise _CallFailed(k, 0, status)
                 if typed is not None:
                     self._typed_set(typed, cur)
                 status = do_step(comp, t, h, 1)
                 if status > 1:
                     inst = self.plans[self.order[k]].instance
                     if not (status == 2 and inst.completed_to(t_next)):
-                        raise FMICallException(1, status)
-                    self.stop_request = (inst, t_next)   # discarded, yet it reached the end of the step
+                        raise _CallFailed(k, 1, status)
+                    self.stop_request = (inst, t_next)  # discarded, yet it reached the end of the step
                 flag = self.plans[self.order[k]].instance.terminate_flag
                 if flag is not None and flag.value:
                     self.stop_request = (self.plans[self.order[k]].instance, t_next)
@@ -409,7 +520,7 @@ class Kernel:
                     if n_out:
                         status = get_real(comp, out_vrs, n_out, out_values)
                         if status > 1:
-                            raise FMICallException(2, status)
+                            raise _CallFailed(k, 2, status)
                         if iterate:
                             for i, slot in enumerate(out_slots):
                                 cur[slot] = out_values[i]
@@ -427,37 +538,38 @@ class Kernel:
                         total = sum(out_values)
                         if total - total != 0.0:  # NaN or Inf: stop before it reaches another FMU
                             return None
-                elif events and ev >= 0:   # Jacobi steps the FMUs with events first: none other has stepped yet
+                elif events and ev >= 0:  # Jacobi steps the FMUs with events first: none other has stepped yet
                     status = get_real(comp, out_vrs, n_out, out_values)
                     if status > 1:
-                        raise FMICallException(2, status)
+                        raise _CallFailed(k, 2, status)
                     if t + margin < out_values[ev] < t_next - margin:
                         return out_values[ev]
             if gauss_seidel:
-                for plan in (self._ft if iterate else self._late):   # inputs from later in the cycle, now stepped
+                for plan in self._ft if iterate else self._late:  # inputs from later in the cycle, now stepped
                     update(plan, cur, prev, recording, exact=True)
                 return None
             if not iterate:
                 prev[:] = cur
-            for k, (_, _, get_real, comp, _, _, _, _, out_vrs, n_out, out_values, out_slots, _, _,
-                    typed) in enumerate(fast):
+            for k, (get_real, comp, out_vrs, n_out, out_values, out_slots, typed) in enumerate(reads):
                 if n_out:
                     status = get_real(comp, out_vrs, n_out, out_values)
                     if status > 1:
-                        raise FMICallException(2, status)
+                        raise _CallFailed(k, 2, status)
                     for i, slot in enumerate(out_slots):
                         cur[slot] = out_values[i]
                 if typed is not None:
                     self._typed_get(typed)
             for plan in self._ft:
                 update(plan, cur, prev, recording, exact=True)
-        except FMICallException as exc:
-            inst = self.plans[self.order[k]].instance
+        except _CallFailed as exc:
+            inst = self.plans[self.order[exc.index]].instance
             if exc.function == 1 and exc.status == 2:
                 raise StepDiscarded(inst, t) from None
-            call = inst.RAW_NAMES[exc.function] if isinstance(exc.function, int) else exc.function
-            raise StepFailed("component '%s' failed at t = %.6g s: %s" % (
-                inst.name, t, FmuFailure(inst.name, call, exc.status, inst.failure_log(exc.status)))) from None
+            call = inst.RAW_NAMES[exc.function]
+            raise StepFailed(
+                "component '%s' failed at t = %.6g s: %s"
+                % (inst.name, t, FmuFailure(inst.name, call, exc.status, inst.failure_log(exc.status)))
+            ) from None
         except FmuFailure as exc:
             if exc.status == 2:
                 raise StepDiscarded(self.instances[exc.instance], t) from None
@@ -524,7 +636,7 @@ class Kernel:
         scale = self._scale
         start, before = list(cur), list(prev)
         saved: dict[str, Any] = {}
-        end: Optional[list[float]] = None
+        end: list[float] | None = None
         change = 0.0
         iteration = 0
         try:
@@ -540,16 +652,21 @@ class Kernel:
                 self._pass(t, h, new, base, 1.0, recording, iterate=bool(iteration), events=False)
                 for i in connected:
                     scale[i] = max(scale[i], abs(new[i]))
-                change = 0.0 if end is None else max(
-                    (abs(new[i] - end[i]) / max(scale[i], 1e-300) for i in connected), default=0.0)
+                change = (
+                    0.0
+                    if end is None
+                    else max((abs(new[i] - end[i]) / max(scale[i], 1e-300) for i in connected), default=0.0)
+                )
                 end = new
                 if iteration and change <= s.coupling_tolerance or not connected:
                     break
             else:
                 self.iterations["not_converged"] += 1
                 if self.iterations["not_converged"] == 1:
-                    msg = ("coupling did not converge within %d iterations at t = %g s (change %.3g of the values' "
-                           "scale, tolerance %g); the run goes on" % (s.max_iterations, t, change, s.coupling_tolerance))
+                    msg = (
+                        "coupling did not converge within %d iterations at t = %g s (change %.3g of the values' "
+                        "scale, tolerance %g); the run goes on" % (s.max_iterations, t, change, s.coupling_tolerance)
+                    )
                     self.warnings.append(msg)
                     self.warn(msg)
         finally:
@@ -569,7 +686,7 @@ class Kernel:
         """Last values of every Real output in J (energies) and of every Integer output."""
         finals: dict[Signal, Any] = {}
         for name, inst in self.instances.items():
-            if not inst.alive:   # after fmi2Fatal nothing may be asked of it
+            if not inst.alive:  # after fmi2Fatal nothing may be asked of it
                 continue
             comp = self.system.components[name]
             names = [v.name for v in comp.outputs() if (v.fast and v.unit == "J") or v.type == "Integer"]

@@ -27,11 +27,13 @@ class _HeldInputs:
 
 class _Flag:
     """A terminateSimulation flag like FMI 3.0's (the model's fmi2NewDiscreteStates may ask to stop)."""
+
     value = False
 
 
 class ModelExchangeInstance(Instance):
     """An FMI 2.0 model-exchange FMU behind the co-simulation interface of Instance (see the module docstring)."""
+
     RAW_NAMES = ("fmi2SetReal", "doStep of the model-exchange wrapper (CVODE)", "fmi2GetReal")
     FMU_CLASS = FMU2Model
 
@@ -51,23 +53,33 @@ class ModelExchangeInstance(Instance):
 
     def exit_initialization(self):
         from fmpy.sundials import CVodeSolver
+
         self._call("fmi2ExitInitializationMode", self.fmu.exitInitializationMode)
         self._event_iteration()
         self._call("fmi2EnterContinuousTimeMode", self.fmu.enterContinuousTimeMode)
         f = self.fmu
-        self.solver = CVodeSolver(nx=self.nx, nz=self.nz, get_x=f.getContinuousStates, set_x=f.setContinuousStates,
-                                  get_dx=f.getDerivatives, get_z=f.getEventIndicators,
-                                  get_nominals=f.getNominalsOfContinuousStates, set_time=f.setTime,
-                                  input=_HeldInputs(), startTime=self.time,
-                                  maxStep=max(self.stop_time - self.time, 1e-12) / 50.0,
-                                  relativeTolerance=RELATIVE_TOLERANCE)
+        self.solver = CVodeSolver(
+            nx=self.nx,
+            nz=self.nz,
+            get_x=f.getContinuousStates,
+            set_x=f.setContinuousStates,
+            get_dx=f.getDerivatives,
+            get_z=f.getEventIndicators,
+            get_nominals=f.getNominalsOfContinuousStates,
+            set_time=f.setTime,
+            input=_HeldInputs(),
+            startTime=self.time,
+            maxStep=max(self.stop_time - self.time, 1e-12) / 50.0,
+            relativeTolerance=RELATIVE_TOLERANCE,
+        )
 
     def _event_iteration(self):
         """fmi2NewDiscreteStates until the discrete states settle; notes the next time event."""
         needed, terminate = True, False
         while needed and not terminate:
-            needed, terminate, _, _, defined, next_time = self._call("fmi2NewDiscreteStates",
-                                                                    self.fmu.newDiscreteStates)
+            needed, terminate, _, _, defined, next_time = self._call(
+                "fmi2NewDiscreteStates", self.fmu.newDiscreteStates
+            )
         self.next_event = next_time if defined else None
         if terminate:
             self.terminate_flag.value = True
@@ -76,7 +88,7 @@ class ModelExchangeInstance(Instance):
         """Integrate from t to t + h, handling the events on the way."""
         end = t + h
         eps = 1e-12 * max(1.0, abs(end))
-        self.solver.reset(t)     # the inputs may have changed at t
+        self.solver.reset(t)  # the inputs may have changed at t
         time = t
         while time < end - eps and not self.terminate_flag.value:
             target = end if self.next_event is None or self.next_event >= end - eps else self.next_event
@@ -101,7 +113,7 @@ class ModelExchangeInstance(Instance):
             self._integrate(t, h)
         except FmuFailure:
             raise
-        except Exception as exc:   # CVODE's failures
+        except Exception as exc:  # CVODE's failures
             raise FmuFailure(self.name, self.RAW_NAMES[1], 3, self.warnings() + [str(exc)]) from None
 
     def raw_functions(self):
@@ -115,6 +127,7 @@ class ModelExchangeInstance(Instance):
                 self.messages.append("[error] %s" % exc)
                 return 3
             return 0
+
         return dll.fmi2SetReal, step, dll.fmi2GetReal
 
     def get_reals(self, vrs, values):
@@ -129,4 +142,3 @@ class ModelExchangeInstance(Instance):
     def close(self):
         self.solver = None
         super().close()
-

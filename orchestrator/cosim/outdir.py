@@ -4,6 +4,7 @@ A run (or a study) holds an advisory lock (fcntl.flock) on DIR/.lock for as long
 DIR; the file names the holder (process id, host, command, start time). The operating system drops
 the lock when the process ends, however it ends, so a killed run never leaves the folder locked.
 """
+
 import errno
 import fcntl
 import json
@@ -28,8 +29,9 @@ def prepare(out_dir, option="--out"):
     except FileExistsError:
         raise UserError(out_dir, 0, option, "exists and is not a folder; give a folder") from None
     except OSError as exc:
-        raise UserError(out_dir, 0, option, "cannot create the folder: %s; give a folder you can write to"
-                        % exc.strerror) from None
+        raise UserError(
+            out_dir, 0, option, "cannot create the folder: %s; give a folder you can write to" % exc.strerror
+        ) from None
     if not os.access(out_dir, os.W_OK | os.X_OK):
         raise UserError(out_dir, 0, option, "the folder is not writable; give a folder you can write to")
     return out_dir
@@ -43,8 +45,9 @@ def locked(out_dir, what, option="--out"):
     try:
         fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
     except OSError as exc:
-        raise UserError(path, 0, option, "cannot create the lock file: %s; give a folder you can write to"
-                        % exc.strerror) from None
+        raise UserError(
+            path, 0, option, "cannot create the lock file: %s; give a folder you can write to" % exc.strerror
+        ) from None
     try:
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -55,17 +58,30 @@ def locked(out_dir, what, option="--out"):
                 holder = json.loads(os.pread(fd, 4096, 0).decode() or "{}")
             except ValueError:
                 holder = {}
-            raise UserError(out_dir, 0, option, "the folder is in use by another run (process %s on %s: %s, since %s); "
-                            "wait for it to end or give another folder"
-                            % (holder.get("pid", "?"), holder.get("host", "?"), holder.get("command", "?"),
-                               holder.get("since", "?"))) from None
-        holder = {"pid": os.getpid(), "host": socket.gethostname(), "command": what,
-                  "since": time.strftime("%Y-%m-%d %H:%M:%S")}
+            raise UserError(
+                out_dir,
+                0,
+                option,
+                "the folder is in use by another run (process %s on %s: %s, since %s); "
+                "wait for it to end or give another folder"
+                % (
+                    holder.get("pid", "?"),
+                    holder.get("host", "?"),
+                    holder.get("command", "?"),
+                    holder.get("since", "?"),
+                ),
+            ) from None
+        holder = {
+            "pid": os.getpid(),
+            "host": socket.gethostname(),
+            "command": what,
+            "since": time.strftime("%Y-%m-%d %H:%M:%S"),
+        }
         os.ftruncate(fd, 0)
         os.pwrite(fd, json.dumps(holder).encode(), 0)
         yield out_dir
     finally:
-        os.close(fd)    # releases the lock
+        os.close(fd)  # releases the lock
 
 
 def command_line():
@@ -92,7 +108,7 @@ def stop_on_signals(flag):
         signal.signal(signal.SIGINT, handler)
         signal.signal(signal.SIGTERM, handler)
         signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
-    except ValueError:       # not the main thread
+    except ValueError:  # not the main thread
         previous = None
     try:
         yield flag

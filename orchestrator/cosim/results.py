@@ -1,5 +1,6 @@
 """Recording (CSV streamed to disk, or rows kept in memory), the run summary (mean power, extremes,
 energies) and the Result of the Python API."""
+
 import csv
 import math
 import os
@@ -27,22 +28,27 @@ class Rows:
     def __init__(self, system):
         self.system = system
         self.signals = ["%s.%s" % sig for sig in system.record_signals]
-        self.columns = ["time [s]"] + [header_name(c, system.components[c].variables[v])
-                                       for c, v in system.record_signals]
-        self.units = {"time": "s", **{"%s.%s" % (c, v): system.components[c].variables[v].unit
-                                     for c, v in system.record_signals}}
+        self.columns = ["time [s]"] + [
+            header_name(c, system.components[c].variables[v]) for c, v in system.record_signals
+        ]
+        self.units = {
+            "time": "s",
+            **{"%s.%s" % (c, v): system.components[c].variables[v].unit for c, v in system.record_signals},
+        }
         self._reads = None
 
     def prepare(self, instances):
         """One read per FMU of its recorded signals (once the FMUs are instantiated)."""
         from .fmi import Reader
+
         if self._reads is not None:
             return
         by_comp = {}
         for k, (comp, var) in enumerate(self.system.record_signals):
             by_comp.setdefault(comp, []).append((k, var))
-        self._reads = [(Reader(instances[comp], [v for _, v in items]), [k for k, _ in items])
-                       for comp, items in by_comp.items()]
+        self._reads = [
+            (Reader(instances[comp], [v for _, v in items]), [k for k, _ in items]) for comp, items in by_comp.items()
+        ]
 
     def read(self):
         """(values in record.signals order, (signal, value) of the first non-finite Real or None)."""
@@ -109,12 +115,15 @@ class CsvRecorder:
             self.last_time = float(last[0].split(b",")[0])
         except (OSError, ValueError):
             pass
-        raise WriteFailure("cannot write %s: %s; the rows up to t = %g s are kept (whole rows); free some "
-                           "space or give another --out" % (self.path, exc.strerror or exc, self.last_time)) from None
+        raise WriteFailure(
+            "cannot write %s: %s; the rows up to t = %g s are kept (whole rows); free some "
+            "space or give another --out" % (self.path, exc.strerror or exc, self.last_time)
+        ) from None
 
     def write(self, t, values):
         """Write the row of time t."""
         from .types import csv_text
+
         try:
             self._file.write(repr(t) + "".join("," + csv_text(v) for v in values) + "\n")
         except OSError as exc:
@@ -128,8 +137,9 @@ class CsvRecorder:
             return
         try:
             if incomplete:
-                self._file.write("# INCOMPLETE: the run stopped at t = %r s: %s\n"
-                                 % (self.last_time, incomplete.replace("\n", " ")))
+                self._file.write(
+                    "# INCOMPLETE: the run stopped at t = %r s: %s\n" % (self.last_time, incomplete.replace("\n", " "))
+                )
             self._file.close()
             self._file = None
         except OSError as exc:
@@ -165,7 +175,7 @@ class SummaryBuilder:
         self.e_slot = slots.get(rep["energy"]) if "energy" in rep else None
         self.z_slot = slots.get(rep["displacement"]) if "displacement" in rep else None
         self.max_abs_z = 0.0
-        self._last = None          # (t, P) of the previous sample in the window
+        self._last = None  # (t, P) of the previous sample in the window
         self._integral = 0.0
         self._e_start = self._e_end = None
         self._t_start = self._t_end = None
@@ -222,8 +232,9 @@ class SummaryBuilder:
             "macro_steps": steps_done,
             "wall_time_s": round(wall, 4),
             "steps_per_second": round(steps_done / wall, 1) if wall > 0 else None,
-            "start_values": {c.name: {k: to_json(v) for k, v in c.start.items()} for c in s.components.values()
-                             if c.start},
+            "start_values": {
+                c.name: {k: to_json(v) for k, v in c.start.items()} for c in s.components.values() if c.start
+            },
         }
         rep = s.report
         if self.window is not None and self._t_end is not None and self._t_end > self._t_start:
@@ -242,10 +253,12 @@ class SummaryBuilder:
             out["displacement_signal"] = "%s.%s" % rep["displacement"]
         if "contacts" in rep and rep["contacts"] in finals:
             out["stop_contacts"] = int(finals[rep["contacts"]])
-        out["energy_totals_J"] = {"%s.%s" % k: v for k, v in finals.items()
-                                  if s.components[k[0]].variables[k[1]].unit == "J"}
-        out["counters"] = {"%s.%s" % k: v for k, v in finals.items()
-                           if s.components[k[0]].variables[k[1]].type != "Real"}
+        out["energy_totals_J"] = {
+            "%s.%s" % k: v for k, v in finals.items() if s.components[k[0]].variables[k[1]].unit == "J"
+        }
+        out["counters"] = {
+            "%s.%s" % k: v for k, v in finals.items() if s.components[k[0]].variables[k[1]].type != "Real"
+        }
         return out
 
 
@@ -326,21 +339,28 @@ class Result:
 
     def __repr__(self):
         return "<Result of %s: %d rows, t = %g to %g s, %d signals>" % (
-            self.summary.get("system", "?"), len(self.time), self.time[0] if len(self.time) else math.nan,
-            self.time[-1] if len(self.time) else math.nan, len(self._columns))
+            self.summary.get("system", "?"),
+            len(self.time),
+            self.time[0] if len(self.time) else math.nan,
+            self.time[-1] if len(self.time) else math.nan,
+            len(self._columns),
+        )
 
     def to_xarray(self):
         """An xarray.Dataset: one variable a signal along the coordinate ``time``; units in attrs."""
         import xarray as xr
+
         data = {name: ("time", values, {"units": self.units.get(name, "1")}) for name, values in self._columns.items()}
         ds = xr.Dataset(data, coords={"time": ("time", self.time, {"units": "s"})})
-        ds.attrs.update({"system": str(self.summary.get("system", "")), "complete": int(bool(
-            self.summary.get("complete")))})
+        ds.attrs.update(
+            {"system": str(self.summary.get("system", "")), "complete": int(bool(self.summary.get("complete")))}
+        )
         return ds
 
     def to_pandas(self):
         """A pandas.DataFrame indexed by time [s], one column a signal; units in ``df.attrs["units"]``."""
         import pandas as pd
+
         df = pd.DataFrame(self._columns, index=pd.Index(self.time, name="time"))
         df.attrs["units"] = dict(self.units)
         return df

@@ -5,14 +5,16 @@ streams DIR/results.csv, writes DIR/summary.json and, when asked, DIR/checkpoint
 SIGTERM stop it at a step boundary only where the caller asks (the CLI): library code takes over
 no process.
 """
+
 from __future__ import annotations
 
 import json
 import logging
 import signal
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable, Optional
+from typing import Any
 
 from ..errors import Interrupted, RunError, UserError
 from . import checkpoint, outdir
@@ -34,10 +36,18 @@ Progress = Callable[[float, float, float, float], None]
 class Runner:
     """Runs one System to its stop time (or to where it must stop)."""
 
-    def __init__(self, system: System, out_dir: Optional[str | Path] = None, progress: Optional[Progress] = None,
-                 warn: Callable[[str], None] = LOG.warning, checkpoint_every: Optional[float] = None,
-                 provenance: Optional[dict] = None, resume: Optional[tuple] = None, memory: bool = False,
-                 handle_signals: bool = False):
+    def __init__(
+        self,
+        system: System,
+        out_dir: str | Path | None = None,
+        progress: Progress | None = None,
+        warn: Callable[[str], None] = LOG.warning,
+        checkpoint_every: float | None = None,
+        provenance: dict | None = None,
+        resume: tuple | None = None,
+        memory: bool = False,
+        handle_signals: bool = False,
+    ):
         """out_dir: the folder for results.csv and summary.json (None: nothing written); progress: called as
         progress(t, t_start, t_stop, wall) at most every 2 s; checkpoint_every: simulated seconds between
         checkpoints (needs out_dir); provenance: how the system was loaded (file, overrides, options), stored in
@@ -49,8 +59,7 @@ class Runner:
         self.out_dir = Path(out_dir) if out_dir is not None else None
         self.progress = progress
         self.warn = warn
-        self.checkpoint_steps = (max(1, int(round(checkpoint_every / system.step_size)))
-                                 if checkpoint_every else None)
+        self.checkpoint_steps = max(1, int(round(checkpoint_every / system.step_size))) if checkpoint_every else None
         self.provenance = provenance or system.provenance
         self.system_digest = checkpoint.system_digest(self.provenance) if checkpoint_every else None
         self.resume = resume
@@ -60,11 +69,11 @@ class Runner:
         self.csv = CsvRecorder(self.out_dir / "results.csv", self.rows, system.start_time) if self.out_dir else None
         self.memory = MemoryRecorder(self.rows, system.start_time) if memory else None
         self.recorders = [r for r in (self.csv, self.memory) if r is not None]
-        self.stopped_by: Optional[dict] = None      # who stopped the run early, when and why
-        self.interrupt: dict[str, Any] = {"signum": None}   # set by SIGINT/SIGTERM (outdir.stop_on_signals)
+        self.stopped_by: dict | None = None  # who stopped the run early, when and why
+        self.interrupt: dict[str, Any] = {"signum": None}  # set by SIGINT/SIGTERM (outdir.stop_on_signals)
         self._wall_before = 0.0
 
-    def record(self, t: float) -> Optional[tuple[str, Any]]:
+    def record(self, t: float) -> tuple[str, Any] | None:
         """A row at time t into every recorder; returns (signal, value) of a non-finite value, else None."""
         values, bad = self.rows.read()
         for recorder in self.recorders:
@@ -118,19 +127,26 @@ class Runner:
             kernel.close()
         return self._finish(summary, finals, wall, t_end, failure)
 
-    def _finish(self, summary: SummaryBuilder, finals: dict, wall: float, t_end: float, failure: Optional[str]) -> dict:
+    def _finish(self, summary: SummaryBuilder, finals: dict, wall: float, t_end: float, failure: str | None) -> dict:
         kernel = self.kernel
         result = summary.finish(finals, wall, t_end, failure)
         result["coupling"] = self.system.coupling
         result["feedthrough"] = self.system.feedthrough
-        result["events"] = {"split": self.system.events == "split", "reported_by": list(kernel.event_components),
-                            "steps_split": kernel.split_steps}
+        result["events"] = {
+            "split": self.system.events == "split",
+            "reported_by": list(kernel.event_components),
+            "steps_split": kernel.split_steps,
+        }
         if self.system.coupling == "iterative":
             it = kernel.iterations
             result["coupling_iterations"] = {
-                "tolerance": self.system.coupling_tolerance, "max_allowed": self.system.max_iterations,
-                "steps": it["steps"], "mean_per_step": round(it["total"] / it["steps"], 3) if it["steps"] else None,
-                "max_per_step": it["max"], "steps_not_converged": it["not_converged"]}
+                "tolerance": self.system.coupling_tolerance,
+                "max_allowed": self.system.max_iterations,
+                "steps": it["steps"],
+                "mean_per_step": round(it["total"] / it["steps"], 3) if it["steps"] else None,
+                "max_per_step": it["max"],
+                "steps_not_converged": it["not_converged"],
+            }
         result["warnings"] = kernel.warnings
         if self.stopped_by is not None:
             result["stopped_by"] = self.stopped_by
@@ -146,8 +162,9 @@ class Runner:
             try:
                 write_atomic(self.out_dir / "summary.json", json.dumps(result, indent=2) + "\n")
             except OSError as exc:
-                raise RunError("%s; and summary.json could not be written: %s" % (failure or "the run finished",
-                                                                                  exc.strerror)) from None
+                raise RunError(
+                    "%s; and summary.json could not be written: %s" % (failure or "the run finished", exc.strerror)
+                ) from None
         self.summary = result
         if failure:
             if signum is not None:
@@ -156,16 +173,20 @@ class Runner:
         return result
 
     # -- the step loop ---------------------------------------------------------------------
-    def _loop(self, summary: SummaryBuilder, wall0: float, first_step: int, next_record: Optional[int]) -> Optional[str]:
+    def _loop(self, summary: SummaryBuilder, wall0: float, first_step: int, next_record: int | None) -> str | None:
         """Step from first_step to the stop time; returns None, or why the run stopped early."""
         s = self.system
         kernel = self.kernel
         h, t0, n = s.step_size, s.start_time, s.steps
         every = max(1, int(round(s.record_interval / h)))
-        state = {"every": every, "next_record": next_record or every, "next_report": time.perf_counter() + 2.0,
-                 "sample": summary.sample if summary.active else None,
-                 "next_checkpoint": self.checkpoint_steps and (first_step // self.checkpoint_steps + 1)
-                 * self.checkpoint_steps}
+        state = {
+            "every": every,
+            "next_record": next_record or every,
+            "next_report": time.perf_counter() + 2.0,
+            "sample": summary.sample if summary.active else None,
+            "next_checkpoint": self.checkpoint_steps
+            and (first_step // self.checkpoint_steps + 1) * self.checkpoint_steps,
+        }
         advance = kernel.advance
         for step in range(first_step, n):
             recording = step + 1 == state["next_record"] or step + 1 == n
@@ -182,7 +203,7 @@ class Runner:
                 return self._terminated(*kernel.stop_request)
         return None
 
-    def _after_step(self, step: int, t_next: float, summary: SummaryBuilder, wall0: float, state: dict) -> Optional[str]:
+    def _after_step(self, step: int, t_next: float, summary: SummaryBuilder, wall0: float, state: dict) -> str | None:
         """Sampling, recording, progress and checkpoints after a macro step; returns why the run stops, or None.
         After SIGINT or SIGTERM (outdir.stop_on_signals) the step is complete: its row is written when one
         falls due, a checkpoint when checkpoints are on, and the run stops."""
@@ -209,7 +230,7 @@ class Runner:
             if due:
                 state["next_checkpoint"] += self.checkpoint_steps
             self._checkpoint(step + 1, state["next_record"], summary, time.perf_counter() - wall0 + self._wall_before)
-            if signum is not None:
+            if signum is not None and self.out_dir is not None:
                 self.interrupt["checkpoint"] = str(self.out_dir / checkpoint.FILE)
         if signum is not None:
             return "interrupted by %s at t = %.6g s (step boundary)" % (signal.Signals(signum).name, t_next)
@@ -220,28 +241,41 @@ class Runner:
         self.record(t)
         kernel = self.kernel
         sig = next(sig for sig, slot in kernel.slots.items() if not kernel.cur[slot] - kernel.cur[slot] == 0.0)
-        return ("signal %s.%s became %r at t = %.6g s; FMU log of %s: %s"
-                % (sig[0], sig[1], kernel.cur[kernel.slots[sig]], t, sig[0],
-                   " | ".join(kernel.instances[sig[0]].warnings()) or "(nothing logged)"))
+        return "signal %s.%s became %r at t = %.6g s; FMU log of %s: %s" % (
+            sig[0],
+            sig[1],
+            kernel.cur[kernel.slots[sig]],
+            t,
+            sig[0],
+            " | ".join(kernel.instances[sig[0]].warnings()) or "(nothing logged)",
+        )
 
     # -- an FMU that asks to stop -----------------------------------------------------------
     def _discarded(self, instance: Instance, t: float) -> str:
         """fmi2Discard from doStep: the step from t did not complete; the run ends cleanly at t."""
         told = [" ".join(m.split()) for m in instance.failure_log(2) if m and m.strip()]
-        self.stopped_by = {"component": instance.name, "at_s": t,
-                           "reason": "%s returned %sDiscard for the step from t = %.6g s%s" % (
-                               instance.RAW_NAMES[1], instance.PREFIX, t,
-                               "; FMU log: " + " | ".join(told[-3:]) if told else "")}
+        self.stopped_by = {
+            "component": instance.name,
+            "at_s": t,
+            "reason": "%s returned %sDiscard for the step from t = %.6g s%s"
+            % (instance.RAW_NAMES[1], instance.PREFIX, t, "; FMU log: " + " | ".join(told[-3:]) if told else ""),
+        }
         if self._t_recorded < t - 1e-12 * max(1.0, abs(t)):
             self.record(t)
         return STOPPED
 
     def _terminated(self, instance: Instance, t: float) -> str:
         """FMI 3.0 terminateSimulation from doStep: the step completed; the run ends cleanly at its end."""
-        self.stopped_by = {"component": instance.name, "at_s": t,
-                           "reason": ("fmi3DoStep set terminateSimulation in the step to t = %.6g s" % t
-                                      if instance.PREFIX == "fmi3" else "fmi2DoStep returned fmi2Discard after "
-                                      "completing the step to t = %.6g s (its last successful time)" % t)}
+        self.stopped_by = {
+            "component": instance.name,
+            "at_s": t,
+            "reason": (
+                "fmi3DoStep set terminateSimulation in the step to t = %.6g s" % t
+                if instance.PREFIX == "fmi3"
+                else "fmi2DoStep returned fmi2Discard after "
+                "completing the step to t = %.6g s (its last successful time)" % t
+            ),
+        }
         if self._t_recorded < t - 1e-12 * max(1.0, abs(t)):
             self.record(t)
         return STOPPED
@@ -252,14 +286,25 @@ class Runner:
         kernel = self.kernel
         assert self.out_dir is not None and self.csv is not None
         states = {name: inst.get_state() for name, inst in kernel.instances.items()}
-        data = {"provenance": self.provenance, "step": step, "time": s.start_time + step * s.step_size,
-                "next_record": next_record, "cur": kernel.cur, "prev": kernel.prev, "summary": summary.state(),
-                "csv_offset": self.csv.position(), "csv_last_time": self.csv.last_time, "wall_time_s": wall,
-                "fmu_digests": {n: checkpoint.fmu_digest(c.fmu) for n, c in s.components.items()},
-                "system_digest": self.system_digest,
-                "warnings": kernel.warnings, "iterations": kernel.iterations, "h_last": kernel.h_last,
-                "split_steps": kernel.split_steps,
-                "held": [[c, v, to_json(value)] for (c, v), value in kernel.held.items()]}
+        data = {
+            "provenance": self.provenance,
+            "step": step,
+            "time": s.start_time + step * s.step_size,
+            "next_record": next_record,
+            "cur": kernel.cur,
+            "prev": kernel.prev,
+            "summary": summary.state(),
+            "csv_offset": self.csv.position(),
+            "csv_last_time": self.csv.last_time,
+            "wall_time_s": wall,
+            "fmu_digests": {n: checkpoint.fmu_digest(c.fmu) for n, c in s.components.items()},
+            "system_digest": self.system_digest,
+            "warnings": kernel.warnings,
+            "iterations": kernel.iterations,
+            "h_last": kernel.h_last,
+            "split_steps": kernel.split_steps,
+            "held": [[c, v, to_json(value)] for (c, v), value in kernel.held.items()],
+        }
         checkpoint.write(self.out_dir, data, states)
 
     def _restore(self, summary: SummaryBuilder) -> tuple[int, int, float]:
@@ -273,15 +318,20 @@ class Runner:
             try:
                 inst.set_state(states[name])
             except (FmuFailure, KeyError) as exc:
-                raise UserError(self.out_dir / checkpoint.FILE, 0, "fmu_states.%s" % name,
-                                "the state cannot be restored: %s" % exc) from None
+                raise UserError(
+                    self.out_dir / checkpoint.FILE, 0, "fmu_states.%s" % name, "the state cannot be restored: %s" % exc
+                ) from None
         kernel.cur[:], kernel.prev[:] = [float(x) for x in data["cur"]], [float(x) for x in data["prev"]]
         try:
             summary.restore(data["summary"])
             kernel.held = {(c, v): from_json(value) for c, v, value in data["held"]}
         except (KeyError, TypeError, ValueError) as exc:
-            raise UserError(self.out_dir / checkpoint.FILE, 0, "summary/held", "damaged (%s); start the run "
-                            "again without --resume" % exc) from None
+            raise UserError(
+                self.out_dir / checkpoint.FILE,
+                0,
+                "summary/held",
+                "damaged (%s); start the run again without --resume" % exc,
+            ) from None
         kernel.warnings = list(data["warnings"])
         kernel.iterations = dict(data["iterations"])
         kernel.h_last, kernel.split_steps = data["h_last"], data["split_steps"]
@@ -291,8 +341,13 @@ class Runner:
         return data["step"], data["next_record"], data["wall_time_s"]
 
 
-def run_system(system: System, out_dir: Optional[str | Path] = None, progress: Optional[Progress] = None,
-               warn: Callable[[str], None] = LOG.warning, **options: Any) -> dict:
+def run_system(
+    system: System,
+    out_dir: str | Path | None = None,
+    progress: Progress | None = None,
+    warn: Callable[[str], None] = LOG.warning,
+    **options: Any,
+) -> dict:
     """Run a checked System; returns the summary dict (raises RunError if it stopped early).
 
     options: checkpoint_every, provenance, resume, memory, handle_signals (see Runner)."""

@@ -3,6 +3,7 @@
 `load_system` checks everything that can be checked without loading an FMU (it reads
 only the FMUs' modelDescription.xml) and raises UserError naming the file and line.
 """
+
 import json
 import math
 import re
@@ -23,10 +24,16 @@ TOP_KEYS = {"name", "description", "components", "connections", "experiment", "r
 #: The experiment's settings: key -> (default, allowed words or None for a number). Each is also an
 #: option of `orchestrator run`, `validate` and `export` (--stop-time for stop_time, ...), which wins.
 EXPERIMENT = {
-    "start_time": (0.0, None), "stop_time": (10.0, None), "step_size": (1e-3, None),
-    "algorithm": ("gauss-seidel", ALGORITHMS), "input_approximation": ("midpoint", APPROXIMATIONS),
-    "coupling": ("explicit", COUPLINGS), "coupling_tolerance": (1e-9, None), "max_iterations": (30, None),
-    "events": ("split", EVENTS), "feedthrough": ("correct", FEEDTHROUGH),
+    "start_time": (0.0, None),
+    "stop_time": (10.0, None),
+    "step_size": (1e-3, None),
+    "algorithm": ("gauss-seidel", ALGORITHMS),
+    "input_approximation": ("midpoint", APPROXIMATIONS),
+    "coupling": ("explicit", COUPLINGS),
+    "coupling_tolerance": (1e-9, None),
+    "max_iterations": (30, None),
+    "events": ("split", EVENTS),
+    "feedthrough": ("correct", FEEDTHROUGH),
 }
 EXPERIMENT_KEYS = set(EXPERIMENT)
 RECORD_KEYS = {"interval", "signals"}
@@ -40,8 +47,8 @@ class Component:
     fmu: Path
     start: dict
     model_description: object
-    variables: dict     # name -> Variable
-    event_output: str = None   # output with the time of the first discontinuity in the last step (annotation)
+    variables: dict  # name -> Variable
+    event_output: str | None = None  # output with the time of the first discontinuity in the last step (annotation)
 
     @property
     def can_save_state(self):
@@ -62,10 +69,10 @@ class Component:
 
 @dataclass
 class Connection:
-    source: tuple       # (component, variable)
+    source: tuple  # (component, variable)
     target: tuple
     line: int = 0
-    factor: float = 1.0     # target = factor * source + offset (a Real target; SSP's linear transformation)
+    factor: float = 1.0  # target = factor * source + offset (a Real target; SSP's linear transformation)
     offset: float = 0.0
 
 
@@ -74,7 +81,7 @@ class System:
     path: Path
     name: str
     description: str
-    components: dict                         # name -> Component, in file order
+    components: dict  # name -> Component, in file order
     connections: list
     start_time: float
     stop_time: float
@@ -82,14 +89,14 @@ class System:
     algorithm: str
     input_approximation: str
     record_interval: float
-    record_signals: list                     # [(component, variable)]
+    record_signals: list  # [(component, variable)]
     report: dict = field(default_factory=dict)
-    coupling: str = "explicit"               # or 'iterative': steps repeated until the coupled values agree
-    coupling_tolerance: float = 1e-9         # relative, for 'iterative'
-    max_iterations: int = 30                 # per step, for 'iterative'
-    events: str = "split"                    # or 'ignore': steps split at the discontinuities FMUs report
-    feedthrough: str = "correct"             # or 'none': outputs read right after doStep, as plain masters do
-    warnings: list = field(default_factory=list)   # what validate and run tell before running (units, ...)
+    coupling: str = "explicit"  # or 'iterative': steps repeated until the coupled values agree
+    coupling_tolerance: float = 1e-9  # relative, for 'iterative'
+    max_iterations: int = 30  # per step, for 'iterative'
+    events: str = "split"  # or 'ignore': steps split at the discontinuities FMUs report
+    feedthrough: str = "correct"  # or 'none': outputs read right after doStep, as plain masters do
+    warnings: list = field(default_factory=list)  # what validate and run tell before running (units, ...)
     provenance: dict = field(default_factory=dict)  # what it was loaded from: system (file) or document,
     #                                                start_values, fmus, options (load_system's arguments)
 
@@ -130,22 +137,30 @@ def split_signal(text, components):
             best = name
     if best is None:
         return (text.split(".", 1)[0] if "." in text else text), None
-    return best, text[len(best) + 1:]
+    return best, text[len(best) + 1 :]
 
 
 def _check_component_names(path, comps_node):
     names = list(comps_node)
     for name in names:
         if not isinstance(name, str) or not COMPONENT_NAME.match(name):
-            raise UserError(path, comps_node.line_of(name), "components.%s" % (name,),
-                            "component name %r is not a name: letters, digits and _ (not starting with a digit), "
-                            "parts joined by '.'; rename the component" % (name,))
+            raise UserError(
+                path,
+                comps_node.line_of(name),
+                "components.%s" % (name,),
+                "component name %r is not a name: letters, digits and _ (not starting with a digit), "
+                "parts joined by '.'; rename the component" % (name,),
+            )
     for name in names:
         for other in names:
             if other != name and other.startswith(name + "."):
-                raise UserError(path, comps_node.line_of(other), "components.%s" % other,
-                                "'%s' starts with the name of component '%s' and a dot: 'x.y' could not be told "
-                                "apart; rename one of them" % (other, name))
+                raise UserError(
+                    path,
+                    comps_node.line_of(other),
+                    "components.%s" % other,
+                    "'%s' starts with the name of component '%s' and a dot: 'x.y' could not be told "
+                    "apart; rename one of them" % (other, name),
+                )
 
 
 def _signal(path, line, where, text, components, causalities=None):
@@ -154,15 +169,29 @@ def _signal(path, line, where, text, components, causalities=None):
         raise UserError(path, line, where, "expected 'component.variable', got %r" % (text,))
     comp, var = split_signal(text, components)
     if var is None:
-        raise UserError(path, line, where, "unknown component '%s'%s; components: %s"
-                        % (comp, suggest(comp, components), ", ".join(components)))
+        raise UserError(
+            path,
+            line,
+            where,
+            "unknown component '%s'%s; components: %s" % (comp, suggest(comp, components), ", ".join(components)),
+        )
     variables = components[comp].variables
     if var not in variables:
-        raise UserError(path, line, where, "unknown variable '%s' of component '%s' (%s)%s"
-                        % (var, comp, components[comp].fmu.name, suggest(var, variables)))
+        raise UserError(
+            path,
+            line,
+            where,
+            "unknown variable '%s' of component '%s' (%s)%s"
+            % (var, comp, components[comp].fmu.name, suggest(var, variables)),
+        )
     if causalities and variables[var].causality not in causalities:
-        raise UserError(path, line, where, "'%s' is an %s of %s; expected %s"
-                        % (text, variables[var].causality, components[comp].fmu.name, " or ".join(causalities)))
+        raise UserError(
+            path,
+            line,
+            where,
+            "'%s' is an %s of %s; expected %s"
+            % (text, variables[var].causality, components[comp].fmu.name, " or ".join(causalities)),
+        )
     return comp, var
 
 
@@ -171,14 +200,29 @@ def _check_connection(path, line, where, node, svar, dvar):
     variable may drive or be driven by any unit, with a warning unless unit_check is false; two different
     declared units need a factor and an offset (target = factor * source + offset, SSP's linear transformation)."""
     from .types import can_connect, family
+
     if not can_connect(svar.fmi_type, dvar.fmi_type):
-        raise UserError(path, line, where, "%s is %s, %s is %s: an output of that type cannot drive that input (a "
-                        "Real takes Real, Integer and Boolean; an Integer takes Integer and Enumeration; the others "
-                        "their own type)" % (node["from"], svar.fmi_type, node["to"], dvar.fmi_type))
-    if svar.type == dvar.type == "Enumeration" and svar.declared_type and dvar.declared_type and (
-            svar.declared_type != dvar.declared_type):
-        raise UserError(path, line, where, "%s is an enumeration %s, %s one of %s: connect enumerations of one type"
-                        % (node["from"], svar.declared_type, node["to"], dvar.declared_type))
+        raise UserError(
+            path,
+            line,
+            where,
+            "%s is %s, %s is %s: an output of that type cannot drive that input (a "
+            "Real takes Real, Integer and Boolean; an Integer takes Integer and Enumeration; the others "
+            "their own type)" % (node["from"], svar.fmi_type, node["to"], dvar.fmi_type),
+        )
+    if (
+        svar.type == dvar.type == "Enumeration"
+        and svar.declared_type
+        and dvar.declared_type
+        and (svar.declared_type != dvar.declared_type)
+    ):
+        raise UserError(
+            path,
+            line,
+            where,
+            "%s is an enumeration %s, %s one of %s: connect enumerations of one type"
+            % (node["from"], svar.declared_type, node["to"], dvar.declared_type),
+        )
     unit_check = node.get("unit_check", True)
     if not isinstance(unit_check, bool):
         raise UserError(path, node.line_of("unit_check"), where + ".unit_check", "expected true or false")
@@ -186,20 +230,34 @@ def _check_connection(path, line, where, node, svar, dvar):
     factor = _number(path, node.line_of("factor"), where + ".factor", node.get("factor", 1.0))
     offset = _number(path, node.line_of("offset"), where + ".offset", node.get("offset", 0.0))
     if transformed and family(dvar.fmi_type) != "Real":
-        raise UserError(path, line, where, "factor and offset apply to a Real input; %s is %s"
-                        % (node["to"], dvar.fmi_type))
+        raise UserError(
+            path, line, where, "factor and offset apply to a Real input; %s is %s" % (node["to"], dvar.fmi_type)
+        )
     if not (math.isfinite(factor) and math.isfinite(offset)):
         raise UserError(path, line, where, "factor and offset must be finite numbers")
     warning = None
     if svar.unit != dvar.unit and not transformed:
         if svar.unit_declared and dvar.unit_declared:
-            raise UserError(path, line, where, "units differ: %s is in %s, %s is in %s; connect variables of one "
-                            "unit, or give factor and offset (%s = factor x %s + offset)"
-                            % (node["from"], svar.unit, node["to"], dvar.unit, node["to"], node["from"]))
+            raise UserError(
+                path,
+                line,
+                where,
+                "units differ: %s is in %s, %s is in %s; connect variables of one "
+                "unit, or give factor and offset (%s = factor x %s + offset)"
+                % (node["from"], svar.unit, node["to"], dvar.unit, node["to"], node["from"]),
+            )
         if unit_check:
-            warning = ("%s: %s (%s) drives %s (%s): one declares no unit; taken as is (unit_check: false says "
-                       "you know)" % (where, node["from"], svar.unit if svar.unit_declared else "no unit", node["to"],
-                                      dvar.unit if dvar.unit_declared else "no unit"))
+            warning = (
+                "%s: %s (%s) drives %s (%s): one declares no unit; taken as is (unit_check: false says "
+                "you know)"
+                % (
+                    where,
+                    node["from"],
+                    svar.unit if svar.unit_declared else "no unit",
+                    node["to"],
+                    dvar.unit if dvar.unit_declared else "no unit",
+                )
+            )
     return factor, offset, warning
 
 
@@ -209,27 +267,51 @@ def check_start(path, line, where, comp, var, value, base=None, from_text=False)
     or an item name, a String a text (a file path, where the FMU declares the type File, resolved against base:
     the system file's folder, or the working directory for --set), a Binary hexadecimal bytes, an array a list
     of its size. from_text: the value is text to read by the variable's type (--set, a CSV cell)."""
-    from .types import check_value, from_text as read_text
+    from .types import check_value
+    from .types import from_text as read_text
+
     if var not in comp.variables:
-        raise UserError(path, line, where, "unknown variable '%s' of component '%s' (%s)%s"
-                        % (var, comp.name, comp.fmu.name, suggest(var, comp.variables)))
+        raise UserError(
+            path,
+            line,
+            where,
+            "unknown variable '%s' of component '%s' (%s)%s"
+            % (var, comp.name, comp.fmu.name, suggest(var, comp.variables)),
+        )
     v = comp.variables[var]
     if v.causality not in ("parameter", "input"):
-        raise UserError(path, line, where, "'%s' is %s %s of %s; only parameters and inputs take start values"
-                        % (var, "a" if v.causality.startswith(("p", "l", "c")) else "an", v.causality,
-                           comp.fmu.name))
+        raise UserError(
+            path,
+            line,
+            where,
+            "'%s' is %s %s of %s; only parameters and inputs take start values"
+            % (var, "a" if v.causality.startswith(("p", "l", "c")) else "an", v.causality, comp.fmu.name),
+        )
     if v.element is not None:
-        raise UserError(path, line, where, "'%s' is an element of the array %s: give the whole array, a list of %d "
-                        "values" % (var, v.parent, comp.variables[v.parent].size))
+        raise UserError(
+            path,
+            line,
+            where,
+            "'%s' is an element of the array %s: give the whole array, a list of %d "
+            "values" % (var, v.parent, comp.variables[v.parent].size),
+        )
     try:
         if v.shape:
             if from_text and isinstance(value, str):
                 value = value.replace(",", " ").replace("[", " ").replace("]", " ").split()
             if not isinstance(value, list) or len(value) != v.size:
-                raise ValueError("%s is an array of %d values %s: give a list of %d" % (
-                    var, v.size, "x".join(map(str, v.shape)), v.size))
-            return [check_value(read_text(x, v.fmi_type, v.items) if isinstance(x, str) and v.type != "String"
-                                else x, v.fmi_type, v.items) for x in value]
+                raise ValueError(
+                    "%s is an array of %d values %s: give a list of %d"
+                    % (var, v.size, "x".join(map(str, v.shape)), v.size)
+                )
+            return [
+                check_value(
+                    read_text(x, v.fmi_type, v.items) if isinstance(x, str) and v.type != "String" else x,
+                    v.fmi_type,
+                    v.items,
+                )
+                for x in value
+            ]
         if from_text and isinstance(value, str) and v.type not in ("String",):
             value = read_text(value, v.fmi_type, v.items)
         value = check_value(value, v.fmi_type, v.items)
@@ -238,9 +320,20 @@ def check_start(path, line, where, comp, var, value, base=None, from_text=False)
     for x in value if isinstance(value, list) else [value]:
         if v.type in ("Real", "Integer") and not isinstance(x, bool):
             if v.minimum is not None and x < v.minimum or v.maximum is not None and x > v.maximum:
-                raise UserError(path, line, where, "%s = %r %s is outside the range %s declares for it: [%s, %s]"
-                                % (var, x, v.unit, comp.fmu.name, "%g" % v.minimum if v.minimum is not None else
-                                   "-inf", "%g" % v.maximum if v.maximum is not None else "inf"))
+                raise UserError(
+                    path,
+                    line,
+                    where,
+                    "%s = %r %s is outside the range %s declares for it: [%s, %s]"
+                    % (
+                        var,
+                        x,
+                        v.unit,
+                        comp.fmu.name,
+                        "%g" % v.minimum if v.minimum is not None else "-inf",
+                        "%g" % v.maximum if v.maximum is not None else "inf",
+                    ),
+                )
     if v.type == "String" and v.declared_type == "File" and value:
         return str((Path(base or ".") / value).resolve())
     return value
@@ -261,8 +354,12 @@ def _experiment(path, exp, options):
             if not math.isfinite(value):
                 raise UserError(place[0], place[1], where, "%r is not a finite number" % value)
         elif value not in words:
-            raise UserError(place[0], place[1], where, "unknown %s '%s'%s; use %s"
-                            % (key.replace("_", " "), value, suggest(value, words), " or ".join(words)))
+            raise UserError(
+                place[0],
+                place[1],
+                where,
+                "unknown %s '%s'%s; use %s" % (key.replace("_", " "), value, suggest(value, words), " or ".join(words)),
+            )
         values[key], places[key] = value, place
     if options:
         raise TypeError("unknown experiment options: %s" % ", ".join(options))
@@ -270,12 +367,18 @@ def _experiment(path, exp, options):
     if not step > 0:
         raise UserError(*places["step_size"], "experiment.step_size", "step size %g s must be > 0" % step)
     if not stop > start:
-        raise UserError(*places["stop_time"], "experiment.stop_time",
-                        "stop time %g s must be after the start time %g s" % (stop, start))
+        raise UserError(
+            *places["stop_time"],
+            "experiment.stop_time",
+            "stop time %g s must be after the start time %g s" % (stop, start),
+        )
     n_steps = (stop - start) / step
     if abs(n_steps - round(n_steps)) > 1e-6 * max(1.0, n_steps):
-        raise UserError(*places["step_size"], "experiment.step_size",
-                        "the interval %g s is not a whole number of steps of %g s" % (stop - start, step))
+        raise UserError(
+            *places["step_size"],
+            "experiment.step_size",
+            "the interval %g s is not a whole number of steps of %g s" % (stop - start, step),
+        )
     if not values["coupling_tolerance"] > 0:
         raise UserError(*places["coupling_tolerance"], "experiment.coupling_tolerance", "must be > 0")
     if values["max_iterations"] < 1 or values["max_iterations"] != int(values["max_iterations"]):
@@ -294,17 +397,20 @@ def load_system(source, start_values=None, fmu_dir=None, origin="start_values", 
     where the file says (the shipped systems of a wheel install, whose FMUs `orchestrator build` wrote
     elsewhere)."""
     from .types import to_json
+
     if isinstance(source, Mapping):
         path, doc, base = Path("<dict>"), as_document(source), Path.cwd()
     else:
         path = Path(source)
         doc = load_yaml(path)
         base = path.parent
-    provenance = {"system": None if isinstance(source, Mapping) else str(path.resolve()),
-                  "document": json.loads(json.dumps(source, default=str)) if isinstance(source, Mapping) else None,
-                  "start_values": {k: to_json(v) for k, v in (start_values or {}).items()},
-                  "fmus": None if fmu_dir is None else str(fmu_dir),
-                  "options": {k: v for k, v in options.items() if v is not None}}
+    provenance = {
+        "system": None if isinstance(source, Mapping) else str(path.resolve()),
+        "document": json.loads(json.dumps(source, default=str)) if isinstance(source, Mapping) else None,
+        "start_values": {k: to_json(v) for k, v in (start_values or {}).items()},
+        "fmus": None if fmu_dir is None else str(fmu_dir),
+        "options": {k: v for k, v in options.items() if v is not None},
+    }
     require_mapping(path, doc, "top level")
     check_keys(path, doc, "top level", TOP_KEYS, required=("components",))
 
@@ -322,32 +428,43 @@ def load_system(source, start_values=None, fmu_dir=None, origin="start_values", 
         if not fmu.is_file() and fmu_dir is not None and (Path(fmu_dir) / fmu.name).is_file():
             fmu = (Path(fmu_dir) / fmu.name).resolve()
         if not fmu.is_file():
-            raise UserError(path, node.line_of("fmu"), where + ".fmu",
-                            "FMU file '%s' not found (looked for %s%s); run `orchestrator build` or fix the path"
-                            % (node["fmu"], fmu, " and in %s" % Path(fmu_dir).resolve() if fmu_dir else ""))
+            raise UserError(
+                path,
+                node.line_of("fmu"),
+                where + ".fmu",
+                "FMU file '%s' not found (looked for %s%s); run `orchestrator build` or fix the path"
+                % (node["fmu"], fmu, " and in %s" % Path(fmu_dir).resolve() if fmu_dir else ""),
+            )
         try:
             md, variables = read_fmu_variables(fmu)
         except Exception as exc:  # a zip that is not an FMU
-            raise UserError(path, node.line_of("fmu"), where + ".fmu", "cannot read FMU '%s': %s" % (fmu, exc)) from None
+            raise UserError(
+                path, node.line_of("fmu"), where + ".fmu", "cannot read FMU '%s': %s" % (fmu, exc)
+            ) from None
         problem = check_runnable(fmu, md)
         if problem:
             raise UserError(path, node.line_of("fmu"), where + ".fmu", "cannot run %s: %s" % (fmu.name, problem))
         components[name] = Component(name, fmu, {}, md, variables, event_output(fmu))
         if md.coSimulation is None:
             from .model_exchange import RELATIVE_TOLERANCE
-            warnings.append("%s (%s) offers model exchange only: the master wraps it as co-simulation (CVODE, "
-                            "relative tolerance %g, events located)" % (name, fmu.name, RELATIVE_TOLERANCE))
+
+            warnings.append(
+                "%s (%s) offers model exchange only: the master wraps it as co-simulation (CVODE, "
+                "relative tolerance %g, events located)" % (name, fmu.name, RELATIVE_TOLERANCE)
+            )
         start = node.get("start") or LineDict()
         require_mapping(path, start, where + ".start", node, "start")
         for var, value in start.items():
-            components[name].start[var] = check_start(path, start.line_of(var), "%s.start.%s" % (where, var),
-                                                       components[name], var, value, base)
+            components[name].start[var] = check_start(
+                path, start.line_of(var), "%s.start.%s" % (where, var), components[name], var, value, base
+            )
     for name, value in (start_values or {}).items():
         comp, var = split_signal(str(name), components)
         if var is None:
             raise UserError(origin, 0, name, "unknown component '%s'%s" % (comp, suggest(comp, components)))
-        components[comp].start[var] = check_start(origin, 0, name, components[comp], var, value,
-                                                  from_text=isinstance(value, str))
+        components[comp].start[var] = check_start(
+            origin, 0, name, components[comp], var, value, from_text=isinstance(value, str)
+        )
 
     connections, driven = [], {}
     conn_node = doc.get("connections") or LineList()
@@ -362,8 +479,12 @@ def load_system(source, start_values=None, fmu_dir=None, origin="start_values", 
         dst = _signal(path, node.line_of("to"), where + ".to", node["to"], components)
         dvar = components[dst[0]].variables[dst[1]]
         if dvar.causality != "input":
-            raise UserError(path, node.line_of("to"), where + ".to", "'%s' is an %s, not an input: an output can only "
-                            "drive inputs" % (node["to"], dvar.causality))
+            raise UserError(
+                path,
+                node.line_of("to"),
+                where + ".to",
+                "'%s' is an %s, not an input: an output can only drive inputs" % (node["to"], dvar.causality),
+            )
         svar = components[src[0]].variables[src[1]]
         if src[0] == dst[0]:
             raise UserError(path, line, where, "a component cannot feed itself")
@@ -372,19 +493,32 @@ def load_system(source, start_values=None, fmu_dir=None, origin="start_values", 
             warnings.append(warning)
         if svar.shape or dvar.shape:
             if svar.size != dvar.size or not (svar.shape and dvar.shape):
-                raise UserError(path, line, where, "%s has %d values, %s has %d: connect arrays of one size, or "
-                                "element to element (%s[1], ...)" % (node["from"], svar.size, node["to"], dvar.size,
-                                                                       node["from"]))
-            pairs = [((src[0], "%s[%d]" % (src[1], k + 1)), (dst[0], "%s[%d]" % (dst[1], k + 1)))
-                     for k in range(svar.size)]
+                raise UserError(
+                    path,
+                    line,
+                    where,
+                    "%s has %d values, %s has %d: connect arrays of one size, or "
+                    "element to element (%s[1], ...)" % (node["from"], svar.size, node["to"], dvar.size, node["from"]),
+                )
+            pairs = [
+                ((src[0], "%s[%d]" % (src[1], k + 1)), (dst[0], "%s[%d]" % (dst[1], k + 1))) for k in range(svar.size)
+            ]
         else:
             pairs = [(src, dst)]
         for a, b in pairs:
-            if b in driven or (dvar.shape and (b[0], dvar.name) in driven) or (
-                    dvar.element is not None and (b[0], dvar.parent) in driven):
-                raise UserError(path, node.line_of("to"), where + ".to", "input '%s' is already driven by "
-                                "connections[%d] (line %d); an input takes one source"
-                                % (node["to"], *driven.get(b, driven.get((b[0], dvar.parent or dvar.name), (0, 0)))))
+            if (
+                b in driven
+                or (dvar.shape and (b[0], dvar.name) in driven)
+                or (dvar.element is not None and (b[0], dvar.parent) in driven)
+            ):
+                raise UserError(
+                    path,
+                    node.line_of("to"),
+                    where + ".to",
+                    "input '%s' is already driven by "
+                    "connections[%d] (line %d); an input takes one source"
+                    % (node["to"], *driven.get(b, driven.get((b[0], dvar.parent or dvar.name), (0, 0)))),
+                )
             driven[b] = (i, line)
             connections.append(Connection(a, b, line, factor, offset))
 
@@ -396,18 +530,25 @@ def load_system(source, start_values=None, fmu_dir=None, origin="start_values", 
     if experiment["coupling"] == "iterative":
         unable = [c.name for c in components.values() if not c.can_save_state]
         if unable:
-            raise UserError(*places["coupling"], "experiment.coupling",
-                            "iterative coupling repeats steps from saved FMU states, and %s cannot save its state "
-                            "(its model description has no canGetAndSetFMUstate); use coupling explicit"
-                            % ", ".join("'%s' (%s)" % (n, components[n].fmu.name) for n in unable))
+            raise UserError(
+                *places["coupling"],
+                "experiment.coupling",
+                "iterative coupling repeats steps from saved FMU states, and %s cannot save its state "
+                "(its model description has no canGetAndSetFMUstate); use coupling explicit"
+                % ", ".join("'%s' (%s)" % (n, components[n].fmu.name) for n in unable),
+            )
 
     rec = doc.get("record") or LineDict()
     require_mapping(path, rec, "record", doc, "record")
     check_keys(path, rec, "record", RECORD_KEYS)
     interval = _number(path, rec.line_of("interval"), "record.interval", rec.get("interval", step))
     if interval < step * (1 - 1e-9):
-        raise UserError(path, rec.line_of("interval"), "record.interval",
-                        "interval %g s is shorter than the step %g s" % (interval, step))
+        raise UserError(
+            path,
+            rec.line_of("interval"),
+            "record.interval",
+            "interval %g s is shorter than the step %g s" % (interval, step),
+        )
     if "signals" in rec:
         sig_node = rec["signals"]
         if not isinstance(sig_node, list):
@@ -417,9 +558,13 @@ def load_system(source, start_values=None, fmu_dir=None, origin="start_values", 
             comp, var = _signal(path, sig_node.line_of(i), "record.signals[%d]" % i, text, components)
             v = components[comp].variables[var]
             if v.type == "Clock":
-                raise UserError(path, sig_node.line_of(i), "record.signals[%d]" % i, "%s is a Clock: a clock has "
-                                "no value to record" % text)
-            signals += ([(comp, "%s[%d]" % (var, k + 1)) for k in range(v.size)] if v.shape else [(comp, var)])
+                raise UserError(
+                    path,
+                    sig_node.line_of(i),
+                    "record.signals[%d]" % i,
+                    "%s is a Clock: a clock has no value to record" % text,
+                )
+            signals += [(comp, "%s[%d]" % (var, k + 1)) for k in range(v.size)] if v.shape else [(comp, var)]
     else:
         signals = [(c.name, v.name) for c in components.values() for v in c.outputs() if v.type != "Clock"]
 
@@ -431,30 +576,60 @@ def load_system(source, start_values=None, fmu_dir=None, origin="start_values", 
         if key in rep:
             report[key] = _signal(path, rep.line_of(key), "report." + key, rep[key], components)
             if key != "contacts" and not components[report[key][0]].variables[report[key][1]].fast:
-                raise UserError(path, rep.line_of(key), "report." + key, "%s is %s: the report reads a scalar Real "
-                                "(Float64) output" % (rep[key], components[report[key][0]].variables[
-                                    report[key][1]].fmi_type))
+                raise UserError(
+                    path,
+                    rep.line_of(key),
+                    "report." + key,
+                    "%s is %s: the report reads a scalar Real "
+                    "(Float64) output" % (rep[key], components[report[key][0]].variables[report[key][1]].fmi_type),
+                )
     if "window" in rep:
         w = rep["window"]
         if not isinstance(w, list) or len(w) != 2:
             raise UserError(path, rep.line_of("window"), "report.window", "expected [t_start, t_end] in s")
         w0, w1 = (_number(path, rep.line_of("window"), "report.window", x) for x in w)
         w1 = min(w1, stop)
-        if options.get("stop_time") is not None and w0 >= w1:   # --stop-time cut the window away: use the last half
+        if options.get("stop_time") is not None and w0 >= w1:  # --stop-time cut the window away: use the last half
             w0, w1 = start_time + 0.5 * (stop - start_time), stop
         if not (start_time <= w0 < w1):
-            raise UserError(path, rep.line_of("window"), "report.window",
-                            "window [%g, %g] s must lie inside the run [%g, %g] s" % (w0, w1, start_time, stop))
+            raise UserError(
+                path,
+                rep.line_of("window"),
+                "report.window",
+                "window [%g, %g] s must lie inside the run [%g, %g] s" % (w0, w1, start_time, stop),
+            )
         report["window"] = (w0, w1)
     elif "power" in report:
         report["window"] = (start_time + 0.5 * (stop - start_time), stop)
 
     name = doc.get("name", path.stem)
     if not isinstance(name, str) or not SYSTEM_NAME.match(name):
-        raise UserError(path, doc.line_of("name") if "name" in doc else 0, "name",
-                        "system name %r is not a name (letters, digits, _ and -): it names the output folder "
-                        "results/<name>; rename the system" % (name,))
-    return System(path, name, str(doc.get("description", "")), components, connections,
-                  start_time, stop, step, experiment["algorithm"], experiment["input_approximation"], interval, signals,
-                  report, experiment["coupling"], experiment["coupling_tolerance"], experiment["max_iterations"],
-                  experiment["events"], experiment["feedthrough"], warnings, provenance)
+        raise UserError(
+            path,
+            doc.line_of("name") if "name" in doc else 0,
+            "name",
+            "system name %r is not a name (letters, digits, _ and -): it names the output folder "
+            "results/<name>; rename the system" % (name,),
+        )
+    return System(
+        path,
+        name,
+        str(doc.get("description", "")),
+        components,
+        connections,
+        start_time,
+        stop,
+        step,
+        experiment["algorithm"],
+        experiment["input_approximation"],
+        interval,
+        signals,
+        report,
+        experiment["coupling"],
+        experiment["coupling_tolerance"],
+        experiment["max_iterations"],
+        experiment["events"],
+        experiment["feedthrough"],
+        warnings,
+        provenance,
+    )

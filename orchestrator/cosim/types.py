@@ -5,21 +5,50 @@ UInt64), Boolean, String, Enumeration, Binary, Clock. A connection converts as F
 information: within a family (an Integer into a narrower one is checked against its range at run time), an
 Integer or a Boolean into a Real, an Enumeration into an Integer and back (by value). Others are refused.
 """
+
 import math
 
-FAMILY = {"Real": "Real", "Float64": "Real", "Float32": "Real",
-          "Integer": "Integer", "Int8": "Integer", "UInt8": "Integer", "Int16": "Integer", "UInt16": "Integer",
-          "Int32": "Integer", "UInt32": "Integer", "Int64": "Integer", "UInt64": "Integer",
-          "Boolean": "Boolean", "String": "String", "Enumeration": "Enumeration", "Binary": "Binary",
-          "Clock": "Clock"}
+FAMILY = {
+    "Real": "Real",
+    "Float64": "Real",
+    "Float32": "Real",
+    "Integer": "Integer",
+    "Int8": "Integer",
+    "UInt8": "Integer",
+    "Int16": "Integer",
+    "UInt16": "Integer",
+    "Int32": "Integer",
+    "UInt32": "Integer",
+    "Int64": "Integer",
+    "UInt64": "Integer",
+    "Boolean": "Boolean",
+    "String": "String",
+    "Enumeration": "Enumeration",
+    "Binary": "Binary",
+    "Clock": "Clock",
+}
 #: the range of each integer type (FMI 2.0 Integer is a C int)
-INTEGER_RANGE = {"Integer": (-2 ** 31, 2 ** 31 - 1), "Int8": (-2 ** 7, 2 ** 7 - 1), "UInt8": (0, 2 ** 8 - 1),
-                 "Int16": (-2 ** 15, 2 ** 15 - 1), "UInt16": (0, 2 ** 16 - 1), "Int32": (-2 ** 31, 2 ** 31 - 1),
-                 "UInt32": (0, 2 ** 32 - 1), "Int64": (-2 ** 63, 2 ** 63 - 1), "UInt64": (0, 2 ** 64 - 1)}
+INTEGER_RANGE = {
+    "Integer": (-(2**31), 2**31 - 1),
+    "Int8": (-(2**7), 2**7 - 1),
+    "UInt8": (0, 2**8 - 1),
+    "Int16": (-(2**15), 2**15 - 1),
+    "UInt16": (0, 2**16 - 1),
+    "Int32": (-(2**31), 2**31 - 1),
+    "UInt32": (0, 2**32 - 1),
+    "Int64": (-(2**63), 2**63 - 1),
+    "UInt64": (0, 2**64 - 1),
+}
 #: source family -> the target families it may drive
-CONNECTABLE = {"Real": {"Real"}, "Integer": {"Integer", "Real", "Enumeration"}, "Boolean": {"Boolean", "Real"},
-               "Enumeration": {"Enumeration", "Integer"}, "String": {"String"}, "Binary": {"Binary"},
-               "Clock": set()}
+CONNECTABLE = {
+    "Real": {"Real"},
+    "Integer": {"Integer", "Real", "Enumeration"},
+    "Boolean": {"Boolean", "Real"},
+    "Enumeration": {"Enumeration", "Integer"},
+    "String": {"String"},
+    "Binary": {"Binary"},
+    "Clock": set(),
+}
 
 
 def family(fmi_type):
@@ -96,15 +125,18 @@ def check_value(value, fmi_type, items=None):
                 return items[value]
             raise ValueError("%r is not an item of the enumeration (%s)" % (value, ", ".join(items or ())))
         if isinstance(value, bool) or not isinstance(value, (int, float)) or value != int(value):
-            raise ValueError("expected a whole number (%s)%s, got %r" % (
-                fmi_type, " or an item name (%s)" % ", ".join(items) if items else "", value))
+            raise ValueError(
+                "expected a whole number (%s)%s, got %r"
+                % (fmi_type, " or an item name (%s)" % ", ".join(items) if items else "", value)
+            )
         value = int(value)
         lo, hi = INTEGER_RANGE.get(fmi_type, INTEGER_RANGE["Int64"])
         if kind == "Integer" and not lo <= value <= hi:
             raise ValueError("%d is outside the range of %s [%d, %d]" % (value, fmi_type, lo, hi))
         if kind == "Enumeration" and items and value not in items.values():
-            raise ValueError("%d is not a value of the enumeration (%s)" % (
-                value, ", ".join("%s = %d" % kv for kv in items.items())))
+            raise ValueError(
+                "%d is not a value of the enumeration (%s)" % (value, ", ".join("%s = %d" % kv for kv in items.items()))
+            )
         return value
     if kind == "Boolean":
         if not isinstance(value, bool):

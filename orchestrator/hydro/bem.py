@@ -6,10 +6,12 @@ The dataset is what `capytaine.io.xarray` writes (`cpt.export_dataset`): `added_
 `hydrostatic_stiffness`, `inertia_matrix`, coordinate `omega` (its last value infinite: A_inf),
 complex values split along a `complex` dimension; Capytaine's phasors are x(t) = Re(X e^{-i omega t}).
 """
+
 import hashlib
 import math
-import warnings
+import os
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -24,6 +26,7 @@ CHUNK = 10
 
 def _capytaine():
     import capytaine as cpt
+
     cpt.set_logging("ERROR")
     return cpt
 
@@ -37,14 +40,23 @@ def mesh_properties(path, line, mesh_file):
         raise UserError(path, line, "geometry.file", "Capytaine cannot read %s: %s" % (mesh_file, exc)) from None
     volumes = [_divergence_volume(mesh, axis) for axis in range(3)]
     if min(volumes) <= 0 or (max(volumes) - min(volumes)) > 1e-3 * max(volumes):
-        raise UserError(path, line, "geometry.file", "%s is not a closed hull (its volume by the divergence theorem "
-                        "along x, y, z: %s m3; a closed hull gives one positive volume)"
-                        % (mesh_file, ", ".join("%.6g" % v for v in volumes)))
+        raise UserError(
+            path,
+            line,
+            "geometry.file",
+            "%s is not a closed hull (its volume by the divergence theorem "
+            "along x, y, z: %s m3; a closed hull gives one positive volume)"
+            % (mesh_file, ", ".join("%.6g" % v for v in volumes)),
+        )
     immersed = mesh.immersed_part()
     below = _divergence_volume(immersed, 2) if immersed.nb_faces else 0.0
     if not below > 0:
-        raise UserError(path, line, "geometry.file", "%s has nothing below z = 0: place the hull with its waterline "
-                        "at z = 0" % mesh_file)
+        raise UserError(
+            path,
+            line,
+            "geometry.file",
+            "%s has nothing below z = 0: place the hull with its waterline at z = 0" % mesh_file,
+        )
     c, n, a = mesh.faces_centers, mesh.faces_normals, mesh.faces_areas
     volume = volumes[2]
     centroid = tuple(float(np.sum(a * n[:, k] * c[:, k] ** 2) / (2 * volume)) for k in range(3))
@@ -72,31 +84,46 @@ def floating_body(spec):
     geo = spec.geometry
     if geo["type"] == "cylinder":
         height, draft = geo["height"], geo["draft"]
-        mesh = cpt.mesh_vertical_cylinder(length=height, radius=geo["radius"], center=(0, 0, height / 2 - draft),
-                                          resolution=spec.resolution, axial_symmetry=True).immersed_part()
+        mesh = cpt.mesh_vertical_cylinder(
+            length=height,
+            radius=geo["radius"],
+            center=(0, 0, height / 2 - draft),
+            resolution=spec.resolution,
+            axial_symmetry=True,
+        ).immersed_part()
     elif geo["type"] == "sphere":
-        mesh = cpt.mesh_sphere(radius=geo["radius"], center=(0, 0, geo["radius"] - geo["draft"]),
-                               resolution=spec.resolution, axial_symmetry=True).immersed_part()
+        mesh = cpt.mesh_sphere(
+            radius=geo["radius"],
+            center=(0, 0, geo["radius"] - geo["draft"]),
+            resolution=spec.resolution,
+            axial_symmetry=True,
+        ).immersed_part()
     else:
         mesh = _load_mesh(geo["file"]).immersed_part()
     lid = None
     if spec.lid is not None:
         if geo["type"] == "mesh":
             lid = mesh.generate_lid(z=spec.lid)
-        else:   # the lid of an axisymmetric hull: a disk at that depth, axisymmetric too
-            radius = geo["radius"] if geo["type"] == "cylinder" else math.sqrt(
-                geo["radius"] ** 2 - (geo["radius"] - geo["draft"] - spec.lid) ** 2)
+        else:  # the lid of an axisymmetric hull: a disk at that depth, axisymmetric too
+            radius = (
+                geo["radius"]
+                if geo["type"] == "cylinder"
+                else math.sqrt(geo["radius"] ** 2 - (geo["radius"] - geo["draft"] - spec.lid) ** 2)
+            )
             rings = max(2, spec.resolution[0] // 2)
-            lid = cpt.mesh_disk(radius=radius, center=(0, 0, spec.lid), resolution=(rings, spec.resolution[1]),
-                                axial_symmetry=True)
+            lid = cpt.mesh_disk(
+                radius=radius, center=(0, 0, spec.lid), resolution=(rings, spec.resolution[1]), axial_symmetry=True
+            )
     dofs = cpt.rigid_body_dofs(only=[DOF_NAMES[d] for d in spec.dofs], rotation_center=spec.center_of_mass)
-    return cpt.FloatingBody(mesh=mesh, lid_mesh=lid, dofs=dofs, center_of_mass=spec.center_of_mass, mass=spec.mass,
-                            name=spec.name)
+    return cpt.FloatingBody(
+        mesh=mesh, lid_mesh=lid, dofs=dofs, center_of_mass=spec.center_of_mass, mass=spec.mass, name=spec.name
+    )
 
 
 def solve(spec, log=print):
     """Solve the body's BEM problems; returns the dataset (see the module docstring) and the wall time [s]."""
     import xarray as xr
+
     cpt = _capytaine()
     body = floating_body(spec)
     t0 = time.perf_counter()
@@ -104,44 +131,71 @@ def solve(spec, log=print):
     solver = cpt.BEMSolver()
     parts = []
     for k in range(0, len(omegas), CHUNK):
-        chunk = omegas[k:k + CHUNK]
-        matrix = xr.Dataset(coords={"omega": chunk, "wave_direction": [0.0], "radiating_dof": list(body.dofs),
-                                    "rho": [spec.rho], "g": [spec.g], "water_depth": [spec.water_depth]})
+        chunk = omegas[k : k + CHUNK]
+        matrix = xr.Dataset(
+            coords={
+                "omega": chunk,
+                "wave_direction": [0.0],
+                "radiating_dof": list(body.dofs),
+                "rho": [spec.rho],
+                "g": [spec.g],
+                "water_depth": [spec.water_depth],
+            }
+        )
         parts.append(solver.fill_dataset(matrix, body, hydrostatics=False, progress_bar=False))
-        log("  BEM %s: %d/%d frequencies (%d panels, %.1f s)" % (spec.name, min(k + CHUNK, len(omegas)), len(omegas),
-                                                                body.mesh.nb_faces, time.perf_counter() - t0))
+        log(
+            "  BEM %s: %d/%d frequencies (%d panels, %.1f s)"
+            % (spec.name, min(k + CHUNK, len(omegas)), len(omegas), body.mesh.nb_faces, time.perf_counter() - t0)
+        )
     dataset = xr.concat(parts, dim="omega", data_vars="minimal", coords="minimal", compat="override")
     hydrostatics = body.compute_hydrostatics(rho=spec.rho, g=spec.g)
     dataset["hydrostatic_stiffness"] = hydrostatics["hydrostatic_stiffness"]
     dofs = [DOF_NAMES[d] for d in spec.dofs]
     inertia = np.diag([spec.mass] + ([spec.inertia] if "pitch" in spec.dofs else []))
-    dataset["inertia_matrix"] = xr.DataArray(inertia, coords={"influenced_dof": dofs, "radiating_dof": dofs},
-                                             dims=("influenced_dof", "radiating_dof"))
-    dataset.attrs.update({"wec_fmu_body": spec.name, "wec_fmu_panels": int(body.mesh.nb_faces),
-                          "wec_fmu_waterplane_area_m2": float(hydrostatics["waterplane_area"]),
-                          "wec_fmu_displaced_volume_m3": float(hydrostatics["disp_volume"]),
-                          "wec_fmu_solve_time_s": round(time.perf_counter() - t0, 3)})
+    dataset["inertia_matrix"] = xr.DataArray(
+        inertia, coords={"influenced_dof": dofs, "radiating_dof": dofs}, dims=("influenced_dof", "radiating_dof")
+    )
+    dataset.attrs.update(
+        {
+            "wec_fmu_body": spec.name,
+            "wec_fmu_panels": int(body.mesh.nb_faces),
+            "wec_fmu_waterplane_area_m2": float(hydrostatics["waterplane_area"]),
+            "wec_fmu_displaced_volume_m3": float(hydrostatics["disp_volume"]),
+            "wec_fmu_solve_time_s": round(time.perf_counter() - t0, 3),
+        }
+    )
     return dataset, time.perf_counter() - t0
 
 
 def cache_key(spec):
     """A digest of what the solve depends on: the body file (and its mesh file) and the Capytaine version."""
     import capytaine
+
     h = hashlib.sha256()
     h.update(Path(spec.path).read_bytes())
     if spec.geometry["type"] == "mesh":
         h.update(Path(spec.geometry["file"]).read_bytes())
     h.update(capytaine.__version__.encode())
-    h.update((Path(__file__).read_bytes()))
+    h.update(Path(__file__).read_bytes())
     return h.hexdigest()[:16]
 
 
-def hydro_dataset(spec, out=None, cache_dir="build/hydro", log=print):
+#: the environment variable that moves the BEM cache (default: build/hydro under the working directory)
+CACHE_ENV = "WEC_FMU_BEM_CACHE"
+
+
+def cache_folder(cache_dir=None):
+    """The folder of cached BEM solves: cache_dir if given, else $WEC_FMU_BEM_CACHE, else build/hydro."""
+    return Path(cache_dir or os.environ.get(CACHE_ENV) or Path("build") / "hydro")
+
+
+def hydro_dataset(spec, out=None, cache_dir=None, log=print):
     """(path of the body's NetCDF dataset, solved now?): solved and written unless the file there has the
-    same cache key. Default file: cache_dir/<body name>.nc."""
+    same cache key. Default file: cache_folder(cache_dir)/<body name>.nc."""
     import xarray as xr
+
     cpt = _capytaine()
-    path = Path(out) if out else Path(cache_dir) / ("%s.nc" % spec.name)
+    path = Path(out) if out else cache_folder(cache_dir) / ("%s.nc" % spec.name)
     key = cache_key(spec)
     if path.is_file():
         try:
@@ -163,5 +217,6 @@ def read_dataset(path):
     """A dataset written by hydro_dataset, complex values merged back (capytaine.io.xarray)."""
     import xarray as xr
     from capytaine.io.xarray import merge_complex_values
+
     with xr.open_dataset(path) as ds:
         return merge_complex_values(ds.load())

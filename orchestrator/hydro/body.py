@@ -3,6 +3,7 @@
 See blocks/bodies/*.yaml and the README. Every problem is a UserError naming the file, the line and
 the entry. Lengths m, masses kg, inertias kg.m2, angular frequencies rad/s.
 """
+
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -10,11 +11,28 @@ from pathlib import Path
 from ..errors import UserError
 from ..yamlio import check_keys, load_yaml, require_mapping, suggest
 
-GEOMETRIES = {"cylinder": {"type", "radius", "height", "draft"}, "sphere": {"type", "radius", "draft"},
-              "mesh": {"type", "file"}}
+GEOMETRIES = {
+    "cylinder": {"type", "radius", "height", "draft"},
+    "sphere": {"type", "radius", "draft"},
+    "mesh": {"type", "file"},
+}
 DOFS = ("heave", "pitch")
-TOP_KEYS = {"name", "description", "geometry", "water_depth", "rho", "g", "dofs", "mass", "center_of_mass",
-            "inertia", "frequencies", "waves", "mesh", "travel"}
+TOP_KEYS = {
+    "name",
+    "description",
+    "geometry",
+    "water_depth",
+    "rho",
+    "g",
+    "dofs",
+    "mass",
+    "center_of_mass",
+    "inertia",
+    "frequencies",
+    "waves",
+    "mesh",
+    "travel",
+}
 
 
 @dataclass
@@ -22,20 +40,20 @@ class BodySpec:
     path: Path
     name: str
     description: str
-    geometry: dict                 # type, and radius/height/draft or file (resolved)
-    water_depth: float             # m (inf: deep water)
-    rho: float                     # kg/m3
-    g: float                       # m/s2
-    dofs: list                     # 'heave', optionally 'pitch'
-    mass: float                    # kg
-    center_of_mass: tuple          # m
-    inertia: float                 # kg.m2, about the centre of mass and the y axis (pitch); None without pitch
-    omegas: list                   # rad/s, the BEM frequency grid
-    wave_max: float                # rad/s: the wave FMUs accept waves up to this frequency (a part of the grid)
-    resolution: tuple              # Capytaine's mesh resolution for the geometry
-    lid: float = None              # z of the lid that removes irregular frequencies (m, below 0), or None
-    travel: float = 2.0            # m: the heave travel limit |z| <= travel of the buoy FMU
-    lines: dict = field(default_factory=dict)   # entry -> line, for messages
+    geometry: dict  # type, and radius/height/draft or file (resolved)
+    water_depth: float  # m (inf: deep water)
+    rho: float  # kg/m3
+    g: float  # m/s2
+    dofs: list  # 'heave', optionally 'pitch'
+    mass: float  # kg
+    center_of_mass: tuple  # m
+    inertia: float  # kg.m2, about the centre of mass and the y axis (pitch); None without pitch
+    omegas: list  # rad/s, the BEM frequency grid
+    wave_max: float  # rad/s: the wave FMUs accept waves up to this frequency (a part of the grid)
+    resolution: tuple  # Capytaine's mesh resolution for the geometry
+    lid: float | None = None  # z of the lid that removes irregular frequencies (m, below 0), or None
+    travel: float = 2.0  # m: the heave travel limit |z| <= travel of the buoy FMU
+    lines: dict = field(default_factory=dict)  # entry -> line, for messages
 
     def fail(self, entry, message):
         raise UserError(self.path, self.lines.get(entry.split(".")[0], 0), entry, message)
@@ -48,8 +66,12 @@ def _positive(path, node, key, where, default=None, allow_inf=False):
     if allow_inf and value in ("infinite", "inf", float("inf")):
         return math.inf
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise UserError(path, node.line_of(key) if key in node else getattr(node, "line", 0), where,
-                        "expected a number%s, got %r" % (" or 'infinite'" if allow_inf else "", value))
+        raise UserError(
+            path,
+            node.line_of(key) if key in node else getattr(node, "line", 0),
+            where,
+            "expected a number%s, got %r" % (" or 'infinite'" if allow_inf else "", value),
+        )
     if not value > 0:
         raise UserError(path, node.line_of(key), where, "%s = %g must be > 0" % (key, value))
     return float(value)
@@ -89,16 +111,25 @@ def load_body(path):
     require_mapping(path, geo, "geometry", doc, "geometry")
     kind = geo.get("type")
     if kind not in GEOMETRIES:
-        raise UserError(path, geo.line_of("type") if "type" in geo else doc.line_of("geometry"), "geometry.type",
-                        "unknown geometry '%s'%s; use one of: %s" % (kind, suggest(kind, GEOMETRIES), ", ".join(GEOMETRIES)))
+        raise UserError(
+            path,
+            geo.line_of("type") if "type" in geo else doc.line_of("geometry"),
+            "geometry.type",
+            "unknown geometry '%s'%s; use one of: %s" % (kind, suggest(kind, GEOMETRIES), ", ".join(GEOMETRIES)),
+        )
     check_keys(path, geo, "geometry", GEOMETRIES[kind], required=("type",))
     rho = _positive(path, doc, "rho", "rho", 1030.0)
     g = _positive(path, doc, "g", "g", 9.81)
     depth = _positive(path, doc, "water_depth", "water_depth", math.inf, allow_inf=True)
 
     dofs = doc.get("dofs", ["heave"])
-    if not isinstance(dofs, list) or not dofs or any(d not in DOFS for d in dofs) or "heave" not in dofs \
-            or len(set(dofs)) != len(dofs):
+    if (
+        not isinstance(dofs, list)
+        or not dofs
+        or any(d not in DOFS for d in dofs)
+        or "heave" not in dofs
+        or len(set(dofs)) != len(dofs)
+    ):
         raise UserError(path, doc.line_of("dofs"), "dofs", "expected [heave] or [heave, pitch], got %r" % (dofs,))
     dofs = [d for d in DOFS if d in dofs]
 
@@ -113,54 +144,81 @@ def load_body(path):
             height = _positive(path, geo, "height", "geometry.height")
             geometry["height"] = height
             full = cylinder_volume(radius, height)
-            volume_at = lambda d: cylinder_volume(radius, d)   # noqa: E731
+            volume_at = lambda d: cylinder_volume(radius, d)  # noqa: E731
         else:
             height = 2.0 * radius
-            full = 4.0 / 3.0 * math.pi * radius ** 3
-            volume_at = lambda d: sphere_cap_volume(radius, d)   # noqa: E731
+            full = 4.0 / 3.0 * math.pi * radius**3
+            volume_at = lambda d: sphere_cap_volume(radius, d)  # noqa: E731
         if "draft" in geo:
             draft = _positive(path, geo, "draft", "geometry.draft")
             if draft >= height:
-                raise UserError(path, geo.line_of("draft"), "geometry.draft", "draft %g m is not less than the "
-                                "body's height %g m: it would sink; give a smaller draft" % (draft, height))
+                raise UserError(
+                    path,
+                    geo.line_of("draft"),
+                    "geometry.draft",
+                    "draft %g m is not less than the "
+                    "body's height %g m: it would sink; give a smaller draft" % (draft, height),
+                )
             equilibrium = rho * volume_at(draft)
             if mass != "equilibrium" and abs(mass - equilibrium) > 1e-6 * equilibrium:
-                raise UserError(path, doc.line_of("mass"), "mass", "mass %g kg does not float at the draft %g m "
-                                "(rho V = %.6g kg): give the mass or the draft, not both" % (mass, draft, equilibrium))
+                raise UserError(
+                    path,
+                    doc.line_of("mass"),
+                    "mass",
+                    "mass %g kg does not float at the draft %g m "
+                    "(rho V = %.6g kg): give the mass or the draft, not both" % (mass, draft, equilibrium),
+                )
             mass = equilibrium
         elif mass == "equilibrium":
             raise UserError(path, geo.line, "geometry", "give the draft (or the mass) of the %s" % kind)
         else:
             if mass >= rho * full:
-                raise UserError(path, doc.line_of("mass"), "mass", "a %s of %.6g m3 cannot float %g kg: it floats "
-                                "at most %.6g kg (rho V); lighten it" % (kind, full, mass, rho * full))
-            draft = mass / (rho * math.pi * radius ** 2) if kind == "cylinder" else _sphere_draft(radius, mass / rho)
+                raise UserError(
+                    path,
+                    doc.line_of("mass"),
+                    "mass",
+                    "a %s of %.6g m3 cannot float %g kg: it floats "
+                    "at most %.6g kg (rho V); lighten it" % (kind, full, mass, rho * full),
+                )
+            draft = mass / (rho * math.pi * radius**2) if kind == "cylinder" else _sphere_draft(radius, mass / rho)
         geometry["draft"] = draft
         # a uniform solid: its centroid (above the keel at height/2) and its inertia about a horizontal axis
         centroid = (0.0, 0.0, height / 2.0 - draft)
-        pitch_inertia = (mass * (3.0 * radius ** 2 + height ** 2) / 12.0 if kind == "cylinder"
-                         else 0.4 * mass * radius ** 2)
+        pitch_inertia = mass * (3.0 * radius**2 + height**2) / 12.0 if kind == "cylinder" else 0.4 * mass * radius**2
     else:
         file = geo.get("file")
         mesh_file = (path.parent / str(file)).resolve() if isinstance(file, str) else None
         if mesh_file is None or not mesh_file.is_file():
-            raise UserError(path, geo.line_of("file") if "file" in geo else geo.line, "geometry.file",
-                            "mesh file %r not found%s; give a file Capytaine reads (STL, GDF, MAR, ...)"
-                            % (file, " (looked for %s)" % mesh_file if mesh_file else ""))
+            raise UserError(
+                path,
+                geo.line_of("file") if "file" in geo else geo.line,
+                "geometry.file",
+                "mesh file %r not found%s; give a file Capytaine reads (STL, GDF, MAR, ...)"
+                % (file, " (looked for %s)" % mesh_file if mesh_file else ""),
+            )
         geometry["file"] = mesh_file
         from .bem import mesh_properties
+
         volume, immersed, centroid, pitch_per_kg = mesh_properties(path, geo.line_of("file"), mesh_file)
         equilibrium = rho * immersed
         if mass == "equilibrium":
             mass = equilibrium
         elif abs(mass - equilibrium) > 1e-3 * equilibrium:
-            raise UserError(path, doc.line_of("mass"), "mass", "mass %g kg does not float the mesh as placed "
-                            "(rho V = %.6g kg below z = 0): move the mesh or leave the mass out" % (mass, equilibrium))
+            raise UserError(
+                path,
+                doc.line_of("mass"),
+                "mass",
+                "mass %g kg does not float the mesh as placed "
+                "(rho V = %.6g kg below z = 0): move the mesh or leave the mass out" % (mass, equilibrium),
+            )
         pitch_inertia = pitch_per_kg * mass
 
     com = doc.get("center_of_mass", list(centroid))
-    if not (isinstance(com, list) and len(com) == 3 and all(isinstance(x, (int, float)) and not isinstance(x, bool)
-                                                            and math.isfinite(x) for x in com)):
+    if not (
+        isinstance(com, list)
+        and len(com) == 3
+        and all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in com)
+    ):
         raise UserError(path, doc.line_of("center_of_mass"), "center_of_mass", "expected [x, y, z] in m")
     inertia = None
     if "pitch" in dofs:
@@ -172,16 +230,25 @@ def load_body(path):
     w0, w1 = _positive(path, freq, "min", "frequencies.min"), _positive(path, freq, "max", "frequencies.max")
     count = freq["count"]
     if isinstance(count, bool) or not isinstance(count, int) or count < 2 or not w1 > w0:
-        raise UserError(path, freq.line, "frequencies", "the frequency grid is empty: give min < max [rad/s] and a "
-                        "whole count >= 2 (got min %g, max %g, count %r)" % (w0, w1, count))
+        raise UserError(
+            path,
+            freq.line,
+            "frequencies",
+            "the frequency grid is empty: give min < max [rad/s] and a "
+            "whole count >= 2 (got min %g, max %g, count %r)" % (w0, w1, count),
+        )
     omegas = [w0 + (w1 - w0) * k / (count - 1) for k in range(count)]
     waves = doc.get("waves") or {}
     require_mapping(path, waves, "waves", doc, "waves")
     check_keys(path, waves, "waves", {"max"})
     wave_max = _positive(path, waves, "max", "waves.max", w1)
     if not w0 < wave_max <= w1:
-        raise UserError(path, waves.line_of("max"), "waves.max", "the waves' band must end inside the frequency grid "
-                        "(%g to %g rad/s), got %g" % (w0, w1, wave_max))
+        raise UserError(
+            path,
+            waves.line_of("max"),
+            "waves.max",
+            "the waves' band must end inside the frequency grid (%g to %g rad/s), got %g" % (w0, w1, wave_max),
+        )
 
     mesh = doc["mesh"]
     require_mapping(path, mesh, "mesh", doc, "mesh")
@@ -190,17 +257,44 @@ def load_body(path):
     resolution = mesh.get("resolution", [])
     if kind == "mesh":
         if resolution:
-            raise UserError(path, mesh.line_of("resolution"), "mesh.resolution", "a mesh file has its own panels; "
-                            "leave the resolution out")
-    elif not (isinstance(resolution, list) and len(resolution) == sizes
-              and all(isinstance(n, int) and not isinstance(n, bool) and n > 0 for n in resolution)):
-        raise UserError(path, mesh.line_of("resolution"), "mesh.resolution", "a %s's resolution is %d whole numbers "
-                        "%s" % (kind, sizes, "[radial, azimuthal, vertical]" if kind == "cylinder"
-                                else "[polar, azimuthal]"))
+            raise UserError(
+                path,
+                mesh.line_of("resolution"),
+                "mesh.resolution",
+                "a mesh file has its own panels; leave the resolution out",
+            )
+    elif not (
+        isinstance(resolution, list)
+        and len(resolution) == sizes
+        and all(isinstance(n, int) and not isinstance(n, bool) and n > 0 for n in resolution)
+    ):
+        raise UserError(
+            path,
+            mesh.line_of("resolution"),
+            "mesh.resolution",
+            "a %s's resolution is %d whole numbers "
+            "%s" % (kind, sizes, "[radial, azimuthal, vertical]" if kind == "cylinder" else "[polar, azimuthal]"),
+        )
     lid = mesh.get("lid")
     if lid is not None and (isinstance(lid, bool) or not isinstance(lid, (int, float)) or not lid < 0):
         raise UserError(path, mesh.line_of("lid"), "mesh.lid", "the lid is a depth below the free surface, z < 0 m")
     travel = _positive(path, doc, "travel", "travel", 2.0)
-    return BodySpec(path, name, str(doc.get("description", "")), geometry, depth, rho, g, dofs, float(mass),
-                    tuple(float(x) for x in com), inertia, omegas, wave_max, tuple(resolution), lid, travel, lines)
-
+    return BodySpec(
+        path,
+        name,
+        str(doc.get("description", "")),
+        geometry,
+        depth,
+        rho,
+        g,
+        dofs,
+        float(mass),
+        tuple(float(x) for x in com),
+        inertia,
+        omegas,
+        wave_max,
+        tuple(resolution),
+        lid,
+        travel,
+        lines,
+    )

@@ -6,6 +6,7 @@ radiation state space. `<body>_excitation.py` holds X(omega) per dof for the wav
 e^{+i omega t} convention (the conjugate of Capytaine's). Both are data and `math`, nothing else:
 at run time an FMU needs only the standard library.
 """
+
 import math
 import pprint
 from dataclasses import dataclass
@@ -18,10 +19,32 @@ from .radiation import fit_state_space
 #: per dof: (joint, rate, acceleration, start position, start rate, stiffness, damping, units, excitation
 #: input, radiation output, description)
 JOINTS = {
-    "heave": ("z", "v", "a", "z0", "v0", "k", "c", ("m", "m/s", "m/s2", "N"), "F_exc", "F_rad",
-              "Heave displacement from static equilibrium"),
-    "pitch": ("theta", "omega", "alpha", "theta0", "omega0", "k_theta", "c_theta", ("rad", "rad/s", "rad/s2", "N.m"),
-              "M_exc", "M_rad", "Pitch angle about the centre of mass"),
+    "heave": (
+        "z",
+        "v",
+        "a",
+        "z0",
+        "v0",
+        "k",
+        "c",
+        ("m", "m/s", "m/s2", "N"),
+        "F_exc",
+        "F_rad",
+        "Heave displacement from static equilibrium",
+    ),
+    "pitch": (
+        "theta",
+        "omega",
+        "alpha",
+        "theta0",
+        "omega0",
+        "k_theta",
+        "c_theta",
+        ("rad", "rad/s", "rad/s2", "N.m"),
+        "M_exc",
+        "M_rad",
+        "Pitch angle about the centre of mass",
+    ),
 }
 #: a radiation kernel smaller than this fraction of the largest is left out (zero by symmetry)
 NEGLIGIBLE = 1e-6
@@ -32,20 +55,21 @@ MAX_SUBSTEP = 0.01
 @dataclass
 class BodyData:
     """The numbers a body's FMUs carry, from its BEM dataset."""
+
     name: str
     dofs: list
-    omegas: list           # rad/s, finite: the waves' band (a part of the BEM grid)
-    mass_matrix: list      # M + A_inf, dofs x dofs [kg, kg.m2]
-    rigid_mass: list       # M
-    added_mass_inf: list   # A_inf
-    stiffness: list        # C_hs
-    radiation: dict        # A, B, C of x' = A x + B q', F_rad = C x
-    fits: dict             # '(dof, dof)' -> (order, error of B, error of A - A_inf)
-    excitation: dict       # dof -> [(re, im)] on omegas, e^{+i omega t}
+    omegas: list  # rad/s, finite: the waves' band (a part of the BEM grid)
+    mass_matrix: list  # M + A_inf, dofs x dofs [kg, kg.m2]
+    rigid_mass: list  # M
+    added_mass_inf: list  # A_inf
+    stiffness: list  # C_hs
+    radiation: dict  # A, B, C of x' = A x + B q', F_rad = C x
+    fits: dict  # '(dof, dof)' -> (order, error of B, error of A - A_inf)
+    excitation: dict  # dof -> [(re, im)] on omegas, e^{+i omega t}
     travel: float
     rho: float
     g: float
-    water_depth: float     # m (inf: deep water)
+    water_depth: float  # m (inf: deep water)
 
 
 def body_data(spec, dataset_path):
@@ -58,12 +82,13 @@ def body_data(spec, dataset_path):
     def matrix(var, sel=None):
         da = ds[var] if sel is None else ds[var].sel(**sel)
         return [[float(da.sel(influenced_dof=i, radiating_dof=j)) for j in names] for i in names]
+
     A_inf = matrix("added_mass", {"omega": math.inf})
     M = matrix("inertia_matrix")
     largest = float(np.max(np.abs(ds.radiation_damping.values[finite])))
     blocks, fits = [], {}
-    for r, j in enumerate(names):           # radiating (the velocity in)
-        for c, i in enumerate(names):       # influenced (the force out)
+    for r, j in enumerate(names):  # radiating (the velocity in)
+        for c, i in enumerate(names):  # influenced (the force out)
             A = ds.added_mass.sel(radiating_dof=j, influenced_dof=i).values[finite]
             B = ds.radiation_damping.sel(radiating_dof=j, influenced_dof=i).values[finite]
             if np.max(np.abs(B)) < NEGLIGIBLE * largest:
@@ -75,18 +100,33 @@ def body_data(spec, dataset_path):
     A_rad, B_rad, C_rad = np.zeros((n, n)), np.zeros((n, len(names))), np.zeros((len(names), n))
     k = 0
     for r, c, ss in blocks:
-        A_rad[k:k + ss.order, k:k + ss.order] = ss.A
-        B_rad[k:k + ss.order, r] = ss.B[:, 0]
-        C_rad[c, k:k + ss.order] = ss.C[0]
+        A_rad[k : k + ss.order, k : k + ss.order] = ss.A
+        B_rad[k : k + ss.order, r] = ss.B[:, 0]
+        C_rad[c, k : k + ss.order] = ss.C[0]
         k += ss.order
     waves = finite & (omegas <= spec.wave_max * (1 + 1e-12))
     X = ds.excitation_force.sel(wave_direction=0.0)
-    excitation = {d: [(float(np.real(x)), -float(np.imag(x))) for x in X.sel(influenced_dof=DOF_NAMES[d]).values[waves]]
-                  for d in spec.dofs}      # conjugate: Capytaine's e^{-i omega t} to e^{+i omega t}
+    excitation = {
+        d: [(float(np.real(x)), -float(np.imag(x))) for x in X.sel(influenced_dof=DOF_NAMES[d]).values[waves]]
+        for d in spec.dofs
+    }  # conjugate: Capytaine's e^{-i omega t} to e^{+i omega t}
     total = [[M[a][b] + A_inf[a][b] for b in range(len(names))] for a in range(len(names))]
-    return BodyData(spec.name, list(spec.dofs), [float(w) for w in omegas[waves]], total, M, A_inf,
-                    matrix("hydrostatic_stiffness"), {"A": A_rad.tolist(), "B": B_rad.tolist(), "C": C_rad.tolist()},
-                    fits, excitation, spec.travel, spec.rho, spec.g, spec.water_depth)
+    return BodyData(
+        spec.name,
+        list(spec.dofs),
+        [float(w) for w in omegas[waves]],
+        total,
+        M,
+        A_inf,
+        matrix("hydrostatic_stiffness"),
+        {"A": A_rad.tolist(), "B": B_rad.tolist(), "C": C_rad.tolist()},
+        fits,
+        excitation,
+        spec.travel,
+        spec.rho,
+        spec.g,
+        spec.water_depth,
+    )
 
 
 def _parameters(data):
@@ -94,17 +134,54 @@ def _parameters(data):
     for dof in data.dofs:
         joint, rate, _, z0, v0, k, c, units, _, _, what = JOINTS[dof]
         params += [
-            {"name": c, "start": 0.0, "unit": "N.s/m" if dof == "heave" else "N.m.s/rad", "min": 0.0, "max": None,
-             "exclusive_min": False, "description": "Linear %s damping (a damper, or a PTO of that damping)" % dof},
-            {"name": k, "start": 0.0, "unit": "N/m" if dof == "heave" else "N.m/rad", "min": 0.0, "max": None,
-             "exclusive_min": False, "description": "%s spring stiffness, added to the hydrostatic one" % dof.title()},
-            {"name": z0, "start": 0.0, "unit": units[0], "min": None, "max": None, "exclusive_min": False,
-             "description": "Initial value of %s at t = 0: %s" % (joint, what)},
-            {"name": v0, "start": 0.0, "unit": units[1], "min": None, "max": None, "exclusive_min": False,
-             "description": "Initial value of %s = d%s/dt at t = 0" % (rate, joint)},
+            {
+                "name": c,
+                "start": 0.0,
+                "unit": "N.s/m" if dof == "heave" else "N.m.s/rad",
+                "min": 0.0,
+                "max": None,
+                "exclusive_min": False,
+                "description": "Linear %s damping (a damper, or a PTO of that damping)" % dof,
+            },
+            {
+                "name": k,
+                "start": 0.0,
+                "unit": "N/m" if dof == "heave" else "N.m/rad",
+                "min": 0.0,
+                "max": None,
+                "exclusive_min": False,
+                "description": "%s spring stiffness, added to the hydrostatic one" % dof.title(),
+            },
+            {
+                "name": z0,
+                "start": 0.0,
+                "unit": units[0],
+                "min": None,
+                "max": None,
+                "exclusive_min": False,
+                "description": "Initial value of %s at t = 0: %s" % (joint, what),
+            },
+            {
+                "name": v0,
+                "start": 0.0,
+                "unit": units[1],
+                "min": None,
+                "max": None,
+                "exclusive_min": False,
+                "description": "Initial value of %s = d%s/dt at t = 0" % (rate, joint),
+            },
         ]
-    params.append({"name": "z_max", "start": data.travel, "unit": "m", "min": 0.0, "max": None, "exclusive_min": True,
-                   "description": "Heave travel limit, |z| <= z_max (an inelastic hard stop)"})
+    params.append(
+        {
+            "name": "z_max",
+            "start": data.travel,
+            "unit": "m",
+            "min": 0.0,
+            "max": None,
+            "exclusive_min": True,
+            "description": "Heave travel limit, |z| <= z_max (an inelastic hard stop)",
+        }
+    )
     return params
 
 
@@ -113,16 +190,49 @@ def chain_metadata(data, description):
     joints, inputs = [], []
     for index, dof in enumerate(data.dofs):
         joint, rate, acc, z0, v0, k, c, units, exc, rad, what = JOINTS[dof]
-        joints.append({"name": joint, "type": "prismatic" if dof == "heave" else "revolute", "description": what,
-                       "rate": rate, "acceleration": acc, "units": list(units), "start_position": z0, "start_rate": v0,
-                       "stiffness": k, "damping": c, "limit": "z_max" if dof == "heave" else None,
-                       "radiation_output": rad})
-        inputs.append({"name": exc, "joint": index, "gain": 1.0, "unit": units[3],
-                       "description": "Wave excitation %s on the body" % ("force" if dof == "heave" else "moment")})
-    inputs.append({"name": "F_pto", "joint": 0, "gain": -1.0, "unit": "N",
-                   "description": "Generator reaction force (opposes positive heave)"})
-    return {"name": data.name, "description": description, "parameters": _parameters(data), "joints": joints,
-            "inputs": inputs, "max_substep": MAX_SUBSTEP, "hydro": {"body": data.name, "fits": data.fits}}
+        joints.append(
+            {
+                "name": joint,
+                "type": "prismatic" if dof == "heave" else "revolute",
+                "description": what,
+                "rate": rate,
+                "acceleration": acc,
+                "units": list(units),
+                "start_position": z0,
+                "start_rate": v0,
+                "stiffness": k,
+                "damping": c,
+                "limit": "z_max" if dof == "heave" else None,
+                "radiation_output": rad,
+            }
+        )
+        inputs.append(
+            {
+                "name": exc,
+                "joint": index,
+                "gain": 1.0,
+                "unit": units[3],
+                "description": "Wave excitation %s on the body" % ("force" if dof == "heave" else "moment"),
+            }
+        )
+    inputs.append(
+        {
+            "name": "F_pto",
+            "joint": 0,
+            "gain": -1.0,
+            "unit": "N",
+            "description": "Generator reaction force (opposes positive heave)",
+        }
+    )
+    return {
+        "name": data.name,
+        "description": description,
+        "parameters": _parameters(data),
+        "joints": joints,
+        "inputs": inputs,
+        "max_substep": MAX_SUBSTEP,
+        "hydro": {"body": data.name, "fits": data.fits},
+    }
 
 
 def generate_buoy_module(data, description):
@@ -131,71 +241,75 @@ def generate_buoy_module(data, description):
     meta = chain_metadata(data, description)
     names = tuple(p["name"] for p in meta["parameters"])
     springs = [names.index(JOINTS[d][5]) for d in data.dofs]
-    return "\n".join([
-        '"""Dynamics of floating body %s, generated by orchestrator.hydro.model from its BEM data: do not edit."""'
-        % data.name,
-        "",
-        "CHAIN = %s" % pprint.pformat(meta, sort_dicts=False, width=110),
-        "PARAMETERS = %r" % (names,),
-        "#: M + A_inf [kg, kg.m2]; M; A_inf; hydrostatic stiffness C_hs [N/m, N.m/rad]",
-        "MASS = %r" % (tuple(tuple(r) for r in data.mass_matrix),),
-        "RIGID_MASS = %r" % (tuple(tuple(r) for r in data.rigid_mass),),
-        "ADDED_MASS_INF = %r" % (tuple(tuple(r) for r in data.added_mass_inf),),
-        "HYDROSTATIC = %r" % (tuple(tuple(r) for r in data.stiffness),),
-        "#: radiation memory: x' = A x + B q', F_rad = C x (vector fitting of B + i w (A - A_inf))",
-        "RADIATION = %s" % pprint.pformat(data.radiation, width=110),
-        "_SPRINGS = %r" % (tuple(springs),),
-        "",
-        "",
-        "def _stiffness(p):",
-        "    return [[HYDROSTATIC[r][c] + (p[_SPRINGS[r]] if r == c else 0.0) for c in range(%d)] for r in range(%d)]"
-        % (n, n),
-        "",
-        "",
-        "def mass_matrix(q, p):",
-        '    """M + A_inf [kg, kg.m2]: constant."""',
-        "    return MASS",
-        "",
-        "",
-        "def coriolis_matrix(q, qd, p):",
-        '    """Zero: heave and pitch about the centre of mass do not couple through the motion."""',
-        "    return %r" % (tuple((0.0,) * n for _ in range(n)),),
-        "",
-        "",
-        "def potential(q, p):",
-        '    """q^T (C_hs + K) q / 2 [J]."""',
-        "    K = _stiffness(p)",
-        "    return 0.5 * sum(q[r] * K[r][c] * q[c] for r in range(%d) for c in range(%d))" % (n, n),
-        "",
-        "",
-        "def potential_gradient(q, p):",
-        '    """(C_hs + K) q [N, N.m]."""',
-        "    K = _stiffness(p)",
-        "    return tuple(sum(K[r][c] * q[c] for c in range(%d)) for r in range(%d))" % (n, n),
-        "",
-        "",
-        "def bias_terms(q, qd, p):",
-        "    return potential_gradient(q, p)",
-        "",
-        "",
-        "def dynamics_terms(q, qd, p):",
-        '    """(D, h) of D q\'\' = tau - h: D = M + A_inf, h = (C_hs + K) q (the radiation force is the integrator\'s)."""',
-        "    return MASS, potential_gradient(q, p)",
-        "",
-    ])
+    return "\n".join(
+        [
+            '"""Dynamics of floating body %s, generated by orchestrator.hydro.model from its BEM data: do not edit."""'
+            % data.name,
+            "",
+            "CHAIN = %s" % pprint.pformat(meta, sort_dicts=False, width=110),
+            "PARAMETERS = %r" % (names,),
+            "#: M + A_inf [kg, kg.m2]; M; A_inf; hydrostatic stiffness C_hs [N/m, N.m/rad]",
+            "MASS = %r" % (tuple(tuple(r) for r in data.mass_matrix),),
+            "RIGID_MASS = %r" % (tuple(tuple(r) for r in data.rigid_mass),),
+            "ADDED_MASS_INF = %r" % (tuple(tuple(r) for r in data.added_mass_inf),),
+            "HYDROSTATIC = %r" % (tuple(tuple(r) for r in data.stiffness),),
+            "#: radiation memory: x' = A x + B q', F_rad = C x (vector fitting of B + i w (A - A_inf))",
+            "RADIATION = %s" % pprint.pformat(data.radiation, width=110),
+            "_SPRINGS = %r" % (tuple(springs),),
+            "",
+            "",
+            "def _stiffness(p):",
+            "    return [[HYDROSTATIC[r][c] + (p[_SPRINGS[r]] if r == c else 0.0) for c in range(%d)] for r in range(%d)]"
+            % (n, n),
+            "",
+            "",
+            "def mass_matrix(q, p):",
+            '    """M + A_inf [kg, kg.m2]: constant."""',
+            "    return MASS",
+            "",
+            "",
+            "def coriolis_matrix(q, qd, p):",
+            '    """Zero: heave and pitch about the centre of mass do not couple through the motion."""',
+            "    return %r" % (tuple((0.0,) * n for _ in range(n)),),
+            "",
+            "",
+            "def potential(q, p):",
+            '    """q^T (C_hs + K) q / 2 [J]."""',
+            "    K = _stiffness(p)",
+            "    return 0.5 * sum(q[r] * K[r][c] * q[c] for r in range(%d) for c in range(%d))" % (n, n),
+            "",
+            "",
+            "def potential_gradient(q, p):",
+            '    """(C_hs + K) q [N, N.m]."""',
+            "    K = _stiffness(p)",
+            "    return tuple(sum(K[r][c] * q[c] for c in range(%d)) for r in range(%d))" % (n, n),
+            "",
+            "",
+            "def bias_terms(q, qd, p):",
+            "    return potential_gradient(q, p)",
+            "",
+            "",
+            "def dynamics_terms(q, qd, p):",
+            '    """(D, h) of D q\'\' = tau - h: D = M + A_inf, h = (C_hs + K) q (the radiation force is the integrator\'s)."""',
+            "    return MASS, potential_gradient(q, p)",
+            "",
+        ]
+    )
 
 
 def generate_excitation_module(data):
     """Source of the body's excitation data module, for its wave FMUs."""
-    return "\n".join([
-        '"""Excitation of floating body %s per unit wave amplitude, generated by orchestrator.hydro.model from its BEM '
-        'data: do not edit. X(omega) in N/m (N.m/m), e^{+i omega t} convention."""' % data.name,
-        "",
-        "BODY = %r" % data.name,
-        "DOFS = %r" % (tuple(data.dofs),),
-        "OMEGAS = %r" % (tuple(data.omegas),),
-        "X = %s" % pprint.pformat({d: tuple(v) for d, v in data.excitation.items()}, width=110),
-        "RHO, G = %r, %r" % (data.rho, data.g),
-        "WATER_DEPTH = %s" % ("float('inf')" if math.isinf(data.water_depth) else repr(data.water_depth)),
-        "",
-    ])
+    return "\n".join(
+        [
+            '"""Excitation of floating body %s per unit wave amplitude, generated by orchestrator.hydro.model from its BEM '
+            'data: do not edit. X(omega) in N/m (N.m/m), e^{+i omega t} convention."""' % data.name,
+            "",
+            "BODY = %r" % data.name,
+            "DOFS = %r" % (tuple(data.dofs),),
+            "OMEGAS = %r" % (tuple(data.omegas),),
+            "X = %s" % pprint.pformat({d: tuple(v) for d, v in data.excitation.items()}, width=110),
+            "RHO, G = %r, %r" % (data.rho, data.g),
+            "WATER_DEPTH = %s" % ("float('inf')" if math.isinf(data.water_depth) else repr(data.water_depth)),
+            "",
+        ]
+    )

@@ -9,13 +9,14 @@ A(omega) - A_inf within the tolerance (relative L2 over the band). Written here:
 libraries at hand (scipy, Capytaine, MHKiT) have no rational fit of a frequency response; WEC-Sim's
 (MATLAB) realizes K(t) by Hankel singular values instead.
 """
+
 from dataclasses import dataclass
 
 import numpy as np
 
-TOLERANCE = 0.02       # relative L2 error of B and of A - A_inf over the band
-MAX_PAIRS = 12         # complex pole pairs at most (order 24)
-ITERATIONS = 20        # pole relocations per order
+TOLERANCE = 0.02  # relative L2 error of B and of A - A_inf over the band
+MAX_PAIRS = 12  # complex pole pairs at most (order 24)
+ITERATIONS = 20  # pole relocations per order
 
 
 def impulse_response(omegas, damping, times):
@@ -33,11 +34,12 @@ def transfer(omegas, added_mass, damping, added_mass_inf):
 @dataclass
 class StateSpace:
     """x' = A x + B u, y = C x (u: a velocity, y: a force); and how well it fits."""
+
     A: np.ndarray
     B: np.ndarray
     C: np.ndarray
-    error_damping: float       # relative L2 error of B(omega) over the band
-    error_added_mass: float    # relative L2 error of A(omega) - A_inf over the band
+    error_damping: float  # relative L2 error of B(omega) over the band
+    error_added_mass: float  # relative L2 error of A(omega) - A_inf over the band
 
     @property
     def order(self):
@@ -53,9 +55,9 @@ def _relocate(s, f, poles):
     """One vector-fitting pole relocation: the zeros of sigma(s), sigma f ~ sum c/(s - a), sigma = 1 + sum c~/(s - a)."""
     basis = 1.0 / (s[:, None] - poles[None, :])
     lhs = np.hstack([basis, -f[:, None] * basis])
-    c_tilde = np.linalg.lstsq(lhs, f, rcond=None)[0][len(poles):]
+    c_tilde = np.linalg.lstsq(lhs, f, rcond=None)[0][len(poles) :]
     zeros = np.linalg.eigvals(np.diag(poles) - np.ones((len(poles), 1)) @ c_tilde[None, :])
-    return np.where(zeros.real > 0, -zeros.conj(), zeros)   # unstable poles flipped into the left half plane
+    return np.where(zeros.real > 0, -zeros.conj(), zeros)  # unstable poles flipped into the left half plane
 
 
 def _pair_up(poles):
@@ -68,7 +70,7 @@ def _pair_up(poles):
 def _realize(s, f, pairs, reals):
     """Residues of fixed poles by real least squares, and the real state space they make."""
     columns = []
-    for a in pairs:   # r/(s-a) + conj(r)/(s-conj a) = Re r (1/(s-a) + 1/(s-a*)) + Im r (i/(s-a) - i/(s-a*))
+    for a in pairs:  # r/(s-a) + conj(r)/(s-conj a) = Re r (1/(s-a) + 1/(s-a*)) + Im r (i/(s-a) - i/(s-a*))
         columns += [1 / (s - a) + 1 / (s - a.conjugate()), 1j / (s - a) - 1j / (s - a.conjugate())]
     columns += [1 / (s - a) for a in reals]
     M = np.array(columns).T
@@ -77,9 +79,9 @@ def _realize(s, f, pairs, reals):
     A, B, C = np.zeros((n, n)), np.zeros((n, 1)), np.zeros((1, n))
     for k, a in enumerate(pairs):
         i = 2 * k
-        A[i:i + 2, i:i + 2] = [[a.real, a.imag], [-a.imag, a.real]]
+        A[i : i + 2, i : i + 2] = [[a.real, a.imag], [-a.imag, a.real]]
         B[i, 0] = 2.0
-        C[0, i:i + 2] = [x[i], x[i + 1]]
+        C[0, i : i + 2] = [x[i], x[i + 1]]
     for k, a in enumerate(reals):
         i = 2 * len(pairs) + k
         A[i, i], B[i, 0], C[0, i] = a, 1.0, x[2 * len(pairs) + k]
@@ -109,8 +111,11 @@ def fit_state_space(omegas, added_mass, damping, added_mass_inf, tolerance=TOLER
         model = StateSpace(A, B, C, 0.0, 0.0)
         fit = model.response(omegas)
         model.error_damping = float(np.linalg.norm(fit.real - damping) / scale_b) if scale_b else 0.0
-        model.error_added_mass = float(np.linalg.norm(fit.imag / omegas - (np.asarray(added_mass) - added_mass_inf))
-                                       / scale_a) if scale_a else 0.0
+        model.error_added_mass = (
+            float(np.linalg.norm(fit.imag / omegas - (np.asarray(added_mass) - added_mass_inf)) / scale_a)
+            if scale_a
+            else 0.0
+        )
         worst = max(model.error_damping, model.error_added_mass)
         if best is None or worst < max(best.error_damping, best.error_added_mass):
             best = model

@@ -1,4 +1,5 @@
 """`orchestrator hydro --report DIR`: the body's BEM coefficients and radiation fit, drawn (PNG)."""
+
 import math
 from pathlib import Path
 
@@ -8,14 +9,20 @@ from scipy.linalg import expm
 from .bem import DOF_NAMES, read_dataset
 from .radiation import fit_state_space, impulse_response
 
-UNITS = {("heave", "heave"): ("kg", "N.s/m", "N/m"), ("pitch", "pitch"): ("kg.m2", "N.m.s/rad", "N.m/m"),
-         ("heave", "pitch"): ("kg.m", "N.s", "N/m"), ("pitch", "heave"): ("kg.m", "N.s", "N.m/m")}
+UNITS = {
+    ("heave", "heave"): ("kg", "N.s/m", "N/m"),
+    ("pitch", "pitch"): ("kg.m2", "N.m.s/rad", "N.m/m"),
+    ("heave", "pitch"): ("kg.m", "N.s", "N/m"),
+    ("pitch", "heave"): ("kg.m", "N.s", "N.m/m"),
+}
 
 
 def _pyplot():
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
     return plt
 
 
@@ -93,4 +100,3 @@ def write_report(spec, dataset_path, out_dir):
         axes[k][0].set_title("%s: %s radiation memory" % (spec.name, i))
     save(fig, "%s_radiation_fit.png" % spec.name)
     return paths
-

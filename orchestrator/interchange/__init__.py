@@ -5,8 +5,21 @@ FMUs under resources/; `--format osp --out DIR` writes OspSystemStructure.xml be
 FMUs; `orchestrator import FILE.ssp --out SYSTEM.yaml` reads an SSP (or an OSP folder) back into a
 system file, its FMUs unpacked beside it.
 """
-from .common import import_system
+
+from pathlib import Path
+
+from .common import write_imported
 from .osp import export_osp, read_osp
 from .ssp import export_ssp, read_ssp
+
+
+def import_system(path, out_yaml):
+    """Write a system YAML (and its FMUs, in a folder beside it) from an SSP archive or an OSP configuration."""
+    path = Path(path)
+    ssp_folder = path.is_dir() and (path / "SystemStructure.ssd").is_file()
+    osp = not ssp_folder and (path.is_dir() or path.suffix == ".xml")
+    doc, fmus = read_osp(path) if osp else read_ssp(path)
+    return write_imported(path, doc, fmus, out_yaml)
+
 
 __all__ = ["export_osp", "export_ssp", "import_system", "read_osp", "read_ssp"]

@@ -1,4 +1,5 @@
 """What SSP and OSP import share: checked references to FMU variables, and writing the system file."""
+
 import io
 import re
 import zipfile
@@ -78,6 +79,7 @@ def describe(el):
 def _fmu_variables(data):
     """Variable names of an FMU given as bytes (its modelDescription.xml only)."""
     from ..archives import read_member
+
     with zipfile.ZipFile(io.BytesIO(data)) as z:
         md = ET.fromstring(read_member(z, "modelDescription.xml", "an FMU of the archive"))
     return {v.get("name") for v in md.find("ModelVariables")}
@@ -88,26 +90,21 @@ def check_variables(path, components, connections, fmus, element="ssd:Connection
     for name, c in components.items():
         for var in c["start"]:
             if var not in known[name]:
-                fail(path, "%s (component %s)" % ("parameter " + var, name),
-                      "unknown variable %r of %s" % (var, c["fmu"]))
+                fail(
+                    path,
+                    "%s (component %s)" % ("parameter " + var, name),
+                    "unknown variable %r of %s" % (var, c["fmu"]),
+                )
     for conn in connections:
         for end in ("from", "to"):
             comp = max((n for n in components if conn[end].startswith(n + ".")), key=len)
-            var = conn[end][len(comp) + 1:]
+            var = conn[end][len(comp) + 1 :]
             if var not in known[comp]:
-                fail(path, "%s %s -> %s" % (element, conn["from"], conn["to"]),
-                      "unknown variable %r of component %s (%s)" % (var, comp, components[comp]["fmu"]))
-
-
-def import_system(path, out_yaml):
-    from .osp import read_osp
-    from .ssp import read_ssp
-    """Write a system YAML (and its FMUs, in a folder beside it) from an SSP archive or an OSP configuration."""
-    path = Path(path)
-    ssp_folder = path.is_dir() and (path / "SystemStructure.ssd").is_file()
-    osp = not ssp_folder and (path.is_dir() or path.suffix == ".xml")
-    doc, fmus = read_osp(path) if osp else read_ssp(path)
-    return _write_imported(path, doc, fmus, out_yaml)
+                fail(
+                    path,
+                    "%s %s -> %s" % (element, conn["from"], conn["to"]),
+                    "unknown variable %r of component %s (%s)" % (var, comp, components[comp]["fmu"]),
+                )
 
 
 def system_name(text, fallback):
@@ -116,13 +113,13 @@ def system_name(text, fallback):
     return name or fallback
 
 
-def _write_imported(path, doc, fmus, out_yaml):
+def write_imported(path, doc, fmus, out_yaml):
     out_yaml = Path(out_yaml)
     doc["name"] = system_name(doc.get("name"), system_name(out_yaml.stem, "imported"))
     fmu_dir = out_yaml.parent / (out_yaml.stem + "_fmus")
     fmu_dir.mkdir(parents=True, exist_ok=True)
     files, taken = {}, set()
-    for arc in sorted(fmus):   # two FMUs of one file name in different folders keep both: folder_name.fmu
+    for arc in sorted(fmus):  # two FMUs of one file name in different folders keep both: folder_name.fmu
         name = Path(arc).name
         if name in taken:
             name = re.sub(r"[^A-Za-z0-9_.-]", "_", str(arc).replace("/", "_"))

@@ -1,4 +1,5 @@
 """Open Simulation Platform configurations: OspSystemStructure.xml beside copies of the FMUs."""
+
 import shutil
 from pathlib import Path
 from xml.etree import ElementTree as ET
@@ -27,8 +28,9 @@ def export_osp(system, out_dir):
     sims = ET.SubElement(root, "Simulators")
     for comp in system.components.values():
         shutil.copy2(comp.fmu, out_dir / comp.fmu.name)
-        sim = ET.SubElement(sims, "Simulator", {"name": comp.name, "source": comp.fmu.name,
-                                                "stepSize": _number(system.step_size)})
+        sim = ET.SubElement(
+            sims, "Simulator", {"name": comp.name, "source": comp.fmu.name, "stepSize": _number(system.step_size)}
+        )
         if comp.start:
             init = ET.SubElement(sim, "InitialValues")
             for name, value in comp.start.items():
@@ -54,6 +56,7 @@ def read_osp(path):
         fail(xml, "", "no OspSystemStructure.xml here")
     from ..archives import MAX_XML
     from ..yamlio import read_text
+
     try:
         root = ET.fromstring(read_text(xml, MAX_XML))
     except ET.ParseError as exc:
@@ -68,18 +71,26 @@ def read_osp(path):
     components, fmus = {}, {}
     for sim in root.findall("o:Simulators/o:Simulator", ns):
         source = sim.get("source", "")
-        fmu = (xml.parent / source)
+        fmu = xml.parent / source
         if not fmu.is_file():
             fail(xml, '<Simulator name="%s" source="%s">' % (sim.get("name"), source), "the FMU %s is missing" % fmu)
         from .ssp import MAX_FMU
+
         if fmu.stat().st_size > MAX_FMU:
-            fail(xml, '<Simulator name="%s" source="%s">' % (sim.get("name"), source), "the FMU has more than the "
-                 "%d bytes allowed" % MAX_FMU)
+            fail(
+                xml,
+                '<Simulator name="%s" source="%s">' % (sim.get("name"), source),
+                "the FMU has more than the %d bytes allowed" % MAX_FMU,
+            )
         fmus[source] = fmu.read_bytes()
         start = {}
         for iv in sim.findall("o:InitialValues/o:InitialValue", ns):
-            start[iv.get("variable")] = read_typed(xml, '<InitialValue variable="%s">' % iv.get("variable"), iv,
-                                                   lambda node, kind: node.find("o:" + kind, ns))
+            start[iv.get("variable")] = read_typed(
+                xml,
+                '<InitialValue variable="%s">' % iv.get("variable"),
+                iv,
+                lambda node, kind: node.find("o:" + kind, ns),
+            )
         components[sim.get("name")] = {"fmu": source, "start": start}
     connections = []
     for vc in root.findall("o:Connections/o:VariableConnection", ns):
@@ -88,15 +99,26 @@ def read_osp(path):
             fail(xml, "<VariableConnection>", "a variable connection has two <Variable> ends")
         for e in ends:
             if e.get("simulator") not in components:
-                fail(xml, '<Variable simulator="%s" name="%s">' % (e.get("simulator"), e.get("name")),
-                      "refers to unknown simulator %r" % e.get("simulator"))
-        connections.append({"from": "%s.%s" % (ends[0].get("simulator"), ends[0].get("name")),
-                            "to": "%s.%s" % (ends[1].get("simulator"), ends[1].get("name"))})
+                fail(
+                    xml,
+                    '<Variable simulator="%s" name="%s">' % (e.get("simulator"), e.get("name")),
+                    "refers to unknown simulator %r" % e.get("simulator"),
+                )
+        connections.append(
+            {
+                "from": "%s.%s" % (ends[0].get("simulator"), ends[0].get("name")),
+                "to": "%s.%s" % (ends[1].get("simulator"), ends[1].get("name")),
+            }
+        )
     check_variables(xml, components, connections, fmus, "<VariableConnection>")
-    experiment = {"algorithm": "jacobi", "input_approximation": "zoh"}   # what OSP's fixedStep does
+    experiment = {"algorithm": "jacobi", "input_approximation": "zoh"}  # what OSP's fixedStep does
     for key, tag in (("start_time", "StartTime"), ("step_size", "BaseStepSize")):
         el = root.find("o:%s" % tag, ns)
         if el is not None:
             experiment[key] = number(xml, "<%s>" % tag, el.text and el.text.strip(), "%s (seconds)" % tag)
-    return {"name": xml.parent.name, "components": components, "connections": connections,
-            "experiment": experiment}, fmus
+    return {
+        "name": xml.parent.name,
+        "components": components,
+        "connections": connections,
+        "experiment": experiment,
+    }, fmus

@@ -3,6 +3,7 @@
 Used by the tests (same results as `orchestrator run --algorithm jacobi --input-approximation zoh`)
 and by benchmarks/run_benchmarks.py (wall times).
 """
+
 import time
 from pathlib import Path
 
@@ -17,6 +18,7 @@ def run_libcosim(source, stop_time, step_size, signals=(), every_step=False):
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimObserver import CosimObserver
+
     log_output_level(CosimLogLevel.ERROR)
     step_ns = int(round(step_size * NANOSECONDS))
     source = Path(source)
@@ -50,6 +52,7 @@ def run_libcosim(source, stop_time, step_size, signals=(), every_step=False):
 def ssp_parameters(ssp):
     """The SSP's component parameter bindings as one fmpy ParameterSet ('comp.var' names)."""
     from fmpy.ssp.ssd import ParameterSet, read_ssd
+
     ssd = read_ssd(str(ssp))
     merged = ParameterSet(name="bindings")
     for comp in ssd.system.elements:
@@ -67,6 +70,7 @@ def run_fmpy_ssp(ssp, stop_time, step_size):
     fmpy's rows carry the time at the start of each step and the values after it.
     """
     from fmpy.ssp.simulation import simulate_ssp
+
     t0 = time.perf_counter()
     result = simulate_ssp(str(ssp), stop_time=stop_time, step_size=step_size, parameter_set=ssp_parameters(ssp))
     return result, time.perf_counter() - t0

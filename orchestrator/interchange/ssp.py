@@ -1,6 +1,7 @@
 """SSP 1.0 archives: export (SystemStructure.ssd, the FMUs under resources/, start values as inline
 parameter sets) and import back into a system file's contents.
 """
+
 import json
 import posixpath
 import re
@@ -53,7 +54,7 @@ def _connectors(comp, system):
     for v in comp.variables.values():
         wanted = v.name in used or (v.parent is not None and v.parent in used)
         if wanted and not v.shape and v.causality in ("input", "output", "parameter"):
-            out.append(v)    # SSP 1.0 connectors are scalars: an array's elements stand for it
+            out.append(v)  # SSP 1.0 connectors are scalars: an array's elements stand for it
     return out
 
 
@@ -64,8 +65,9 @@ def ssd_tree(system, fmu_paths):
     elements = ET.SubElement(sysel, _q(SSD, "Elements"))
     enumerations = {}
     for comp in system.components.values():
-        el = ET.SubElement(elements, _q(SSD, "Component"), {"name": comp.name, "source": fmu_paths[comp.name],
-                                                              "type": FMU_TYPE})
+        el = ET.SubElement(
+            elements, _q(SSD, "Component"), {"name": comp.name, "source": fmu_paths[comp.name], "type": FMU_TYPE}
+        )
         conns = ET.SubElement(el, _q(SSD, "Connectors"))
         for v in _connectors(comp, system):
             c = ET.SubElement(conns, _q(SSD, "Connector"), {"name": v.name, "kind": v.causality})
@@ -85,7 +87,7 @@ def ssd_tree(system, fmu_paths):
             params = ET.SubElement(pset, _q(SSV, "Parameters"))
             for name, value in comp.start.items():
                 var = comp.variables[name]
-                if var.shape:   # SSP 1.0 parameter values are scalars: an array goes element by element
+                if var.shape:  # SSP 1.0 parameter values are scalars: an array goes element by element
                     items = [("%s[%d]" % (name, k + 1), x) for k, x in enumerate(value)]
                 else:
                     items = [(name, value)]
@@ -93,12 +95,19 @@ def ssd_tree(system, fmu_paths):
                     p = ET.SubElement(params, _q(SSV, "Parameter"), {"name": item})
                     kind, text = typed_value(var.type, x)
                     ET.SubElement(p, _q(SSV, kind), {"value": text})
-    if system.connections:   # the SSP 1.0 XSD wants one Connection at least in a Connections element
+    if system.connections:  # the SSP 1.0 XSD wants one Connection at least in a Connections element
         connections = ET.SubElement(sysel, _q(SSD, "Connections"))
         for c in system.connections:
-            el = ET.SubElement(connections, _q(SSD, "Connection"), {
-                "startElement": c.source[0], "startConnector": c.source[1], "endElement": c.target[0],
-                "endConnector": c.target[1]})
+            el = ET.SubElement(
+                connections,
+                _q(SSD, "Connection"),
+                {
+                    "startElement": c.source[0],
+                    "startConnector": c.source[1],
+                    "endElement": c.target[0],
+                    "endConnector": c.target[1],
+                },
+            )
             if c.factor != 1.0 or c.offset != 0.0:
                 ET.SubElement(el, _q(SSC, "LinearTransformation"), {"factor": repr(c.factor), "offset": repr(c.offset)})
     if enumerations:
@@ -114,14 +123,27 @@ def ssd_tree(system, fmu_paths):
         for name in sorted(used):
             u = ET.SubElement(uel, _q(SSC, "Unit"), {"name": name})
             ET.SubElement(u, _q(SSC, "BaseUnit"), {k: str(e) for k, e in units.get(name, {}).items()})
-    exp = ET.SubElement(root, _q(SSD, "DefaultExperiment"), {"startTime": _number(system.start_time),
-                                                              "stopTime": _number(system.stop_time)})
+    exp = ET.SubElement(
+        root,
+        _q(SSD, "DefaultExperiment"),
+        {"startTime": _number(system.start_time), "stopTime": _number(system.stop_time)},
+    )
     notes = ET.SubElement(ET.SubElement(exp, _q(SSD, "Annotations")), _q(SSC, "Annotation"), {"type": ANNOTATION})
-    ET.SubElement(notes, "experiment", {"step_size": _number(system.step_size), "algorithm": system.algorithm,
-                                         "input_approximation": system.input_approximation,
-                                         "record_interval": _number(system.record_interval)}).text = json.dumps(
-        {"record": ["%s.%s" % s for s in system.record_signals],
-         "report": {k: (list(v) if k == "window" else "%s.%s" % v) for k, v in system.report.items()}})
+    ET.SubElement(
+        notes,
+        "experiment",
+        {
+            "step_size": _number(system.step_size),
+            "algorithm": system.algorithm,
+            "input_approximation": system.input_approximation,
+            "record_interval": _number(system.record_interval),
+        },
+    ).text = json.dumps(
+        {
+            "record": ["%s.%s" % s for s in system.record_signals],
+            "report": {k: (list(v) if k == "window" else "%s.%s" % v) for k, v in system.report.items()},
+        }
+    )
     ET.indent(root)
     return root
 
@@ -134,7 +156,7 @@ def export_ssp(system, out_file):
     for comp in system.components.values():
         sources.setdefault(comp.fmu, "resources/%s" % comp.fmu.name)
     names = {}
-    for fmu, arc in list(sources.items()):   # two different FMUs of one file name get distinct names
+    for fmu, arc in list(sources.items()):  # two different FMUs of one file name get distinct names
         if arc in names.values():
             sources[fmu] = "resources/%s_%d%s" % (fmu.stem, len(names), fmu.suffix)
         names[fmu] = sources[fmu]
@@ -159,9 +181,11 @@ MAX_FMU = 1024 * 1024 * 1024
 def _fmu_problem(name, data):
     """Why the master cannot run an FMU given as bytes (check_runnable), or None."""
     import tempfile
+
     from fmpy import read_model_description
-    from ..cosim.introspect import check_runnable
-    from ..cosim.introspect import check_archive
+
+    from ..cosim.introspect import check_archive, check_runnable
+
     with tempfile.TemporaryDirectory() as d:
         fmu = Path(d) / Path(name).name
         fmu.write_bytes(data)
@@ -176,32 +200,51 @@ def _fmu_problem(name, data):
 def read_ssp(path):
     """(system dict for a YAML file, {archive member: FMU bytes}) of an SSP archive or unpacked SSP folder, checked
     (see ssp_import for what is supported)."""
-    from .ssp_import import Archive, connections_and_starts, flatten, _step_size
+    from .ssp_import import Archive, _step_size, connections_and_starts, flatten
+
     archive = Archive(path)
     root, flat = flatten(archive)
     where = archive.where("SystemStructure.ssd")
     fmu_members = [n for n in archive.names if n.lower().endswith(".fmu")]
     missing = {name: flat.sources[name] for name, member in flat.components.items() if not member}
     if missing and not fmu_members:
-        fail(archive.path, "", "the archive holds no FMU at all; its SSD refers to %s (some tools' test archives keep "
-             "the FMUs apart): put them into the archive" % ", ".join(sorted(set(missing.values()))))
+        fail(
+            archive.path,
+            "",
+            "the archive holds no FMU at all; its SSD refers to %s (some tools' test archives keep "
+            "the FMUs apart): put them into the archive" % ", ".join(sorted(set(missing.values()))),
+        )
     if not flat.components:
-        fail(archive.path, "", "the archive holds no FMU at all, and its systems have no FMU components (only %s): "
-             "there is nothing to run" % ("nested systems, connectors and parameter bindings" if len(flat.system_paths) > 1
-                                          else "connectors and parameter bindings"))
+        fail(
+            archive.path,
+            "",
+            "the archive holds no FMU at all, and its systems have no FMU components (only %s): "
+            "there is nothing to run"
+            % (
+                "nested systems, connectors and parameter bindings"
+                if len(flat.system_paths) > 1
+                else "connectors and parameter bindings"
+            ),
+        )
     for name, source in missing.items():
-        fail(where, "<Component name=\"%s\">" % name.rsplit(".", 1)[-1], "its FMU %r is not in the archive (it holds "
-             "%s)" % (source, ", ".join(fmu_members)))
+        fail(
+            where,
+            '<Component name="%s">' % name.rsplit(".", 1)[-1],
+            "its FMU %r is not in the archive (it holds %s)" % (source, ", ".join(fmu_members)),
+        )
     fmus = {member: archive.read(member, MAX_FMU) for member in set(flat.components.values())}
     for name, member in flat.components.items():
         problem = _fmu_problem(member, fmus[member])
         if problem:
-            fail(where, "<Component name=\"%s\" source=\"%s\">" % (name.rsplit(".", 1)[-1], flat.sources[name]),
-                 "cannot run %s: %s" % (posixpath.basename(member), problem))
+            fail(
+                where,
+                '<Component name="%s" source="%s">' % (name.rsplit(".", 1)[-1], flat.sources[name]),
+                "cannot run %s: %s" % (posixpath.basename(member), problem),
+            )
     names = {flat_name: ".".join(_identifier(part) for part in flat_name.split(".")) for flat_name in flat.components}
     connections, starts = connections_and_starts(flat)
     components = {names[n]: {"fmu": member, "start": {}} for n, member in flat.components.items()}
-    for (kind, comp, var), value in starts.items():
+    for (_kind, comp, var), value in starts.items():
         components[names[comp]]["start"][var] = value
     conn_list = []
     for (_, a, av), (_, b, bv), factor, offset in connections:
@@ -211,8 +254,11 @@ def read_ssp(path):
         conn_list.append(entry)
     check_variables(where, components, conn_list, fmus)
     system = root.find("ssd:System", NS)
-    doc = {"name": system.get("name") or root.get("name") or Path(path).stem, "components": components,
-           "connections": conn_list}
+    doc = {
+        "name": system.get("name") or root.get("name") or Path(path).stem,
+        "components": components,
+        "connections": conn_list,
+    }
     exp = root.find("ssd:DefaultExperiment", NS)
     experiment = {}
     if exp is not None:
@@ -224,7 +270,9 @@ def read_ssp(path):
         experiment["step_size"] = step
     if "start_time" in experiment and "stop_time" not in experiment:
         experiment["stop_time"] = experiment["start_time"] + 10.0
-    ours = exp.find("ssd:Annotations/ssc:Annotation[@type='%s']/experiment" % ANNOTATION, NS) if exp is not None else None
+    ours = (
+        exp.find("ssd:Annotations/ssc:Annotation[@type='%s']/experiment" % ANNOTATION, NS) if exp is not None else None
+    )
     if ours is not None:
         experiment["algorithm"] = ours.get("algorithm")
         experiment["input_approximation"] = ours.get("input_approximation")
@@ -234,8 +282,10 @@ def read_ssp(path):
             fail(where, describe(ours), "the recording and report settings are not JSON (%s)" % exc)
         if not isinstance(extra, dict):
             fail(where, describe(ours), "the recording and report settings are not a JSON object")
-        doc["record"] = {"interval": number(where, describe(ours), ours.get("record_interval"), "record_interval"),
-                         "signals": extra.get("record", [])}
+        doc["record"] = {
+            "interval": number(where, describe(ours), ours.get("record_interval"), "record_interval"),
+            "signals": extra.get("record", []),
+        }
         if extra.get("report"):
             doc["report"] = extra["report"]
     doc["experiment"] = experiment

@@ -10,6 +10,7 @@ annotation, sources relative to the SSD (`./resources/X.fmu`). Files are checked
 XSDs that fmpy ships; an attribute or element the standard does not allow is refused naming the file
 and the element (element order and the version string are let pass: tools differ there).
 """
+
 import posixpath
 import re
 from pathlib import Path
@@ -28,13 +29,19 @@ SSD_TYPE = "application/x-ssp-definition"
 #: our annotation in DefaultExperiment (ssp.py writes it)
 OURS = "org.wec-fmu.experiment"
 #: the XSD of each file kind, in fmpy's copy of the SSP 1.0 schemas
-SCHEMAS = {"ssd": "SystemStructureDescription.xsd", "ssv": "SystemStructureParameterValues.xsd",
-           "ssm": "SystemStructureParameterMapping.xsd"}
+SCHEMAS = {
+    "ssd": "SystemStructureDescription.xsd",
+    "ssv": "SystemStructureParameterValues.xsd",
+    "ssm": "SystemStructureParameterMapping.xsd",
+}
 #: XSD complaints that tools commonly trip over and that change no meaning
 TOLERATED = (re.compile(r"attribute 'version': \[facet 'pattern'\]"), re.compile(r"This element is not expected"))
 VALUE_KINDS = ("Real", "Integer", "Boolean", "String", "Enumeration", "Binary")
-UNSUPPORTED_TRANSFORMATIONS = ("BooleanMappingTransformation", "IntegerMappingTransformation",
-                               "EnumerationMappingTransformation")
+UNSUPPORTED_TRANSFORMATIONS = (
+    "BooleanMappingTransformation",
+    "IntegerMappingTransformation",
+    "EnumerationMappingTransformation",
+)
 
 
 class Archive:
@@ -43,8 +50,9 @@ class Archive:
     def __init__(self, path):
         self.path = Path(path)
         if self.path.is_dir():
-            self.names = sorted(str(p.relative_to(self.path)).replace("\\", "/") for p in self.path.rglob("*")
-                                if p.is_file())
+            self.names = sorted(
+                str(p.relative_to(self.path)).replace("\\", "/") for p in self.path.rglob("*") if p.is_file()
+            )
             self._zip = None
         else:
             self._zip = archives.open_zip(self.path, "an .ssp file (a zip of SystemStructure.ssd and the FMUs)")
@@ -69,14 +77,16 @@ class Archive:
 
 
 def _schema(kind):
-    from lxml import etree
     import fmpy
+    from lxml import etree
+
     return etree.XMLSchema(file=str(Path(fmpy.__file__).parent / "ssp" / "schema" / SCHEMAS[kind]))
 
 
 def parse_member(archive, name, kind):
     """The member parsed (ElementTree), checked against its SSP XSD; one-line errors naming the member."""
     from lxml import etree
+
     data = archive.read(name)
     try:
         root = ET.fromstring(data)
@@ -85,13 +95,16 @@ def parse_member(archive, name, kind):
     try:
         schema = _schema(kind)
         schema.validate(etree.fromstring(data))
-    except Exception:   # a schema we cannot load: no check
+    except Exception:  # a schema we cannot load: no check
         return root
     for error in schema.error_log:
         if not any(p.search(error.message) for p in TOLERATED):
             element = error.path.rsplit("/", 1)[-1] if error.path else ""
-            fail("%s:%d" % (archive.where(name), error.line), re.sub(r"\{[^}]*\}", "", element),
-                 "not valid SSP 1.0: %s" % re.sub(r"\{[^}]*\}", "", error.message))
+            fail(
+                "%s:%d" % (archive.where(name), error.line),
+                re.sub(r"\{[^}]*\}", "", element),
+                "not valid SSP 1.0: %s" % re.sub(r"\{[^}]*\}", "", error.message),
+            )
     return root
 
 
@@ -104,11 +117,11 @@ class Flattened:
 
     def __init__(self, archive):
         self.archive = archive
-        self.components = {}     # flat name -> archive member of its FMU
-        self.sources = {}        # flat name -> the source attribute as written
-        self.edges = []          # (from node, to node, factor, offset, element text); nodes: ("c"|"s", path, connector)
-        self.bindings = []       # (depth, node, value, element text)
-        self.kinds = {}          # system connector node -> kind
+        self.components = {}  # flat name -> archive member of its FMU
+        self.sources = {}  # flat name -> the source attribute as written
+        self.edges = []  # (from node, to node, factor, offset, element text); nodes: ("c"|"s", path, connector)
+        self.bindings = []  # (depth, node, value, element text)
+        self.kinds = {}  # system connector node -> kind
         self.system_paths = set()
 
     # -- structure -------------------------------------------------------------------------
@@ -118,16 +131,22 @@ class Flattened:
             self.kinds[("s", prefix, c.get("name"))] = c.get("kind")
         elements = el.find("ssd:Elements", NS)
         children = {}
-        for child in (elements if elements is not None else []):
+        for child in elements if elements is not None else []:
             kind, name = _local(child), child.get("name")
             if kind == "Component":
                 ctype = child.get("type", FMU_TYPE)
                 if ctype == SSD_TYPE:
-                    fail(self.archive.where("SystemStructure.ssd"), describe(child),
-                         "a component that is itself an SSD file is not supported; nest it as an <ssd:System>")
+                    fail(
+                        self.archive.where("SystemStructure.ssd"),
+                        describe(child),
+                        "a component that is itself an SSD file is not supported; nest it as an <ssd:System>",
+                    )
                 if ctype != FMU_TYPE:
-                    fail(self.archive.where("SystemStructure.ssd"), describe(child),
-                         "component type %s is not supported (FMUs only)" % ctype)
+                    fail(
+                        self.archive.where("SystemStructure.ssd"),
+                        describe(child),
+                        "component type %s is not supported (FMUs only)" % ctype,
+                    )
                 flat = prefix + name
                 self.components[flat] = self._member(child.get("source", ""), ssd_dir)
                 self.sources[flat] = child.get("source", "")
@@ -137,14 +156,19 @@ class Flattened:
                 children[name] = ("s", prefix + name + ".")
                 self.system(child, prefix + name + ".", depth + 1, ssd_dir)
             elif kind == "SignalDictionaryReference":
-                fail(self.archive.where("SystemStructure.ssd"), describe(child),
-                     "signal dictionaries are not supported by this importer")
+                fail(
+                    self.archive.where("SystemStructure.ssd"),
+                    describe(child),
+                    "signal dictionaries are not supported by this importer",
+                )
         self._bindings(el, ("s", prefix), depth, ssd_dir)
         for c in el.findall("ssd:Connections/ssd:Connection", NS):
             text = describe(c)
             ends = []
-            for element, connector in ((c.get("startElement"), c.get("startConnector")),
-                                       (c.get("endElement"), c.get("endConnector"))):
+            for element, connector in (
+                (c.get("startElement"), c.get("startConnector")),
+                (c.get("endElement"), c.get("endConnector")),
+            ):
                 if not element:
                     ends.append(("s", prefix, connector))
                 elif element in children:
@@ -200,7 +224,7 @@ class Flattened:
                 if prefix:
                     if not name.startswith(prefix):
                         continue
-                    name = name[len(prefix):]
+                    name = name[len(prefix) :]
                 for target, factor, offset in mapping.get(name, [(name, 1.0, 0.0)]):
                     if isinstance(value, float):
                         value = factor * value + offset
@@ -216,8 +240,11 @@ class Flattened:
         if node.get("source"):
             member = posixpath.normpath(posixpath.join(ssd_dir, node.get("source")))
             if member not in self.archive.names:
-                fail(self.archive.where("SystemStructure.ssd"), describe(node),
-                     "its parameter mapping %r is not in the archive" % node.get("source"))
+                fail(
+                    self.archive.where("SystemStructure.ssd"),
+                    describe(node),
+                    "its parameter mapping %r is not in the archive" % node.get("source"),
+                )
             root = parse_member(self.archive, member, "ssm")
             origin = member
         else:
@@ -247,12 +274,12 @@ class Flattened:
             return ("c", path, name)
         best = None
         for flat in self.components:
-            if flat.startswith(path) and name.startswith(flat[len(path):] + "."):
+            if flat.startswith(path) and name.startswith(flat[len(path) :] + "."):
                 if best is None or len(flat) > len(best[1]):
-                    best = ("c", flat, name[len(flat) - len(path) + 1:])
+                    best = ("c", flat, name[len(flat) - len(path) + 1 :])
         for sub in self.system_paths:
-            if sub != path and sub.startswith(path) and name.startswith(sub[len(path):]):
-                rest = name[len(sub) - len(path):]
+            if sub != path and sub.startswith(path) and name.startswith(sub[len(path) :]):
+                rest = name[len(sub) - len(path) :]
                 if "." not in rest and (best is None or len(sub) > len(best[1])):
                     best = ("s", sub, rest)
         return best or ("s", path, name)
@@ -287,7 +314,7 @@ def _step_size(root, where):
     """The communication step from our annotation, libcosim's (DefaultExperiment) or OMSimulator's (the root
     system's FixedStepMaster), or None."""
     exp = root.find("ssd:DefaultExperiment", NS)
-    for annotation in (exp.findall("ssd:Annotations/ssc:Annotation", NS) if exp is not None else []):
+    for annotation in exp.findall("ssd:Annotations/ssc:Annotation", NS) if exp is not None else []:
         for el in annotation.iter():
             if _local(el) == "experiment" and annotation.get("type") == OURS and el.get("step_size"):
                 return number(where, describe(el), el.get("step_size"), "step_size")
@@ -307,8 +334,11 @@ def flatten(archive):
         fail(archive.path, "SystemStructure.ssd", "the archive has no SystemStructure.ssd at its root")
     root = parse_member(archive, "SystemStructure.ssd", "ssd")
     if root.tag != "{%s}SystemStructureDescription" % SSD:
-        fail(archive.where("SystemStructure.ssd"), "", "the root element is %s, not ssd:SystemStructureDescription"
-             % root.tag)
+        fail(
+            archive.where("SystemStructure.ssd"),
+            "",
+            "the root element is %s, not ssd:SystemStructureDescription" % root.tag,
+        )
     system = root.find("ssd:System", NS)
     if system is None:
         fail(archive.where("SystemStructure.ssd"), "", "no <ssd:System>")
@@ -345,7 +375,7 @@ def connections_and_starts(flat):
     # a binding higher in the hierarchy wins (applied last); at one level a value passed on through a connection
     # from a system connector wins over a value bound to the variable itself (the connection drives it)
     assignments = []
-    for depth, owner, name, value, text in flat.bindings:
+    for depth, owner, name, value, _text in flat.bindings:
         node = flat.resolve(owner, name)
         if node[0] == "c":
             assignments.append((-depth, 0, node, value))

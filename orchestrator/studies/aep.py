@@ -8,6 +8,7 @@ hours-weighted mean of the matrix's power over the record, the sea states outsid
 runs all failed) producing nothing; the annual energy is that mean power times 8766 h, whatever the record's
 length.
 """
+
 import csv
 import json
 import math
@@ -19,7 +20,7 @@ import numpy as np
 from ..errors import UserError
 from .power_matrix import heat_map, spectrum_density, te_over_tp
 
-HOURS_PER_YEAR = 8766.0   # h, the mean year (365.25 days), as IEC TS 62600-100 and MHKiT take it
+HOURS_PER_YEAR = 8766.0  # h, the mean year (365.25 days), as IEC TS 62600-100 and MHKiT take it
 MAX_GAP = 3.0
 #: the column names the CSV flags default to (the WPTO hindcast's, as MHKiT ships it)
 CSV_DEFAULTS = {"time": "time_index", "hm0": "significant_wave_height_0", "period": "peak_period_0"}
@@ -57,8 +58,13 @@ def read_power_matrix(path):
     header = [h.strip() for h in rows[0]]
     missing = [c for c in ("Hm0_m", "Te_s", "mean_power_W") if c not in header]
     if missing:
-        raise UserError(path, 1, "header", "no column %s: expected the power_matrix.csv of `orchestrator "
-                        "power-matrix` (Hm0_m, Te_s, mean_power_W)" % ", ".join(missing))
+        raise UserError(
+            path,
+            1,
+            "header",
+            "no column %s: expected the power_matrix.csv of `orchestrator "
+            "power-matrix` (Hm0_m, Te_s, mean_power_W)" % ", ".join(missing),
+        )
     col = {c: header.index(c) for c in ("Hm0_m", "Te_s", "mean_power_W")}
     bins = {}
     for n, row in enumerate(rows[1:], 2):
@@ -90,7 +96,9 @@ def read_sea_states(path, hm0_column=None, period_column=None, time_column=None)
     """(times [numpy datetime64], Hm0 [m], period [s], dropped rows) of a CSV of sea states or an NDBC standard
     meteorological file (read with MHKiT); rows without a finite positive Hm0 and period are dropped."""
     import pandas as pd
+
     from ..yamlio import check_regular
+
     path = Path(path)
     check_regular(path, 2 * 1024 * 1024 * 1024, "the sea states")
     try:
@@ -101,6 +109,7 @@ def read_sea_states(path, hm0_column=None, period_column=None, time_column=None)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             from mhkit.wave.io import ndbc
+
             try:
                 frame, _ = ndbc.read_file(str(path))
             except Exception as exc:
@@ -115,22 +124,43 @@ def read_sea_states(path, hm0_column=None, period_column=None, time_column=None)
         names = {"hm0": hm0_column or CSV_DEFAULTS["hm0"], "period": period_column or CSV_DEFAULTS["period"]}
         tcol = time_column or CSV_DEFAULTS["time"]
         if tcol not in frame.columns:
-            raise UserError(path, 1, "header", "no time column %r (the columns: %s): name it with --time-column"
-                            % (tcol, ", ".join(map(str, frame.columns))))
+            raise UserError(
+                path,
+                1,
+                "header",
+                "no time column %r (the columns: %s): name it with --time-column"
+                % (tcol, ", ".join(map(str, frame.columns))),
+            )
         times = pd.to_datetime(frame[tcol], errors="coerce", utc=True)
     for what, name in names.items():
         if name not in frame.columns:
-            raise UserError(path, 1, "header", "no column %r (the columns: %s): name the %s column with --%s-column"
-                            % (name, ", ".join(map(str, frame.columns)), "Hm0" if what == "hm0" else "period",
-                               what))
+            raise UserError(
+                path,
+                1,
+                "header",
+                "no column %r (the columns: %s): name the %s column with --%s-column"
+                % (name, ", ".join(map(str, frame.columns)), "Hm0" if what == "hm0" else "period", what),
+            )
     hm0 = pd.to_numeric(pd.Series(np.asarray(frame[names["hm0"]])), errors="coerce").to_numpy(float)
     period = pd.to_numeric(pd.Series(np.asarray(frame[names["period"]])), errors="coerce").to_numpy(float)
     t = pd.to_datetime(pd.Series(np.asarray(times)), errors="coerce", utc=True)
-    good = (np.isfinite(hm0) & np.isfinite(period) & (hm0 > 0) & (period > 0) & ~t.isna().to_numpy()
-            & (hm0 < 90) & (period < 90))   # NDBC writes 99 and 999 for missing values
+    good = (
+        np.isfinite(hm0)
+        & np.isfinite(period)
+        & (hm0 > 0)
+        & (period > 0)
+        & ~t.isna().to_numpy()
+        & (hm0 < 90)
+        & (period < 90)
+    )  # NDBC writes 99 and 999 for missing values
     if not good.any():
-        raise UserError(path, 0, "", "no usable record: no row has a time and finite positive values under %r and "
-                        "%r" % (names["hm0"], names["period"]))
+        raise UserError(
+            path,
+            0,
+            "",
+            "no usable record: no row has a time and finite positive values under %r and "
+            "%r" % (names["hm0"], names["period"]),
+        )
     order = np.argsort(t[good].to_numpy())
     return (t[good].to_numpy()[order], hm0[good][order], period[good][order], int((~good).sum()), names)
 
@@ -158,6 +188,7 @@ def matrix_bins(power_matrix):
             bins, meta = read_power_matrix(where)
             return bins, meta, where
         import xarray as xr
+
         try:
             ds = xr.load_dataset(where)
         except (OSError, ValueError) as exc:
@@ -169,8 +200,18 @@ def matrix_bins(power_matrix):
     return bins, json.loads(ds.attrs["wec_fmu_power_matrix"]), where
 
 
-def annual_energy(power_matrix, sea_states, out=None, hm0_column=None, period_column=None, time_column=None,
-                  period_kind=None, spectrum=None, gamma=None, log=print):
+def annual_energy(
+    power_matrix,
+    sea_states,
+    out=None,
+    hm0_column=None,
+    period_column=None,
+    time_column=None,
+    period_kind=None,
+    spectrum=None,
+    gamma=None,
+    log=print,
+):
     """Bin the record, weight the matrix; returns (the result as aep.json has it, out). With out, writes
     out/occurrence.csv, aep.json, occurrence.png."""
     bins, meta, power_matrix_file = matrix_bins(power_matrix)
@@ -178,8 +219,9 @@ def annual_energy(power_matrix, sea_states, out=None, hm0_column=None, period_co
     gamma = gamma if gamma is not None else meta.get("gamma", 3.3 if spectrum == "jonswap" else 1.0)
     times, hm0, period, dropped, names = read_sea_states(sea_states, hm0_column, period_column, time_column)
     if period_kind is None:
-        period_kind = "tz" if names["period"] == "APD" else "te" if names["period"].lower().startswith(
-            ("te", "energy")) else "tp"
+        period_kind = (
+            "tz" if names["period"] == "APD" else "te" if names["period"].lower().startswith(("te", "energy")) else "tp"
+        )
     if period_kind not in PERIOD_KINDS:
         raise UserError("--period-kind", 0, period_kind, "use one of %s" % ", ".join(PERIOD_KINDS))
     factor = period_to_te(period_kind, spectrum, gamma)
@@ -194,30 +236,60 @@ def annual_energy(power_matrix, sea_states, out=None, hm0_column=None, period_co
     hours_total = float(hours.sum())
     hours_inside = float(occurrence.sum())
     if hours_inside == 0:
-        raise UserError(sea_states, 0, "", "no record falls inside the power matrix %s (Hm0 %g to %g m, Te %g to %g s); "
-                        "the records span Hm0 %.3g to %.3g m, Te %.3g to %.3g s: widen the matrix"
-                        % (power_matrix_file, h_edges[0], h_edges[-1], t_edges[0], t_edges[-1], hm0.min(), hm0.max(),
-                           te.min(), te.max()))
+        raise UserError(
+            sea_states,
+            0,
+            "",
+            "no record falls inside the power matrix %s (Hm0 %g to %g m, Te %g to %g s); "
+            "the records span Hm0 %.3g to %.3g m, Te %.3g to %.3g s: widen the matrix"
+            % (
+                power_matrix_file,
+                h_edges[0],
+                h_edges[-1],
+                t_edges[0],
+                t_edges[-1],
+                hm0.min(),
+                hm0.max(),
+                te.min(),
+                te.max(),
+            ),
+        )
     power = np.array([[bins.get((h, t), math.nan) for t in t_centres] for h in h_centres])
     no_power = float(occurrence[~np.isfinite(power)].sum())
     energy_Wh = float(np.nansum(np.where(np.isfinite(power), power, 0.0) * occurrence))
     mean_power = energy_Wh / hours_total
     result = {
-        "aep_MWh": mean_power * HOURS_PER_YEAR / 1e6, "mean_power_W": mean_power, "hours_total": hours_total,
-        "hours_outside": hours_total - hours_inside, "hours_in_bins_without_power": no_power,
+        "aep_MWh": mean_power * HOURS_PER_YEAR / 1e6,
+        "mean_power_W": mean_power,
+        "hours_total": hours_total,
+        "hours_outside": hours_total - hours_inside,
+        "hours_in_bins_without_power": no_power,
         "outside_treatment": "sea states outside the matrix, and in bins whose runs all failed, produce nothing "
-                             "(their hours count in hours_total at zero power)",
+        "(their hours count in hours_total at zero power)",
         "hours_per_year": HOURS_PER_YEAR,
-        "record": {"file": str(Path(sea_states).resolve()), "first": str(times[0]), "last": str(times[-1]),
-                   "records_used": int(len(times)), "rows_dropped": dropped, "hm0_column": names["hm0"],
-                   "period_column": names["period"], "period_kind": period_kind,
-                   "te_over_period": factor, "max_gap_factor": MAX_GAP},
-        "power_matrix": str(Path(power_matrix_file).resolve()) if power_matrix_file != "<dataset>" else meta.get(
-            "system", "<dataset>"), "spectrum": spectrum, "gamma": gamma,
+        "record": {
+            "file": str(Path(sea_states).resolve()),
+            "first": str(times[0]),
+            "last": str(times[-1]),
+            "records_used": int(len(times)),
+            "rows_dropped": dropped,
+            "hm0_column": names["hm0"],
+            "period_column": names["period"],
+            "period_kind": period_kind,
+            "te_over_period": factor,
+            "max_gap_factor": MAX_GAP,
+        },
+        "power_matrix": str(Path(power_matrix_file).resolve())
+        if power_matrix_file != "<dataset>"
+        else meta.get("system", "<dataset>"),
+        "spectrum": spectrum,
+        "gamma": gamma,
         "occurrence_h": {"Hm0_m": h_centres, "Te_s": t_centres, "hours": occurrence.tolist()},
     }
-    log("aep: %.4g MWh a year (mean power %.4g W over %.0f h of record, %.0f h outside the matrix)"
-        % (result["aep_MWh"], mean_power, hours_total, result["hours_outside"]))
+    log(
+        "aep: %.4g MWh a year (mean power %.4g W over %.0f h of record, %.0f h outside the matrix)"
+        % (result["aep_MWh"], mean_power, hours_total, result["hours_outside"])
+    )
     if out is None:
         return result, None
     out = Path(out)
@@ -227,16 +299,31 @@ def annual_energy(power_matrix, sea_states, out=None, hm0_column=None, period_co
         writer.writerow(["Hm0_m", "Te_s", "hours", "mean_power_W", "energy_MWh"])
         for i, h in enumerate(h_centres):
             for j, t in enumerate(t_centres):
-                writer.writerow(["%g" % h, "%g" % t, repr(float(occurrence[i, j])), repr(float(power[i, j])),
-                                 repr(float(power[i, j] * occurrence[i, j] / 1e6)) if np.isfinite(power[i, j])
-                                 else "nan"])
+                writer.writerow(
+                    [
+                        "%g" % h,
+                        "%g" % t,
+                        repr(float(occurrence[i, j])),
+                        repr(float(power[i, j])),
+                        repr(float(power[i, j] * occurrence[i, j] / 1e6)) if np.isfinite(power[i, j]) else "nan",
+                    ]
+                )
     (out / "aep.json").write_text(json.dumps(result, indent=2) + "\n")
     kw = np.where(np.isfinite(power), power / 1e3, math.nan)
-    overlay = [["%.3g kW" % kw[i, j] if np.isfinite(kw[i, j]) else "-" for j in range(len(t_centres))]
-               for i in range(len(h_centres))]
-    heat_map(occurrence, h_centres, t_centres, "occurrence [h]", 1.0, out / "occurrence.png",
-             "Occurrence at %s (%d records, %.0f h; %.0f h outside the matrix), power per cell: AEP %.4g MWh"
-             % (Path(sea_states).name, len(times), hours_total, hours_total - hours_inside,
-                result["aep_MWh"]), overlay=overlay)
+    overlay = [
+        ["%.3g kW" % kw[i, j] if np.isfinite(kw[i, j]) else "-" for j in range(len(t_centres))]
+        for i in range(len(h_centres))
+    ]
+    heat_map(
+        occurrence,
+        h_centres,
+        t_centres,
+        "occurrence [h]",
+        1.0,
+        out / "occurrence.png",
+        "Occurrence at %s (%d records, %.0f h; %.0f h outside the matrix), power per cell: AEP %.4g MWh"
+        % (Path(sea_states).name, len(times), hours_total, hours_total - hours_inside, result["aep_MWh"]),
+        overlay=overlay,
+    )
     log("aep: written %s/occurrence.csv, aep.json, occurrence.png" % out)
     return result, out

@@ -8,6 +8,7 @@ again: a sweep that was killed is resumed by starting it again. A case that fail
 its message and the others go on; a worker that dies mid-case is replaced by its nanny and the case
 is run again elsewhere (the scheduler's allowed failures, `distributed.scheduler.allowed-failures`).
 """
+
 import hashlib
 import json
 import logging
@@ -30,19 +31,26 @@ CASE_FILE = "case.json"
 @dataclass
 class Case:
     """One run: the system file, start values ('component.variable' -> value), run options and its folder."""
+
     system: str
     parameters: dict
     out: str
-    stop_time: float = None     # s; None: the system file's
-    step_size: float = None     # s
-    window: tuple = None        # s, the averaging window of the mean power; None: the system file's
-    fmu_dir: str = None
+    stop_time: float | None = None  # s; None: the system file's
+    step_size: float | None = None  # s
+    window: tuple | None = None  # s, the averaging window of the mean power; None: the system file's
+    fmu_dir: str | None = None
     key: str = ""
-    labels: dict = field(default_factory=dict)   # the study's own columns (model, coupling, seed...)
+    labels: dict = field(default_factory=dict)  # the study's own columns (model, coupling, seed...)
 
 
-def file_digest(path, _cache={}):
+#: digests by (path, size, modification time): of files, of FMUs
+_FILE_DIGESTS: dict = {}
+_FMU_DIGESTS: dict = {}
+
+
+def file_digest(path):
     """SHA-256 of a file's bytes (cached by path, size and modification time)."""
+    _cache = _FILE_DIGESTS
     st = os.stat(path)
     token = (str(path), st.st_size, st.st_mtime_ns)
     if token not in _cache:
@@ -57,10 +65,11 @@ def file_digest(path, _cache={}):
 _BUILD_STAMP = re.compile(rb'\s(guid|instantiationToken|generationDateAndTime)="[^"]*"')
 
 
-def fmu_digest(path, _cache={}):
+def fmu_digest(path):
     """SHA-256 of what an FMU is: its members' names and contents, without the zip's timestamps
     and the stamps a build writes into modelDescription.xml (GUID, date), so that rebuilding the
     same FMU keeps its cases' keys. A folder or a file that is not a zip falls back to its bytes."""
+    _cache = _FMU_DIGESTS
     st = os.stat(path)
     token = (str(path), st.st_size, st.st_mtime_ns)
     if token not in _cache:
@@ -81,16 +90,26 @@ def fmu_digest(path, _cache={}):
 def assign_keys(cases):
     """Give every case its key: the digest of the system file, its FMUs, the start values and the options."""
     from ..cosim.system import load_system
+
     fmus = {}
     for case in cases:
         where = (case.system, case.fmu_dir)
         if where not in fmus:
             system = load_system(case.system, fmu_dir=case.fmu_dir)
             fmus[where] = {name: fmu_digest(c.fmu) for name, c in system.components.items()}
-        text = json.dumps({"system": file_digest(case.system), "fmus": fmus[where],
-                           "parameters": sorted((k, repr(v)) for k, v in case.parameters.items()),
-                           "options": [repr(case.stop_time), repr(case.step_size),
-                                       repr(tuple(case.window) if case.window else None)]}, sort_keys=True)
+        text = json.dumps(
+            {
+                "system": file_digest(case.system),
+                "fmus": fmus[where],
+                "parameters": sorted((k, repr(v)) for k, v in case.parameters.items()),
+                "options": [
+                    repr(case.stop_time),
+                    repr(case.step_size),
+                    repr(tuple(case.window) if case.window else None),
+                ],
+            },
+            sort_keys=True,
+        )
         case.key = hashlib.sha256(text.encode()).hexdigest()[:16]
     return cases
 
@@ -101,11 +120,13 @@ def run_case(case):
     from ..cosim.runner import run_system
     from ..cosim.system import load_system
     from ..errors import RunError
+
     out = Path(case.out)
     record = {"key": case.key, "status": "failed", "error": None, "summary": None, "run_dir": str(out)}
     try:
-        system = load_system(case.system, case.parameters, fmu_dir=case.fmu_dir, stop_time=case.stop_time,
-                             step_size=case.step_size)
+        system = load_system(
+            case.system, case.parameters, fmu_dir=case.fmu_dir, stop_time=case.stop_time, step_size=case.step_size
+        )
         if case.window:
             system.report["window"] = tuple(case.window)
         summary = run_system(system, out, warn=lambda message: None)
@@ -115,7 +136,7 @@ def run_case(case):
         summary_file = out / "summary.json"
         if summary_file.is_file():
             record["summary"] = json.loads(summary_file.read_text())
-    except Exception as exc:   # an FMU that failed in a way the master does not know: recorded, not raised
+    except Exception as exc:  # an FMU that failed in a way the master does not know: recorded, not raised
         record["error"] = "%s: %s" % (type(exc).__name__, " ".join(str(exc).split()))
     out.mkdir(parents=True, exist_ok=True)
     _write_atomic(out / CASE_FILE, json.dumps(record, indent=1) + "\n")
@@ -143,14 +164,20 @@ def dask_client(workers=None, scheduler=None):
     """A Dask client: on a new local cluster of `workers` processes (default: the cores), one thread each, or
     on the cluster whose scheduler is at `scheduler` (tcp://HOST:PORT)."""
     from dask.distributed import Client
+
     if scheduler:
         try:
             client = Client(scheduler, timeout=CONNECT_TIMEOUT)
         except (OSError, TimeoutError, ValueError) as exc:
-            raise UserError("--scheduler", 0, scheduler, "cannot reach a Dask scheduler there within %g s (%s): "
-                            "start one (`dask scheduler`, and workers with `dask worker ADDRESS`) or leave out "
-                            "--scheduler to run on a local cluster" % (CONNECT_TIMEOUT, " ".join(str(exc).split())
-                                                                      or type(exc).__name__)) from None
+            raise UserError(
+                "--scheduler",
+                0,
+                scheduler,
+                "cannot reach a Dask scheduler there within %g s (%s): "
+                "start one (`dask scheduler`, and workers with `dask worker ADDRESS`) or leave out "
+                "--scheduler to run on a local cluster"
+                % (CONNECT_TIMEOUT, " ".join(str(exc).split()) or type(exc).__name__),
+            ) from None
         try:
             yield client
         finally:
@@ -171,8 +198,11 @@ def dask_client(workers=None, scheduler=None):
 #: Dask settings of a local cluster's workers: Dask's statistical profiler (every 10 ms) and the event loop's 20 ms
 #: tick take the GIL from the running case, which made a case 10 % slower in a worker than alone
 #: (`make bench` (c)); for a cluster of your own (--scheduler) set them in its workers' Dask configuration.
-WORKER_SETTINGS = {"distributed.worker.profile.enabled": False, "distributed.admin.tick.interval": "1000ms",
-                   "distributed.admin.system-monitor.interval": "2000ms"}
+WORKER_SETTINGS = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1000ms",
+    "distributed.admin.system-monitor.interval": "2000ms",
+}
 
 
 def local_cluster(n):
@@ -181,9 +211,16 @@ def local_cluster(n):
     free port rather than a warning that 8787 is taken)."""
     import dask
     from dask.distributed import LocalCluster
+
     with dask.config.set(WORKER_SETTINGS):
-        return LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                            scheduler_kwargs={"dashboard_address": ":0"}, silence_logs=logging.ERROR)
+        return LocalCluster(
+            n_workers=n,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            scheduler_kwargs={"dashboard_address": ":0"},
+            silence_logs=logging.ERROR,
+        )
 
 
 def describe(client):
@@ -200,6 +237,7 @@ def run_cases(cases, function=run_case, workers=None, scheduler=None, done=None,
     process as each case finishes (and for each reused case first), so that the caller can write its table as
     it goes; a KeyboardInterrupt cancels what is left and propagates."""
     from dask.distributed import as_completed
+
     records = [None] * len(cases)
     pending = []
     for i, case in enumerate(cases):
@@ -217,23 +255,37 @@ def run_cases(cases, function=run_case, workers=None, scheduler=None, done=None,
     if pending:
         with dask_client(workers, scheduler) as client:
             log("  %d cases on %s" % (len(pending), describe(client)))
-            futures = {client.submit(function, cases[i], pure=False, key="wec-case-%s-%d" % (cases[i].key, i)): i
-                       for i in pending}
+            futures = {
+                client.submit(function, cases[i], pure=False, key="wec-case-%s-%d" % (cases[i].key, i)): i
+                for i in pending
+            }
             try:
                 for k, future in enumerate(as_completed(futures), 1):
                     i = futures[future]
                     try:
                         records[i] = future.result()
-                    except Exception as exc:   # the worker died too often, or the task could not run at all
-                        records[i] = {"key": cases[i].key, "status": "failed", "summary": None,
-                                      "run_dir": cases[i].out,
-                                      "error": "%s: %s" % (type(exc).__name__, " ".join(str(exc).split()))}
+                    except Exception as exc:  # the worker died too often, or the task could not run at all
+                        records[i] = {
+                            "key": cases[i].key,
+                            "status": "failed",
+                            "summary": None,
+                            "run_dir": cases[i].out,
+                            "error": "%s: %s" % (type(exc).__name__, " ".join(str(exc).split())),
+                        }
                     if done:
                         done(records[i], cases[i])
                     elapsed = time.perf_counter() - t0
-                    log("  [%d/%d] %s %s (%.1f s elapsed, about %.0f s left)" % (
-                        k + reused, len(cases), _label(cases[i]), records[i]["status"] if records[i]["status"] != "ok"
-                        else "done", elapsed, elapsed / k * (len(pending) - k)))
+                    log(
+                        "  [%d/%d] %s %s (%.1f s elapsed, about %.0f s left)"
+                        % (
+                            k + reused,
+                            len(cases),
+                            _label(cases[i]),
+                            records[i]["status"] if records[i]["status"] != "ok" else "done",
+                            elapsed,
+                            elapsed / k * (len(pending) - k),
+                        )
+                    )
             except BaseException:
                 client.cancel(list(futures))
                 raise
@@ -242,5 +294,6 @@ def run_cases(cases, function=run_case, workers=None, scheduler=None, done=None,
 
 def _label(case):
     """The case in a progress line: its study's labels, or else its start values."""
-    return ", ".join("%s = %s" % (k, "%.6g" % v if isinstance(v, float) else v)
-                     for k, v in (case.labels or case.parameters).items())
+    return ", ".join(
+        "%s = %s" % (k, "%.6g" % v if isinstance(v, float) else v) for k, v in (case.labels or case.parameters).items()
+    )

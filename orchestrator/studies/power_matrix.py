@@ -6,6 +6,7 @@ Te is the energy period m_-1 / m0 of the spectrum. The irregular-wave FMU takes 
 of fixed shape Te / Tp is a constant, computed here from MHKiT's spectrum (0.857 for Pierson-Moskowitz, 0.903
 for JONSWAP with gamma = 3.3), and each bin runs Tp = Te / (Te / Tp).
 """
+
 import csv
 import json
 import math
@@ -25,7 +26,7 @@ WAVE_VARIABLES = ("Hs", "Tp", "seed", "spectrum")
 DEFAULT_WATER = {"density": 1025.0, "gravity": 9.80665, "depth": math.inf}
 
 
-MAX_BINS = 200   # along an axis
+MAX_BINS = 200  # along an axis
 
 
 def parse_range(text, option):
@@ -106,10 +107,16 @@ def energy_flux(spectrum, Hm0, Tp, gamma, water):
 def wave_component(system):
     """(name, water) of the system's irregular-wave component (the one with Hs, Tp, seed, spectrum)."""
     from ..cosim.introspect import fmu_annotation
+
     names = [n for n, c in system.components.items() if all(v in c.variables for v in WAVE_VARIABLES)]
     if not names:
-        raise UserError(system.path, 0, "components", "no irregular-wave component (one with the parameters %s, "
-                        "such as <Body>IrregularWave.fmu): a power matrix needs one" % ", ".join(WAVE_VARIABLES))
+        raise UserError(
+            system.path,
+            0,
+            "components",
+            "no irregular-wave component (one with the parameters %s, "
+            "such as <Body>IrregularWave.fmu): a power matrix needs one" % ", ".join(WAVE_VARIABLES),
+        )
     name = "wave" if "wave" in names else names[0]
     attributes = fmu_annotation(system.components[name].fmu, "Water") or {}
     water = {k: float(attributes.get(k, DEFAULT_WATER[k])) for k in DEFAULT_WATER}
@@ -122,82 +129,151 @@ def matrix_cases(system_path, hm0s, tes, spectrum, gamma, ratio, duration, seeds
         for Te in tes:
             Tp = Te / ratio
             for seed in range(1, seeds + 1):
-                cases.append(Case(str(system_path), {"%s.spectrum" % wave: spectrum, "%s.Hs" % wave: Hm0,
-                                                     "%s.Tp" % wave: Tp, "%s.gamma" % wave: gamma,
-                                                     "%s.seed" % wave: seed}, "", stop_time=duration, window=window,
-                                  fmu_dir=fmu_dir, labels={"Hm0": Hm0, "Te": Te, "seed": seed}))
+                cases.append(
+                    Case(
+                        str(system_path),
+                        {
+                            "%s.spectrum" % wave: spectrum,
+                            "%s.Hs" % wave: Hm0,
+                            "%s.Tp" % wave: Tp,
+                            "%s.gamma" % wave: gamma,
+                            "%s.seed" % wave: seed,
+                        },
+                        "",
+                        stop_time=duration,
+                        window=window,
+                        fmu_dir=fmu_dir,
+                        labels={"Hm0": Hm0, "Te": Te, "seed": seed},
+                    )
+                )
     assign_keys(cases)
     for case in cases:
-        case.out = str(Path(out) / "runs" / ("Hm0_%g_Te_%g_seed_%d-%s" % (case.labels["Hm0"], case.labels["Te"],
-                                                                          case.labels["seed"], case.key)))
+        case.out = str(
+            Path(out)
+            / "runs"
+            / ("Hm0_%g_Te_%g_seed_%d-%s" % (case.labels["Hm0"], case.labels["Te"], case.labels["seed"], case.key))
+        )
     return cases
 
 
-def power_matrix(system_file, hm0s, tes, hm0_step=None, te_step=None, spectrum="jonswap", duration=None, seeds=1,
-                 out=None, workers=None, scheduler=None, fmu_dir=None, log=print):
+def power_matrix(
+    system_file,
+    hm0s,
+    tes,
+    hm0_step=None,
+    te_step=None,
+    spectrum="jonswap",
+    duration=None,
+    seeds=1,
+    out=None,
+    workers=None,
+    scheduler=None,
+    fmu_dir=None,
+    log=print,
+):
     """Run the matrix (bin centres hm0s [m] x tes [s]); writes out/power_matrix.csv, power_matrix.nc,
     capture_length.csv, power_matrix.json and the heat maps. Returns (the bins [{Hm0_m, Te_s, Tp_s,
     mean_power_W, ...}], out, the matrix as an xarray.Dataset)."""
     from ..cosim.system import load_system
+
     if spectrum not in SPECTRA:
         raise UserError("--spectrum", 0, spectrum, "use one of %s" % ", ".join(SPECTRA))
     if seeds < 1:
         raise UserError("--seeds", 0, "", "%d seeds: give 1 or more" % seeds)
     (hm0s, hm0_step), (tes, te_step) = check_bins(hm0s, hm0_step, "hm0"), check_bins(tes, te_step, "te")
-    window = load_system(system_file, fmu_dir=fmu_dir).report.get("window")   # the file's, before --duration
+    window = load_system(system_file, fmu_dir=fmu_dir).report.get("window")  # the file's, before --duration
     system = load_system(system_file, fmu_dir=fmu_dir, stop_time=duration)
     wave, water = wave_component(system)
-    gamma = float(system.components[wave].start.get("gamma", system.components[wave].variables["gamma"].start)
-                  if "gamma" in system.components[wave].variables else 3.3)
+    gamma = float(
+        system.components[wave].start.get("gamma", system.components[wave].variables["gamma"].start)
+        if "gamma" in system.components[wave].variables
+        else 3.3
+    )
     if spectrum == "pierson-moskowitz":
         gamma = 1.0
     ratio = te_over_tp(spectrum, gamma)
     if window is None or "power" not in system.report and "energy" not in system.report:
-        raise UserError(system.path, 0, "report", "the system reports no power: give report.power (or report.energy) "
-                        "and its window")
+        raise UserError(
+            system.path, 0, "report", "the system reports no power: give report.power (or report.energy) and its window"
+        )
     if duration is not None and not window[0] < duration:
-        raise UserError("--duration", 0, "", "the run of %g s ends before the system's averaging window starts "
-                        "(%g s, report.window): give a longer duration" % (duration, window[0]))
+        raise UserError(
+            "--duration",
+            0,
+            "",
+            "the run of %g s ends before the system's averaging window starts "
+            "(%g s, report.window): give a longer duration" % (duration, window[0]),
+        )
     duration = system.stop_time
     window = (window[0], duration)
     out = Path(out or Path("results") / "power_matrix" / system.name)
     cases = matrix_cases(system.path, hm0s, tes, spectrum, gamma, ratio, duration, seeds, out, fmu_dir, wave, window)
-    log("power matrix of %s: %d Hm0 x %d Te bins x %d seeds = %d runs of %g s (%s, Te / Tp = %.4f)"
-        % (system.path.name, len(hm0s), len(tes), seeds, len(cases), duration, spectrum, ratio))
+    log(
+        "power matrix of %s: %d Hm0 x %d Te bins x %d seeds = %d runs of %g s (%s, Te / Tp = %.4f)"
+        % (system.path.name, len(hm0s), len(tes), seeds, len(cases), duration, spectrum, ratio)
+    )
     records, facts = run_study_cases(cases, out, log=log)
     bins = summarize(cases, records, hm0s, tes, spectrum, gamma, ratio, water)
-    meta = {"system": str(system.path), "wave_component": wave, "spectrum": spectrum, "gamma": gamma,
-            "te_over_tp": ratio, "hm0_bins_m": {"centres": hm0s, "step": hm0_step},
-            "te_bins_s": {"centres": tes, "step": te_step}, "duration_s": duration, "window_s": list(window),
-            "seeds": seeds, "water": {k: (v if math.isfinite(v) else "inf") for k, v in water.items()},
-            "runs": len(cases), "runs_failed": sum(r["status"] != "ok" for r in records), **facts}
+    meta = {
+        "system": str(system.path),
+        "wave_component": wave,
+        "spectrum": spectrum,
+        "gamma": gamma,
+        "te_over_tp": ratio,
+        "hm0_bins_m": {"centres": hm0s, "step": hm0_step},
+        "te_bins_s": {"centres": tes, "step": te_step},
+        "duration_s": duration,
+        "window_s": list(window),
+        "seeds": seeds,
+        "water": {k: (v if math.isfinite(v) else "inf") for k, v in water.items()},
+        "runs": len(cases),
+        "runs_failed": sum(r["status"] != "ok" for r in records),
+        **facts,
+    }
     dataset = to_dataset(bins, hm0s, tes, meta)
     write_outputs(out, bins, hm0s, tes, meta, dataset)
-    log("power matrix: %d runs (%d failed), %.1f s; written %s/power_matrix.csv, capture_length.csv, "
-        "power_matrix.nc, power_matrix.png, capture_length.png" % (len(cases), meta["runs_failed"],
-                                                                   facts["wall_time_s"], out))
+    log(
+        "power matrix: %d runs (%d failed), %.1f s; written %s/power_matrix.csv, capture_length.csv, "
+        "power_matrix.nc, power_matrix.png, capture_length.png"
+        % (len(cases), meta["runs_failed"], facts["wall_time_s"], out)
+    )
     return bins, out, dataset
 
 
 #: the units of a bin's figures
-BIN_UNITS = {"Tp_s": "s", "mean_power_W": "W", "std_power_W": "W", "min_power_W": "W", "max_power_W": "W",
-             "seeds_ok": "1", "seeds_failed": "1", "energy_flux_W_per_m": "W/m", "capture_length_m": "m",
-             "max_abs_z_m": "m", "stop_contacts": "1"}
+BIN_UNITS = {
+    "Tp_s": "s",
+    "mean_power_W": "W",
+    "std_power_W": "W",
+    "min_power_W": "W",
+    "max_power_W": "W",
+    "seeds_ok": "1",
+    "seeds_failed": "1",
+    "energy_flux_W_per_m": "W/m",
+    "capture_length_m": "m",
+    "max_abs_z_m": "m",
+    "stop_contacts": "1",
+}
 
 
 def to_dataset(bins, hm0s, tes, meta):
     """The matrix as an xarray.Dataset along Hm0 [m] x Te [s], one variable a figure of the bins (units in attrs);
     the study's facts as JSON in attrs['wec_fmu_power_matrix']."""
     import xarray as xr
+
     cell = {(b["Hm0_m"], b["Te_s"]): b for b in bins}
-    data = {key: (("Hm0", "Te"), np.array([[cell[(h, t)][key] for t in tes] for h in hm0s], dtype=float),
-                  {"units": unit}) for key, unit in BIN_UNITS.items()}
-    return xr.Dataset(data, coords={"Hm0": ("Hm0", np.array(hm0s), {"units": "m", "long_name": "significant wave "
-                                                                     "height (bin centre)"}),
-                                    "Te": ("Te", np.array(tes), {"units": "s", "long_name": "energy period (bin "
-                                                                 "centre)"})},
-                      attrs={"wec_fmu_power_matrix": json.dumps(meta), "spectrum": meta["spectrum"],
-                             "system": meta["system"]})
+    data = {
+        key: (("Hm0", "Te"), np.array([[cell[(h, t)][key] for t in tes] for h in hm0s], dtype=float), {"units": unit})
+        for key, unit in BIN_UNITS.items()
+    }
+    return xr.Dataset(
+        data,
+        coords={
+            "Hm0": ("Hm0", np.array(hm0s), {"units": "m", "long_name": "significant wave height (bin centre)"}),
+            "Te": ("Te", np.array(tes), {"units": "s", "long_name": "energy period (bin centre)"}),
+        },
+        attrs={"wec_fmu_power_matrix": json.dumps(meta), "spectrum": meta["spectrum"], "system": meta["system"]},
+    )
 
 
 def summarize(cases, records, hm0s, tes, spectrum, gamma, ratio, water):
@@ -213,14 +289,23 @@ def summarize(cases, records, hm0s, tes, spectrum, gamma, ratio, water):
             powers = np.array([s["mean_power_W"] for s in ok])
             J = energy_flux(spectrum, Hm0, Te / ratio, gamma, water)
             mean = float(powers.mean()) if len(powers) else math.nan
-            bins.append({"Hm0_m": Hm0, "Te_s": Te, "Tp_s": Te / ratio, "mean_power_W": mean,
-                         "std_power_W": float(powers.std(ddof=1)) if len(powers) > 1 else (0.0 if len(powers) else math.nan),
-                         "min_power_W": float(powers.min()) if len(powers) else math.nan,
-                         "max_power_W": float(powers.max()) if len(powers) else math.nan,
-                         "seeds_ok": len(powers), "seeds_failed": len(recs) - len(powers),
-                         "energy_flux_W_per_m": J, "capture_length_m": mean / J,
-                         "max_abs_z_m": max((s.get("max_abs_displacement_m", math.nan) for s in ok), default=math.nan),
-                         "stop_contacts": sum(s.get("stop_contacts", 0) for s in ok)})
+            bins.append(
+                {
+                    "Hm0_m": Hm0,
+                    "Te_s": Te,
+                    "Tp_s": Te / ratio,
+                    "mean_power_W": mean,
+                    "std_power_W": float(powers.std(ddof=1)) if len(powers) > 1 else (0.0 if len(powers) else math.nan),
+                    "min_power_W": float(powers.min()) if len(powers) else math.nan,
+                    "max_power_W": float(powers.max()) if len(powers) else math.nan,
+                    "seeds_ok": len(powers),
+                    "seeds_failed": len(recs) - len(powers),
+                    "energy_flux_W_per_m": J,
+                    "capture_length_m": mean / J,
+                    "max_abs_z_m": max((s.get("max_abs_displacement_m", math.nan) for s in ok), default=math.nan),
+                    "stop_contacts": sum(s.get("stop_contacts", 0) for s in ok),
+                }
+            )
     return bins
 
 
@@ -239,35 +324,62 @@ def write_outputs(out, bins, hm0s, tes, meta, dataset):
         for Hm0 in hm0s:
             writer.writerow(["%g" % Hm0] + ["%.6g" % b["capture_length_m"] for b in bins if b["Hm0_m"] == Hm0])
     (out / "power_matrix.json").write_text(json.dumps(meta, indent=2) + "\n")
-    grid = {k: np.array([[next(b[k] for b in bins if b["Hm0_m"] == h and b["Te_s"] == t) for t in tes] for h in hm0s])
-            for k in ("mean_power_W", "capture_length_m")}
-    heat_map(grid["mean_power_W"], hm0s, tes, "mean power [kW]", 1e-3, out / "power_matrix.png",
-             "Power matrix of %s (%s, %d seeds a bin, %g s each)" % (Path(meta["system"]).stem, meta["spectrum"],
-                                                                    meta["seeds"], meta["duration_s"]))
-    heat_map(grid["capture_length_m"], hm0s, tes, "capture length [m]", 1.0, out / "capture_length.png",
-             "Capture length of %s: mean power / wave energy flux (MHKiT)" % Path(meta["system"]).stem)
+    grid = {
+        k: np.array([[next(b[k] for b in bins if b["Hm0_m"] == h and b["Te_s"] == t) for t in tes] for h in hm0s])
+        for k in ("mean_power_W", "capture_length_m")
+    }
+    heat_map(
+        grid["mean_power_W"],
+        hm0s,
+        tes,
+        "mean power [kW]",
+        1e-3,
+        out / "power_matrix.png",
+        "Power matrix of %s (%s, %d seeds a bin, %g s each)"
+        % (Path(meta["system"]).stem, meta["spectrum"], meta["seeds"], meta["duration_s"]),
+    )
+    heat_map(
+        grid["capture_length_m"],
+        hm0s,
+        tes,
+        "capture length [m]",
+        1.0,
+        out / "capture_length.png",
+        "Capture length of %s: mean power / wave energy flux (MHKiT)" % Path(meta["system"]).stem,
+    )
 
 
 def heat_map(values, hm0s, tes, label, scale, path, title, overlay=None):
     """A heat map of values[Hm0 bin][Te bin] with every cell labelled; overlay: a second matrix printed under
     each value (e.g. the hours of occurrence)."""
     from .plots import _pyplot
+
     plt = _pyplot()
     import textwrap
+
     width = max(6.5, 2.2 + 0.9 * len(tes))
-    fig, ax = plt.subplots(figsize=(width, max(4.5, 2.0 + (0.75 if overlay is not None else 0.5) * len(hm0s))),
-                           layout="constrained")
+    fig, ax = plt.subplots(
+        figsize=(width, max(4.5, 2.0 + (0.75 if overlay is not None else 0.5) * len(hm0s))), layout="constrained"
+    )
     data = np.ma.masked_invalid(values * scale)
-    image = ax.imshow(data, origin="lower", aspect="auto", cmap="viridis",
-                      extent=(-0.5, len(tes) - 0.5, -0.5, len(hm0s) - 0.5))
+    image = ax.imshow(
+        data, origin="lower", aspect="auto", cmap="viridis", extent=(-0.5, len(tes) - 0.5, -0.5, len(hm0s) - 0.5)
+    )
     for i in range(len(hm0s)):
         for j in range(len(tes)):
             v = values[i][j] * scale
             text = "-" if not np.isfinite(v) else "%.3g" % v
             if overlay is not None:
                 text += "\n%s" % overlay[i][j]
-            ax.text(j, i, text, ha="center", va="center", fontsize=7,
-                    color="white" if np.isfinite(v) and v < 0.5 * (np.nanmax(data) or 1) else "black")
+            ax.text(
+                j,
+                i,
+                text,
+                ha="center",
+                va="center",
+                fontsize=7,
+                color="white" if np.isfinite(v) and v < 0.5 * (np.nanmax(data) or 1) else "black",
+            )
     ax.set_xticks(range(len(tes)), ["%g" % t for t in tes])
     ax.set_yticks(range(len(hm0s)), ["%g" % h for h in hm0s])
     ax.set_xlabel("energy period Te [s] (bin centre)")

@@ -13,6 +13,7 @@ It writes DIR/cases.csv (one row per case: its start values, status, the collect
 failed case, the run folder), DIR/runs/case-<key>/ (each run's results.csv, summary.json, case.json) and
 DIR/sweep.json.
 """
+
 import csv
 import itertools
 import json
@@ -28,8 +29,16 @@ from .engine import Case, assign_keys, run_cases
 SWEEP_KEYS = {"system", "parameters", "cases", "stop_time", "step_size", "collect"}
 DEFAULT_COLLECT = ("mean_power_W", "max_abs_displacement_m", "stop_contacts")
 #: the summary keys with one number each (a sweep collects these, or one entry of the dictionaries below)
-SCALAR_KEYS = ("mean_power_W", "max_abs_displacement_m", "stop_contacts", "stopped_at_s", "macro_steps",
-               "wall_time_s", "steps_per_second", "complete")
+SCALAR_KEYS = (
+    "mean_power_W",
+    "max_abs_displacement_m",
+    "stop_contacts",
+    "stopped_at_s",
+    "macro_steps",
+    "wall_time_s",
+    "steps_per_second",
+    "complete",
+)
 DICT_KEYS = ("energy_totals_J", "counters")
 #: a column header of a cases file: component.variable, with its unit in brackets if wanted
 HEADER = re.compile(r"^\s*([A-Za-z_][\w.]*)\s*(?:\[([^\]]*)\])?\s*$")
@@ -39,12 +48,12 @@ HEADER = re.compile(r"^\s*([A-Za-z_][\w.]*)\s*(?:\[([^\]]*)\])?\s*$")
 class Sweep:
     path: Path
     system: Path
-    columns: list        # [(component, variable)]
-    rows: list           # [(line, [value per column])]: line 0 for a grid
-    stop_time: float
-    step_size: float
+    columns: list  # [(component, variable)]
+    rows: list  # [(line, [value per column])]: line 0 for a grid
+    stop_time: float | None
+    step_size: float | None
     collect: list
-    grid: list = None    # a grid's values per column (rows are their product), None for a table of cases
+    grid: list | None = None  # a grid's values per column (rows are their product), None for a table of cases
 
 
 def _positive(path, doc, key):
@@ -61,8 +70,12 @@ def _collect(path, doc):
         return list(DEFAULT_COLLECT)
     node = doc["collect"]
     if not isinstance(node, list) or not node:
-        raise UserError(path, doc.line_of("collect"), "collect", "expected a list of summary keys, e.g. [%s]"
-                        % ", ".join(DEFAULT_COLLECT))
+        raise UserError(
+            path,
+            doc.line_of("collect"),
+            "collect",
+            "expected a list of summary keys, e.g. [%s]" % ", ".join(DEFAULT_COLLECT),
+        )
     for i, key in enumerate(node):
         check_collect_key(path, node.line_of(i), key, "collect[%d]" % i)
     return [str(k) for k in node]
@@ -72,31 +85,46 @@ def check_collect_key(path, line, key, where="collect"):
     """A summary key a sweep can collect (a scalar of the summary, or energy_totals_J./counters. a signal)."""
     head = str(key).split(".", 1)[0]
     if not (key in SCALAR_KEYS or (head in DICT_KEYS and "." in str(key))):
-        raise UserError(path, line, where, "unknown summary key %r%s; collect one of %s, "
-                        "or energy_totals_J.<component.variable>, counters.<component.variable>"
-                        % (key, suggest(key, SCALAR_KEYS + DICT_KEYS), ", ".join(SCALAR_KEYS)))
+        raise UserError(
+            path,
+            line,
+            where,
+            "unknown summary key %r%s; collect one of %s, "
+            "or energy_totals_J.<component.variable>, counters.<component.variable>"
+            % (key, suggest(key, SCALAR_KEYS + DICT_KEYS), ", ".join(SCALAR_KEYS)),
+        )
 
 
 def _variable(path, line, where, name, system):
     from ..cosim.system import split_signal
+
     comp, var = split_signal(str(name), system.components)
     if var is None or var not in system.components[comp].variables:
         choices = system.components[comp].variables if var is not None else system.components
-        raise UserError(path, line, where, "unknown variable '%s' of system %s%s" % (name, system.path.name,
-                                                                                    suggest(var or comp, choices)))
+        raise UserError(
+            path,
+            line,
+            where,
+            "unknown variable '%s' of system %s%s" % (name, system.path.name, suggest(var or comp, choices)),
+        )
     return comp, var
 
 
 def load_sweep(path, fmu_dir=None):
     """Read and check a sweep file: the system, every start value against its variable's type, the options."""
-    from ..cosim.system import check_start, load_system
+    from ..cosim.system import load_system
+
     path = Path(path)
     doc = load_yaml(path)
     require_mapping(path, doc, "top level")
     check_keys(path, doc, "top level", SWEEP_KEYS, required=("system",))
     if ("parameters" in doc) == ("cases" in doc):
-        raise UserError(path, doc.line_of("parameters") if "parameters" in doc else 0, "",
-                        "give either parameters (a grid) or cases (a CSV file), one of the two")
+        raise UserError(
+            path,
+            doc.line_of("parameters") if "parameters" in doc else 0,
+            "",
+            "give either parameters (a grid) or cases (a CSV file), one of the two",
+        )
     system_path = (path.parent / str(doc["system"])).resolve()
     system = load_system(system_path, fmu_dir=fmu_dir)
     if "parameters" in doc:
@@ -105,14 +133,23 @@ def load_sweep(path, fmu_dir=None):
         columns, rows, values = grid_rows(path, system, node, node.line_of)
     else:
         (columns, rows), values = _read_cases(path.parent / str(doc["cases"]), system), None
-    return Sweep(path, system_path, columns, rows, _positive(path, doc, "stop_time"), _positive(path, doc, "step_size"),
-                 _collect(path, doc), values)
+    return Sweep(
+        path,
+        system_path,
+        columns,
+        rows,
+        _positive(path, doc, "stop_time"),
+        _positive(path, doc, "step_size"),
+        _collect(path, doc),
+        values,
+    )
 
 
 def grid_rows(path, system, parameters, line_of=lambda name: 0):
     """(columns, rows, values per column) of a grid: {component.variable: [values]}, each value checked against
     its variable's type (a text value read by the type); the rows are the product of the values."""
     from ..cosim.system import check_start
+
     if not parameters:
         raise UserError(path, 0, "parameters", "no parameters: name at least one component.variable with its values")
     columns, values = [], []
@@ -121,18 +158,35 @@ def grid_rows(path, system, parameters, line_of=lambda name: 0):
         comp, var = _variable(path, line_of(name), where, name, system)
         items = list(items) if isinstance(items, (list, tuple)) or hasattr(items, "tolist") else [items]
         if not items:
-            raise UserError(path, line_of(name), where, "the list of values is empty: the grid would have "
-                            "no case; give at least one value")
+            raise UserError(
+                path,
+                line_of(name),
+                where,
+                "the list of values is empty: the grid would have no case; give at least one value",
+            )
         columns.append((comp, var))
-        values.append([check_start(path, line_of(name), where, system.components[comp], var,
-                                   v.item() if hasattr(v, "item") else v, Path(path).parent,
-                                   from_text=isinstance(v, str)) for v in items])
+        values.append(
+            [
+                check_start(
+                    path,
+                    line_of(name),
+                    where,
+                    system.components[comp],
+                    var,
+                    v.item() if hasattr(v, "item") else v,
+                    Path(path).parent,
+                    from_text=isinstance(v, str),
+                )
+                for v in items
+            ]
+        )
     return columns, [(0, list(combo)) for combo in itertools.product(*values)], values
 
 
 def _read_cases(csv_path, system):
     """(columns, rows) of a cases CSV: a header of component.variable [unit], one case a row."""
     from ..yamlio import check_regular
+
     check_regular(csv_path, 256 * 1024 * 1024, "the cases file")
     try:
         with open(csv_path, newline="", encoding="utf-8") as f:
@@ -151,18 +205,27 @@ def table_rows(path, system, numbered, base):
     """(columns, rows) of a table of cases: numbered = [(line, cells)], the first the header (component.variable,
     optionally with its unit in brackets), then one case a row; each cell checked against its variable's type."""
     from ..cosim.system import check_start
+
     head_line, header = numbered[0]
     columns = []
     for j, cell in enumerate(header):
         m = HEADER.match(str(cell))
         if not m:
-            raise UserError(path, head_line, "column %d" % (j + 1), "header %r is not component.variable "
-                            "(optionally followed by its unit in brackets)" % cell)
+            raise UserError(
+                path,
+                head_line,
+                "column %d" % (j + 1),
+                "header %r is not component.variable (optionally followed by its unit in brackets)" % cell,
+            )
         comp, var = _variable(path, head_line, "column %d" % (j + 1), m.group(1), system)
         unit = system.components[comp].variables[var].unit
         if m.group(2) is not None and m.group(2).strip() != unit:
-            raise UserError(path, head_line, "column %d" % (j + 1), "%s is in %s, not %s: fix the header"
-                            % (m.group(1), unit, m.group(2).strip()))
+            raise UserError(
+                path,
+                head_line,
+                "column %d" % (j + 1),
+                "%s is in %s, not %s: fix the header" % (m.group(1), unit, m.group(2).strip()),
+            )
         columns.append((comp, var))
     if len(set(columns)) != len(columns):
         raise UserError(path, head_line, "header", "a variable is named twice")
@@ -179,8 +242,9 @@ def table_rows(path, system, numbered, base):
                     raise UserError(path, n, where, "empty cell: give a value")
             elif hasattr(cell, "item"):
                 cell = cell.item()
-            values.append(check_start(path, n, where, system.components[comp], var, cell, base,
-                                      from_text=isinstance(cell, str)))
+            values.append(
+                check_start(path, n, where, system.components[comp], var, cell, base, from_text=isinstance(cell, str))
+            )
         rows.append((n, values))
     if not rows:
         raise UserError(path, head_line, "", "a header and no case: add one row a case")
@@ -189,9 +253,18 @@ def table_rows(path, system, numbered, base):
 
 def sweep_cases(sweep, out, fmu_dir=None):
     """The Cases of a sweep, keyed; each runs into out/runs/case-<key>."""
-    cases = [Case(str(sweep.system), {"%s.%s" % c: v for c, v in zip(sweep.columns, values)}, "",
-                  sweep.stop_time, sweep.step_size, fmu_dir=fmu_dir, labels={"row": line} if line else {})
-             for line, values in sweep.rows]
+    cases = [
+        Case(
+            str(sweep.system),
+            {"%s.%s" % c: v for c, v in zip(sweep.columns, values)},
+            "",
+            sweep.stop_time,
+            sweep.step_size,
+            fmu_dir=fmu_dir,
+            labels={"row": line} if line else {},
+        )
+        for line, values in sweep.rows
+    ]
     assign_keys(cases)
     for case in cases:
         case.out = str(Path(out) / "runs" / ("case-%s" % case.key))
@@ -221,8 +294,13 @@ class CasesTable:
 
     def __init__(self, path, names, units, collect):
         self.path, self.names, self.collect = Path(path), names, collect
-        self.header = (["case"] + ["%s [%s]" % (n, units[n]) if units.get(n, "1") != "1" else n for n in names]
-                       + ["status"] + list(collect) + ["error", "run_dir", "key"])
+        self.header = (
+            ["case"]
+            + ["%s [%s]" % (n, units[n]) if units.get(n, "1") != "1" else n for n in names]
+            + ["status"]
+            + list(collect)
+            + ["error", "run_dir", "key"]
+        )
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._file = open(self.path, "w", newline="")
         self._writer = csv.writer(self._file)
@@ -232,9 +310,14 @@ class CasesTable:
     def row(self, index, case, record):
         def cell(v):
             return "" if v is None else repr(v) if isinstance(v, float) else v
-        return ([index] + [cell(case.parameters.get(n)) for n in self.names] + [record["status"]]
-                + [cell(collected(record.get("summary"), k)) for k in self.collect]
-                + [record.get("error") or "", _relative(case.out, self.path.parent), case.key])
+
+        return (
+            [index]
+            + [cell(case.parameters.get(n)) for n in self.names]
+            + [record["status"]]
+            + [cell(collected(record.get("summary"), k)) for k in self.collect]
+            + [record.get("error") or "", _relative(case.out, self.path.parent), case.key]
+        )
 
     def append(self, index, case, record):
         self._writer.writerow(self.row(index, case, record))
@@ -258,6 +341,7 @@ class CasesTable:
 def parameter_columns(cases):
     """(names, units): the start values the cases set, in order of first appearance, and their units."""
     from ..cosim.system import load_system, split_signal
+
     names, units, systems = [], {}, {}
     for case in cases:
         for name in case.parameters:
@@ -275,16 +359,22 @@ def run_study_cases(cases, out, collect=DEFAULT_COLLECT, workers=None, scheduler
     """Run keyed cases on Dask with out/cases.csv kept up to date; returns (records, engine facts). The study
     folder is locked for the study's time (a second study into it is refused)."""
     from ..cosim import outdir
+
     index = {id(c): i for i, c in enumerate(cases)}
     names, units = parameter_columns(cases)
     with outdir.locked(out, outdir.command_line()):
         table = CasesTable(Path(out) / "cases.csv", names, units, collect)
         records = None
         try:
-            records, facts = run_cases(cases, workers=workers, scheduler=scheduler,
-                                       done=lambda record, case: table.append(index[id(case)], case, record), log=log)
+            records, facts = run_cases(
+                cases,
+                workers=workers,
+                scheduler=scheduler,
+                done=lambda record, case: table.append(index[id(case)], case, record),
+                log=log,
+            )
         finally:
-            if records is None:   # interrupted: the finished rows stay in cases.csv, in the order they finished
+            if records is None:  # interrupted: the finished rows stay in cases.csv, in the order they finished
                 table.close()
         table.finish(cases, records)
     return records, facts
@@ -297,12 +387,32 @@ def execute(sweep, out, workers=None, scheduler=None, fmu_dir=None, log=print):
     log("sweep %s: %d cases of %s" % (sweep.path, len(cases), sweep.system.name))
     records, facts = run_study_cases(cases, out, sweep.collect, workers, scheduler, log)
     failed = [(c, r) for c, r in zip(cases, records) if r["status"] != "ok"]
-    (out / "sweep.json").write_text(json.dumps({
-        "sweep": str(sweep.path), "system": str(sweep.system), "cases": len(cases),
-        "ok": len(cases) - len(failed), "failed": len(failed), **facts}, indent=2) + "\n")
-    log("sweep: %d cases, %d ok, %d failed, %d run now, %d reused, %.1f s; written %s/cases.csv"
-        % (len(cases), len(cases) - len(failed), len(failed), facts["cases_run"], facts["cases_reused"],
-           facts["wall_time_s"], out))
+    (out / "sweep.json").write_text(
+        json.dumps(
+            {
+                "sweep": str(sweep.path),
+                "system": str(sweep.system),
+                "cases": len(cases),
+                "ok": len(cases) - len(failed),
+                "failed": len(failed),
+                **facts,
+            },
+            indent=2,
+        )
+        + "\n"
+    )
+    log(
+        "sweep: %d cases, %d ok, %d failed, %d run now, %d reused, %.1f s; written %s/cases.csv"
+        % (
+            len(cases),
+            len(cases) - len(failed),
+            len(failed),
+            facts["cases_run"],
+            facts["cases_reused"],
+            facts["wall_time_s"],
+            out,
+        )
+    )
     for case, record in failed[:5]:
         log("  failed: %s: %s" % (", ".join("%s = %s" % kv for kv in case.parameters.items()), record["error"]))
     return cases, records
@@ -322,20 +432,30 @@ def to_dataset(sweep, cases, records):
     coordinates), a table of cases along `case` (each parameter a coordinate); `status` and `error` per case."""
     import numpy as np
     import xarray as xr
+
     names = ["%s.%s" % c for c in sweep.columns]
     units = parameter_columns(cases)[1]
     if sweep.grid is not None:
         dims = names
         shape = [len(v) for v in sweep.grid]
-        coords = {n: (n, np.array(v, dtype=object if any(isinstance(x, str) for x in v) else None),
-                      {"units": units.get(n, "1")}) for n, v in zip(names, sweep.grid)}
+        coords = {
+            n: (
+                n,
+                np.array(v, dtype=object if any(isinstance(x, str) for x in v) else None),
+                {"units": units.get(n, "1")},
+            )
+            for n, v in zip(names, sweep.grid)
+        }
     else:
         dims, shape = ["case"], [len(cases)]
         coords = {"case": ("case", np.arange(len(cases)))}
         for k, n in enumerate(names):
             column = [values[k] for _, values in sweep.rows]
-            coords[n] = ("case", np.array(column, dtype=object if any(isinstance(x, str) for x in column) else None),
-                         {"units": units.get(n, "1")})
+            coords[n] = (
+                "case",
+                np.array(column, dtype=object if any(isinstance(x, str) for x in column) else None),
+                {"units": units.get(n, "1")},
+            )
     data = {}
     for key in sweep.collect:
         column = [collected(r.get("summary"), key) if r else None for r in records]
