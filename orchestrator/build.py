@@ -9,6 +9,7 @@ that are made from data files, a build-time generator that writes the script and
 A new block is a physics module, a short slave and one entry in BLOCKS or FAMILIES.
 """
 
+import logging
 import re
 import shutil
 import sys
@@ -18,6 +19,8 @@ from pathlib import Path
 
 from .errors import UserError
 from .resources import BLOCKS, BODIES, CHAINS, WECPHYS
+
+LOG = logging.getLogger(__name__)
 
 #: Files every FMU carries in resources/ beside its slave script (pythonfmu itself is added by pythonfmu).
 SHARED_FILES = {
@@ -252,7 +255,7 @@ def _fmi3_block(block, build_dir):
     return Block(block.name, target, files, block.note)
 
 
-def blocks(sources=None, build_dir="build", log=print):
+def blocks(sources=None, build_dir="build", log=LOG.info):
     """The registry's blocks: the fixed ones and one family member per data file (default: every chain
     and body file shipped). Every data file is checked (and derived or solved) before any FMU is built."""
     found = [Block(name, script, list(extra)) for name, script, extra in BLOCKS_FIXED]
@@ -299,7 +302,7 @@ def up_to_date(out_dir, fmi=2):
     return stamp.is_file() and stamp.read_text().strip() == sources_digest(fmi)
 
 
-def build(sources=None, out_dir="fmus", build_dir=None, log=print, fmi=2):
+def build(sources=None, out_dir="fmus", build_dir=None, log=LOG.info, fmi=2):
     """Build the registry's FMUs into out_dir (FMI 2.0 or 3.0); returns their paths. A build of every shipped
     block leaves out_dir/.built-from (see up_to_date)."""
     out_dir = Path(out_dir)

@@ -280,6 +280,7 @@ def cmd_paper(args):
         periods=args.periods,
         load_rule=args.load_rule,
         fmu_dir=args.fmus,
+        log=print,
     )
     return 0
 
@@ -363,8 +364,11 @@ def parser():
     )
     b.add_argument("--out", help="output folder (default fmus, or fmus/fmi3 with --fmi 3)")
     b.add_argument("--fmi", type=int, choices=(2, 3), default=2, help="FMI version (default 2)")
-    b.add_argument("--if-changed", action="store_true", help="do nothing when the FMUs in the output folder were "
-                   "built from the current sources (the shipped blocks)")
+    b.add_argument(
+        "--if-changed",
+        action="store_true",
+        help="do nothing when the FMUs in the output folder were built from the current sources (the shipped blocks)",
+    )
     b.set_defaults(func=cmd_build)
 
     experiment = argparse.ArgumentParser(add_help=False)  # the options a system file's experiment also sets

@@ -8,6 +8,7 @@ complex values split along a `complex` dimension; Capytaine's phasors are x(t) =
 """
 
 import hashlib
+import logging
 import math
 import os
 import time
@@ -17,6 +18,8 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import UserError
+
+LOG = logging.getLogger(__name__)
 
 #: Capytaine's names of our degrees of freedom
 DOF_NAMES = {"heave": "Heave", "pitch": "Pitch"}
@@ -120,7 +123,7 @@ def floating_body(spec):
     )
 
 
-def solve(spec, log=print):
+def solve(spec, log=LOG.info):
     """Solve the body's BEM problems; returns the dataset (see the module docstring) and the wall time [s]."""
     import xarray as xr
 
@@ -189,7 +192,7 @@ def cache_folder(cache_dir=None):
     return Path(cache_dir or os.environ.get(CACHE_ENV) or Path("build") / "hydro")
 
 
-def hydro_dataset(spec, out=None, cache_dir=None, log=print):
+def hydro_dataset(spec, out=None, cache_dir=None, log=LOG.info):
     """(path of the body's NetCDF dataset, solved now?): solved and written unless the file there has the
     same cache key. Default file: cache_folder(cache_dir)/<body name>.nc."""
     import xarray as xr

@@ -11,6 +11,7 @@ length.
 
 import csv
 import json
+import logging
 import math
 import warnings
 from pathlib import Path
@@ -19,6 +20,8 @@ import numpy as np
 
 from ..errors import UserError
 from .power_matrix import heat_map, spectrum_density, te_over_tp
+
+LOG = logging.getLogger(__name__)
 
 HOURS_PER_YEAR = 8766.0  # h, the mean year (365.25 days), as IEC TS 62600-100 and MHKiT take it
 MAX_GAP = 3.0
@@ -210,7 +213,7 @@ def annual_energy(
     period_kind=None,
     spectrum=None,
     gamma=None,
-    log=print,
+    log=LOG.info,
 ):
     """Bin the record, weight the matrix; returns (the result as aep.json has it, out). With out, writes
     out/occurrence.csv, aep.json, occurrence.png."""

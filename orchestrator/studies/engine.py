@@ -22,6 +22,8 @@ from pathlib import Path
 
 from ..errors import UserError
 
+LOG = logging.getLogger(__name__)
+
 #: seconds to wait for a scheduler given by its address
 CONNECT_TIMEOUT = 10.0
 #: the record a finished case leaves in its folder
@@ -230,7 +232,7 @@ def describe(client):
     return "%d worker%s at %s" % (n, "s" if n != 1 else "", info.get("address", "?"))
 
 
-def run_cases(cases, function=run_case, workers=None, scheduler=None, done=None, log=print):
+def run_cases(cases, function=run_case, workers=None, scheduler=None, done=None, log=LOG.info):
     """Run the cases on Dask; returns (records in case order, facts: wall time [s], cases run, reused).
 
     Cases that finished before (same key, status ok) are not run again. done(record, case) is called in this

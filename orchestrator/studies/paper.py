@@ -2,11 +2,14 @@
 what Table 4 depends on (the wave's phase, the one-way coupling)."""
 
 import json
+import logging
 import math
 from pathlib import Path
 
 from ..errors import UserError
 from ..resources import SYSTEMS
+
+LOG = logging.getLogger(__name__)
 
 #: model -> (one-way system, two-way system)
 MODELS = {"1-DoF": ("paper_1dof.yaml", "coupled_1dof.yaml"), "2-DoF": ("paper_2dof.yaml", "coupled_2dof.yaml")}
@@ -40,7 +43,7 @@ ASSUMPTIONS = [
 ]
 
 
-def _unique(values, option, log=print):
+def _unique(values, option, log=LOG.info):
     """The values in order, each once (duplicates merged and said: a grid has one cell per value); two
     values the tables would print alike (%g) are refused."""
     out, shown = [], {}
@@ -349,7 +352,7 @@ def reproduce(
     periods=(1.5, 3.5),
     load_rule=False,
     fmu_dir="fmus",
-    log=print,
+    log=LOG.info,
 ):
     """Run the grid on Dask (the sweep engine) and write the figures, the tables and the report into out."""
     from ..hydro.bem import hydro_dataset

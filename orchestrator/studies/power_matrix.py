@@ -9,6 +9,7 @@ for JONSWAP with gamma = 3.3), and each bin runs Tp = Te / (Te / Tp).
 
 import csv
 import json
+import logging
 import math
 import warnings
 from pathlib import Path
@@ -18,6 +19,8 @@ import numpy as np
 from ..errors import UserError
 from .engine import Case, assign_keys
 from .sweep import run_study_cases
+
+LOG = logging.getLogger(__name__)
 
 SPECTRA = ("jonswap", "pierson-moskowitz")
 #: the variables that mark an irregular-wave component
@@ -169,7 +172,7 @@ def power_matrix(
     workers=None,
     scheduler=None,
     fmu_dir=None,
-    log=print,
+    log=LOG.info,
 ):
     """Run the matrix (bin centres hm0s [m] x tes [s]); writes out/power_matrix.csv, power_matrix.nc,
     capture_length.csv, power_matrix.json and the heat maps. Returns (the bins [{Hm0_m, Te_s, Tp_s,

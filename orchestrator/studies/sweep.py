@@ -17,6 +17,7 @@ DIR/sweep.json.
 import csv
 import itertools
 import json
+import logging
 import math
 import re
 from dataclasses import dataclass
@@ -25,6 +26,8 @@ from pathlib import Path
 from ..errors import UserError
 from ..yamlio import check_keys, load_yaml, require_mapping, suggest
 from .engine import Case, assign_keys, run_cases
+
+LOG = logging.getLogger(__name__)
 
 SWEEP_KEYS = {"system", "parameters", "cases", "stop_time", "step_size", "collect"}
 DEFAULT_COLLECT = ("mean_power_W", "max_abs_displacement_m", "stop_contacts")
@@ -355,7 +358,7 @@ def parameter_columns(cases):
     return names, units
 
 
-def run_study_cases(cases, out, collect=DEFAULT_COLLECT, workers=None, scheduler=None, log=print):
+def run_study_cases(cases, out, collect=DEFAULT_COLLECT, workers=None, scheduler=None, log=LOG.info):
     """Run keyed cases on Dask with out/cases.csv kept up to date; returns (records, engine facts). The study
     folder is locked for the study's time (a second study into it is refused)."""
     from ..cosim import outdir
@@ -380,7 +383,7 @@ def run_study_cases(cases, out, collect=DEFAULT_COLLECT, workers=None, scheduler
     return records, facts
 
 
-def execute(sweep, out, workers=None, scheduler=None, fmu_dir=None, log=print):
+def execute(sweep, out, workers=None, scheduler=None, fmu_dir=None, log=LOG.info):
     """Run a Sweep's cases into out (out/cases.csv, out/sweep.json, out/runs/); returns (cases, records)."""
     out = Path(out)
     cases = sweep_cases(sweep, out, fmu_dir)
@@ -418,7 +421,7 @@ def execute(sweep, out, workers=None, scheduler=None, fmu_dir=None, log=print):
     return cases, records
 
 
-def run_sweep(path, out=None, workers=None, scheduler=None, fmu_dir=None, log=print):
+def run_sweep(path, out=None, workers=None, scheduler=None, fmu_dir=None, log=LOG.info):
     """Run a sweep file into out (default results/sweeps/<sweep name>); returns (records, out)."""
     sweep = load_sweep(path, fmu_dir)
     sweep.path = Path(path).resolve()
