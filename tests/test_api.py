@@ -177,3 +177,15 @@ def test_a_clone_with_nothing_beside_it_validates_every_system_and_runs_the_site
     assert p.returncode == 0, p.stderr[-2000:]
     assert json.loads((clone / "results" / "pacwave_aep" / "aep.json").read_text())["aep_MWh"] > 0
     assert Path(clone / "data" / "README.md").read_text().count("BSD-3") >= 3
+
+
+def test_results_columns_follow_record_signals(fmus, tmp_path):
+    """record.signals interleaving components: the CSV and the Result keep that order (not grouped by FMU)."""
+    doc = {"components": {"wave": {"fmu": str(fmus / "SineWave.fmu")}, "buoy": {"fmu": str(fmus / "Buoy1DoF.fmu")}},
+           "connections": [{"from": "wave.F", "to": "buoy.F_wave"}],
+           "experiment": {"stop_time": 0.1, "step_size": 0.01},
+           "record": {"signals": ["buoy.z", "wave.F", "buoy.v", "wave.eta"]}}
+    r = orchestrator.simulate(doc, out=tmp_path / "run")
+    assert r.keys() == ["buoy.z", "wave.F", "buoy.v", "wave.eta"]
+    header = (tmp_path / "run" / "results.csv").read_text().splitlines()[0]
+    assert header == "time [s],buoy.z [m],wave.F [N],buoy.v [m/s],wave.eta [m]"

@@ -602,7 +602,7 @@ def load_system(source, start_values=None, fmu_dir=None, origin="start_values", 
     elif "power" in report:
         report["window"] = (start_time + 0.5 * (stop - start_time), stop)
 
-    name = doc.get("name", path.stem)
+    name = doc.get("name", "system" if isinstance(source, Mapping) else path.stem)
     if not isinstance(name, str) or not SYSTEM_NAME.match(name):
         raise UserError(
             path,
