@@ -264,11 +264,43 @@ def blocks(sources=None, build_dir="build", log=LOG.info):
     else:
         files = [(family, p) for family, folder, _ in FAMILIES for p in sorted(folder.glob("*.yaml"))]
     generators = {family: generator for family, _, generator in FAMILIES}
+    reserved = bundled_module_names()
     for family, path in files:
         if not path.exists():
             raise UserError(path, 0, "", "file not found")
-        found += generators[family](path, build_dir, log)
+        for block in generators[family](path, build_dir, log):
+            _check_name(path, block, found, reserved)
+            found.append(block)
     return found
+
+
+def bundled_module_names():
+    """The module names every FMU carries beside a block's script (lower case): a block may not take one."""
+    names = {p.stem.lower() for files in SHARED_FILES.values() for p in files}
+    names |= {m for m in SLAVE_MODULES} | {m + "_fmi3" for m in SLAVE_MODULES} | {"pythonfmu", "pythonfmu3"}
+    return names | {Path(script).stem.lower() for _, script, _ in BLOCKS_FIXED}
+
+
+def _check_name(path, block, found, reserved):
+    """Refuse a generated block whose FMU name another block has (file names compare without case), or whose
+    script would shadow a module the FMUs carry."""
+    taken = {b.name.lower(): b for b in found}
+    if block.name.lower() in taken:
+        raise UserError(
+            path,
+            0,
+            "name",
+            "the FMU name %s is taken (by %s): two blocks would write one %s.fmu; "
+            "rename one" % (block.name, taken[block.name.lower()].name, block.name),
+        )
+    if block.name.lower() in reserved or Path(block.script).stem.lower() in reserved:
+        raise UserError(
+            path,
+            0,
+            "name",
+            "the name %s is that of a module every FMU carries (%s); choose another"
+            % (block.name, ", ".join(sorted(reserved))),
+        )
 
 
 #: in an FMU folder: the digest of what its FMUs were built from (sources_digest)

@@ -85,38 +85,46 @@ def parse(text, names, symbolic=True):
     k = 0 if symbolic else 1
 
     def walk(node):
+        """(the value: sympy or float, its float where it is a number: None where it holds a symbol). Every
+        number is computed as a float too, so that a constant too large, too small or undefined (exp(exp(99)),
+        a tower of powers, sqrt(-1), log(0), 1/0) is refused here, before sympy would work on it for ever."""
         if isinstance(node, ast.Expression):
             return walk(node.body)
         if isinstance(node, ast.Constant):
             value = _number(node)
             if not symbolic:
-                return float(value)
-            return sp.Integer(value) if isinstance(value, int) else sp.Float(value)
+                return float(value), float(value)
+            return (sp.Integer(value) if isinstance(value, int) else sp.Float(value)), float(value)
         if isinstance(node, ast.Name):
             if node.id in names:
-                return names[node.id]
+                value = names[node.id]
+                return value, (None if symbolic else float(value))
             if node.id in CONSTANTS:
-                return CONSTANTS[node.id][k]
+                return CONSTANTS[node.id][k], CONSTANTS[node.id][1]
             raise FormulaError("unknown name '%s'" % node.id)
         if isinstance(node, ast.UnaryOp) and isinstance(node.op, (ast.USub, ast.UAdd)):
-            value = walk(node.operand)
-            return -value if isinstance(node.op, ast.USub) else value
+            value, number = walk(node.operand)
+            if isinstance(node.op, ast.USub):
+                return -value, (None if number is None else -number)
+            return value, number
         if isinstance(node, ast.BinOp) and isinstance(node.op, (ast.Add, ast.Sub, ast.Mult, ast.Div, ast.Pow)):
             if isinstance(node.op, ast.Pow):
-                base, exponent = walk(node.left), _small_exponent(node.right)
+                (base, b), exponent = walk(node.left), _small_exponent(node.right)
+                number = None if b is None else _checked(b**exponent)
                 if not symbolic:
-                    return float(base) ** exponent
-                return base ** (sp.Integer(exponent) if float(exponent).is_integer() else sp.Float(exponent))
-            a, b = walk(node.left), walk(node.right)
-            if isinstance(node.op, ast.Add):
-                return a + b
-            if isinstance(node.op, ast.Sub):
-                return a - b
-            if isinstance(node.op, ast.Mult):
-                return a * b
-            if not symbolic and b == 0:
+                    return number, number
+                return base ** (sp.Integer(exponent) if float(exponent).is_integer() else sp.Float(exponent)), number
+            (a, x), (b, y) = walk(node.left), walk(node.right)
+            if isinstance(node.op, ast.Div) and y == 0:
                 raise FormulaError("division by zero")
-            return a / b
+            known = x is not None and y is not None
+            if isinstance(node.op, ast.Add):
+                return a + b, _checked(x + y) if known else None
+            if isinstance(node.op, ast.Sub):
+                return a - b, _checked(x - y) if known else None
+            if isinstance(node.op, ast.Mult):
+                return a * b, _checked(x * y) if known else None
+            return a / b, _checked(x / y) if known else None
         if (
             isinstance(node, ast.Call)
             and isinstance(node.func, ast.Name)
@@ -124,21 +132,37 @@ def parse(text, names, symbolic=True):
             and len(node.args) == 1
             and not node.keywords
         ):
-            return FUNCTIONS[node.func.id][k](walk(node.args[0]))
+            argument, x = walk(node.args[0])
+            symbolic_function, number_function = FUNCTIONS[node.func.id]
+            number = None if x is None else _checked(number_function(x))
+            return (symbolic_function(argument) if symbolic else number), number
         raise FormulaError(
             "%s is not allowed in a formula (numbers, names, + - * / **, parentheses and %s)"
             % (_describe(node), ", ".join(sorted(FUNCTIONS)))
         )
 
     try:
-        value = walk(tree)
-    except (OverflowError, ZeroDivisionError, ValueError) as exc:
+        value, _ = walk(tree)
+    except (OverflowError, ZeroDivisionError, ValueError, TypeError) as exc:
         if isinstance(exc, FormulaError):
             raise
         raise FormulaError("formula %r cannot be evaluated (%s)" % (text, exc)) from None
+    if symbolic and isinstance(value, sp.Basic) and value.has(sp.zoo, sp.nan, sp.oo, -sp.oo, sp.I):
+        raise FormulaError("formula %r gives %s: not a real finite value" % (text, value))
     if not symbolic and (isinstance(value, complex) or not math.isfinite(value)):
         raise FormulaError("formula %r gives %r, not a finite number" % (text, value))
     return value
+
+
+#: a number a formula may reach on the way (beyond it, a unit error or a tower of powers)
+MAX_MAGNITUDE = 1e100
+
+
+def _checked(x):
+    """x, a real finite number of moderate size (MAX_MAGNITUDE); ValueError otherwise."""
+    if isinstance(x, complex) or not math.isfinite(x) or abs(x) > MAX_MAGNITUDE:
+        raise ValueError("a value of %r on the way: out of range (|x| <= %g, real)" % (x, MAX_MAGNITUDE))
+    return x
 
 
 def _describe(node):

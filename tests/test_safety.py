@@ -319,10 +319,10 @@ def test_substeps_bounded_inside_the_fmu(fmus, tmp_path):
     code, out, err = run_cli("run", path, "--out", tmp_path / "out", "--stop-time", "4", "--step-size", "2",
                              "--set", "buoy.max_substep=1e-6")
     assert time.time() - t0 < 60
-    # fmi2Discard ends the run cleanly at the last completed step, the FMU's reason in the summary
-    assert code == 0 and "stopped by buoy at t = 0 s" in out and "needs more than 1000000 sub-steps" in out
-    stopped = json.loads((tmp_path / "out" / "summary.json").read_text())["stopped_by"]
-    assert "needs more than 1000000 sub-steps" in stopped["reason"]
+    # fmi2Discard with the FMU's reason logged as an error: a failed run at the last completed step (issue 16)
+    assert code == 1 and "needs more than 1000000 sub-steps" in _one_line(err)
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert not summary["complete"] and "needs more than 1000000 sub-steps" in summary["stopped_by"]["reason"]
 
 
 def _fmu_without(tmp_path, member_prefix):

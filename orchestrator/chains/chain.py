@@ -7,6 +7,7 @@ UserError naming the file, the line and the entry.
 import keyword
 import math
 import re
+import unicodedata
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -96,6 +97,15 @@ class ChainSpec:
 def _identifier(path, line, where, name):
     if not isinstance(name, str) or not name.isidentifier() or keyword.iskeyword(name):
         raise UserError(path, line, where, "'%s' is not a valid name (letters, digits, _)" % (name,))
+    if unicodedata.normalize("NFKC", name) != name:  # Python reads identifiers in NFKC: 'ｍ' is 'm'
+        raise UserError(
+            path,
+            line,
+            where,
+            "'%s' is not in its normal form: Python reads it as '%s', which another "
+            "name may be; write it as '%s'"
+            % (name, unicodedata.normalize("NFKC", name), unicodedata.normalize("NFKC", name)),
+        )
     if name in RESERVED:
         raise UserError(path, line, where, "'%s' is reserved; choose another name" % name)
     return name

@@ -19,6 +19,11 @@ from pathlib import Path
 from ..errors import UserError
 
 LOCK = ".lock"
+#: what a run says of a symbolic link where it writes one of its files
+LINK_REFUSED = (
+    "is a symbolic link: a run writes its own files in its folder, never through a link; remove the link "
+    "or give another folder"
+)
 
 
 def prepare(out_dir, option="--out"):
@@ -43,8 +48,10 @@ def locked(out_dir, what, option="--out"):
     out_dir = prepare(out_dir, option)
     path = out_dir / LOCK
     try:
-        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+        fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW | os.O_CLOEXEC, 0o644)
     except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            raise UserError(path, 0, option, LINK_REFUSED) from None
         raise UserError(
             path, 0, option, "cannot create the lock file: %s; give a folder you can write to" % exc.strerror
         ) from None
@@ -118,12 +125,45 @@ def stop_on_signals(flag):
                 signal.signal(sig, old)
 
 
+def open_output(path, mode="w", newline=None, buffering=-1):
+    """A file of a run's or a study's output opened for writing ('w': created or emptied; 'r+': as it is) without
+    following a symbolic link there (UserError naming it)."""
+    flags = (os.O_WRONLY | os.O_CREAT | os.O_TRUNC) if mode == "w" else os.O_RDWR
+    try:
+        fd = os.open(path, flags | os.O_NOFOLLOW | os.O_CLOEXEC, 0o644)
+    except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            raise UserError(path, 0, "", LINK_REFUSED) from None
+        raise
+    return os.fdopen(fd, mode, buffering=buffering, newline=newline)
+
+
+def write_text(path, text):
+    """Write a text output file (see open_output)."""
+    with open_output(path) as f:
+        f.write(text)
+
+
+def clear_link(path):
+    """Remove a symbolic link where a library (matplotlib, netCDF) is about to write an output file, so that it
+    writes a file of its own there rather than through the link."""
+    path = Path(path)
+    if path.is_symlink():
+        path.unlink()
+    return path
+
+
 def write_atomic(path, text):
-    """Write a text file whole or not at all: a temporary file, synced, then renamed over path."""
+    """Write a text file whole or not at all: a temporary file, synced, then renamed over path (a link at path is
+    replaced, never followed)."""
     path = Path(path)
     tmp = path.with_name(path.name + ".tmp")
     try:
-        with open(tmp, "w") as f:
+        if tmp.is_symlink() or tmp.exists():
+            tmp.unlink()
+        with os.fdopen(
+            os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW | os.O_CLOEXEC, 0o644), "w"
+        ) as f:
             f.write(text)
             f.flush()
             os.fsync(f.fileno())

@@ -8,7 +8,7 @@ import os
 import numpy as np
 
 from ..errors import RunError
-from .outdir import truncate_to_whole_rows
+from .outdir import open_output, truncate_to_whole_rows
 from .types import to_json
 
 
@@ -75,11 +75,11 @@ class CsvRecorder:
         """Create the file with its header, or resume_at=(byte offset, time) continues a checkpointed file."""
         try:
             if resume_at is None:
-                self._file = open(self.path, "w", buffering=1 << 16)
+                self._file = open_output(self.path, "w", buffering=1 << 16)
                 self._file.write(self.header() + "\n")
             else:
                 offset, self.last_time = resume_at
-                self._file = open(self.path, "r+", buffering=1 << 16)
+                self._file = open_output(self.path, "r+", buffering=1 << 16)
                 self._file.seek(offset)
                 self._file.truncate()
         except OSError as exc:

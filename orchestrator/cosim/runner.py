@@ -252,8 +252,11 @@ class Runner:
 
     # -- an FMU that asks to stop -----------------------------------------------------------
     def _discarded(self, instance: Instance, t: float) -> str:
-        """fmi2Discard from doStep: the step from t did not complete; the run ends cleanly at t."""
+        """Discard from doStep: the step from t did not complete. With an error in the FMU's log (our FMUs refusing
+        a non-finite input or a step they cannot take) the run failed at t; without one the FMU stopped the run,
+        which ends cleanly at t."""
         told = [" ".join(m.split()) for m in instance.failure_log(2) if m and m.strip()]
+        errors = [m for m in told if m.startswith(("[error]", "[fatal]"))]
         self.stopped_by = {
             "component": instance.name,
             "at_s": t,
@@ -262,6 +265,13 @@ class Runner:
         }
         if self._t_recorded < t - 1e-12 * max(1.0, abs(t)):
             self.record(t)
+        if errors:
+            return "component '%s' refused the step from t = %.6g s (%sDiscard): %s" % (
+                instance.name,
+                t,
+                instance.PREFIX,
+                " | ".join(errors[-3:]),
+            )
         return STOPPED
 
     def _terminated(self, instance: Instance, t: float) -> str:

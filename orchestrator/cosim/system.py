@@ -123,9 +123,9 @@ def _number(path, line, where, value):
 
 
 #: A system name: it names the default output folder, results/<name>.
-SYSTEM_NAME = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_-]*$")
+SYSTEM_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_-]*")  # matched whole (fullmatch: no trailing newline)
 #: A component name: identifiers joined by dots (a system nested in an SSP keeps its path: outer.inner.motor).
-COMPONENT_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*$")
+COMPONENT_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*")
 
 
 def split_signal(text, components):
@@ -143,7 +143,7 @@ def split_signal(text, components):
 def _check_component_names(path, comps_node):
     names = list(comps_node)
     for name in names:
-        if not isinstance(name, str) or not COMPONENT_NAME.match(name):
+        if not isinstance(name, str) or not COMPONENT_NAME.fullmatch(name):
             raise UserError(
                 path,
                 comps_node.line_of(name),
@@ -603,7 +603,7 @@ def load_system(source, start_values=None, fmu_dir=None, origin="start_values", 
         report["window"] = (start_time + 0.5 * (stop - start_time), stop)
 
     name = doc.get("name", "system" if isinstance(source, Mapping) else path.stem)
-    if not isinstance(name, str) or not SYSTEM_NAME.match(name):
+    if not isinstance(name, str) or not SYSTEM_NAME.fullmatch(name):
         raise UserError(
             path,
             doc.line_of("name") if "name" in doc else 0,

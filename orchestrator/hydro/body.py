@@ -77,6 +77,35 @@ def _positive(path, node, key, where, default=None, allow_inf=False):
     return float(value)
 
 
+#: the physical ranges a body file's numbers must lie in (SI units): beyond them a unit is wrong, or the BEM solve
+#: would not end (frequencies, panels)
+RANGES = {
+    "rho": (100.0, 5000.0, "kg/m3"),
+    "g": (0.1, 100.0, "m/s2"),
+    "water_depth": (0.1, 1e5, "m"),
+    "length": (1e-3, 1e4, "m"),  # radius, height, draft
+    "mass": (1e-3, 1e10, "kg"),
+    "inertia": (1e-6, 1e14, "kg.m2"),
+    "travel": (1e-3, 1e3, "m"),
+    "frequency": (1e-3, 50.0, "rad/s"),
+}
+MAX_FREQUENCIES = 1000
+MIN_FREQUENCIES = 10  # the radiation fit needs a grid to fit
+MAX_PANELS = 10_000  # of a primitive's mesh (a dense BEM solve grows as its square)
+
+
+def _in_range(path, node, key, where, kind, value):
+    lo, hi, unit = RANGES[kind]
+    if not lo <= value <= hi:
+        raise UserError(
+            path,
+            node.line_of(key) if key in node else getattr(node, "line", 0),
+            where,
+            "%g %s is outside the range a body can have, [%g, %g] %s: check the unit" % (value, unit, lo, hi, unit),
+        )
+    return value
+
+
 def cylinder_volume(radius, depth):
     """Volume [m3] of a vertical cylinder of the given radius below z = -depth ... 0."""
     return math.pi * radius * radius * depth
@@ -118,9 +147,11 @@ def load_body(path):
             "unknown geometry '%s'%s; use one of: %s" % (kind, suggest(kind, GEOMETRIES), ", ".join(GEOMETRIES)),
         )
     check_keys(path, geo, "geometry", GEOMETRIES[kind], required=("type",))
-    rho = _positive(path, doc, "rho", "rho", 1030.0)
-    g = _positive(path, doc, "g", "g", 9.81)
+    rho = _in_range(path, doc, "rho", "rho", "rho", _positive(path, doc, "rho", "rho", 1030.0))
+    g = _in_range(path, doc, "g", "g", "g", _positive(path, doc, "g", "g", 9.81))
     depth = _positive(path, doc, "water_depth", "water_depth", math.inf, allow_inf=True)
+    if depth != math.inf:
+        _in_range(path, doc, "water_depth", "water_depth", "water_depth", depth)
 
     dofs = doc.get("dofs", ["heave"])
     if (
@@ -135,13 +166,17 @@ def load_body(path):
 
     mass = doc.get("mass", "equilibrium")
     if mass != "equilibrium":
-        mass = _positive(path, doc, "mass", "mass")
+        mass = _in_range(path, doc, "mass", "mass", "mass", _positive(path, doc, "mass", "mass"))
     geometry = {"type": kind}
     if kind in ("cylinder", "sphere"):
-        radius = _positive(path, geo, "radius", "geometry.radius")
+        radius = _in_range(
+            path, geo, "radius", "geometry.radius", "length", _positive(path, geo, "radius", "geometry.radius")
+        )
         geometry["radius"] = radius
         if kind == "cylinder":
-            height = _positive(path, geo, "height", "geometry.height")
+            height = _in_range(
+                path, geo, "height", "geometry.height", "length", _positive(path, geo, "height", "geometry.height")
+            )
             geometry["height"] = height
             full = cylinder_volume(radius, height)
             volume_at = lambda d: cylinder_volume(radius, d)  # noqa: E731
@@ -150,7 +185,9 @@ def load_body(path):
             full = 4.0 / 3.0 * math.pi * radius**3
             volume_at = lambda d: sphere_cap_volume(radius, d)  # noqa: E731
         if "draft" in geo:
-            draft = _positive(path, geo, "draft", "geometry.draft")
+            draft = _in_range(
+                path, geo, "draft", "geometry.draft", "length", _positive(path, geo, "draft", "geometry.draft")
+            )
             if draft >= height:
                 raise UserError(
                     path,
@@ -187,6 +224,8 @@ def load_body(path):
         pitch_inertia = mass * (3.0 * radius**2 + height**2) / 12.0 if kind == "cylinder" else 0.4 * mass * radius**2
     else:
         file = geo.get("file")
+        if isinstance(file, str) and "\0" in file:
+            raise UserError(path, geo.line_of("file"), "geometry.file", "the mesh path holds a NUL character")
         mesh_file = (path.parent / str(file)).resolve() if isinstance(file, str) else None
         if mesh_file is None or not mesh_file.is_file():
             raise UserError(
@@ -222,20 +261,30 @@ def load_body(path):
         raise UserError(path, doc.line_of("center_of_mass"), "center_of_mass", "expected [x, y, z] in m")
     inertia = None
     if "pitch" in dofs:
-        inertia = pitch_inertia if "inertia" not in doc else _positive(path, doc, "inertia", "inertia")
+        inertia = (
+            pitch_inertia
+            if "inertia" not in doc
+            else _in_range(path, doc, "inertia", "inertia", "inertia", _positive(path, doc, "inertia", "inertia"))
+        )
 
     freq = doc["frequencies"]
     require_mapping(path, freq, "frequencies", doc, "frequencies")
     check_keys(path, freq, "frequencies", {"min", "max", "count"}, required=("min", "max", "count"))
-    w0, w1 = _positive(path, freq, "min", "frequencies.min"), _positive(path, freq, "max", "frequencies.max")
+    w0 = _in_range(path, freq, "min", "frequencies.min", "frequency", _positive(path, freq, "min", "frequencies.min"))
+    w1 = _in_range(path, freq, "max", "frequencies.max", "frequency", _positive(path, freq, "max", "frequencies.max"))
     count = freq["count"]
-    if isinstance(count, bool) or not isinstance(count, int) or count < 2 or not w1 > w0:
+    if (
+        isinstance(count, bool)
+        or not isinstance(count, int)
+        or not MIN_FREQUENCIES <= count <= MAX_FREQUENCIES
+        or not w1 > w0
+    ):
         raise UserError(
             path,
             freq.line,
             "frequencies",
-            "the frequency grid is empty: give min < max [rad/s] and a "
-            "whole count >= 2 (got min %g, max %g, count %r)" % (w0, w1, count),
+            "give min < max [rad/s] and a whole count from %d to %d (got min %g, max %g, count %r)"
+            % (MIN_FREQUENCIES, MAX_FREQUENCIES, w0, w1, count),
         )
     omegas = [w0 + (w1 - w0) * k / (count - 1) for k in range(count)]
     waves = doc.get("waves") or {}
@@ -275,10 +324,41 @@ def load_body(path):
             "a %s's resolution is %d whole numbers "
             "%s" % (kind, sizes, "[radial, azimuthal, vertical]" if kind == "cylinder" else "[polar, azimuthal]"),
         )
+    panels = (
+        (resolution[1] * (2 * resolution[0] + resolution[2]) if kind == "cylinder" else math.prod(resolution))
+        if (kind != "mesh")
+        else 0
+    )  # a closed cylinder: two discs and the side, each ring of `azimuthal` panels
+    if panels > MAX_PANELS:
+        raise UserError(
+            path,
+            mesh.line_of("resolution"),
+            "mesh.resolution",
+            "%s gives more than %d panels: the BEM solve would take hours; give a coarser mesh"
+            % (resolution, MAX_PANELS),
+        )
     lid = mesh.get("lid")
-    if lid is not None and (isinstance(lid, bool) or not isinstance(lid, (int, float)) or not lid < 0):
+    if lid is not None and (
+        isinstance(lid, bool) or not isinstance(lid, (int, float)) or not math.isfinite(lid) or not lid < 0
+    ):
         raise UserError(path, mesh.line_of("lid"), "mesh.lid", "the lid is a depth below the free surface, z < 0 m")
-    travel = _positive(path, doc, "travel", "travel", 2.0)
+    keel = geometry.get("draft")
+    if lid is not None and keel is not None and not -lid < keel:
+        raise UserError(
+            path,
+            mesh.line_of("lid"),
+            "mesh.lid",
+            "the lid at z = %g m is not inside the body (its keel is at z = %g m): give a lid between them"
+            % (lid, -keel),
+        )
+    if depth != math.inf and keel is not None and not depth > keel:
+        raise UserError(
+            path,
+            doc.line_of("water_depth"),
+            "water_depth",
+            "the water (%g m) is not deeper than the body's draft (%g m): it would sit on the seabed" % (depth, keel),
+        )
+    travel = _in_range(path, doc, "travel", "travel", "travel", _positive(path, doc, "travel", "travel", 2.0))
     return BodySpec(
         path,
         name,

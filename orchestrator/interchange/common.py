@@ -123,6 +123,10 @@ def write_imported(path, doc, fmus, out_yaml):
         name = Path(arc).name
         if name in taken:
             name = re.sub(r"[^A-Za-z0-9_.-]", "_", str(arc).replace("/", "_"))
+        stem, k = name[: -len(".fmu")] if name.endswith(".fmu") else name, 2
+        while name in taken:  # a.fmu, b/a.fmu and b_a.fmu: three files, never one for two
+            name = "%s_%d.fmu" % (stem, k)
+            k += 1
         taken.add(name)
         files[arc] = name
         (fmu_dir / name).write_bytes(fmus[arc])

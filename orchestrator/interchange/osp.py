@@ -1,6 +1,7 @@
 """Open Simulation Platform configurations: OspSystemStructure.xml beside copies of the FMUs."""
 
 import shutil
+import zipfile
 from pathlib import Path
 from xml.etree import ElementTree as ET
 
@@ -71,9 +72,16 @@ def read_osp(path):
     components, fmus = {}, {}
     for sim in root.findall("o:Simulators/o:Simulator", ns):
         source = sim.get("source", "")
+        where = '<Simulator name="%s" source="%s">' % (sim.get("name"), source)
+        if sim.get("name") in components:
+            fail(xml, where, "a second simulator named %r: each simulator needs a name of its own" % sim.get("name"))
+        if Path(source).is_absolute() or ".." in Path(source).parts or not source:
+            fail(xml, where, "the source must be an FMU file inside the configuration's folder")
         fmu = xml.parent / source
         if not fmu.is_file():
-            fail(xml, '<Simulator name="%s" source="%s">' % (sim.get("name"), source), "the FMU %s is missing" % fmu)
+            fail(xml, where, "the FMU %s is missing" % fmu)
+        if not zipfile.is_zipfile(fmu):
+            fail(xml, where, "%s is not an FMU (an FMU is a zip archive)" % source)
         from .ssp import MAX_FMU
 
         if fmu.stat().st_size > MAX_FMU:

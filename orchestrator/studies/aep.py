@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..cosim.outdir import open_output, write_text
 from ..errors import UserError
 from .power_matrix import heat_map, spectrum_density, te_over_tp
 
@@ -297,7 +298,7 @@ def annual_energy(
         return result, None
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    with open(out / "occurrence.csv", "w", newline="") as f:
+    with open_output(out / "occurrence.csv", newline="") as f:
         writer = csv.writer(f)
         writer.writerow(["Hm0_m", "Te_s", "hours", "mean_power_W", "energy_MWh"])
         for i, h in enumerate(h_centres):
@@ -311,7 +312,7 @@ def annual_energy(
                         repr(float(power[i, j] * occurrence[i, j] / 1e6)) if np.isfinite(power[i, j]) else "nan",
                     ]
                 )
-    (out / "aep.json").write_text(json.dumps(result, indent=2) + "\n")
+    write_text(out / "aep.json", json.dumps(result, indent=2) + "\n")
     kw = np.where(np.isfinite(power), power / 1e3, math.nan)
     overlay = [
         ["%.3g kW" % kw[i, j] if np.isfinite(kw[i, j]) else "-" for j in range(len(t_centres))]

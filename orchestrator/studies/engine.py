@@ -20,6 +20,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ..cosim.outdir import write_atomic
 from ..errors import UserError
 
 LOG = logging.getLogger(__name__)
@@ -141,14 +142,8 @@ def run_case(case):
     except Exception as exc:  # an FMU that failed in a way the master does not know: recorded, not raised
         record["error"] = "%s: %s" % (type(exc).__name__, " ".join(str(exc).split()))
     out.mkdir(parents=True, exist_ok=True)
-    _write_atomic(out / CASE_FILE, json.dumps(record, indent=1) + "\n")
+    write_atomic(out / CASE_FILE, json.dumps(record, indent=1) + "\n")
     return record
-
-
-def _write_atomic(path, text):
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
 
 
 def finished_record(case):

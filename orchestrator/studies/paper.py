@@ -6,6 +6,7 @@ import logging
 import math
 from pathlib import Path
 
+from ..cosim.outdir import open_output, write_text
 from ..errors import UserError
 from ..resources import SYSTEMS
 
@@ -159,7 +160,7 @@ def _table(results, heights, periods, coupling, note):
 def write_tables(results, out, heights, periods):
     """Table 4 (CSV with every run, and markdown one-way and two-way); returns the markdown tables."""
     rows = sorted(results, key=lambda r: (r["H"], r["T"], r["model"], r["coupling"], r["phase"]))
-    with open(Path(out) / "table4_mean_power.csv", "w") as f:
+    with open_output(Path(out) / "table4_mean_power.csv") as f:
         f.write(
             "H [m],T [s],model,coupling,phase [rad],R_load [ohm],mean power [W],max |z| [m],stop contacts,"
             "wave work on the buoy [J],load energy [J],window start [s],window end [s],breaking wave\n"
@@ -188,9 +189,10 @@ def write_tables(results, out, heights, periods):
     star = "`*`: the buoy reached its travel limit (stop contacts) in that run."
     one = _table(results, heights, periods, "one-way", star)
     two = _table(results, heights, periods, "two-way", star)
-    (Path(out) / "table4_mean_power.md").write_text(
+    write_text(
+        Path(out) / "table4_mean_power.md",
         "# Table 4 counterpart: mean expected power\n\nOne-way, as the paper defines it:\n\n%s\n\n"
-        "Two-way (the generator's reaction fed back to the buoy):\n\n%s\n" % (one, two)
+        "Two-way (the generator's reaction fed back to the buoy):\n\n%s\n" % (one, two),
     )
     return one, two
 
@@ -339,7 +341,7 @@ def write_report(results, out, tables, figures, facts, heights, periods, bem_sec
             )
         )
     lines += ["", "Each run's signals are in runs/<folder>/results.csv and its summary in runs/<folder>/summary.json."]
-    (Path(out) / "report.md").write_text("\n".join(lines) + "\n")
+    write_text(Path(out) / "report.md", "\n".join(lines) + "\n")
 
 
 def reproduce(
@@ -380,7 +382,7 @@ def reproduce(
     bem_section, bem_figure = comparison(everything, out, heights, periods, fmu_dir, dataset)
     figures.append(bem_figure)
     write_report(results, out, tables, figures[:-1], facts, heights, periods, bem_section, fmu_dir)
-    (out / "summary.json").write_text(json.dumps(everything, indent=2) + "\n")
+    write_text(out / "summary.json", json.dumps(everything, indent=2) + "\n")
     log(
         "paper: %.1f s; Table 4 (one-way):\n%s\nwritten: %s/report.md, cases.csv, table4_mean_power.csv/.md, %s"
         % (facts["wall_time_s"], tables[0], out, ", ".join(figures))

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..cosim.outdir import clear_link
 from ..resources import SYSTEMS
 
 HYDRO_SYSTEM = "hydro_regular.yaml"
@@ -288,6 +289,6 @@ def _plot(results, pick, rows, out, heights, periods):
         ax.legend(fontsize=8)
     fig.suptitle("The paper's cylinder: the paper's model against BEM hydrodynamics (Capytaine)")
     name = "paper_vs_bem.png"
-    fig.savefig(Path(out) / name, dpi=110)
+    fig.savefig(clear_link(Path(out) / name), dpi=110)
     plt.close(fig)
     return name

@@ -2,6 +2,8 @@
 
 from pathlib import Path
 
+from ..cosim.outdir import clear_link
+
 
 def _pyplot():
     import matplotlib
@@ -51,7 +53,7 @@ def plot_paper_figures(results, out, heights, periods, span, numbers):
             "%sbuoy displacement, 1-DoF and 2-DoF, H = %g m" % ("Fig. %d counterpart: " % number if number else "", H)
         )
         name = "fig%s_displacement_H%gm.png" % (number if number else "", H)
-        fig.savefig(Path(out) / name, dpi=110)
+        fig.savefig(clear_link(Path(out) / name), dpi=110)
         plt.close(fig)
         names.append(name)
     return names
@@ -87,6 +89,6 @@ def plot_table4(results, out, heights, periods, models):
     ax.set_title("Table 4 counterpart: mean expected power")
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
     ax.grid(alpha=0.3, axis="y")
-    fig.savefig(Path(out) / "table4_mean_power.png", dpi=110)
+    fig.savefig(clear_link(Path(out) / "table4_mean_power.png"), dpi=110)
     plt.close(fig)
     return "table4_mean_power.png"

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..cosim.outdir import clear_link, open_output, write_text
 from ..errors import UserError
 from .engine import Case, assign_keys
 from .sweep import run_study_cases
@@ -314,19 +315,19 @@ def summarize(cases, records, hm0s, tes, spectrum, gamma, ratio, water):
 
 def write_outputs(out, bins, hm0s, tes, meta, dataset):
     out = Path(out)
-    dataset.to_netcdf(out / "power_matrix.nc")
+    dataset.to_netcdf(clear_link(out / "power_matrix.nc"))
     keys = list(bins[0])
-    with open(out / "power_matrix.csv", "w", newline="") as f:
+    with open_output(out / "power_matrix.csv", newline="") as f:
         writer = csv.writer(f)
         writer.writerow(keys)
         for b in bins:
             writer.writerow([repr(b[k]) if isinstance(b[k], float) else b[k] for k in keys])
-    with open(out / "capture_length.csv", "w", newline="") as f:
+    with open_output(out / "capture_length.csv", newline="") as f:
         writer = csv.writer(f)
         writer.writerow(["Hm0_m \\ Te_s"] + ["%g" % te for te in tes])
         for Hm0 in hm0s:
             writer.writerow(["%g" % Hm0] + ["%.6g" % b["capture_length_m"] for b in bins if b["Hm0_m"] == Hm0])
-    (out / "power_matrix.json").write_text(json.dumps(meta, indent=2) + "\n")
+    write_text(out / "power_matrix.json", json.dumps(meta, indent=2) + "\n")
     grid = {
         k: np.array([[next(b[k] for b in bins if b["Hm0_m"] == h and b["Te_s"] == t) for t in tes] for h in hm0s])
         for k in ("mean_power_W", "capture_length_m")
@@ -389,6 +390,6 @@ def heat_map(values, hm0s, tes, label, scale, path, title, overlay=None):
     ax.set_ylabel("significant wave height Hm0 [m] (bin centre)")
     ax.set_title("\n".join(textwrap.wrap(title, int(width * 11))), fontsize=9)
     fig.colorbar(image, ax=ax, label=label)
-    fig.savefig(path, dpi=110)
+    fig.savefig(clear_link(path), dpi=110)
     plt.close(fig)
     return path

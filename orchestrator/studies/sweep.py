@@ -23,6 +23,7 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..cosim.outdir import clear_link, open_output, write_text
 from ..errors import UserError
 from ..yamlio import check_keys, load_yaml, require_mapping, suggest
 from .engine import Case, assign_keys, run_cases
@@ -44,7 +45,7 @@ SCALAR_KEYS = (
 )
 DICT_KEYS = ("energy_totals_J", "counters")
 #: a column header of a cases file: component.variable, with its unit in brackets if wanted
-HEADER = re.compile(r"^\s*([A-Za-z_][\w.]*)\s*(?:\[([^\]]*)\])?\s*$")
+HEADER = re.compile(r"\s*([A-Za-z_][A-Za-z0-9_.]*)\s*(?:\[([^\]]*)\])?\s*")  # fullmatch
 
 
 @dataclass
@@ -212,7 +213,7 @@ def table_rows(path, system, numbered, base):
     head_line, header = numbered[0]
     columns = []
     for j, cell in enumerate(header):
-        m = HEADER.match(str(cell))
+        m = HEADER.fullmatch(str(cell))
         if not m:
             raise UserError(
                 path,
@@ -305,7 +306,7 @@ class CasesTable:
             + ["error", "run_dir", "key"]
         )
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._file = open(self.path, "w", newline="")
+        self._file = open_output(self.path, newline="")
         self._writer = csv.writer(self._file)
         self._writer.writerow(self.header)
         self._file.flush()
@@ -332,7 +333,8 @@ class CasesTable:
     def finish(self, cases, records):
         self.close()
         tmp = self.path.with_name(self.path.name + ".tmp")
-        with open(tmp, "w", newline="") as f:
+        clear_link(tmp)
+        with open_output(tmp, newline="") as f:
             writer = csv.writer(f)
             writer.writerow(self.header)
             for i, (case, record) in enumerate(zip(cases, records)):
@@ -390,7 +392,8 @@ def execute(sweep, out, workers=None, scheduler=None, fmu_dir=None, log=LOG.info
     log("sweep %s: %d cases of %s" % (sweep.path, len(cases), sweep.system.name))
     records, facts = run_study_cases(cases, out, sweep.collect, workers, scheduler, log)
     failed = [(c, r) for c, r in zip(cases, records) if r["status"] != "ok"]
-    (out / "sweep.json").write_text(
+    write_text(
+        out / "sweep.json",
         json.dumps(
             {
                 "sweep": str(sweep.path),
@@ -402,7 +405,7 @@ def execute(sweep, out, workers=None, scheduler=None, fmu_dir=None, log=LOG.info
             },
             indent=2,
         )
-        + "\n"
+        + "\n",
     )
     log(
         "sweep: %d cases, %d ok, %d failed, %d run now, %d reused, %.1f s; written %s/cases.csv"
