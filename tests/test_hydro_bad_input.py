@@ -23,7 +23,7 @@ BAD_BODIES = [
                                            "geometry: {type: mesh, file: hull.stl}").replace(
         "mesh: {resolution: [24, 96, 8], lid: -0.05}", "mesh: {}"), "mesh file 'hull.stl' not found"),
     ("empty frequency grid", CYLINDER.replace("frequencies: {min: 0.1, max: 8.0, count: 80}",
-                                              "frequencies: {min: 2.0, max: 1.0, count: 0}"), "the frequency grid is empty"),
+                                              "frequencies: {min: 2.0, max: 1.0, count: 0}"), "give min < max [rad/s] and a whole count from 10 to 1000"),
 ]
 
 

@@ -152,7 +152,7 @@ g: 9.81
 dofs: [heave]
 mass: equilibrium
 travel: 0.4
-frequencies: {min: 0.5, max: 2.0, count: 4}
+frequencies: {min: 0.5, max: 2.0, count: 10}
 waves: {max: 2.0}
 mesh: {}
 """)

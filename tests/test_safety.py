@@ -22,7 +22,7 @@ SYSTEM = REPO / "systems" / "paper_1dof.yaml"
 
 
 def _one_line(err):
-    lines = [line for line in err.splitlines() if line.strip()]
+    lines = [line for line in err.splitlines() if line.strip() and not line.startswith("warning: ")]
     assert len(lines) == 1 and "Traceback" not in err, err
     return lines[0]
 

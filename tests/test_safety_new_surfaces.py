@@ -12,7 +12,8 @@ SYSTEM = REPO / "systems" / "paper_1dof.yaml"
 
 
 def _one_line(err):
-    lines = [line for line in err.splitlines() if line.strip()]
+    """The one line that says what is wrong (warnings, each a line of its own, aside)."""
+    lines = [line for line in err.splitlines() if line.strip() and not line.startswith("warning: ")]
     assert len(lines) == 1 and "Traceback" not in err, err
     return lines[0]
 
@@ -144,3 +145,140 @@ def test_names_with_a_trailing_newline_are_refused(fmus, write_system, text):
     """ % json.dumps(text))
     code, _, err = run_cli("validate", path)
     assert code == 2 and "is not a name" in _one_line(err)
+
+
+@pytest.mark.parametrize("edit, message", [
+    ({"step_size: 0.001": "step_size: 5.0e-324"}, "give a step of at least 1e-09 s"),
+    ({"interval: 0.01": "interval: 0.0015"}, "is not a whole number of steps"),
+    ({"window: [10.0, 60.0]": "window: [60.0, 10.0]"}, "t_start < t_end"),
+    ({"fmu: ../fmus/SineWave.fmu": "fmu: \"../fmus/Sine\\0Wave.fmu\""}, "cannot use the path"),
+])
+def test_system_files_refused_in_one_line(fmus, tmp_path, edit, message):
+    text = SYSTEM.read_text()
+    for old, new in edit.items():
+        assert old in text, old
+        text = text.replace(old, new)
+    path = tmp_path / "s.yaml"
+    path.write_text(text.replace("../fmus/", str(fmus) + "/"))
+    code, _, err = run_cli("validate", path)
+    assert code == 2 and message in _one_line(err)
+
+
+def test_a_window_without_a_power_is_refused(fmus, write_system):
+    path = write_system("""
+    components:
+      wave: {fmu: {fmus}/SineWave.fmu}
+    report: {window: [1.0, 2.0]}
+    """)
+    code, _, err = run_cli("validate", path)
+    assert code == 2 and "give report.power" in _one_line(err)
+
+
+def test_a_symlink_loop_as_an_fmu_path(fmus, write_system, tmp_path):
+    os.symlink(tmp_path / "loop", tmp_path / "loop")
+    path = write_system("""
+    components:
+      wave: {fmu: %s}
+    """ % (tmp_path / "loop"))
+    code, _, err = run_cli("validate", path)
+    assert code == 2 and "cannot use the path" in _one_line(err)
+
+
+def test_stop_time_moves_the_window_and_says_so(fmus, tmp_path):
+    code, out, err = run_cli("run", SYSTEM, "--stop-time", "20", "--out", tmp_path / "out", "--quiet")
+    assert code == 0 and "report.window [10, 60] s moved to [10, 20] s by --stop-time 20 s" in err
+    assert json.loads((tmp_path / "out" / "summary.json").read_text())["power_window_s"][0] == pytest.approx(10.0)
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--stop-time", "1e308", "--step-size", "1e-308"], "give a step of at least"),
+    (["--set", "wave.H=1_0"], "in decimal digits"),
+    (["--set", "wave.H=\u0661\u0662"], "in decimal digits"),
+])
+def test_run_options_refused_in_one_line(fmus, tmp_path, args, message):
+    code, _, err = run_cli("run", SYSTEM, *args, "--out", tmp_path / "out")
+    assert code == 2 and message in _one_line(err)
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--hm0", "1:2:1e-320", "--te", "8:10:2"], "more than 200 bins"),
+    (["--hm0", "1:1e308:1e-308", "--te", "8:10:2"], "more than 200 bins"),
+    (["--hm0", "1:2:1", "--te", "1e-300:1e-300:1"], "bin centres must be positive"),
+    (["--hm0", "1:2:1", "--te", "100:110:2"], "a sea state's lie in [0.5, 40] s"),
+    (["--hm0", "1e300:1e300:1", "--te", "8:10:2"], "a sea state's lie in [0.01, 30] m"),
+    (["--hm0", "1:1.000001:0.0000001", "--te", "8:10:2"], "the bin width 1e-07 must lie in"),
+    (["--hm0", "1:2:1", "--te", "8:10:2", "--seeds", "100000000"], "give 1 to 1000"),
+])
+def test_power_matrix_arguments_refused_in_one_line(fmus, tmp_path, args, message):
+    code, _, err = run_cli("power-matrix", REPO / "systems" / "hydro_irregular.yaml", *args, "--out", tmp_path / "pm")
+    assert code == 2 and message in _one_line(err)
+
+
+def test_aep_refuses_a_fifo_and_a_garbage_description(tmp_path):
+    fifo = tmp_path / "power_matrix.csv"
+    os.mkfifo(fifo)
+    sea = REPO / "data" / "pacwave_1995_hindcast.csv"
+    code, _, err = run_cli("aep", "--power-matrix", fifo, "--sea-states", sea, "--out", tmp_path / "a")
+    assert code == 2 and "not a regular file" in _one_line(err)
+    folder = tmp_path / "pm"
+    folder.mkdir()
+    (folder / "power_matrix.csv").write_text("Hm0_m,Te_s,mean_power_W\n1.0,8.0,100.0\n")
+    (folder / "power_matrix.json").write_text("{not json")
+    code, _, err = run_cli("aep", "--power-matrix", folder / "power_matrix.csv", "--sea-states", sea, "--out",
+                           tmp_path / "a")
+    assert code == 2 and "not the JSON" in _one_line(err)
+
+
+@pytest.mark.parametrize("formula, message", [
+    ("((9**16)**16)**16", "out of range"), ("exp(exp(exp(exp(100))))", "math range error"),
+    ("sqrt(-1)", "math domain error"), ("asin(2)", "math domain error"), ("1/0", "division by zero"),
+    ("log(0)", "math domain error"), ("0**-1", "cannot be raised"), ("m*exp(exp(7))", "math range error"),
+    ("(((9**-16)**-16)**-16)**-16", "out of range"),
+])
+def test_chain_formulas_that_would_hang_or_fail_are_refused(tmp_path, formula, message):
+    import time
+    text = (REPO / "blocks" / "chains" / "buoy1dof.yaml").read_text().replace(
+        "name: Buoy1DoF", "name: Formula").replace("  k:     {start: 10000.0,", "  k:     {start: 10000.0,", 1)
+    text = text.replace("    mass: m\n", "    mass: %s\n" % json.dumps(formula), 1)
+    path = tmp_path / "chain.yaml"
+    path.write_text(text)
+    t0 = time.time()
+    code, _, err = run_cli("derive", path)
+    assert time.time() - t0 < 30
+    assert code == 2 and message in _one_line(err)
+
+
+@pytest.mark.parametrize("edit, message", [
+    ({"count: 80": "count: 3"}, "a whole count from 10 to 1000"),
+    ({"count: 80": "count: 10000000"}, "a whole count from 10 to 1000"),
+    ({"max: 8.0, count": "max: 1.0e300, count"}, "outside the range a body can have"),
+    ({"min: 0.1, max": "min: 1.0e-300, max"}, "outside the range a body can have"),
+    ({"water_depth: infinite": "water_depth: 0.1"}, "not deeper than the body's draft"),
+    ({"water_depth: infinite": "water_depth: 1.0e300"}, "outside the range a body can have"),
+    ({"water_depth: infinite": "water_depth: 1.0e-300"}, "outside the range a body can have"),
+    ({"rho: 1030.0": "rho: 1.0e308"}, "outside the range a body can have"),
+    ({"g: 9.81": "g: 1.0e-300"}, "outside the range a body can have"),
+    ({"radius: 2.5": "radius: 1.0e-300"}, "outside the range a body can have"),
+    ({"radius: 2.5": "radius: 1.0e300"}, "outside the range a body can have"),
+    ({"lid: -0.05": "lid: -1.0e300"}, "is not inside the body"),
+    ({"lid: -0.05": "lid: -10.0"}, "is not inside the body"),
+    ({"[24, 96, 8]": "[100000, 100000, 100000]"}, "panels: the BEM solve would take hours"),
+])
+def test_body_files_refused_in_one_line(tmp_path, edit, message):
+    text = (REPO / "blocks" / "bodies" / "paper_cylinder.yaml").read_text()
+    for old, new in edit.items():
+        assert old in text, old
+        text = text.replace(old, new)
+    path = tmp_path / "body.yaml"
+    path.write_text(text)
+    code, _, err = run_cli("hydro", path, "--out", tmp_path / "b.nc")
+    assert code == 2 and message in _one_line(err)
+
+
+def test_a_mesh_path_with_a_nul_is_refused(tmp_path):
+    text = (REPO / "blocks" / "bodies" / "paper_cylinder.yaml").read_text().replace(
+        "geometry: {type: cylinder, radius: 2.5, height: 0.5, draft: 0.25}", 'geometry: {type: mesh, file: "a\\0b.stl"}')
+    path = tmp_path / "body.yaml"
+    path.write_text(text.replace("mesh: {resolution: [24, 96, 8], lid: -0.05}", "mesh: {}"))
+    code, _, err = run_cli("hydro", path, "--out", tmp_path / "b.nc")
+    assert code == 2 and "NUL" in _one_line(err)

@@ -8,6 +8,7 @@ from it to the same result as an uninterrupted run.
 import base64
 import hashlib
 import json
+import math
 import os
 from pathlib import Path
 
@@ -78,10 +79,13 @@ def check(out_dir, data, system, n_slots, csv_path, header):
             data,
             key,
             list,
-            lambda v: len(v) == n_slots and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v),
+            lambda v: (
+                len(v) == n_slots
+                and all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in v)
+            ),
         )
     _field(path, data, "csv_last_time", float, lambda v: t0 <= v <= t0 + step * h + 1e-9 * max(1.0, abs(v)))
-    _field(path, data, "wall_time_s", float, lambda v: v >= 0)
+    _field(path, data, "wall_time_s", float, lambda v: 0 <= v < math.inf)
     _field(path, data, "summary", dict)
     _field(path, data, "warnings", list)
     _field(
@@ -89,9 +93,17 @@ def check(out_dir, data, system, n_slots, csv_path, header):
         data,
         "iterations",
         dict,
-        lambda v: all(isinstance(v.get(k), int) for k in ("steps", "total", "max", "not_converged")),
+        lambda v: (
+            all(
+                isinstance(v.get(k), int) and not isinstance(v.get(k), bool) and 0 <= v.get(k)
+                for k in ("steps", "total", "max", "not_converged")
+            )
+            and v["steps"] <= step
+            and v["not_converged"] <= v["steps"] <= v["total"]
+            and v["max"] <= system.max_iterations + 1
+        ),
     )
-    _field(path, data, "split_steps", int, lambda v: v >= 0)
+    _field(path, data, "split_steps", int, lambda v: 0 <= v <= step * 2**6)  # at most SPLIT_DEPTH nested splits a step
     if "h_last" not in data:
         raise UserError(path, 0, "h_last", "missing; the checkpoint is damaged; start the run again without --resume")
     if data["h_last"] is not None:

@@ -36,6 +36,8 @@ EXPERIMENT = {
     "feedthrough": ("correct", FEEDTHROUGH),
 }
 EXPERIMENT_KEYS = set(EXPERIMENT)
+MIN_STEP = 1e-9  # s: a communication step
+MAX_STEPS = 1e10  # macro steps of a run
 RECORD_KEYS = {"interval", "signals"}
 CONNECTION_KEYS = {"from", "to", "unit_check", "factor", "offset"}
 REPORT_KEYS = {"power", "energy", "window", "displacement", "contacts"}
@@ -373,6 +375,13 @@ def _experiment(path, exp, options):
             "stop time %g s must be after the start time %g s" % (stop, start),
         )
     n_steps = (stop - start) / step
+    if not (math.isfinite(n_steps) and n_steps <= MAX_STEPS and step >= MIN_STEP):
+        raise UserError(
+            *places["step_size"],
+            "experiment.step_size",
+            "%g s from %g s to %g s: give a step of at least %g s and at most %g steps"
+            % (step, start, stop, MIN_STEP, MAX_STEPS),
+        )
     if abs(n_steps - round(n_steps)) > 1e-6 * max(1.0, n_steps):
         raise UserError(
             *places["step_size"],
@@ -424,7 +433,12 @@ def load_system(source, start_values=None, fmu_dir=None, origin="start_values", 
         where = "components.%s" % name
         require_mapping(path, node, where, comps_node, name)
         check_keys(path, node, where, {"fmu", "start"}, required=("fmu",))
-        fmu = (base / str(node["fmu"])).resolve()
+        try:
+            fmu = (base / str(node["fmu"])).resolve()
+        except (OSError, ValueError, RuntimeError) as exc:  # a NUL character, a loop of symbolic links
+            raise UserError(
+                path, node.line_of("fmu"), where + ".fmu", "cannot use the path %r: %s" % (node["fmu"], exc)
+            ) from None
         if not fmu.is_file() and fmu_dir is not None and (Path(fmu_dir) / fmu.name).is_file():
             fmu = (Path(fmu_dir) / fmu.name).resolve()
         if not fmu.is_file():
@@ -549,6 +563,14 @@ def load_system(source, start_values=None, fmu_dir=None, origin="start_values", 
             "record.interval",
             "interval %g s is shorter than the step %g s" % (interval, step),
         )
+    if abs(interval / step - round(interval / step)) > 1e-6 * max(1.0, interval / step):
+        raise UserError(
+            path,
+            rec.line_of("interval"),
+            "record.interval",
+            "interval %g s is not a whole number of steps of %g s (rows fall on steps); give a multiple of the step"
+            % (interval, step),
+        )
     if "signals" in rec:
         sig_node = rec["signals"]
         if not isinstance(sig_node, list):
@@ -588,9 +610,34 @@ def load_system(source, start_values=None, fmu_dir=None, origin="start_values", 
         if not isinstance(w, list) or len(w) != 2:
             raise UserError(path, rep.line_of("window"), "report.window", "expected [t_start, t_end] in s")
         w0, w1 = (_number(path, rep.line_of("window"), "report.window", x) for x in w)
-        w1 = min(w1, stop)
-        if options.get("stop_time") is not None and w0 >= w1:  # --stop-time cut the window away: use the last half
-            w0, w1 = start_time + 0.5 * (stop - start_time), stop
+        if not w0 < w1:
+            raise UserError(
+                path,
+                rep.line_of("window"),
+                "report.window",
+                "window [%g, %g] s: give [t_start, t_end], t_start < t_end" % (w0, w1),
+            )
+        if "power" not in report and "energy" not in report:
+            raise UserError(
+                path,
+                rep.line_of("window"),
+                "report.window",
+                "a window averages a power: give report.power (or report.energy) too",
+            )
+        if options.get("stop_time") is not None and w1 != stop:  # --stop-time moves the window: say so
+            moved = (w0, stop) if w0 < stop else (start_time + 0.5 * (stop - start_time), stop)
+            warnings.append(
+                "report.window [%g, %g] s moved to [%g, %g] s by --stop-time %g s (%s)"
+                % (
+                    w0,
+                    w1,
+                    moved[0],
+                    moved[1],
+                    stop,
+                    "its start to the new end" if w0 < stop else "the run's second half",
+                )
+            )
+            w0, w1 = moved
         if not (start_time <= w0 < w1):
             raise UserError(
                 path,

@@ -7,6 +7,10 @@ Integer or a Boolean into a Real, an Enumeration into an Integer and back (by va
 """
 
 import math
+import re
+
+#: a number written in decimal digits (ASCII), as YAML and CSV write them
+_DECIMAL = re.compile(r"[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?")
 
 FAMILY = {
     "Real": "Real",
@@ -87,16 +91,16 @@ def from_text(text, fmi_type, items=None):
             raise ValueError("expected true or false (Boolean), got %r" % text)
         return words[text.lower()]
     if kind == "Real":
-        try:
-            value = float(text)
-        except ValueError:
-            raise ValueError("expected a number (%s), got %r" % (fmi_type, text)) from None
-        return value
+        if not _DECIMAL.fullmatch(text):  # float() also takes '1_0' and other scripts' digits
+            raise ValueError("expected a number (%s) in decimal digits, got %r" % (fmi_type, text))
+        return float(text)
     if kind in ("Integer", "Enumeration"):
         if kind == "Enumeration" and items and text in items:
             return items[text]
         try:
-            number = float(text) if not text.lstrip("+-").isdigit() else int(text)
+            if not _DECIMAL.fullmatch(text):
+                raise ValueError(text)
+            number = float(text) if not re.fullmatch(r"[+-]?[0-9]+", text) else int(text)
         except ValueError:
             names = " or an item: %s" % ", ".join(items) if items else ""
             raise ValueError("expected a whole number (%s)%s, got %r" % (fmi_type, names, text)) from None

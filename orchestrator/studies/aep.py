@@ -51,7 +51,10 @@ def period_to_te(kind, spectrum, gamma):
 
 def read_power_matrix(path):
     """(bins {(Hm0, Te): mean power W}, meta) from power_matrix.csv and the power_matrix.json beside it."""
+    from ..yamlio import check_regular
+
     path = Path(path)
+    check_regular(path, 64 * 1024 * 1024, "the power matrix")
     try:
         with open(path, newline="") as f:
             rows = list(csv.reader(f))
@@ -82,7 +85,15 @@ def read_power_matrix(path):
     if not bins:
         raise UserError(path, 0, "", "no bins")
     meta_path = path.with_name("power_matrix.json")
-    meta = json.loads(meta_path.read_text()) if meta_path.is_file() else {}
+    meta = {}
+    if meta_path.is_file():
+        check_regular(meta_path, 16 * 1024 * 1024, "the power matrix's description")
+        try:
+            meta = json.loads(meta_path.read_text())
+        except (ValueError, UnicodeDecodeError) as exc:
+            raise UserError(meta_path, 0, "", "not the JSON `orchestrator power-matrix` writes (%s)" % exc) from None
+        if not isinstance(meta, dict):
+            raise UserError(meta_path, 0, "", "not the JSON `orchestrator power-matrix` writes (a mapping)")
     return bins, meta
 
 

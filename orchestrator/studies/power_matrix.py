@@ -31,6 +31,10 @@ DEFAULT_WATER = {"density": 1025.0, "gravity": 9.80665, "depth": math.inf}
 
 
 MAX_BINS = 200  # along an axis
+MAX_SEEDS = 1000  # per bin
+MIN_BIN = 0.01  # m or s: the narrowest bin
+#: where a sea state's bin centres lie: Hm0 [m], Te [s]
+BIN_RANGES = {"hm0": (0.01, 30.0, "m"), "te": (0.5, 40.0, "s")}
 
 
 def parse_range(text, option):
@@ -42,10 +46,10 @@ def parse_range(text, option):
         raise UserError(option, 0, str(text), "expected START:STOP:STEP in SI units, e.g. 0.5:5.5:1") from None
     if not all(math.isfinite(x) for x in (start, stop, step)) or step <= 0 or stop < start or start <= 0:
         raise UserError(option, 0, str(text), "need 0 < START <= STOP and STEP > 0")
+    if stop - start > step * MAX_BINS:
+        raise UserError(option, 0, str(text), "more than %d bins along an axis" % MAX_BINS)
     n = int(math.floor((stop - start) / step + 1e-9)) + 1
-    if n > MAX_BINS:
-        raise UserError(option, 0, str(text), "%d bins: at most %d along an axis" % (n, MAX_BINS))
-    return [round(start + k * step, 12) for k in range(n)], step
+    return check_bins([round(start + k * step, 12) for k in range(n)], step, option)
 
 
 def check_bins(centres, step, option):
@@ -59,6 +63,14 @@ def check_bins(centres, step, option):
         raise UserError(option, 0, "", "%d bins: give 1 to %d" % (len(values), MAX_BINS))
     if not all(math.isfinite(x) and x > 0 for x in values) or any(b <= a for a, b in zip(values, values[1:])):
         raise UserError(option, 0, "", "bin centres must be positive, finite and increasing")
+    lo, hi, unit = BIN_RANGES[option.lstrip("-")]
+    if not lo <= values[0] <= values[-1] <= hi:
+        raise UserError(
+            option,
+            0,
+            "",
+            "bin centres %g to %g %s: a sea state's lie in [%g, %g] %s" % (values[0], values[-1], unit, lo, hi, unit),
+        )
     steps = np.diff(values)
     if len(values) > 1 and np.ptp(steps) > 1e-6 * steps.mean():
         raise UserError(option, 0, "", "bin centres must be evenly spaced (the bins' edges lie half-way)")
@@ -66,8 +78,14 @@ def check_bins(centres, step, option):
         if len(values) == 1:
             raise UserError(option, 0, "", "one bin: give its width too")
         step = float(steps[0])
-    if not (math.isfinite(step) and step > 0):
-        raise UserError(option, 0, "", "the bin width must be a positive number")
+    if not (math.isfinite(step) and MIN_BIN <= step <= BIN_RANGES[option.lstrip("-")][1]):
+        raise UserError(
+            option,
+            0,
+            "",
+            "the bin width %g must lie in [%g, %g] (bins closer than that print alike)"
+            % (step, MIN_BIN, BIN_RANGES[option.lstrip("-")][1]),
+        )
     return values, float(step)
 
 
@@ -182,8 +200,8 @@ def power_matrix(
 
     if spectrum not in SPECTRA:
         raise UserError("--spectrum", 0, spectrum, "use one of %s" % ", ".join(SPECTRA))
-    if seeds < 1:
-        raise UserError("--seeds", 0, "", "%d seeds: give 1 or more" % seeds)
+    if isinstance(seeds, bool) or not isinstance(seeds, int) or not 1 <= seeds <= MAX_SEEDS:
+        raise UserError("--seeds", 0, "", "%r seeds: give 1 to %d" % (seeds, MAX_SEEDS))
     (hm0s, hm0_step), (tes, te_step) = check_bins(hm0s, hm0_step, "hm0"), check_bins(tes, te_step, "te")
     window = load_system(system_file, fmu_dir=fmu_dir).report.get("window")  # the file's, before --duration
     system = load_system(system_file, fmu_dir=fmu_dir, stop_time=duration)
