@@ -196,7 +196,12 @@ def cmd_export(args):
     from .interchange import export_osp, export_ssp
 
     s = _load(args)
-    out = (export_ssp if args.format == "ssp" else export_osp)(s, args.out)
+    target = Path(args.out)
+    if args.format == "ssp" and target.is_dir():
+        raise UserError(target, 0, "--out", "is a folder: an SSP archive is a file (FILE.ssp)")
+    if args.format == "osp" and target.exists() and not target.is_dir():
+        raise UserError(target, 0, "--out", "is a file: an OSP configuration is a folder")
+    out = (export_ssp if args.format == "ssp" else export_osp)(s, target)
     print("wrote %s (%s)" % (out, args.format.upper()))
     return 0
 
@@ -226,6 +231,8 @@ def cmd_hydro(args):
     from .hydro.model import body_data
 
     spec = load_body(args.body)
+    if args.out and Path(args.out).is_dir():
+        raise UserError(args.out, 0, "--out", "is a folder: give the dataset's file name (FILE.nc)")
     path, solved = hydro_dataset(spec, out=args.out, cache_dir=args.cache, log=lambda msg: print(msg, file=sys.stderr))
     ds = read_dataset(path)
     data = body_data(spec, path)

@@ -282,3 +282,48 @@ def test_a_mesh_path_with_a_nul_is_refused(tmp_path):
     path.write_text(text.replace("mesh: {resolution: [24, 96, 8], lid: -0.05}", "mesh: {}"))
     code, _, err = run_cli("hydro", path, "--out", tmp_path / "b.nc")
     assert code == 2 and "NUL" in _one_line(err)
+
+
+def test_an_unknown_unit_in_a_chain_file(tmp_path):
+    text = (REPO / "blocks" / "chains" / "buoy1dof.yaml").read_text().replace("unit: N/m,", "unit: furlong,", 1)
+    path = tmp_path / "chain.yaml"
+    path.write_text(text.replace("name: Buoy1DoF", "name: Units"))
+    code, _, err = run_cli("derive", path)
+    assert code == 2 and "unknown unit 'furlong'" in _one_line(err)
+
+
+def test_outputs_that_are_the_wrong_kind_of_path(fmus, tmp_path):
+    (tmp_path / "folder.ssp").mkdir()
+    (tmp_path / "file").write_text("x")
+    code, _, err = run_cli("export", SYSTEM, "--format", "ssp", "--out", tmp_path / "folder.ssp")
+    assert code == 2 and "is a folder" in _one_line(err)
+    code, _, err = run_cli("export", SYSTEM, "--format", "osp", "--out", tmp_path / "file")
+    assert code == 2 and "is a file" in _one_line(err)
+    code, _, err = run_cli("hydro", REPO / "blocks" / "bodies" / "paper_cylinder.yaml", "--out", tmp_path)
+    assert code == 2 and "is a folder" in _one_line(err)
+
+
+def test_a_study_stopped_by_sigterm_exits_at_once_and_leaves_no_unpacked_fmu(fmus, tmp_path):
+    """SIGTERM mid-study (the workers inside their cases): exit 143 within 5 s, no worker process left, and the
+    workers' temporary folder (their unpacked FMUs) removed."""
+    import signal
+    import subprocess
+    import sys
+    import time
+    temp = tmp_path / "tmp"
+    temp.mkdir()
+    p = subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "power-matrix",
+                          str(REPO / "systems" / "hydro_irregular.yaml"), "--hm0", "1:3:1", "--te", "7:11:2",
+                          "--duration", "300", "--workers", "2", "--out", str(tmp_path / "pm")],
+                         cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         env=dict(os.environ, TMPDIR=str(temp)))
+    deadline = time.time() + 120
+    while time.time() < deadline and not list(temp.glob("wec-fmu-workers-*/fmu_*")):
+        time.sleep(0.1)   # a worker has unpacked an FMU: a case is running
+    assert list(temp.glob("wec-fmu-workers-*/fmu_*")), p.stderr.read() if p.poll() is not None else "no case ran"
+    t0 = time.time()
+    p.send_signal(signal.SIGTERM)
+    p.wait(timeout=30)
+    assert p.returncode == 143 and time.time() - t0 < 5.0
+    assert not list(temp.glob("wec-fmu-workers-*")) and not list(temp.glob("fmu_*"))
+    assert "Traceback" not in p.stderr.read()

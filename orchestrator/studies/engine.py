@@ -14,6 +14,8 @@ import json
 import logging
 import os
 import re
+import shutil
+import tempfile
 import time
 import zipfile
 from contextlib import contextmanager
@@ -27,6 +29,7 @@ LOG = logging.getLogger(__name__)
 
 #: seconds to wait for a scheduler given by its address
 CONNECT_TIMEOUT = 10.0
+CLOSE_TIMEOUT = 3.0  # s to close a local cluster (a study stopped by a signal exits within a few seconds)
 #: the record a finished case leaves in its folder
 CASE_FILE = "case.json"
 
@@ -183,13 +186,48 @@ def dask_client(workers=None, scheduler=None):
     n = workers or os.cpu_count() or 1
     if n < 1:
         raise UserError("--workers", 0, "", "%d workers: give 1 or more" % n)
-    cluster = local_cluster(n)
-    client = Client(cluster)
+    scratch = tempfile.mkdtemp(prefix="wec-fmu-workers-")  # the workers' temporary folder (their unpacked FMUs)
     try:
-        yield client
-    finally:
-        client.close()
-        cluster.close()
+        cluster = local_cluster(n, scratch)
+        client = Client(cluster)
+        try:
+            yield client
+        except (KeyboardInterrupt, SystemExit):  # stopped by a signal: end the workers now, mid-case or not
+            _end_worker_processes()
+            raise
+        finally:
+            try:
+                client.close(timeout=CLOSE_TIMEOUT)
+                cluster.close(timeout=CLOSE_TIMEOUT)
+            except (TimeoutError, OSError) as exc:  # the workers are ended with this process all the same
+                LOG.warning("the local Dask cluster did not close within %g s: %s", CLOSE_TIMEOUT, exc)
+    finally:  # what a worker stopped mid-case left behind goes too
+        shutil.rmtree(scratch, ignore_errors=True)
+
+
+def _end_worker_processes(grace=1.0):
+    """Terminate this process's children (the local cluster's nannies and workers), killing those still there
+    after `grace` seconds: a worker inside an FMU's doStep would not stop sooner."""
+    import psutil
+
+    def ours(child):  # multiprocessing's resource tracker ends by itself, and complains when ended
+        try:
+            return "resource_tracker" not in " ".join(child.cmdline())
+        except psutil.Error:
+            return False
+
+    children = [child for child in psutil.Process().children(recursive=True) if ours(child)]
+    for child in children:
+        try:
+            child.terminate()
+        except psutil.Error:
+            pass
+    _, alive = psutil.wait_procs(children, timeout=grace)
+    for child in alive:
+        try:
+            child.kill()
+        except psutil.Error:
+            pass
 
 
 #: Dask settings of a local cluster's workers: Dask's statistical profiler (every 10 ms) and the event loop's 20 ms
@@ -202,10 +240,10 @@ WORKER_SETTINGS = {
 }
 
 
-def local_cluster(n):
+def local_cluster(n, scratch=None):
     """A local Dask cluster of n worker processes of one thread each, with WORKER_SETTINGS (the nannies hand
     this process's Dask configuration to the workers); no dashboard (the scheduler's HTTP endpoints on a
-    free port rather than a warning that 8787 is taken)."""
+    free port rather than a warning that 8787 is taken); the workers' temporary folder in scratch if given."""
     import dask
     from dask.distributed import LocalCluster
 
@@ -217,6 +255,7 @@ def local_cluster(n):
             dashboard_address=None,
             scheduler_kwargs={"dashboard_address": ":0"},
             silence_logs=logging.ERROR,
+            **({"env": {"TMPDIR": str(scratch)}} if scratch else {}),
         )
 
 
