@@ -61,9 +61,12 @@ def bare_loop_time(system_path, stop_time):
 
 
 def master_time(system_path, stop_time, events=None):
+    """The master's wall time of the steps (its FMUs' instantiation and initialization left out, as the bare
+    loop leaves them out), recording and statistics included."""
     system = load_system(system_path, stop_time=stop_time, events=events)
     with tempfile.TemporaryDirectory() as out:
-        return run_system(system, out, warn=lambda m: None)["wall_time_s"]
+        summary = run_system(system, out, warn=lambda m: None)
+    return summary["wall_time_s"] - summary["initialization_s"]
 
 
 def _sweep_cases(out, stop_time, n_heights=6, n_periods=4):
@@ -235,7 +238,7 @@ def peers(stop_time):
                          input_approximation="zoh")
     with tempfile.TemporaryDirectory() as d:
         ssp = export_ssp(system, Path(d) / "paper_2dof.ssp")
-        ours = run_system(system, Path(d) / "ours", log=lambda m: None)["wall_time_s"]
+        ours = run_system(system, Path(d) / "ours", warn=lambda m: None)["wall_time_s"]
         final, cosim = run_libcosim(ssp, stop_time, 1e-3, ["buoy.z"])
         result, fmpy_wall = run_fmpy_ssp(ssp, stop_time, 1e-3)
     return ours, cosim, fmpy_wall

@@ -210,7 +210,7 @@ def cmd_import(args):
     from .cosim.system import load_system
     from .interchange import import_system
 
-    out = import_system(args.source, args.out)
+    out = import_system(args.source, args.out, warn=_warning)
     load_system(out)  # the imported file checks like any other
     print("wrote %s" % out)
     return 0

@@ -182,3 +182,27 @@ def test_bad_osp_is_refused(fmus, tmp_path):
     xml.write_text(xml.read_text().replace('name="F_wave"', 'name="F_wav"'))
     code, _, err = run_cli("import", tmp_path / "osp", "--out", tmp_path / "x.yaml")
     assert code == 2 and "unknown variable 'F_wav'" in err
+
+
+def test_a_connection_written_from_an_input_to_an_output_is_taken_by_causality(fmus, tmp_path):
+    """As pyssp_standard writes them (and OMSimulator's acvs_compositeModel has them): the connection
+    buoy.z -> generator.z written generator.z -> buoy.z. The import turns it round with a warning (said on the
+    command line and in the file) and the system runs as the original."""
+    import re
+
+    def reverse(text):
+        if text.startswith("__keep__ "):
+            return text
+        pattern = r'<ssd:Connection startElement="buoy" startConnector="z" endElement="generator" endConnector="z"'
+        assert re.search(pattern, text), text[:2000]
+        return re.sub(pattern, '<ssd:Connection startElement="generator" startConnector="z" endElement="buoy" '
+                      'endConnector="z"', text)
+    ssp = _ssp_with(tmp_path, reverse, "reversed.ssp")
+    code, out, err = run_cli("import", ssp, "--out", tmp_path / "back.yaml")
+    assert code == 0, err
+    assert "warning:" in err and "runs from an input to an output: taken as buoy.z -> generator.z" in err
+    text = (tmp_path / "back.yaml").read_text()
+    assert "# warning:" in text.splitlines()[1]
+    for label, path in (("original", REPO / "systems" / "paper_1dof.yaml"), ("back", tmp_path / "back.yaml")):
+        run_system(load_system(path, stop_time=STOP), tmp_path / label, warn=lambda m: None)
+    assert (tmp_path / "back" / "results.csv").read_bytes() == (tmp_path / "original" / "results.csv").read_bytes()

@@ -451,15 +451,30 @@ class Reader:
             if fmi_type in ("Real", "Float64") and n == len(vrs):
                 buffers = (c_uint * len(vrs))(*vrs), (c_double * n)()
                 self._buffers[fmi_type] = buffers
+        self._get_real = instance.raw_functions()[2]
+        # scalar Reals only, in the order of the names: one bare call gives the answer
+        self._direct = (
+            next(iter(self._buffers.values()))
+            if len(self._groups) == len(self._buffers) == 1
+            and [i for _, i in self._where] == list(range(len(self.names)))
+            else None
+        )
+
+    def _reals(self, vr_array, buffer):
+        status = self._get_real(self.instance.fmu.component, vr_array, len(vr_array), buffer)
+        if status > 1:
+            inst = self.instance
+            raise FmuFailure(inst.name, inst.RAW_NAMES[2], status, inst.failure_log(status))
+        return list(buffer)
 
     def read(self):
         """The values, in the order of the names."""
+        if self._direct is not None:
+            return self._reals(*self._direct)
         values = {}
         for fmi_type, (vrs, n, _) in self._groups.items():
             if fmi_type in self._buffers:
-                vr_array, buffer = self._buffers[fmi_type]
-                self.instance.get_reals(vr_array, buffer)
-                values[fmi_type] = list(buffer)
+                values[fmi_type] = self._reals(*self._buffers[fmi_type])
             else:
                 values[fmi_type] = self.instance.get_values(fmi_type, vrs, n)
         return [values[t][i] for t, i in self._where]

@@ -452,6 +452,7 @@ class Kernel:
                         plan if plan.feedthrough else None,
                         plan.event_index,
                         plan if plan.typed_in is not None or plan.typed_out is not None else None,
+                        plan.instance.terminate_flag,
                     )
                 )
             self._passes[key] = tuples
@@ -498,6 +499,7 @@ class Kernel:
                 ft,
                 ev,
                 typed,
+                flag,
             ) in enumerate(fast):
                 if n_in:
                     for i, (slot, a, b, c) in enumerate(terms):
@@ -513,7 +515,6 @@ class Kernel:
                     if not (status == 2 and inst.completed_to(t_next)):
                         raise _CallFailed(k, 1, status)
                     self.stop_request = (inst, t_next)  # discarded, yet it reached the end of the step
-                flag = self.plans[self.order[k]].instance.terminate_flag
                 if flag is not None and flag.value:
                     self.stop_request = (self.plans[self.order[k]].instance, t_next)
                 if gauss_seidel:

@@ -106,6 +106,7 @@ class Runner:
             except FmuFailure as exc:
                 raise UserError(s.path, 0, "initialization", str(exc)) from None
             self.rows.prepare(kernel.instances)
+            self._initialization_s = time.perf_counter() - wall0
             if self.resume is None:
                 if self.csv is not None:
                     self.csv.open()
@@ -130,6 +131,7 @@ class Runner:
     def _finish(self, summary: SummaryBuilder, finals: dict, wall: float, t_end: float, failure: str | None) -> dict:
         kernel = self.kernel
         result = summary.finish(finals, wall, t_end, failure)
+        result["initialization_s"] = round(getattr(self, "_initialization_s", wall), 4)  # of wall_time_s
         result["coupling"] = self.system.coupling
         result["feedthrough"] = self.system.feedthrough
         result["events"] = {
@@ -179,7 +181,7 @@ class Runner:
         kernel = self.kernel
         h, t0, n = s.step_size, s.start_time, s.steps
         every = max(1, int(round(s.record_interval / h)))
-        state = {
+        state: dict[str, Any] = {
             "every": every,
             "next_record": next_record or every,
             "next_report": time.perf_counter() + 2.0,
@@ -187,7 +189,7 @@ class Runner:
             "next_checkpoint": self.checkpoint_steps
             and (first_step // self.checkpoint_steps + 1) * self.checkpoint_steps,
         }
-        advance = kernel.advance
+        advance, cur, sample, interrupt = kernel.advance, kernel.cur, state["sample"], self.interrupt
         for step in range(first_step, n):
             recording = step + 1 == state["next_record"] or step + 1 == n
             try:
@@ -196,24 +198,25 @@ class Runner:
                 return self._discarded(exc.instance, exc.time)
             except StepFailed as exc:
                 return str(exc)
-            stop = self._after_step(step, t0 + (step + 1) * h, summary, wall0, state)
-            if stop:
-                return stop
+            t_next = t0 + (step + 1) * h
+            total = sum(cur)
+            if total - total != 0.0:  # NaN or Inf
+                return self._nonfinite(t_next)
+            if sample is not None:
+                sample(t_next, cur)
+            if recording or interrupt["signum"] is not None or step + 1 == state["next_checkpoint"]:
+                stop = self._after_step(step, t_next, summary, wall0, state)
+                if stop:
+                    return stop
             if kernel.stop_request is not None:
                 return self._terminated(*kernel.stop_request)
         return None
 
     def _after_step(self, step: int, t_next: float, summary: SummaryBuilder, wall0: float, state: dict) -> str | None:
-        """Sampling, recording, progress and checkpoints after a macro step; returns why the run stops, or None.
-        After SIGINT or SIGTERM (outdir.stop_on_signals) the step is complete: its row is written when one
-        falls due, a checkpoint when checkpoints are on, and the run stops."""
+        """Recording, progress and checkpoints after a macro step where one falls due or a signal came; returns
+        why the run stops, or None. After SIGINT or SIGTERM (outdir.stop_on_signals) the step is complete: its
+        row is written when one falls due, a checkpoint when checkpoints are on, and the run stops."""
         s = self.system
-        cur = self.kernel.cur
-        total = sum(cur)
-        if total - total != 0.0:
-            return self._nonfinite(t_next)
-        if state["sample"] is not None:
-            state["sample"](t_next, cur)
         if step + 1 == state["next_record"] or step + 1 == s.steps:
             state["next_record"] += state["every"]
             bad = self.record(t_next)

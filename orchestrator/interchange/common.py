@@ -77,16 +77,19 @@ def describe(el):
 
 
 def _fmu_variables(data):
-    """Variable names of an FMU given as bytes (its modelDescription.xml only)."""
+    """{variable name: causality} of an FMU given as bytes (its modelDescription.xml only)."""
     from ..archives import read_member
 
     with zipfile.ZipFile(io.BytesIO(data)) as z:
         md = ET.fromstring(read_member(z, "modelDescription.xml", "an FMU of the archive"))
-    return {v.get("name") for v in md.find("ModelVariables")}
+    return {v.get("name"): v.get("causality", "local") for v in md.find("ModelVariables")}
 
 
 def check_variables(path, components, connections, fmus, element="ssd:Connection"):
+    """Check every start value's and connection end's variable against its FMU; a connection written from an
+    input to an output (as some tools write them) is turned round, by causality. Returns the warnings."""
     known = {name: _fmu_variables(fmus[c["fmu"]]) for name, c in components.items()}
+    warnings = []
     for name, c in components.items():
         for var in c["start"]:
             if var not in known[name]:
@@ -105,6 +108,17 @@ def check_variables(path, components, connections, fmus, element="ssd:Connection
                     "%s %s -> %s" % (element, conn["from"], conn["to"]),
                     "unknown variable %r of component %s (%s)" % (var, comp, components[comp]["fmu"]),
                 )
+            conn["_" + end] = known[comp][var]
+        if conn.pop("_from") == "input" and conn.pop("_to") == "output":
+            warnings.append(
+                "%s: %s %s -> %s runs from an input to an output: taken as %s -> %s (by the variables' causality)"
+                % (path, element, conn["from"], conn["to"], conn["to"], conn["from"])
+            )
+            conn["from"], conn["to"] = conn["to"], conn["from"]
+            if "factor" in conn:  # to = factor from + offset, turned round
+                conn["factor"], conn["offset"] = 1.0 / conn["factor"], -conn["offset"] / conn["factor"]
+        conn.pop("_to", None)
+    return warnings
 
 
 def system_name(text, fallback):
@@ -113,7 +127,7 @@ def system_name(text, fallback):
     return name or fallback
 
 
-def write_imported(path, doc, fmus, out_yaml):
+def write_imported(path, doc, fmus, out_yaml, warnings=()):
     out_yaml = Path(out_yaml)
     doc["name"] = system_name(doc.get("name"), system_name(out_yaml.stem, "imported"))
     fmu_dir = out_yaml.parent / (out_yaml.stem + "_fmus")
@@ -134,6 +148,8 @@ def write_imported(path, doc, fmus, out_yaml):
         comp["fmu"] = "%s/%s" % (fmu_dir.name, files[comp["fmu"]])
         if not comp["start"]:
             del comp["start"]
-    header = "# Imported from %s by `orchestrator import`; units: SI.\n" % Path(path).name
+    header = "# Imported from %s by `orchestrator import`; units: SI.\n" % Path(path).name + "".join(
+        "# warning: %s\n" % " ".join(w.split()) for w in warnings
+    )
     out_yaml.write_text(header + yaml.safe_dump(doc, sort_keys=False, default_flow_style=None, width=110))
     return out_yaml

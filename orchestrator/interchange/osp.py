@@ -118,15 +118,19 @@ def read_osp(path):
                 "to": "%s.%s" % (ends[1].get("simulator"), ends[1].get("name")),
             }
         )
-    check_variables(xml, components, connections, fmus, "<VariableConnection>")
+    warnings = check_variables(xml, components, connections, fmus, "<VariableConnection>")
     experiment = {"algorithm": "jacobi", "input_approximation": "zoh"}  # what OSP's fixedStep does
     for key, tag in (("start_time", "StartTime"), ("step_size", "BaseStepSize")):
         el = root.find("o:%s" % tag, ns)
         if el is not None:
             experiment[key] = number(xml, "<%s>" % tag, el.text and el.text.strip(), "%s (seconds)" % tag)
-    return {
-        "name": xml.parent.name,
-        "components": components,
-        "connections": connections,
-        "experiment": experiment,
-    }, fmus
+    return (
+        {
+            "name": xml.parent.name,
+            "components": components,
+            "connections": connections,
+            "experiment": experiment,
+        },
+        fmus,
+        warnings,
+    )

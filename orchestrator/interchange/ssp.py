@@ -252,7 +252,7 @@ def read_ssp(path):
         if factor != 1.0 or offset != 0.0:
             entry.update(factor=factor, offset=offset)
         conn_list.append(entry)
-    check_variables(where, components, conn_list, fmus)
+    warnings = check_variables(where, components, conn_list, fmus)
     system = root.find("ssd:System", NS)
     doc = {
         "name": system.get("name") or root.get("name") or Path(path).stem,
@@ -289,4 +289,4 @@ def read_ssp(path):
         if extra.get("report"):
             doc["report"] = extra["report"]
     doc["experiment"] = experiment
-    return doc, fmus
+    return doc, fmus, warnings
