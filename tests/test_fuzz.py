@@ -9,6 +9,7 @@ test with its traceback. Budgets (examples per test) are set to keep the whole f
 import contextlib
 import io
 import json
+import math
 import os
 import shutil
 import signal
@@ -396,3 +397,94 @@ def test_fuzz_osp_configurations(exported_osp, tmp_path_factory, data):
     code, _, err = cli("import", folder, "--out", root / "out" / "system.yaml")
     _check(code, err, root, root / "out")
     assert _outside(before, root, root / "out") == []
+
+
+# -- body files, sweep files, power-matrix ranges, sea-state files (issue 16) ----------------------------------
+def _library_call(function, *args):
+    """function(*args) under the 60 s alarm: (result, UserError message or None); any other exception fails."""
+    from orchestrator.errors import UserError
+    old_alarm = signal.signal(signal.SIGALRM, _alarm)
+    signal.alarm(60)
+    try:
+        return function(*args), None
+    except UserError as exc:
+        text = exc.text()
+        assert "\n" not in text, text
+        event("refused")
+        return None, text
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, old_alarm)
+
+
+BASE_BODY = yaml.safe_load((REPO / "blocks" / "bodies" / "paper_cylinder.yaml").read_text())
+
+
+@seed(20261220)
+@settings(FUZZ, max_examples=400)
+@given(st.one_of(mutated(BASE_BODY).map(_dump).map(str.encode), raw_edit(yaml.safe_dump(BASE_BODY))))
+def test_fuzz_body_files(tmp_path_factory, data):
+    """A body file is checked whole before any BEM solve: a BodySpec whose numbers lie in their ranges, or one
+    line naming the place."""
+    from orchestrator.hydro.body import MAX_FREQUENCIES, MAX_PANELS, load_body
+    root = tmp_path_factory.mktemp("fuzz_body")
+    path = root / "body.yaml"
+    path.write_bytes(data)
+    spec, _ = _library_call(load_body, path)
+    if spec is not None:
+        assert len(spec.omegas) <= MAX_FREQUENCIES and spec.mass > 0 and 0 < spec.rho < 1e4
+        assert spec.geometry["type"] == "mesh" or math.prod(spec.resolution) <= 4 * MAX_PANELS
+
+
+BASE_SWEEP = {"system": str(SYSTEM), "parameters": {"wave.H": [0.5, 1.0], "wave.T": [2.5, 3.5]}, "stop_time": 1.0}
+
+
+@seed(20261221)
+@settings(FUZZ, max_examples=200)
+@given(mutated(BASE_SWEEP).map(_dump))
+def test_fuzz_sweep_files(fmus, tmp_path_factory, text):
+    from orchestrator.studies.sweep import load_sweep
+    root = tmp_path_factory.mktemp("fuzz_sweep")
+    path = root / "sweep.yaml"
+    path.write_text(text)
+    sweep, _ = _library_call(load_sweep, path)
+    if sweep is not None:
+        assert sweep.rows and all(len(values) == len(sweep.columns) for _, values in sweep.rows)
+
+
+RANGE_PART = st.one_of(st.floats(allow_nan=True, allow_infinity=True).map(repr), st.sampled_from(
+    ["1", "0", "-1", "1e-320", "1e308", "5e-324", "1_0", "\u0661", "", " ", "nan", "inf", "0x10", "1e", "2.5"]))
+
+
+@seed(20261222)
+@settings(FUZZ, max_examples=500)
+@given(st.lists(RANGE_PART, min_size=1, max_size=4).map(":".join), st.sampled_from(["--hm0", "--te"]))
+def test_fuzz_power_matrix_ranges(text, option):
+    """START:STOP:STEP of the command line: bins inside a sea state's range, at most 200 a side, or one line."""
+    from orchestrator.studies.power_matrix import BIN_RANGES, MAX_BINS, parse_range
+    result, _ = _library_call(parse_range, text, option)
+    if result is not None:
+        centres, width = result
+        lo, hi, _ = BIN_RANGES[option.lstrip("-")]
+        assert 1 <= len(centres) <= MAX_BINS and all(lo <= c <= hi for c in centres) and width > 0
+
+
+SEA_STATES = "time_index,significant_wave_height_0,peak_period_0\n" + "".join(
+    "1995-01-01 %02d:00:00,%g,%g\n" % (h, 1.0 + 0.1 * h, 8.0 + 0.2 * h) for h in range(12))
+
+
+@seed(20261223)
+@settings(FUZZ, max_examples=200)
+@given(raw_edit(SEA_STATES))
+def test_fuzz_sea_state_files(tmp_path_factory, data):
+    """A sea-state record (CSV) damaged anywhere: read to finite Hm0 and periods with their times, or one line."""
+    import numpy as np
+    from orchestrator.studies.aep import read_sea_states
+    root = tmp_path_factory.mktemp("fuzz_sea")
+    path = root / "sea.csv"
+    path.write_bytes(data)
+    result, _ = _library_call(read_sea_states, path)
+    if result is not None:
+        times, hm0, period, _, _ = result
+        assert len(times) == len(hm0) == len(period) > 0
+        assert np.isfinite(hm0).all() and np.isfinite(period).all()
