@@ -210,7 +210,7 @@ def test_incompatible_connections_are_refused(tmp_path, name, source, target, ex
     ("a.Boolean_input=maybe", "expected true or false (Boolean), got 'maybe'"),
     ("a.Int8_input=300", "300 is outside the range of Int8 [-128, 127]"),
     ("a.Enumeration_input=Option 9", "expected a whole number (Enumeration) or an item: Option 1, Option 2"),
-    ("a.Float32_continuous_input=abc", "expected a number (Float32), got 'abc'"),
+    ("a.Float32_continuous_input=abc", "expected a number (Float32) in decimal digits, got 'abc'"),
 ])
 def test_a_start_value_of_the_wrong_type_names_the_expected_one(tmp_path, setting, message):
     path = _system(tmp_path, "name: x\ncomponents:\n  a: {fmu: %s}\n" % (REFERENCE / "fmi3" / "Feedthrough.fmu"))

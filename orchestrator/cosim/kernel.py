@@ -341,6 +341,9 @@ class Kernel:
             for p in (self.plans[name] for name in self.order)
         ]  # a Jacobi pass's reads, in order
         self._ft = self._feedthrough_order()
+        self._gauss_seidel = self.system.algorithm == "gauss-seidel"
+        self._margin = SPLIT_MARGIN * self.system.step_size
+        self._regular = self._pass_tuples(1.0, False)  # the pass of most steps
         self._late = [plan for plan in self._ft if plan.late]
         for plan in self._ft:  # outputs with feedthrough, from every input's initial value
             self._update_feedthrough(plan, cur, cur, True, exact=True)
@@ -476,11 +479,12 @@ class Kernel:
         Gauss-Seidel: each FMU steps with the newest outputs of those before it. Jacobi: the outputs
         are read only once every FMU has stepped, so all step with the values at the start of the step.
         In an explicit pass a Gauss-Seidel source's prev becomes its value at t once it has stepped."""
-        gauss_seidel = self.system.algorithm == "gauss-seidel"
+        gauss_seidel = self._gauss_seidel
         t_next = t + h
-        margin = SPLIT_MARGIN * self.system.step_size
+        margin = self._margin
         update = self._update_feedthrough
-        fast = self._pass_tuples(ratio, iterate)
+        fast = self._regular if ratio == 1.0 and not iterate else self._pass_tuples(ratio, iterate)
+        last = len(fast) - 1  # after the last FMU of the order no other steps (the runner checks every value)
         reads = self._reads
         try:
             for k, (
@@ -535,7 +539,7 @@ class Kernel:
                         return out_values[ev]
                     if ft is not None and not iterate:
                         update(ft, cur, prev, recording, exact=False, ratio=ratio)
-                    if n_out:
+                    if n_out and k < last:
                         total = sum(out_values)
                         if total - total != 0.0:  # NaN or Inf: stop before it reaches another FMU
                             return None

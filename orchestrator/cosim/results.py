@@ -180,17 +180,18 @@ class SummaryBuilder:
         self._e_start = self._e_end = None
         self._t_start = self._t_end = None
         self.active = self.window is not None or self.z_slot is not None
+        if self.window is not None:  # the window's ends, with a little slack for the sampled times' round-off
+            eps = 1e-9 * max(1.0, abs(self.window[1]))
+            self._lo, self._hi = self.window[0] - eps, self.window[1] + eps
+        if self.e_slot is not None:  # the mean comes from the energy: no trapezoid of the power
+            self.p_slot = None
 
     def sample(self, t, cur):
         if self.z_slot is not None:
             z = abs(cur[self.z_slot])
             if z > self.max_abs_z:
                 self.max_abs_z = z
-        if self.window is None:
-            return
-        w0, w1 = self.window
-        eps = 1e-9 * max(1.0, abs(w1))
-        if t < w0 - eps or t > w1 + eps:
+        if self.window is None or t < self._lo or t > self._hi:
             return
         if self._t_start is None:
             self._t_start = t

@@ -139,7 +139,7 @@ def load_body(path):
     geo = doc["geometry"]
     require_mapping(path, geo, "geometry", doc, "geometry")
     kind = geo.get("type")
-    if kind not in GEOMETRIES:
+    if not isinstance(kind, str) or kind not in GEOMETRIES:
         raise UserError(
             path,
             geo.line_of("type") if "type" in geo else doc.line_of("geometry"),
