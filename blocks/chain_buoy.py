@@ -52,6 +52,9 @@ class ChainBuoy(CheckedSlave):
         if self.radiating:
             self.output("E_rad", "J", "Work of the body against the radiation force since the start (radiated "
                         "away, and held in the radiation memory)", accumulated=True)
+        self.energy_books = {"work": ["W_%s:%s" % (inp["name"], inp["name"]) for inp in chain["inputs"]],
+                             "stored": ["E_mech"],
+                             "dissipated": ["E_damping", "E_stop"] + (["E_rad"] if self.radiating else [])}
         if any(j["limit"] for j in chain["joints"]):
             self.output("t_event", "s", "Time of the first stop contact in the last step (where a rate jumps), or the "
                         "end of the step when there was none; declared in the model description's annotations")

@@ -37,6 +37,7 @@ class LinearGenerator(CheckedSlave):
         self.output("E_coil", "J", "Energy dissipated in the coil resistance since the start", accumulated=True)
         self.output("E_mag", "J", "Magnetic energy stored in the coil L i^2 / 2")
         self.output("E_in", "J", "Work of the induced voltage on the circuit since the start", accumulated=True)
+        self.energy_books = {"work": ["E_in:v"], "stored": ["E_mag"], "dissipated": ["E", "E_coil"]}
         self.output("F_pto", "N", "Reaction force on the buoy N B(z) l i (opposes positive heave)", depends_on=("z",))
         self.output("B", "T", "Flux density at the coil B(z)", depends_on=("z",))
         self.circuit = None

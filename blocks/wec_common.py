@@ -39,15 +39,24 @@ class BlockMixin:
     #: Name of an output holding the time of the first discontinuity in the last step (or the step's end):
     #: declared in the model description's annotations, so that a master can split its step there.
     event_time_output = None
-    #: The annotation's tool name (FMI 2.0 VendorAnnotations) or type (FMI 3.0 Annotations).
+    #: The annotation's tool name (FMI 2.0 VendorAnnotations) or type (FMI 3.0 Annotations), and the one element
+    #: that holds ours there (the schemas allow one element in a tool's annotation).
     ANNOTATION = "org.wec-fmu"
+    ANNOTATION_WRAPPER = "WecFmu"
     #: The water a wave block's sea lives in, {"density": kg/m3, "gravity": m/s2, "depth": m or "inf"}: declared
     #: in the same annotations, so that a master computes the sea's energy flux as the FMU's BEM data assume.
     water = None
+    #: The block's energy books, {"work": ["output:input", ...], "stored": [...], "dissipated": [...]}: outputs [J]
+    #: of the work done on it through an input (named after the colon), of the energy it stores and of the energy
+    #: that left it since the start (work = change of stored + dissipated), declared in the annotations so that
+    #: a master checks them.
+    energy_books = None
 
     def annotation_elements(self):
         """[(tag, attributes)] of this block's annotation, or []."""
         elements = []
+        if self.energy_books:
+            elements.append(("EnergyBooks", {k: " ".join(v) for k, v in self.energy_books.items()}))
         if self.event_time_output:
             elements.append(("Events", {"timeOutput": self.event_time_output}))
         if self.water:

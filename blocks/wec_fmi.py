@@ -159,7 +159,7 @@ class CheckedSlave(BlockMixin, Fmi2Slave):
             root.insert(list(root).index(definitions) + 1, types)
         if self.annotation_elements():
             vendor = Element("VendorAnnotations")
-            tool = SubElement(vendor, "Tool", {"name": self.ANNOTATION})
+            tool = SubElement(SubElement(vendor, "Tool", {"name": self.ANNOTATION}), self.ANNOTATION_WRAPPER)
             for tag, attributes in self.annotation_elements():
                 SubElement(tool, tag, attributes)
             root.insert(list(root).index(root.find("ModelVariables")), vendor)

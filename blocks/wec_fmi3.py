@@ -109,7 +109,10 @@ class CheckedSlave(BlockMixin, Fmi3Slave):
             after = [root.find(tag) for tag in ("UnitDefinitions", "CoSimulation")]
             root.insert(list(root).index(next(n for n in after if n is not None)) + 1, types)
         if self.annotation_elements():
-            annotation = SubElement(SubElement(root, "Annotations"), "Annotation", {"type": self.ANNOTATION})
+            annotation = SubElement(
+                SubElement(SubElement(root, "Annotations"), "Annotation", {"type": self.ANNOTATION}),
+                self.ANNOTATION_WRAPPER,
+            )
             for tag, attributes in self.annotation_elements():
                 SubElement(annotation, tag, attributes)
         return root

@@ -58,6 +58,21 @@ def test_energy_books_close_with_many_stop_contacts(tmp_path, fmus, algorithm):
     assert abs(work - books) / work < 1e-5
     # the two sides of the coupling agree on the work of the reaction force
     assert abs(e["buoy.W_F_pto"] + e["generator.E_in"]) / work < 1e-5
+    # summary.json's energy books (from the FMUs' EnergyBooks annotations) give the same residual
+    reported = summary["energy_books"]
+    assert reported["external_work_J"] == work
+    assert reported["residual_J"] == pytest.approx(work - books, rel=1e-6, abs=1e-9 * work)
+    assert all(abs(c["residual_J"]) < 1e-8 * work for c in reported["components"].values())
+
+
+def test_a_one_way_system_shows_its_missing_reaction_in_the_books(tmp_path, fmus):
+    """paper_1dof (the paper's one-way coupling: the generator's force never reaches the buoy): each FMU's own
+    books close, and the system's residual is the generator's input energy, which no one paid for."""
+    summary = run_system(load_system(REPO / "systems" / "paper_1dof.yaml", stop_time=20.0), tmp_path,
+                         warn=lambda m: None)
+    books, e = summary["energy_books"], summary["energy_totals_J"]
+    assert all(abs(c["residual_J"]) < 1e-6 * books["external_work_J"] for c in books["components"].values())
+    assert books["residual_J"] == pytest.approx(-e["generator.E_in"], rel=1e-6)
 
 
 def test_feedthrough_outputs_are_those_of_the_reported_instant(tmp_path, fmus):

@@ -183,6 +183,7 @@ def test_two_way_energy_books(fmus, tmp_path, system):
              + e["generator.E"] + e["generator.E_mag"])
     assert work > 1e4
     assert abs(work - books) / work < 1e-4
+    assert summary["energy_books"]["residual_J"] == pytest.approx(work - books, rel=1e-6, abs=1e-9 * work)
 
 
 def test_a_big_sea_at_the_travel_limit_does_not_hang_and_keeps_the_books(fmus, tmp_path):

@@ -18,9 +18,17 @@ sys.exit(main(sys.argv[1:]))
 
 
 def test_wheel_install_builds_the_fmus_and_runs_the_paper(tmp_path):
-    site = tmp_path / "site"
+    """From a copy of the tracked files (the checkout's build/ holds our build outputs, which setuptools would
+    take for its own staging folder)."""
+    import shutil
+    site, source = tmp_path / "site", tmp_path / "source"
+    files = subprocess.run(["git", "ls-files", "-z"], cwd=REPO, capture_output=True, check=True).stdout.split(b"\0")
+    for name in filter(None, (f.decode() for f in files)):
+        if (REPO / name).is_file():
+            (source / name).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(REPO / name, source / name)
     pip = subprocess.run([sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--target", str(site),
-                          str(REPO)], capture_output=True, text=True, timeout=600)
+                          str(source)], capture_output=True, text=True, timeout=600)
     assert pip.returncode == 0, pip.stderr[-2000:]
     for shipped in ("wec_blocks/chains/buoy2dof.yaml", "wec_blocks/sine_wave.py", "wec_systems/paper_1dof.yaml",
                     "wecphys/chain.py", "orchestrator/cosim/kernel.py"):

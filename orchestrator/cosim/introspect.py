@@ -56,12 +56,31 @@ def fmu_annotation(path, tag):
     with zipfile.ZipFile(path) as z:
         root = ET.fromstring(z.read("modelDescription.xml"))
     for node in (
-        root.find("VendorAnnotations/Tool[@name='%s']/%s" % (EVENTS_ANNOTATION, tag)),
-        root.find("Annotations/Annotation[@type='%s']/%s" % (EVENTS_ANNOTATION, tag)),
+        root.find("VendorAnnotations/Tool[@name='%s']//%s" % (EVENTS_ANNOTATION, tag)),
+        root.find("Annotations/Annotation[@type='%s']//%s" % (EVENTS_ANNOTATION, tag)),
     ):
         if node is not None:
             return dict(node.attrib)
     return None
+
+
+def energy_books(path, variables):
+    """The energy books an FMU declares (org.wec-fmu EnergyBooks: work "output:input ...", stored, dissipated),
+    as {"work": [(output, input)], "stored": [...], "dissipated": [...]}, or None (none declared, or naming a
+    variable that is not an output in J)."""
+    node = fmu_annotation(path, "EnergyBooks")
+    if not node:
+        return None
+    books = {
+        "work": [tuple(item.split(":", 1)) for item in node.get("work", "").split() if ":" in item],
+        "stored": node.get("stored", "").split(),
+        "dissipated": node.get("dissipated", "").split(),
+    }
+    outputs = [w for w, _ in books["work"]] + books["stored"] + books["dissipated"]
+    ok = all(
+        name in variables and variables[name].causality == "output" and variables[name].unit == "J" for name in outputs
+    ) and all(i in variables and variables[i].causality == "input" for _, i in books["work"])
+    return books if ok and outputs else None
 
 
 def _event_output(path):

@@ -179,6 +179,7 @@ class SummaryBuilder:
         self._integral = 0.0
         self._e_start = self._e_end = None
         self._t_start = self._t_end = None
+        self.books_start = None  # {"comp.var": J} of the stored energies at the start (Runner)
         self.active = self.window is not None or self.z_slot is not None
         if self.window is not None:  # the window's ends, with a little slack for the sampled times' round-off
             eps = 1e-9 * max(1.0, abs(self.window[1]))
@@ -206,7 +207,53 @@ class SummaryBuilder:
                 self._integral += 0.5 * (p + self._last[1]) * (t - self._last[0])
             self._last = (t, p)
 
-    _STATE = ("max_abs_z", "_last", "_integral", "_e_start", "_e_end", "_t_start", "_t_end")
+    _STATE = ("max_abs_z", "_last", "_integral", "_e_start", "_e_end", "_t_start", "_t_end", "books_start")
+
+    #: what the summary's energy_books says it computes
+    BOOKS = (
+        "each FMU that declares its energy books: work done on it through its inputs = change of the energy it "
+        "stores + energy dissipated (its own residual); the system: the work through inputs driven by FMUs "
+        "without books (the sea) = the change of every stored energy + everything dissipated. Work between "
+        "two FMUs with books cancels when the coupling is two-way; a one-way system shows its missing "
+        "reaction as a system residual"
+    )
+
+    def energy_books(self, finals):
+        """The energy books of the run (see BOOKS) from the stored energies at the start and the final values."""
+        s = self.system
+        booked = {n: c.energy_books for n, c in s.components.items() if c.energy_books}
+        if (
+            not booked
+            or self.books_start is None
+            or any(
+                (n, v) not in finals
+                for n, b in booked.items()
+                for v in [w for w, _ in b["work"]] + b["stored"] + b["dissipated"]
+            )
+        ):
+            return None
+        driver = {c.target: c.source[0] for c in s.connections}
+        components, external, spent, scale = {}, 0.0, 0.0, 0.0
+        for name, b in booked.items():
+            work = sum(finals[(name, w)] for w, _ in b["work"])
+            stored = sum(finals[(name, v)] - self.books_start["%s.%s" % (name, v)] for v in b["stored"])
+            dissipated = sum(finals[(name, v)] for v in b["dissipated"])
+            components[name] = {
+                "work_J": work,
+                "stored_change_J": stored,
+                "dissipated_J": dissipated,
+                "residual_J": work - stored - dissipated,
+            }
+            external += sum(finals[(name, w)] for w, i in b["work"] if driver.get((name, i)) not in booked)
+            spent += stored + dissipated
+            scale = max([scale] + [abs(finals[(name, w)]) for w, _ in b["work"]])
+        return {
+            "components": components,
+            "external_work_J": external,
+            "residual_J": external - spent,
+            "relative_residual": (external - spent) / scale if scale else None,
+            "method": self.BOOKS,
+        }
 
     def state(self):
         return {k: getattr(self, k) for k in self._STATE}
@@ -260,6 +307,9 @@ class SummaryBuilder:
         out["counters"] = {
             "%s.%s" % k: v for k, v in finals.items() if s.components[k[0]].variables[k[1]].type != "Real"
         }
+        books = self.energy_books(finals)
+        if books is not None:
+            out["energy_books"] = books
         return out
 
 

@@ -108,6 +108,7 @@ class Runner:
             self.rows.prepare(kernel.instances)
             self._initialization_s = time.perf_counter() - wall0
             if self.resume is None:
+                summary.books_start = self._stored_energies()
                 if self.csv is not None:
                     self.csv.open()
                 self.record(s.start_time)
@@ -173,6 +174,17 @@ class Runner:
                 raise Interrupted(failure, signum)
             raise RunError(failure)
         return result
+
+    def _stored_energies(self) -> dict[str, float]:
+        """{"comp.var": J} of the energies the FMUs with energy books store, now (at the start)."""
+        from .fmi import Reader
+
+        values = {}
+        for name, comp in self.system.components.items():
+            if comp.energy_books and comp.energy_books["stored"]:
+                read = Reader(self.kernel.instances[name], comp.energy_books["stored"]).read()
+                values.update({"%s.%s" % (name, v): x for v, x in zip(comp.energy_books["stored"], read)})
+        return values
 
     # -- the step loop ---------------------------------------------------------------------
     def _loop(self, summary: SummaryBuilder, wall0: float, first_step: int, next_record: int | None) -> str | None:

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from ..errors import UserError
 from ..yamlio import LineDict, LineList, as_document, check_keys, load_yaml, require_mapping, suggest
-from .introspect import check_runnable, event_output, read_fmu_variables
+from .introspect import check_runnable, energy_books, event_output, read_fmu_variables
 
 ALGORITHMS = ("gauss-seidel", "jacobi")
 APPROXIMATIONS = ("midpoint", "zoh")
@@ -51,6 +51,7 @@ class Component:
     model_description: object
     variables: dict  # name -> Variable
     event_output: str | None = None  # output with the time of the first discontinuity in the last step (annotation)
+    energy_books: dict | None = None  # the FMU's energy books (introspect.energy_books), or None
 
     @property
     def can_save_state(self):
@@ -458,7 +459,7 @@ def load_system(source, start_values=None, fmu_dir=None, origin="start_values", 
         problem = check_runnable(fmu, md)
         if problem:
             raise UserError(path, node.line_of("fmu"), where + ".fmu", "cannot run %s: %s" % (fmu.name, problem))
-        components[name] = Component(name, fmu, {}, md, variables, event_output(fmu))
+        components[name] = Component(name, fmu, {}, md, variables, event_output(fmu), energy_books(fmu, variables))
         if md.coSimulation is None:
             from .model_exchange import RELATIVE_TOLERANCE
 
