@@ -327,3 +327,43 @@ def test_a_study_stopped_by_sigterm_exits_at_once_and_leaves_no_unpacked_fmu(fmu
     assert p.returncode == 143 and time.time() - t0 < 5.0
     assert not list(temp.glob("wec-fmu-workers-*")) and not list(temp.glob("fmu_*"))
     assert "Traceback" not in p.stderr.read()
+
+
+def test_regular_waves_average_over_whole_periods(fmus, tmp_path):
+    """hydro_regular at T = 12 s to 250 s: the window [60, 250] s (moved by --stop-time) is shortened to 15 whole
+    periods, [70, 250] s. In the steady state a mean over whole periods does not depend on where they start: the
+    same 15 periods shifted by T/3 give the same mean power within 0.2 % (a window of 15.83 periods would not:
+    the power oscillates about its mean by as much as the mean, at twice the wave frequency)."""
+    import numpy as np
+    from helpers import read_csv
+    code, _, err = run_cli("run", REPO / "systems" / "hydro_regular.yaml", "--set", "wave.T=12", "--stop-time", "250",
+                           "--out", tmp_path / "out", "--quiet")
+    assert code == 0, err
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert summary["power_window_s"] == [pytest.approx(70.0), 250.0]
+    assert "15 whole periods of wave.T = 12 s" in summary["mean_power_method"]
+    data, _ = read_csv(tmp_path / "out" / "results.csv")
+    t, E = data["time"], data["generator.E"]
+    shifted = (np.interp(246.0, t, E) - np.interp(66.0, t, E)) / 180.0
+    assert summary["mean_power_W"] == pytest.approx(shifted, rel=2e-3)
+
+
+def test_a_checkpoint_with_a_key_given_twice_is_refused(fmus, tmp_path):
+    """A checkpoint edited to hold an FMU's state twice (JSON keeps the last one silently): refused naming the key."""
+    import signal
+    import subprocess
+    import sys
+    import time
+    out = tmp_path / "run"
+    p = subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "run", str(SYSTEM), "--out", str(out),
+                          "--checkpoint-every", "0.5", "--quiet"], cwd=REPO, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 60
+    while not (out / "checkpoint.json").exists() and time.time() < deadline:
+        time.sleep(0.05)
+    p.send_signal(signal.SIGINT)
+    p.wait(timeout=60)
+    text = (out / "checkpoint.json").read_text()
+    name = next(iter(json.loads(text)["fmu_states"]))
+    (out / "checkpoint.json").write_text(text.replace('"fmu_states": {', '"fmu_states": {"%s": "AAAA", ' % name, 1))
+    code, _, err = run_cli("run", "--resume", out)
+    assert code == 2 and "given twice" in _one_line(err)

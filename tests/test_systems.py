@@ -39,10 +39,12 @@ def test_paper_1dof_matches_closed_form(fmus, tmp_path):
     error = np.max(np.abs(data["buoy.z"] - closed_form_z(data["time"])))
     assert error < 1e-4
     assert summary["complete"] and summary["stop_contacts"] == 0
-    assert summary["power_window_s"] == [10.0, 60.0]
+    # the file's window [10, 60] s shortened to 14 whole periods of T = 3.5 s (a regular wave)
+    assert summary["power_window_s"] == [11.0, 60.0] and "14 whole periods of wave.T = 3.5 s" in summary[
+        "mean_power_method"]
     # mean power from the energy difference equals the trapezoid of the recorded P to sampling accuracy
-    window = data["time"] >= 10.0
-    P_mean = np.trapezoid(data["generator.P"][window], data["time"][window]) / 50.0
+    window = data["time"] >= 11.0 - 1e-9
+    P_mean = np.trapezoid(data["generator.P"][window], data["time"][window]) / 49.0
     assert summary["mean_power_W"] == pytest.approx(P_mean, rel=2e-3)
 
 
@@ -154,10 +156,12 @@ report: {power: generator.P, window: [2.0, 8.0]}
 """)
     summary = run_system(load_system(path), tmp_path / "out")
     data, _ = read_csv(tmp_path / "out" / "results.csv")
-    window = data["time"] >= 2.0 - 1e-9
+    w0, w1 = summary["power_window_s"]   # [2, 8] s shortened to one whole period of 3.5 s: [4.5, 8]
+    assert (w0, w1) == (pytest.approx(4.5), 8.0)
+    window = data["time"] >= w0 - 1e-9
     assert summary["mean_power_method"].startswith("trapezoidal mean of generator.P")
-    assert summary["mean_power_W"] == pytest.approx(np.trapezoid(data["generator.P"][window], data["time"][window]) / 6.0,
-                                                    rel=1e-12)
+    assert summary["mean_power_W"] == pytest.approx(np.trapezoid(data["generator.P"][window], data["time"][window]) /
+                                                    (w1 - w0), rel=1e-12)
     # and the trapezoid agrees with the exact energy difference to its own accuracy (1 ms samples)
-    exact = (data["generator.E"][-1] - data["generator.E"][window][0]) / 6.0
+    exact = (data["generator.E"][-1] - data["generator.E"][window][0]) / (w1 - w0)
     assert summary["mean_power_W"] == pytest.approx(exact, rel=1e-4)

@@ -173,7 +173,7 @@ def read(out_dir):
 
     check_regular(path, 1024 * 1024 * 1024, "the checkpoint")
     try:
-        doc = json.loads(path.read_bytes().decode("utf-8"))
+        doc = json.loads(path.read_bytes().decode("utf-8"), object_pairs_hook=_no_duplicates)
     except ValueError as exc:  # UnicodeDecodeError included
         raise UserError(path, 0, "--resume", "the checkpoint is not valid JSON (%s)" % exc) from None
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
@@ -194,6 +194,15 @@ def read(out_dir):
     if prov.get("checkpoint_every") is not None:
         _field(prov, prov, "checkpoint_every", float, lambda v: v > 0)
     return doc, states
+
+
+def _no_duplicates(pairs):
+    """A JSON object whose keys are all different (a key given twice, e.g. an FMU's state, is refused)."""
+    keys = [k for k, _ in pairs]
+    twice = sorted({k for k in keys if keys.count(k) > 1})
+    if twice:
+        raise ValueError("the key %s is given twice" % ", ".join(map(repr, twice)))
+    return dict(pairs)
 
 
 def system_of(data):

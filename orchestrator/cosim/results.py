@@ -295,6 +295,13 @@ class SummaryBuilder:
                 method = "trapezoidal mean of %s.%s at every step" % rep["power"]
             out["mean_power_W"] = mean
             out["power_window_s"] = [self._t_start, self._t_end]
+            periods = rep.get("periods")
+            if periods:
+                method += " (%d whole periods of %s.T = %g s)" % (
+                    periods["count"],
+                    periods["component"],
+                    periods["period_s"],
+                )
             out["mean_power_method"] = method
         if self.z_slot is not None:
             out["max_abs_displacement_m"] = self.max_abs_z

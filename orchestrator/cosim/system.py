@@ -112,6 +112,39 @@ class System:
         return int(round((self.stop_time - self.start_time) / self.step_size))
 
 
+def regular_wave_period(components):
+    """(component, period [s]) of the system's one regular wave (an FMU with parameters H and T [s], and no
+    spectrum), or None when there is none or more than one."""
+    found = []
+    for name, comp in components.items():
+        v = comp.variables
+        if {"H", "T"} <= set(v) and v["T"].causality == "parameter" and v["T"].unit == "s" and "Tp" not in v:
+            value = comp.start.get("T", v["T"].start)
+            try:
+                found.append((name, float(value)))
+            except (TypeError, ValueError):
+                return None
+    return found[0] if len(found) == 1 and math.isfinite(found[0][1]) and found[0][1] > 0 else None
+
+
+def whole_periods(components, report, start_time, step):
+    """In a regular wave, shorten the averaging window at its start to a whole number of wave periods (a mean
+    over a fraction of a period is biased by that fraction's share of the oscillating power), the start on a
+    step; report["periods"] says so. A window shorter than one period stays as it is."""
+    wave = regular_wave_period(components)
+    if wave is None:
+        return
+    name, period = wave
+    w0, w1 = report["window"]
+    count = math.floor((w1 - w0) / period + 1e-9)
+    if count < 1:
+        return
+    start = w1 - count * period
+    start = start_time + math.ceil((start - start_time) / step - 1e-9) * step
+    report["window"] = (start, w1)
+    report["periods"] = {"component": name, "period_s": period, "count": count}
+
+
 def _number(path, line, where, value):
     """A finite number of a system file, as a float."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
@@ -649,6 +682,8 @@ def load_system(source, start_values=None, fmu_dir=None, origin="start_values", 
         report["window"] = (w0, w1)
     elif "power" in report:
         report["window"] = (start_time + 0.5 * (stop - start_time), stop)
+    if "window" in report:
+        whole_periods(components, report, start_time, step)
 
     name = doc.get("name", "system" if isinstance(source, Mapping) else path.stem)
     if not isinstance(name, str) or not SYSTEM_NAME.fullmatch(name):

@@ -133,8 +133,9 @@ def run_case(case):
         system = load_system(
             case.system, case.parameters, fmu_dir=case.fmu_dir, stop_time=case.stop_time, step_size=case.step_size
         )
-        if case.window:
+        if case.window:  # the study's own window, as it is
             system.report["window"] = tuple(case.window)
+            system.report.pop("periods", None)
         summary = run_system(system, out, warn=lambda message: None)
         record.update(status="ok", summary=summary)
     except (UserError, RunError) as exc:
