@@ -187,7 +187,8 @@ def test_a_symlink_loop_as_an_fmu_path(fmus, write_system, tmp_path):
 def test_stop_time_moves_the_window_and_says_so(fmus, tmp_path):
     code, out, err = run_cli("run", SYSTEM, "--stop-time", "20", "--out", tmp_path / "out", "--quiet")
     assert code == 0 and "report.window [10, 60] s moved to [10, 20] s by --stop-time 20 s" in err
-    assert json.loads((tmp_path / "out" / "summary.json").read_text())["power_window_s"][0] == pytest.approx(10.0)
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())   # then cut to 2 whole periods of 3.5 s
+    assert summary["power_window_s"] == [pytest.approx(13.0), 20.0]
 
 
 @pytest.mark.parametrize("args, message", [

@@ -141,7 +141,9 @@ def ssd_tree(system, fmu_paths):
     ).text = json.dumps(
         {
             "record": ["%s.%s" % s for s in system.record_signals],
-            "report": {k: (list(v) if k == "window" else "%s.%s" % v) for k, v in system.report.items()},
+            "report": {
+                k: (list(v) if k == "window" else "%s.%s" % v) for k, v in system.report.items() if k != "periods"
+            },
         }
     )
     ET.indent(root)
