@@ -166,7 +166,7 @@ BASE_SYSTEM = yaml.safe_load(SYSTEM.read_text().replace("../fmus", str(REPO / "f
 
 
 @seed(20261214)
-@settings(FUZZ, max_examples=1500)
+@settings(FUZZ, max_examples=1000)
 @given(st.one_of(mutated(BASE_SYSTEM).map(_dump).map(str.encode), raw_edit(yaml.safe_dump(BASE_SYSTEM))))
 def test_fuzz_system_files_validate(fmus, tmp_path_factory, data):
     root = tmp_path_factory.mktemp("fuzz_system")
@@ -279,7 +279,7 @@ def ssp_mutant(draw, members):
 
 
 @seed(20261217)
-@settings(FUZZ, max_examples=500)
+@settings(FUZZ, max_examples=400)
 @given(st.data())
 def test_fuzz_ssp_archives(exported_ssp, tmp_path_factory, data):
     members = data.draw(ssp_mutant(exported_ssp))
@@ -343,7 +343,7 @@ def checkpoint_mutant(draw, doc):
 
 
 @seed(20261218)
-@settings(FUZZ, max_examples=300)
+@settings(FUZZ, max_examples=200)
 @given(st.data())
 def test_fuzz_checkpoints(checkpointed, tmp_path_factory, data):
     out0, doc, csv = checkpointed

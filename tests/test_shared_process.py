@@ -120,3 +120,49 @@ def test_an_fmu_in_the_projects_venv_uses_its_own_bundled_code(fmus, monkeypatch
     assert len(result) == 11 and np.isfinite(result["theta"]).all()
     for name, module in broken.items():
         assert sys.modules[name] is module
+
+
+MISUSE = r'''
+import sys, shutil
+from fmpy import read_model_description, extract
+from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi3 import FMU3Slave
+path, case = sys.argv[1], sys.argv[2]
+md = read_model_description(path)
+folder = extract(path)
+three = md.fmiVersion.startswith("3")
+fmu = (FMU3Slave if three else FMU2Slave)(guid=md.guid, unzipDirectory=folder,
+                                          modelIdentifier=md.coSimulation.modelIdentifier, instanceName="x")
+fmu.instantiate()
+if three:
+    fmu.enterInitializationMode(startTime=0.0)
+else:
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+fmu.exitInitializationMode()
+if case == "doStep twice from t = 0":
+    for _ in range(2):
+        fmu.doStep(0.0, 0.01)
+elif case == "a state freed twice":
+    state = fmu.getFMUState() if three else fmu.getFMUstate()
+    for _ in range(2):
+        try:
+            (fmu.freeFMUState if three else fmu.freeFMUstate)(state)
+        except Exception as exc:   # an error status is what a host's misuse may get
+            print("refused:", exc)
+if case != "no terminate, no free":
+    fmu.terminate()
+    fmu.freeInstance()
+shutil.rmtree(folder, ignore_errors=True)
+print("alive")
+'''
+
+
+@pytest.mark.parametrize("case", ["doStep twice from t = 0", "a state freed twice", "no terminate, no free"])
+@pytest.mark.parametrize("fmi", ["", "fmi3"])
+def test_our_fmus_survive_a_hosts_misuse(fmus, fmus3, fmpy_only, case, fmi):
+    """The red team's misuse from fmpy (issue 16): the process lives on, and exits cleanly."""
+    path = (fmus3 if fmi else fmus) / "Buoy1DoF.fmu"
+    p = subprocess.run([str(fmpy_only), "-c", MISUSE, str(path), case], capture_output=True, text=True, timeout=120,
+                       cwd="/")
+    assert p.returncode == 0 and "alive" in p.stdout, (p.returncode, p.stdout, p.stderr[-2000:])
