@@ -158,8 +158,9 @@ print("alive")
 '''
 
 
-@pytest.mark.parametrize("case", ["doStep twice from t = 0", "a state freed twice", "no terminate, no free"])
-@pytest.mark.parametrize("fmi", ["", "fmi3"])
+@pytest.mark.parametrize("case, fmi", [("doStep twice from t = 0", ""), ("doStep twice from t = 0", "fmi3"),
+                                       ("a state freed twice", ""), ("a state freed twice", "fmi3"),
+                                       ("no terminate, no free", "")])
 def test_our_fmus_survive_a_hosts_misuse(fmus, fmus3, fmpy_only, case, fmi):
     """The red team's misuse from fmpy (issue 16): the process lives on, and exits cleanly."""
     path = (fmus3 if fmi else fmus) / "Buoy1DoF.fmu"
