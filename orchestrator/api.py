@@ -103,6 +103,14 @@ def _system(
     return load_system(source, start_values, fmu_dir=fmu_dir, **experiment)
 
 
+def _system_file(system: SystemSource, study: str) -> PathLike:
+    """The file of a system a study runs (its workers load it again): a path, or a System loaded from one."""
+    path = system.provenance.get("system") if isinstance(system, System) else system
+    if not path or isinstance(path, Mapping):
+        raise TypeError("%s runs a system file (its workers load it): give its path" % study)
+    return path
+
+
 def simulate(
     system: SystemSource,
     start_values: Mapping[str, Any] | None = None,
@@ -285,9 +293,7 @@ def sweep(
 
     if (parameters is None) == (cases is None):
         raise TypeError("give either parameters (a grid) or cases (a table), one of the two")
-    path = system.provenance.get("system") if isinstance(system, System) else system
-    if not path or isinstance(path, Mapping):
-        raise TypeError("a sweep runs a system file (its workers load it): give its path")
+    path = _system_file(system, "a sweep")
     loaded = load_system(path, fmu_dir=fmu_dir)
     if parameters is not None:
         columns, rows, grid = study.grid_rows("<parameters>", loaded, parameters)
@@ -365,9 +371,7 @@ def power_matrix(
     """
     from .studies.power_matrix import power_matrix as run_matrix
 
-    path = system.provenance.get("system") if isinstance(system, System) else system
-    if not path or isinstance(path, Mapping):
-        raise TypeError("a power matrix runs a system file (its workers load it): give its path")
+    path = _system_file(system, "a power matrix")
     _, _, dataset = run_matrix(
         path,
         hm0,

@@ -277,7 +277,7 @@ def blocks(sources=None, build_dir="build", log=LOG.info):
 def bundled_module_names():
     """The module names every FMU carries beside a block's script (lower case): a block may not take one."""
     names = {p.stem.lower() for files in SHARED_FILES.values() for p in files}
-    names |= {m for m in SLAVE_MODULES} | {m + "_fmi3" for m in SLAVE_MODULES} | {"pythonfmu", "pythonfmu3"}
+    names |= set(SLAVE_MODULES) | {m + "_fmi3" for m in SLAVE_MODULES} | {"pythonfmu", "pythonfmu3"}
     return names | {Path(script).stem.lower() for _, script, _ in BLOCKS_FIXED}
 
 

@@ -451,7 +451,7 @@ class Reader:
             if fmi_type in ("Real", "Float64") and n == len(vrs):
                 buffers = (c_uint * len(vrs))(*vrs), (c_double * n)()
                 self._buffers[fmi_type] = buffers
-        self._get_real = instance.raw_functions()[2]
+        self._get_real, self._component = instance.raw_functions()[2], instance.fmu.component
         # scalar Reals only, in the order of the names: one bare call gives the answer
         self._direct = (
             next(iter(self._buffers.values()))
@@ -461,7 +461,7 @@ class Reader:
         )
 
     def _reals(self, vr_array, buffer):
-        status = self._get_real(self.instance.fmu.component, vr_array, len(vr_array), buffer)
+        status = self._get_real(self._component, vr_array, len(vr_array), buffer)
         if status > 1:
             inst = self.instance
             raise FmuFailure(inst.name, inst.RAW_NAMES[2], status, inst.failure_log(status))

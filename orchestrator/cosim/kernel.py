@@ -27,7 +27,7 @@ from __future__ import annotations
 import logging
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, NamedTuple
 
 from .fmi import FmuFailure, Instance, Reader, Writer
 from .instances import open_instance
@@ -97,9 +97,9 @@ def input_weights(
     return 1.0 + 0.5 * ratio, -0.5 * ratio
 
 
-@dataclass
-class Link:
-    """A connected Real input: its source's slot, whether the source steps before it, factor, offset."""
+class Link(NamedTuple):
+    """A connected Real input: its source's slot, whether the source steps before it, factor, offset (a tuple:
+    the feedthrough update of every step unpacks it)."""
 
     slot: int
     stepped_before: bool
@@ -403,11 +403,11 @@ class Kernel:
         if not (plan.ft_slots or (recording and plan.ft_recorded)):
             return
         values = plan.in_values
-        for k, link in enumerate(plan.links):
-            x = cur[link.slot]
-            if not exact and not link.stepped_before:
-                x = x + ratio * (x - prev[link.slot])
-            values[k] = link.factor * x + link.offset
+        for k, (slot, stepped_before, factor, offset) in enumerate(plan.links):
+            x = cur[slot]
+            if not exact and not stepped_before:
+                x = x + ratio * (x - prev[slot])
+            values[k] = factor * x + offset
         set_real, _, get_real, comp = plan.raw
         inst = plan.instance
         status = set_real(comp, plan.in_vrs, len(values), values)

@@ -18,7 +18,7 @@ from typing import Any
 
 from ..errors import Interrupted, RunError, UserError
 from . import checkpoint, outdir
-from .fmi import FmuFailure, Instance
+from .fmi import FmuFailure, Instance, Reader
 from .kernel import Kernel, StepDiscarded, StepFailed
 from .outdir import write_atomic
 from .results import CsvRecorder, MemoryRecorder, Rows, SummaryBuilder, WriteFailure
@@ -177,8 +177,6 @@ class Runner:
 
     def _stored_energies(self) -> dict[str, float]:
         """{"comp.var": J} of the energies the FMUs with energy books store, now (at the start)."""
-        from .fmi import Reader
-
         values = {}
         for name, comp in self.system.components.items():
             if comp.energy_books and comp.energy_books["stored"]:

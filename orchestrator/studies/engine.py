@@ -56,16 +56,15 @@ _FMU_DIGESTS: dict = {}
 
 def file_digest(path):
     """SHA-256 of a file's bytes (cached by path, size and modification time)."""
-    _cache = _FILE_DIGESTS
     st = os.stat(path)
     token = (str(path), st.st_size, st.st_mtime_ns)
-    if token not in _cache:
+    if token not in _FILE_DIGESTS:
         h = hashlib.sha256()
         with open(path, "rb") as f:
             for block in iter(lambda: f.read(1 << 20), b""):
                 h.update(block)
-        _cache[token] = h.hexdigest()
-    return _cache[token]
+        _FILE_DIGESTS[token] = h.hexdigest()
+    return _FILE_DIGESTS[token]
 
 
 _BUILD_STAMP = re.compile(rb'\s(guid|instantiationToken|generationDateAndTime)="[^"]*"')
@@ -75,10 +74,9 @@ def fmu_digest(path):
     """SHA-256 of what an FMU is: its members' names and contents, without the zip's timestamps
     and the stamps a build writes into modelDescription.xml (GUID, date), so that rebuilding the
     same FMU keeps its cases' keys. A folder or a file that is not a zip falls back to its bytes."""
-    _cache = _FMU_DIGESTS
     st = os.stat(path)
     token = (str(path), st.st_size, st.st_mtime_ns)
-    if token not in _cache:
+    if token not in _FMU_DIGESTS:
         try:
             with zipfile.ZipFile(path) as z:
                 h = hashlib.sha256()
@@ -87,10 +85,10 @@ def fmu_digest(path):
                     if info.filename == "modelDescription.xml":
                         data = _BUILD_STAMP.sub(b"", data)
                     h.update(info.filename.encode() + b"\0" + hashlib.sha256(data).digest())
-                _cache[token] = h.hexdigest()
+                _FMU_DIGESTS[token] = h.hexdigest()
         except (zipfile.BadZipFile, IsADirectoryError):
-            _cache[token] = file_digest(path)
-    return _cache[token]
+            _FMU_DIGESTS[token] = file_digest(path)
+    return _FMU_DIGESTS[token]
 
 
 def assign_keys(cases):
