@@ -20,7 +20,9 @@ class ChainBuoy(CheckedSlave):
         self.description = chain["description"]
         limits = {j["limit"] for j in chain["joints"] if j["limit"]}
         for p in chain["parameters"]:
-            if p["name"] in limits and (p["min"] is None or p["min"] < MIN_TRAVEL):   # a travel of at least MIN_TRAVEL
+            if p.get("type") == "Boolean":
+                self.boolean_parameter(p["name"], p["start"], p["description"])
+            elif p["name"] in limits and (p["min"] is None or p["min"] < MIN_TRAVEL):   # a travel of at least MIN_TRAVEL
                 self.parameter(p["name"], p["start"], p["unit"], p["description"], MIN_TRAVEL, p["max"])
             else:
                 self.parameter(p["name"], p["start"], p["unit"], p["description"], p["min"], p["max"],
@@ -36,6 +38,9 @@ class ChainBuoy(CheckedSlave):
             self.output(j["rate"], rate, "Rate of %s: d%s/dt" % (j["name"], j["name"]))
             self.output(j["acceleration"], acc, "Acceleration of %s: d%s/dt, from the state and the inputs at the "
                         "same instant" % (j["name"], j["rate"]), depends_on=self._inputs)
+        self.body_outputs = chain.get("body_outputs", [])   # a device's bodies: a DOF's motion, J q
+        for b in self.body_outputs:
+            self.output(b["name"], b["unit"], b["description"])
         self.output("E_mech", "J", "Mechanical energy: kinetic + potential (springs, gravity, buoyancy)")
         for inp in chain["inputs"]:
             self.output("W_" + inp["name"], "J", "Work done on the buoy by input %s since the start" % inp["name"],
@@ -96,6 +101,8 @@ class ChainBuoy(CheckedSlave):
             setattr(self, j["name"], q)
             setattr(self, j["rate"], qd)
             setattr(self, j["acceleration"], qdd)
+        for b in self.body_outputs:
+            setattr(self, b["name"], sum(g * d.q[j] for j, g in b["gains"]))
         self.E_mech = d.mechanical_energy()
         for name, w in zip(self._inputs, d.work):
             setattr(self, "W_" + name, w)

@@ -23,8 +23,9 @@ class WaveBlock(CheckedSlave):
         self.water = {"density": self.data.RHO, "gravity": self.data.G, "depth": self.data.WATER_DEPTH}
         self.coefficients = ExcitationCoefficients(self.data.OMEGAS, self.data.X)
         self.output("eta", "m", "Free-surface elevation of the incident wave at the body")
-        for dof in self.data.DOFS:
-            name, unit, text = EXCITATION[dof]
+        #: per dof (name, unit, description) of its excitation output: a device's data module names its own
+        self.excitation_outputs = [getattr(self.data, "OUTPUTS", EXCITATION)[dof] for dof in self.data.DOFS]
+        for name, unit, text in self.excitation_outputs:
             self.output(name, unit, text)
         self.train = None
 
@@ -35,8 +36,8 @@ class WaveBlock(CheckedSlave):
     def _update(self, t):
         eta, forces = self.train(t)
         self.eta = eta
-        for dof, f in zip(self.data.DOFS, forces):
-            setattr(self, EXCITATION[dof][0], f)
+        for (name, _, _), f in zip(self.excitation_outputs, forces):
+            setattr(self, name, f)
 
     def step(self, current_time, step_size):
         self._update(current_time + step_size)

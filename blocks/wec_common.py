@@ -66,6 +66,7 @@ class BlockMixin:
     def _init_block(self):
         self._ranges = []        # (name, unit, min, exclusive_min, max)
         self._kinds = {}         # variable name -> 'parameter', 'input', 'output', 'counter'
+        self._booleans = set()   # the Boolean parameters
         self._input_names = []
         self.dependencies = {}   # output name -> names of the inputs it depends on directly
         self.explicitly_set = set()   # parameters and inputs the host set before initialization
@@ -87,6 +88,13 @@ class BlockMixin:
         self._ranges.append((name, "", minimum, False, maximum))
         self._kinds[name] = "parameter"
         self._declare("integer", name, None, description, minimum, maximum)
+
+    def boolean_parameter(self, name, start, description):
+        """A true/false parameter (FMI Boolean): a switch."""
+        setattr(self, name, bool(start))
+        self._kinds[name] = "parameter"
+        self._booleans.add(name)
+        self._declare("boolean", name, None, description)
 
     def string_parameter(self, name, start, description, file=False):
         """A text parameter (FMI String); file: it holds a file path, declared with the type `File`, which the
@@ -233,8 +241,9 @@ class BlockMixin:
         variables = state.get("variables")
         if not isinstance(variables, dict) or set(variables) != set(self._state_names()[0]):
             return "the state's variables do not match this FMU's"
-        if any(isinstance(x, bool) or not isinstance(x, (int, float, str)) for x in variables.values()):
-            return "the state holds a value that is not a number or a text"
+        if any(not isinstance(x, (int, float, str)) or isinstance(x, bool) != (name in self._booleans)
+               for name, x in variables.items()):
+            return "the state holds a value that is not of its variable's type"
         if not isinstance(state.get("internal"), dict) or not isinstance(state.get("initialized"), bool):
             return "the state has no internal part"
         if isinstance(state.get("start_time"), bool) or not isinstance(state.get("start_time"), (int, float)):

@@ -5,7 +5,7 @@ Bundled into every FMI 2.0 FMU next to its slave script; standard library and py
 import ctypes
 from xml.etree.ElementTree import Element, SubElement
 
-from pythonfmu import DefaultExperiment, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
+from pythonfmu import DefaultExperiment, Fmi2Causality, Fmi2Slave, Fmi2Variability, Boolean, Integer, Real, String
 from pythonfmu.enums import Fmi2Initial, Fmi2Status
 
 from wec_common import BASE_UNITS, BlockMixin
@@ -71,6 +71,10 @@ class CheckedSlave(BlockMixin, Fmi2Slave):
             self.register_variable(Integer(name, causality=Fmi2Causality.output, variability=Fmi2Variability.discrete,
                                            initial=Fmi2Initial.exact, description=description))
             return
+        if kind == "boolean":
+            self.register_variable(Boolean(name, causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed,
+                                           description=description))
+            return
         if kind == "integer":
             self.register_variable(Integer(name, causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed,
                                            description=description))
@@ -127,6 +131,10 @@ class CheckedSlave(BlockMixin, Fmi2Slave):
         it), with the reason in the log at error level."""
         self.log(message, self.ERROR)
         return False
+
+    def set_boolean(self, vrs, values):
+        self._host_sets([self.vars[vr].name for vr in vrs if vr in self.vars])
+        super().set_boolean(vrs, values)
 
     def set_integer(self, vrs, values):
         self._host_sets([self.vars[vr].name for vr in vrs if vr in self.vars])

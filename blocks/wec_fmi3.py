@@ -5,7 +5,7 @@ place of wec_fmi; the physics (wecphys) and wec_common are the same files.
 """
 from xml.etree.ElementTree import Element, SubElement
 
-from pythonfmu3 import DefaultExperiment, Fmi3Causality, Fmi3Slave, Fmi3Variability, Float64, Int32, String, Unit
+from pythonfmu3 import DefaultExperiment, Fmi3Causality, Fmi3Slave, Fmi3Variability, Boolean, Float64, Int32, String, Unit
 from pythonfmu3.enums import Fmi3Initial, Fmi3Status
 from pythonfmu3.fmi3slave import Fmi3StepResult
 
@@ -40,6 +40,10 @@ class CheckedSlave(BlockMixin, Fmi3Slave):
         if kind == "counter":
             self.register_variable(Int32(name, causality=Fmi3Causality.output, variability=Fmi3Variability.discrete,
                                          initial=Fmi3Initial.exact, description=description))
+            return
+        if kind == "boolean":
+            self.register_variable(Boolean(name, causality=Fmi3Causality.parameter, variability=Fmi3Variability.fixed,
+                                           description=description))
             return
         if kind == "integer":
             self.register_variable(Int32(name, causality=Fmi3Causality.parameter, variability=Fmi3Variability.fixed,
@@ -81,6 +85,10 @@ class CheckedSlave(BlockMixin, Fmi3Slave):
         if self.inputs_pending:
             self._follow_inputs()
         return super().get_float64(vrs)
+
+    def set_boolean(self, vrs, values):
+        self._host_sets([self.vars[vr].name for vr in vrs if vr in self.vars])
+        super().set_boolean(vrs, values)
 
     def set_int32(self, vrs, values):
         self._host_sets([self.vars[vr].name for vr in vrs if vr in self.vars])

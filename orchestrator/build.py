@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .errors import UserError
-from .resources import BLOCKS, BODIES, CHAINS, WECPHYS
+from .resources import BLOCKS, BODIES, CHAINS, DEVICES, WECPHYS
 
 LOG = logging.getLogger(__name__)
 
@@ -28,7 +28,7 @@ SHARED_FILES = {
     3: [BLOCKS / "wec_common.py", BLOCKS / "wec_fmi3.py", WECPHYS],
 }
 #: slave-side modules a generated script or a slave imports, with an FMI 3.0 copy of their own
-SLAVE_MODULES = ("chain_buoy", "regular_wave", "irregular_wave")
+SLAVE_MODULES = ("chain_buoy", "regular_wave", "irregular_wave", "linear_pto")
 
 #: Put first in every slave script at build time: the script imports the modules its FMU carries (wec_fmi,
 #: wecphys, a generated model...) from its own resources folder, whatever the host process has imported
@@ -93,6 +93,8 @@ class Block:
 BLOCKS_FIXED: list[tuple[str, Path, list]] = [
     ("SineWave", BLOCKS / "sine_wave.py", []),
     ("LinearGenerator", BLOCKS / "linear_generator.py", []),
+    ("LinearPTO", BLOCKS / "linear_pto.py", []),
+    ("RotaryPTO", BLOCKS / "rotary_pto.py", [BLOCKS / "linear_pto.py"]),
 ]
 
 
@@ -150,11 +152,40 @@ def body_blocks(body_path, build_dir, log):
         time.perf_counter() - t0,
         ", ".join("%s order %d" % (k, v[0]) for k, v in data.fits.items()),
     )
-    base = camel(spec.name)
-    source = Path(body_path).name
+    return _family_blocks(spec.name, body_path, build_dir, derived, model, excitation, note, "Buoy")
+
+
+def device_blocks(device_path, build_dir, log):
+    """The device, regular-wave and irregular-wave FMUs of a device file (its BEM data solved and cached as a body's,
+    or imported from the file it names)."""
+    from .devices.model import device_data, generate_device_module, generate_excitation_module
+    from .devices.spec import load_device
+
+    spec = load_device(device_path)
+    t0 = time.perf_counter()
+    data, solved = device_data(spec, log=log)
+    derived = Path(build_dir) / "derived" / spec.name
+    derived.mkdir(parents=True, exist_ok=True)
+    model, excitation = spec.name + "_device", spec.name + "_excitation"
+    (derived / (model + ".py")).write_text(generate_device_module(data))
+    (derived / (excitation + ".py")).write_text(generate_excitation_module(data))
+    fits = data.radiation[True]["fits"]
+    note = "BEM %s in %.1f s, radiation fit %s" % (
+        "imported" if spec.bem_file else "solved" if solved else "cached",
+        time.perf_counter() - t0,
+        ", ".join("%s order %d" % (k, v[0]) for k, v in fits.items()),
+    )
+    return _family_blocks(spec.name, device_path, build_dir, derived, model, excitation, note, "Device")
+
+
+def _family_blocks(name, source_path, build_dir, derived, model, excitation, note, kind):
+    """A body's or a device's three FMUs: <Name><kind> (the chain integrator over the generated model), <Name>RegularWave
+    and <Name>IrregularWave (over the excitation data module)."""
+    base = camel(name)
+    source = Path(source_path).name
     blocks = []
     for suffix, slave, cls, attribute, module, extra in (
-        ("Buoy", "chain_buoy", "ChainBuoy", "model", model, ()),
+        (kind, "chain_buoy", "ChainBuoy", "model", model, ()),
         ("RegularWave", "regular_wave", "RegularWave", "data", excitation, ()),
         ("IrregularWave", "irregular_wave", "IrregularWave", "data", excitation, (BLOCKS / "regular_wave.py",)),
     ):
@@ -166,7 +197,7 @@ def body_blocks(body_path, build_dir, log):
 
 
 #: the families of blocks made from data files: (name, folder of the default files, generator)
-FAMILIES = [("chain", CHAINS, chain_blocks), ("body", BODIES, body_blocks)]
+FAMILIES = [("chain", CHAINS, chain_blocks), ("body", BODIES, body_blocks), ("device", DEVICES, device_blocks)]
 
 
 def _family(path):
@@ -174,11 +205,15 @@ def _family(path):
     from .yamlio import load_yaml
 
     doc = load_yaml(path)
+    if isinstance(doc, dict) and "bodies" in doc:
+        return "device"
     if isinstance(doc, dict) and "joints" in doc:
         return "chain"
     if isinstance(doc, dict) and "geometry" in doc:
         return "body"
-    raise UserError(path, 0, "", "neither a chain file (with joints) nor a body file (with a geometry)")
+    raise UserError(
+        path, 0, "", "neither a chain file (with joints), a body file (with a geometry) nor a device file (with bodies)"
+    )
 
 
 def _scoped_block(block, build_dir, fmi):
@@ -319,6 +354,7 @@ def sources_digest(fmi=2):
         [here / "build.py", here / "resources.py"]
         + sorted((here / "chains").glob("*.py"))
         + sorted((here / "hydro").glob("*.py"))
+        + sorted((here / "devices").glob("*.py"))
     )
     h = hashlib.sha256(("fmi%d %s" % (fmi, version("pythonfmu3" if fmi == 3 else "pythonfmu"))).encode())
     for f in files:

@@ -18,5 +18,6 @@ def _package_dir(name):
 BLOCKS = _package_dir("wec_blocks")
 CHAINS = BLOCKS / "chains"
 BODIES = BLOCKS / "bodies"
+DEVICES = BLOCKS / "devices"
 WECPHYS = _package_dir("wecphys")
 SYSTEMS = _package_dir("wec_systems")

@@ -1,4 +1,4 @@
-"""WAMIT output (WEC-Sim's RM3, data/wecsim/rm3.out) read by orchestrator.hydro.wamit into Capytaine's shape, against
+"""WAMIT output (WEC-Sim's RM3, blocks/devices/wecsim/rm3.out) read by orchestrator.hydro.wamit into Capytaine's shape, against
 an independent solve of the same two bodies by another solver: WEC-Sim's own Capytaine run (rm3_capytaine.nc).
 On the float the two BEM codes (two meshes) agree to 1-3 %; a reader that got a scale, a unit or the phase
 convention wrong would be off by factors (rho, omega, L^k) or have the excitation's phase reversed. (On the spar
@@ -12,8 +12,8 @@ from conftest import REPO
 from orchestrator.errors import UserError
 from orchestrator.hydro.wamit import read_wamit_out
 
-WAMIT = REPO / "data" / "wecsim" / "rm3.out"
-CAPYTAINE = REPO / "data" / "wecsim" / "rm3_capytaine.nc"
+WAMIT = REPO / "blocks" / "devices" / "wecsim" / "rm3.out"
+CAPYTAINE = REPO / "blocks" / "devices" / "wecsim" / "rm3_capytaine.nc"
 
 
 @pytest.fixture(scope="module")

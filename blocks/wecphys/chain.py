@@ -54,6 +54,12 @@ def solve_linear(A, b):
     return x
 
 
+def _sparse(matrix):
+    """A dense matrix (rows of numbers) as rows of (column, value) of its non-zero entries: a radiation state
+    space is block diagonal, so its products cost in proportion to its states, not their square."""
+    return [[(k, float(a)) for k, a in enumerate(row) if a != 0.0] for row in matrix]
+
+
 class ChainDynamics:
     """State and integrator of one chain; `model` is a generated dynamics module.
 
@@ -69,7 +75,9 @@ class ChainDynamics:
         joints = chain["joints"]
         self.damping = [float(params[j["damping"]]) if j.get("damping") else 0.0 for j in joints]
         self.limits = [(i, float(params[j["limit"]])) for i, j in enumerate(joints) if j.get("limit")]
-        self.input_map = [(inp["joint"], float(inp["gain"])) for inp in chain["inputs"]]
+        #: per input, the joints it acts on: [(joint, gain)] (a body's excitation acts on every joint that moves it)
+        self.input_map = [[(int(j), float(g)) for j, g in inp["gains"]] if "gains" in inp
+                          else [(inp["joint"], float(inp["gain"]))] for inp in chain["inputs"]]
         self.max_substep = float(max_substep)
         self.q = [float(params[j["start_position"]]) for j in joints]
         self.qd = [float(params[j["start_rate"]]) for j in joints]
@@ -79,9 +87,9 @@ class ChainDynamics:
         self.stop_loss = 0.0      # J, kinetic energy lost in stop impacts
         self.work = [0.0] * len(self.input_map)  # J, work of each input
         self.damping_loss = 0.0   # J, energy dissipated by joint damping
-        radiation = getattr(model, "RADIATION", None)
-        self.rad_A, self.rad_B, self.rad_C = ((radiation["A"], radiation["B"], radiation["C"]) if radiation
-                                              else ([], [], [[] for _ in joints]))
+        radiation = model.radiation(self.p) if hasattr(model, "radiation") else getattr(model, "RADIATION", None)
+        self.rad_A, self.rad_B, self.rad_C = ((_sparse(radiation["A"]), _sparse(radiation["B"]), _sparse(radiation["C"]))
+                                              if radiation else ([], [], [[] for _ in joints]))
         self.x = [0.0] * len(self.rad_A)   # radiation states
         self.radiated = 0.0       # J, work of the body against the radiation force
         for i, lim in self.limits:
@@ -129,14 +137,15 @@ class ChainDynamics:
     def generalized_forces(self, u):
         """Q from the inputs u (list, order of the chain's inputs) [N or N m per joint]."""
         Q = [0.0] * self.n
-        for (j, gain), value in zip(self.input_map, u):
-            Q[j] += gain * value
+        for pairs, value in zip(self.input_map, u):
+            for j, gain in pairs:
+                Q[j] += gain * value
         return Q
 
     def radiation_force(self, x=None):
         """F_rad = C x per joint [N or N.m] (zero without radiation)."""
         x = self.x if x is None else x
-        return [sum(c * xi for c, xi in zip(row, x)) for row in self.rad_C]
+        return [sum((c * x[k] for k, c in row), 0.0) for row in self.rad_C]
 
     def accelerations(self, q, qd, Q, held, x=None):
         """q'' with the joints in `held` locked (their q'' = 0)."""
@@ -160,14 +169,14 @@ class ChainDynamics:
         """y = q, q', the inputs' works, the damping loss (and the radiation states x, the radiated energy)."""
         n = self.n
         q, qd = y[:n], y[n:2 * n]
-        powers = [gain * value * qd[j] for (j, gain), value in zip(self.input_map, self._u)]
+        powers = [sum(gain * value * qd[j] for j, gain in pairs) for pairs, value in zip(self.input_map, self._u)]
         dissipated = sum(c * v * v for c, v in zip(self.damping, qd))
         if not self.rad_A:
             return qd + self.accelerations(q, qd, Q, held) + powers + [dissipated]
         start = 2 * n + len(self.input_map) + 1
         x = y[start:start + len(self.rad_A)]
         qdd = self.accelerations(q, qd, Q, held, x)
-        xd = [sum(a * xi for a, xi in zip(row_a, x)) + sum(b * v for b, v in zip(row_b, qd))
+        xd = [sum(a * x[k] for k, a in row_a) + sum(b * qd[k] for k, b in row_b)
               for row_a, row_b in zip(self.rad_A, self.rad_B)]
         radiated = sum(f * v for f, v in zip(self.radiation_force(x), qd))
         return qd + qdd + powers + [dissipated] + xd + [radiated]

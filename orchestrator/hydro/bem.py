@@ -34,19 +34,19 @@ def _capytaine():
     return cpt
 
 
-def mesh_properties(path, line, mesh_file):
+def mesh_properties(path, line, mesh_file, offset=(0.0, 0.0, 0.0), where="geometry.file"):
     """(volume, volume below z = 0 [m3], centroid [m], pitch inertia per kg of a uniform solid [m2]) of a mesh
-    file; refuses one Capytaine cannot read or that is not a closed hull."""
+    file moved by `offset` [m]; refuses one Capytaine cannot read or that is not a closed hull."""
     try:
-        mesh = _load_mesh(mesh_file).merged()
+        mesh = _load_mesh(mesh_file).translated(tuple(offset)).merged()
     except Exception as exc:
-        raise UserError(path, line, "geometry.file", "Capytaine cannot read %s: %s" % (mesh_file, exc)) from None
+        raise UserError(path, line, where, "Capytaine cannot read %s: %s" % (mesh_file, exc)) from None
     volumes = [_divergence_volume(mesh, axis) for axis in range(3)]
     if min(volumes) <= 0 or (max(volumes) - min(volumes)) > 1e-3 * max(volumes):
         raise UserError(
             path,
             line,
-            "geometry.file",
+            where,
             "%s is not a closed hull (its volume by the divergence theorem "
             "along x, y, z: %s m3; a closed hull gives one positive volume)"
             % (mesh_file, ", ".join("%.6g" % v for v in volumes)),
@@ -57,7 +57,7 @@ def mesh_properties(path, line, mesh_file):
         raise UserError(
             path,
             line,
-            "geometry.file",
+            where,
             "%s has nothing below z = 0: place the hull with its waterline at z = 0" % mesh_file,
         )
     c, n, a = mesh.faces_centers, mesh.faces_normals, mesh.faces_areas

@@ -1,5 +1,5 @@
 """WAMIT output files (`.out`) read into the shape of a Capytaine dataset (xarray), so that BEM data solved
-by WAMIT (WEC-Sim's RM3, `data/wecsim/rm3.out`) can stand where our own Capytaine solves stand.
+by WAMIT (WEC-Sim's RM3, `blocks/devices/wecsim/rm3.out`) can stand where our own Capytaine solves stand.
 
 No maintained Python reader of WAMIT's `.out` exists (WEC-Sim's BEMIO is MATLAB), so this one follows WAMIT's
 documented non-dimensionalisation (user manual, "Output"): with L the length scale, k = 0 for a translational
@@ -60,7 +60,9 @@ def read_wamit_out(path, rho, body_names=None):
         elif line.strip().startswith("Water depth:"):
             depth = math.inf if "infinite" in line else _floats(line)[0]
         elif line.strip().startswith("Body number: N="):
-            bodies.append({"C": {}})
+            bodies.append({"C": {}, "volume": None})
+        elif line.strip().startswith("Volumes (VOLX,VOLY,VOLZ):") and bodies:
+            bodies[-1]["volume"] = _floats(line.partition(":")[2])[2] * length**3
         elif line.strip().startswith(("C(3,3),C(3,4),C(3,5):", "C(4,4),C(4,5),C(4,6):", "C(5,5),C(5,6):")) and bodies:
             head, _, values = line.partition(":")
             pairs = re.findall(r"C\((\d),(\d)\)", head)
@@ -139,7 +141,10 @@ def read_wamit_out(path, rho, body_names=None):
             "g": g,
             "water_depth": depth,
         },
-        attrs={"source": "WAMIT output %s (read by orchestrator.hydro.wamit)" % path.name},
+        attrs={
+            "source": "WAMIT output %s (read by orchestrator.hydro.wamit)" % path.name,
+            **{"displaced_volume_m3 %s" % n: b["volume"] for n, b in zip(names, bodies) if b["volume"] is not None},
+        },
     )
 
 

@@ -1,0 +1,311 @@
+"""A device's BEM data: every rigid-body DOF of each moving body, from our own Capytaine solve of all its
+bodies together (their hydrodynamic interaction included) or from a file someone else wrote (a Capytaine
+NetCDF, a WAMIT .out), in one shape, and checked.
+
+The dataset (xarray, Capytaine's names and e^{-i omega t} convention): `added_mass`, `radiation_damping`
+(omega, radiating_dof, influenced_dof), `excitation_force` (omega, influenced_dof; complex; head seas),
+`added_mass_inf`, `hydrostatic_stiffness` (influenced_dof, radiating_dof), DOFs named `<body>__<Dof>` with
+the device's body names; omega finite, in rad/s; SI units. `check_dataset` says what a user should know
+before trusting it and drops what cannot be trusted.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import logging
+import math
+import operator
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import UserError
+from ..hydro.bem import _capytaine, _load_mesh, cache_folder
+from .spec import RIGID_DOFS, DeviceSpec
+
+LOG = logging.getLogger(__name__)
+
+#: a damping matrix is positive semi-definite at a frequency when its smallest eigenvalue is at least -PSD_TOLERANCE
+#: times its largest (a radiating body gives energy away at every frequency); frequencies below are dropped
+PSD_TOLERANCE = 0.02
+#: panels per wavelength a mesh needs over the waves' band (a panel's size is the square root of its area)
+PANELS_PER_WAVELENGTH = 5.0
+CHUNK = 10
+
+
+def dof_names(spec: DeviceSpec) -> list[str]:
+    """The BEM DOFs of the device's moving bodies, `<body>__<Dof>`, six a body in file order."""
+    return ["%s__%s" % (b.name, d) for b in spec.moving for d in RIGID_DOFS]
+
+
+def _capytaine_bodies(spec):
+    cpt = _capytaine()
+    bodies = []
+    for b in spec.bodies:
+        mesh = _load_mesh(b.mesh).translated(b.offset).immersed_part()
+        lid = mesh.generate_lid(z=b.lid) if b.lid is not None else None
+        dofs = {} if b.fixed else cpt.rigid_body_dofs(rotation_center=b.reference_point)
+        bodies.append(
+            cpt.FloatingBody(
+                mesh=mesh,
+                lid_mesh=lid,
+                dofs=dofs,
+                center_of_mass=b.center_of_mass,
+                mass=None if b.fixed else b.mass,
+                name=b.name,
+            )
+        )
+    return bodies
+
+
+def solve(spec: DeviceSpec, log=LOG.info):
+    """Our Capytaine solve of all the device's bodies together: radiation of every moving DOF, diffraction of
+    head seas, at the device's frequencies and at infinite frequency; hydrostatics per body (about its
+    reference point, gravity included). Returns the dataset."""
+    import xarray as xr
+
+    cpt = _capytaine()
+    parts = _capytaine_bodies(spec)
+    body = functools.reduce(operator.add, parts)
+    t0 = time.perf_counter()
+    solver = cpt.BEMSolver()
+    omegas = list(spec.omegas) + [math.inf]
+    chunks = []
+    for k in range(0, len(omegas), CHUNK):
+        grid = xr.Dataset(
+            coords={
+                "omega": omegas[k : k + CHUNK],
+                "wave_direction": [0.0],
+                "radiating_dof": list(body.dofs),
+                "rho": [spec.rho],
+                "g": [spec.g],
+                "water_depth": [spec.water_depth],
+            }
+        )
+        chunks.append(solver.fill_dataset(grid, body, hydrostatics=False, progress_bar=False))
+        log(
+            "  BEM %s: %d/%d frequencies (%d panels, %.1f s)"
+            % (spec.name, min(k + CHUNK, len(omegas)), len(omegas), body.mesh.nb_faces, time.perf_counter() - t0)
+        )
+    ds = xr.concat(chunks, dim="omega", data_vars="minimal", coords="minimal", compat="override")
+    names = dof_names(spec)
+    ds = ds.sel(radiating_dof=names, influenced_dof=names)
+    stiffness = np.zeros((len(names), len(names)))
+    for b, part in zip(spec.bodies, parts):
+        if b.fixed:
+            continue
+        k = names.index("%s__Surge" % b.name)
+        stiffness[k : k + 6, k : k + 6] = part.compute_hydrostatic_stiffness(rho=spec.rho, g=spec.g).values
+    finite = np.isfinite(ds.omega.values)
+    out = xr.Dataset(
+        {
+            "added_mass": ds.added_mass.isel(omega=finite),
+            "radiation_damping": ds.radiation_damping.isel(omega=finite),
+            "excitation_force": ds.excitation_force.sel(wave_direction=0.0).isel(omega=finite),
+            "added_mass_inf": ds.added_mass.isel(omega=~finite).squeeze("omega", drop=True),
+            "hydrostatic_stiffness": (("influenced_dof", "radiating_dof"), stiffness),
+        }
+    )
+    out.attrs.update(
+        {
+            "source": "Capytaine %s solve of device %s (orchestrator.devices.bem)" % (cpt.__version__, spec.name),
+            "panels": int(body.mesh.nb_faces),
+            "solve_time_s": round(time.perf_counter() - t0, 3),
+        }
+    )
+    return _clean(out)
+
+
+def _clean(ds):
+    """Only the variables of the device dataset, coordinates plain."""
+    keep = ["added_mass", "radiation_damping", "excitation_force", "added_mass_inf", "hydrostatic_stiffness"]
+    ds = ds[keep]
+    drop = [c for c in ds.coords if c not in ("omega", "radiating_dof", "influenced_dof")]
+    ds = ds.drop_vars(drop)
+    return ds.assign_coords(
+        radiating_dof=[str(x) for x in ds.radiating_dof.values], influenced_dof=[str(x) for x in ds.influenced_dof.values]
+    )
+
+
+def _renamed(spec, ds, source):
+    """ds with its DOFs renamed from the data's body names (bem_name) to the device's; refuses missing ones."""
+    rename = {}
+    for b in spec.moving:
+        for d in RIGID_DOFS:
+            rename["%s__%s" % (b.bem_name, d)] = "%s__%s" % (b.name, d)
+    have = [str(x) for x in ds.radiating_dof.values]
+    missing = [k for k in rename if k not in have]
+    if missing:
+        bodies = sorted({h.split("__")[0] for h in have})
+        raise UserError(
+            spec.path,
+            spec.lines.get("bem", 0),
+            "bem.file",
+            "%s has no DOF %s: its bodies are %s; give each body's `bem_name` as the data names it"
+            % (source, missing[0], ", ".join(bodies)),
+        )
+    ds = ds.sel(radiating_dof=list(rename), influenced_dof=list(rename))
+    return ds.assign_coords(
+        radiating_dof=[rename[str(x)] for x in ds.radiating_dof.values],
+        influenced_dof=[rename[str(x)] for x in ds.influenced_dof.values],
+    )
+
+
+def imported(spec: DeviceSpec):
+    """The device's dataset from its BEM file (Capytaine NetCDF or WAMIT .out)."""
+    import xarray as xr
+
+    path = spec.bem_file
+    if spec.bem_format == "wamit":
+        from ..hydro.wamit import read_wamit_out
+
+        ds = read_wamit_out(path, spec.rho, [b.bem_name for b in spec.moving])
+        note = "WAMIT output %s" % path.name
+    else:
+        from capytaine.io.xarray import merge_complex_values
+
+        try:
+            with xr.open_dataset(path) as raw:
+                ds = merge_complex_values(raw.load())
+        except (OSError, ValueError) as exc:
+            raise UserError(spec.path, spec.lines.get("bem", 0), "bem.file", "cannot read %s as NetCDF: %s" % (path, exc)) from None
+        needed = {"added_mass", "radiation_damping", "excitation_force", "hydrostatic_stiffness"}
+        if not needed <= set(ds.data_vars):
+            raise UserError(spec.path, spec.lines.get("bem", 0), "bem.file", "%s is not a Capytaine dataset (it lacks %s)" % (path.name, ", ".join(sorted(needed - set(ds.data_vars)))))
+        note = "Capytaine dataset %s" % path.name
+        omegas = ds.omega.values
+        finite = np.isfinite(omegas)
+        if (~finite).any():
+            ds["added_mass_inf"] = ds.added_mass.isel(omega=~finite).squeeze("omega", drop=True)
+            ds = ds.isel(omega=finite)
+        else:  # no infinite-frequency solve in the file: A at the highest frequency stands for A_inf
+            ds["added_mass_inf"] = ds.added_mass.isel(omega=-1, drop=True)
+            note += " (no infinite-frequency added mass in it: that of its highest frequency, %.3g rad/s, taken)" % omegas[-1]
+        if "rho" in ds.coords and abs(float(ds.rho) - spec.rho) > 1e-6 * spec.rho:
+            raise UserError(spec.path, spec.lines.get("water", 0), "water.rho", "the BEM data is for rho = %g kg/m3, the device says %g" % (float(ds.rho), spec.rho))
+        if "water_depth" in ds.coords and float(ds.water_depth) != spec.water_depth and not (math.isinf(float(ds.water_depth)) and math.isinf(spec.water_depth)):
+            raise UserError(spec.path, spec.lines.get("water", 0), "water.depth", "the BEM data is for a depth of %g m, the device says %g" % (float(ds.water_depth), spec.water_depth))
+    if "wave_direction" in ds.excitation_force.dims:  # head seas
+        ds["excitation_force"] = ds.excitation_force.sel(wave_direction=0.0, method="nearest", drop=True)
+    volumes = {b.name: ds.attrs.get("displaced_volume_m3 %s" % b.bem_name) for b in spec.moving}
+    ds = _renamed(spec, _clean(ds), path.name)
+    for name, volume in volumes.items():
+        if volume is not None:
+            ds.attrs["displaced_volume_m3 %s" % name] = float(volume)
+    ds.attrs["source"] = note
+    return ds
+
+
+def cache_key(spec: DeviceSpec) -> str:
+    """A digest of what our solve depends on: the device file, its meshes, Capytaine's version, this module."""
+    import capytaine
+
+    h = hashlib.sha256(Path(spec.path).read_bytes())
+    for b in spec.bodies:
+        h.update(Path(b.mesh).read_bytes())
+    h.update(capytaine.__version__.encode())
+    h.update(Path(__file__).read_bytes())
+    return h.hexdigest()[:16]
+
+
+def device_dataset(spec: DeviceSpec, out=None, cache_dir=None, log=LOG.info):
+    """(the device's dataset, solved now?). Imported data is read each time; our solve is cached in
+    cache_folder(cache_dir)/<device>.nc (or written to `out`) and solved again only when its inputs change."""
+    import xarray as xr
+
+    if spec.bem_file is not None:
+        ds = imported(spec)
+        if out:
+            _write(ds, Path(out))
+        return ds, False
+    path = Path(out) if out else cache_folder(cache_dir) / ("%s.nc" % spec.name)
+    key = cache_key(spec)
+    if path.is_file():
+        try:
+            with xr.open_dataset(path) as old:
+                if old.attrs.get("wec_fmu_cache_key") == key:
+                    return _read(path), False
+        except (OSError, ValueError):
+            pass
+    ds = solve(spec, log)
+    ds.attrs["wec_fmu_cache_key"] = key
+    _write(ds, path)
+    return ds, True
+
+
+def _write(ds, path):
+    from capytaine.io.xarray import separate_complex_values
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".tmp.nc")
+    separate_complex_values(ds).to_netcdf(tmp)
+    tmp.replace(path)
+
+
+def _read(path):
+    import xarray as xr
+    from capytaine.io.xarray import merge_complex_values
+
+    with xr.open_dataset(path) as ds:
+        return merge_complex_values(ds.load())
+
+
+@dataclass
+class Check:
+    """What check_dataset found: the frequencies kept, what was dropped and why, figures for the report."""
+
+    kept: np.ndarray  # bool per frequency
+    notes: list = field(default_factory=list)  # one sentence each
+    worst_eigenvalue: float = 0.0  # smallest eigenvalue / largest of the damping matrices kept
+    panels_per_wavelength: float | None = None  # at the highest wave frequency
+
+
+def check_dataset(ds, dofs: list[str], panel_size: float | None = None, wave_max: float | None = None) -> Check:
+    """Check the damping of the DOFs used: positive semi-definite at each frequency (within PSD_TOLERANCE), else the
+    frequency is dropped and said; the excitation finite; panels per wavelength at the waves' highest frequency."""
+    B = ds.radiation_damping.sel(radiating_dof=dofs, influenced_dof=dofs).values
+    omegas = ds.omega.values
+    ratios = []
+    for Bw in B:
+        sym = 0.5 * (Bw + Bw.T)
+        eig = np.linalg.eigvalsh(sym)
+        ratios.append(eig[0] / eig[-1] if eig[-1] > 0 else -1.0)
+    ratios = np.array(ratios)
+    kept = ratios >= -PSD_TOLERANCE
+    X = ds.excitation_force.sel(influenced_dof=dofs).values
+    kept &= np.all(np.isfinite(X), axis=-1) & np.all(np.isfinite(B.reshape(len(omegas), -1)), axis=-1)
+    check = Check(kept, worst_eigenvalue=float(ratios[kept].min()) if kept.any() else -1.0)
+    if (~kept).any():
+        bad = omegas[~kept]
+        check.notes.append(
+            "radiation damping not positive semi-definite (smallest eigenvalue below -%g of the largest: the body would "
+            "gain energy from the waves it radiates) at %d of %d frequencies, %.3g to %.3g rad/s: dropped"
+            % (PSD_TOLERANCE, len(bad), len(omegas), bad.min(), bad.max())
+        )
+    if check.worst_eigenvalue < 0:
+        check.notes.append(
+            "the damping matrices kept are positive semi-definite within %.2g %% of their largest eigenvalue"
+            % (-100 * check.worst_eigenvalue)
+        )
+    if panel_size:
+        top = wave_max or omegas[kept].max()
+        wavelength = 2 * math.pi * 9.81 / top**2
+        check.panels_per_wavelength = wavelength / panel_size
+        if check.panels_per_wavelength < PANELS_PER_WAVELENGTH:
+            check.notes.append(
+                "the mesh has %.1f panels per wavelength at %.3g rad/s (fewer than %g): BEM results there are coarse"
+                % (check.panels_per_wavelength, top, PANELS_PER_WAVELENGTH)
+            )
+    return check
+
+
+def panel_size(spec: DeviceSpec) -> float:
+    """The largest panel size sqrt(area) [m] of the device's immersed meshes."""
+    sizes = []
+    for b in spec.bodies:
+        mesh = _load_mesh(b.mesh).translated(b.offset).immersed_part()
+        sizes.append(float(np.sqrt(mesh.faces_areas.max())))
+    return max(sizes)

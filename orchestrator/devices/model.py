@@ -1,0 +1,419 @@
+"""A device's equations from its chain and its BEM data, and the data modules its FMUs carry.
+
+Generalized coordinates q are the joint variables. The moved body DOFs (the rows of the bodies' stacked
+Jacobians that are not zero: RM3's float and spar heave, OSWEC's flap pitch) carry the hydrodynamics:
+
+    (D + J^T A_inf J) q'' + J^T F_rad + (J^T C_hs J + K) q = J^T F_exc - F_pto - c q',
+    x' = A_r x + B_r J q',   F_rad = C_r x,
+
+D = sum_b J_b^T M_b J_b the chain's rigid-body mass matrix, the radiation memory of the moved DOFs one
+multi-input multi-output state space (each significant entry of K(i omega) fitted, hydro.radiation). With
+`b2b` off the bodies' hydrodynamic interaction (the off-body blocks of A_inf, A, B) is left out, as WEC-Sim
+does by default. `frequency_response` is the same model in the frequency domain, straight from the BEM data
+(no fit): the reference the time domain is checked against.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import pprint
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..hydro.model import MAX_SUBSTEP
+from ..hydro.radiation import TOLERANCE, fit_state_space
+from .bem import check_dataset, device_dataset, panel_size
+from .kinematics import check_hydrostatics, jacobian, rigid_inertia
+from .spec import DeviceSpec
+
+LOG = logging.getLogger(__name__)
+
+#: a radiation entry whose damping stays below this fraction of the largest is left out of the state space
+NEGLIGIBLE = 1e-3
+#: an entry's fit band ends at FIT_MARGIN times the highest frequency where |B| is above FIT_FLOOR of its peak
+FIT_FLOOR, FIT_MARGIN = 0.05, 1.2
+
+
+def output_name(dof: str) -> str:
+    """'float__Heave' -> 'float_heave': the device FMU's output of that body DOF."""
+    body, _, name = dof.partition("__")
+    return "%s_%s" % (body, name.lower())
+
+
+def dof_unit(dof: str) -> tuple[str, str]:
+    """(motion unit, force unit) of a body DOF."""
+    return ("m", "N") if dof.split("__")[1] in ("Surge", "Sway", "Heave") else ("rad", "N.m")
+
+
+@dataclass
+class DeviceData:
+    """What a device's FMUs carry, in SI units; matrices as numpy arrays."""
+
+    spec: DeviceSpec
+    dofs: list  # the moved body DOFs, '<body>__<Dof>'
+    J: np.ndarray  # moved DOFs x joints
+    rigid_mass: np.ndarray  # D, joints x joints
+    omegas: np.ndarray  # rad/s, the frequencies kept
+    added_mass: np.ndarray  # omega x dofs x dofs (radiating, influenced as Capytaine: [w, j, i])
+    damping: np.ndarray  # same shape
+    added_mass_inf: np.ndarray  # dofs x dofs
+    stiffness: np.ndarray  # hydrostatic (gravity included), dofs x dofs
+    excitation: np.ndarray  # omega x dofs, e^{+i omega t}, per metre of wave amplitude
+    wave_omegas: np.ndarray  # the waves' band (a part of omegas)
+    radiation: dict  # b2b (True/False) -> {"A", "B", "C", "fits"} in the moved DOFs
+    notes: list = field(default_factory=list)  # what the checks and the fits said
+    source: str = ""
+
+    def interaction(self, b2b: bool) -> np.ndarray:
+        """dofs x dofs: 1 where an entry is kept (all with b2b, the same body's only without)."""
+        bodies = [d.split("__")[0] for d in self.dofs]
+        return np.array([[1.0 if b2b or a == b else 0.0 for b in bodies] for a in bodies])
+
+
+def device_data(spec: DeviceSpec, cache_dir=None, log=LOG.info) -> tuple[DeviceData, bool]:
+    """(DeviceData of a device, BEM solved now?): the BEM dataset (solved, cached or imported), checked, the
+    chain's Jacobians, the radiation fitted with and without body-to-body interaction."""
+    ds, solved = device_dataset(spec, cache_dir=cache_dir, log=log)
+    volumes = {b.name: _displaced_mass(spec, b) / spec.rho for b in spec.moving}
+    for b in spec.moving:  # the data's own displaced volume, where it gives one, is what floats the body
+        volume = ds.attrs.get("displaced_volume_m3 %s" % b.name)
+        if volume is not None:
+            volumes[b.name] = float(volume)
+            if b.equilibrium:
+                b.mass = spec.rho * volumes[b.name]
+    blocks = [jacobian(spec, b.name) for b in spec.moving]
+    stacked = np.vstack(blocks)
+    names = ["%s__%s" % (b.name, d) for b in spec.moving for d in ("Surge", "Sway", "Heave", "Roll", "Pitch", "Yaw")]
+    moved = [k for k in range(len(names)) if np.any(np.abs(stacked[k]) > 1e-12)]
+    dofs = [names[k] for k in moved]
+    J = stacked[moved]
+    D = sum(
+        (
+            Jb.T @ rigid_inertia(b.mass, b.center_of_mass, b.inertia, b.reference_point) @ Jb
+            for b, Jb in zip(spec.moving, blocks)
+        ),
+        np.zeros((len(spec.joints),) * 2),
+    )
+    check_hydrostatics(spec, {name: spec.rho * v for name, v in volumes.items()})
+    check = check_dataset(ds, dofs, panel_size(spec) if spec.bem_file is None else None, spec.wave_max)
+    for note in check.notes:
+        log("  %s: %s" % (spec.name, note))
+    kept = check.kept
+    sub = ds.isel(omega=kept)
+    omegas = sub.omega.values
+    order = ("omega", "radiating_dof", "influenced_dof")
+    A = sub.added_mass.sel(radiating_dof=dofs, influenced_dof=dofs).transpose(*order).values
+    B = sub.radiation_damping.sel(radiating_dof=dofs, influenced_dof=dofs).transpose(*order).values
+    A_inf = ds.added_mass_inf.sel(radiating_dof=dofs, influenced_dof=dofs).transpose("radiating_dof", "influenced_dof")
+    C = ds.hydrostatic_stiffness.sel(influenced_dof=dofs, radiating_dof=dofs).transpose("influenced_dof", "radiating_dof")
+    X = np.conj(sub.excitation_force.sel(influenced_dof=dofs).values)  # Capytaine's e^{-i omega t} to e^{+i omega t}
+    top = spec.wave_max if spec.wave_max is not None else omegas[-1]
+    data = DeviceData(
+        spec,
+        dofs,
+        J,
+        D,
+        omegas,
+        A,
+        B,
+        A_inf.values,
+        C.values,
+        X,
+        omegas[omegas <= top * (1 + 1e-12)],
+        {},
+        list(check.notes),
+        str(ds.attrs.get("source", "")),
+    )
+    for b2b in (True, False):
+        data.radiation[b2b] = _fit(data, b2b, log)
+    return data, solved
+
+
+def _displaced_mass(spec, body):
+    from ..hydro.bem import mesh_properties
+
+    return spec.rho * mesh_properties(spec.path, body.line, body.mesh, body.offset)[1]
+
+
+def _fit(data: DeviceData, b2b: bool, log) -> dict:
+    """The moved DOFs' radiation memory as one state space (block diagonal: one fit per significant entry)."""
+    m = len(data.dofs)
+    mask = data.interaction(b2b)
+    largest = np.max(np.abs(data.damping))
+    blocks, fits = [], {}
+    for j in range(m):  # radiating (the velocity in)
+        for i in range(m):  # influenced (the force out)
+            Bij = data.damping[:, j, i]
+            if not mask[i, j] or np.max(np.abs(Bij)) < NEGLIGIBLE * largest:
+                continue
+            band = _fit_band(data.omegas, Bij)
+            ss = fit_state_space(data.omegas[band], data.added_mass[band, j, i], Bij[band], data.added_mass_inf[j, i])
+            blocks.append((j, i, ss))
+            key = "%s <- %s" % (data.dofs[i], data.dofs[j])
+            fits[key] = (ss.order, ss.error_damping, ss.error_added_mass, float(data.omegas[band][-1]))
+            if max(ss.error_damping, ss.error_added_mass) > TOLERANCE:
+                note = (
+                    "radiation fit of %s%s misses the %g %% tolerance: order %d, errors %.2g %% (damping) and %.2g %% "
+                    "(added mass)"
+                    % (key, "" if b2b else " (b2b off)", 100 * TOLERANCE, ss.order, 100 * ss.error_damping,
+                       100 * ss.error_added_mass)
+                )
+                LOG.warning("%s: %s", data.spec.name, note)
+                log("  %s: %s" % (data.spec.name, note))
+                data.notes.append(note)
+    n = sum(ss.order for _, _, ss in blocks)
+    A_r, B_r, C_r = np.zeros((n, n)), np.zeros((n, m)), np.zeros((m, n))
+    k = 0
+    for j, i, ss in blocks:
+        A_r[k : k + ss.order, k : k + ss.order] = ss.A
+        B_r[k : k + ss.order, j] = ss.B[:, 0]
+        C_r[i, k : k + ss.order] = ss.C[0]
+        k += ss.order
+    return {"A": A_r, "B": B_r, "C": C_r, "fits": fits}
+
+
+def _fit_band(omegas, damping):
+    """The frequencies an entry is fitted over: up to the highest at which |B| is still FIT_FLOOR of its peak.
+    Beyond, the entry radiates next to nothing, and the noise of A(omega) - A_inf (times omega in K(i omega))
+    would drive the fit (WEC-Sim's RM3 spar: 6 % errors over the whole band, 1 % over this one)."""
+    strong = np.nonzero(np.abs(damping) >= FIT_FLOOR * np.max(np.abs(damping)))[0]
+    return omegas <= omegas[strong[-1]]
+
+
+def interpolated(data: DeviceData, omega: float):
+    """(A(omega), B(omega), X(omega)) in the moved DOFs, linear in omega between the BEM frequencies."""
+    w = data.omegas
+    if not w[0] <= omega <= w[-1]:
+        raise ValueError("omega = %g rad/s is outside the BEM band [%g, %g] rad/s" % (omega, w[0], w[-1]))
+    k = min(int(np.searchsorted(w, omega, side="right")) - 1, len(w) - 2)
+    t = (omega - w[k]) / (w[k + 1] - w[k])
+
+    def lerp(a):
+        return a[k] + t * (a[k + 1] - a[k])
+
+    return lerp(data.added_mass), lerp(data.damping), lerp(data.excitation)
+
+
+def frequency_response(data: DeviceData, omega: float, b2b: bool = True, damping=None, stiffness=None):
+    """The joints' complex amplitudes q per metre of wave amplitude at omega [rad/s] (e^{+i omega t}), with
+    linear PTOs: damping and stiffness {joint: N.s/m or N.m.s/rad, N/m or N.m/rad} on the joints (added to
+    the joints' own)."""
+    A, B, X = interpolated(data, omega)
+    mask = data.interaction(b2b)
+    J = data.J
+    joints = data.spec.joints
+    c = np.diag([j.damping + (damping or {}).get(j.name, 0.0) for j in joints])
+    k = np.diag([j.stiffness + (stiffness or {}).get(j.name, 0.0) for j in joints])
+    # Capytaine's [radiating, influenced]: the force on i from the motion of j is A[j, i]
+    Aq, Bq = J.T @ (A.T * mask) @ J, J.T @ (B.T * mask) @ J
+    Z = -(omega**2) * (data.rigid_mass + Aq) + 1j * omega * (Bq + c) + J.T @ data.stiffness @ J + k
+    return np.linalg.solve(Z, J.T @ X)
+
+
+# -- the generated modules ----------------------------------------------------------------------------------
+
+
+def _joint_parameters(joint):
+    pos, rate = joint.units[:2]
+    force = joint.units[3]
+    stiff, damp = ("N/m", "N.s/m") if joint.type == "prismatic" else ("N.m/rad", "N.m.s/rad")
+    params = [
+        _param(joint.name + "_k", joint.stiffness, stiff, "Spring stiffness on joint %s (added to the hydrostatics)" % joint.name, 0.0),
+        _param(joint.name + "_c", joint.damping, damp, "Linear damping on joint %s (%s per %s)" % (joint.name, force, rate), 0.0),
+        _param(joint.name + "_0", 0.0, pos, "Initial value of %s at t = 0 (from the still-water equilibrium)" % joint.name),
+        _param(joint.name + "_rate0", 0.0, rate, "Initial rate of %s at t = 0" % joint.name),
+    ]
+    if joint.limit is not None:
+        params.append(_param(joint.name + "_limit", joint.limit, pos, "Travel limit |%s| <= %s_limit (an inelastic stop)" % (joint.name, joint.name), 0.0, exclusive_min=True))
+    return params
+
+
+def _param(name, start, unit, description, minimum=None, exclusive_min=False, kind="Real"):
+    return {
+        "name": name,
+        "start": start,
+        "unit": unit,
+        "min": minimum,
+        "max": None,
+        "exclusive_min": exclusive_min,
+        "description": description,
+        "type": kind,
+    }
+
+
+def chain_metadata(data: DeviceData) -> dict:
+    """The device's metadata in the form of a chain's (wecphys.chain, blocks/chain_buoy.py)."""
+    spec = data.spec
+    joints, inputs, params = [], [], []
+    for k, joint in enumerate(spec.joints):
+        params += _joint_parameters(joint)
+        joints.append(
+            {
+                "name": joint.name,
+                "type": joint.type,
+                "description": "Joint %s: %s of %s relative to %s" % (joint.name, "slide" if joint.type == "prismatic" else "turn", joint.child, joint.parent),
+                "rate": joint.name + "_rate",
+                "acceleration": joint.name + "_acc",
+                "units": list(joint.units),
+                "start_position": joint.name + "_0",
+                "start_rate": joint.name + "_rate0",
+                "stiffness": joint.name + "_k",
+                "damping": joint.name + "_c",
+                "limit": joint.name + "_limit" if joint.limit is not None else None,
+                "radiation_output": "F_rad_" + joint.name,
+            }
+        )
+    for d, row in zip(data.dofs, data.J):
+        unit = dof_unit(d)[1]
+        inputs.append(
+            {
+                "name": "F_exc_" + output_name(d),
+                "gains": [[k, float(g)] for k, g in enumerate(row) if abs(g) > 1e-12],
+                "unit": unit,
+                "description": "Wave excitation %s on body %s, DOF %s (from the device's wave FMU)" % ("force" if unit == "N" else "moment", d.split("__")[0], d.split("__")[1]),
+            }
+        )
+    for k, joint in enumerate(spec.joints):
+        inputs.append(
+            {
+                "name": "F_pto_" + joint.name,
+                "gains": [[k, -1.0]],
+                "unit": joint.units[3],
+                "description": "PTO reaction on joint %s (opposes a positive %s)" % (joint.name, joint.name),
+            }
+        )
+    params.append(_param("b2b", True, "", "Body-to-body hydrodynamic interaction (false: each body radiates as if alone, WEC-Sim's default)", kind="Boolean"))
+    body_outputs = [
+        {
+            "name": output_name(d),
+            "unit": dof_unit(d)[0],
+            "gains": [[k, float(g)] for k, g in enumerate(row) if abs(g) > 1e-12],
+            "description": "Body %s's %s from its still-water position (linear: J q)" % (d.split("__")[0], d.split("__")[1].lower()),
+        }
+        for d, row in zip(data.dofs, data.J)
+    ]
+    return {
+        "name": spec.name,
+        "description": spec.description,
+        "parameters": params,
+        "joints": joints,
+        "inputs": inputs,
+        "body_outputs": body_outputs,
+        "max_substep": MAX_SUBSTEP,
+        "hydro": {
+            "device": spec.name,
+            "source": data.source,
+            "fits": {("%s%s" % (k, "" if b2b else " (b2b off)")): v for b2b in (True, False) for k, v in data.radiation[b2b]["fits"].items()},
+            "notes": data.notes,
+        },
+    }
+
+
+def _q_space(data, b2b):
+    """(D + J^T A_inf J, the radiation state space with q' in and the joints' forces out) for b2b on or off."""
+    J = data.J
+    mask = data.interaction(b2b)
+    mass = data.rigid_mass + J.T @ (data.added_mass_inf.T * mask) @ J
+    r = data.radiation[b2b]
+    return mass, {"A": r["A"].tolist(), "B": (r["B"] @ J).tolist(), "C": (J.T @ r["C"]).tolist()}
+
+
+def _tuples(a):
+    return tuple(tuple(float(x) for x in row) for row in np.asarray(a))
+
+
+def generate_device_module(data: DeviceData) -> str:
+    """Source of the device's dynamics module: constant D + J^T A_inf J, linear springs, radiation states; with
+    and without body-to-body interaction (the `b2b` parameter picks)."""
+    meta = chain_metadata(data)
+    names = tuple(p["name"] for p in meta["parameters"])
+    n = len(data.spec.joints)
+    springs = tuple(names.index(j.name + "_k") for j in data.spec.joints)
+    on, off = _q_space(data, True), _q_space(data, False)
+    stiffness = data.J.T @ data.stiffness @ data.J
+    return "\n".join(
+        [
+            '"""Dynamics of device %s, generated by orchestrator.devices.model from its chain and BEM data: do not edit."""'
+            % data.spec.name,
+            "",
+            "CHAIN = %s" % pprint.pformat(meta, sort_dicts=False, width=110),
+            "PARAMETERS = %r" % (names,),
+            "#: J: the moved body DOFs %s per unit joint rate" % (data.dofs,),
+            "JACOBIAN = %r" % (_tuples(data.J),),
+            "#: D + J^T A_inf J [kg, kg.m2] with body-to-body interaction (True) and without (False)",
+            "MASS = {True: %r, False: %r}" % (_tuples(on[0]), _tuples(off[0])),
+            "#: J^T C_hs J: hydrostatics and gravity in the joints [N/m, N.m/rad]",
+            "HYDROSTATIC = %r" % (_tuples(stiffness),),
+            "#: radiation memory: x' = A x + B q', F_rad = C x (per joint), with and without interaction",
+            "RADIATION = {True: %s,\n             False: %s}" % (pprint.pformat(on[1], width=100), pprint.pformat(off[1], width=100)),
+            "_SPRINGS = %r" % (springs,),
+            "_B2B = %d" % names.index("b2b"),
+            "",
+            "",
+            "def radiation(p):",
+            "    return RADIATION[p[_B2B] != 0.0]",
+            "",
+            "",
+            "def _stiffness(p):",
+            "    return [[HYDROSTATIC[r][c] + (p[_SPRINGS[r]] if r == c else 0.0) for c in range(%d)] for r in range(%d)]" % (n, n),
+            "",
+            "",
+            "def mass_matrix(q, p):",
+            '    """D + J^T A_inf J [kg, kg.m2]: constant (linear hydrodynamics about the equilibrium)."""',
+            "    return MASS[p[_B2B] != 0.0]",
+            "",
+            "",
+            "def coriolis_matrix(q, qd, p):",
+            '    """Zero: the chain is taken at q = 0 (linear hydrodynamics)."""',
+            "    return %r" % (tuple((0.0,) * n for _ in range(n)),),
+            "",
+            "",
+            "def potential(q, p):",
+            '    """q^T (J^T C_hs J + K) q / 2 [J]."""',
+            "    K = _stiffness(p)",
+            "    return 0.5 * sum(q[r] * K[r][c] * q[c] for r in range(%d) for c in range(%d))" % (n, n),
+            "",
+            "",
+            "def potential_gradient(q, p):",
+            '    """(J^T C_hs J + K) q [N, N.m]."""',
+            "    K = _stiffness(p)",
+            "    return tuple(sum(K[r][c] * q[c] for c in range(%d)) for r in range(%d))" % (n, n),
+            "",
+            "",
+            "def bias_terms(q, qd, p):",
+            "    return potential_gradient(q, p)",
+            "",
+            "",
+            "def dynamics_terms(q, qd, p):",
+            "    return MASS[p[_B2B] != 0.0], potential_gradient(q, p)",
+            "",
+        ]
+    )
+
+
+def generate_excitation_module(data: DeviceData) -> str:
+    """Source of the device's excitation data module, for its wave FMUs (the moved body DOFs)."""
+    waves = data.omegas <= data.wave_omegas[-1] * (1 + 1e-12)
+    outputs = {
+        d: ("F_exc_" + output_name(d), dof_unit(d)[1], "Wave excitation on body %s, DOF %s" % tuple(d.split("__")))
+        for d in data.dofs
+    }
+    X = {d: tuple((float(x.real), float(x.imag)) for x in data.excitation[waves, k]) for k, d in enumerate(data.dofs)}
+    depth = data.spec.water_depth
+    return "\n".join(
+        [
+            '"""Excitation of device %s per unit wave amplitude, generated by orchestrator.devices.model from its BEM '
+            'data: do not edit. X(omega) in N/m (N.m/m), e^{+i omega t} convention."""' % data.spec.name,
+            "",
+            "BODY = %r" % data.spec.name,
+            "DOFS = %r" % (tuple(data.dofs),),
+            "OUTPUTS = %s" % pprint.pformat(outputs, width=110),
+            "OMEGAS = %r" % (tuple(float(w) for w in data.omegas[waves]),),
+            "X = %s" % pprint.pformat(X, width=110),
+            "RHO, G = %r, %r" % (data.spec.rho, data.spec.g),
+            "WATER_DEPTH = %s" % ("float('inf')" if math.isinf(depth) else repr(depth)),
+            "",
+        ]
+    )

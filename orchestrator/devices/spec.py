@@ -1,0 +1,363 @@
+"""Device files: several rigid bodies joined by a kinematic chain (blocks/devices/*.yaml), checked.
+
+A device is bodies (a mesh file each, placed in the still-water frame, mass or `equilibrium`, centre of
+mass, inertia tensor about it; or `fixed: true` for a body held by the seabed), the water, the joints that
+move them (prismatic or revolute, between the world and a body or between two bodies, with an axis and
+an origin, optional stiffness, damping, travel limit) and where its BEM data comes from (a Capytaine
+solve of all bodies together, or a file: Capytaine NetCDF or WAMIT .out). Every problem is a UserError
+naming the file, the line and the entry. Units: m, kg, kg.m2, rad/s, N/m, N.s/m (N.m/rad, N.m.s/rad).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..errors import UserError
+from ..hydro.body import MAX_FREQUENCIES, MIN_FREQUENCIES, RANGES, _in_range, _positive
+from ..yamlio import check_keys, load_yaml, require_mapping, suggest
+
+TOP_KEYS = {"name", "description", "water", "bodies", "joints", "bem", "waves"}
+BODY_KEYS = {
+    "name",
+    "mesh",
+    "mesh_offset",
+    "fixed",
+    "mass",
+    "center_of_mass",
+    "inertia",
+    "reference_point",
+    "bem_name",
+    "lid",
+}
+JOINT_KEYS = {"name", "type", "parent", "child", "axis", "origin", "stiffness", "damping", "limit", "start"}
+BEM_KEYS = {"solve", "file", "format", "frequencies"}
+JOINT_TYPES = ("prismatic", "revolute")
+WORLD = "world"
+#: Capytaine's names of a rigid body's six degrees of freedom, in order (surge ... yaw)
+RIGID_DOFS = ("Surge", "Sway", "Heave", "Roll", "Pitch", "Yaw")
+BEM_FORMATS = ("capytaine", "wamit")
+
+
+@dataclass
+class DeviceBody:
+    name: str
+    mesh: Path  # the mesh file (resolved)
+    offset: tuple  # m: the mesh moved by this into the still-water frame (waterline z = 0)
+    fixed: bool  # held by the seabed: no joint, no degree of freedom (it still diffracts the waves)
+    mass: float  # kg (0 for a fixed body)
+    center_of_mass: tuple  # m, still-water frame
+    inertia: list  # 3 x 3 kg.m2 about the centre of mass
+    reference_point: tuple  # m: the point the body's rotational DOFs turn about in its BEM data
+    bem_name: str  # the body's name in imported BEM data
+    equilibrium: bool  # its mass is its buoyancy (that of the BEM data's displaced volume where the data gives it)
+    lid: float | None  # z [m] of a lid that removes irregular frequencies (our solve), or None
+    line: int = 0
+
+
+@dataclass
+class Joint:
+    name: str
+    type: str  # prismatic or revolute
+    parent: str  # a body name or 'world'
+    child: str
+    axis: tuple  # unit vector, still-water frame
+    origin: tuple  # m: a point of the axis (a revolute joint turns about it)
+    stiffness: float  # N/m or N.m/rad
+    damping: float  # N.s/m or N.m.s/rad
+    limit: float | None  # m or rad: |q| <= limit (an inelastic stop), or None
+    line: int = 0
+
+    @property
+    def units(self):
+        """(position, rate, acceleration, force) units of the joint variable."""
+        if self.type == "prismatic":
+            return ("m", "m/s", "m/s2", "N")
+        return ("rad", "rad/s", "rad/s2", "N.m")
+
+
+@dataclass
+class DeviceSpec:
+    path: Path
+    name: str
+    description: str
+    rho: float
+    g: float
+    water_depth: float  # m, inf for deep water
+    bodies: list  # DeviceBody, in file order
+    joints: list  # Joint, ordered from the world outward (the generalized coordinates q)
+    bem_file: Path | None  # imported BEM data, or None for our own solve
+    bem_format: str  # 'capytaine' or 'wamit' (of bem_file)
+    omegas: list  # rad/s: the grid of our own solve ([] for imported data)
+    wave_max: float | None  # rad/s: the wave FMUs accept waves up to this frequency (None: the grid's end)
+    lines: dict = field(default_factory=dict)
+
+    def body(self, name):
+        return next(b for b in self.bodies if b.name == name)
+
+    @property
+    def moving(self):
+        return [b for b in self.bodies if not b.fixed]
+
+
+def _vector(path, node, key, where, default=None, unit=False):
+    value = node.get(key, default)
+    if not (
+        isinstance(value, list)
+        and len(value) == 3
+        and all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in value)
+    ):
+        raise UserError(path, node.line_of(key), where, "expected [x, y, z]%s, got %r" % ("" if unit else " in m", value))
+    value = tuple(float(x) for x in value)
+    if unit:
+        norm = math.sqrt(sum(x * x for x in value))
+        if not norm > 0:
+            raise UserError(path, node.line_of(key), where, "the axis is a direction: it cannot be [0, 0, 0]")
+        value = tuple(x / norm for x in value)
+    if any(abs(x) > RANGES["length"][1] for x in value):
+        raise UserError(path, node.line_of(key), where, "%r is beyond %g m: check the unit" % (value, RANGES["length"][1]))
+    return value
+
+
+def _number(path, node, key, where, default=0.0, minimum=0.0):
+    value = node.get(key, default)
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise UserError(path, node.line_of(key), where, "expected a number, got %r" % (value,))
+    if value < minimum:
+        raise UserError(path, node.line_of(key), where, "%g must be >= %g" % (value, minimum))
+    return float(value)
+
+
+def _inertia(path, node, where):
+    value = node.get("inertia")
+
+    def number(x):
+        return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+
+    if isinstance(value, list) and len(value) == 3 and all(number(x) for x in value):
+        tensor = [[float(value[i]) if i == j else 0.0 for j in range(3)] for i in range(3)]
+    elif isinstance(value, list) and len(value) == 3 and all(isinstance(r, list) and len(r) == 3 and all(number(x) for x in r) for r in value):
+        tensor = [[float(x) for x in r] for r in value]
+    else:
+        raise UserError(
+            path,
+            node.line_of("inertia"),
+            where,
+            "expected the inertia about the centre of mass [kg.m2]: [Ixx, Iyy, Izz] or a 3 x 3 tensor, got %r" % (value,),
+        )
+    if any(abs(tensor[i][j] - tensor[j][i]) > 1e-9 * max(1.0, abs(tensor[i][j])) for i in range(3) for j in range(3)):
+        raise UserError(path, node.line_of("inertia"), where, "the inertia tensor is not symmetric")
+    import numpy as np
+
+    eig = np.linalg.eigvalsh(np.array(tensor))
+    lo, hi, unit = RANGES["inertia"]
+    if not (eig.min() > 0 and eig.max() <= hi):
+        raise UserError(
+            path,
+            node.line_of("inertia"),
+            where,
+            "the principal inertias %s kg.m2 must be positive and at most %g %s" % (", ".join("%.6g" % e for e in eig), hi, unit),
+        )
+    return tensor
+
+
+def _body(path, node, index, rho, bem_file):
+    where = "bodies[%d]" % index
+    require_mapping(path, node, where)
+    check_keys(path, node, where, BODY_KEYS, required=("name", "mesh"))
+    name = node["name"]
+    if not isinstance(name, str) or not name.isidentifier() or name == WORLD:
+        raise UserError(path, node.line_of("name"), where + ".name", "%r is not a body name (letters, digits, _; not 'world')" % (name,))
+    where = "bodies.%s" % name
+    file = node["mesh"]
+    mesh = (path.parent / file).resolve() if isinstance(file, str) and "\0" not in file else None
+    if mesh is None or not mesh.is_file():
+        raise UserError(path, node.line_of("mesh"), where + ".mesh", "mesh file %r not found; give a file Capytaine reads (STL, GDF, ...)" % (file,))
+    offset = _vector(path, node, "mesh_offset", where + ".mesh_offset", [0.0, 0.0, 0.0])
+    fixed = node.get("fixed", False)
+    if not isinstance(fixed, bool):
+        raise UserError(path, node.line_of("fixed"), where + ".fixed", "expected true or false, got %r" % (fixed,))
+    from ..hydro.bem import mesh_properties
+
+    _, immersed, centroid, _ = mesh_properties(path, node.line_of("mesh"), mesh, offset, where + ".mesh")
+    lid = node.get("lid")
+    if lid is not None and (isinstance(lid, bool) or not isinstance(lid, (int, float)) or not math.isfinite(lid) or not lid < 0):
+        raise UserError(path, node.line_of("lid"), where + ".lid", "the lid is a depth below the free surface, z < 0 m")
+    bem_name = node.get("bem_name", name)
+    if not isinstance(bem_name, str) or not bem_name:
+        raise UserError(path, node.line_of("bem_name"), where + ".bem_name", "expected the body's name in the BEM data")
+    if fixed:
+        extra = sorted(set(node) & {"mass", "inertia", "center_of_mass", "reference_point"})
+        if extra:
+            raise UserError(path, node.line_of(extra[0]), where + "." + extra[0], "a fixed body does not move: leave %s out" % ", ".join(extra))
+        return DeviceBody(name, mesh, offset, True, 0.0, tuple(centroid), [[0.0] * 3] * 3, tuple(centroid), bem_name, equilibrium, lid, node.line)
+    mass = node.get("mass", "equilibrium")
+    equilibrium = mass == "equilibrium"
+    if equilibrium:
+        mass = rho * immersed
+    else:
+        mass = _in_range(path, node, "mass", where + ".mass", "mass", _positive(path, node, "mass", where + ".mass"))
+    com = _vector(path, node, "center_of_mass", where + ".center_of_mass", list(centroid))
+    if "inertia" not in node:
+        raise UserError(path, node.line, where, "missing required key 'inertia' ([Ixx, Iyy, Izz] about the centre of mass, kg.m2)")
+    inertia = _inertia(path, node, where + ".inertia")
+    reference = _vector(path, node, "reference_point", where + ".reference_point", list(com))
+    return DeviceBody(name, mesh, offset, False, float(mass), com, inertia, reference, bem_name, equilibrium, lid, node.line)
+
+
+def _joint(path, node, index, bodies):
+    where = "joints[%d]" % index
+    require_mapping(path, node, where)
+    check_keys(path, node, where, JOINT_KEYS, required=("name", "type", "parent", "child", "axis"))
+    name = node["name"]
+    if not isinstance(name, str) or not name.isidentifier():
+        raise UserError(path, node.line_of("name"), where + ".name", "%r is not a joint name (letters, digits, _)" % (name,))
+    where = "joints.%s" % name
+    kind = node["type"]
+    if kind not in JOINT_TYPES:
+        raise UserError(path, node.line_of("type"), where + ".type", "unknown joint type %r%s; use prismatic or revolute" % (kind, suggest(kind, JOINT_TYPES)))
+    for key in ("parent", "child"):
+        other = node[key]
+        allowed = [b.name for b in bodies] + ([WORLD] if key == "parent" else [])
+        if other not in allowed:
+            raise UserError(path, node.line_of(key), where + "." + key, "no body named %r%s; the bodies are %s" % (other, suggest(other, allowed), ", ".join(allowed)))
+    child = next(b for b in bodies if b.name == node["child"])
+    if child.fixed:
+        raise UserError(path, node.line_of("child"), where + ".child", "body %s is fixed: a joint cannot move it" % child.name)
+    limit = _number(path, node, "limit", where + ".limit", None, 0.0)
+    if limit is not None and not limit >= 1e-3:
+        raise UserError(path, node.line_of("limit"), where + ".limit", "a travel limit is at least 0.001 (m or rad)")
+    return Joint(
+        name,
+        kind,
+        node["parent"],
+        node["child"],
+        _vector(path, node, "axis", where + ".axis", unit=True),
+        _vector(path, node, "origin", where + ".origin", [0.0, 0.0, 0.0]),
+        _number(path, node, "stiffness", where + ".stiffness"),
+        _number(path, node, "damping", where + ".damping"),
+        limit,
+        node.line,
+    )
+
+
+def _ordered(path, joints, bodies):
+    """The joints from the world outward; refuses a loop, a body moved by two joints, a moving body without one."""
+    by_child = {}
+    for j in joints:
+        if j.child in by_child:
+            raise UserError(path, j.line, "joints.%s" % j.name, "body %s is the child of two joints (%s and %s): a chain is a tree, each body has one joint to its parent" % (j.child, by_child[j.child].name, j.name))
+        by_child[j.child] = j
+    for b in bodies:
+        if not b.fixed and b.name not in by_child:
+            raise UserError(path, b.line, "bodies.%s" % b.name, "body %s has no joint and is not fixed: give it a joint (parent world for a free heave) or `fixed: true`" % b.name)
+    ordered, placed = [], {WORLD} | {b.name for b in bodies if b.fixed}
+    while len(ordered) < len(joints):
+        ready = [j for j in joints if j not in ordered and j.parent in placed]
+        if not ready:
+            j = next(j for j in joints if j not in ordered)
+            raise UserError(path, j.line, "joints.%s" % j.name, "the joints form a loop (body %s never reaches the world): a chain is a tree from the world" % j.child)
+        for j in ready:
+            ordered.append(j)
+            placed.add(j.child)
+    if len({j.name for j in joints}) != len(joints):
+        raise UserError(path, 0, "joints", "two joints have one name")
+    return ordered
+
+
+def load_device(path):
+    """Read and check a device file; returns a DeviceSpec."""
+    path = Path(path)
+    doc = load_yaml(path)
+    require_mapping(path, doc, "top level")
+    check_keys(path, doc, "top level", TOP_KEYS, required=("name", "bodies", "joints", "bem"))
+    name = doc["name"]
+    if not isinstance(name, str) or not name.isidentifier():
+        raise UserError(path, doc.line_of("name"), "name", "'%s' is not a name (letters, digits, _)" % (name,))
+    water = doc.get("water") or {}
+    require_mapping(path, water, "water", doc, "water")
+    check_keys(path, water, "water", {"rho", "g", "depth"})
+    rho = _in_range(path, water, "rho", "water.rho", "rho", _positive(path, water, "rho", "water.rho", 1025.0))
+    g = _in_range(path, water, "g", "water.g", "g", _positive(path, water, "g", "water.g", 9.81))
+    depth = _positive(path, water, "depth", "water.depth", math.inf, allow_inf=True)
+    if depth != math.inf:
+        _in_range(path, water, "depth", "water.depth", "water_depth", depth)
+
+    bem = doc["bem"]
+    require_mapping(path, bem, "bem", doc, "bem")
+    check_keys(path, bem, "bem", BEM_KEYS)
+    bem_file, bem_format, omegas = None, "capytaine", []
+    if ("file" in bem) == ("solve" in bem):
+        raise UserError(path, doc.line_of("bem"), "bem", "give either `solve: capytaine` (with frequencies) or `file:` (BEM data: Capytaine NetCDF or WAMIT .out)")
+    if "file" in bem:
+        file = bem["file"]
+        bem_file = (path.parent / file).resolve() if isinstance(file, str) and "\0" not in file else None
+        if bem_file is None or not bem_file.is_file():
+            raise UserError(path, bem.line_of("file"), "bem.file", "BEM data file %r not found" % (file,))
+        bem_format = bem.get("format", "wamit" if bem_file.suffix.lower() == ".out" else "capytaine")
+        if bem_format not in BEM_FORMATS:
+            raise UserError(path, bem.line_of("format"), "bem.format", "unknown format %r; use %s" % (bem_format, " or ".join(BEM_FORMATS)))
+        if "frequencies" in bem:
+            raise UserError(path, bem.line_of("frequencies"), "bem.frequencies", "imported BEM data has its own frequencies: leave them out")
+    else:
+        if bem["solve"] != "capytaine":
+            raise UserError(path, bem.line_of("solve"), "bem.solve", "the solver is capytaine, got %r" % (bem["solve"],))
+        freq = bem.get("frequencies")
+        require_mapping(path, freq, "bem.frequencies", bem, "frequencies")
+        check_keys(path, freq, "bem.frequencies", {"min", "max", "count"}, required=("min", "max", "count"))
+        w0 = _in_range(path, freq, "min", "bem.frequencies.min", "frequency", _positive(path, freq, "min", "bem.frequencies.min"))
+        w1 = _in_range(path, freq, "max", "bem.frequencies.max", "frequency", _positive(path, freq, "max", "bem.frequencies.max"))
+        count = freq["count"]
+        if isinstance(count, bool) or not isinstance(count, int) or not MIN_FREQUENCIES <= count <= MAX_FREQUENCIES or not w1 > w0:
+            raise UserError(path, freq.line, "bem.frequencies", "give min < max [rad/s] and a whole count from %d to %d" % (MIN_FREQUENCIES, MAX_FREQUENCIES))
+        omegas = [w0 + (w1 - w0) * k / (count - 1) for k in range(count)]
+    waves = doc.get("waves") or {}
+    require_mapping(path, waves, "waves", doc, "waves")
+    check_keys(path, waves, "waves", {"max"})
+    wave_max = _positive(path, waves, "max", "waves.max") if "max" in waves else None
+    if wave_max is not None and omegas and not omegas[0] < wave_max <= omegas[-1]:
+        raise UserError(path, waves.line_of("max"), "waves.max", "the waves' band must end inside the frequency grid (%g to %g rad/s)" % (omegas[0], omegas[-1]))
+
+    nodes = doc["bodies"]
+    if not isinstance(nodes, list) or not nodes:
+        raise UserError(path, doc.line_of("bodies"), "bodies", "expected a list of bodies")
+    bodies = [_body(path, node, k, rho, bem_file) for k, node in enumerate(nodes)]
+    names = [b.name for b in bodies]
+    for b in bodies:
+        if names.count(b.name) > 1:
+            raise UserError(path, b.line, "bodies.%s" % b.name, "two bodies are named %s" % b.name)
+    if not any(not b.fixed for b in bodies):
+        raise UserError(path, doc.line_of("bodies"), "bodies", "every body is fixed: nothing moves")
+    nodes = doc["joints"]
+    if not isinstance(nodes, list) or not nodes:
+        raise UserError(path, doc.line_of("joints"), "joints", "expected a list of joints")
+    joints = _ordered(path, [_joint(path, node, k, bodies) for k, node in enumerate(nodes)], bodies)
+    body_outputs = {"%s_%s" % (b.name, d.lower()) for b in bodies for d in RIGID_DOFS}
+    for j in joints:
+        if j.name in body_outputs or j.name in names:
+            raise UserError(path, j.line, "joints.%s" % j.name, "the joint's name %s is that of a body or a body's DOF output; rename the joint" % j.name)
+    if depth != math.inf:
+        from ..hydro.bem import _load_mesh
+
+        for b in bodies:
+            bottom = float(_load_mesh(b.mesh).translated(b.offset).vertices[:, 2].min())
+            if bottom < -depth - 1e-6:
+                raise UserError(path, b.line, "bodies.%s.mesh" % b.name, "the mesh reaches z = %g m, below the seabed at %g m" % (bottom, -depth))
+    return DeviceSpec(
+        path,
+        name,
+        str(doc.get("description", "")),
+        rho,
+        g,
+        depth,
+        bodies,
+        joints,
+        bem_file,
+        bem_format,
+        omegas,
+        wave_max,
+        {k: doc.line_of(k) for k in doc},
+    )
