@@ -108,7 +108,10 @@ def format_summary(result, out_dir):
     if "mean_power_W" in result:
         lines.append("  mean power %.4g W over [%g, %g] s" % (result["mean_power_W"], *result["power_window_s"]))
     if "max_abs_displacement_m" in result:
-        lines.append("  max |%s| = %.4g m" % (result["displacement_signal"], result["max_abs_displacement_m"]))
+        lines.append(
+            "  max |%s| = %.4g %s"
+            % (result["displacement_signal"], result["max_abs_displacement_m"], result.get("displacement_unit", "m"))
+        )
     if "stop_contacts" in result:
         lines.append("  stop contacts: %d" % result["stop_contacts"])
     if result.get("coupling_iterations"):
@@ -226,13 +229,16 @@ def cmd_derive(args):
 
 
 def cmd_hydro(args):
+    from .build import _family
     from .hydro.bem import hydro_dataset, read_dataset
     from .hydro.body import load_body
     from .hydro.model import body_data
 
-    spec = load_body(args.body)
     if args.out and Path(args.out).is_dir():
         raise UserError(args.out, 0, "--out", "is a folder: give the dataset's file name (FILE.nc)")
+    if _family(Path(args.body)) == "device":
+        return _hydro_device(args)
+    spec = load_body(args.body)
     path, solved = hydro_dataset(spec, out=args.out, cache_dir=args.cache, log=lambda msg: print(msg, file=sys.stderr))
     ds = read_dataset(path)
     data = body_data(spec, path)
@@ -271,6 +277,46 @@ def cmd_hydro(args):
 
         for png in write_report(spec, path, args.report):
             print("  wrote %s" % png)
+    return 0
+
+
+def _hydro_device(args):
+    from .devices.bem import device_dataset
+    from .devices.model import device_data
+    from .devices.report import write_device_report
+    from .devices.spec import load_device
+
+    spec = load_device(args.body)
+
+    def log(msg):
+        print(msg, file=sys.stderr)
+
+    if args.out:
+        device_dataset(spec, out=args.out, cache_dir=args.cache, log=log)
+    data, solved = device_data(spec, cache_dir=args.cache, log=log)
+    print(
+        "%s: %s; moved DOFs %s, %d frequencies %.3g to %.3g rad/s kept (the wave FMUs take up to %.3g rad/s)"
+        % (
+            args.body,
+            data.source + (" (solved now)" if solved else ""),
+            ", ".join(data.dofs),
+            len(data.omegas),
+            data.omegas[0],
+            data.omegas[-1],
+            data.wave_omegas[-1],
+        )
+    )
+    for b in spec.moving:
+        print("  %s: mass %.6g kg" % (b.name, b.mass))
+    for b2b in (True, False):
+        for pair, (order, e_b, e_a, top) in data.radiation[b2b]["fits"].items():
+            print(
+                "  radiation %s%s: order %d up to %.3g rad/s, errors %.2f %% (B), %.2f %% (A - A_inf)"
+                % (pair, "" if b2b else " (b2b off)", order, top, 100 * e_b, 100 * e_a)
+            )
+    if args.report:
+        for path in write_device_report(data, args.report):
+            print("  wrote %s" % path)
     return 0
 
 
@@ -449,9 +495,11 @@ def parser():
     i.set_defaults(func=cmd_import)
 
     hy = sub.add_parser(
-        "hydro", help="solve a body's BEM problems with Capytaine (cached) and fit its radiation memory"
+        "hydro",
+        help="solve a body's or a device's BEM problems with Capytaine (cached; a device may import them), check "
+        "them and fit the radiation memory",
     )
-    hy.add_argument("body", help="body YAML file (blocks/bodies/*.yaml)")
+    hy.add_argument("body", help="body or device YAML file (blocks/bodies/*.yaml, blocks/devices/*.yaml)")
     hy.add_argument("--out", metavar="FILE.nc", help="the dataset (default CACHE/<body>.nc)")
     hy.add_argument(
         "--cache",

@@ -6,9 +6,12 @@ description: DOE Reference Model 3, float and spar (WEC-Sim's geometry), our Cap
 water: {rho: 1000.0, g: 9.81, depth: infinite}
 bem:
   solve: capytaine
-  # 0.1-2.0 rad/s (periods 3.1-63 s): the 516-panel float has too few panels per wavelength above (its
-  # damping goes negative there, irregular frequencies and coarse panels)
-  frequencies: {min: 0.1, max: 2.0, count: 40}
+  # the spar's heave plate is 0.1 m thin under panels up to 5 m: Capytaine's direct method and the spar's panels
+  # split in 16 (refine: 2, 5296 panels) are what it takes for its added mass and excitation (within 3-5 % of
+  # WAMIT's); its small heave damping stays 30 % low. 0.2-2.0 rad/s (periods 3.1-31 s): the 516-panel float
+  # has too few panels per wavelength above.
+  method: direct
+  frequencies: {min: 0.2, max: 2.0, count: 16}
 bodies:
   - name: float
     mesh: wecsim/rm3_float.stl
@@ -24,6 +27,7 @@ bodies:
     mass: equilibrium                    # about 878 t
     inertia: [94419614.57, 94407091.24, 28542224.82]
     bem_name: rm3_spar
+    refine: 2
 joints:
   - {name: spar_z, type: prismatic, parent: world, child: spar, axis: [0, 0, 1]}
   - {name: stroke, type: prismatic, parent: spar, child: float, axis: [0, 0, 1]}   # the PTO's joint

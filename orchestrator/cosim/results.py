@@ -306,6 +306,8 @@ class SummaryBuilder:
         if self.z_slot is not None:
             out["max_abs_displacement_m"] = self.max_abs_z
             out["displacement_signal"] = "%s.%s" % rep["displacement"]
+            c, v = rep["displacement"]
+            out["displacement_unit"] = s.components[c].variables[v].unit  # the key says m; a hinge's is rad
         if "contacts" in rep and rep["contacts"] in finals:
             out["stop_contacts"] = int(finals[rep["contacts"]])
         out["energy_totals_J"] = {

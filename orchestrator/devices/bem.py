@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import functools
 import hashlib
+import inspect
 import logging
 import math
 import operator
@@ -41,11 +42,88 @@ def dof_names(spec: DeviceSpec) -> list[str]:
     return ["%s__%s" % (b.name, d) for b in spec.moving for d in RIGID_DOFS]
 
 
+def refined(mesh):
+    """The mesh with every panel split in four (a quadrilateral at its edges' midpoints and its centre, a triangle at
+    its edges' midpoints). Written here: Capytaine meshes its own primitives finely but cannot refine a mesh file,
+    and a coarse STL of a thin part (RM3's 0.1 m heave plate under 5 m panels) needs finer panels."""
+    cpt = _capytaine()
+    v = mesh.vertices
+    panels = []
+    for face in mesh.faces:
+        a, b, c, d = (v[i] for i in face)
+        if face[2] == face[3]:  # a triangle (its last vertex repeated)
+            ab, bc, ca = (a + b) / 2, (b + c) / 2, (c + a) / 2
+            panels += [[a, ab, ca, ca], [ab, b, bc, bc], [ca, bc, c, c], [ab, bc, ca, ca]]
+        else:
+            ab, bc, cd, da, m = (a + b) / 2, (b + c) / 2, (c + d) / 2, (d + a) / 2, (a + b + c + d) / 4
+            panels += [[a, ab, m, da], [ab, b, bc, m], [m, bc, c, cd], [da, m, cd, d]]
+    return cpt.Mesh.from_list_of_faces(np.array(panels), name=mesh.name)
+
+
+def body_mesh(body):
+    """A device body's immersed mesh as our solve takes it: placed, refined `body.refine` times, clipped at z = 0."""
+    mesh = _load_mesh(body.mesh).translated(body.offset)
+    for _ in range(body.refine):
+        mesh = refined(mesh)
+    return mesh.immersed_part()
+
+
+#: m: a panel this close to the seabed, or to another body's panel facing it, is in contact (not wetted)
+CONTACT = 1e-3
+
+
+def _inside(points, face):
+    """Which points (k x 3, on the face's plane) lie inside a planar quadrilateral or triangle face (4 x 3)."""
+    inside = np.zeros(len(points), dtype=bool)
+    for tri in ((face[0], face[1], face[2]), (face[0], face[2], face[3])):
+        a, b, c = tri
+        v0, v1, v2 = c - a, b - a, points - a
+        d00, d01, d11 = v0 @ v0, v0 @ v1, v1 @ v1
+        det = d00 * d11 - d01 * d01
+        if det <= 1e-18:
+            continue
+        d20, d21 = v2 @ v0, v2 @ v1
+        u, v = (d11 * d20 - d01 * d21) / det, (d00 * d21 - d01 * d20) / det
+        inside |= (u >= -1e-9) & (v >= -1e-9) & (u + v <= 1 + 1e-9)
+    return inside
+
+
+def wetted_meshes(spec: DeviceSpec):
+    """The bodies' immersed meshes (body_mesh) without the panels that water does not reach: those lying on the
+    seabed, and those lying on a panel of another body that faces them (OSWEC's flap on its base). Returns
+    (meshes, panels removed per body)."""
+    meshes = [body_mesh(b) for b in spec.bodies]
+    keep = [np.ones(m.nb_faces, dtype=bool) for m in meshes]
+    for k, m in enumerate(meshes):
+        c, n = m.faces_centers, m.faces_normals
+        if not math.isinf(spec.water_depth):
+            keep[k] &= ~((c[:, 2] <= -spec.water_depth + CONTACT) & (n[:, 2] < -0.99))
+        for other_k, other in enumerate(meshes):
+            if other_k == k:
+                continue
+            for face, normal, centre in zip(other.vertices[other.faces], other.faces_normals, other.faces_centers):
+                facing = (n @ normal < -0.99) & (np.abs((c - centre) @ normal) < CONTACT)
+                if facing.any():
+                    hit = np.zeros(len(c), dtype=bool)
+                    hit[facing] = _inside(c[facing], face)
+                    keep[k] &= ~hit
+    removed = [int((~mask).sum()) for mask in keep]
+    meshes = [m if mask.all() else m.extract_faces(np.nonzero(mask)[0]) for m, mask in zip(meshes, keep)]
+    return meshes, removed
+
+
 def _capytaine_bodies(spec):
     cpt = _capytaine()
     bodies = []
-    for b in spec.bodies:
-        mesh = _load_mesh(b.mesh).translated(b.offset).immersed_part()
+    meshes, removed = wetted_meshes(spec)
+    for b, mesh, gone in zip(spec.bodies, meshes, removed):
+        if gone:
+            LOG.info(
+                "%s: %d panels of body %s are not wetted (on the seabed or on another body): left out",
+                spec.name,
+                gone,
+                b.name,
+            )
         lid = mesh.generate_lid(z=b.lid) if b.lid is not None else None
         dofs = {} if b.fixed else cpt.rigid_body_dofs(rotation_center=b.reference_point)
         bodies.append(
@@ -71,7 +149,7 @@ def solve(spec: DeviceSpec, log=LOG.info):
     parts = _capytaine_bodies(spec)
     body = functools.reduce(operator.add, parts)
     t0 = time.perf_counter()
-    solver = cpt.BEMSolver()
+    solver = cpt.BEMSolver(method=spec.bem_method)
     omegas = list(spec.omegas) + [math.inf]
     chunks = []
     for k in range(0, len(omegas), CHUNK):
@@ -126,7 +204,8 @@ def _clean(ds):
     drop = [c for c in ds.coords if c not in ("omega", "radiating_dof", "influenced_dof")]
     ds = ds.drop_vars(drop)
     return ds.assign_coords(
-        radiating_dof=[str(x) for x in ds.radiating_dof.values], influenced_dof=[str(x) for x in ds.influenced_dof.values]
+        radiating_dof=[str(x) for x in ds.radiating_dof.values],
+        influenced_dof=[str(x) for x in ds.influenced_dof.values],
     )
 
 
@@ -159,10 +238,11 @@ def imported(spec: DeviceSpec):
     import xarray as xr
 
     path = spec.bem_file
+    assert path is not None
     if spec.bem_format == "wamit":
         from ..hydro.wamit import read_wamit_out
 
-        ds = read_wamit_out(path, spec.rho, [b.bem_name for b in spec.moving])
+        ds = read_wamit_out(path, spec.rho)  # its bodies named body1, body2, ... in its order
         note = "WAMIT output %s" % path.name
     else:
         from capytaine.io.xarray import merge_complex_values
@@ -171,10 +251,18 @@ def imported(spec: DeviceSpec):
             with xr.open_dataset(path) as raw:
                 ds = merge_complex_values(raw.load())
         except (OSError, ValueError) as exc:
-            raise UserError(spec.path, spec.lines.get("bem", 0), "bem.file", "cannot read %s as NetCDF: %s" % (path, exc)) from None
+            raise UserError(
+                spec.path, spec.lines.get("bem", 0), "bem.file", "cannot read %s as NetCDF: %s" % (path, exc)
+            ) from None
         needed = {"added_mass", "radiation_damping", "excitation_force", "hydrostatic_stiffness"}
         if not needed <= set(ds.data_vars):
-            raise UserError(spec.path, spec.lines.get("bem", 0), "bem.file", "%s is not a Capytaine dataset (it lacks %s)" % (path.name, ", ".join(sorted(needed - set(ds.data_vars)))))
+            raise UserError(
+                spec.path,
+                spec.lines.get("bem", 0),
+                "bem.file",
+                "%s is not a Capytaine dataset (it lacks %s)"
+                % (path.name, ", ".join(sorted(needed - set(ds.data_vars)))),
+            )
         note = "Capytaine dataset %s" % path.name
         omegas = ds.omega.values
         finite = np.isfinite(omegas)
@@ -183,11 +271,28 @@ def imported(spec: DeviceSpec):
             ds = ds.isel(omega=finite)
         else:  # no infinite-frequency solve in the file: A at the highest frequency stands for A_inf
             ds["added_mass_inf"] = ds.added_mass.isel(omega=-1, drop=True)
-            note += " (no infinite-frequency added mass in it: that of its highest frequency, %.3g rad/s, taken)" % omegas[-1]
+            note += (
+                " (no infinite-frequency added mass in it: that of its highest frequency, %.3g rad/s, taken)"
+                % omegas[-1]
+            )
         if "rho" in ds.coords and abs(float(ds.rho) - spec.rho) > 1e-6 * spec.rho:
-            raise UserError(spec.path, spec.lines.get("water", 0), "water.rho", "the BEM data is for rho = %g kg/m3, the device says %g" % (float(ds.rho), spec.rho))
-        if "water_depth" in ds.coords and float(ds.water_depth) != spec.water_depth and not (math.isinf(float(ds.water_depth)) and math.isinf(spec.water_depth)):
-            raise UserError(spec.path, spec.lines.get("water", 0), "water.depth", "the BEM data is for a depth of %g m, the device says %g" % (float(ds.water_depth), spec.water_depth))
+            raise UserError(
+                spec.path,
+                spec.lines.get("water", 0),
+                "water.rho",
+                "the BEM data is for rho = %g kg/m3, the device says %g" % (float(ds.rho), spec.rho),
+            )
+        if (
+            "water_depth" in ds.coords
+            and float(ds.water_depth) != spec.water_depth
+            and not (math.isinf(float(ds.water_depth)) and math.isinf(spec.water_depth))
+        ):
+            raise UserError(
+                spec.path,
+                spec.lines.get("water", 0),
+                "water.depth",
+                "the BEM data is for a depth of %g m, the device says %g" % (float(ds.water_depth), spec.water_depth),
+            )
     if "wave_direction" in ds.excitation_force.dims:  # head seas
         ds["excitation_force"] = ds.excitation_force.sel(wave_direction=0.0, method="nearest", drop=True)
     volumes = {b.name: ds.attrs.get("displaced_volume_m3 %s" % b.bem_name) for b in spec.moving}
@@ -200,14 +305,15 @@ def imported(spec: DeviceSpec):
 
 
 def cache_key(spec: DeviceSpec) -> str:
-    """A digest of what our solve depends on: the device file, its meshes, Capytaine's version, this module."""
+    """A digest of what our solve depends on: the device file, its meshes, Capytaine's version, the solve's code."""
     import capytaine
 
     h = hashlib.sha256(Path(spec.path).read_bytes())
     for b in spec.bodies:
         h.update(Path(b.mesh).read_bytes())
     h.update(capytaine.__version__.encode())
-    h.update(Path(__file__).read_bytes())
+    for function in (solve, _clean, _capytaine_bodies, wetted_meshes, _inside, body_mesh, refined):
+        h.update(inspect.getsource(function).encode())  # the code of the solve (not the checks that follow it)
     return h.hexdigest()[:16]
 
 
@@ -260,21 +366,24 @@ class Check:
     kept: np.ndarray  # bool per frequency
     notes: list = field(default_factory=list)  # one sentence each
     worst_eigenvalue: float = 0.0  # smallest eigenvalue / largest of the damping matrices kept
-    panels_per_wavelength: float | None = None  # at the highest wave frequency
+    panels_per_wavelength: dict = field(default_factory=dict)  # body -> at the highest wave frequency
 
 
-def check_dataset(ds, dofs: list[str], panel_size: float | None = None, wave_max: float | None = None) -> Check:
+def check_dataset(ds, dofs: list[str], panel_sizes: dict | None = None, wave_max: float | None = None) -> Check:
     """Check the damping of the DOFs used: positive semi-definite at each frequency (within PSD_TOLERANCE), else the
     frequency is dropped and said; the excitation finite; panels per wavelength at the waves' highest frequency."""
     B = ds.radiation_damping.sel(radiating_dof=dofs, influenced_dof=dofs).values
     omegas = ds.omega.values
-    ratios = []
-    for Bw in B:
-        sym = 0.5 * (Bw + Bw.T)
-        eig = np.linalg.eigvalsh(sym)
-        ratios.append(eig[0] / eig[-1] if eig[-1] > 0 else -1.0)
-    ratios = np.array(ratios)
+    eig = np.linalg.eigvalsh(0.5 * (B + np.swapaxes(B, 1, 2)))  # ascending, per frequency
+    ratios = np.where(eig[:, -1] > 0, eig[:, 0] / np.where(eig[:, -1] > 0, eig[:, -1], 1.0), -1.0)
     kept = ratios >= -PSD_TOLERANCE
+    if not kept.any():
+        raise ValueError(
+            "the radiation damping of %s is not positive semi-definite at any of its %d frequencies (the smallest "
+            "eigenvalue is down to %.2g of the largest): the bodies would gain energy from the waves they radiate; "
+            "the mesh is too coarse for its thinnest parts (refine it) or the data is not for these DOFs"
+            % (", ".join(dofs), len(omegas), ratios.min())
+        )
     X = ds.excitation_force.sel(influenced_dof=dofs).values
     kept &= np.all(np.isfinite(X), axis=-1) & np.all(np.isfinite(B.reshape(len(omegas), -1)), axis=-1)
     check = Check(kept, worst_eigenvalue=float(ratios[kept].min()) if kept.any() else -1.0)
@@ -290,22 +399,19 @@ def check_dataset(ds, dofs: list[str], panel_size: float | None = None, wave_max
             "the damping matrices kept are positive semi-definite within %.2g %% of their largest eigenvalue"
             % (-100 * check.worst_eigenvalue)
         )
-    if panel_size:
+    for body, size in (panel_sizes or {}).items():
         top = wave_max or omegas[kept].max()
-        wavelength = 2 * math.pi * 9.81 / top**2
-        check.panels_per_wavelength = wavelength / panel_size
-        if check.panels_per_wavelength < PANELS_PER_WAVELENGTH:
+        per_wavelength = 2 * math.pi * 9.81 / top**2 / size
+        check.panels_per_wavelength[body] = per_wavelength
+        if per_wavelength < PANELS_PER_WAVELENGTH:
             check.notes.append(
-                "the mesh has %.1f panels per wavelength at %.3g rad/s (fewer than %g): BEM results there are coarse"
-                % (check.panels_per_wavelength, top, PANELS_PER_WAVELENGTH)
+                "body %s's mesh has %.1f panels per wavelength at %.3g rad/s (fewer than %g; panels up to %.2f m): "
+                "BEM results there are coarse" % (body, per_wavelength, top, PANELS_PER_WAVELENGTH, size)
             )
     return check
 
 
-def panel_size(spec: DeviceSpec) -> float:
-    """The largest panel size sqrt(area) [m] of the device's immersed meshes."""
-    sizes = []
-    for b in spec.bodies:
-        mesh = _load_mesh(b.mesh).translated(b.offset).immersed_part()
-        sizes.append(float(np.sqrt(mesh.faces_areas.max())))
-    return max(sizes)
+def panel_sizes(spec: DeviceSpec) -> dict[str, float]:
+    """The largest panel size sqrt(area) [m] of each body's wetted mesh, as our solve takes it."""
+    meshes, _ = wetted_meshes(spec)
+    return {b.name: float(np.sqrt(m.faces_areas.max())) for b, m in zip(spec.bodies, meshes)}

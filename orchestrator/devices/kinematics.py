@@ -67,7 +67,7 @@ def check_hydrostatics(spec: DeviceSpec, displaced_mass: dict[str, float]) -> No
             if joint.type != "revolute":
                 continue
             r = np.array(b.reference_point) - np.array(joint.origin)
-            if np.linalg.norm(np.cross(np.array(joint.axis), r)) > 1e-6 * max(1.0, np.linalg.norm(r)):
+            if np.linalg.norm(np.cross(np.array(joint.axis), r)) > 1e-6 * max(1.0, float(np.linalg.norm(r))):
                 raise UserError(
                     spec.path,
                     b.line,
@@ -76,4 +76,3 @@ def check_hydrostatics(spec: DeviceSpec, displaced_mass: dict[str, float]) -> No
                     "reference_point on the joint's axis (through %s), where its hydrostatics are taken"
                     % (b.name, b.mass, displaced_mass[b.name], joint.name, list(joint.origin)),
                 )
-

@@ -22,9 +22,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import UserError
 from ..hydro.model import MAX_SUBSTEP
 from ..hydro.radiation import TOLERANCE, fit_state_space
-from .bem import check_dataset, device_dataset, panel_size
+from .bem import check_dataset, device_dataset, panel_sizes
 from .kinematics import check_hydrostatics, jacobian, rigid_inertia
 from .spec import DeviceSpec
 
@@ -97,7 +98,10 @@ def device_data(spec: DeviceSpec, cache_dir=None, log=LOG.info) -> tuple[DeviceD
         np.zeros((len(spec.joints),) * 2),
     )
     check_hydrostatics(spec, {name: spec.rho * v for name, v in volumes.items()})
-    check = check_dataset(ds, dofs, panel_size(spec) if spec.bem_file is None else None, spec.wave_max)
+    try:
+        check = check_dataset(ds, dofs, panel_sizes(spec) if spec.bem_file is None else None, spec.wave_max)
+    except ValueError as exc:
+        raise UserError(spec.path, spec.lines.get("bem", 0), "bem", str(exc)) from None
     for note in check.notes:
         log("  %s: %s" % (spec.name, note))
     kept = check.kept
@@ -107,7 +111,9 @@ def device_data(spec: DeviceSpec, cache_dir=None, log=LOG.info) -> tuple[DeviceD
     A = sub.added_mass.sel(radiating_dof=dofs, influenced_dof=dofs).transpose(*order).values
     B = sub.radiation_damping.sel(radiating_dof=dofs, influenced_dof=dofs).transpose(*order).values
     A_inf = ds.added_mass_inf.sel(radiating_dof=dofs, influenced_dof=dofs).transpose("radiating_dof", "influenced_dof")
-    C = ds.hydrostatic_stiffness.sel(influenced_dof=dofs, radiating_dof=dofs).transpose("influenced_dof", "radiating_dof")
+    C = ds.hydrostatic_stiffness.sel(influenced_dof=dofs, radiating_dof=dofs).transpose(
+        "influenced_dof", "radiating_dof"
+    )
     X = np.conj(sub.excitation_force.sel(influenced_dof=dofs).values)  # Capytaine's e^{-i omega t} to e^{+i omega t}
     top = spec.wave_max if spec.wave_max is not None else omegas[-1]
     data = DeviceData(
@@ -157,8 +163,14 @@ def _fit(data: DeviceData, b2b: bool, log) -> dict:
                 note = (
                     "radiation fit of %s%s misses the %g %% tolerance: order %d, errors %.2g %% (damping) and %.2g %% "
                     "(added mass)"
-                    % (key, "" if b2b else " (b2b off)", 100 * TOLERANCE, ss.order, 100 * ss.error_damping,
-                       100 * ss.error_added_mass)
+                    % (
+                        key,
+                        "" if b2b else " (b2b off)",
+                        100 * TOLERANCE,
+                        ss.order,
+                        100 * ss.error_damping,
+                        100 * ss.error_added_mass,
+                    )
                 )
                 LOG.warning("%s: %s", data.spec.name, note)
                 log("  %s: %s" % (data.spec.name, note))
@@ -220,13 +232,36 @@ def _joint_parameters(joint):
     force = joint.units[3]
     stiff, damp = ("N/m", "N.s/m") if joint.type == "prismatic" else ("N.m/rad", "N.m.s/rad")
     params = [
-        _param(joint.name + "_k", joint.stiffness, stiff, "Spring stiffness on joint %s (added to the hydrostatics)" % joint.name, 0.0),
-        _param(joint.name + "_c", joint.damping, damp, "Linear damping on joint %s (%s per %s)" % (joint.name, force, rate), 0.0),
-        _param(joint.name + "_0", 0.0, pos, "Initial value of %s at t = 0 (from the still-water equilibrium)" % joint.name),
+        _param(
+            joint.name + "_k",
+            joint.stiffness,
+            stiff,
+            "Spring stiffness on joint %s (added to the hydrostatics)" % joint.name,
+            0.0,
+        ),
+        _param(
+            joint.name + "_c",
+            joint.damping,
+            damp,
+            "Linear damping on joint %s (%s per %s)" % (joint.name, force, rate),
+            0.0,
+        ),
+        _param(
+            joint.name + "_0", 0.0, pos, "Initial value of %s at t = 0 (from the still-water equilibrium)" % joint.name
+        ),
         _param(joint.name + "_rate0", 0.0, rate, "Initial rate of %s at t = 0" % joint.name),
     ]
     if joint.limit is not None:
-        params.append(_param(joint.name + "_limit", joint.limit, pos, "Travel limit |%s| <= %s_limit (an inelastic stop)" % (joint.name, joint.name), 0.0, exclusive_min=True))
+        params.append(
+            _param(
+                joint.name + "_limit",
+                joint.limit,
+                pos,
+                "Travel limit |%s| <= %s_limit (an inelastic stop)" % (joint.name, joint.name),
+                0.0,
+                exclusive_min=True,
+            )
+        )
     return params
 
 
@@ -247,13 +282,14 @@ def chain_metadata(data: DeviceData) -> dict:
     """The device's metadata in the form of a chain's (wecphys.chain, blocks/chain_buoy.py)."""
     spec = data.spec
     joints, inputs, params = [], [], []
-    for k, joint in enumerate(spec.joints):
+    for joint in spec.joints:
         params += _joint_parameters(joint)
         joints.append(
             {
                 "name": joint.name,
                 "type": joint.type,
-                "description": "Joint %s: %s of %s relative to %s" % (joint.name, "slide" if joint.type == "prismatic" else "turn", joint.child, joint.parent),
+                "description": "Joint %s: %s of %s relative to %s"
+                % (joint.name, "slide" if joint.type == "prismatic" else "turn", joint.child, joint.parent),
                 "rate": joint.name + "_rate",
                 "acceleration": joint.name + "_acc",
                 "units": list(joint.units),
@@ -272,7 +308,8 @@ def chain_metadata(data: DeviceData) -> dict:
                 "name": "F_exc_" + output_name(d),
                 "gains": [[k, float(g)] for k, g in enumerate(row) if abs(g) > 1e-12],
                 "unit": unit,
-                "description": "Wave excitation %s on body %s, DOF %s (from the device's wave FMU)" % ("force" if unit == "N" else "moment", d.split("__")[0], d.split("__")[1]),
+                "description": "Wave excitation %s on body %s, DOF %s (from the device's wave FMU)"
+                % ("force" if unit == "N" else "moment", d.split("__")[0], d.split("__")[1]),
             }
         )
     for k, joint in enumerate(spec.joints):
@@ -284,13 +321,22 @@ def chain_metadata(data: DeviceData) -> dict:
                 "description": "PTO reaction on joint %s (opposes a positive %s)" % (joint.name, joint.name),
             }
         )
-    params.append(_param("b2b", True, "", "Body-to-body hydrodynamic interaction (false: each body radiates as if alone, WEC-Sim's default)", kind="Boolean"))
+    params.append(
+        _param(
+            "b2b",
+            True,
+            "",
+            "Body-to-body hydrodynamic interaction (false: each body radiates as if alone, WEC-Sim's default)",
+            kind="Boolean",
+        )
+    )
     body_outputs = [
         {
             "name": output_name(d),
             "unit": dof_unit(d)[0],
             "gains": [[k, float(g)] for k, g in enumerate(row) if abs(g) > 1e-12],
-            "description": "Body %s's %s from its still-water position (linear: J q)" % (d.split("__")[0], d.split("__")[1].lower()),
+            "description": "Body %s's %s from its still-water position (linear: J q)"
+            % (d.split("__")[0], d.split("__")[1].lower()),
         }
         for d, row in zip(data.dofs, data.J)
     ]
@@ -301,14 +347,32 @@ def chain_metadata(data: DeviceData) -> dict:
         "joints": joints,
         "inputs": inputs,
         "body_outputs": body_outputs,
-        "max_substep": MAX_SUBSTEP,
+        "max_substep": max_substep(data),
         "hydro": {
             "device": spec.name,
             "source": data.source,
-            "fits": {("%s%s" % (k, "" if b2b else " (b2b off)")): v for b2b in (True, False) for k, v in data.radiation[b2b]["fits"].items()},
+            "fits": {
+                ("%s%s" % (k, "" if b2b else " (b2b off)")): v
+                for b2b in (True, False)
+                for k, v in data.radiation[b2b]["fits"].items()
+            },
             "notes": data.notes,
         },
     }
+
+
+def max_substep(data: DeviceData) -> float:
+    """The device's RK4 sub-step [s]: |lambda h| <= 0.1 for its fastest radiation pole and natural frequency (as a
+    body's MAX_SUBSTEP), at most 5 times a body's."""
+    fastest = 0.0
+    for b2b in (True, False):
+        A = data.radiation[b2b]["A"]
+        if A.size:
+            fastest = max(fastest, float(np.abs(np.linalg.eigvals(A)).max()))
+        mass = _q_space(data, b2b)[0]
+        stiffness = data.J.T @ data.stiffness @ data.J
+        fastest = max(fastest, float(np.sqrt(np.abs(np.linalg.eigvals(np.linalg.solve(mass, stiffness))).max())))
+    return min(5 * MAX_SUBSTEP, 0.1 / fastest) if fastest > 0 else 5 * MAX_SUBSTEP
 
 
 def _q_space(data, b2b):
@@ -347,7 +411,8 @@ def generate_device_module(data: DeviceData) -> str:
             "#: J^T C_hs J: hydrostatics and gravity in the joints [N/m, N.m/rad]",
             "HYDROSTATIC = %r" % (_tuples(stiffness),),
             "#: radiation memory: x' = A x + B q', F_rad = C x (per joint), with and without interaction",
-            "RADIATION = {True: %s,\n             False: %s}" % (pprint.pformat(on[1], width=100), pprint.pformat(off[1], width=100)),
+            "RADIATION = {True: %s,\n             False: %s}"
+            % (pprint.pformat(on[1], width=100), pprint.pformat(off[1], width=100)),
             "_SPRINGS = %r" % (springs,),
             "_B2B = %d" % names.index("b2b"),
             "",
@@ -357,7 +422,8 @@ def generate_device_module(data: DeviceData) -> str:
             "",
             "",
             "def _stiffness(p):",
-            "    return [[HYDROSTATIC[r][c] + (p[_SPRINGS[r]] if r == c else 0.0) for c in range(%d)] for r in range(%d)]" % (n, n),
+            "    return [[HYDROSTATIC[r][c] + (p[_SPRINGS[r]] if r == c else 0.0) for c in range(%d)] for r in range(%d)]"
+            % (n, n),
             "",
             "",
             "def mass_matrix(q, p):",

@@ -30,14 +30,18 @@ BODY_KEYS = {
     "reference_point",
     "bem_name",
     "lid",
+    "refine",
 }
 JOINT_KEYS = {"name", "type", "parent", "child", "axis", "origin", "stiffness", "damping", "limit", "start"}
-BEM_KEYS = {"solve", "file", "format", "frequencies"}
+BEM_KEYS = {"solve", "file", "format", "frequencies", "method"}
+#: Capytaine's formulations: indirect (sources, its default) and direct (potential; better for thin parts)
+BEM_METHODS = ("indirect", "direct")
 JOINT_TYPES = ("prismatic", "revolute")
 WORLD = "world"
 #: Capytaine's names of a rigid body's six degrees of freedom, in order (surge ... yaw)
 RIGID_DOFS = ("Surge", "Sway", "Heave", "Roll", "Pitch", "Yaw")
 BEM_FORMATS = ("capytaine", "wamit")
+MAX_REFINE = 3  # a mesh refined three times has 64 times its panels
 
 
 @dataclass
@@ -53,6 +57,7 @@ class DeviceBody:
     bem_name: str  # the body's name in imported BEM data
     equilibrium: bool  # its mass is its buoyancy (that of the BEM data's displaced volume where the data gives it)
     lid: float | None  # z [m] of a lid that removes irregular frequencies (our solve), or None
+    refine: int = 0  # times each panel is split in four for our solve (a coarse STL of a thin part needs it)
     line: int = 0
 
 
@@ -90,6 +95,7 @@ class DeviceSpec:
     bem_file: Path | None  # imported BEM data, or None for our own solve
     bem_format: str  # 'capytaine' or 'wamit' (of bem_file)
     omegas: list  # rad/s: the grid of our own solve ([] for imported data)
+    bem_method: str  # Capytaine's formulation for our solve: indirect or direct
     wave_max: float | None  # rad/s: the wave FMUs accept waves up to this frequency (None: the grid's end)
     lines: dict = field(default_factory=dict)
 
@@ -108,7 +114,9 @@ def _vector(path, node, key, where, default=None, unit=False):
         and len(value) == 3
         and all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in value)
     ):
-        raise UserError(path, node.line_of(key), where, "expected [x, y, z]%s, got %r" % ("" if unit else " in m", value))
+        raise UserError(
+            path, node.line_of(key), where, "expected [x, y, z]%s, got %r" % ("" if unit else " in m", value)
+        )
     value = tuple(float(x) for x in value)
     if unit:
         norm = math.sqrt(sum(x * x for x in value))
@@ -116,7 +124,9 @@ def _vector(path, node, key, where, default=None, unit=False):
             raise UserError(path, node.line_of(key), where, "the axis is a direction: it cannot be [0, 0, 0]")
         value = tuple(x / norm for x in value)
     if any(abs(x) > RANGES["length"][1] for x in value):
-        raise UserError(path, node.line_of(key), where, "%r is beyond %g m: check the unit" % (value, RANGES["length"][1]))
+        raise UserError(
+            path, node.line_of(key), where, "%r is beyond %g m: check the unit" % (value, RANGES["length"][1])
+        )
     return value
 
 
@@ -139,14 +149,19 @@ def _inertia(path, node, where):
 
     if isinstance(value, list) and len(value) == 3 and all(number(x) for x in value):
         tensor = [[float(value[i]) if i == j else 0.0 for j in range(3)] for i in range(3)]
-    elif isinstance(value, list) and len(value) == 3 and all(isinstance(r, list) and len(r) == 3 and all(number(x) for x in r) for r in value):
+    elif (
+        isinstance(value, list)
+        and len(value) == 3
+        and all(isinstance(r, list) and len(r) == 3 and all(number(x) for x in r) for r in value)
+    ):
         tensor = [[float(x) for x in r] for r in value]
     else:
         raise UserError(
             path,
             node.line_of("inertia"),
             where,
-            "expected the inertia about the centre of mass [kg.m2]: [Ixx, Iyy, Izz] or a 3 x 3 tensor, got %r" % (value,),
+            "expected the inertia about the centre of mass [kg.m2]: [Ixx, Iyy, Izz] or a 3 x 3 tensor, got %r"
+            % (value,),
         )
     if any(abs(tensor[i][j] - tensor[j][i]) > 1e-9 * max(1.0, abs(tensor[i][j])) for i in range(3) for j in range(3)):
         raise UserError(path, node.line_of("inertia"), where, "the inertia tensor is not symmetric")
@@ -159,7 +174,8 @@ def _inertia(path, node, where):
             path,
             node.line_of("inertia"),
             where,
-            "the principal inertias %s kg.m2 must be positive and at most %g %s" % (", ".join("%.6g" % e for e in eig), hi, unit),
+            "the principal inertias %s kg.m2 must be positive and at most %g %s"
+            % (", ".join("%.6g" % e for e in eig), hi, unit),
         )
     return tensor
 
@@ -170,12 +186,22 @@ def _body(path, node, index, rho, bem_file):
     check_keys(path, node, where, BODY_KEYS, required=("name", "mesh"))
     name = node["name"]
     if not isinstance(name, str) or not name.isidentifier() or name == WORLD:
-        raise UserError(path, node.line_of("name"), where + ".name", "%r is not a body name (letters, digits, _; not 'world')" % (name,))
+        raise UserError(
+            path,
+            node.line_of("name"),
+            where + ".name",
+            "%r is not a body name (letters, digits, _; not 'world')" % (name,),
+        )
     where = "bodies.%s" % name
     file = node["mesh"]
     mesh = (path.parent / file).resolve() if isinstance(file, str) and "\0" not in file else None
     if mesh is None or not mesh.is_file():
-        raise UserError(path, node.line_of("mesh"), where + ".mesh", "mesh file %r not found; give a file Capytaine reads (STL, GDF, ...)" % (file,))
+        raise UserError(
+            path,
+            node.line_of("mesh"),
+            where + ".mesh",
+            "mesh file %r not found; give a file Capytaine reads (STL, GDF, ...)" % (file,),
+        )
     offset = _vector(path, node, "mesh_offset", where + ".mesh_offset", [0.0, 0.0, 0.0])
     fixed = node.get("fixed", False)
     if not isinstance(fixed, bool):
@@ -184,16 +210,46 @@ def _body(path, node, index, rho, bem_file):
 
     _, immersed, centroid, _ = mesh_properties(path, node.line_of("mesh"), mesh, offset, where + ".mesh")
     lid = node.get("lid")
-    if lid is not None and (isinstance(lid, bool) or not isinstance(lid, (int, float)) or not math.isfinite(lid) or not lid < 0):
+    if lid is not None and (
+        isinstance(lid, bool) or not isinstance(lid, (int, float)) or not math.isfinite(lid) or not lid < 0
+    ):
         raise UserError(path, node.line_of("lid"), where + ".lid", "the lid is a depth below the free surface, z < 0 m")
+    refine = node.get("refine", 0)
+    if isinstance(refine, bool) or not isinstance(refine, int) or not 0 <= refine <= MAX_REFINE:
+        raise UserError(
+            path,
+            node.line_of("refine"),
+            where + ".refine",
+            "expected a whole number of refinements from 0 to %d (each splits every panel in four), got %r"
+            % (MAX_REFINE, refine),
+        )
     bem_name = node.get("bem_name", name)
     if not isinstance(bem_name, str) or not bem_name:
         raise UserError(path, node.line_of("bem_name"), where + ".bem_name", "expected the body's name in the BEM data")
     if fixed:
         extra = sorted(set(node) & {"mass", "inertia", "center_of_mass", "reference_point"})
         if extra:
-            raise UserError(path, node.line_of(extra[0]), where + "." + extra[0], "a fixed body does not move: leave %s out" % ", ".join(extra))
-        return DeviceBody(name, mesh, offset, True, 0.0, tuple(centroid), [[0.0] * 3] * 3, tuple(centroid), bem_name, equilibrium, lid, node.line)
+            raise UserError(
+                path,
+                node.line_of(extra[0]),
+                where + "." + extra[0],
+                "a fixed body does not move: leave %s out" % ", ".join(extra),
+            )
+        return DeviceBody(
+            name,
+            mesh,
+            offset,
+            True,
+            0.0,
+            tuple(centroid),
+            [[0.0] * 3] * 3,
+            tuple(centroid),
+            bem_name,
+            False,
+            lid,
+            refine,
+            node.line,
+        )
     mass = node.get("mass", "equilibrium")
     equilibrium = mass == "equilibrium"
     if equilibrium:
@@ -202,10 +258,14 @@ def _body(path, node, index, rho, bem_file):
         mass = _in_range(path, node, "mass", where + ".mass", "mass", _positive(path, node, "mass", where + ".mass"))
     com = _vector(path, node, "center_of_mass", where + ".center_of_mass", list(centroid))
     if "inertia" not in node:
-        raise UserError(path, node.line, where, "missing required key 'inertia' ([Ixx, Iyy, Izz] about the centre of mass, kg.m2)")
+        raise UserError(
+            path, node.line, where, "missing required key 'inertia' ([Ixx, Iyy, Izz] about the centre of mass, kg.m2)"
+        )
     inertia = _inertia(path, node, where + ".inertia")
     reference = _vector(path, node, "reference_point", where + ".reference_point", list(com))
-    return DeviceBody(name, mesh, offset, False, float(mass), com, inertia, reference, bem_name, equilibrium, lid, node.line)
+    return DeviceBody(
+        name, mesh, offset, False, float(mass), com, inertia, reference, bem_name, equilibrium, lid, refine, node.line
+    )
 
 
 def _joint(path, node, index, bodies):
@@ -214,19 +274,33 @@ def _joint(path, node, index, bodies):
     check_keys(path, node, where, JOINT_KEYS, required=("name", "type", "parent", "child", "axis"))
     name = node["name"]
     if not isinstance(name, str) or not name.isidentifier():
-        raise UserError(path, node.line_of("name"), where + ".name", "%r is not a joint name (letters, digits, _)" % (name,))
+        raise UserError(
+            path, node.line_of("name"), where + ".name", "%r is not a joint name (letters, digits, _)" % (name,)
+        )
     where = "joints.%s" % name
     kind = node["type"]
     if kind not in JOINT_TYPES:
-        raise UserError(path, node.line_of("type"), where + ".type", "unknown joint type %r%s; use prismatic or revolute" % (kind, suggest(kind, JOINT_TYPES)))
+        raise UserError(
+            path,
+            node.line_of("type"),
+            where + ".type",
+            "unknown joint type %r%s; use prismatic or revolute" % (kind, suggest(kind, JOINT_TYPES)),
+        )
     for key in ("parent", "child"):
         other = node[key]
         allowed = [b.name for b in bodies] + ([WORLD] if key == "parent" else [])
         if other not in allowed:
-            raise UserError(path, node.line_of(key), where + "." + key, "no body named %r%s; the bodies are %s" % (other, suggest(other, allowed), ", ".join(allowed)))
+            raise UserError(
+                path,
+                node.line_of(key),
+                where + "." + key,
+                "no body named %r%s; the bodies are %s" % (other, suggest(other, allowed), ", ".join(allowed)),
+            )
     child = next(b for b in bodies if b.name == node["child"])
     if child.fixed:
-        raise UserError(path, node.line_of("child"), where + ".child", "body %s is fixed: a joint cannot move it" % child.name)
+        raise UserError(
+            path, node.line_of("child"), where + ".child", "body %s is fixed: a joint cannot move it" % child.name
+        )
     limit = _number(path, node, "limit", where + ".limit", None, 0.0)
     if limit is not None and not limit >= 1e-3:
         raise UserError(path, node.line_of("limit"), where + ".limit", "a travel limit is at least 0.001 (m or rad)")
@@ -249,17 +323,34 @@ def _ordered(path, joints, bodies):
     by_child = {}
     for j in joints:
         if j.child in by_child:
-            raise UserError(path, j.line, "joints.%s" % j.name, "body %s is the child of two joints (%s and %s): a chain is a tree, each body has one joint to its parent" % (j.child, by_child[j.child].name, j.name))
+            raise UserError(
+                path,
+                j.line,
+                "joints.%s" % j.name,
+                "body %s is the child of two joints (%s and %s): a chain is a tree, each body has one joint to its parent"
+                % (j.child, by_child[j.child].name, j.name),
+            )
         by_child[j.child] = j
     for b in bodies:
         if not b.fixed and b.name not in by_child:
-            raise UserError(path, b.line, "bodies.%s" % b.name, "body %s has no joint and is not fixed: give it a joint (parent world for a free heave) or `fixed: true`" % b.name)
+            raise UserError(
+                path,
+                b.line,
+                "bodies.%s" % b.name,
+                "body %s has no joint and is not fixed: give it a joint (parent world for a free heave) or `fixed: true`"
+                % b.name,
+            )
     ordered, placed = [], {WORLD} | {b.name for b in bodies if b.fixed}
     while len(ordered) < len(joints):
         ready = [j for j in joints if j not in ordered and j.parent in placed]
         if not ready:
             j = next(j for j in joints if j not in ordered)
-            raise UserError(path, j.line, "joints.%s" % j.name, "the joints form a loop (body %s never reaches the world): a chain is a tree from the world" % j.child)
+            raise UserError(
+                path,
+                j.line,
+                "joints.%s" % j.name,
+                "the joints form a loop (body %s never reaches the world): a chain is a tree from the world" % j.child,
+            )
         for j in ready:
             ordered.append(j)
             placed.add(j.child)
@@ -291,7 +382,12 @@ def load_device(path):
     check_keys(path, bem, "bem", BEM_KEYS)
     bem_file, bem_format, omegas = None, "capytaine", []
     if ("file" in bem) == ("solve" in bem):
-        raise UserError(path, doc.line_of("bem"), "bem", "give either `solve: capytaine` (with frequencies) or `file:` (BEM data: Capytaine NetCDF or WAMIT .out)")
+        raise UserError(
+            path,
+            doc.line_of("bem"),
+            "bem",
+            "give either `solve: capytaine` (with frequencies) or `file:` (BEM data: Capytaine NetCDF or WAMIT .out)",
+        )
     if "file" in bem:
         file = bem["file"]
         bem_file = (path.parent / file).resolve() if isinstance(file, str) and "\0" not in file else None
@@ -299,27 +395,66 @@ def load_device(path):
             raise UserError(path, bem.line_of("file"), "bem.file", "BEM data file %r not found" % (file,))
         bem_format = bem.get("format", "wamit" if bem_file.suffix.lower() == ".out" else "capytaine")
         if bem_format not in BEM_FORMATS:
-            raise UserError(path, bem.line_of("format"), "bem.format", "unknown format %r; use %s" % (bem_format, " or ".join(BEM_FORMATS)))
+            raise UserError(
+                path,
+                bem.line_of("format"),
+                "bem.format",
+                "unknown format %r; use %s" % (bem_format, " or ".join(BEM_FORMATS)),
+            )
         if "frequencies" in bem:
-            raise UserError(path, bem.line_of("frequencies"), "bem.frequencies", "imported BEM data has its own frequencies: leave them out")
+            raise UserError(
+                path,
+                bem.line_of("frequencies"),
+                "bem.frequencies",
+                "imported BEM data has its own frequencies: leave them out",
+            )
     else:
         if bem["solve"] != "capytaine":
-            raise UserError(path, bem.line_of("solve"), "bem.solve", "the solver is capytaine, got %r" % (bem["solve"],))
+            raise UserError(
+                path, bem.line_of("solve"), "bem.solve", "the solver is capytaine, got %r" % (bem["solve"],)
+            )
         freq = bem.get("frequencies")
         require_mapping(path, freq, "bem.frequencies", bem, "frequencies")
         check_keys(path, freq, "bem.frequencies", {"min", "max", "count"}, required=("min", "max", "count"))
-        w0 = _in_range(path, freq, "min", "bem.frequencies.min", "frequency", _positive(path, freq, "min", "bem.frequencies.min"))
-        w1 = _in_range(path, freq, "max", "bem.frequencies.max", "frequency", _positive(path, freq, "max", "bem.frequencies.max"))
+        w0 = _in_range(
+            path, freq, "min", "bem.frequencies.min", "frequency", _positive(path, freq, "min", "bem.frequencies.min")
+        )
+        w1 = _in_range(
+            path, freq, "max", "bem.frequencies.max", "frequency", _positive(path, freq, "max", "bem.frequencies.max")
+        )
         count = freq["count"]
-        if isinstance(count, bool) or not isinstance(count, int) or not MIN_FREQUENCIES <= count <= MAX_FREQUENCIES or not w1 > w0:
-            raise UserError(path, freq.line, "bem.frequencies", "give min < max [rad/s] and a whole count from %d to %d" % (MIN_FREQUENCIES, MAX_FREQUENCIES))
+        if (
+            isinstance(count, bool)
+            or not isinstance(count, int)
+            or not MIN_FREQUENCIES <= count <= MAX_FREQUENCIES
+            or not w1 > w0
+        ):
+            raise UserError(
+                path,
+                freq.line,
+                "bem.frequencies",
+                "give min < max [rad/s] and a whole count from %d to %d" % (MIN_FREQUENCIES, MAX_FREQUENCIES),
+            )
         omegas = [w0 + (w1 - w0) * k / (count - 1) for k in range(count)]
+    method = bem.get("method", "indirect")
+    if method not in BEM_METHODS or (bem_file is not None and "method" in bem):
+        raise UserError(
+            path,
+            bem.line_of("method"),
+            "bem.method",
+            "Capytaine's method is indirect or direct (for our own solve only), got %r" % (method,),
+        )
     waves = doc.get("waves") or {}
     require_mapping(path, waves, "waves", doc, "waves")
     check_keys(path, waves, "waves", {"max"})
     wave_max = _positive(path, waves, "max", "waves.max") if "max" in waves else None
     if wave_max is not None and omegas and not omegas[0] < wave_max <= omegas[-1]:
-        raise UserError(path, waves.line_of("max"), "waves.max", "the waves' band must end inside the frequency grid (%g to %g rad/s)" % (omegas[0], omegas[-1]))
+        raise UserError(
+            path,
+            waves.line_of("max"),
+            "waves.max",
+            "the waves' band must end inside the frequency grid (%g to %g rad/s)" % (omegas[0], omegas[-1]),
+        )
 
     nodes = doc["bodies"]
     if not isinstance(nodes, list) or not nodes:
@@ -338,14 +473,24 @@ def load_device(path):
     body_outputs = {"%s_%s" % (b.name, d.lower()) for b in bodies for d in RIGID_DOFS}
     for j in joints:
         if j.name in body_outputs or j.name in names:
-            raise UserError(path, j.line, "joints.%s" % j.name, "the joint's name %s is that of a body or a body's DOF output; rename the joint" % j.name)
+            raise UserError(
+                path,
+                j.line,
+                "joints.%s" % j.name,
+                "the joint's name %s is that of a body or a body's DOF output; rename the joint" % j.name,
+            )
     if depth != math.inf:
         from ..hydro.bem import _load_mesh
 
         for b in bodies:
             bottom = float(_load_mesh(b.mesh).translated(b.offset).vertices[:, 2].min())
             if bottom < -depth - 1e-6:
-                raise UserError(path, b.line, "bodies.%s.mesh" % b.name, "the mesh reaches z = %g m, below the seabed at %g m" % (bottom, -depth))
+                raise UserError(
+                    path,
+                    b.line,
+                    "bodies.%s.mesh" % b.name,
+                    "the mesh reaches z = %g m, below the seabed at %g m" % (bottom, -depth),
+                )
     return DeviceSpec(
         path,
         name,
@@ -358,6 +503,7 @@ def load_device(path):
         bem_file,
         bem_format,
         omegas,
+        method,
         wave_max,
         {k: doc.line_of(k) for k in doc},
     )

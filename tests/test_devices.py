@@ -1,0 +1,275 @@
+"""Devices (several BEM bodies on a kinematic chain): RM3 against WEC-Sim's own regression output, the time domain
+against the frequency-domain response of the same BEM data (b2b on and off), free decay against a direct
+convolution of K(t), the energy books, and bad device files."""
+
+import math
+
+import numpy as np
+import pytest
+import scipy.io
+from conftest import REPO, run_cli
+
+from orchestrator import simulate
+from orchestrator.devices.model import device_data, frequency_response
+from orchestrator.devices.spec import load_device
+from orchestrator.hydro.radiation import impulse_response
+
+DEVICES = REPO / "blocks" / "devices"
+SYSTEMS = REPO / "systems"
+REGRESSION = DEVICES / "wecsim" / "rm3_regular_regression.mat"
+
+
+@pytest.fixture(scope="module")
+def data(fmus):
+    """DeviceData of the shipped devices (their BEM data as the build took it: cached or imported)."""
+    return {
+        name: device_data(load_device(DEVICES / ("%s.yaml" % name)), log=lambda m: None)[0]
+        for name in ("rm3_wamit", "rm3", "oswec")
+    }
+
+
+def _phasor(t, x, w):
+    """The complex amplitude X of x(t) = Re(X e^{i w t}) by least squares."""
+    c, s = np.linalg.lstsq(np.column_stack([np.cos(w * t), np.sin(w * t)]), x, rcond=None)[0]
+    return c - 1j * s
+
+
+def _wecsim():
+    """WEC-Sim's regression case over its last 80 s: float and spar heave, the relative motion (amplitudes, m) and
+    the PTO's mean power c <(v_float - v_spar)^2> (W)."""
+    out = scipy.io.loadmat(REGRESSION, squeeze_me=True, struct_as_record=False)["output"]
+    t = out.bodies[0].time
+    z_float = out.bodies[0].position[:, 2] - out.bodies[0].position[0, 2]  # from the centre of gravity's height
+    z_spar = out.bodies[1].position[:, 2] - out.bodies[1].position[0, 2]
+    last = t >= 120.0
+    w = 2 * math.pi / 8.0
+    rel = z_float - z_spar
+    power = 1.2e6 * np.mean(np.gradient(rel, t)[last] ** 2)
+    return {
+        "float": abs(_phasor(t[last], z_float[last], w)),
+        "spar": abs(_phasor(t[last], z_spar[last], w)),
+        "relative": abs(_phasor(t[last], rel[last], w)),
+        "power": power,
+    }
+
+
+@pytest.mark.parametrize(
+    "system, tolerances",
+    [
+        ("rm3_wamit_regular", {"float": 0.02, "spar": 0.05, "relative": 0.03, "power": 0.03}),  # WEC-Sim's own data
+        ("rm3_regular", {"float": 0.05, "spar": 0.10, "relative": 0.05, "power": 0.05}),  # our Capytaine solve
+    ],
+)
+def test_rm3_regular_wave_against_wecsim(fmus, system, tolerances):
+    """WEC-Sim's RegularWaves/regular case (H 2.5 m, T 8 s, PTO 1.2e6 N.s/m, 100 s ramp, 200 s at dt 0.1 s, b2b off):
+    the issue's tolerances on the float's and spar's heave, their relative motion and the PTO's mean power."""
+    result = simulate(SYSTEMS / ("%s.yaml" % system))
+    t = result.time
+    last = t >= 120.0
+    w = 2 * math.pi / 8.0
+    ours = {
+        "float": abs(_phasor(t[last], result["device.float_heave"][last], w)),
+        "spar": abs(_phasor(t[last], result["device.spar_heave"][last], w)),
+        "relative": abs(_phasor(t[last], result["device.stroke"][last], w)),
+        "power": result.summary["mean_power_W"],
+    }
+    theirs = _wecsim()
+    for key, tolerance in tolerances.items():
+        assert ours[key] == pytest.approx(theirs[key], rel=tolerance), (key, ours, theirs)
+
+
+def _regular(device, dofs, b2b, T, c, H=1.0, ramp=60.0, periods=6, step=0.1):
+    """The device in a regular wave with a PTO damping c on its PTO joint (the device's own joint damping, so that
+    no co-simulation coupling error enters), run to steady state; (time, result, joint names)."""
+    spec = load_device(DEVICES / ("%s.yaml" % device))
+    prefix = "".join(part.title() for part in device.split("_"))
+    pto = spec.joints[-1].name
+    stop = ramp + 120.0 + periods * T
+    system = {
+        "name": "fd_check",
+        "components": {
+            "wave": {
+                "fmu": str(REPO / "fmus" / ("%sRegularWave.fmu" % prefix)),
+                "start": {"H": H, "T": T, "t_ramp": ramp},
+            },
+            "device": {"fmu": str(REPO / "fmus" / ("%sDevice.fmu" % prefix)), "start": {"b2b": b2b, pto + "_c": c}},
+        },
+        "connections": [
+            {"from": "wave.F_exc_" + name, "to": "device.F_exc_" + name}
+            for name in ("%s_%s" % (d.split("__")[0], d.split("__")[1].lower()) for d in dofs)
+        ],
+        "experiment": {"stop_time": stop, "step_size": step},
+        "record": {"interval": step, "signals": ["device." + j.name for j in spec.joints] + ["device.E_damping"]},
+    }
+    return simulate(system), [j.name for j in spec.joints], periods
+
+
+@pytest.mark.parametrize("b2b", [True, False], ids=["b2b", "no-b2b"])
+@pytest.mark.parametrize("c", [6e5, 2.4e6])
+@pytest.mark.parametrize("T", [6.0, 8.0, 10.0, 12.0])
+def test_rm3_time_domain_against_the_frequency_domain(data, b2b, c, T):
+    """RM3 (WEC-Sim's WAMIT data) with a PTO damping c: the joints' steady amplitudes within 1 % of the
+    frequency-domain 2-body response of the same BEM data (Z q = J^T X), the PTO's mean power within 1 %."""
+    result, joints, periods = _regular("rm3_wamit", data["rm3_wamit"].dofs, b2b, T, c)
+    w = 2 * math.pi / T
+    q = frequency_response(data["rm3_wamit"], w, b2b, damping={"stroke": c}) * 0.5
+    t = result.time
+    last = t >= t[-1] - periods * T
+    for k, name in enumerate(joints):
+        simulated = _phasor(t[last], result["device." + name][last], w)
+        assert abs(simulated) == pytest.approx(abs(q[k]), rel=1e-2), name
+    power = np.polyfit(t[last], result["device.E_damping"][last], 1)[0]
+    assert power == pytest.approx(c * w * w * abs(q[1]) ** 2 / 2, rel=1e-2)
+
+
+@pytest.mark.parametrize("T", [5.0, 8.0, 11.0, 14.0])
+def test_oswec_time_domain_against_the_frequency_domain(data, T):
+    """OSWEC's flap pitch with a rotary PTO of 1e6 N.m.s/rad within 1 % of the frequency-domain response."""
+    c = 1e6
+    result, joints, periods = _regular("oswec", data["oswec"].dofs, True, T, c)
+    w = 2 * math.pi / T
+    q = frequency_response(data["oswec"], w, True, damping={"hinge": c}) * 0.5
+    t = result.time
+    last = t >= t[-1] - periods * T
+    assert abs(_phasor(t[last], result["device.hinge"][last], w)) == pytest.approx(abs(q[0]), rel=1e-2)
+
+
+def _free_decay(d, b2b, q0, t_end, dt=0.01):
+    """(D + J^T A_inf J) q'' + J^T int_0^t K(t - s) J q'(s) ds + J^T C J q = 0 from q0 at rest, the convolution done
+    directly with K(t) = 2/pi int B(w) cos(w t) dw of every BEM entry (no state space); Heun's method."""
+    n = int(round(t_end / dt))
+    t = np.arange(n + 1) * dt
+    mask = d.interaction(b2b)
+    m = len(d.dofs)
+    K = np.zeros((n + 1, m, m))
+    for i in range(m):
+        for j in range(m):
+            if mask[i, j]:
+                K[:, i, j] = impulse_response(d.omegas, d.damping[:, j, i], t)
+    J = d.J
+    mass = d.rigid_mass + J.T @ (d.added_mass_inf.T * mask) @ J
+    stiffness = J.T @ d.stiffness @ J
+    q, v = np.zeros((n + 1, len(q0))), np.zeros((n + 1, len(q0)))
+    q[0] = q0
+    body_v = np.zeros((n + 1, m))
+
+    def accel(i):
+        if i == 0:
+            memory = np.zeros(m)
+        else:
+            k = K[i::-1]
+            memory = dt * (np.einsum("kij,kj->i", k, body_v[: i + 1]) - 0.5 * (k[0] @ body_v[0] + k[-1] @ body_v[i]))
+        return np.linalg.solve(mass, -J.T @ memory - stiffness @ q[i])
+
+    a = accel(0)
+    for i in range(n):
+        v[i + 1], q[i + 1] = v[i] + dt * a, q[i] + dt * v[i]
+        body_v[i + 1] = J @ v[i + 1]
+        a_new = accel(i + 1)
+        v[i + 1] = v[i] + 0.5 * dt * (a + a_new)
+        q[i + 1] = q[i] + 0.5 * dt * (v[i] + v[i + 1])
+        body_v[i + 1] = J @ v[i + 1]
+        a = accel(i + 1)
+    return t, q
+
+
+@pytest.mark.parametrize(
+    "device, b2b, q0, t_end",
+    [("rm3_wamit", True, (0.0, 0.5), 40.0), ("rm3_wamit", False, (0.0, 0.5), 40.0), ("oswec", True, (0.1,), 30.0)],
+)
+def test_free_decay_against_a_direct_convolution(data, device, b2b, q0, t_end):
+    """Released from q0 in still water: the device (radiation as one state space) follows the Cummins equation
+    solved with the convolution of every K_ij(t) itself, within 2 % of the largest q0."""
+    spec = load_device(DEVICES / ("%s.yaml" % device))
+    prefix = "".join(part.title() for part in device.split("_"))
+    start = {"b2b": b2b, **{j.name + "_0": x for j, x in zip(spec.joints, q0)}}
+    result = simulate(
+        {
+            "name": "decay",
+            "components": {"device": {"fmu": str(REPO / "fmus" / ("%sDevice.fmu" % prefix)), "start": start}},
+            "connections": [],
+            "experiment": {"stop_time": t_end, "step_size": 0.01},
+            "record": {"interval": 0.01, "signals": ["device." + j.name for j in spec.joints]},
+        }
+    )
+    t, q = _free_decay(data[device], b2b, np.array(q0, dtype=float), t_end)
+    for k, joint in enumerate(spec.joints):
+        error = np.max(np.abs(result["device." + joint.name] - np.interp(result.time, t, q[:, k])))
+        assert error < 0.02 * max(map(abs, q0)), (joint.name, error)
+
+
+def test_device_energy_books_with_its_pto(fmus):
+    """RM3 on WEC-Sim's case: the wave's work on the device = its stored energy's change + radiated + what it gave
+    the PTO, within 1e-4 of the wave's work (the device's declared books, checked by the master); the PTO's own
+    energy count matches the work the device did on it within 1 % (held inputs over a 0.1 s step)."""
+    result = simulate(SYSTEMS / "rm3_wamit_regular.yaml")
+    books = result.summary["energy_books"]["components"]["device"]
+    assert abs(books["residual_J"]) < 1e-4 * abs(books["work_J"]), books
+    final = result.to_pandas().iloc[-1]
+    assert final["pto.E"] == pytest.approx(result.summary["energy_totals_J"]["pto.E"])
+    work_on_pto = -result.summary["energy_totals_J"]["device.W_F_pto_stroke"]
+    assert final["pto.E"] == pytest.approx(work_on_pto, rel=1e-2)
+
+
+# -- bad device files ------------------------------------------------------------------------------------------
+
+RM3 = (DEVICES / "rm3_wamit.yaml").read_text().replace("wecsim/", str(DEVICES / "wecsim") + "/")
+
+BAD_DEVICES = [
+    (
+        "joint naming no body",
+        RM3.replace("child: float", "child: flaot"),
+        "no body named 'flaot' (did you mean 'float'?)",
+    ),
+    ("loop", RM3.replace("parent: world, child: spar", "parent: float, child: spar"), "the joints form a loop"),
+    (
+        "body without a joint",
+        RM3.replace("  - {name: stroke, type: prismatic, parent: spar, child: float, axis: [0, 0, 1]}", ""),
+        "body float has no joint and is not fixed",
+    ),
+    (
+        "BEM data without the body",
+        RM3.replace("bem_name: body2", "bem_name: body3"),
+        "has no DOF body3__Surge: its bodies are body1, body2",
+    ),
+    (
+        "revolute axis missing a held body's hinge",
+        (DEVICES / "oswec.yaml")
+        .read_text()
+        .replace("wecsim/", str(DEVICES / "wecsim") + "/")
+        .replace("    reference_point: [0.0, 0.0, -8.9]    # the hinge\n", ""),
+        "put its reference_point on the joint's axis",
+    ),
+]
+
+
+@pytest.mark.parametrize("name, text, message", BAD_DEVICES, ids=[b[0] for b in BAD_DEVICES])
+def test_bad_device_file(tmp_path, name, text, message):
+    """One line naming the file, its line and the fix; exit code 2; nothing written."""
+    path = tmp_path / "device.yaml"
+    path.write_text(text)
+    code, out, err = run_cli("hydro", path, "--out", tmp_path / "x.nc")
+    lines = [line for line in err.splitlines() if line.strip() and not line.startswith("  ")]
+    assert code == 2 and len(lines) == 1, err
+    assert lines[0].startswith("error: %s:" % path) and message in lines[0], lines[0]
+
+
+def test_device_mesh_that_is_not_closed(tmp_path):
+    """A body mesh with a hole is refused, naming the device file's line and the mesh."""
+    stl = (DEVICES / "wecsim" / "oswec_base.stl").read_text()
+    facets = stl.split("facet normal")
+    (tmp_path / "open.stl").write_text("facet normal".join(facets[:-1]) + "endsolid\n")
+    path = tmp_path / "device.yaml"
+    path.write_text(RM3.replace(str(DEVICES / "wecsim" / "rm3_float.stl"), str(tmp_path / "open.stl")))
+    code, out, err = run_cli("hydro", path)
+    assert code == 2 and "is not a closed hull" in err and str(path) in err, err
+
+
+def test_wamit_file_cut_short(tmp_path):
+    """A WAMIT output cut in the middle of a frequency block: one line naming the WAMIT file's line."""
+    lines = (DEVICES / "wecsim" / "rm3.out").read_text().splitlines()
+    (tmp_path / "rm3.out").write_text("\n".join(lines[: len(lines) // 2]) + "\n")
+    path = tmp_path / "device.yaml"
+    path.write_text(RM3.replace(str(DEVICES / "wecsim" / "rm3.out"), str(tmp_path / "rm3.out")))
+    code, out, err = run_cli("hydro", path)
+    assert code == 2 and "error: %s:" % (tmp_path / "rm3.out") in err, err
