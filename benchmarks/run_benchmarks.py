@@ -9,6 +9,7 @@
 (e) derivation time per chain, and generated against hand-written D, C, dV/dq (2-DoF);
 (f) paper_2dof in the orchestrator, in libcosim and in fmpy's SSP runner (same step, Jacobi, hold);
 (g) BEM solve times and hydro_irregular's simulated time over wall time.
+(h) RM3 (a device of two BEM bodies on a chain) simulated over wall time.
 Ratios are measured within one run of this script, since machines are noisy.
 """
 import argparse
@@ -145,6 +146,18 @@ def bem_and_hydro_figures(stop_time):
     with tempfile.TemporaryDirectory() as out:
         result = run_system(system, out, warn=lambda m: None)
     return solves, stop_time / result["wall_time_s"]
+
+
+def device_figures(stop_time):
+    """{(system, step): simulated / wall time of the steps} for RM3 (WEC-Sim's case, WAMIT data) at 0.1 and 0.01 s,
+    and for RM3 in an irregular sea (our solve) at 0.1 s; the FMUs' instantiation left out (initialization_s)."""
+    figures = {}
+    for name, step in (("rm3_wamit_regular", 0.1), ("rm3_wamit_regular", 0.01), ("rm3_irregular", 0.1)):
+        system = load_system(SYSTEMS / ("%s.yaml" % name), stop_time=stop_time, step_size=step)
+        with tempfile.TemporaryDirectory() as out:
+            result = run_system(system, out, warn=lambda m: None)
+        figures[(name, step)] = stop_time / (result["wall_time_s"] - result["initialization_s"])
+    return figures
 
 
 PEAK = """
@@ -293,6 +306,11 @@ def main():
     report["bem_solve_s"] = {k: v[0] for k, v in solves.items()}
     report["hydro_irregular_realtime_factor"] = realtime
     print("    hydro_irregular: %.0f x real time (target >= 50: an hour of sea in <= 72 s)" % realtime)
+
+    print("(h) devices: RM3 simulated over wall time (the steps; target >= 200 x at 0.1 s: an hour of sea in 18 s)")
+    for (name, step), factor in device_figures(200.0 if quick else 1200.0).items():
+        print("    %-18s at %5.3f s: %.0f x real time" % (name, step, factor))
+        report["device_realtime_factor %s %g" % (name, step)] = factor
 
     print("(d) peak memory, paper_1dof at a 10 ms step (and RK4 sub-step), results streamed to disk")
     short = peak_memory(60.0, 0.01)

@@ -42,6 +42,12 @@ class WaveBlock(CheckedSlave):
     def step(self, current_time, step_size):
         self._update(current_time + step_size)
 
+    def internal_state(self):
+        return {"clock": self.train.state()}
+
+    def restore_internal_state(self, data):
+        self.train.restore(data["clock"])
+
 
 class RegularWave(WaveBlock):
     """eta = H/2 ramp(t) cos(2 pi t / T + phase); the excitation Re(X(2 pi / T) eta) from the body's BEM data."""

@@ -37,9 +37,13 @@ def test_wheel_install_builds_the_fmus_and_runs_the_paper(tmp_path):
     work.mkdir()
     code = RUN % (str(site), str(site))
 
+    import os
+    # the BEM solves the checkout's build made (their keys hold the sources, which the wheel carries unchanged)
+    env = dict(os.environ, WEC_FMU_BEM_CACHE=str(REPO / "build" / "hydro"))
+
     def orchestrator(*args):
         return subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True, cwd=work,
-                              timeout=900)
+                              timeout=900, env=env)
     build = orchestrator("build")
     assert build.returncode == 0, build.stderr[-2000:]
     assert {p.name for p in (work / "fmus").glob("*.fmu")} >= {"SineWave.fmu", "Buoy1DoF.fmu", "LinearGenerator.fmu"}

@@ -55,3 +55,41 @@ def test_coil_exact_step_matches_fine_rk4():
         i = i_new
     assert coil.i == pytest.approx(i, rel=1e-12)
     assert coil.E_load == pytest.approx(energy, rel=1e-7)
+
+
+def _train(seed=3, n=200):
+    from wecphys.excitation import ExcitationCoefficients, WaveTrain
+    rng = np.random.default_rng(seed)
+    omegas = np.linspace(0.2, 3.0, 40)
+    coefficients = ExcitationCoefficients(omegas, {"heave": [(float(a), float(b)) for a, b in rng.normal(size=(40, 2)) * 1e5]})
+    components = [(float(w), float(a), float(p)) for w, a, p in
+                  zip(rng.uniform(0.3, 2.9, n), rng.uniform(0.0, 0.2, n), rng.uniform(0, 2 * math.pi, n))]
+    return WaveTrain(components, coefficients, t_ramp=0.0), components, coefficients
+
+
+def test_wave_train_rotation_against_the_exact_phases():
+    """Ten minutes at 10 ms (60 exact resyncs) of 200 components, the phases advanced by rotation: eta and the excitation within 1e-9 of
+    their sums of cosines evaluated exactly (numpy), at the same times as a master calls (k * dt)."""
+    train, components, coefficients = _train()
+    w, a, p = (np.array(x) for x in zip(*components))
+    X = np.array([coefficients("heave", float(x)) for x in w])
+    worst_eta = worst_force = 0.0
+    for k in range(1, 60_001):
+        t = k * 0.01
+        eta, (force,) = train(t)
+        if k % 997 == 0 or k > 59_990:
+            theta = w * t + p
+            worst_eta = max(worst_eta, abs(eta - np.sum(a * np.cos(theta))))
+            worst_force = max(worst_force, abs(force - np.sum((a * X * np.exp(1j * theta)).real)))
+    assert worst_eta < 1e-9 * np.sum(a) and worst_force < 1e-9 * np.sum(a * abs(X))
+
+
+def test_wave_train_restored_from_its_state_continues_identically():
+    """A train restored from another's state (an FMU state, a checkpoint) gives bit for bit what the original gives."""
+    import json
+    one, _, _ = _train()
+    for k in range(1, 1500):
+        one(k * 0.1)
+    two, _, _ = _train()
+    two.restore(json.loads(json.dumps(one.state())))
+    assert [one(k * 0.1) for k in range(1500, 3000)] == [two(k * 0.1) for k in range(1500, 3000)]

@@ -11,7 +11,8 @@ _spec.loader.exec_module(readme_tables)
 
 
 @pytest.mark.parametrize("name", ["SineWave", "Buoy1DoF", "Buoy2DoF", "Buoy3DoF", "LinearGenerator", "PaperCylinderBuoy",
-                                  "PaperCylinderRegularWave", "PaperCylinderIrregularWave"])
+                                  "PaperCylinderRegularWave", "PaperCylinderIrregularWave", "LinearPTO", "RotaryPTO",
+                                  "Rm3WamitDevice", "Rm3WamitRegularWave"])
 def test_readme_tables_match_the_fmus(fmus, name):
     section = README.split("#### `%s.fmu`" % name, 1)[1]
     table = readme_tables.variable_table(fmus / ("%s.fmu" % name))

@@ -8,6 +8,7 @@ on joints are inelastic hard stops located inside the step, like Simulink's limi
 at contact the joint rate is zeroed, and the joint is held while the forces push it outward.
 """
 import math
+from operator import mul
 
 _LOCATE_TOL = 1e-13  # fraction of a sub-step to which a stop contact is located
 #: contacts in one sub-step at most (each one shortens what is left of it): beyond, doStep fails, never loops
@@ -55,9 +56,18 @@ def solve_linear(A, b):
 
 
 def _sparse(matrix):
-    """A dense matrix (rows of numbers) as rows of (column, value) of its non-zero entries: a radiation state
+    """A dense matrix (rows of numbers) as rows of (columns, values) of its non-zero entries: a radiation state
     space is block diagonal, so its products cost in proportion to its states, not their square."""
-    return [[(k, float(a)) for k, a in enumerate(row) if a != 0.0] for row in matrix]
+    rows = []
+    for row in matrix:
+        kept = [(k, float(a)) for k, a in enumerate(row) if a != 0.0]
+        rows.append((tuple(k for k, _ in kept), tuple(a for _, a in kept)))
+    return rows
+
+
+def _dot(row, x):
+    """The product of a sparse row (columns, values) with the list x."""
+    return sum(map(mul, row[1], map(x.__getitem__, row[0])), 0.0)
 
 
 class ChainDynamics:
@@ -89,7 +99,7 @@ class ChainDynamics:
         self.damping_loss = 0.0   # J, energy dissipated by joint damping
         radiation = model.radiation(self.p) if hasattr(model, "radiation") else getattr(model, "RADIATION", None)
         self.rad_A, self.rad_B, self.rad_C = ((_sparse(radiation["A"]), _sparse(radiation["B"]), _sparse(radiation["C"]))
-                                              if radiation else ([], [], [[] for _ in joints]))
+                                              if radiation else ([], [], [((), ()) for _ in joints]))
         self.x = [0.0] * len(self.rad_A)   # radiation states
         self.radiated = 0.0       # J, work of the body against the radiation force
         for i, lim in self.limits:
@@ -145,7 +155,7 @@ class ChainDynamics:
     def radiation_force(self, x=None):
         """F_rad = C x per joint [N or N.m] (zero without radiation)."""
         x = self.x if x is None else x
-        return [sum((c * x[k] for k, c in row), 0.0) for row in self.rad_C]
+        return [_dot(row, x) for row in self.rad_C]
 
     def accelerations(self, q, qd, Q, held, x=None):
         """q'' with the joints in `held` locked (their q'' = 0)."""
@@ -176,8 +186,7 @@ class ChainDynamics:
         start = 2 * n + len(self.input_map) + 1
         x = y[start:start + len(self.rad_A)]
         qdd = self.accelerations(q, qd, Q, held, x)
-        xd = [sum(a * x[k] for k, a in row_a) + sum(b * qd[k] for k, b in row_b)
-              for row_a, row_b in zip(self.rad_A, self.rad_B)]
+        xd = [_dot(row_a, x) + _dot(row_b, qd) for row_a, row_b in zip(self.rad_A, self.rad_B)]
         radiated = sum(f * v for f, v in zip(self.radiation_force(x), qd))
         return qd + qdd + powers + [dissipated] + xd + [radiated]
 

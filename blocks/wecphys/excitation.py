@@ -6,6 +6,7 @@ This is the e^{+i omega t} convention; Capytaine's is e^{-i omega t}, whose X is
 (orchestrator.hydro converts when it writes the body's data module).
 """
 import math
+from operator import mul
 
 from .wave import ramp
 
@@ -41,10 +42,18 @@ class ExcitationCoefficients:
         return complex(re[lo] + t * (re[hi] - re[lo]), im[lo] + t * (im[hi] - im[lo]))
 
 
+#: a wave train evaluates its phases exactly at least every RESYNC calls (between, it rotates them)
+RESYNC = 1000
+#: a time step within this fraction of the last one reuses its rotation
+SAME_STEP = 1e-9
+
+
 class WaveTrain:
     """A sea of regular components at the body: eta(t) and the excitation of every dof.
 
-    components: [(omega [rad/s], amplitude [m], phase [rad])], all inside the BEM band.
+    components: [(omega [rad/s], amplitude [m], phase [rad])], all inside the BEM band. Between exact
+    evaluations (every RESYNC calls, and whenever the time step changes) each component's phasor e^{i theta} is
+    advanced by a rotation e^{i omega dt}: a complex product a component instead of a cosine and a sine.
     """
 
     def __init__(self, components, coefficients, t_ramp=0.0):
@@ -53,25 +62,53 @@ class WaveTrain:
         self.omega = [w for w, _, _ in components]
         self.phase = [p for _, _, p in components]
         self.amplitude = [a for _, a, _ in components]
-        # a Re(X) and a Im(X) per dof: a |X| cos(theta + arg X) = a Re(X) cos(theta) - a Im(X) sin(theta)
-        self._terms = []
-        for dof in coefficients.dofs:
-            xs = [coefficients(dof, w) * a for w, a, _ in components]
-            self._terms.append(([x.real for x in xs], [x.imag for x in xs]))
+        self._eta = [complex(a) for a in self.amplitude]
+        # per dof a X(omega): eta = Re sum a e^{i theta}, F = Re sum a X e^{i theta}
+        self._terms = [[coefficients(dof, w) * a for w, a, _ in components] for dof in coefficients.dofs]
+        self.clock = None   # (t, [e^{i theta(t)}], the step dt of the rotation or None, calls since exact)
+        self._rotation = []
+
+    def _exact(self, t):
+        return [complex(math.cos(w * t + p), math.sin(w * t + p)) for w, p in zip(self.omega, self.phase)]
+
+    def _phasors(self, t):
+        clock = self.clock
+        if clock is None or clock[3] >= RESYNC or t <= clock[0]:
+            self.clock = (t, self._exact(t), None, 0)
+            return self.clock[1]
+        last, phasors, step, calls = clock
+        dt = t - last
+        if step is None or abs(dt - step) > SAME_STEP * step:
+            step = dt
+            self._rotation = [complex(math.cos(w * dt), math.sin(w * dt)) for w in self.omega]
+        elif not self._rotation:
+            self._rotation = [complex(math.cos(w * step), math.sin(w * step)) for w in self.omega]
+        phasors = list(map(mul, phasors, self._rotation))
+        self.clock = (t, phasors, step, calls + 1)
+        return phasors
 
     def __call__(self, t):
-        """(eta [m], [excitation of each dof]) at time t [s]."""
-        cos, sin = math.cos, math.sin
-        thetas = [w * t + p for w, p in zip(self.omega, self.phase)]
-        c = [cos(x) for x in thetas]
-        eta = sum(a * ci for a, ci in zip(self.amplitude, c))
-        forces = []
-        if self._terms:
-            s = [sin(x) for x in thetas]
-            for re, im in self._terms:
-                forces.append(sum(r * ci - i * si for r, ci, i, si in zip(re, c, im, s)))
+        """(eta [m], [excitation of each dof]) at time t [s] (called at increasing times, as a step's end)."""
+        u = self._phasors(t)
         k = ramp(t, self.t_ramp)
-        return k * eta, [k * f for f in forces]
+        eta = sum(map(mul, self._eta, u)).real
+        return k * eta, [k * sum(map(mul, terms, u)).real for terms in self._terms]
+
+    def state(self):
+        """The clock as plain data (FMU states): a restored train continues as the original would."""
+        if self.clock is None:
+            return None
+        t, phasors, step, calls = self.clock
+        return [t, [[u.real, u.imag] for u in phasors], step, calls]
+
+    def restore(self, data):
+        self._rotation = []
+        if data is None:
+            self.clock = None
+            return
+        t, phasors, step, calls = data
+        self.clock = (float(t), [complex(float(a), float(b)) for a, b in phasors], None if step is None else float(step),
+                      int(calls))
 
 
 def regular_components(H, T, phase=0.0):

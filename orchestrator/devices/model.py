@@ -23,7 +23,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import UserError
-from ..hydro.model import MAX_SUBSTEP
 from ..hydro.radiation import TOLERANCE, fit_state_space
 from .bem import check_dataset, device_dataset, panel_sizes
 from .kinematics import check_hydrostatics, jacobian, rigid_inertia
@@ -361,18 +360,23 @@ def chain_metadata(data: DeviceData) -> dict:
     }
 
 
+#: the device's RK4 sub-step keeps |lambda h| <= SUBSTEP_LAMBDA_H for its fastest pole or mode (RK4's relative error
+#: per step then ~ (lambda h)^5 / 120 < 1e-5), at most MAX_DEVICE_SUBSTEP
+SUBSTEP_LAMBDA_H = 0.25
+MAX_DEVICE_SUBSTEP = 0.1  # s
+
+
 def max_substep(data: DeviceData) -> float:
-    """The device's RK4 sub-step [s]: |lambda h| <= 0.1 for its fastest radiation pole and natural frequency (as a
-    body's MAX_SUBSTEP), at most 5 times a body's."""
+    """The device's RK4 sub-step [s], from its fastest radiation pole and natural frequency (b2b on and off)."""
     fastest = 0.0
+    stiffness = data.J.T @ data.stiffness @ data.J
     for b2b in (True, False):
         A = data.radiation[b2b]["A"]
         if A.size:
             fastest = max(fastest, float(np.abs(np.linalg.eigvals(A)).max()))
         mass = _q_space(data, b2b)[0]
-        stiffness = data.J.T @ data.stiffness @ data.J
         fastest = max(fastest, float(np.sqrt(np.abs(np.linalg.eigvals(np.linalg.solve(mass, stiffness))).max())))
-    return min(5 * MAX_SUBSTEP, 0.1 / fastest) if fastest > 0 else 5 * MAX_SUBSTEP
+    return min(MAX_DEVICE_SUBSTEP, SUBSTEP_LAMBDA_H / fastest) if fastest > 0 else MAX_DEVICE_SUBSTEP
 
 
 def _q_space(data, b2b):
