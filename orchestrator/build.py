@@ -205,14 +205,14 @@ def _family(path):
     from .yamlio import load_yaml
 
     doc = load_yaml(path)
-    if isinstance(doc, dict) and "bodies" in doc:
+    if isinstance(doc, dict) and "bem" in doc:  # a chain file has bodies too (point masses), not BEM data
         return "device"
     if isinstance(doc, dict) and "joints" in doc:
         return "chain"
     if isinstance(doc, dict) and "geometry" in doc:
         return "body"
     raise UserError(
-        path, 0, "", "neither a chain file (with joints), a body file (with a geometry) nor a device file (with bodies)"
+        path, 0, "", "neither a chain file (with joints), a body file (with a geometry) nor a device file (with bem)"
     )
 
 

@@ -1,0 +1,338 @@
+"""`orchestrator optimize`: tune start values (a PTO's damping and stiffness) to maximize a summary figure (the mean
+power), within bounds and constraints, each evaluation a run on the study engine (Dask), resumable.
+
+Derivative-free and bounded (scipy.optimize): a first grid of evaluations runs in parallel on the workers, then
+Brent's bounded method (one parameter) or Nelder-Mead within the bounds (two or more) refines from the grid's
+best point. Each evaluation is a case of the study engine in DIR/evaluations/<key>/: a restarted optimization
+asks for the same points (the method is deterministic) and finds them finished, so it runs only what is left.
+Outputs: DIR/history.csv (every evaluation in order), DIR/optimum.json, DIR/optimum.png.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..cosim.outdir import write_atomic
+from ..errors import UserError
+from .engine import Case, assign_keys, dask_client, finished_record, run_case
+
+LOG = logging.getLogger(__name__)
+
+#: evaluations of the first grid: per parameter (one parameter), per axis (two or more)
+GRID_1D, GRID_ND = 6, 4
+#: the refinement stops when the parameters move less than this fraction of their ranges
+XTOL = 1e-3
+MAX_EVALUATIONS = 200
+#: summary keys under a shorter name
+ALIASES = {"max_abs_z_m": "max_abs_displacement_m"}
+_CONSTRAINT = re.compile(r"^\s*([A-Za-z_][\w.]*)\s*(<=|>=)\s*([-+0-9.eE]+)\s*$")
+
+
+@dataclass
+class Variable:
+    """A start value the optimizer varies: 'component.variable' within [low, high] (SI units)."""
+
+    name: str
+    low: float
+    high: float
+
+
+@dataclass
+class Constraint:
+    """A summary key bounded: key <= limit or key >= limit."""
+
+    key: str
+    sense: str
+    limit: float
+
+    def violation(self, summary) -> float:
+        value = summary.get(ALIASES.get(self.key, self.key))
+        if not isinstance(value, (int, float)) or not math.isfinite(value):
+            return math.inf
+        excess = value - self.limit if self.sense == "<=" else self.limit - value
+        return max(0.0, excess)
+
+
+def parse_vary(text: str) -> Variable:
+    """'pto.c:1e4:1e6' -> Variable; UserError for anything else."""
+    parts = text.split(":")
+    try:
+        if len(parts) != 3 or "." not in parts[0]:
+            raise ValueError
+        low, high = float(parts[1]), float(parts[2])
+    except ValueError:
+        raise UserError("--vary", 0, text, "expected COMPONENT.VARIABLE:LOW:HIGH, e.g. pto.c:1e4:1e6") from None
+    if not (math.isfinite(low) and math.isfinite(high) and low < high):
+        raise UserError("--vary", 0, text, "the bounds must be finite with LOW < HIGH (got %g, %g): the range is empty" % (low, high))
+    return Variable(parts[0], low, high)
+
+
+def parse_constraint(text: str) -> Constraint:
+    """'max_abs_z_m<=2' -> Constraint; UserError for anything else."""
+    match = _CONSTRAINT.match(text)
+    if not match:
+        raise UserError("--constraint", 0, text, "expected KEY<=LIMIT or KEY>=LIMIT with a summary key, e.g. max_abs_z_m<=2")
+    return Constraint(match.group(1), match.group(2), float(match.group(3)))
+
+
+def check_variables(system, variables: list[Variable]) -> None:
+    """Refuse a variable the system does not have, one that is not a Real parameter or input start, and bounds
+    outside the range the FMU declares."""
+    for v in variables:
+        component, _, name = v.name.partition(".")
+        if component not in system.components or name not in system.components[component].variables:
+            raise UserError("--vary", 0, v.name, "the system has no start value %s" % v.name)
+        var = system.components[component].variables[name]
+        if var.type != "Real" or var.causality not in ("parameter", "input"):
+            raise UserError("--vary", 0, v.name, "%s is a %s %s; the optimizer varies Real parameters" % (v.name, var.causality, var.type))
+        lo, hi = var.min, var.max
+        if (lo is not None and v.low < lo) or (hi is not None and v.high > hi):
+            raise UserError(
+                "--vary",
+                0,
+                v.name,
+                "the bounds [%g, %g] %s leave the FMU's declared range [%s, %s]"
+                % (v.low, v.high, var.unit, "-inf" if lo is None else "%g" % lo, "inf" if hi is None else "%g" % hi),
+            )
+
+
+def summary_keys(system) -> list[str]:
+    """The scalar summary keys a run of the system reports (what an objective or a constraint may name)."""
+    keys = []
+    if "power" in system.report:
+        keys.append("mean_power_W")
+    if "displacement" in system.report:
+        keys += ["max_abs_displacement_m", "max_abs_z_m"]
+    if "contacts" in system.report:
+        keys.append("stop_contacts")
+    return keys
+
+
+@dataclass
+class Evaluation:
+    point: tuple  # the variables' values
+    objective: float  # nan when the run failed
+    violations: tuple  # per constraint, 0 when met
+    status: str
+    run_dir: str
+    reused: bool
+
+    @property
+    def feasible(self) -> bool:
+        return self.status == "ok" and math.isfinite(self.objective) and not any(self.violations)
+
+
+class Optimization:
+    """The evaluations of one optimization, run on a Dask client, kept in order; see optimize()."""
+
+    def __init__(self, system_path, variables, objective, maximize, constraints, start_values, out, client,
+                 stop_time, log):
+        self.system_path, self.variables, self.objective = str(system_path), variables, objective
+        self.maximize, self.constraints, self.start_values = maximize, constraints, dict(start_values or {})
+        self.out, self.client, self.stop_time, self.log = Path(out), client, stop_time, log
+        self.history: list[Evaluation] = []
+        self._known: dict = {}
+        self.units: dict = {}
+
+    def _case(self, point):
+        parameters = dict(self.start_values)
+        parameters.update({v.name: float(x) for v, x in zip(self.variables, point)})
+        case = Case(self.system_path, parameters, "", stop_time=self.stop_time)
+        assign_keys([case])
+        case.out = str(self.out / "evaluations" / case.key)
+        return case
+
+    def evaluate(self, points) -> list[Evaluation]:
+        """Run the points not run before (in parallel), in order; finished cases in their folders are reused."""
+        points = [tuple(float(x) for x in p) for p in points]
+        todo = {}
+        for p in points:
+            if p not in self._known and p not in todo:
+                case = self._case(p)
+                record = finished_record(case)
+                todo[p] = (case, record, record is not None)
+        futures = {p: self.client.submit(run_case, case, pure=False) for p, (case, record, _) in todo.items()
+                   if record is None}
+        results = []
+        for p in points:
+            if p not in self._known:
+                case, record, reused = todo[p]
+                if record is None:
+                    record = futures[p].result()
+                self._known[p] = self._record(p, record, reused)
+                self.history.append(self._known[p])
+                self._progress(self._known[p])
+            results.append(self._known[p])
+        return results
+
+    def _record(self, point, record, reused):
+        summary = record.get("summary") or {}
+        key = ALIASES.get(self.objective, self.objective)
+        value = summary.get(key) if record.get("status") == "ok" else None
+        if record.get("status") == "ok" and not isinstance(value, (int, float)):
+            raise UserError("--objective", 0, self.objective, "the runs' summaries have no number %s; the summary has %s"
+                            % (self.objective, ", ".join(sorted(k for k, v in summary.items() if isinstance(v, (int, float))))))
+        violations = tuple(c.violation(summary) for c in self.constraints)
+        return Evaluation(point, float(value) if value is not None else math.nan, violations,
+                          str(record.get("status")), str(record.get("run_dir")), reused)
+
+    def _progress(self, e):
+        self.log("  [%d] %s: %s = %.6g%s%s" % (
+            len(self.history), ", ".join("%s = %.6g" % (v.name, x) for v, x in zip(self.variables, e.point)),
+            self.objective, e.objective, "" if e.feasible else " (infeasible)" if e.status == "ok" else " (failed)",
+            " (reused)" if e.reused else ""))
+
+    def score(self, e: Evaluation, scale: float) -> float:
+        """What the method minimizes: -objective (or +) and, for a constraint not met, a penalty above every
+        feasible score."""
+        if e.status != "ok" or not math.isfinite(e.objective):
+            return 1e3 * scale
+        value = -e.objective if self.maximize else e.objective
+        excess = sum(e.violations)
+        return value + (10.0 * scale * (1.0 + excess) if excess else 0.0)
+
+    def best(self) -> Evaluation | None:
+        feasible = [e for e in self.history if e.feasible]
+        if not feasible:
+            return None
+        return max(feasible, key=lambda e: e.objective) if self.maximize else min(feasible, key=lambda e: e.objective)
+
+
+def optimize(system, variables, objective="mean_power_W", maximize=True, constraints=(), start_values=None,
+             out="results/optimize", workers=None, scheduler=None, stop_time=None,
+             max_evaluations=MAX_EVALUATIONS, log=LOG.info) -> dict:
+    """Tune `variables` (Variable: a start value and its bounds) of the system file to maximize (or minimize) a
+    summary key (`objective`, default the mean power [W]) under constraints (Constraint); start_values fixes others
+    (a sea: {"wave.Hs": 2.0, "wave.Tp": 8.0}). Writes out/history.csv, optimum.json, optimum.png; returns the
+    optimum document (`parameters` {name: value}, `objective`, `evaluations`, `reused`, `feasible`...)."""
+    import numpy as np
+    from scipy import optimize as scipy_optimize
+
+    from ..cosim.system import load_system
+
+    loaded = load_system(system, start_values or {})
+    check_variables(loaded, variables)
+    keys = summary_keys(loaded)
+    for key, option in [(objective, "--objective")] + [(c.key, "--constraint") for c in constraints]:
+        if key not in keys:
+            raise UserError(option, 0, key, "not a figure the runs of %s report; use one of %s (the system's report "
+                            "section decides which)" % (Path(system).name, ", ".join(keys) or "none"))
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    lows = np.array([v.low for v in variables])
+    spans = np.array([v.high - v.low for v in variables])
+
+    def point(u):
+        return tuple(lows + np.clip(np.asarray(u, dtype=float), 0.0, 1.0) * spans)
+
+    with dask_client(workers, scheduler) as client:
+        run = Optimization(system, variables, objective, maximize, constraints, start_values, out, client,
+                           stop_time, log)
+        run.units = {v.name: loaded.components[v.name.partition(".")[0]].variables[v.name.partition(".")[2]].unit
+                     for v in variables}
+        n = len(variables)
+        axis = np.linspace(0.0, 1.0, GRID_1D if n == 1 else GRID_ND)
+        grid = [tuple(u) for u in np.array(np.meshgrid(*[axis] * n, indexing="ij")).reshape(n, -1).T]
+        log("optimize %s: %d parameter%s, a first grid of %d runs" % (Path(system).name, n, "s" * (n > 1), len(grid)))
+        first = run.evaluate([point(u) for u in grid])
+        scale = max([abs(e.objective) for e in first if math.isfinite(e.objective)] + [1e-300])
+        ranked = sorted(range(len(grid)), key=lambda k: run.score(first[k], scale))
+
+        def f(u):
+            if len(run.history) >= max_evaluations:
+                raise StopIteration
+            return run.score(run.evaluate([point(np.atleast_1d(u))])[0], scale)
+
+        best_u = np.array(grid[ranked[0]])
+        try:
+            if n == 1:
+                k = ranked[0]
+                step = axis[1] - axis[0]
+                lo, hi = max(0.0, axis[k] - step), min(1.0, axis[k] + step)
+                scipy_optimize.minimize_scalar(lambda u: f(np.array([u])), bounds=(lo, hi), method="bounded",
+                                               options={"xatol": XTOL})
+            else:
+                scipy_optimize.minimize(f, best_u, method="Nelder-Mead", bounds=[(0.0, 1.0)] * n,
+                                        options={"xatol": XTOL, "fatol": 1e-5 * scale, "initial_simplex": _simplex(best_u, 0.5 / (GRID_ND - 1))})
+        except StopIteration:
+            log("  stopped at %d evaluations (max_evaluations)" % len(run.history))
+    best = run.best()
+    document = {
+        "system": str(system),
+        "parameters": {v.name: float(x) for v, x in zip(variables, best.point)} if best else None,
+        "objective": {"key": objective, "value": best.objective if best else None, "sense": "max" if maximize else "min"},
+        "evaluations": len(run.history),
+        "reused": sum(e.reused for e in run.history),
+        "feasible": best is not None,
+        "constraints": ["%s %s %g" % (c.key, c.sense, c.limit) for c in constraints],
+        "bounds": {v.name: [v.low, v.high] for v in variables},
+        "start_values": dict(start_values or {}),
+        "method": ("a grid of %d, then %s" % (len(grid), "Brent's bounded method (scipy.optimize.minimize_scalar)" if n == 1
+                   else "Nelder-Mead within the bounds (scipy.optimize.minimize)")),
+        "run_dir": best.run_dir if best else None,
+    }
+    _write_history(out / "history.csv", run)
+    write_atomic(out / "optimum.json", json.dumps(document, indent=1) + "\n")
+    _plot(out / "optimum.png", run, best)
+    return document
+
+
+def _simplex(u0, size):
+    """A Nelder-Mead start simplex about u0 inside the unit box: a step of `size` along each axis, inward."""
+    import numpy as np
+
+    vertices = [np.array(u0, dtype=float)]
+    for k in range(len(u0)):
+        v = np.array(u0, dtype=float)
+        v[k] = v[k] + size if v[k] + size <= 1.0 else v[k] - size
+        vertices.append(v)
+    return np.array(vertices)
+
+
+def _write_history(path, run):
+    names = ["%s [%s]" % (v.name, run.units.get(v.name, "1")) for v in run.variables]
+    header = ["evaluation"] + names + ["%s [%s]" % (run.objective, _key_unit(run.objective))] + ["violation %s%s%g" % (c.key, c.sense, c.limit)
+                                                        for c in run.constraints] + ["feasible", "status", "run_dir"]
+    lines = [",".join(header)]
+    for k, e in enumerate(run.history, 1):
+        lines.append(",".join([str(k)] + ["%.17g" % x for x in e.point] + ["%.17g" % e.objective]
+                              + ["%.17g" % v for v in e.violations] + [str(e.feasible).lower(), e.status, e.run_dir]))
+    write_atomic(path, "\n".join(lines) + "\n")
+
+
+def _key_unit(key):
+    """The unit a summary key's name ends with (mean_power_W: W), or 1."""
+    tail = key.rsplit("_", 1)[-1]
+    return tail if tail in ("W", "m", "J", "s") else "1"
+
+
+def _plot(path, run, best):
+    from .plots import _pyplot
+
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7, 4.5), layout="constrained")
+    points = [e for e in run.history if math.isfinite(e.objective)]
+    if len(run.variables) == 1:
+        xs = [e.point[0] for e in points]
+        ax.plot(xs, [e.objective for e in points], "o", color="C0", label="evaluations")
+        if best:
+            ax.plot([best.point[0]], [best.objective], "*", color="C3", ms=14, label="optimum")
+        ax.set_xlabel("%s [%s]" % (run.variables[0].name, run.units.get(run.variables[0].name, "1")))
+        ax.set_ylabel("%s [%s]" % (run.objective, _key_unit(run.objective)))
+    else:
+        sc = ax.scatter([e.point[0] for e in points], [e.point[1] for e in points], c=[e.objective for e in points])
+        fig.colorbar(sc, ax=ax, label="%s [%s]" % (run.objective, _key_unit(run.objective)))
+        if best:
+            ax.plot([best.point[0]], [best.point[1]], "*", color="C3", ms=14, label="optimum")
+        ax.set_xlabel("%s [%s]" % (run.variables[0].name, run.units.get(run.variables[0].name, "1")))
+        ax.set_ylabel("%s [%s]" % (run.variables[1].name, run.units.get(run.variables[1].name, "1")))
+    ax.grid(alpha=0.3)
+    ax.legend()
+    ax.set_title("%d evaluations" % len(run.history))
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
