@@ -1,4 +1,5 @@
-"""The `orchestrator` command: build, validate, run, export, import, derive, hydro, sweep, power-matrix, aep, paper."""
+"""The `orchestrator` command: build, validate, run, export, import, derive, hydro, optimize, sweep, power-matrix, aep,
+paper."""
 
 import argparse
 import signal
@@ -320,6 +321,58 @@ def _hydro_device(args):
     return 0
 
 
+def _pair(text, option, names):
+    """'2.5,8' -> (2.5, 8.0); UserError otherwise."""
+    try:
+        a, b = (float(x) for x in text.split(","))
+    except ValueError:
+        raise UserError(option, 0, text, "expected %s,%s (two numbers)" % names) from None
+    return a, b
+
+
+def cmd_optimize(args):
+    from .cosim.system import load_system
+    from .studies.optimize import optimize, parse_constraint, parse_vary, wave_start_values
+
+    variables = [parse_vary(v) for v in args.vary]
+    constraints = [parse_constraint(c) for c in args.constraint or []]
+    system = load_system(args.system)
+    start = {}
+    if args.sea:
+        start = wave_start_values(system, "irregular", _pair(args.sea, "--sea", ("Hs", "Tp")))
+    elif args.regular:
+        start = wave_start_values(system, "regular", _pair(args.regular, "--regular", ("H", "T")))
+    out = args.out or str(Path("results") / "optimize" / system.name)
+    document = optimize(
+        args.system,
+        variables,
+        args.objective,
+        not args.minimize,
+        constraints,
+        start,
+        out,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        stop_time=args.stop_time,
+        log=print,
+    )
+    if not document["feasible"]:
+        print("optimize: no evaluation met the constraints; see %s/history.csv" % out)
+        return 1
+    print(
+        "optimize: %s = %.6g at %s (%d evaluations, %d reused); written %s/optimum.json, history.csv, optimum.png"
+        % (
+            args.objective,
+            document["objective"]["value"],
+            ", ".join("%s = %.6g" % kv for kv in document["parameters"].items()),
+            document["evaluations"],
+            document["reused"],
+            out,
+        )
+    )
+    return 0
+
+
 def cmd_paper(args):
     from .studies.paper import reproduce
 
@@ -509,6 +562,26 @@ def parser():
     )
     hy.add_argument("--report", metavar="DIR", help="draw A, B, |X|, the impulse response and the radiation fit")
     hy.set_defaults(func=cmd_hydro)
+
+    op = sub.add_parser(
+        "optimize", help="tune start values (a PTO's c, k) for the best mean power, bounded, on Dask, resumable"
+    )
+    op.add_argument("system", help="system YAML file (e.g. systems/cylinder_pto_regular.yaml)")
+    op.add_argument(
+        "--vary", action="append", required=True, metavar="C.V:LOW:HIGH", help="a start value and its bounds (SI)"
+    )
+    op.add_argument("--objective", default="mean_power_W", help="the summary figure to maximize (default mean_power_W)")
+    op.add_argument("--minimize", action="store_true", help="minimize the objective instead")
+    op.add_argument("--constraint", action="append", metavar="KEY<=LIMIT", help="e.g. max_abs_z_m<=2 (repeatable)")
+    sea = op.add_mutually_exclusive_group()
+    sea.add_argument("--sea", metavar="HS,TP", help="the irregular-wave component's Hs [m], Tp [s]")
+    sea.add_argument("--regular", metavar="H,T", help="the regular-wave component's H [m], T [s]")
+    op.add_argument("--stop-time", type=float, metavar="S", help="simulated time per evaluation [s]")
+    op.add_argument("--out", metavar="DIR", help="output folder (default results/optimize/<system name>)")
+    workers = op.add_mutually_exclusive_group()
+    workers.add_argument("--workers", type=int, metavar="N", help="local Dask workers (default: the cores)")
+    workers.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="an existing Dask cluster's scheduler")
+    op.set_defaults(func=cmd_optimize)
 
     sw = sub.add_parser("sweep", help="run a system over a grid of start values or the rows of a CSV, on Dask")
     sw.add_argument("sweep", help="sweep YAML file (system, parameters or cases, stop_time, step_size, collect)")

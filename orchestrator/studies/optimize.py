@@ -68,7 +68,12 @@ def parse_vary(text: str) -> Variable:
     except ValueError:
         raise UserError("--vary", 0, text, "expected COMPONENT.VARIABLE:LOW:HIGH, e.g. pto.c:1e4:1e6") from None
     if not (math.isfinite(low) and math.isfinite(high) and low < high):
-        raise UserError("--vary", 0, text, "the bounds must be finite with LOW < HIGH (got %g, %g): the range is empty" % (low, high))
+        raise UserError(
+            "--vary",
+            0,
+            text,
+            "the bounds must be finite with LOW < HIGH (got %g, %g): the range is empty" % (low, high),
+        )
     return Variable(parts[0], low, high)
 
 
@@ -76,7 +81,9 @@ def parse_constraint(text: str) -> Constraint:
     """'max_abs_z_m<=2' -> Constraint; UserError for anything else."""
     match = _CONSTRAINT.match(text)
     if not match:
-        raise UserError("--constraint", 0, text, "expected KEY<=LIMIT or KEY>=LIMIT with a summary key, e.g. max_abs_z_m<=2")
+        raise UserError(
+            "--constraint", 0, text, "expected KEY<=LIMIT or KEY>=LIMIT with a summary key, e.g. max_abs_z_m<=2"
+        )
     return Constraint(match.group(1), match.group(2), float(match.group(3)))
 
 
@@ -89,8 +96,13 @@ def check_variables(system, variables: list[Variable]) -> None:
             raise UserError("--vary", 0, v.name, "the system has no start value %s" % v.name)
         var = system.components[component].variables[name]
         if var.type != "Real" or var.causality not in ("parameter", "input"):
-            raise UserError("--vary", 0, v.name, "%s is a %s %s; the optimizer varies Real parameters" % (v.name, var.causality, var.type))
-        lo, hi = var.min, var.max
+            raise UserError(
+                "--vary",
+                0,
+                v.name,
+                "%s is a %s %s; the optimizer varies Real parameters" % (v.name, var.causality, var.type),
+            )
+        lo, hi = var.minimum, var.maximum
         if (lo is not None and v.low < lo) or (hi is not None and v.high > hi):
             raise UserError(
                 "--vary",
@@ -99,6 +111,22 @@ def check_variables(system, variables: list[Variable]) -> None:
                 "the bounds [%g, %g] %s leave the FMU's declared range [%s, %s]"
                 % (v.low, v.high, var.unit, "-inf" if lo is None else "%g" % lo, "inf" if hi is None else "%g" % hi),
             )
+
+
+def wave_start_values(system, kind: str, values: tuple[float, float]) -> dict:
+    """{'wave.Hs': .., 'wave.Tp': ..} (kind 'irregular') or {'wave.H': .., 'wave.T': ..} ('regular') for the
+    system's wave component of that kind; UserError when it has none."""
+    names = ("Hs", "Tp") if kind == "irregular" else ("H", "T")
+    found = [n for n, c in system.components.items() if all(v in c.variables for v in names)]
+    if not found:
+        raise UserError(
+            system.path, 0, "components", "no %s-wave component (with %s and %s) to set" % (kind, names[0], names[1])
+        )
+    wave = "wave" if "wave" in found else found[0]
+    for name, value in zip(names, values):
+        if not (math.isfinite(value) and value > 0):
+            raise UserError("--sea" if kind == "irregular" else "--regular", 0, name, "%g must be > 0" % value)
+    return {"%s.%s" % (wave, n): float(v) for n, v in zip(names, values)}
 
 
 def summary_keys(system) -> list[str]:
@@ -130,8 +158,9 @@ class Evaluation:
 class Optimization:
     """The evaluations of one optimization, run on a Dask client, kept in order; see optimize()."""
 
-    def __init__(self, system_path, variables, objective, maximize, constraints, start_values, out, client,
-                 stop_time, log):
+    def __init__(
+        self, system_path, variables, objective, maximize, constraints, start_values, out, client, stop_time, log
+    ):
         self.system_path, self.variables, self.objective = str(system_path), variables, objective
         self.maximize, self.constraints, self.start_values = maximize, constraints, dict(start_values or {})
         self.out, self.client, self.stop_time, self.log = Path(out), client, stop_time, log
@@ -156,8 +185,9 @@ class Optimization:
                 case = self._case(p)
                 record = finished_record(case)
                 todo[p] = (case, record, record is not None)
-        futures = {p: self.client.submit(run_case, case, pure=False) for p, (case, record, _) in todo.items()
-                   if record is None}
+        futures = {
+            p: self.client.submit(run_case, case, pure=False) for p, (case, record, _) in todo.items() if record is None
+        }
         results = []
         for p in points:
             if p not in self._known:
@@ -175,17 +205,35 @@ class Optimization:
         key = ALIASES.get(self.objective, self.objective)
         value = summary.get(key) if record.get("status") == "ok" else None
         if record.get("status") == "ok" and not isinstance(value, (int, float)):
-            raise UserError("--objective", 0, self.objective, "the runs' summaries have no number %s; the summary has %s"
-                            % (self.objective, ", ".join(sorted(k for k, v in summary.items() if isinstance(v, (int, float))))))
+            raise UserError(
+                "--objective",
+                0,
+                self.objective,
+                "the runs' summaries have no number %s; the summary has %s"
+                % (self.objective, ", ".join(sorted(k for k, v in summary.items() if isinstance(v, (int, float))))),
+            )
         violations = tuple(c.violation(summary) for c in self.constraints)
-        return Evaluation(point, float(value) if value is not None else math.nan, violations,
-                          str(record.get("status")), str(record.get("run_dir")), reused)
+        return Evaluation(
+            point,
+            float(value) if value is not None else math.nan,
+            violations,
+            str(record.get("status")),
+            str(record.get("run_dir")),
+            reused,
+        )
 
     def _progress(self, e):
-        self.log("  [%d] %s: %s = %.6g%s%s" % (
-            len(self.history), ", ".join("%s = %.6g" % (v.name, x) for v, x in zip(self.variables, e.point)),
-            self.objective, e.objective, "" if e.feasible else " (infeasible)" if e.status == "ok" else " (failed)",
-            " (reused)" if e.reused else ""))
+        self.log(
+            "  [%d] %s: %s = %.6g%s%s"
+            % (
+                len(self.history),
+                ", ".join("%s = %.6g" % (v.name, x) for v, x in zip(self.variables, e.point)),
+                self.objective,
+                e.objective,
+                "" if e.feasible else " (infeasible)" if e.status == "ok" else " (failed)",
+                " (reused)" if e.reused else "",
+            )
+        )
 
     def score(self, e: Evaluation, scale: float) -> float:
         """What the method minimizes: -objective (or +) and, for a constraint not met, a penalty above every
@@ -203,9 +251,20 @@ class Optimization:
         return max(feasible, key=lambda e: e.objective) if self.maximize else min(feasible, key=lambda e: e.objective)
 
 
-def optimize(system, variables, objective="mean_power_W", maximize=True, constraints=(), start_values=None,
-             out="results/optimize", workers=None, scheduler=None, stop_time=None,
-             max_evaluations=MAX_EVALUATIONS, log=LOG.info) -> dict:
+def optimize(
+    system,
+    variables,
+    objective="mean_power_W",
+    maximize=True,
+    constraints=(),
+    start_values=None,
+    out="results/optimize",
+    workers=None,
+    scheduler=None,
+    stop_time=None,
+    max_evaluations=MAX_EVALUATIONS,
+    log=LOG.info,
+) -> dict:
     """Tune `variables` (Variable: a start value and its bounds) of the system file to maximize (or minimize) a
     summary key (`objective`, default the mean power [W]) under constraints (Constraint); start_values fixes others
     (a sea: {"wave.Hs": 2.0, "wave.Tp": 8.0}). Writes out/history.csv, optimum.json, optimum.png; returns the
@@ -220,8 +279,13 @@ def optimize(system, variables, objective="mean_power_W", maximize=True, constra
     keys = summary_keys(loaded)
     for key, option in [(objective, "--objective")] + [(c.key, "--constraint") for c in constraints]:
         if key not in keys:
-            raise UserError(option, 0, key, "not a figure the runs of %s report; use one of %s (the system's report "
-                            "section decides which)" % (Path(system).name, ", ".join(keys) or "none"))
+            raise UserError(
+                option,
+                0,
+                key,
+                "not a figure the runs of %s report; use one of %s (the system's report "
+                "section decides which)" % (Path(system).name, ", ".join(keys) or "none"),
+            )
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     lows = np.array([v.low for v in variables])
@@ -231,49 +295,75 @@ def optimize(system, variables, objective="mean_power_W", maximize=True, constra
         return tuple(lows + np.clip(np.asarray(u, dtype=float), 0.0, 1.0) * spans)
 
     with dask_client(workers, scheduler) as client:
-        run = Optimization(system, variables, objective, maximize, constraints, start_values, out, client,
-                           stop_time, log)
-        run.units = {v.name: loaded.components[v.name.partition(".")[0]].variables[v.name.partition(".")[2]].unit
-                     for v in variables}
+        run = Optimization(
+            system, variables, objective, maximize, constraints, start_values, out, client, stop_time, log
+        )
+        run.units = {
+            v.name: loaded.components[v.name.partition(".")[0]].variables[v.name.partition(".")[2]].unit
+            for v in variables
+        }
         n = len(variables)
         axis = np.linspace(0.0, 1.0, GRID_1D if n == 1 else GRID_ND)
         grid = [tuple(u) for u in np.array(np.meshgrid(*[axis] * n, indexing="ij")).reshape(n, -1).T]
         log("optimize %s: %d parameter%s, a first grid of %d runs" % (Path(system).name, n, "s" * (n > 1), len(grid)))
-        first = run.evaluate([point(u) for u in grid])
-        scale = max([abs(e.objective) for e in first if math.isfinite(e.objective)] + [1e-300])
-        ranked = sorted(range(len(grid)), key=lambda k: run.score(first[k], scale))
-
-        def f(u):
-            if len(run.history) >= max_evaluations:
-                raise StopIteration
-            return run.score(run.evaluate([point(np.atleast_1d(u))])[0], scale)
-
-        best_u = np.array(grid[ranked[0]])
         try:
+            first = run.evaluate([point(u) for u in grid[:max_evaluations]])
+            if len(grid) > max_evaluations:
+                raise StopIteration
+            scale = max([abs(e.objective) for e in first if math.isfinite(e.objective)] + [1e-300])
+            ranked = sorted(range(len(grid)), key=lambda k: run.score(first[k], scale))
+
+            def f(u):
+                if len(run.history) >= max_evaluations:
+                    raise StopIteration
+                return run.score(run.evaluate([point(np.atleast_1d(u))])[0], scale)
+
+            best_u = np.array(grid[ranked[0]])
             if n == 1:
                 k = ranked[0]
                 step = axis[1] - axis[0]
                 lo, hi = max(0.0, axis[k] - step), min(1.0, axis[k] + step)
-                scipy_optimize.minimize_scalar(lambda u: f(np.array([u])), bounds=(lo, hi), method="bounded",
-                                               options={"xatol": XTOL})
+                scipy_optimize.minimize_scalar(
+                    lambda u: f(np.array([u])), bounds=(lo, hi), method="bounded", options={"xatol": XTOL}
+                )
             else:
-                scipy_optimize.minimize(f, best_u, method="Nelder-Mead", bounds=[(0.0, 1.0)] * n,
-                                        options={"xatol": XTOL, "fatol": 1e-5 * scale, "initial_simplex": _simplex(best_u, 0.5 / (GRID_ND - 1))})
+                scipy_optimize.minimize(
+                    f,
+                    best_u,
+                    method="Nelder-Mead",
+                    bounds=[(0.0, 1.0)] * n,
+                    options={
+                        "xatol": XTOL,
+                        "fatol": 1e-5 * scale,
+                        "initial_simplex": _simplex(best_u, 0.5 / (GRID_ND - 1)),
+                    },
+                )
         except StopIteration:
             log("  stopped at %d evaluations (max_evaluations)" % len(run.history))
     best = run.best()
     document = {
         "system": str(system),
         "parameters": {v.name: float(x) for v, x in zip(variables, best.point)} if best else None,
-        "objective": {"key": objective, "value": best.objective if best else None, "sense": "max" if maximize else "min"},
+        "objective": {
+            "key": objective,
+            "value": best.objective if best else None,
+            "sense": "max" if maximize else "min",
+        },
         "evaluations": len(run.history),
         "reused": sum(e.reused for e in run.history),
         "feasible": best is not None,
         "constraints": ["%s %s %g" % (c.key, c.sense, c.limit) for c in constraints],
         "bounds": {v.name: [v.low, v.high] for v in variables},
         "start_values": dict(start_values or {}),
-        "method": ("a grid of %d, then %s" % (len(grid), "Brent's bounded method (scipy.optimize.minimize_scalar)" if n == 1
-                   else "Nelder-Mead within the bounds (scipy.optimize.minimize)")),
+        "method": (
+            "a grid of %d, then %s"
+            % (
+                len(grid),
+                "Brent's bounded method (scipy.optimize.minimize_scalar)"
+                if n == 1
+                else "Nelder-Mead within the bounds (scipy.optimize.minimize)",
+            )
+        ),
         "run_dir": best.run_dir if best else None,
     }
     _write_history(out / "history.csv", run)
@@ -296,12 +386,24 @@ def _simplex(u0, size):
 
 def _write_history(path, run):
     names = ["%s [%s]" % (v.name, run.units.get(v.name, "1")) for v in run.variables]
-    header = ["evaluation"] + names + ["%s [%s]" % (run.objective, _key_unit(run.objective))] + ["violation %s%s%g" % (c.key, c.sense, c.limit)
-                                                        for c in run.constraints] + ["feasible", "status", "run_dir"]
+    header = (
+        ["evaluation"]
+        + names
+        + ["%s [%s]" % (run.objective, _key_unit(run.objective))]
+        + ["violation %s%s%g" % (c.key, c.sense, c.limit) for c in run.constraints]
+        + ["feasible", "status", "run_dir"]
+    )
     lines = [",".join(header)]
     for k, e in enumerate(run.history, 1):
-        lines.append(",".join([str(k)] + ["%.17g" % x for x in e.point] + ["%.17g" % e.objective]
-                              + ["%.17g" % v for v in e.violations] + [str(e.feasible).lower(), e.status, e.run_dir]))
+        lines.append(
+            ",".join(
+                [str(k)]
+                + ["%.17g" % x for x in e.point]
+                + ["%.17g" % e.objective]
+                + ["%.17g" % v for v in e.violations]
+                + [str(e.feasible).lower(), e.status, e.run_dir]
+            )
+        )
     write_atomic(path, "\n".join(lines) + "\n")
 
 

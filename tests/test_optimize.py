@@ -1,0 +1,93 @@
+"""`orchestrator optimize` (issue 17): the paper's cylinder on a LinearPTO in a regular wave against the frequency
+domain (the optimal passive damping |Z_i|, the reactive bound |F|^2 / (8 B)), an optimization stopped and
+restarted, and bad input."""
+import json
+import math
+
+import numpy as np
+import pytest
+from conftest import REPO, run_cli
+
+from orchestrator.hydro.bem import read_dataset
+from orchestrator.studies.optimize import Variable, optimize
+
+SYSTEM = REPO / "systems" / "cylinder_pto_regular.yaml"
+STOP = 40.0  # s: 5 s of ramp, the mean power over whole periods of [20, 40] s
+
+
+@pytest.fixture(scope="module")
+def cylinder(fmus):
+    """The paper cylinder's heave at T = 3.5 s from its BEM data (e^{+i omega t}): M, A, B, C, the force of H = 1 m."""
+    ds = read_dataset(REPO / "build" / "hydro" / "paper_cylinder.nc")
+    finite = np.isfinite(ds.omega.values)
+    sel = {"influenced_dof": "Heave", "radiating_dof": "Heave"}
+    w = 2 * math.pi / 3.5
+    grid = ds.omega.values[finite]
+    X = np.conj(ds.excitation_force.sel(wave_direction=0.0, influenced_dof="Heave").values[finite])
+    return {"w": w, "M": float(ds.inertia_matrix.sel(**sel)), "C": float(ds.hydrostatic_stiffness.sel(**sel)),
+            "A": float(np.interp(w, grid, ds.added_mass.sel(**sel).values[finite])),
+            "B": float(np.interp(w, grid, ds.radiation_damping.sel(**sel).values[finite])),
+            "F": abs(complex(np.interp(w, grid, X.real), np.interp(w, grid, X.imag))) * 0.5}
+
+
+def test_optimal_passive_damping_is_the_intrinsic_impedance(cylinder, tmp_path):
+    """One parameter with a known answer: c_opt = |Z_i(w)| = |B + i (w (M + A) - C / w)| within 1 % (the issue asks
+    3 %), its power 1/2 c |F|^2 / |Z_i + c|^2 within 1 %, in at most 30 evaluations."""
+    c = cylinder
+    reactance = c["w"] * (c["M"] + c["A"]) - c["C"] / c["w"]
+    c_opt = math.hypot(c["B"], reactance)
+    power = 0.5 * c_opt * c["F"] ** 2 / ((c["B"] + c_opt) ** 2 + reactance ** 2)
+    doc = optimize(SYSTEM, [Variable("pto.c", 1e3, 2e5)], out=tmp_path / "opt", workers=1, stop_time=STOP,
+                   log=lambda m: None)
+    assert doc["parameters"]["pto.c"] == pytest.approx(c_opt, rel=1e-2)
+    assert doc["objective"]["value"] == pytest.approx(power, rel=1e-2)
+    assert doc["evaluations"] <= 30
+    saved = json.loads((tmp_path / "opt" / "optimum.json").read_text())
+    assert saved["parameters"] == doc["parameters"] and saved["evaluations"] == doc["evaluations"]
+    rows = (tmp_path / "opt" / "history.csv").read_text().splitlines()
+    assert rows[0].startswith("evaluation,pto.c [N.s/m],mean_power_W [W]") and len(rows) == doc["evaluations"] + 1
+    assert (tmp_path / "opt" / "optimum.png").stat().st_size > 1000
+
+
+def test_unconstrained_reactive_control_reaches_the_bound(cylinder, tmp_path):
+    """Two parameters: c and a negative spring k reach |F|^2 / (8 B) within 2 % (c -> B, k -> w^2 (M + A) - C), in at
+    most 80 evaluations."""
+    c = cylinder
+    bound = c["F"] ** 2 / (8 * c["B"])
+    doc = optimize(SYSTEM, [Variable("pto.c", 1e3, 1e5), Variable("pto.k", -1.5e5, 5e4)], out=tmp_path / "opt",
+                   workers=1, stop_time=STOP, log=lambda m: None)
+    assert doc["objective"]["value"] == pytest.approx(bound, rel=2e-2)
+    assert doc["parameters"]["pto.c"] == pytest.approx(c["B"], rel=5e-2)
+    assert doc["parameters"]["pto.k"] == pytest.approx(c["w"] ** 2 * (c["M"] + c["A"]) - c["C"], rel=5e-2)
+    assert doc["evaluations"] <= 80
+
+
+def test_a_stopped_optimization_restarts_from_its_evaluations(tmp_path):
+    """Stopped after 4 evaluations (as a killed one leaves its finished cases), the optimization started again runs
+    only what is left: it reuses the 4 and ends where an uninterrupted one ends."""
+    variables = [Variable("pto.c", 1e3, 2e5)]
+    first = optimize(SYSTEM, variables, out=tmp_path / "opt", workers=1, stop_time=STOP, max_evaluations=4,
+                     log=lambda m: None)
+    assert first["evaluations"] == 4
+    again = optimize(SYSTEM, variables, out=tmp_path / "opt", workers=1, stop_time=STOP, log=lambda m: None)
+    whole = optimize(SYSTEM, variables, out=tmp_path / "whole", workers=1, stop_time=STOP, log=lambda m: None)
+    assert again["reused"] == 4 and again["evaluations"] == whole["evaluations"] and whole["reused"] == 0
+    assert again["parameters"] == whole["parameters"]
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--vary", "pto.c:5e4:1e3"], "the range is empty"),
+    (["--vary", "pto.c:-10:1e3"], "leave the FMU's declared range [0, inf]"),
+    (["--vary", "pto.q:0:1"], "the system has no start value pto.q"),
+    (["--vary", "pto.c"], "expected COMPONENT.VARIABLE:LOW:HIGH"),
+    (["--vary", "pto.c:0:1e5", "--objective", "mean_pwr_W"], "not a figure the runs of cylinder_pto_regular.yaml report"),
+    (["--vary", "pto.c:0:1e5", "--constraint", "max_abs_q_m<=2"], "not a figure the runs"),
+    (["--vary", "pto.c:0:1e5", "--constraint", "max_abs_z_m<2"], "expected KEY<=LIMIT or KEY>=LIMIT"),
+    (["--vary", "pto.c:0:1e5", "--sea", "2,8"], "no irregular-wave component"),
+])
+def test_bad_optimize_input(fmus, tmp_path, args, message):
+    """One line naming the option and the fix, exit code 2, nothing run."""
+    code, out, err = run_cli("optimize", SYSTEM, *args, "--out", tmp_path / "opt", "--workers", "1")
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert code == 2 and len(lines) == 1 and message in lines[0], err
+    assert not (tmp_path / "opt" / "evaluations").exists()
