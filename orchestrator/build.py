@@ -95,6 +95,8 @@ BLOCKS_FIXED: list[tuple[str, Path, list]] = [
     ("LinearGenerator", BLOCKS / "linear_generator.py", []),
     ("LinearPTO", BLOCKS / "linear_pto.py", []),
     ("RotaryPTO", BLOCKS / "rotary_pto.py", [BLOCKS / "linear_pto.py"]),
+    ("LatchingPTO", BLOCKS / "latching_pto.py", [BLOCKS / "linear_pto.py"]),
+    ("DeclutchingPTO", BLOCKS / "declutching_pto.py", [BLOCKS / "linear_pto.py"]),
 ]
 
 
