@@ -1,7 +1,7 @@
 """wec-fmu: wave-energy converters as a block diagram of FMUs, and the co-simulation master that runs them.
 
 The Python API (see orchestrator.api): ``load_system``, ``simulate`` -> ``Result``, ``resume``, ``sweep``,
-``power_matrix``, ``annual_energy``. The ``orchestrator`` command is a thin layer over it.
+``power_matrix``, ``annual_energy``, ``optimize``. The ``orchestrator`` command is a thin layer over it.
 """
 
 from importlib.metadata import PackageNotFoundError, version
@@ -14,6 +14,7 @@ from .api import (
     UserError,
     annual_energy,
     load_system,
+    optimize,
     power_matrix,
     resume,
     simulate,
@@ -34,6 +35,7 @@ __all__ = [
     "__version__",
     "annual_energy",
     "load_system",
+    "optimize",
     "power_matrix",
     "resume",
     "simulate",

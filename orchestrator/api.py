@@ -332,6 +332,8 @@ def power_matrix(
     scheduler: str | None = None,
     fmu_dir: PathLike | None = None,
     log: Callable[[str], None] = LOG.info,
+    optimize: Sequence[Any] = (),
+    constraints: Sequence[Any] = (),
 ):
     """Mean power per sea state: a system with an irregular-wave component run over Hm0 x Te bins, on Dask.
 
@@ -352,12 +354,18 @@ def power_matrix(
     out : path, optional
         The study folder (power_matrix.csv, power_matrix.nc, capture_length.csv, power_matrix.json, heat
         maps, a folder a run). Default: results/power_matrix/<system name>.
+    optimize : sequence of orchestrator.studies.optimize.Variable, optional
+        Start values to tune in each bin for the best mean power (``Variable("pto.c", 1e3, 1e6)``): each bin
+        runs its own bounded optimization on its seeds (see :func:`optimize`); the bin's power is the optimum's.
+    constraints : sequence of orchestrator.studies.optimize.Constraint, optional
+        With ``optimize``: summary keys bounded in every evaluation (``Constraint("max_abs_z_m", "<=", 2.0)``).
 
     Returns
     -------
     xarray.Dataset
         Along ``Hm0`` [m] x ``Te`` [s]: ``mean_power_W``, its spread over the seeds, ``energy_flux_W_per_m``
-        and ``capture_length_m`` (MHKiT), ``max_abs_z_m``, ``stop_contacts`` (units in attrs).
+        and ``capture_length_m`` (MHKiT), ``max_abs_z_m``, ``stop_contacts`` (units in attrs); with ``optimize``
+        also ``opt_<component.variable>`` (the optimal values) and ``evaluations``.
 
     Examples
     --------
@@ -386,8 +394,73 @@ def power_matrix(
         scheduler=scheduler,
         fmu_dir=fmu_dir,
         log=log,
+        optimize=list(optimize),
+        constraints=list(constraints),
     )
     return dataset
+
+
+def optimize(
+    system: PathLike,
+    vary: Mapping[str, tuple[float, float]],
+    *,
+    objective: str = "mean_power_W",
+    maximize: bool = True,
+    constraints: Mapping[str, tuple[str, float]] | None = None,
+    start_values: Mapping[str, Any] | None = None,
+    out: PathLike = "results/optimize",
+    workers: int | None = None,
+    scheduler: str | None = None,
+    stop_time: float | None = None,
+    log: Callable[[str], None] = LOG.info,
+) -> dict:
+    """Tune start values (a PTO's damping and stiffness) for the best summary figure, bounded, on Dask, resumable.
+
+    Parameters
+    ----------
+    system : path
+        A system file (e.g. ``systems/cylinder_pto_regular.yaml``).
+    vary : mapping
+        ``{"pto.c": (low, high), ...}`` in the variables' SI units, within their declared ranges.
+    objective : str
+        A summary key (default ``mean_power_W``), maximized unless ``maximize=False``.
+    constraints : mapping, optional
+        ``{"max_abs_z_m": ("<=", 2.0)}``: summary keys bounded in every evaluation.
+    start_values : mapping, optional
+        Fixed start values (the sea: ``{"wave.H": 1.0, "wave.T": 3.5}``).
+    out : path
+        history.csv, optimum.json, optimum.png and one folder an evaluation (a restart reuses them).
+
+    Returns
+    -------
+    dict
+        As optimum.json: ``parameters`` {name: value}, ``objective`` {key, value, sense}, ``evaluations``,
+        ``reused``, ``feasible``, ``method``.
+
+    Examples
+    --------
+    >>> import orchestrator, tempfile
+    >>> best = orchestrator.optimize("systems/cylinder_pto_regular.yaml", {"pto.c": (1e3, 2e5)}, stop_time=30.0,
+    ...                              out=tempfile.mkdtemp(), workers=1)
+    >>> 5e4 < best["parameters"]["pto.c"] < 6e4, best["evaluations"] <= 30
+    (True, True)
+    """
+    from .studies.optimize import Constraint, Variable
+    from .studies.optimize import optimize as run_optimization
+
+    return run_optimization(
+        system,
+        [Variable(name, float(low), float(high)) for name, (low, high) in vary.items()],
+        objective,
+        maximize,
+        [Constraint(key, sense, float(limit)) for key, (sense, limit) in (constraints or {}).items()],
+        dict(start_values or {}),
+        out,
+        workers=workers,
+        scheduler=scheduler,
+        stop_time=stop_time,
+        log=log,
+    )
 
 
 def annual_energy(

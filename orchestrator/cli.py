@@ -417,6 +417,7 @@ def cmd_sweep(args):
 
 
 def cmd_power_matrix(args):
+    from .studies.optimize import parse_constraint, parse_vary
     from .studies.power_matrix import parse_range, power_matrix
 
     (hm0s, hm0_step), (tes, te_step) = parse_range(args.hm0, "--hm0"), parse_range(args.te, "--te")
@@ -434,6 +435,8 @@ def cmd_power_matrix(args):
         scheduler=args.scheduler,
         fmu_dir=args.fmus,
         log=_warn,
+        optimize=[parse_vary(v) for v in args.optimize or []],
+        constraints=[parse_constraint(c) for c in args.constraint or []],
     )
     return 0 if all(b["seeds_failed"] == 0 for b in bins) else 1
 
@@ -611,6 +614,13 @@ def parser():
     pm.add_argument("--seeds", type=int, default=1, metavar="K", help="random seas per bin, averaged (default 1)")
     pm.add_argument("--out", metavar="DIR", help="output folder (default results/power_matrix/<system name>)")
     pm.add_argument("--fmus", metavar="DIR", help="where to look for an FMU that is not where the system file says")
+    pm.add_argument(
+        "--optimize",
+        action="append",
+        metavar="C.V:LOW:HIGH",
+        help="tune this start value in each bin for the best mean power (repeatable: pto.c:1e3:1e6, pto.k:...)",
+    )
+    pm.add_argument("--constraint", action="append", metavar="KEY<=LIMIT", help="with --optimize: e.g. max_abs_z_m<=2")
     _executor_options(pm)
     pm.set_defaults(func=cmd_power_matrix)
 

@@ -91,3 +91,21 @@ def test_bad_optimize_input(fmus, tmp_path, args, message):
     lines = [line for line in err.splitlines() if line.strip()]
     assert code == 2 and len(lines) == 1 and message in lines[0], err
     assert not (tmp_path / "opt" / "evaluations").exists()
+
+
+def test_power_matrix_tunes_each_bin(fmus, tmp_path):
+    """`power-matrix --optimize`: every bin tuned on its own seeds. The cylinder is linear below its travel, so the
+    best damping does not depend on Hm0 (the same sea scaled): the two bins' optima agree within 1 %; each optimum
+    gives at least the power of the file's fixed damper in the same seas; `aep` takes the tuned matrix."""
+    from orchestrator import annual_energy, power_matrix
+    system = REPO / "systems" / "cylinder_pto_irregular.yaml"
+    tuned = power_matrix(system, [0.5, 1.0], [6.0], te_step=2.0, duration=100.0, out=tmp_path / "tuned", workers=1,
+                         optimize=[Variable("pto.c", 1e3, 3e5)])
+    fixed = power_matrix(system, [0.5, 1.0], [6.0], te_step=2.0, duration=100.0, out=tmp_path / "fixed", workers=1)
+    c = tuned["opt_pto.c"].values[:, 0]
+    assert c[0] == pytest.approx(c[1], rel=1e-2)
+    assert np.all(tuned["mean_power_W"].values >= fixed["mean_power_W"].values)
+    header = (tmp_path / "tuned" / "power_matrix.csv").read_text().splitlines()[0]
+    assert "opt pto.c [N.s/m]" in header and "evaluations" in header
+    energy = annual_energy(tmp_path / "tuned" / "power_matrix.csv", REPO / "data" / "pacwave_1995_hindcast.csv")
+    assert energy["aep_MWh"] > 0

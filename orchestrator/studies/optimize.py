@@ -156,71 +156,97 @@ class Evaluation:
 
 
 class Optimization:
-    """The evaluations of one optimization, run on a Dask client, kept in order; see optimize()."""
+    """The evaluations of one optimization, run on a Dask client, kept in order; see optimize(). An evaluation of a
+    point runs one case per variant (the seeds of a sea: every point sees the same seas) and takes the mean of
+    their objectives and the worst of their constraints."""
 
     def __init__(
-        self, system_path, variables, objective, maximize, constraints, start_values, out, client, stop_time, log
+        self,
+        system_path,
+        variables,
+        objective,
+        maximize,
+        constraints,
+        start_values,
+        out,
+        client,
+        stop_time=None,
+        window=None,
+        fmu_dir=None,
+        variants=None,
+        log=LOG.info,
     ):
         self.system_path, self.variables, self.objective = str(system_path), variables, objective
         self.maximize, self.constraints, self.start_values = maximize, constraints, dict(start_values or {})
         self.out, self.client, self.stop_time, self.log = Path(out), client, stop_time, log
+        self.window, self.fmu_dir, self.variants = window, fmu_dir, list(variants or [{}])
         self.history: list[Evaluation] = []
         self._known: dict = {}
         self.units: dict = {}
 
-    def _case(self, point):
-        parameters = dict(self.start_values)
-        parameters.update({v.name: float(x) for v, x in zip(self.variables, point)})
-        case = Case(self.system_path, parameters, "", stop_time=self.stop_time)
-        assign_keys([case])
-        case.out = str(self.out / "evaluations" / case.key)
-        return case
+    def cases(self, point):
+        """The point's cases, one per variant, with their keys and folders (out/evaluations/<key>)."""
+        cases = []
+        for variant in self.variants:
+            parameters = {**self.start_values, **variant, **{v.name: float(x) for v, x in zip(self.variables, point)}}
+            cases.append(
+                Case(
+                    self.system_path, parameters, "", stop_time=self.stop_time, window=self.window, fmu_dir=self.fmu_dir
+                )
+            )
+        assign_keys(cases)
+        for case in cases:
+            case.out = str(self.out / "evaluations" / case.key)
+        return cases
 
     def evaluate(self, points) -> list[Evaluation]:
-        """Run the points not run before (in parallel), in order; finished cases in their folders are reused."""
+        """Run the points not run before (their cases in parallel), in order; finished cases are reused."""
         points = [tuple(float(x) for x in p) for p in points]
         todo = {}
         for p in points:
             if p not in self._known and p not in todo:
-                case = self._case(p)
-                record = finished_record(case)
-                todo[p] = (case, record, record is not None)
+                todo[p] = [(case, finished_record(case)) for case in self.cases(p)]
         futures = {
-            p: self.client.submit(run_case, case, pure=False) for p, (case, record, _) in todo.items() if record is None
+            (p, k): self.client.submit(run_case, case, pure=False)
+            for p, pairs in todo.items()
+            for k, (case, record) in enumerate(pairs)
+            if record is None
         }
         results = []
         for p in points:
             if p not in self._known:
-                case, record, reused = todo[p]
-                if record is None:
-                    record = futures[p].result()
-                self._known[p] = self._record(p, record, reused)
+                records = [
+                    record if record is not None else futures[(p, k)].result()
+                    for k, (case, record) in enumerate(todo[p])
+                ]
+                reused = all(record is not None for _, record in todo[p])
+                self._known[p] = self._record(p, records, reused)
                 self.history.append(self._known[p])
                 self._progress(self._known[p])
             results.append(self._known[p])
         return results
 
-    def _record(self, point, record, reused):
-        summary = record.get("summary") or {}
+    def _record(self, point, records, reused):
         key = ALIASES.get(self.objective, self.objective)
-        value = summary.get(key) if record.get("status") == "ok" else None
-        if record.get("status") == "ok" and not isinstance(value, (int, float)):
-            raise UserError(
-                "--objective",
-                0,
-                self.objective,
-                "the runs' summaries have no number %s; the summary has %s"
-                % (self.objective, ", ".join(sorted(k for k, v in summary.items() if isinstance(v, (int, float))))),
-            )
-        violations = tuple(c.violation(summary) for c in self.constraints)
-        return Evaluation(
-            point,
-            float(value) if value is not None else math.nan,
-            violations,
-            str(record.get("status")),
-            str(record.get("run_dir")),
-            reused,
-        )
+        values, violations = [], [0.0] * len(self.constraints)
+        ok = all(r.get("status") == "ok" for r in records)
+        for record in records:
+            summary = record.get("summary") or {}
+            value = summary.get(key)
+            if record.get("status") == "ok" and not isinstance(value, (int, float)):
+                raise UserError(
+                    "--objective",
+                    0,
+                    self.objective,
+                    "the runs' summaries have no number %s; the summary has %s"
+                    % (self.objective, ", ".join(sorted(k for k, v in summary.items() if isinstance(v, (int, float))))),
+                )
+            if ok:
+                values.append(float(value))
+            violations = [max(a, c.violation(summary)) for a, c in zip(violations, self.constraints)]
+        status = "ok" if ok else "failed"
+        objective = sum(values) / len(values) if ok else math.nan
+        return Evaluation(point, objective, tuple(violations), status, str(records[0].get("run_dir")), reused)
 
     def _progress(self, e):
         self.log(
@@ -250,6 +276,88 @@ class Optimization:
             return None
         return max(feasible, key=lambda e: e.objective) if self.maximize else min(feasible, key=lambda e: e.objective)
 
+    def tune(self, max_evaluations=MAX_EVALUATIONS) -> Evaluation | None:
+        """Run the method (the grid, then Brent or Nelder-Mead in the unit box of the bounds); the best feasible
+        evaluation, or None."""
+        import numpy as np
+        from scipy import optimize as scipy_optimize
+
+        lows = np.array([v.low for v in self.variables])
+        spans = np.array([v.high - v.low for v in self.variables])
+
+        def point(u):
+            return tuple(lows + np.clip(np.asarray(u, dtype=float), 0.0, 1.0) * spans)
+
+        n = len(self.variables)
+        axis = np.linspace(0.0, 1.0, GRID_1D if n == 1 else GRID_ND)
+        grid = [tuple(u) for u in np.array(np.meshgrid(*[axis] * n, indexing="ij")).reshape(n, -1).T]
+        try:
+            first = self.evaluate([point(u) for u in grid[:max_evaluations]])
+            if len(grid) > max_evaluations:
+                raise StopIteration
+            scale = max([abs(e.objective) for e in first if math.isfinite(e.objective)] + [1e-300])
+            ranked = sorted(range(len(grid)), key=lambda k: self.score(first[k], scale))
+
+            def f(u):
+                if len(self.history) >= max_evaluations:
+                    raise StopIteration
+                return self.score(self.evaluate([point(np.atleast_1d(u))])[0], scale)
+
+            best_u = np.array(grid[ranked[0]])
+            if n == 1:
+                step = axis[1] - axis[0]
+                lo, hi = max(0.0, best_u[0] - step), min(1.0, best_u[0] + step)
+                scipy_optimize.minimize_scalar(
+                    lambda u: f(np.array([u])), bounds=(lo, hi), method="bounded", options={"xatol": XTOL}
+                )
+            else:
+                scipy_optimize.minimize(
+                    f,
+                    best_u,
+                    method="Nelder-Mead",
+                    bounds=[(0.0, 1.0)] * n,
+                    options={
+                        "xatol": XTOL,
+                        "fatol": 1e-5 * scale,
+                        "initial_simplex": _simplex(best_u, 0.5 / (GRID_ND - 1)),
+                    },
+                )
+        except StopIteration:
+            self.log("  stopped at %d evaluations (max_evaluations)" % len(self.history))
+        return self.best()
+
+    @property
+    def method(self) -> str:
+        n = len(self.variables)
+        return "a grid of %d, then %s" % (
+            GRID_1D if n == 1 else GRID_ND**n,
+            "Brent's bounded method (scipy.optimize.minimize_scalar)"
+            if n == 1
+            else "Nelder-Mead within the bounds (scipy.optimize.minimize)",
+        )
+
+
+def check_problem(system, variables, objective, constraints):
+    """Refuse variables, an objective or constraints the system cannot take (see check_variables, summary_keys)."""
+    check_variables(system, variables)
+    keys = summary_keys(system)
+    for key, option in [(objective, "--objective")] + [(c.key, "--constraint") for c in constraints]:
+        if key not in keys:
+            raise UserError(
+                option,
+                0,
+                key,
+                "not a figure the runs of %s report; use one of %s (the system's report section decides which)"
+                % (Path(system.path).name, ", ".join(keys) or "none"),
+            )
+
+
+def units_of(system, variables) -> dict:
+    """{variable name: its unit} in the system's FMUs."""
+    return {
+        v.name: system.components[v.name.partition(".")[0]].variables[v.name.partition(".")[2]].unit for v in variables
+    }
+
 
 def optimize(
     system,
@@ -269,78 +377,19 @@ def optimize(
     summary key (`objective`, default the mean power [W]) under constraints (Constraint); start_values fixes others
     (a sea: {"wave.Hs": 2.0, "wave.Tp": 8.0}). Writes out/history.csv, optimum.json, optimum.png; returns the
     optimum document (`parameters` {name: value}, `objective`, `evaluations`, `reused`, `feasible`...)."""
-    import numpy as np
-    from scipy import optimize as scipy_optimize
-
     from ..cosim.system import load_system
 
     loaded = load_system(system, start_values or {})
-    check_variables(loaded, variables)
-    keys = summary_keys(loaded)
-    for key, option in [(objective, "--objective")] + [(c.key, "--constraint") for c in constraints]:
-        if key not in keys:
-            raise UserError(
-                option,
-                0,
-                key,
-                "not a figure the runs of %s report; use one of %s (the system's report "
-                "section decides which)" % (Path(system).name, ", ".join(keys) or "none"),
-            )
+    check_problem(loaded, variables, objective, constraints)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    lows = np.array([v.low for v in variables])
-    spans = np.array([v.high - v.low for v in variables])
-
-    def point(u):
-        return tuple(lows + np.clip(np.asarray(u, dtype=float), 0.0, 1.0) * spans)
-
     with dask_client(workers, scheduler) as client:
         run = Optimization(
-            system, variables, objective, maximize, constraints, start_values, out, client, stop_time, log
+            system, variables, objective, maximize, constraints, start_values, out, client, stop_time=stop_time, log=log
         )
-        run.units = {
-            v.name: loaded.components[v.name.partition(".")[0]].variables[v.name.partition(".")[2]].unit
-            for v in variables
-        }
-        n = len(variables)
-        axis = np.linspace(0.0, 1.0, GRID_1D if n == 1 else GRID_ND)
-        grid = [tuple(u) for u in np.array(np.meshgrid(*[axis] * n, indexing="ij")).reshape(n, -1).T]
-        log("optimize %s: %d parameter%s, a first grid of %d runs" % (Path(system).name, n, "s" * (n > 1), len(grid)))
-        try:
-            first = run.evaluate([point(u) for u in grid[:max_evaluations]])
-            if len(grid) > max_evaluations:
-                raise StopIteration
-            scale = max([abs(e.objective) for e in first if math.isfinite(e.objective)] + [1e-300])
-            ranked = sorted(range(len(grid)), key=lambda k: run.score(first[k], scale))
-
-            def f(u):
-                if len(run.history) >= max_evaluations:
-                    raise StopIteration
-                return run.score(run.evaluate([point(np.atleast_1d(u))])[0], scale)
-
-            best_u = np.array(grid[ranked[0]])
-            if n == 1:
-                k = ranked[0]
-                step = axis[1] - axis[0]
-                lo, hi = max(0.0, axis[k] - step), min(1.0, axis[k] + step)
-                scipy_optimize.minimize_scalar(
-                    lambda u: f(np.array([u])), bounds=(lo, hi), method="bounded", options={"xatol": XTOL}
-                )
-            else:
-                scipy_optimize.minimize(
-                    f,
-                    best_u,
-                    method="Nelder-Mead",
-                    bounds=[(0.0, 1.0)] * n,
-                    options={
-                        "xatol": XTOL,
-                        "fatol": 1e-5 * scale,
-                        "initial_simplex": _simplex(best_u, 0.5 / (GRID_ND - 1)),
-                    },
-                )
-        except StopIteration:
-            log("  stopped at %d evaluations (max_evaluations)" % len(run.history))
-    best = run.best()
+        run.units = units_of(loaded, variables)
+        log("optimize %s: %d parameter(s), %s" % (Path(system).name, len(variables), run.method))
+        best = run.tune(max_evaluations)
     document = {
         "system": str(system),
         "parameters": {v.name: float(x) for v, x in zip(variables, best.point)} if best else None,
@@ -355,15 +404,7 @@ def optimize(
         "constraints": ["%s %s %g" % (c.key, c.sense, c.limit) for c in constraints],
         "bounds": {v.name: [v.low, v.high] for v in variables},
         "start_values": dict(start_values or {}),
-        "method": (
-            "a grid of %d, then %s"
-            % (
-                len(grid),
-                "Brent's bounded method (scipy.optimize.minimize_scalar)"
-                if n == 1
-                else "Nelder-Mead within the bounds (scipy.optimize.minimize)",
-            )
-        ),
+        "method": run.method,
         "run_dir": best.run_dir if best else None,
     }
     _write_history(out / "history.csv", run)

@@ -192,10 +192,16 @@ def power_matrix(
     scheduler=None,
     fmu_dir=None,
     log=LOG.info,
+    optimize=None,
+    constraints=(),
 ):
     """Run the matrix (bin centres hm0s [m] x tes [s]); writes out/power_matrix.csv, power_matrix.nc,
     capture_length.csv, power_matrix.json and the heat maps. Returns (the bins [{Hm0_m, Te_s, Tp_s,
-    mean_power_W, ...}], out, the matrix as an xarray.Dataset)."""
+    mean_power_W, ...}], out, the matrix as an xarray.Dataset).
+
+    optimize: start values to tune in each bin (studies.optimize.Variable, with bounds), for the best mean power
+    under `constraints`: each bin runs its own optimization (every evaluation on the bin's same seeds), its power is
+    the optimum's and its row gives the optimal values (`opt <name> [unit]`)."""
     from ..cosim.system import load_system
 
     if spectrum not in SPECTRA:
@@ -234,8 +240,16 @@ def power_matrix(
         "power matrix of %s: %d Hm0 x %d Te bins x %d seeds = %d runs of %g s (%s, Te / Tp = %.4f)"
         % (system.path.name, len(hm0s), len(tes), seeds, len(cases), duration, spectrum, ratio)
     )
-    records, facts = run_study_cases(cases, out, log=log)
+    if optimize:
+        cases, records, facts, optima = _optimized_bins(
+            system, cases, optimize, constraints, out, workers, scheduler, log
+        )
+    else:
+        records, facts = run_study_cases(cases, out, log=log)
     bins = summarize(cases, records, hm0s, tes, spectrum, gamma, ratio, water)
+    if optimize:
+        for row in bins:
+            row.update(optima[(row["Hm0_m"], row["Te_s"])])
     meta = {
         "system": str(system.path),
         "wave_component": wave,
@@ -252,12 +266,21 @@ def power_matrix(
         "runs_failed": sum(r["status"] != "ok" for r in records),
         **facts,
     }
+    if optimize:
+        meta["optimized"] = {v.name: [v.low, v.high] for v in optimize}
+        meta["constraints"] = ["%s %s %g" % (c.key, c.sense, c.limit) for c in constraints]
     dataset = to_dataset(bins, hm0s, tes, meta)
     write_outputs(out, bins, hm0s, tes, meta, dataset)
     log(
-        "power matrix: %d runs (%d failed), %.1f s; written %s/power_matrix.csv, capture_length.csv, "
+        "power matrix: %d runs (%d failed)%s, %.1f s; written %s/power_matrix.csv, capture_length.csv, "
         "power_matrix.nc, power_matrix.png, capture_length.png"
-        % (len(cases), meta["runs_failed"], facts["wall_time_s"], out)
+        % (
+            len(cases),
+            meta["runs_failed"],
+            ", the optima of %d evaluations" % facts["evaluations"] if optimize else "",
+            facts["wall_time_s"],
+            out,
+        )
     )
     return bins, out, dataset
 
@@ -278,15 +301,108 @@ BIN_UNITS = {
 }
 
 
+def _optimized_bins(system, cases, variables, constraints, out, workers, scheduler, log):
+    """Tune the variables in every bin (concurrently, on one Dask cluster); returns (the cases of each bin's optimum,
+    their records, facts, {(Hm0, Te): the bin's optimal values and evaluations})."""
+    import time
+    from concurrent.futures import ThreadPoolExecutor
+
+    from ..cosim import outdir
+    from .engine import dask_client, finished_record
+    from .optimize import Optimization, check_problem, units_of
+
+    check_problem(system, variables, "mean_power_W", constraints)
+    units = units_of(system, variables)
+    by_bin: dict = {}
+    for case in cases:
+        by_bin.setdefault((case.labels["Hm0"], case.labels["Te"]), []).append(case)
+    t0 = time.perf_counter()
+    with outdir.locked(out, outdir.command_line()), dask_client(workers, scheduler) as client:
+        runs = {}
+        for (Hm0, Te), bin_cases in by_bin.items():
+            seed_key = next(k for k in bin_cases[0].parameters if k.endswith(".seed"))
+            fixed = {k: v for k, v in bin_cases[0].parameters.items() if k != seed_key}
+            runs[(Hm0, Te)] = Optimization(
+                system.path,
+                variables,
+                "mean_power_W",
+                True,
+                constraints,
+                fixed,
+                Path(out) / "bins" / ("Hm0_%g_Te_%g" % (Hm0, Te)),
+                client,
+                stop_time=bin_cases[0].stop_time,
+                window=bin_cases[0].window,
+                fmu_dir=bin_cases[0].fmu_dir,
+                variants=[{seed_key: c.parameters[seed_key]} for c in bin_cases],
+                log=lambda m: None,
+            )
+        threads = max(2, 2 * len(client.scheduler_info().get("workers", {})))
+        log("  %d bins tuned at once on %d threads (%s)" % (len(runs), threads, next(iter(runs.values())).method))
+        done = 0
+
+        def tune(key):
+            nonlocal done
+            best = runs[key].tune()
+            done += 1
+            log(
+                "  [%d/%d] Hm0 = %g, Te = %g: %s (%d evaluations, %.1f s elapsed)"
+                % (
+                    done,
+                    len(runs),
+                    key[0],
+                    key[1],
+                    ", ".join("%s = %.4g" % (v.name, x) for v, x in zip(variables, best.point))
+                    if best
+                    else "no feasible point",
+                    len(runs[key].history),
+                    time.perf_counter() - t0,
+                )
+            )
+            return best
+
+        with ThreadPoolExecutor(threads) as pool:
+            optima = dict(zip(runs, pool.map(tune, runs)))
+    chosen, records, rows = [], [], {}
+    for key, run in runs.items():
+        best = optima[key]
+        point_cases = run.cases(best.point) if best else by_bin[key]
+        chosen += point_cases
+        records += [finished_record(c) or {"status": "failed", "summary": None, "key": c.key} for c in point_cases]
+        rows[key] = {
+            **{
+                "opt %s [%s]" % (v.name, units[v.name]): (float(x) if best else math.nan)
+                for v, x in zip(variables, best.point if best else [math.nan] * len(variables))
+            },
+            "evaluations": len(run.history),
+        }
+        for c, original in zip(point_cases, by_bin[key]):
+            c.labels = original.labels
+    facts = {
+        "wall_time_s": time.perf_counter() - t0,
+        "evaluations": sum(len(r.history) for r in runs.values()),
+        "reused": sum(sum(e.reused for e in r.history) for r in runs.values()),
+    }
+    return chosen, records, facts, rows
+
+
 def to_dataset(bins, hm0s, tes, meta):
     """The matrix as an xarray.Dataset along Hm0 [m] x Te [s], one variable a figure of the bins (units in attrs);
     the study's facts as JSON in attrs['wec_fmu_power_matrix']."""
     import xarray as xr
 
     cell = {(b["Hm0_m"], b["Te_s"]): b for b in bins}
+    units = dict(BIN_UNITS)
+    units.update({k: k.rsplit("[", 1)[1].rstrip("]") for k in bins[0] if k.startswith("opt ")})
+    if "evaluations" in bins[0]:
+        units["evaluations"] = "1"
     data = {
-        key: (("Hm0", "Te"), np.array([[cell[(h, t)][key] for t in tes] for h in hm0s], dtype=float), {"units": unit})
-        for key, unit in BIN_UNITS.items()
+        key.replace("opt ", "opt_").split(" [")[0]: (
+            ("Hm0", "Te"),
+            np.array([[cell[(h, t)][key] for t in tes] for h in hm0s], dtype=float),
+            {"units": unit},
+        )
+        for key, unit in units.items()
     }
     return xr.Dataset(
         data,
