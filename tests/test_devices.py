@@ -276,3 +276,46 @@ def test_wamit_file_cut_short(tmp_path):
     path.write_text(RM3.replace(str(DEVICES / "wecsim" / "rm3.out"), str(tmp_path / "rm3.out")))
     code, out, err = run_cli("hydro", path)
     assert code == 2 and "error: %s:" % (tmp_path / "rm3.out") in err, err
+
+
+def test_wamit_rm3_satisfies_haskind():
+    """Haskind's relation, B = w^3 |X|^2 / (2 rho g^3) for heave of an axisymmetric device in deep water, an
+    independent law between two separately scaled WAMIT outputs (damping / (rho w), excitation / (rho g)): within
+    2 % for float and spar wherever they radiate (5 % of their peak damping)."""
+    from orchestrator.devices.bem import axisymmetric, device_dataset, haskind_ratio
+    spec = load_device(DEVICES / "rm3_wamit.yaml")
+    assert axisymmetric(spec) and not axisymmetric(load_device(DEVICES / "oswec.yaml"))
+    ds, _ = device_dataset(spec)
+    for dof in ("float__Heave", "spar__Heave"):
+        B = ds.radiation_damping.sel(radiating_dof=dof, influenced_dof=dof).values
+        ratio = haskind_ratio(ds, dof, spec.rho, spec.g, spec.water_depth)
+        radiating = B >= 0.05 * B.max()
+        assert np.max(np.abs(ratio[radiating] - 1)) < 0.02, dof
+
+
+def test_a_spoiled_frequency_is_dropped():
+    """One frequency's float damping spoiled by half again (as an irregular frequency spoils it): Haskind finds it
+    among neighbours that pass, it is dropped and said; negative damping at another is dropped too."""
+    from orchestrator.devices.bem import check_dataset, device_dataset, haskind_ratio
+    spec = load_device(DEVICES / "rm3_wamit.yaml")
+    ds, _ = device_dataset(spec)
+    dofs = ["float__Heave", "spar__Heave"]
+    k, m = 40, 60   # 0.82 and 1.22 rad/s
+    B = ds.radiation_damping.values.copy()
+    f = list(ds.radiating_dof.values).index("float__Heave")
+    B[k, f, f] *= 1.5
+    B[m, f, f] *= -1.0
+    ds["radiation_damping"] = (ds.radiation_damping.dims, B)
+    check = check_dataset(ds, dofs, haskind={d: haskind_ratio(ds, d, spec.rho, spec.g, spec.water_depth)
+                                             for d in dofs})
+    assert not check.kept[k] and not check.kept[m] and check.kept.sum() == len(ds.omega) - 2 - 5
+    text = " ".join(check.notes)
+    assert "fails Haskind at 1 frequencies (%.3g rad/s)" % ds.omega.values[k] in text and "not positive semi" in text
+
+
+def test_passivity_of_a_state_space():
+    """A damper-like K(s) = c / (s + a) is passive (Re K >= 0); its negative is not."""
+    from orchestrator.devices.model import passivity
+    good = {"A": np.array([[-2.0]]), "B": np.array([[1.0]]), "C": np.array([[3.0]])}
+    bad = {**good, "C": np.array([[-3.0]])}
+    assert passivity(good, 10.0) >= 0.0 and passivity(bad, 10.0) < -0.5

@@ -12,6 +12,10 @@ bem:
   # has too few panels per wavelength above.
   method: direct
   frequencies: {min: 0.2, max: 2.0, count: 16}
+# above 1.25 rad/s the float's data fails Haskind (a resonance in the 4 cm gap between float and spar, 1.3-1.4
+# rad/s): the radiation is fitted, and the wave FMUs take waves, up to 1.25 rad/s (periods from 5 s)
+fit: {max: 1.25}
+waves: {max: 1.25}
 bodies:
   - name: float
     mesh: wecsim/rm3_float.stl

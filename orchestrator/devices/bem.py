@@ -305,12 +305,33 @@ def imported(spec: DeviceSpec):
 
 
 def cache_key(spec: DeviceSpec) -> str:
-    """A digest of what our solve depends on: the device file, its meshes, Capytaine's version, the solve's code."""
+    """A digest of what our solve depends on: the water, the frequencies and method, each body as the solve takes it
+    (its mesh's bytes, placement, mass, centres, lid, refinement), Capytaine's version and the solve's code (not
+    the joints, the waves' band or the comments: a change there does not solve again)."""
+    import json
+
     import capytaine
 
-    h = hashlib.sha256(Path(spec.path).read_bytes())
-    for b in spec.bodies:
-        h.update(Path(b.mesh).read_bytes())
+    inputs = {
+        "water": [spec.rho, spec.g, repr(spec.water_depth)],
+        "omegas": [repr(w) for w in spec.omegas],
+        "method": spec.bem_method,
+        "bodies": [
+            [
+                b.name,
+                hashlib.sha256(Path(b.mesh).read_bytes()).hexdigest(),
+                list(b.offset),
+                b.fixed,
+                repr(b.mass),
+                list(b.center_of_mass),
+                list(b.reference_point),
+                b.lid,
+                b.refine,
+            ]
+            for b in spec.bodies
+        ],
+    }
+    h = hashlib.sha256(json.dumps(inputs, sort_keys=True).encode())
     h.update(capytaine.__version__.encode())
     for function in (solve, _clean, _capytaine_bodies, wetted_meshes, _inside, body_mesh, refined):
         h.update(inspect.getsource(function).encode())  # the code of the solve (not the checks that follow it)
@@ -359,6 +380,54 @@ def _read(path):
         return merge_complex_values(ds.load())
 
 
+#: Haskind: for heave of a device symmetric about the vertical axis, B = k |X|^2 / (4 rho g c_g) (deep water:
+#: w^3 |X|^2 / (2 rho g^3)); a frequency whose ratio of the two jumps by more than HASKIND_JUMP from the mean of
+#: its neighbours' is an irregular frequency (radiation and diffraction spoiled differently) and is dropped; a
+#: smooth deviation beyond HASKIND_WARNING is said (the data is not accurate there)
+HASKIND_JUMP = 0.2
+HASKIND_WARNING = 0.1
+HASKIND_FLOOR = 0.05  # of the DOF's largest damping: below, the relation is not judged
+
+
+def haskind_ratio(ds, dof, rho, g, depth):
+    """B_Haskind / B of a heave DOF at each frequency of the dataset (one wave direction: exact for an axisymmetric
+    device)."""
+    w = ds.omega.values
+    B = ds.radiation_damping.sel(radiating_dof=dof, influenced_dof=dof).values
+    X = ds.excitation_force.sel(influenced_dof=dof).values
+    if math.isinf(depth):
+        k, cg = w**2 / g, g / (2 * w)
+    else:
+        k = np.array([_wavenumber(x, g, depth) for x in w])
+        cg = w / (2 * k) * (1 + 2 * k * depth / np.sinh(2 * k * depth))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return k * np.abs(X) ** 2 / (4 * rho * g * cg) / B
+
+
+def _wavenumber(w, g, depth):
+    """k of w^2 = g k tanh(k h) (Newton from the deep-water k)."""
+    k = max(w * w / g, w / math.sqrt(g * depth))
+    for _ in range(50):
+        f = g * k * math.tanh(k * depth) - w * w
+        k -= f / (g * math.tanh(k * depth) + g * k * depth / math.cosh(k * depth) ** 2)
+    return k
+
+
+def axisymmetric(spec: DeviceSpec) -> bool:
+    """Whether every body's mesh maps onto itself, within its largest panel, turned by 90 degrees about the vertical
+    axis through (0, 0) (a revolved mesh of any angular step passes, a flap does not): then a heave DOF's excitation
+    does not depend on the wave's direction, and one direction is enough for Haskind's relation."""
+    from scipy.spatial import cKDTree
+
+    for b in spec.bodies:
+        mesh = _load_mesh(b.mesh).translated(b.offset)
+        v = mesh.vertices
+        turned = np.column_stack([-v[:, 1], v[:, 0], v[:, 2]])
+        if np.max(cKDTree(v).query(turned)[0]) > float(np.sqrt(mesh.faces_areas.max())):
+            return False
+    return True
+
+
 @dataclass
 class Check:
     """What check_dataset found: the frequencies kept, what was dropped and why, figures for the report."""
@@ -367,9 +436,12 @@ class Check:
     notes: list = field(default_factory=list)  # one sentence each
     worst_eigenvalue: float = 0.0  # smallest eigenvalue / largest of the damping matrices kept
     panels_per_wavelength: dict = field(default_factory=dict)  # body -> at the highest wave frequency
+    haskind: dict = field(default_factory=dict)  # heave dof -> the largest |B_Haskind / B - 1| over the waves' band
 
 
-def check_dataset(ds, dofs: list[str], panel_sizes: dict | None = None, wave_max: float | None = None) -> Check:
+def check_dataset(
+    ds, dofs: list[str], panel_sizes: dict | None = None, wave_max: float | None = None, haskind: dict | None = None
+) -> Check:
     """Check the damping of the DOFs used: positive semi-definite at each frequency (within PSD_TOLERANCE), else the
     frequency is dropped and said; the excitation finite; panels per wavelength at the waves' highest frequency."""
     B = ds.radiation_damping.sel(radiating_dof=dofs, influenced_dof=dofs).values
@@ -399,6 +471,29 @@ def check_dataset(ds, dofs: list[str], panel_sizes: dict | None = None, wave_max
             "the damping matrices kept are positive semi-definite within %.2g %% of their largest eigenvalue"
             % (-100 * check.worst_eigenvalue)
         )
+    for dof, ratio in (haskind or {}).items():  # {heave dof: haskind_ratio}, for an axisymmetric device
+        damping = np.abs(ds.radiation_damping.sel(radiating_dof=dof, influenced_dof=dof).values)
+        judged = damping >= HASKIND_FLOOR * damping.max()  # where the body radiates: elsewhere the ratio is 0 / 0
+        ratio = np.where(judged, ratio, 1.0)
+        jump = np.zeros(len(ratio), dtype=bool)
+        idx = np.nonzero(judged & check.kept)[0]  # among the frequencies kept so far, neighbours in that order
+        jump[idx[1:-1]] = np.abs(ratio[idx[1:-1]] - 0.5 * (ratio[idx[:-2]] + ratio[idx[2:]])) > HASKIND_JUMP
+        if jump.any():
+            check.notes.append(
+                "%s fails Haskind at %d frequencies (%s rad/s) where its neighbours pass: irregular frequencies, dropped"
+                % (dof, jump.sum(), ", ".join("%.3g" % w for w in omegas[jump]))
+            )
+            check.kept &= ~jump
+        top = wave_max or omegas[check.kept].max()
+        band = check.kept & (omegas <= top)
+        worst = float(np.max(np.abs(ratio[band] - 1.0))) if band.any() else 0.0
+        check.haskind[dof] = worst
+        if worst > HASKIND_WARNING:
+            bad = omegas[band & (np.abs(ratio - 1.0) > HASKIND_WARNING)]
+            check.notes.append(
+                "%s's damping and excitation disagree by up to %.0f %% by Haskind's relation at %.3g-%.3g rad/s: its "
+                "damping is not accurate there" % (dof, 100 * worst, bad.min(), bad.max())
+            )
     for body, size in (panel_sizes or {}).items():
         top = wave_max or omegas[kept].max()
         per_wavelength = 2 * math.pi * 9.81 / top**2 / size

@@ -24,7 +24,7 @@ import numpy as np
 
 from ..errors import UserError
 from ..hydro.radiation import TOLERANCE, fit_state_space
-from .bem import check_dataset, device_dataset, panel_sizes
+from .bem import axisymmetric, check_dataset, device_dataset, haskind_ratio, panel_sizes
 from .kinematics import check_hydrostatics, jacobian, rigid_inertia
 from .spec import DeviceSpec
 
@@ -32,8 +32,12 @@ LOG = logging.getLogger(__name__)
 
 #: a radiation entry whose damping stays below this fraction of the largest is left out of the state space
 NEGLIGIBLE = 1e-3
-#: an entry's fit band ends at FIT_MARGIN times the highest frequency where |B| is above FIT_FLOOR of its peak
-FIT_FLOOR, FIT_MARGIN = 0.05, 1.2
+#: an entry is fitted up to the highest frequency where |B| is at least FIT_FLOOR of its peak
+FIT_FLOOR = 0.05
+#: the fit sees each entry at this many frequencies at least, interpolated linearly between the BEM's: a fit of
+#: high order to a coarse grid (RM3's 16 frequencies) otherwise puts sharp resonances between them that no error
+#: at the grid sees, and the state space stops being passive
+DENSE_FIT = 200
 
 
 def output_name(dof: str) -> str:
@@ -97,8 +101,14 @@ def device_data(spec: DeviceSpec, cache_dir=None, log=LOG.info) -> tuple[DeviceD
         np.zeros((len(spec.joints),) * 2),
     )
     check_hydrostatics(spec, {name: spec.rho * v for name, v in volumes.items()})
+    heave = [d for d in dofs if d.endswith("__Heave")]
+    haskind = (
+        {d: haskind_ratio(ds, d, spec.rho, spec.g, spec.water_depth) for d in heave}
+        if heave and axisymmetric(spec)
+        else {}
+    )
     try:
-        check = check_dataset(ds, dofs, panel_sizes(spec) if spec.bem_file is None else None, spec.wave_max)
+        check = check_dataset(ds, dofs, panel_sizes(spec) if spec.bem_file is None else None, spec.wave_max, haskind)
     except ValueError as exc:
         raise UserError(spec.path, spec.lines.get("bem", 0), "bem", str(exc)) from None
     for note in check.notes:
@@ -133,7 +143,39 @@ def device_data(spec: DeviceSpec, cache_dir=None, log=LOG.info) -> tuple[DeviceD
     )
     for b2b in (True, False):
         data.radiation[b2b] = _fit(data, b2b, log)
+        top = max([v[3] for v in data.radiation[b2b]["fits"].values()] + [float(data.omegas[-1])])
+        worst = passivity(data.radiation[b2b], top)
+        data.radiation[b2b]["passivity"] = worst
+        if worst < -PASSIVITY_TOLERANCE:
+            note = (
+                "the fitted radiation state space%s is not passive: the Hermitian part of K(i omega) has an eigenvalue "
+                "down to %.2g of its largest over 0-%.3g rad/s (it could give energy to the bodies)"
+                % ("" if b2b else " (b2b off)", worst, top)
+            )
+            LOG.warning("%s: %s", spec.name, note)
+            log("  %s: %s" % (spec.name, note))
+            data.notes.append(note)
     return data, solved
+
+
+#: a fitted state space is passive when the Hermitian part of K(i omega) has no eigenvalue below -PASSIVITY_TOLERANCE
+#: times its largest, on a grid of 400 frequencies over the BEM band
+PASSIVITY_TOLERANCE = 1e-2
+
+
+def passivity(radiation: dict, top: float) -> float:
+    """The smallest eigenvalue of (K + K^H) / 2 over the largest in magnitude, K(i omega) = C (i omega - A)^-1 B the fitted
+    radiation of the moved DOFs, on 400 frequencies from 0 to `top` [rad/s] (>= 0: passive)."""
+    A, B, C = radiation["A"], radiation["B"], radiation["C"]
+    if not A.size:
+        return 0.0
+    eye = np.eye(A.shape[0])
+    smallest, largest = math.inf, 0.0
+    for w in np.linspace(1e-3, top, 400):
+        K = C @ np.linalg.solve(1j * w * eye - A, B)
+        eig = np.linalg.eigvalsh(0.5 * (K + K.conj().T))
+        smallest, largest = min(smallest, eig[0]), max(largest, abs(eig[0]), abs(eig[-1]))
+    return smallest / largest if largest > 0 else 0.0
 
 
 def _displaced_mass(spec, body):
@@ -153,8 +195,15 @@ def _fit(data: DeviceData, b2b: bool, log) -> dict:
             Bij = data.damping[:, j, i]
             if not mask[i, j] or np.max(np.abs(Bij)) < NEGLIGIBLE * largest:
                 continue
-            band = _fit_band(data.omegas, Bij)
-            ss = fit_state_space(data.omegas[band], data.added_mass[band, j, i], Bij[band], data.added_mass_inf[j, i])
+            band = _fit_band(data.omegas, Bij, data.spec.fit_max)
+            w = data.omegas[band]
+            dense = np.linspace(w[0], w[-1], max(DENSE_FIT, len(w)))  # between coarse BEM frequencies too
+            ss = fit_state_space(
+                dense,
+                np.interp(dense, w, data.added_mass[band, j, i]),
+                np.interp(dense, w, Bij[band]),
+                data.added_mass_inf[j, i],
+            )
             blocks.append((j, i, ss))
             key = "%s <- %s" % (data.dofs[i], data.dofs[j])
             fits[key] = (ss.order, ss.error_damping, ss.error_added_mass, float(data.omegas[band][-1]))
@@ -185,12 +234,14 @@ def _fit(data: DeviceData, b2b: bool, log) -> dict:
     return {"A": A_r, "B": B_r, "C": C_r, "fits": fits}
 
 
-def _fit_band(omegas, damping):
-    """The frequencies an entry is fitted over: up to the highest at which |B| is still FIT_FLOOR of its peak.
-    Beyond, the entry radiates next to nothing, and the noise of A(omega) - A_inf (times omega in K(i omega))
-    would drive the fit (WEC-Sim's RM3 spar: 6 % errors over the whole band, 1 % over this one)."""
+def _fit_band(omegas, damping, top=None):
+    """The frequencies an entry is fitted over: up to the highest at which |B| is still FIT_FLOOR of its peak, and
+    at most `top` (the device's `fit.max`). Beyond, the entry radiates next to nothing, and the noise of
+    A(omega) - A_inf (times omega in K(i omega)) would drive the fit (WEC-Sim's RM3 spar: 6 % errors over the
+    whole band, 1 % over this one)."""
     strong = np.nonzero(np.abs(damping) >= FIT_FLOOR * np.max(np.abs(damping)))[0]
-    return omegas <= omegas[strong[-1]]
+    end = omegas[strong[-1]] if top is None else min(omegas[strong[-1]], top)
+    return omegas <= end * (1 + 1e-12)
 
 
 def interpolated(data: DeviceData, omega: float):

@@ -45,6 +45,12 @@ def write_device_report(data: DeviceData, out_dir) -> list[Path]:
                 "| %s | %s | %d | %.3g | %.2f | %.2f |"
                 % (pair, "on" if b2b else "off", order, top, 100 * e_b, 100 * e_a)
             )
+    lines += [
+        "",
+        "Passivity of the fitted state space (smallest eigenvalue of the Hermitian part of K(i omega) over the "
+        "largest, over the BEM band; >= 0 is passive): b2b on %.3g, off %.3g."
+        % (data.radiation[True]["passivity"], data.radiation[False]["passivity"]),
+    ]
     report = out / "report.md"
     report.write_text("\n".join(lines) + "\n")
     plt = _pyplot()

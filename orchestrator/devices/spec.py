@@ -18,7 +18,7 @@ from ..errors import UserError
 from ..hydro.body import MAX_FREQUENCIES, MIN_FREQUENCIES, RANGES, _in_range, _positive
 from ..yamlio import check_keys, load_yaml, require_mapping, suggest
 
-TOP_KEYS = {"name", "description", "water", "bodies", "joints", "bem", "waves"}
+TOP_KEYS = {"name", "description", "water", "bodies", "joints", "bem", "waves", "fit"}
 BODY_KEYS = {
     "name",
     "mesh",
@@ -97,6 +97,7 @@ class DeviceSpec:
     omegas: list  # rad/s: the grid of our own solve ([] for imported data)
     bem_method: str  # Capytaine's formulation for our solve: indirect or direct
     wave_max: float | None  # rad/s: the wave FMUs accept waves up to this frequency (None: the grid's end)
+    fit_max: float | None  # rad/s: the radiation is fitted up to this frequency at most (None: where B fades)
     lines: dict = field(default_factory=dict)
 
     def body(self, name):
@@ -456,6 +457,10 @@ def load_device(path):
             "the waves' band must end inside the frequency grid (%g to %g rad/s)" % (omegas[0], omegas[-1]),
         )
 
+    fit = doc.get("fit") or {}
+    require_mapping(path, fit, "fit", doc, "fit")
+    check_keys(path, fit, "fit", {"max"})
+    fit_max = _positive(path, fit, "max", "fit.max") if "max" in fit else None
     nodes = doc["bodies"]
     if not isinstance(nodes, list) or not nodes:
         raise UserError(path, doc.line_of("bodies"), "bodies", "expected a list of bodies")
@@ -505,5 +510,6 @@ def load_device(path):
         omegas,
         method,
         wave_max,
+        fit_max,
         {k: doc.line_of(k) for k in doc},
     )
