@@ -176,13 +176,16 @@ def _free_decay(d, b2b, q0, t_end, dt=0.01):
     return t, q
 
 
-@pytest.mark.parametrize(
-    "device, b2b, q0, t_end",
-    [("rm3_wamit", True, (0.0, 0.5), 40.0), ("rm3_wamit", False, (0.0, 0.5), 40.0), ("oswec", True, (0.1,), 30.0)],
-)
-def test_free_decay_against_a_direct_convolution(data, device, b2b, q0, t_end):
+@pytest.mark.parametrize("device, b2b, q0, t_end, tolerance", [
+    ("rm3_wamit", True, (0.0, 0.5), 40.0, 0.01),
+    ("rm3_wamit", False, (0.0, 0.5), 40.0, 0.01),
+    # OSWEC's data ends (6 rad/s) with the flap's damping at a few % of its peak: the direct convolution's cut there
+    # rings in K(t), the fit rolls off; a release excites every frequency
+    ("oswec", True, (0.1,), 30.0, 0.04),
+])
+def test_free_decay_against_a_direct_convolution(data, device, b2b, q0, t_end, tolerance):
     """Released from q0 in still water: the device (radiation as one state space) follows the Cummins equation
-    solved with the convolution of every K_ij(t) itself, within 2 % of the largest q0."""
+    solved with the convolution of every K_ij(t) itself, within `tolerance` of the largest q0."""
     spec = load_device(DEVICES / ("%s.yaml" % device))
     prefix = "".join(part.title() for part in device.split("_"))
     start = {"b2b": b2b, **{j.name + "_0": x for j, x in zip(spec.joints, q0)}}
@@ -198,7 +201,7 @@ def test_free_decay_against_a_direct_convolution(data, device, b2b, q0, t_end):
     t, q = _free_decay(data[device], b2b, np.array(q0, dtype=float), t_end)
     for k, joint in enumerate(spec.joints):
         error = np.max(np.abs(result["device." + joint.name] - np.interp(result.time, t, q[:, k])))
-        assert error < 0.02 * max(map(abs, q0)), (joint.name, error)
+        assert error < tolerance * max(map(abs, q0)), (joint.name, error)
 
 
 def test_device_energy_books_with_its_pto(fmus):
