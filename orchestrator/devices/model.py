@@ -514,6 +514,12 @@ def generate_device_module(data: DeviceData) -> str:
     )
 
 
+def default_period(omegas) -> float:
+    """8 s (WEC-Sim's regular waves) when inside the band omegas [rad/s], else the band's geometric middle [s]."""
+    lo, hi = float(omegas[0]), float(omegas[-1])
+    return 8.0 if lo <= 2 * math.pi / 8.0 <= hi else 2 * math.pi / math.sqrt(lo * hi)
+
+
 def generate_excitation_module(data: DeviceData) -> str:
     """Source of the device's excitation data module, for its wave FMUs (the moved body DOFs)."""
     waves = data.omegas <= data.wave_omegas[-1] * (1 + 1e-12)
@@ -532,6 +538,8 @@ def generate_excitation_module(data: DeviceData) -> str:
             "DOFS = %r" % (tuple(data.dofs),),
             "OUTPUTS = %s" % pprint.pformat(outputs, width=110),
             "OMEGAS = %r" % (tuple(float(w) for w in data.omegas[waves]),),
+            "#: the regular wave's default period [s]: WEC-Sim's 8 s, or the middle of the band when 8 s is outside it",
+            "DEFAULT_PERIOD = %r" % default_period(data.omegas[waves]),
             "X = %s" % pprint.pformat(X, width=110),
             "RHO, G = %r, %r" % (data.spec.rho, data.spec.g),
             "WATER_DEPTH = %s" % ("float('inf')" if math.isinf(depth) else repr(depth)),
