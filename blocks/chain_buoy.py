@@ -45,7 +45,8 @@ class ChainBuoy(CheckedSlave):
         for inp in chain["inputs"]:
             self.output("W_" + inp["name"], "J", "Work done on the buoy by input %s since the start" % inp["name"],
                         accumulated=True)
-        self.output("E_damping", "J", "Energy dissipated by joint damping since the start", accumulated=True)
+        self.output("E_damping", "J", "Energy dissipated by joint damping (and a device's quadratic drag) since the "
+                    "start", accumulated=True)
         self.output("E_stop", "J", "Kinetic energy lost in stop impacts since the start", accumulated=True)
         self.counter("stop_hits", "Number of contacts with the travel limits")
         self.radiating = [j for j in chain["joints"] if j.get("radiation_output")] if getattr(

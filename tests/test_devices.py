@@ -322,3 +322,46 @@ def test_passivity_of_a_state_space():
     good = {"A": np.array([[-2.0]]), "B": np.array([[1.0]]), "C": np.array([[3.0]])}
     bad = {**good, "C": np.array([[-3.0]])}
     assert passivity(good, 10.0) >= 0.0 and passivity(bad, 10.0) < -0.5
+
+
+def test_quadratic_drag_against_scipy(tmp_path):
+    """RM3 (WAMIT data) with WEC-Sim's quadratic drag on the float's heave (Cd 1, the float's 314 m2 disc), released
+    from a 0.5 m stroke: the device FMU against scipy's solve_ivp of the same equations (its mass, stiffness,
+    fitted radiation and drag) within 0.5 % of the release; the drag takes energy (the decay is faster than without)
+    and the books with it hold within 1e-4; `quad_drag: false` gives the run without drag."""
+    from scipy.integrate import solve_ivp
+
+    from orchestrator.build import build
+    from orchestrator.devices.model import _q_space, drag_terms
+    text = RM3.replace("name: rm3_wamit", "name: rm3_drag").replace(
+        "    bem_name: body1      # WAMIT numbers its bodies", "    bem_name: body1\n    drag: {heave: {Cd: 1.0, area: 314.16}}")
+    path = tmp_path / "rm3_drag.yaml"
+    path.write_text(text)
+    build([path], out_dir=tmp_path / "fmus", build_dir=tmp_path / "build", log=lambda m: None)
+    fmu = tmp_path / "fmus" / "Rm3DragDevice.fmu"
+
+    def decay(drag):
+        return simulate({"name": "decay", "components": {"device": {"fmu": str(fmu), "start": {
+            "stroke_0": 0.5, "quad_drag": drag}}}, "connections": [],
+            "experiment": {"stop_time": 30.0, "step_size": 0.01},
+            "record": {"interval": 0.01, "signals": ["device.stroke", "device.spar_z"]}})
+    with_drag, without = decay(True), decay(False)
+    d = device_data(load_device(path), log=lambda m: None)[0]
+    mass, r = _q_space(d, True)
+    A, B, C = (np.array(r[k]) for k in ("A", "B", "C"))
+    K = d.J.T @ d.stiffness @ d.J
+    terms = drag_terms(d)
+    n, m = len(d.spec.joints), A.shape[0]
+
+    def rhs(t, y):
+        q, v, x = y[:n], y[n:2 * n], y[2 * n:]
+        drag = sum((np.array(row) * k * abs(np.dot(row, v)) * np.dot(row, v) for row, k in terms), np.zeros(n))
+        return np.concatenate([v, np.linalg.solve(mass, -K @ q - C @ x - drag), A @ x + B @ v])
+
+    y0 = np.zeros(2 * n + m)
+    y0[1] = 0.5
+    ref = solve_ivp(rhs, (0.0, 30.0), y0, t_eval=with_drag.time, rtol=1e-10, atol=1e-12, method="DOP853")
+    assert np.max(np.abs(with_drag["device.stroke"] - ref.y[1])) < 0.005 * 0.5
+    assert np.max(np.abs(with_drag["device.stroke"][with_drag.time > 10])) < np.max(np.abs(without["device.stroke"][without.time > 10]))
+    books = with_drag.summary["energy_books"]["components"]["device"]
+    assert abs(books["residual_J"]) < 1e-4 * abs(books["stored_change_J"])

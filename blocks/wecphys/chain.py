@@ -101,6 +101,8 @@ class ChainDynamics:
         self.rad_A, self.rad_B, self.rad_C = ((_sparse(radiation["A"]), _sparse(radiation["B"]), _sparse(radiation["C"]))
                                               if radiation else ([], [], [((), ()) for _ in joints]))
         self.x = [0.0] * len(self.rad_A)   # radiation states
+        #: a model's own dissipation (a device's quadratic drag) [W], counted in damping_loss; None without
+        self._dissipation = getattr(model, "dissipation", None) if getattr(model, "DRAG", None) else None
         self.radiated = 0.0       # J, work of the body against the radiation force
         for i, lim in self.limits:
             if abs(self.q[i]) >= lim:
@@ -181,6 +183,8 @@ class ChainDynamics:
         q, qd = y[:n], y[n:2 * n]
         powers = [sum(gain * value * qd[j] for j, gain in pairs) for pairs, value in zip(self.input_map, self._u)]
         dissipated = sum(c * v * v for c, v in zip(self.damping, qd))
+        if self._dissipation is not None:
+            dissipated += self._dissipation(q, qd, self.p)
         if not self.rad_A:
             return qd + self.accelerations(q, qd, Q, held) + powers + [dissipated]
         start = 2 * n + len(self.input_map) + 1

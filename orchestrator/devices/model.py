@@ -371,6 +371,17 @@ def chain_metadata(data: DeviceData) -> dict:
                 "description": "PTO reaction on joint %s (opposes a positive %s)" % (joint.name, joint.name),
             }
         )
+    if drag_terms(data):
+        params.append(
+            _param(
+                "quad_drag",
+                True,
+                "",
+                "Quadratic viscous drag 0.5 rho Cd A |v| v on the body DOFs the "
+                "device file gives (WEC-Sim's quadDrag; false: none)",
+                kind="Boolean",
+            )
+        )
     params.append(
         _param(
             "b2b",
@@ -430,6 +441,17 @@ def max_substep(data: DeviceData) -> float:
     return min(MAX_DEVICE_SUBSTEP, SUBSTEP_LAMBDA_H / fastest) if fastest > 0 else MAX_DEVICE_SUBSTEP
 
 
+def drag_terms(data: DeviceData) -> list:
+    """[(the row of J of a moved body DOF, 0.5 rho Cd A [kg/m or kg.m2])] of the DOFs with drag."""
+    terms = []
+    for k, dof in enumerate(data.dofs):
+        body, _, name = dof.partition("__")
+        if name in data.spec.body(body).drag:
+            cd, area = data.spec.body(body).drag[name]
+            terms.append(([float(g) for g in data.J[k]], 0.5 * data.spec.rho * cd * area))
+    return terms
+
+
 def _q_space(data, b2b):
     """(D + J^T A_inf J, the radiation state space with q' in and the joints' forces out) for b2b on or off."""
     J = data.J
@@ -470,6 +492,9 @@ def generate_device_module(data: DeviceData) -> str:
             % (pprint.pformat(on[1], width=100), pprint.pformat(off[1], width=100)),
             "_SPRINGS = %r" % (springs,),
             "_B2B = %d" % names.index("b2b"),
+            "#: quadratic drag: (J row of a moved body DOF, 0.5 rho Cd A), on when p[_DRAG] is true",
+            "DRAG = %r" % (tuple((tuple(row), k) for row, k in drag_terms(data)),),
+            "_DRAG = %d" % (names.index("quad_drag") if "quad_drag" in names else -1),
             "",
             "",
             "def radiation(p):",
@@ -503,11 +528,29 @@ def generate_device_module(data: DeviceData) -> str:
             "    return tuple(sum(K[r][c] * q[c] for c in range(%d)) for r in range(%d))" % (n, n),
             "",
             "",
+            "def _drag(qd, p):",
+            '    """The joints\' drag forces J^T (k |v| v) [N, N.m] (zero when off or none)."""',
+            "    forces = [0.0] * %d" % n,
+            "    if DRAG and p[_DRAG] != 0.0:",
+            "        for row, k in DRAG:",
+            "            v = sum(g * x for g, x in zip(row, qd))",
+            "            for j, g in enumerate(row):",
+            "                forces[j] += g * k * abs(v) * v",
+            "    return forces",
+            "",
+            "",
+            "def dissipation(q, qd, p):",
+            '    """The power [W] the drag takes from the bodies."""',
+            "    return sum(f * v for f, v in zip(_drag(qd, p), qd))",
+            "",
+            "",
             "def bias_terms(q, qd, p):",
             "    return potential_gradient(q, p)",
             "",
             "",
             "def dynamics_terms(q, qd, p):",
+            "    if DRAG:",
+            "        return MASS[p[_B2B] != 0.0], tuple(a + b for a, b in zip(potential_gradient(q, p), _drag(qd, p)))",
             "    return MASS[p[_B2B] != 0.0], potential_gradient(q, p)",
             "",
         ]

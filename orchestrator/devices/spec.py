@@ -31,6 +31,7 @@ BODY_KEYS = {
     "bem_name",
     "lid",
     "refine",
+    "drag",
 }
 JOINT_KEYS = {"name", "type", "parent", "child", "axis", "origin", "stiffness", "damping", "limit", "start"}
 BEM_KEYS = {"solve", "file", "format", "frequencies", "method"}
@@ -58,6 +59,7 @@ class DeviceBody:
     equilibrium: bool  # its mass is its buoyancy (that of the BEM data's displaced volume where the data gives it)
     lid: float | None  # z [m] of a lid that removes irregular frequencies (our solve), or None
     refine: int = 0  # times each panel is split in four for our solve (a coarse STL of a thin part needs it)
+    drag: dict = field(default_factory=dict)  # Dof -> (Cd, area m2): quadratic viscous drag 0.5 rho Cd A |v| v
     line: int = 0
 
 
@@ -249,6 +251,7 @@ def _body(path, node, index, rho, bem_file):
             False,
             lid,
             refine,
+            {},
             node.line,
         )
     mass = node.get("mass", "equilibrium")
@@ -264,8 +267,39 @@ def _body(path, node, index, rho, bem_file):
         )
     inertia = _inertia(path, node, where + ".inertia")
     reference = _vector(path, node, "reference_point", where + ".reference_point", list(com))
+    drag = {}
+    table = node.get("drag") or {}
+    require_mapping(path, table, where + ".drag", node, "drag")
+    names = {d.lower(): d for d in RIGID_DOFS}
+    for dof, entry in table.items():
+        if dof not in names:
+            raise UserError(
+                path,
+                table.line_of(dof),
+                where + ".drag",
+                "unknown DOF %r%s; use %s" % (dof, suggest(dof, list(names)), ", ".join(names)),
+            )
+        require_mapping(path, entry, where + ".drag." + dof, table, dof)
+        check_keys(path, entry, where + ".drag." + dof, {"Cd", "area"}, required=("Cd", "area"))
+        drag[names[dof]] = (
+            _number(path, entry, "Cd", where + ".drag.%s.Cd" % dof),
+            _number(path, entry, "area", where + ".drag.%s.area" % dof),
+        )
     return DeviceBody(
-        name, mesh, offset, False, float(mass), com, inertia, reference, bem_name, equilibrium, lid, refine, node.line
+        name,
+        mesh,
+        offset,
+        False,
+        float(mass),
+        com,
+        inertia,
+        reference,
+        bem_name,
+        equilibrium,
+        lid,
+        refine,
+        drag,
+        node.line,
     )
 
 
