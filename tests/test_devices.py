@@ -3,6 +3,8 @@ against the frequency-domain response of the same BEM data (b2b on and off), fre
 convolution of K(t), the energy books, and bad device files."""
 
 import math
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -331,13 +333,16 @@ def test_quadratic_drag_against_scipy(tmp_path):
     and the books with it hold within 1e-4; `quad_drag: false` gives the run without drag."""
     from scipy.integrate import solve_ivp
 
-    from orchestrator.build import build
     from orchestrator.devices.model import _q_space, drag_terms
     text = RM3.replace("name: rm3_wamit", "name: rm3_drag").replace(
         "    bem_name: body1      # WAMIT numbers its bodies", "    bem_name: body1\n    drag: {heave: {Cd: 1.0, area: 314.16}}")
     path = tmp_path / "rm3_drag.yaml"
     path.write_text(text)
-    build([path], out_dir=tmp_path / "fmus", build_dir=tmp_path / "build", log=lambda m: None)
+    # built in a fresh process (pythonfmu's builder imports each script by its name: a process that ran FMUs may
+    # hold other modules under those names), its staging in tmp_path (the working directory's build/)
+    built = subprocess.run([sys.executable, "-m", "orchestrator.cli", "build", str(path), "--out", str(tmp_path / "fmus")],
+                           capture_output=True, text=True, cwd=tmp_path, timeout=600)
+    assert built.returncode == 0, built.stderr[-2000:]
     fmu = tmp_path / "fmus" / "Rm3DragDevice.fmu"
 
     def decay(drag):
