@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import UserError
-from ..hydro.bem import _capytaine, _load_mesh, cache_folder, fill_in_chunks
+from ..hydro.bem import _capytaine, _load_mesh, cache_folder
 from .spec import RIGID_DOFS, DeviceSpec
 
 LOG = logging.getLogger(__name__)
@@ -149,9 +149,26 @@ def solve(spec: DeviceSpec, log=LOG.info):
     parts = _capytaine_bodies(spec)
     body = functools.reduce(operator.add, parts)
     t0 = time.perf_counter()
-    ds = fill_in_chunks(
-        body, list(spec.omegas) + [math.inf], spec.rho, spec.g, spec.water_depth, spec.name, t0, log, spec.bem_method
-    )
+    solver = cpt.BEMSolver(method=spec.bem_method)
+    omegas = list(spec.omegas) + [math.inf]
+    chunks = []
+    for k in range(0, len(omegas), CHUNK):
+        grid = xr.Dataset(
+            coords={
+                "omega": omegas[k : k + CHUNK],
+                "wave_direction": [0.0],
+                "radiating_dof": list(body.dofs),
+                "rho": [spec.rho],
+                "g": [spec.g],
+                "water_depth": [spec.water_depth],
+            }
+        )
+        chunks.append(solver.fill_dataset(grid, body, hydrostatics=False, progress_bar=False))
+        log(
+            "  BEM %s: %d/%d frequencies (%d panels, %.1f s)"
+            % (spec.name, min(k + CHUNK, len(omegas)), len(omegas), body.mesh.nb_faces, time.perf_counter() - t0)
+        )
+    ds = xr.concat(chunks, dim="omega", data_vars="minimal", coords="minimal", compat="override")
     names = dof_names(spec)
     ds = ds.sel(radiating_dof=names, influenced_dof=names)
     stiffness = np.zeros((len(names), len(names)))
@@ -316,7 +333,7 @@ def cache_key(spec: DeviceSpec) -> str:
     }
     h = hashlib.sha256(json.dumps(inputs, sort_keys=True).encode())
     h.update(capytaine.__version__.encode())
-    for function in (solve, fill_in_chunks, _clean, _capytaine_bodies, wetted_meshes, _inside, body_mesh, refined):
+    for function in (solve, _clean, _capytaine_bodies, wetted_meshes, _inside, body_mesh, refined):
         h.update(inspect.getsource(function).encode())  # the code of the solve (not the checks that follow it)
     return h.hexdigest()[:16]
 

@@ -80,7 +80,7 @@ def device_data(spec: DeviceSpec, cache_dir=None, log=LOG.info) -> tuple[DeviceD
     """(DeviceData of a device, BEM solved now?): the BEM dataset (solved, cached or imported), checked, the
     chain's Jacobians, the radiation fitted with and without body-to-body interaction."""
     ds, solved = device_dataset(spec, cache_dir=cache_dir, log=log)
-    volumes = {b.name: b.displaced_volume for b in spec.moving}  # the mesh's; the data's own where it gives one
+    volumes = {b.name: _displaced_mass(spec, b) / spec.rho for b in spec.moving}
     for b in spec.moving:  # the data's own displaced volume, where it gives one, is what floats the body
         volume = ds.attrs.get("displaced_volume_m3 %s" % b.name)
         if volume is not None:
@@ -176,6 +176,12 @@ def passivity(radiation: dict, top: float) -> float:
         eig = np.linalg.eigvalsh(0.5 * (K + K.conj().T))
         smallest, largest = min(smallest, eig[0]), max(largest, abs(eig[0]), abs(eig[-1]))
     return smallest / largest if largest > 0 else 0.0
+
+
+def _displaced_mass(spec, body):
+    from ..hydro.bem import mesh_properties
+
+    return spec.rho * mesh_properties(spec.path, body.line, body.mesh, body.offset)[1]
 
 
 def _fit(data: DeviceData, b2b: bool, log) -> dict:

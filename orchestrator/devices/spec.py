@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import UserError
-from ..hydro.body import RANGES, _in_range, _positive, frequency_grid
+from ..hydro.body import MAX_FREQUENCIES, MIN_FREQUENCIES, RANGES, _in_range, _positive
 from ..yamlio import check_keys, load_yaml, require_mapping, suggest
 
 TOP_KEYS = {"name", "description", "water", "bodies", "joints", "bem", "waves", "fit"}
@@ -60,7 +60,6 @@ class DeviceBody:
     lid: float | None  # z [m] of a lid that removes irregular frequencies (our solve), or None
     refine: int = 0  # times each panel is split in four for our solve (a coarse STL of a thin part needs it)
     drag: dict = field(default_factory=dict)  # Dof -> (Cd, area m2): quadratic viscous drag 0.5 rho Cd A |v| v
-    displaced_volume: float = 0.0  # m3: its mesh's volume below z = 0, as placed
     line: int = 0
 
 
@@ -253,7 +252,6 @@ def _body(path, node, index, rho, bem_file):
             lid,
             refine,
             {},
-            immersed,
             node.line,
         )
     mass = node.get("mass", "equilibrium")
@@ -301,7 +299,6 @@ def _body(path, node, index, rho, bem_file):
         lid,
         refine,
         drag,
-        immersed,
         node.line,
     )
 
@@ -451,9 +448,29 @@ def load_device(path):
             raise UserError(
                 path, bem.line_of("solve"), "bem.solve", "the solver is capytaine, got %r" % (bem["solve"],)
             )
-        if "frequencies" not in bem:
-            raise UserError(path, bem.line, "bem", "missing required key 'frequencies' (min, max, count [rad/s])")
-        omegas = frequency_grid(path, bem, "frequencies", "bem.frequencies")
+        freq = bem.get("frequencies")
+        require_mapping(path, freq, "bem.frequencies", bem, "frequencies")
+        check_keys(path, freq, "bem.frequencies", {"min", "max", "count"}, required=("min", "max", "count"))
+        w0 = _in_range(
+            path, freq, "min", "bem.frequencies.min", "frequency", _positive(path, freq, "min", "bem.frequencies.min")
+        )
+        w1 = _in_range(
+            path, freq, "max", "bem.frequencies.max", "frequency", _positive(path, freq, "max", "bem.frequencies.max")
+        )
+        count = freq["count"]
+        if (
+            isinstance(count, bool)
+            or not isinstance(count, int)
+            or not MIN_FREQUENCIES <= count <= MAX_FREQUENCIES
+            or not w1 > w0
+        ):
+            raise UserError(
+                path,
+                freq.line,
+                "bem.frequencies",
+                "give min < max [rad/s] and a whole count from %d to %d" % (MIN_FREQUENCIES, MAX_FREQUENCIES),
+            )
+        omegas = [w0 + (w1 - w0) * k / (count - 1) for k in range(count)]
     method = bem.get("method", "indirect")
     if method not in BEM_METHODS or (bem_file is not None and "method" in bem):
         raise UserError(

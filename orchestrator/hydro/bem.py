@@ -123,40 +123,34 @@ def floating_body(spec):
     )
 
 
-def fill_in_chunks(body, omegas, rho, g, depth, name, t0, log, method="indirect"):
-    """Capytaine's fill_dataset of a (joined) body over omegas [rad/s], head seas, CHUNK frequencies a call with a
-    progress line after each (t0: the solve's start, for the elapsed time); the chunks concatenated."""
-    import xarray as xr
-
-    solver = _capytaine().BEMSolver(method=method)
-    parts = []
-    for k in range(0, len(omegas), CHUNK):
-        grid = xr.Dataset(
-            coords={
-                "omega": omegas[k : k + CHUNK],
-                "wave_direction": [0.0],
-                "radiating_dof": list(body.dofs),
-                "rho": [rho],
-                "g": [g],
-                "water_depth": [depth],
-            }
-        )
-        parts.append(solver.fill_dataset(grid, body, hydrostatics=False, progress_bar=False))
-        log(
-            "  BEM %s: %d/%d frequencies (%d panels, %.1f s)"
-            % (name, min(k + CHUNK, len(omegas)), len(omegas), body.mesh.nb_faces, time.perf_counter() - t0)
-        )
-    return xr.concat(parts, dim="omega", data_vars="minimal", coords="minimal", compat="override")
-
-
 def solve(spec, log=LOG.info):
     """Solve the body's BEM problems; returns the dataset (see the module docstring) and the wall time [s]."""
     import xarray as xr
 
+    cpt = _capytaine()
     body = floating_body(spec)
     t0 = time.perf_counter()
     omegas = list(spec.omegas) + [math.inf]
-    dataset = fill_in_chunks(body, omegas, spec.rho, spec.g, spec.water_depth, spec.name, t0, log)
+    solver = cpt.BEMSolver()
+    parts = []
+    for k in range(0, len(omegas), CHUNK):
+        chunk = omegas[k : k + CHUNK]
+        matrix = xr.Dataset(
+            coords={
+                "omega": chunk,
+                "wave_direction": [0.0],
+                "radiating_dof": list(body.dofs),
+                "rho": [spec.rho],
+                "g": [spec.g],
+                "water_depth": [spec.water_depth],
+            }
+        )
+        parts.append(solver.fill_dataset(matrix, body, hydrostatics=False, progress_bar=False))
+        log(
+            "  BEM %s: %d/%d frequencies (%d panels, %.1f s)"
+            % (spec.name, min(k + CHUNK, len(omegas)), len(omegas), body.mesh.nb_faces, time.perf_counter() - t0)
+        )
+    dataset = xr.concat(parts, dim="omega", data_vars="minimal", coords="minimal", compat="override")
     hydrostatics = body.compute_hydrostatics(rho=spec.rho, g=spec.g)
     dataset["hydrostatic_stiffness"] = hydrostatics["hydrostatic_stiffness"]
     dofs = [DOF_NAMES[d] for d in spec.dofs]
