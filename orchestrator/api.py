@@ -334,6 +334,7 @@ def power_matrix(
     log: Callable[[str], None] = LOG.info,
     optimize: Sequence[Any] = (),
     constraints: Sequence[Any] = (),
+    max_evaluations: int | None = None,
 ):
     """Mean power per sea state: a system with an irregular-wave component run over Hm0 x Te bins, on Dask.
 
@@ -359,6 +360,8 @@ def power_matrix(
         runs its own bounded optimization on its seeds (see :func:`optimize`); the bin's power is the optimum's.
     constraints : sequence of orchestrator.studies.optimize.Constraint, optional
         With ``optimize``: summary keys bounded in every evaluation (``Constraint("max_abs_z_m", "<=", 2.0)``).
+    max_evaluations : int, optional
+        With ``optimize``: the evaluations a bin may take at most (default 200).
 
     Returns
     -------
@@ -396,6 +399,7 @@ def power_matrix(
         log=log,
         optimize=list(optimize),
         constraints=list(constraints),
+        max_evaluations=max_evaluations,
     )
     return dataset
 
@@ -412,6 +416,7 @@ def optimize(
     workers: int | None = None,
     scheduler: str | None = None,
     stop_time: float | None = None,
+    max_evaluations: int | None = None,
     log: Callable[[str], None] = LOG.info,
 ) -> dict:
     """Tune start values (a PTO's damping and stiffness) for the best summary figure, bounded, on Dask, resumable.
@@ -430,6 +435,8 @@ def optimize(
         Fixed start values (the sea: ``{"wave.H": 1.0, "wave.T": 3.5}``).
     out : path
         history.csv, optimum.json, optimum.png and one folder an evaluation (a restart reuses them).
+    max_evaluations : int, optional
+        The evaluations the optimization may take at most (default 200); it stops there with the best so far.
 
     Returns
     -------
@@ -459,6 +466,7 @@ def optimize(
         workers=workers,
         scheduler=scheduler,
         stop_time=stop_time,
+        max_evaluations=max_evaluations,
         log=log,
     )
 

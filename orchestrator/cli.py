@@ -354,6 +354,7 @@ def cmd_optimize(args):
         workers=args.workers,
         scheduler=args.scheduler,
         stop_time=args.stop_time,
+        max_evaluations=args.max_evaluations,
         log=print,
     )
     if not document["feasible"]:
@@ -437,6 +438,7 @@ def cmd_power_matrix(args):
         log=_warn,
         optimize=[parse_vary(v) for v in args.optimize or []],
         constraints=[parse_constraint(c) for c in args.constraint or []],
+        max_evaluations=args.max_evaluations,
     )
     return 0 if all(b["seeds_failed"] == 0 for b in bins) else 1
 
@@ -580,6 +582,12 @@ def parser():
     sea.add_argument("--sea", metavar="HS,TP", help="the irregular-wave component's Hs [m], Tp [s]")
     sea.add_argument("--regular", metavar="H,T", help="the regular-wave component's H [m], T [s]")
     op.add_argument("--stop-time", type=float, metavar="S", help="simulated time per evaluation [s]")
+    op.add_argument(
+        "--max-evaluations",
+        type=int,
+        metavar="N",
+        help="stop after N evaluations with the best so far (default: the library's bound, 200)",
+    )
     op.add_argument("--out", metavar="DIR", help="output folder (default results/optimize/<system name>)")
     workers = op.add_mutually_exclusive_group()
     workers.add_argument("--workers", type=int, metavar="N", help="local Dask workers (default: the cores)")
@@ -621,6 +629,12 @@ def parser():
         help="tune this start value in each bin for the best mean power (repeatable: pto.c:1e3:1e6, pto.k:...)",
     )
     pm.add_argument("--constraint", action="append", metavar="KEY<=LIMIT", help="with --optimize: e.g. max_abs_z_m<=2")
+    pm.add_argument(
+        "--max-evaluations",
+        type=int,
+        metavar="N",
+        help="with --optimize: at most N evaluations a bin (default: the library's bound, 200)",
+    )
     _executor_options(pm)
     pm.set_defaults(func=cmd_power_matrix)
 

@@ -337,6 +337,17 @@ class Optimization:
         )
 
 
+def check_budget(max_evaluations):
+    """Refuse an evaluation budget that is not a whole number of at least 1 (UserError)."""
+    if isinstance(max_evaluations, bool) or not isinstance(max_evaluations, int) or max_evaluations < 1:
+        raise UserError(
+            "--max-evaluations",
+            0,
+            str(max_evaluations),
+            "give a whole number of evaluations, at least 1 (default %d)" % MAX_EVALUATIONS,
+        )
+
+
 def check_problem(system, variables, objective, constraints):
     """Refuse variables, an objective or constraints the system cannot take (see check_variables, summary_keys)."""
     check_variables(system, variables)
@@ -379,6 +390,8 @@ def optimize(
     optimum document (`parameters` {name: value}, `objective`, `evaluations`, `reused`, `feasible`...)."""
     from ..cosim.system import load_system
 
+    max_evaluations = MAX_EVALUATIONS if max_evaluations is None else max_evaluations
+    check_budget(max_evaluations)
     loaded = load_system(system, start_values or {})
     check_problem(loaded, variables, objective, constraints)
     out = Path(out)

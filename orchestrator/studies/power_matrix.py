@@ -194,6 +194,7 @@ def power_matrix(
     log=LOG.info,
     optimize=None,
     constraints=(),
+    max_evaluations=None,
 ):
     """Run the matrix (bin centres hm0s [m] x tes [s]); writes out/power_matrix.csv, power_matrix.nc,
     capture_length.csv, power_matrix.json and the heat maps. Returns (the bins [{Hm0_m, Te_s, Tp_s,
@@ -201,13 +202,18 @@ def power_matrix(
 
     optimize: start values to tune in each bin (studies.optimize.Variable, with bounds), for the best mean power
     under `constraints`: each bin runs its own optimization (every evaluation on the bin's same seeds), its power is
-    the optimum's and its row gives the optimal values (`opt <name> [unit]`)."""
+    the optimum's and its row gives the optimal values (`opt <name> [unit]`); max_evaluations bounds each bin's
+    (default studies.optimize.MAX_EVALUATIONS)."""
     from ..cosim.system import load_system
 
     if spectrum not in SPECTRA:
         raise UserError("--spectrum", 0, spectrum, "use one of %s" % ", ".join(SPECTRA))
     if isinstance(seeds, bool) or not isinstance(seeds, int) or not 1 <= seeds <= MAX_SEEDS:
         raise UserError("--seeds", 0, "", "%r seeds: give 1 to %d" % (seeds, MAX_SEEDS))
+    from .optimize import MAX_EVALUATIONS, check_budget
+
+    max_evaluations = MAX_EVALUATIONS if max_evaluations is None else max_evaluations
+    check_budget(max_evaluations)
     (hm0s, hm0_step), (tes, te_step) = check_bins(hm0s, hm0_step, "hm0"), check_bins(tes, te_step, "te")
     window = load_system(system_file, fmu_dir=fmu_dir).report.get("window")  # the file's, before --duration
     system = load_system(system_file, fmu_dir=fmu_dir, stop_time=duration)
@@ -242,7 +248,7 @@ def power_matrix(
     )
     if optimize:
         cases, records, facts, optima = _optimized_bins(
-            system, cases, optimize, constraints, out, workers, scheduler, log
+            system, cases, optimize, constraints, out, workers, scheduler, log, max_evaluations
         )
     else:
         records, facts = run_study_cases(cases, out, log=log)
@@ -301,7 +307,7 @@ BIN_UNITS = {
 }
 
 
-def _optimized_bins(system, cases, variables, constraints, out, workers, scheduler, log):
+def _optimized_bins(system, cases, variables, constraints, out, workers, scheduler, log, max_evaluations):
     """Tune the variables in every bin (concurrently, on one Dask cluster); returns (the cases of each bin's optimum,
     their records, facts, {(Hm0, Te): the bin's optimal values and evaluations})."""
     import time
@@ -343,7 +349,7 @@ def _optimized_bins(system, cases, variables, constraints, out, workers, schedul
 
         def tune(key):
             nonlocal done
-            best = runs[key].tune()
+            best = runs[key].tune(max_evaluations)
             done += 1
             log(
                 "  [%d/%d] Hm0 = %g, Te = %g: %s (%d evaluations, %.1f s elapsed)"
