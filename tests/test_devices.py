@@ -320,10 +320,40 @@ def test_a_spoiled_frequency_is_dropped():
 
 def test_passivity_of_a_state_space():
     """A damper-like K(s) = c / (s + a) is passive (Re K >= 0); its negative is not."""
-    from orchestrator.devices.model import passivity
-    good = {"A": np.array([[-2.0]]), "B": np.array([[1.0]]), "C": np.array([[3.0]])}
-    bad = {**good, "C": np.array([[-3.0]])}
-    assert passivity(good, 10.0) >= 0.0 and passivity(bad, 10.0) < -0.5
+    from orchestrator.hydro.radiation import passivity_margin
+    A, B = np.array([[-2.0]]), np.array([[1.0]])
+    assert passivity_margin(A, B, np.array([[3.0]]), 10.0) >= 0.0
+    assert passivity_margin(A, B, np.array([[-3.0]]), 10.0) < -0.5
+
+
+def _scipy_margin(radiation, omegas):
+    """The passivity margin of a state space from scipy.signal.freqresp of each input-output pair (an independent
+    evaluation of K(i omega))."""
+    from scipy.signal import StateSpace, freqresp
+    A, B, C = radiation["A"], radiation["B"], radiation["C"]
+    m = B.shape[1]
+    K = np.zeros((len(omegas), m, m), complex)
+    for i in range(m):
+        for j in range(m):
+            K[:, i, j] = freqresp(StateSpace(A, B[:, j : j + 1], C[i : i + 1], np.zeros((1, 1))), omegas)[1]
+    eig = np.linalg.eigvalsh(0.5 * (K + np.conj(np.swapaxes(K, 1, 2))))
+    return eig.min() / np.abs(eig).max()
+
+
+def test_a_fit_that_is_not_passive_is_made_again():
+    """Our Capytaine solve of RM3: its fits go negative below the first BEM frequency (-30 % of the largest
+    eigenvalue at 0.16 rad/s, the grid starting at 0.2). Fitted again on the data extended to zero frequency, the
+    state space is passive within 1 % from 0 to the top of the band (scipy's freqresp, 2 000 frequencies) and its
+    entries still fit the BEM data within 3 % (measured <= 2.7 %); the note says what was done."""
+    from orchestrator.devices.model import device_data
+    data, _ = device_data(load_device(DEVICES / "rm3.yaml"), log=lambda m: None)
+    assert any("fitted again with the data extended to zero frequency" in n and "kept" in n for n in data.notes)
+    for b2b in (True, False):
+        radiation = data.radiation[b2b]
+        top = max(v[3] for v in radiation["fits"].values())
+        assert _scipy_margin(radiation, np.linspace(1e-3, max(top, data.omegas[-1]), 2000)) > -1e-2
+        for order, e_b, e_a, _ in radiation["fits"].values():
+            assert max(e_b, e_a) < 0.03
 
 
 def test_quadratic_drag_against_scipy(tmp_path):

@@ -11,7 +11,8 @@ g: 9.81               # m/s2
 dofs: [heave]
 mass: equilibrium     # kg: rho times the displaced volume (875 kg), as WecOptTool takes it
 travel: 1.0           # m
-# the BEM grid to 16 rad/s (wavelength 0.24 m: 4 panels of 0.06 m); waves to 9 rad/s (an irregular frequency the lid leaves at 9.6 rad/s)
-frequencies: {min: 0.3, max: 16.0, count: 50}
-waves: {max: 9.0}
+# the BEM grid to 9 rad/s, where the damping has fallen to 4 % of its peak: above, the lid leaves an irregular
+# frequency at 9.6 rad/s that would make the radiation fit non-passive; waves to 8.5 rad/s
+frequencies: {min: 0.3, max: 9.0, count: 30}
+waves: {max: 8.5}
 mesh: {lid: -0.02}    # m: WecOptTool's tutorial lid, 2 cm down

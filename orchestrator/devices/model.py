@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import UserError
-from ..hydro.radiation import TOLERANCE, fit_state_space
+from ..hydro.radiation import TOLERANCE, fit_radiation
 from .bem import axisymmetric, check_dataset, device_dataset, haskind_ratio, panel_sizes
 from .kinematics import check_hydrostatics, jacobian, rigid_inertia
 from .spec import DeviceSpec
@@ -143,39 +143,7 @@ def device_data(spec: DeviceSpec, cache_dir=None, log=LOG.info) -> tuple[DeviceD
     )
     for b2b in (True, False):
         data.radiation[b2b] = _fit(data, b2b, log)
-        top = max([v[3] for v in data.radiation[b2b]["fits"].values()] + [float(data.omegas[-1])])
-        worst = passivity(data.radiation[b2b], top)
-        data.radiation[b2b]["passivity"] = worst
-        if worst < -PASSIVITY_TOLERANCE:
-            note = (
-                "the fitted radiation state space%s is not passive: the Hermitian part of K(i omega) has an eigenvalue "
-                "down to %.2g of its largest over 0-%.3g rad/s (it could give energy to the bodies)"
-                % ("" if b2b else " (b2b off)", worst, top)
-            )
-            LOG.warning("%s: %s", spec.name, note)
-            log("  %s: %s" % (spec.name, note))
-            data.notes.append(note)
     return data, solved
-
-
-#: a fitted state space is passive when the Hermitian part of K(i omega) has no eigenvalue below -PASSIVITY_TOLERANCE
-#: times its largest, on a grid of 400 frequencies over the BEM band
-PASSIVITY_TOLERANCE = 1e-2
-
-
-def passivity(radiation: dict, top: float) -> float:
-    """The smallest eigenvalue of (K + K^H) / 2 over the largest in magnitude, K(i omega) = C (i omega - A)^-1 B the fitted
-    radiation of the moved DOFs, on 400 frequencies from 0 to `top` [rad/s] (>= 0: passive)."""
-    A, B, C = radiation["A"], radiation["B"], radiation["C"]
-    if not A.size:
-        return 0.0
-    eye = np.eye(A.shape[0])
-    smallest, largest = math.inf, 0.0
-    for w in np.linspace(1e-3, top, 400):
-        K = C @ np.linalg.solve(1j * w * eye - A, B)
-        eig = np.linalg.eigvalsh(0.5 * (K + K.conj().T))
-        smallest, largest = min(smallest, eig[0]), max(largest, abs(eig[0]), abs(eig[-1]))
-    return smallest / largest if largest > 0 else 0.0
 
 
 def _displaced_mass(spec, body):
@@ -189,7 +157,7 @@ def _fit(data: DeviceData, b2b: bool, log) -> dict:
     m = len(data.dofs)
     mask = data.interaction(b2b)
     largest = np.max(np.abs(data.damping))
-    blocks, fits = [], {}
+    entries, tops = [], []
     for j in range(m):  # radiating (the velocity in)
         for i in range(m):  # influenced (the force out)
             Bij = data.damping[:, j, i]
@@ -198,40 +166,36 @@ def _fit(data: DeviceData, b2b: bool, log) -> dict:
             band = _fit_band(data.omegas, Bij, data.spec.fit_max)
             w = data.omegas[band]
             dense = np.linspace(w[0], w[-1], max(DENSE_FIT, len(w)))  # between coarse BEM frequencies too
-            ss = fit_state_space(
-                dense,
-                np.interp(dense, w, data.added_mass[band, j, i]),
-                np.interp(dense, w, Bij[band]),
-                data.added_mass_inf[j, i],
-            )
-            blocks.append((j, i, ss))
-            key = "%s <- %s" % (data.dofs[i], data.dofs[j])
-            fits[key] = (ss.order, ss.error_damping, ss.error_added_mass, float(data.omegas[band][-1]))
-            if max(ss.error_damping, ss.error_added_mass) > TOLERANCE:
-                note = (
-                    "radiation fit of %s%s misses the %g %% tolerance: order %d, errors %.2g %% (damping) and %.2g %% "
-                    "(added mass)"
-                    % (
-                        key,
-                        "" if b2b else " (b2b off)",
-                        100 * TOLERANCE,
-                        ss.order,
-                        100 * ss.error_damping,
-                        100 * ss.error_added_mass,
-                    )
+            a, b = np.interp(dense, w, data.added_mass[band, j, i]), np.interp(dense, w, Bij[band])
+            entries.append((j, i, dense, a, b, data.added_mass_inf[j, i]))
+            tops.append(float(w[-1]))
+    radiation = fit_radiation(entries, m, max(tops + [float(data.omegas[-1])]))
+    for note in radiation.pop("notes"):
+        note = note if b2b else "b2b off: " + note
+        LOG.warning("%s: %s", data.spec.name, note)
+        log("  %s: %s" % (data.spec.name, note))
+        data.notes.append(note)
+    fits = {}
+    for (j, i, ss), top in zip(radiation.pop("blocks"), tops):
+        key = "%s <- %s" % (data.dofs[i], data.dofs[j])
+        fits[key] = (ss.order, ss.error_damping, ss.error_added_mass, top)
+        if max(ss.error_damping, ss.error_added_mass) > TOLERANCE:
+            note = (
+                "radiation fit of %s%s misses the %g %% tolerance: order %d, errors %.2g %% (damping) and %.2g %% "
+                "(added mass)"
+                % (
+                    key,
+                    "" if b2b else " (b2b off)",
+                    100 * TOLERANCE,
+                    ss.order,
+                    100 * ss.error_damping,
+                    100 * ss.error_added_mass,
                 )
-                LOG.warning("%s: %s", data.spec.name, note)
-                log("  %s: %s" % (data.spec.name, note))
-                data.notes.append(note)
-    n = sum(ss.order for _, _, ss in blocks)
-    A_r, B_r, C_r = np.zeros((n, n)), np.zeros((n, m)), np.zeros((m, n))
-    k = 0
-    for j, i, ss in blocks:
-        A_r[k : k + ss.order, k : k + ss.order] = ss.A
-        B_r[k : k + ss.order, j] = ss.B[:, 0]
-        C_r[i, k : k + ss.order] = ss.C[0]
-        k += ss.order
-    return {"A": A_r, "B": B_r, "C": C_r, "fits": fits}
+            )
+            LOG.warning("%s: %s", data.spec.name, note)
+            log("  %s: %s" % (data.spec.name, note))
+            data.notes.append(note)
+    return {**radiation, "fits": fits}
 
 
 def _fit_band(omegas, damping, top=None):

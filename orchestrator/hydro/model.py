@@ -7,6 +7,7 @@ e^{+i omega t} convention (the conjugate of Capytaine's). Both are data and `mat
 at run time an FMU needs only the standard library.
 """
 
+import logging
 import math
 import pprint
 from dataclasses import dataclass
@@ -14,7 +15,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .bem import DOF_NAMES, read_dataset
-from .radiation import fit_state_space
+from .radiation import fit_radiation
+
+LOG = logging.getLogger(__name__)
 
 #: per dof: (joint, rate, acceleration, start position, start rate, stiffness, damping, units, excitation
 #: input, radiation output, description)
@@ -86,24 +89,21 @@ def body_data(spec, dataset_path):
     A_inf = matrix("added_mass", {"omega": math.inf})
     M = matrix("inertia_matrix")
     largest = float(np.max(np.abs(ds.radiation_damping.values[finite])))
-    blocks, fits = [], {}
+    entries = []
     for r, j in enumerate(names):  # radiating (the velocity in)
         for c, i in enumerate(names):  # influenced (the force out)
             A = ds.added_mass.sel(radiating_dof=j, influenced_dof=i).values[finite]
             B = ds.radiation_damping.sel(radiating_dof=j, influenced_dof=i).values[finite]
-            if np.max(np.abs(B)) < NEGLIGIBLE * largest:
-                continue
-            ss = fit_state_space(omegas[finite], A, B, A_inf[c][r])
-            blocks.append((r, c, ss))
-            fits["%s <- %s" % (spec.dofs[c], spec.dofs[r])] = (ss.order, ss.error_damping, ss.error_added_mass)
-    n = sum(ss.order for _, _, ss in blocks)
-    A_rad, B_rad, C_rad = np.zeros((n, n)), np.zeros((n, len(names))), np.zeros((len(names), n))
-    k = 0
-    for r, c, ss in blocks:
-        A_rad[k : k + ss.order, k : k + ss.order] = ss.A
-        B_rad[k : k + ss.order, r] = ss.B[:, 0]
-        C_rad[c, k : k + ss.order] = ss.C[0]
-        k += ss.order
+            if np.max(np.abs(B)) >= NEGLIGIBLE * largest:
+                entries.append((r, c, omegas[finite], A, B, A_inf[c][r]))
+    radiation = fit_radiation(entries, len(names), float(omegas[finite][-1]))
+    for note in radiation["notes"]:
+        LOG.warning("%s: %s", spec.name, note)
+    fits = {
+        "%s <- %s" % (spec.dofs[c], spec.dofs[r]): (ss.order, ss.error_damping, ss.error_added_mass)
+        for r, c, ss in radiation["blocks"]
+    }
+    A_rad, B_rad, C_rad = radiation["A"], radiation["B"], radiation["C"]
     waves = finite & (omegas <= spec.wave_max * (1 + 1e-12))
     X = ds.excitation_force.sel(wave_direction=0.0)
     excitation = {

@@ -5,7 +5,13 @@ B(omega) cos(omega t) d omega, whose Fourier transform is K(i omega) = B(omega) 
 The state-space model x' = A x + B q', F = C x is fitted to that transform over the BEM band by
 vector fitting (Gustavsen and Semlyen, 1999: poles relocated by least squares, unstable ones
 flipped, residues fitted last), its order the smallest that reproduces both B(omega) and
-A(omega) - A_inf within the tolerance (relative L2 over the band). Written here: the Python
+A(omega) - A_inf within the tolerance (relative L2 over the band). The fits of a body's or a device's entries
+make one state space (`fit_radiation`), checked for passivity: the Hermitian part of K(i omega) must have no
+negative eigenvalue (within PASSIVITY_TOLERANCE) from 0 to the top of the BEM band, or the radiation could give the
+bodies energy. Below the first BEM frequency a fit is free, and that is where fits go wrong (our RM3 solve: -30 %
+at 0.16 rad/s, its grid starting at 0.2): a fit that fails is made again with the data extended towards zero
+frequency (B falling as omega^2, A held: the radiation of a body vanishes there), and the better one is kept, said.
+Written here: the Python
 libraries at hand (scipy, Capytaine, MHKiT) have no rational fit of a frequency response; WEC-Sim's
 (MATLAB) realizes K(t) by Hankel singular values instead.
 """
@@ -51,6 +57,31 @@ class StateSpace:
         return np.array([(self.C @ np.linalg.solve(1j * w * eye - self.A, self.B)).item() for w in omegas])
 
 
+def fit_errors(response, omegas, added_mass, damping, added_mass_inf):
+    """(error of B, error of A - A_inf): relative L2 over `omegas` of a model's K(i omega) = `response`."""
+    omegas, memory = np.asarray(omegas), np.asarray(added_mass) - added_mass_inf
+    scale_b, scale_a = np.linalg.norm(damping), np.linalg.norm(memory)
+    return (
+        float(np.linalg.norm(response.real - damping) / scale_b) if scale_b else 0.0,
+        float(np.linalg.norm(response.imag / omegas - memory) / scale_a) if scale_a else 0.0,
+    )
+
+
+#: frequencies the low-frequency extension adds below the first BEM frequency w0 (from w0 / ANCHOR_POINTS up)
+ANCHOR_POINTS = 12
+
+
+def extended_to_zero(omegas, added_mass, damping):
+    """The data extended below its first frequency w0 towards zero: B(w) = B(w0) (w / w0)^2, A(w) = A(w0)."""
+    w0 = omegas[0]
+    low = np.linspace(w0 / ANCHOR_POINTS, w0, ANCHOR_POINTS)[:-1]
+    return (
+        np.concatenate([low, omegas]),
+        np.concatenate([np.full(len(low), added_mass[0]), added_mass]),
+        np.concatenate([damping[0] * (low / w0) ** 2, damping]),
+    )
+
+
 def _relocate(s, f, poles):
     """One vector-fitting pole relocation: the zeros of sigma(s), sigma f ~ sum c/(s - a), sigma = 1 + sum c~/(s - a)."""
     basis = 1.0 / (s[:, None] - poles[None, :])
@@ -88,16 +119,19 @@ def _realize(s, f, pairs, reals):
     return A, B, C
 
 
-def fit_state_space(omegas, added_mass, damping, added_mass_inf, tolerance=TOLERANCE, max_pairs=MAX_PAIRS):
+def fit_state_space(
+    omegas, added_mass, damping, added_mass_inf, tolerance=TOLERANCE, max_pairs=MAX_PAIRS, to_zero=False
+):
     """The lowest-order StateSpace that reproduces B(omega) and A(omega) - A_inf within `tolerance`, or the
-    best one found (its errors say how good) if none up to max_pairs pole pairs does."""
+    best one found (its errors say how good) if none up to max_pairs pole pairs does. to_zero: fitted to the data
+    `extended_to_zero` (the errors still those over `omegas`)."""
     omegas = np.asarray(omegas, dtype=float)
-    f = transfer(omegas, added_mass, damping, added_mass_inf)
-    s = 1j * omegas
+    added_mass, damping = np.asarray(added_mass, dtype=float), np.asarray(damping, dtype=float)
+    fitted = extended_to_zero(omegas, added_mass, damping) if to_zero else (omegas, added_mass, damping)
+    f = transfer(*fitted, added_mass_inf)
+    s = 1j * fitted[0]
     # both halves of the frequency axis, so that the fit is that of a real system
     s2, f2 = np.concatenate([s, -s]), np.concatenate([f, f.conj()])
-    scale_b = np.linalg.norm(damping)
-    scale_a = np.linalg.norm(np.asarray(added_mass) - added_mass_inf)
     best = None
     for n_pairs in range(1, max_pairs + 1):
         beta = np.linspace(omegas[0], omegas[-1], n_pairs)
@@ -109,16 +143,73 @@ def fit_state_space(omegas, added_mass, damping, added_mass_inf, tolerance=TOLER
         if np.any(np.linalg.eigvals(A).real >= 0):
             continue
         model = StateSpace(A, B, C, 0.0, 0.0)
-        fit = model.response(omegas)
-        model.error_damping = float(np.linalg.norm(fit.real - damping) / scale_b) if scale_b else 0.0
-        model.error_added_mass = (
-            float(np.linalg.norm(fit.imag / omegas - (np.asarray(added_mass) - added_mass_inf)) / scale_a)
-            if scale_a
-            else 0.0
-        )
+        errors = fit_errors(model.response(omegas), omegas, added_mass, damping, added_mass_inf)
+        model.error_damping, model.error_added_mass = errors
         worst = max(model.error_damping, model.error_added_mass)
         if best is None or worst < max(best.error_damping, best.error_added_mass):
             best = model
         if worst <= tolerance:
             return model
     return best
+
+
+#: a state space is passive when the Hermitian part of K(i omega) has no eigenvalue below -PASSIVITY_TOLERANCE times
+#: its largest, on PASSIVITY_GRID frequencies from 0 to the top of the BEM band
+PASSIVITY_TOLERANCE = 1e-2
+PASSIVITY_GRID = 400
+
+
+def passivity_margin(A, B, C, top):
+    """The smallest eigenvalue of (K + K^H) / 2 over the largest in magnitude, K(i omega) = C (i omega - A)^-1 B, on
+    PASSIVITY_GRID frequencies from 0 to `top` [rad/s] (>= 0: passive)."""
+    if not A.size:
+        return 0.0
+    eye = np.eye(A.shape[0])
+    smallest, largest = np.inf, 0.0
+    for w in np.linspace(1e-3, top, PASSIVITY_GRID):
+        K = C @ np.linalg.solve(1j * w * eye - A, B)
+        eig = np.linalg.eigvalsh(0.5 * (K + K.conj().T))
+        smallest, largest = min(smallest, eig[0]), max(largest, abs(eig[0]), abs(eig[-1]))
+    return float(smallest / largest) if largest > 0 else 0.0
+
+
+def assemble(blocks, m):
+    """One block-diagonal state space of m inputs and outputs from SISO fits [(input j, output i, StateSpace)]:
+    (A, B, C) of x' = A x + B q', F_rad = C x."""
+    n = sum(ss.order for _, _, ss in blocks)
+    A, B, C = np.zeros((n, n)), np.zeros((n, m)), np.zeros((m, n))
+    k = 0
+    for j, i, ss in blocks:
+        A[k : k + ss.order, k : k + ss.order] = ss.A
+        B[k : k + ss.order, j] = ss.B[:, 0]
+        C[i, k : k + ss.order] = ss.C[0]
+        k += ss.order
+    return A, B, C
+
+
+def fit_radiation(entries, m, top):
+    """The radiation memory of m DOFs as one state space: entries [(radiating j, influenced i, omegas [rad/s],
+    A(omega), B(omega), A_inf)], each fitted (fit_state_space), assembled, its passivity checked from 0 to `top`
+    [rad/s]; when it is not passive, fitted again `to_zero` and the more passive one kept. Returns {A, B, C,
+    blocks [(j, i, StateSpace)], passivity (the margin), notes [what was done]}."""
+    blocks = [(j, i, fit_state_space(w, a, b, a_inf)) for j, i, w, a, b, a_inf in entries]
+    A, B, C = assemble(blocks, m)
+    margin, notes = passivity_margin(A, B, C, top), []
+    if margin < -PASSIVITY_TOLERANCE:
+        again = [(j, i, fit_state_space(w, a, b, a_inf, to_zero=True)) for j, i, w, a, b, a_inf in entries]
+        A2, B2, C2 = assemble(again, m)
+        margin2 = passivity_margin(A2, B2, C2, top)
+        notes.append(
+            "the radiation fit was not passive (the Hermitian part of K(i omega) down to %.2g of its largest over "
+            "0-%.3g rad/s: it could give the bodies energy); fitted again with the data extended to zero frequency "
+            "(B ~ omega^2, A held below %.3g rad/s): %.2g%s"
+            % (margin, top, entries[0][2][0], margin2, ", kept" if margin2 > margin else ", not better: the first kept")
+        )
+        if margin2 > margin:
+            A, B, C, blocks, margin = A2, B2, C2, again, margin2
+    if margin < -PASSIVITY_TOLERANCE:
+        notes.append(
+            "the fitted radiation state space is not passive: the Hermitian part of K(i omega) has an eigenvalue "
+            "down to %.2g of its largest over 0-%.3g rad/s (it could give energy to the bodies)" % (margin, top)
+        )
+    return {"A": A, "B": B, "C": C, "blocks": blocks, "passivity": margin, "notes": notes}
