@@ -9,6 +9,8 @@ import pytest
 from orchestrator.cosim import fmi  # noqa: F401  releases pythonfmu's interpreter guards at exit (fmi.release_pythonfmu_state)
 
 REPO = Path(__file__).resolve().parent.parent
+#: scripts the tests run in other Pythons (not test modules, and not importable here)
+collect_ignore = ["wecopttool_wavebot.py"]
 FMUS = REPO / "fmus"
 #: other people's FMUs, SSP archives and the C host fmusim: beside the clone in CI, maybe not elsewhere
 INTEROP = REPO.parent / "shared" / "interop"

@@ -35,18 +35,30 @@ K_SOFT = -24000.0  # N/m: the softest PTO spring that leaves the WaveBot (C = 24
 
 @pytest.fixture(scope="module")
 def wecopttool(tmp_path_factory, fmus):
-    """WecOptTool's results on the WaveBot (tests/wecopttool_wavebot.py in a fresh venv with WecOptTool 3.3.0)."""
-    folder = tmp_path_factory.mktemp("wecopttool")
-    venv.create(folder / "venv", with_pip=True)
-    python = folder / "venv" / "bin" / "python"
-    p = subprocess.run([str(python), "-m", "pip", "install", "--quiet", "--disable-pip-version-check",
-                        "wecopttool==3.3.0"], capture_output=True, text=True, timeout=900)
-    if p.returncode:
-        pytest.skip("cannot install WecOptTool into a fresh venv (no package index?): %s" % p.stderr.strip()[-300:])
-    out = folder / "wecopttool.json"
-    p = subprocess.run([str(python), str(SCRIPT), str(MESH), str(out), json.dumps(HELD)], capture_output=True,
-                       text=True, timeout=900, cwd=folder)
-    assert p.returncode == 0, p.stderr[-3000:]
+    """WecOptTool's results on the WaveBot (tests/wecopttool_wavebot.py in a fresh venv with WecOptTool 3.3.0), made
+    once for all pytest-xdist workers (in their shared temporary folder, under a lock)."""
+    import fcntl
+
+    folder = tmp_path_factory.getbasetemp().parent / "wecopttool"
+    folder.mkdir(exist_ok=True)
+    out, skipped = folder / "wecopttool.json", folder / "skipped.txt"
+    with open(folder / "lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not out.exists() and not skipped.exists():
+            venv.create(folder / "venv", with_pip=True)
+            python = folder / "venv" / "bin" / "python"
+            p = subprocess.run([str(python), "-m", "pip", "install", "--quiet", "--disable-pip-version-check",
+                                "wecopttool==3.3.0"], capture_output=True, text=True, timeout=900)
+            if p.returncode:
+                skipped.write_text("cannot install WecOptTool into a fresh venv (no package index?): %s"
+                                   % p.stderr.strip()[-300:])
+            else:
+                p = subprocess.run([str(python), str(SCRIPT), str(MESH), str(out) + ".part", json.dumps(HELD)],
+                                   capture_output=True, text=True, timeout=900, cwd=folder)
+                assert p.returncode == 0, p.stderr[-3000:]
+                (folder / "wecopttool.json.part").rename(out)
+    if skipped.exists():
+        pytest.skip(skipped.read_text())
     return json.loads(out.read_text())
 
 

@@ -76,11 +76,20 @@ class DeviceData:
         return np.array([[1.0 if b2b or a == b else 0.0 for b in bodies] for a in bodies])
 
 
+def mesh_volumes(spec: DeviceSpec) -> dict[str, float]:
+    """{moving body: its mesh's displaced volume [m3]}; for our own solve (whose volumes these are) the joints'
+    hold on the bodies checked too (check_hydrostatics), so that a device is refused before its BEM solve."""
+    volumes = {b.name: _displaced_mass(spec, b) / spec.rho for b in spec.moving}
+    if spec.bem_file is None:
+        check_hydrostatics(spec, {name: spec.rho * v for name, v in volumes.items()})
+    return volumes
+
+
 def device_data(spec: DeviceSpec, cache_dir=None, log=LOG.info) -> tuple[DeviceData, bool]:
     """(DeviceData of a device, BEM solved now?): the BEM dataset (solved, cached or imported), checked, the
     chain's Jacobians, the radiation fitted with and without body-to-body interaction."""
+    volumes = mesh_volumes(spec)
     ds, solved = device_dataset(spec, cache_dir=cache_dir, log=log)
-    volumes = {b.name: _displaced_mass(spec, b) / spec.rho for b in spec.moving}
     for b in spec.moving:  # the data's own displaced volume, where it gives one, is what floats the body
         volume = ds.attrs.get("displaced_volume_m3 %s" % b.name)
         if volume is not None:
