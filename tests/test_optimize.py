@@ -110,3 +110,26 @@ def test_power_matrix_tunes_each_bin(fmus, tmp_path):
     assert "opt pto.c [N.s/m]" in header and "evaluations" in header
     energy = annual_energy(tmp_path / "tuned" / "power_matrix.csv", REPO / "data" / "pacwave_1995_hindcast.csv")
     assert energy["aep_MWh"] > 0
+
+
+def test_rm3_optimal_passive_damping_is_its_port_impedance(fmus, tmp_path):
+    """A real device (issue 18's RM3, WEC-Sim's WAMIT data, b2b off, WEC-Sim's wave H = 2.5 m, T = 8 s): the best
+    PTO damping on the float-spar stroke is |Z_th|, the impedance the PTO sees at its joint with the other joint
+    free (from the frequency domain of the same BEM data: 1 / v_stroke is linear in c, v = F_th / (Z_th + c)):
+    within 3 % (measured 0.1 %), its power 1/2 c |v|^2 within 1 % (0.5 %)."""
+    from orchestrator.devices.model import device_data, frequency_response
+    from orchestrator.devices.spec import load_device
+    data, _ = device_data(load_device(REPO / "blocks" / "devices" / "rm3_wamit.yaml"), log=lambda m: None)
+    w = 2 * math.pi / 8.0
+
+    def stroke_rate(c):
+        return 1j * w * frequency_response(data, w, False, damping={"stroke": c})[1] * 1.25
+
+    c1 = 1e6
+    slope = (1 / stroke_rate(c1) - 1 / stroke_rate(0.0)) / c1  # 1 / F_th
+    c_opt = abs((1 / stroke_rate(0.0)) / slope)
+    doc = optimize(REPO / "systems" / "rm3_wamit_regular.yaml", [Variable("pto.c", 1e5, 1e7)], out=tmp_path / "opt",
+                   workers=1, log=lambda m: None)
+    assert doc["parameters"]["pto.c"] == pytest.approx(c_opt, rel=0.03)
+    assert doc["objective"]["value"] == pytest.approx(0.5 * c_opt * abs(stroke_rate(c_opt)) ** 2, rel=0.01)
+    assert doc["evaluations"] <= 30
