@@ -204,3 +204,19 @@ def test_power_matrix_needs_an_irregular_wave(fmus, tmp_path):
     line = _one_line(*run_cli("power-matrix", REPO / "systems" / "hydro_regular.yaml", "--hm0", "1:1:1", "--te",
                               "6:6:1", "--out", tmp_path / "pm")[::2])
     assert "no irregular-wave component" in line, line
+
+
+def test_absorption_limit_against_its_closed_form():
+    """The most any body absorbs (3 lambda / 2 pi at each frequency, weighted by the energy flux): for a
+    Pierson-Moskowitz sea it is 3 g / (4 pi^2) Tp^2 (4/5)^(1/2) Gamma(7/4) / Gamma(5/4) (its moments m_-3 / m_-1
+    in closed form): within 0.5 %; a bin beyond it is said, one below is not."""
+    from scipy.special import gamma as Gamma
+
+    from orchestrator.studies.power_matrix import absorption_limit, beyond_absorption_limit
+    Tp, g = 9.0, 9.81
+    closed = 3 * g / (4 * math.pi ** 2) * Tp ** 2 * math.sqrt(0.8) * Gamma(1.75) / Gamma(1.25)
+    assert absorption_limit("pierson-moskowitz", Tp, 3.3, g) == pytest.approx(closed, rel=5e-3)
+    limit = absorption_limit("jonswap", Tp, 3.3, g)
+    bins = [{"Hm0_m": 2.0, "Te_s": 8.1, "Tp_s": Tp, "capture_length_m": c} for c in (0.9 * limit, 1.1 * limit)]
+    said = beyond_absorption_limit(bins, "jonswap", 3.3, g)
+    assert len(said) == 1 and "Te = 8.1 s" in said[0] and "diverge" in said[0]

@@ -253,6 +253,9 @@ def power_matrix(
     else:
         records, facts = run_study_cases(cases, out, log=log)
     bins = summarize(cases, records, hm0s, tes, spectrum, gamma, ratio, water)
+    for message in beyond_absorption_limit(bins, spectrum, gamma, water["gravity"]):
+        LOG.warning(message)
+        log("warning: " + message)
     if optimize:
         for row in bins:
             row.update(optima[(row["Hm0_m"], row["Te_s"])])
@@ -418,6 +421,31 @@ def to_dataset(bins, hm0s, tes, meta):
         },
         attrs={"wec_fmu_power_matrix": json.dumps(meta), "spectrum": meta["spectrum"], "system": meta["system"]},
     )
+
+
+def absorption_limit(spectrum, Tp, gamma, g):
+    """The largest capture length [m] any body can have in the sea state (deep water): 3 lambda / (2 pi) at each
+    frequency, heave, surge and pitch together (Falnes, Ocean Waves and Oscillating Systems, 2002), weighted by
+    the spectrum's energy flux: 3 g / (4 pi^2) m_-3 / m_-1 (moments of S(f) in Hz)."""
+    f = _grid(Tp)
+    S = np.asarray(spectrum_density(spectrum, 1.0, Tp, gamma, f)).ravel()
+    return 3.0 * g / (4.0 * math.pi**2) * float(np.trapezoid(S / f**3, f) / np.trapezoid(S / f, f))
+
+
+def beyond_absorption_limit(bins, spectrum, gamma, g):
+    """A message per bin whose capture length exceeds absorption_limit: no body absorbs that; a run that
+    diverged does (a PTO too stiff for the co-simulation step: c dt above a third of the moved mass)."""
+    messages = []
+    for b in bins:
+        limit = absorption_limit(spectrum, b["Tp_s"], gamma, g)
+        if b["capture_length_m"] > limit:
+            messages.append(
+                "bin Hm0 = %g m, Te = %g s: capture length %.4g m exceeds the %.3g m any body can absorb there (3 "
+                "lambda / 2 pi over the spectrum): did its runs diverge? (a damper with c dt above a third of the "
+                "moving mass, explicitly coupled, does: shorten the step or lower the bound)"
+                % (b["Hm0_m"], b["Te_s"], b["capture_length_m"], limit)
+            )
+    return messages
 
 
 def summarize(cases, records, hm0s, tes, spectrum, gamma, ratio, water):
