@@ -96,18 +96,21 @@ def test_bad_optimize_input(fmus, tmp_path, args, message):
 
 def test_power_matrix_tunes_each_bin(fmus, tmp_path):
     """`power-matrix --optimize`: every bin tuned on its own seeds. The cylinder is linear below its travel, so the
-    best damping does not depend on Hm0 (the same sea scaled): the two bins' optima agree within 1 %; each optimum
-    gives at least the power of the file's fixed damper in the same seas; `aep` takes the tuned matrix."""
+    best damping does not depend on Hm0 (the same sea scaled): the two bins' optima agree within 1 % (with a budget
+    of 9 evaluations a bin, kept: the two searches see the same objective up to a factor, so they stop at the same
+    point); each optimum gives at least the power of the file's fixed damper in the same seas; `aep` takes the
+    tuned matrix."""
     from orchestrator import annual_energy, power_matrix
     system = REPO / "systems" / "cylinder_pto_irregular.yaml"
     tuned = power_matrix(system, [0.5, 1.0], [6.0], te_step=2.0, duration=100.0, out=tmp_path / "tuned", workers=1,
-                         optimize=[Variable("pto.c", 1e3, 3e5)])
+                         optimize=[Variable("pto.c", 1e3, 3e5)], max_evaluations=9)
     fixed = power_matrix(system, [0.5, 1.0], [6.0], te_step=2.0, duration=100.0, out=tmp_path / "fixed", workers=1)
     c = tuned["opt_pto.c"].values[:, 0]
     assert c[0] == pytest.approx(c[1], rel=1e-2)
     assert np.all(tuned["mean_power_W"].values >= fixed["mean_power_W"].values)
     header = (tmp_path / "tuned" / "power_matrix.csv").read_text().splitlines()[0]
     assert "opt pto.c [N.s/m]" in header and "evaluations" in header
+    assert list(tuned["evaluations"].values[:, 0]) == [9, 9]  # the budget (the two bins' searches are the same)
     energy = annual_energy(tmp_path / "tuned" / "power_matrix.csv", REPO / "data" / "pacwave_1995_hindcast.csv")
     assert energy["aep_MWh"] > 0
 
