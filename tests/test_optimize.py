@@ -136,3 +136,23 @@ def test_rm3_optimal_passive_damping_is_its_port_impedance(fmus, tmp_path):
     assert doc["parameters"]["pto.c"] == pytest.approx(c_opt, rel=0.03)
     assert doc["objective"]["value"] == pytest.approx(0.5 * c_opt * abs(stroke_rate(c_opt)) ** 2, rel=0.01)
     assert doc["evaluations"] <= 30
+
+
+def test_a_diverged_evaluation_is_no_optimum(fmus, tmp_path):
+    """RM3 at dt 0.1 s with a damper near c dt = the stroke mode's mass (1.67e6 kg): the explicit coupling diverges
+    and such a run "absorbs" 1e57 W or more. `power-matrix --optimize` bounds each evaluation by what any body can
+    absorb in the bin's sea (3 lambda / 2 pi over the spectrum): the diverged runs are among the evaluations, the
+    optimum is not one of them."""
+    import glob
+
+    from orchestrator import power_matrix
+    from orchestrator.studies.power_matrix import absorption_limit, te_over_tp
+    pm = power_matrix(REPO / "systems" / "rm3_irregular.yaml", [1.0], [10.0], hm0_step=2.0, te_step=2.0,
+                      duration=200.0, out=tmp_path / "pm", workers=1, optimize=[Variable("pto.c", 1e5, 2e7)])
+    powers = [json.loads(open(f).read())["summary"]["mean_power_W"]
+              for f in glob.glob(str(tmp_path / "pm" / "bins" / "*" / "evaluations" / "*" / "case.json"))]
+    limit = absorption_limit("jonswap", 10.0 / te_over_tp("jonswap", 3.3), 3.3, 9.81)  # the wave FMU's gamma, g
+    ceiling = limit * float(pm["energy_flux_W_per_m"].values[0, 0])
+    assert max(powers) > 1e3 * ceiling
+    assert 0 < float(pm["mean_power_W"].values[0, 0]) <= ceiling
+    assert float(pm["capture_length_m"].values[0, 0]) < limit

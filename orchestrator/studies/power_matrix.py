@@ -247,8 +247,14 @@ def power_matrix(
         % (system.path.name, len(hm0s), len(tes), seeds, len(cases), duration, spectrum, ratio)
     )
     if optimize:
+        ceilings = {  # no evaluation may absorb more than any body can: one that does diverged
+            (Hm0, Te): absorption_limit(spectrum, Te / ratio, gamma, water["gravity"])
+            * energy_flux(spectrum, Hm0, Te / ratio, gamma, water)
+            for Hm0 in hm0s
+            for Te in tes
+        }
         cases, records, facts, optima = _optimized_bins(
-            system, cases, optimize, constraints, out, workers, scheduler, log, max_evaluations
+            system, cases, optimize, constraints, out, workers, scheduler, log, max_evaluations, ceilings
         )
     else:
         records, facts = run_study_cases(cases, out, log=log)
@@ -310,15 +316,16 @@ BIN_UNITS = {
 }
 
 
-def _optimized_bins(system, cases, variables, constraints, out, workers, scheduler, log, max_evaluations):
-    """Tune the variables in every bin (concurrently, on one Dask cluster); returns (the cases of each bin's optimum,
+def _optimized_bins(system, cases, variables, constraints, out, workers, scheduler, log, max_evaluations, ceilings):
+    """Tune the variables in every bin (concurrently, on one Dask cluster), no evaluation above its bin's ceiling [W]
+    (the absorption limit: one above diverged); returns (the cases of each bin's optimum,
     their records, facts, {(Hm0, Te): the bin's optimal values and evaluations})."""
     import time
     from concurrent.futures import ThreadPoolExecutor
 
     from ..cosim import outdir
     from .engine import dask_client, finished_record
-    from .optimize import Optimization, check_problem, units_of
+    from .optimize import Constraint, Optimization, check_problem, units_of
 
     check_problem(system, variables, "mean_power_W", constraints)
     units = units_of(system, variables)
@@ -336,7 +343,7 @@ def _optimized_bins(system, cases, variables, constraints, out, workers, schedul
                 variables,
                 "mean_power_W",
                 True,
-                constraints,
+                list(constraints) + [Constraint("mean_power_W", "<=", ceilings[(Hm0, Te)])],
                 fixed,
                 Path(out) / "bins" / ("Hm0_%g_Te_%g" % (Hm0, Te)),
                 client,
