@@ -283,12 +283,11 @@ def cmd_hydro(args):
 
 def _hydro_device(args):
     from .devices.bem import device_dataset
-    from .devices.model import device_data, mesh_volumes
+    from .devices.model import device_data
     from .devices.report import write_device_report
     from .devices.spec import load_device
 
     spec = load_device(args.body)
-    mesh_volumes(spec)  # refuses what it can before a solve
 
     def log(msg):
         print(msg, file=sys.stderr)

@@ -218,5 +218,5 @@ def test_absorption_limit_against_its_closed_form():
     assert absorption_limit("pierson-moskowitz", Tp, 3.3, g) == pytest.approx(closed, rel=5e-3)
     limit = absorption_limit("jonswap", Tp, 3.3, g)
     bins = [{"Hm0_m": 2.0, "Te_s": 8.1, "Tp_s": Tp, "capture_length_m": c} for c in (0.9 * limit, 1.1 * limit)]
-    said = beyond_absorption_limit(bins, "jonswap", 3.3, g)
+    said = beyond_absorption_limit(bins, {8.1: limit})
     assert len(said) == 1 and "Te = 8.1 s" in said[0] and "diverge" in said[0]

@@ -24,7 +24,8 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import UserError
-from ..hydro.bem import _capytaine, _load_mesh, cache_folder
+from ..hydro.bem import _capytaine, _load_mesh, cache_folder, mesh_properties
+from .kinematics import check_hydrostatics
 from .spec import RIGID_DOFS, DeviceSpec
 
 LOG = logging.getLogger(__name__)
@@ -357,10 +358,17 @@ def device_dataset(spec: DeviceSpec, out=None, cache_dir=None, log=LOG.info):
                     return _read(path), False
         except (OSError, ValueError):
             pass
+    volumes = displaced_volumes(spec)  # a device its joints cannot hold is refused before the solve, not after it
+    check_hydrostatics(spec, {name: spec.rho * v for name, v in volumes.items()})
     ds = solve(spec, log)
     ds.attrs["wec_fmu_cache_key"] = key
     _write(ds, path)
     return ds, True
+
+
+def displaced_volumes(spec: DeviceSpec) -> dict[str, float]:
+    """{moving body: its mesh's volume below z = 0, as placed [m3]}."""
+    return {b.name: mesh_properties(spec.path, b.line, b.mesh, b.offset)[1] for b in spec.moving}
 
 
 def _write(ds, path):

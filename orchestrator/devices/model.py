@@ -24,7 +24,7 @@ import numpy as np
 
 from ..errors import UserError
 from ..hydro.radiation import TOLERANCE, fit_radiation
-from .bem import axisymmetric, check_dataset, device_dataset, haskind_ratio, panel_sizes
+from .bem import axisymmetric, check_dataset, device_dataset, displaced_volumes, haskind_ratio, panel_sizes
 from .kinematics import check_hydrostatics, jacobian, rigid_inertia
 from .spec import DeviceSpec
 
@@ -76,20 +76,11 @@ class DeviceData:
         return np.array([[1.0 if b2b or a == b else 0.0 for b in bodies] for a in bodies])
 
 
-def mesh_volumes(spec: DeviceSpec) -> dict[str, float]:
-    """{moving body: its mesh's displaced volume [m3]}; for our own solve (whose volumes these are) the joints'
-    hold on the bodies checked too (check_hydrostatics), so that a device is refused before its BEM solve."""
-    volumes = {b.name: _displaced_mass(spec, b) / spec.rho for b in spec.moving}
-    if spec.bem_file is None:
-        check_hydrostatics(spec, {name: spec.rho * v for name, v in volumes.items()})
-    return volumes
-
-
 def device_data(spec: DeviceSpec, cache_dir=None, log=LOG.info) -> tuple[DeviceData, bool]:
     """(DeviceData of a device, BEM solved now?): the BEM dataset (solved, cached or imported), checked, the
     chain's Jacobians, the radiation fitted with and without body-to-body interaction."""
-    volumes = mesh_volumes(spec)
     ds, solved = device_dataset(spec, cache_dir=cache_dir, log=log)
+    volumes = displaced_volumes(spec)
     for b in spec.moving:  # the data's own displaced volume, where it gives one, is what floats the body
         volume = ds.attrs.get("displaced_volume_m3 %s" % b.name)
         if volume is not None:
@@ -155,12 +146,6 @@ def device_data(spec: DeviceSpec, cache_dir=None, log=LOG.info) -> tuple[DeviceD
     return data, solved
 
 
-def _displaced_mass(spec, body):
-    from ..hydro.bem import mesh_properties
-
-    return spec.rho * mesh_properties(spec.path, body.line, body.mesh, body.offset)[1]
-
-
 def _fit(data: DeviceData, b2b: bool, log) -> dict:
     """The moved DOFs' radiation memory as one state space (block diagonal: one fit per significant entry)."""
     m = len(data.dofs)
@@ -179,17 +164,13 @@ def _fit(data: DeviceData, b2b: bool, log) -> dict:
             entries.append((j, i, dense, a, b, data.added_mass_inf[j, i]))
             tops.append(float(w[-1]))
     radiation = fit_radiation(entries, m, max(tops + [float(data.omegas[-1])]))
-    for note in radiation.pop("notes"):
-        note = note if b2b else "b2b off: " + note
-        LOG.warning("%s: %s", data.spec.name, note)
-        log("  %s: %s" % (data.spec.name, note))
-        data.notes.append(note)
+    notes = [note if b2b else "b2b off: " + note for note in radiation.pop("notes")]
     fits = {}
     for (j, i, ss), top in zip(radiation.pop("blocks"), tops):
         key = "%s <- %s" % (data.dofs[i], data.dofs[j])
         fits[key] = (ss.order, ss.error_damping, ss.error_added_mass, top)
         if max(ss.error_damping, ss.error_added_mass) > TOLERANCE:
-            note = (
+            notes.append(
                 "radiation fit of %s%s misses the %g %% tolerance: order %d, errors %.2g %% (damping) and %.2g %% "
                 "(added mass)"
                 % (
@@ -201,9 +182,10 @@ def _fit(data: DeviceData, b2b: bool, log) -> dict:
                     100 * ss.error_added_mass,
                 )
             )
-            LOG.warning("%s: %s", data.spec.name, note)
-            log("  %s: %s" % (data.spec.name, note))
-            data.notes.append(note)
+    for note in notes:
+        LOG.warning("%s: %s", data.spec.name, note)
+        log("  %s: %s" % (data.spec.name, note))
+    data.notes.extend(notes)
     return {**radiation, "fits": fits}
 
 

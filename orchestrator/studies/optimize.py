@@ -337,8 +337,10 @@ class Optimization:
         )
 
 
-def check_budget(max_evaluations):
-    """Refuse an evaluation budget that is not a whole number of at least 1 (UserError)."""
+def evaluation_budget(max_evaluations) -> int:
+    """The evaluation budget: MAX_EVALUATIONS for None; UserError unless a whole number of at least 1."""
+    if max_evaluations is None:
+        return MAX_EVALUATIONS
     if isinstance(max_evaluations, bool) or not isinstance(max_evaluations, int) or max_evaluations < 1:
         raise UserError(
             "--max-evaluations",
@@ -346,6 +348,7 @@ def check_budget(max_evaluations):
             str(max_evaluations),
             "give a whole number of evaluations, at least 1 (default %d)" % MAX_EVALUATIONS,
         )
+    return max_evaluations
 
 
 def check_problem(system, variables, objective, constraints):
@@ -390,8 +393,7 @@ def optimize(
     optimum document (`parameters` {name: value}, `objective`, `evaluations`, `reused`, `feasible`...)."""
     from ..cosim.system import load_system
 
-    max_evaluations = MAX_EVALUATIONS if max_evaluations is None else max_evaluations
-    check_budget(max_evaluations)
+    max_evaluations = evaluation_budget(max_evaluations)
     loaded = load_system(system, start_values or {})
     check_problem(loaded, variables, objective, constraints)
     out = Path(out)

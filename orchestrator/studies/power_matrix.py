@@ -210,10 +210,9 @@ def power_matrix(
         raise UserError("--spectrum", 0, spectrum, "use one of %s" % ", ".join(SPECTRA))
     if isinstance(seeds, bool) or not isinstance(seeds, int) or not 1 <= seeds <= MAX_SEEDS:
         raise UserError("--seeds", 0, "", "%r seeds: give 1 to %d" % (seeds, MAX_SEEDS))
-    from .optimize import MAX_EVALUATIONS, check_budget
+    from .optimize import evaluation_budget
 
-    max_evaluations = MAX_EVALUATIONS if max_evaluations is None else max_evaluations
-    check_budget(max_evaluations)
+    max_evaluations = evaluation_budget(max_evaluations)
     (hm0s, hm0_step), (tes, te_step) = check_bins(hm0s, hm0_step, "hm0"), check_bins(tes, te_step, "te")
     window = load_system(system_file, fmu_dir=fmu_dir).report.get("window")  # the file's, before --duration
     system = load_system(system_file, fmu_dir=fmu_dir, stop_time=duration)
@@ -246,12 +245,10 @@ def power_matrix(
         "power matrix of %s: %d Hm0 x %d Te bins x %d seeds = %d runs of %g s (%s, Te / Tp = %.4f)"
         % (system.path.name, len(hm0s), len(tes), seeds, len(cases), duration, spectrum, ratio)
     )
+    limits = {Te: absorption_limit(spectrum, Te / ratio, gamma, water["gravity"]) for Te in tes}
     if optimize:
         ceilings = {  # no evaluation may absorb more than any body can: one that does diverged
-            (Hm0, Te): absorption_limit(spectrum, Te / ratio, gamma, water["gravity"])
-            * energy_flux(spectrum, Hm0, Te / ratio, gamma, water)
-            for Hm0 in hm0s
-            for Te in tes
+            (Hm0, Te): limits[Te] * energy_flux(spectrum, Hm0, Te / ratio, gamma, water) for Hm0 in hm0s for Te in tes
         }
         cases, records, facts, optima = _optimized_bins(
             system, cases, optimize, constraints, out, workers, scheduler, log, max_evaluations, ceilings
@@ -259,7 +256,7 @@ def power_matrix(
     else:
         records, facts = run_study_cases(cases, out, log=log)
     bins = summarize(cases, records, hm0s, tes, spectrum, gamma, ratio, water)
-    for message in beyond_absorption_limit(bins, spectrum, gamma, water["gravity"]):
+    for message in beyond_absorption_limit(bins, limits):
         LOG.warning(message)
         log("warning: " + message)
     if optimize:
@@ -439,12 +436,12 @@ def absorption_limit(spectrum, Tp, gamma, g):
     return 3.0 * g / (4.0 * math.pi**2) * float(np.trapezoid(S / f**3, f) / np.trapezoid(S / f, f))
 
 
-def beyond_absorption_limit(bins, spectrum, gamma, g):
-    """A message per bin whose capture length exceeds absorption_limit: no body absorbs that; a run that
-    diverged does (a PTO too stiff for the co-simulation step: c dt above a third of the moved mass)."""
+def beyond_absorption_limit(bins, limits):
+    """A message per bin whose capture length exceeds its sea's absorption limit ({Te [s]: absorption_limit [m]}):
+    no body absorbs that; a run that diverged does (a PTO too stiff for the co-simulation step)."""
     messages = []
     for b in bins:
-        limit = absorption_limit(spectrum, b["Tp_s"], gamma, g)
+        limit = limits[b["Te_s"]]
         if b["capture_length_m"] > limit:
             messages.append(
                 "bin Hm0 = %g m, Te = %g s: capture length %.4g m exceeds the %.3g m any body can absorb there (3 "
