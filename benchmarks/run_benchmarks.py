@@ -135,7 +135,8 @@ def scheduler_throughput(n):
 
 
 def bem_and_hydro_figures(stop_time):
-    """(BEM solve times [s] of the shipped bodies, hydro_irregular simulated / wall time at its shipped step)."""
+    """(BEM solve times [s] of the shipped bodies, hydro_irregular simulated / wall time of the steps at its shipped
+    step: the FMUs' instantiation left out, as for the devices)."""
     from orchestrator.hydro.bem import solve
     from orchestrator.hydro.body import load_body
     solves = {}
@@ -145,7 +146,7 @@ def bem_and_hydro_figures(stop_time):
     system = load_system(SYSTEMS / "hydro_irregular.yaml", stop_time=stop_time)
     with tempfile.TemporaryDirectory() as out:
         result = run_system(system, out, warn=lambda m: None)
-    return solves, stop_time / result["wall_time_s"]
+    return solves, stop_time / (result["wall_time_s"] - result["initialization_s"])
 
 
 def device_figures(stop_time):
@@ -305,7 +306,7 @@ def main():
         print("    BEM %-15s %5.1f s (%d panels, the body's whole frequency grid)" % (name, seconds, panels))
     report["bem_solve_s"] = {k: v[0] for k, v in solves.items()}
     report["hydro_irregular_realtime_factor"] = realtime
-    print("    hydro_irregular: %.0f x real time (target >= 50: an hour of sea in <= 72 s)" % realtime)
+    print("    hydro_irregular: %.0f x real time (target >= 100: an hour of sea in <= 36 s)" % realtime)
 
     print("(h) devices: RM3 simulated over wall time (the steps; target >= 200 x at 0.1 s: an hour of sea in 18 s)")
     for (name, step), factor in device_figures(200.0 if quick else 1200.0).items():

@@ -27,8 +27,9 @@ class ChainBuoy(CheckedSlave):
             else:
                 self.parameter(p["name"], p["start"], p["unit"], p["description"], p["min"], p["max"],
                                p["exclusive_min"])
-        self.parameter("max_substep", chain.get("max_substep", 1e-3), "s", "Longest internal RK4 sub-step; a "
-                       "communication step is split into equal sub-steps no longer than this", MIN_SUBSTEP)
+        self.parameter("max_substep", chain.get("max_substep", 1e-3), "s", "Longest internal sub-step (RK4; exact "
+                       "for a linear body); a communication step is split into equal sub-steps no longer than this",
+                       MIN_SUBSTEP)
         self._inputs = [inp["name"] for inp in chain["inputs"]]
         for inp in chain["inputs"]:
             self.input(inp["name"], inp["unit"], inp["description"])

@@ -8,7 +8,14 @@ import math
 import operator
 
 #: Tag of the FMU states these blocks write (JSON: format, model, initialized, start_time, variables, internal).
-STATE_FORMAT = "wec-fmu-state/2"
+STATE_FORMAT = "wec-fmu-state/3"
+
+
+def plain_json(value):
+    """A complex number of an internal state as JSON's [real, imaginary] (states in memory keep them complex)."""
+    if isinstance(value, complex):
+        return [value.real, value.imag]
+    raise TypeError("a state holds %r, which JSON cannot take" % (value,))
 
 # SI base-unit exponents (kg, m, s, A) of every unit the blocks use.
 BASE_UNITS = {
@@ -278,7 +285,7 @@ class BlockMixin:
 
     @classmethod
     def _fmu_state_to_bytes(cls, state):
-        return json.dumps(cls._state_dict(state), sort_keys=True).encode("utf-8")
+        return json.dumps(cls._state_dict(state), sort_keys=True, default=plain_json).encode("utf-8")
 
     @staticmethod
     def _fmu_state_from_bytes(data):

@@ -139,7 +139,7 @@ def _logged_instance(fmus, name="Buoy1DoF"):
 
 @pytest.mark.parametrize("blob, reason", [
     (b"\x00garbage", "not a JSON state"),
-    (b'{"format": "wec-fmu-state/2", "model": "SineWave", "variables": {}, "internal": {}}', "of FMU 'SineWave'"),
+    (b'{"format": "wec-fmu-state/3", "model": "SineWave", "variables": {}, "internal": {}}', "of FMU 'SineWave'"),
     (b'{"format": "other"}', "unknown format"),
 ])
 def test_foreign_or_corrupt_state_is_refused(fmus, blob, reason):

@@ -87,9 +87,11 @@ def test_wave_train_rotation_against_the_exact_phases():
 def test_wave_train_restored_from_its_state_continues_identically():
     """A train restored from another's state (an FMU state, a checkpoint) gives bit for bit what the original gives."""
     import json
+
+    from wec_blocks.wec_common import plain_json   # as the FMUs serialize their states
     one, _, _ = _train()
     for k in range(1, 1500):
         one(k * 0.1)
     two, _, _ = _train()
-    two.restore(json.loads(json.dumps(one.state())))
+    two.restore(json.loads(json.dumps(one.state(), default=plain_json)))
     assert [one(k * 0.1) for k in range(1500, 3000)] == [two(k * 0.1) for k in range(1500, 3000)]

@@ -6,9 +6,13 @@ adds radiation memory as a state-space model, RADIATION = {"A", "B", "C"}: x' = 
 F_rad = C x (the Cummins equation's convolution), integrated with the body's state. Travel limits
 on joints are inelastic hard stops located inside the step, like Simulink's limited integrator:
 at contact the joint rate is zeroed, and the joint is held while the forces push it outward.
+A linear time-invariant model (a body; a device without drag: its module's linear(p)) takes exact steps
+(wecphys.linear) while no joint is held; a sub-step that would reach a stop is taken by RK4, which locates it.
 """
 import math
 from operator import mul
+
+from wecphys.linear import linear_stepper, solve_linear
 
 _LOCATE_TOL = 1e-13  # fraction of a sub-step to which a stop contact is located
 #: contacts in one sub-step at most (each one shortens what is left of it): beyond, doStep fails, never loops
@@ -17,42 +21,6 @@ MIN_TRAVEL = 1e-3            # m or rad: the smallest travel limit (a smaller on
 MIN_SUBSTEP = 1e-6           # s: the shortest max_substep
 MAX_SUBSTEPS_PER_STEP = 1_000_000   # a communication step needing more RK4 sub-steps is refused
 _LOCATE_MAX_ITER = 80
-
-
-def solve_linear(A, b):
-    """Solve A x = b for a small dense system (lists), Gaussian elimination with pivoting."""
-    n = len(b)
-    if n == 1:
-        return [b[0] / A[0][0]]
-    if n == 2:
-        a00, a01 = A[0]
-        a10, a11 = A[1]
-        det = a00 * a11 - a01 * a10
-        return [(b[0] * a11 - a01 * b[1]) / det, (a00 * b[1] - a10 * b[0]) / det]
-    if n == 3:
-        (a, b_, c), (d, e, f), (g, h, i) = A
-        ei_fh, fg_di, dh_eg = e * i - f * h, f * g - d * i, d * h - e * g
-        det = a * ei_fh + b_ * fg_di + c * dh_eg
-        r0, r1, r2 = b
-        return [(r0 * ei_fh + b_ * (f * r2 - r1 * i) + c * (r1 * h - e * r2)) / det,
-                (a * (r1 * i - f * r2) + r0 * fg_di + c * (d * r2 - r1 * g)) / det,
-                (a * (e * r2 - r1 * h) + b_ * (r1 * g - d * r2) + r0 * dh_eg) / det]
-    M = [list(row) + [b[i]] for i, row in enumerate(A)]
-    for c in range(n):
-        p = max(range(c, n), key=lambda r: abs(M[r][c]))
-        M[c], M[p] = M[p], M[c]
-        pivot = M[c][c]
-        for r in range(c + 1, n):
-            f = M[r][c] / pivot
-            if f:
-                row_r, row_c = M[r], M[c]
-                for k in range(c, n + 1):
-                    row_r[k] -= f * row_c[k]
-    x = [0.0] * n
-    for r in range(n - 1, -1, -1):
-        s = M[r][n] - sum(M[r][k] * x[k] for k in range(r + 1, n))
-        x[r] = s / M[r][r]
-    return x
 
 
 def _sparse(matrix):
@@ -104,6 +72,9 @@ class ChainDynamics:
         #: a model's own dissipation (a device's quadratic drag) [W], counted in damping_loss; None without
         self._dissipation = getattr(model, "dissipation", None) if getattr(model, "DRAG", None) else None
         self.radiated = 0.0       # J, work of the body against the radiation force
+        #: exact steps of a linear model (wecphys.linear), taken while no joint is held, else None
+        self._linear = (linear_stepper(model, self.p, self.damping, radiation, self.input_map)
+                        if self._dissipation is None else None)
         for i, lim in self.limits:
             if abs(self.q[i]) >= lim:
                 self.q[i] = math.copysign(lim, self.q[i])
@@ -143,6 +114,8 @@ class ChainDynamics:
 
     def mechanical_energy(self):
         """T + V [J]."""
+        if self._linear is not None:
+            return self._linear.mechanical_energy(self.q + self.qd)
         return self.kinetic_energy() + self.potential_energy()
 
     # -- dynamics --------------------------------------------------------------
@@ -270,7 +243,10 @@ class ChainDynamics:
         n_sub = max(1, int(math.ceil(dt / self.max_substep - 1e-9)))
         h_sub = dt / n_sub
         first_impact = None
+        exact = self._linear.get(h_sub) if self._linear is not None else None
         for k in range(n_sub):
+            if exact is not None and not self.held and self._exact_substep(exact, u):
+                continue
             remaining = h_sub
             pinned = set()   # joints that left their stop and came back within this sub-step: held to its end
             for _ in range(MAX_CONTACTS_PER_SUBSTEP):
@@ -305,8 +281,27 @@ class ChainDynamics:
                 raise ValueError("more than %d stop contacts in one sub-step of %g s: the motion at the travel "
                                  "limit does not settle (a smaller max_substep may help)"
                                  % (MAX_CONTACTS_PER_SUBSTEP, h_sub))
-        self.qdd = self.accelerations(self.q, self.qd, Q, self.held)
+        if exact is not None and not self.held:
+            self.qdd = self._linear.accelerations(self.q + self.qd + self.x + self._u)
+        else:
+            self.qdd = self.accelerations(self.q, self.qd, Q, self.held)
         return first_impact
+
+    def _exact_substep(self, step, u):
+        """Take a sub-step by the exact linear step; False (nothing changed) when it would carry a limited joint
+        past its stop, which the RK4 sub-step then locates."""
+        n = self.n
+        s, (loss, radiated) = step.step(self.q + self.qd + self.x + list(u))
+        for i, lim in self.limits:
+            if abs(s[i]) > lim:
+                return False
+        travel = [a - b for a, b in zip(s[:n], self.q)]
+        self.work = [w + value * sum(gain * travel[j] for j, gain in pairs)
+                     for w, pairs, value in zip(self.work, self.input_map, u)]
+        self.q, self.qd, self.x = s[:n], s[n:2 * n], s[2 * n:]
+        self.damping_loss += loss
+        self.radiated += radiated
+        return True
 
     def settle_accelerations(self, u):
         """Set q'' for the current state and inputs u (used at initialization)."""

@@ -51,9 +51,10 @@ SAME_STEP = 1e-9
 class WaveTrain:
     """A sea of regular components at the body: eta(t) and the excitation of every dof.
 
-    components: [(omega [rad/s], amplitude [m], phase [rad])], all inside the BEM band. Between exact
-    evaluations (every RESYNC calls, and whenever the time step changes) each component's phasor e^{i theta} is
-    advanced by a rotation e^{i omega dt}: a complex product a component instead of a cosine and a sine.
+    components: [(omega [rad/s], amplitude [m], phase [rad])], all inside the BEM band. Each output (eta, then
+    each dof's excitation) is the real part of a sum of phasors c_k e^{i theta_k(t)}, c_k its coefficient of
+    component k. Between exact evaluations (every RESYNC calls, and whenever the time step changes) each phasor is
+    advanced by a rotation e^{i omega dt}: a complex product a component and output instead of a cosine and a sine.
     """
 
     def __init__(self, components, coefficients, t_ramp=0.0):
@@ -62,14 +63,15 @@ class WaveTrain:
         self.omega = [w for w, _, _ in components]
         self.phase = [p for _, _, p in components]
         self.amplitude = [a for _, a, _ in components]
-        self._eta = [complex(a) for a in self.amplitude]
-        # per dof a X(omega): eta = Re sum a e^{i theta}, F = Re sum a X e^{i theta}
-        self._terms = [[coefficients(dof, w) * a for w, a, _ in components] for dof in coefficients.dofs]
-        self.clock = None   # (t, [e^{i theta(t)}], the step dt of the rotation or None, calls since exact)
+        # per output its coefficients: eta = Re sum a e^{i theta}, F = Re sum a X e^{i theta}
+        self._coefficients = [[complex(a) for a in self.amplitude]] + [
+            [coefficients(dof, w) * a for w, a, _ in components] for dof in coefficients.dofs]
+        self.clock = None   # (t, [each output's phasors], the step dt of the rotation or None, calls since exact)
         self._rotation = []
 
     def _exact(self, t):
-        return [complex(math.cos(w * t + p), math.sin(w * t + p)) for w, p in zip(self.omega, self.phase)]
+        u = [complex(math.cos(w * t + p), math.sin(w * t + p)) for w, p in zip(self.omega, self.phase)]
+        return [list(map(mul, c, u)) for c in self._coefficients]
 
     def _phasors(self, t):
         clock = self.clock
@@ -83,23 +85,24 @@ class WaveTrain:
             self._rotation = [complex(math.cos(w * dt), math.sin(w * dt)) for w in self.omega]
         elif not self._rotation:
             self._rotation = [complex(math.cos(w * step), math.sin(w * step)) for w in self.omega]
-        phasors = list(map(mul, phasors, self._rotation))
+        rotation = self._rotation
+        phasors = [list(map(mul, v, rotation)) for v in phasors]
         self.clock = (t, phasors, step, calls + 1)
         return phasors
 
     def __call__(self, t):
         """(eta [m], [excitation of each dof]) at time t [s] (called at increasing times, as a step's end)."""
-        u = self._phasors(t)
+        eta, *forces = self._phasors(t)
         k = ramp(t, self.t_ramp)
-        eta = sum(map(mul, self._eta, u)).real
-        return k * eta, [k * sum(map(mul, terms, u)).real for terms in self._terms]
+        return k * sum(eta).real, [k * sum(v).real for v in forces]
 
     def state(self):
-        """The clock as plain data (FMU states): a restored train continues as the original would."""
+        """The clock (FMU states): a restored train continues as the original would. The phasors stay complex
+        (no list of them is changed in place, so none is copied); serialized they are [real, imaginary] pairs."""
         if self.clock is None:
             return None
         t, phasors, step, calls = self.clock
-        return [t, [[u.real, u.imag] for u in phasors], step, calls]
+        return [t, phasors, step, calls]
 
     def restore(self, data):
         self._rotation = []
@@ -107,8 +110,11 @@ class WaveTrain:
             self.clock = None
             return
         t, phasors, step, calls = data
-        self.clock = (float(t), [complex(float(a), float(b)) for a, b in phasors], None if step is None else float(step),
-                      int(calls))
+        if len(phasors) != len(self._coefficients):
+            raise ValueError("the wave's state holds %d outputs, this wave has %d" % (len(phasors),
+                                                                                   len(self._coefficients)))
+        self.clock = (float(t), [[u if isinstance(u, complex) else complex(float(u[0]), float(u[1])) for u in v]
+                                 for v in phasors], None if step is None else float(step), int(calls))
 
 
 def regular_components(H, T, phase=0.0):

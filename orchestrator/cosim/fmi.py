@@ -7,7 +7,7 @@ import shutil
 from ctypes import byref, c_double, c_int, c_uint
 
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import FMU2Slave, defaultCallbacks, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
+from fmpy.fmi2 import FMU2Slave, defaultCallbacks, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2FMUstate
 
 from ..archives import extract
 
@@ -241,24 +241,30 @@ class Instance:
     def save_state(self):
         """The FMU's state in memory (fmi2GetFMUstate); give it back to free_state. Bare calls: the
         master saves states at every step when it may split steps at events."""
-        get, _, _ = self._raw_state
         state = self._state_type()
-        status = get(self.fmu.component, byref(state))
+        status = self._state_calls()[0](self.fmu.component, byref(state))
         if status > 1:
             raise FmuFailure(self.name, self._state_names[0], status, self.failure_log(status))
         return state
 
     def restore_state(self, state):
         """Put the FMU back to a state from save_state (fmi2SetFMUstate)."""
-        status = self._raw_state[1](self.fmu.component, state)
+        status = self._state_calls()[1](self.fmu.component, state)
         if status > 1:
             raise FmuFailure(self.name, self._state_names[1], status, self.failure_log(status))
 
     def free_state(self, state):
         if self._alive:
-            status = self._raw_state[2](self.fmu.component, byref(state))
+            status = self._state_calls()[2](self.fmu.component, byref(state))
             if status > 1:
                 raise FmuFailure(self.name, self._state_names[2], status, self.failure_log(status))
+
+    def _state_calls(self):
+        """(get, set, free) FMU state as bare ctypes functions, looked up once."""
+        calls = self.__dict__.get("_state_functions_raw")
+        if calls is None:
+            calls = self._state_functions_raw = self._raw_state
+        return calls
 
     @property
     def _raw_state(self):
@@ -269,8 +275,6 @@ class Instance:
 
     @staticmethod
     def _state_type():
-        from fmpy.fmi2 import fmi2FMUstate
-
         return fmi2FMUstate()
 
     def raw_functions(self):

@@ -162,6 +162,7 @@ class Kernel:
         self.cur = [0.0] * len(self.slots)
         self.prev = [0.0] * len(self.slots)
         self.plans: dict[str, Plan] = {}
+        self._rollback_instances: list[Instance] = []  # the instances of self.rollback, once instantiated
         self._passes: dict[tuple[float, bool], list] = {}
         self._scale: list[float] = []
 
@@ -312,6 +313,7 @@ class Kernel:
             inst.set_start_values(s.components[name].start)
             inst.enter_initialization()
         self.plans = {name: self._plan(name) for name in self.order}
+        self._rollback_instances = [self.plans[name].instance for name in self.rollback]
         for name in self.order:
             plan = self.plans[name]
             for k, link in enumerate(plan.links):
@@ -603,7 +605,7 @@ class Kernel:
         """Step every FMU from t_a to t_b (a step of length h), splitting at the events FMUs report; returns
         the length of the last step taken."""
         cur, prev = self.cur, self.prev
-        rollback = [self.plans[name].instance for name in self.rollback] if depth <= SPLIT_DEPTH else []
+        rollback = self._rollback_instances if depth <= SPLIT_DEPTH else []
         saved = [inst.save_state() for inst in rollback]
         start = (list(cur), list(prev))
         try:
