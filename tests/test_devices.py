@@ -59,10 +59,9 @@ def _wecsim():
     "system, tolerances",
     [
         ("rm3_wamit_regular", {"float": 0.02, "spar": 0.05, "relative": 0.03, "power": 0.03}),  # WEC-Sim's own data
-        # our Capytaine solve: the issue's 5 %, 10 %, 5 %, but 12 % on the spar (measured +11.3 %): its excitation's
-        # phase is 5 degrees off WAMIT's at T = 8 s (the 0.1 m heave plate under WEC-Sim's 5 m panels; refining the
-        # float too does not move it), and the spar's motion is the small difference of its excitation and the PTO
-        ("rm3_regular", {"float": 0.05, "spar": 0.12, "relative": 0.05, "power": 0.05}),
+        # our Capytaine solve of the revolved bodies: the issue's 5 %, 10 %, 5 % (and 5 % on the power); measured
+        # +0.5 %, -0.0 %, +1.1 %, +2.4 % (the STLs' own panels gave the spar +11.2 %)
+        ("rm3_regular", {"float": 0.05, "spar": 0.10, "relative": 0.05, "power": 0.05}),
     ],
 )
 def test_rm3_regular_wave_against_wecsim(fmus, system, tolerances):
@@ -340,20 +339,36 @@ def _scipy_margin(radiation, omegas):
     return eig.min() / np.abs(eig).max()
 
 
-def test_a_fit_that_is_not_passive_is_made_again():
-    """Our Capytaine solve of RM3: its fits go negative below the first BEM frequency (-30 % of the largest
-    eigenvalue at 0.16 rad/s, the grid starting at 0.2). Fitted again on the data extended to zero frequency, the
-    state space is passive within 1 % from 0 to the top of the band (scipy's freqresp, 2 000 frequencies) and its
-    entries still fit the BEM data within 3 % (measured <= 2.7 %); the note says what was done."""
-    from orchestrator.devices.model import device_data
+def test_our_rm3_fit_is_passive_and_fits():
+    """Our Capytaine solve of RM3 (revolved bodies): its state space is passive within 1 % from 0 to the top of the
+    band (scipy's freqresp, 2 000 frequencies; measured -0.31 %) and its entries fit the BEM data within 2 %."""
     data, _ = device_data(load_device(DEVICES / "rm3.yaml"), log=lambda m: None)
-    assert any("fitted again with the data extended to zero frequency" in n and "kept" in n for n in data.notes)
     for b2b in (True, False):
         radiation = data.radiation[b2b]
         top = max(v[3] for v in radiation["fits"].values())
         assert _scipy_margin(radiation, np.linspace(1e-3, max(top, data.omegas[-1]), 2000)) > -1e-2
         for order, e_b, e_a, _ in radiation["fits"].values():
-            assert max(e_b, e_a) < 0.03
+            assert max(e_b, e_a) < 0.02
+
+
+def test_a_fit_that_is_not_passive_is_made_again(fmus, caplog):
+    """The paper cylinder's Capytaine solve: its first fit goes negative at zero frequency (-1.02 % of the largest
+    eigenvalue, below its first BEM frequency). Fitted again on the data extended to zero frequency, its state space
+    is passive within 1 % from 0 to the top of the band (scipy's freqresp) and still fits within 2 %; said."""
+    import logging
+
+    from orchestrator.hydro.body import load_body
+    from orchestrator.hydro.model import body_data
+
+    with caplog.at_level(logging.WARNING, logger="orchestrator.hydro.model"):
+        data = body_data(load_body(REPO / "blocks" / "bodies" / "paper_cylinder.yaml"),
+                         REPO / "build" / "hydro" / "paper_cylinder.nc")
+    assert any("fitted again with the data extended to zero frequency" in r.getMessage() and "kept" in r.getMessage()
+               for r in caplog.records)
+    radiation = {k: np.array(v) for k, v in data.radiation.items()}
+    assert _scipy_margin(radiation, np.linspace(1e-3, data.omegas[-1], 2000)) > -1e-2
+    for _, e_b, e_a in data.fits.values():
+        assert max(e_b, e_a) < 0.02
 
 
 def test_quadratic_drag_against_scipy(tmp_path):

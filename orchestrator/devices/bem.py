@@ -24,7 +24,9 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import UserError
+from ..hydro import revolution
 from ..hydro.bem import _capytaine, _load_mesh, cache_folder, mesh_properties
+from ..hydro.revolution import revolved_mesh
 from .kinematics import check_hydrostatics
 from .spec import RIGID_DOFS, DeviceSpec
 
@@ -62,8 +64,11 @@ def refined(mesh):
 
 
 def body_mesh(body):
-    """A device body's immersed mesh as our solve takes it: placed, refined `body.refine` times, clipped at z = 0."""
+    """A device body's immersed mesh as our solve takes it: placed, then re-panelled as a body of revolution
+    (`body.revolve`) or refined `body.refine` times and clipped at z = 0."""
     mesh = _load_mesh(body.mesh).translated(body.offset)
+    if body.revolve is not None:
+        return revolved_mesh(mesh, *body.revolve, name=mesh.name)
     for _ in range(body.refine):
         mesh = refined(mesh)
     return mesh.immersed_part()
@@ -307,7 +312,7 @@ def imported(spec: DeviceSpec):
 
 def cache_key(spec: DeviceSpec) -> str:
     """A digest of what our solve depends on: the water, the frequencies and method, each body as the solve takes it
-    (its mesh's bytes, placement, mass, centres, lid, refinement), Capytaine's version and the solve's code (not
+    (its mesh's bytes, placement, mass, centres, lid, refinement or revolution), Capytaine's version and the solve's code (not
     the joints, the waves' band or the comments: a change there does not solve again)."""
     import json
 
@@ -328,6 +333,7 @@ def cache_key(spec: DeviceSpec) -> str:
                 list(b.reference_point),
                 b.lid,
                 b.refine,
+                b.revolve,
             ]
             for b in spec.bodies
         ],
@@ -336,6 +342,7 @@ def cache_key(spec: DeviceSpec) -> str:
     h.update(capytaine.__version__.encode())
     for function in (solve, _clean, _capytaine_bodies, wetted_meshes, _inside, body_mesh, refined):
         h.update(inspect.getsource(function).encode())  # the code of the solve (not the checks that follow it)
+    h.update(inspect.getsource(revolution).encode())
     return h.hexdigest()[:16]
 
 

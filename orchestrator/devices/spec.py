@@ -31,6 +31,7 @@ BODY_KEYS = {
     "bem_name",
     "lid",
     "refine",
+    "revolve",
     "drag",
 }
 JOINT_KEYS = {"name", "type", "parent", "child", "axis", "origin", "stiffness", "damping", "limit", "start"}
@@ -43,6 +44,7 @@ WORLD = "world"
 RIGID_DOFS = ("Surge", "Sway", "Heave", "Roll", "Pitch", "Yaw")
 BEM_FORMATS = ("capytaine", "wamit")
 MAX_REFINE = 3  # a mesh refined three times has 64 times its panels
+MAX_SECTORS = 720  # a revolved body's sectors (half a degree each)
 
 
 @dataclass
@@ -61,6 +63,8 @@ class DeviceBody:
     refine: int = 0  # times each panel is split in four for our solve (a coarse STL of a thin part needs it)
     drag: dict = field(default_factory=dict)  # Dof -> (Cd, area m2): quadratic viscous drag 0.5 rho Cd A |v| v
     line: int = 0
+    #: (sectors, panel [m]): our solve re-panels the body of revolution from its meridian (hydro.revolution)
+    revolve: tuple | None = None
 
 
 @dataclass
@@ -183,6 +187,46 @@ def _inertia(path, node, where):
     return tensor
 
 
+def _revolve(path, node, where, mesh, offset):
+    """(sectors, panel [m]) of a body's `revolve: {sectors: N, panel: m}`, its mesh checked to be a body of
+    revolution about the vertical axis through (0, 0) as placed; None without the key."""
+    entry = node.get("revolve")
+    if entry is None:
+        return None
+    require_mapping(path, entry, where + ".revolve", node, "revolve")
+    check_keys(path, entry, where + ".revolve", {"sectors", "panel"}, required=("sectors", "panel"))
+    sectors = entry["sectors"]
+    if isinstance(sectors, bool) or not isinstance(sectors, int) or not 8 <= sectors <= MAX_SECTORS:
+        raise UserError(
+            path,
+            entry.line_of("sectors"),
+            where + ".revolve.sectors",
+            "expected a whole number of sectors from 8 to %d, got %r" % (MAX_SECTORS, sectors),
+        )
+    panel = _positive(path, entry, "panel", where + ".revolve.panel")
+    from ..hydro.bem import _load_mesh
+    from ..hydro.revolution import REVOLVED_VOLUME_TOLERANCE, revolved_mesh
+
+    placed = _load_mesh(mesh).translated(offset)
+    try:
+        revolved = revolved_mesh(placed, int(sectors), float(panel)).volume
+    except ValueError as exc:
+        revolved, problem = None, str(exc)
+    wetted = placed.immersed_part().volume
+    if revolved is not None and abs(revolved - wetted) > REVOLVED_VOLUME_TOLERANCE * wetted:
+        problem = "revolved, its wetted volume is %.6g m3 where the mesh's is %.6g m3" % (revolved, wetted)
+        revolved = None
+    if revolved is None:
+        raise UserError(
+            path,
+            node.line_of("revolve"),
+            where + ".revolve",
+            "%s is not a body of revolution about the vertical axis through (0, 0) as placed: %s (leave revolve out "
+            "for this mesh)" % (mesh.name, problem),
+        )
+    return int(sectors), float(panel)
+
+
 def _body(path, node, index, rho, bem_file):
     where = "bodies[%d]" % index
     require_mapping(path, node, where)
@@ -226,6 +270,11 @@ def _body(path, node, index, rho, bem_file):
             "expected a whole number of refinements from 0 to %d (each splits every panel in four), got %r"
             % (MAX_REFINE, refine),
         )
+    revolve = _revolve(path, node, where, mesh, offset)
+    if revolve is not None and refine:
+        raise UserError(
+            path, node.line_of("refine"), where + ".refine", "a revolved body is re-panelled: leave refine out"
+        )
     bem_name = node.get("bem_name", name)
     if not isinstance(bem_name, str) or not bem_name:
         raise UserError(path, node.line_of("bem_name"), where + ".bem_name", "expected the body's name in the BEM data")
@@ -253,6 +302,7 @@ def _body(path, node, index, rho, bem_file):
             refine,
             {},
             node.line,
+            revolve,
         )
     mass = node.get("mass", "equilibrium")
     equilibrium = mass == "equilibrium"
@@ -300,6 +350,7 @@ def _body(path, node, index, rho, bem_file):
         refine,
         drag,
         node.line,
+        revolve,
     )
 
 
