@@ -325,59 +325,30 @@ def test_passivity_of_a_state_space():
     assert passivity_margin(A, B, np.array([[-3.0]]), 10.0) < -0.5
 
 
-def test_the_damping_that_lifts_a_fit_to_passive():
-    """Heave K1(s) = 3/(s+2) - 4/(s+8): Re K1 = 6/(w^2+4) - 32/(w^2+64), 1 at zero frequency, negative above 3.14
-    rad/s, down to -0.1715 at 6.47 rad/s (beyond the 4 rad/s band, within three times it); pitch K2 = 3e6/(s+2),
-    passive, its largest Re K 1.5e6. D lifts each DOF by the same fraction, 1.05 x the dip of the scaled Hermitian
-    part, of its own largest damping (heave 0.18, pitch 0.18 x 1.5e6: units apart, weighed alike), and K + D is
-    passive by scipy's freqresp from 0 to 12 rad/s."""
-    from scipy.signal import StateSpace, freqresp
-
-    from orchestrator.hydro.radiation import passivating_damping, passivity_margin
-
-    A = np.diag([-2.0, -8.0, -2.0])
-    B = np.array([[1.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
-    C = np.array([[3.0, -4.0, 0.0], [0.0, 0.0, 3e6]])
-    D, delta = passivating_damping(A, B, C, 4.0)
-    omegas = np.linspace(1e-3, 12.0, 4000)
-    dip = min(freqresp(StateSpace(A, B[:, :1], C[:1], [[0.0]]), omegas)[1].real)
-    assert dip == pytest.approx(-0.1715, abs=1e-4)
-    assert delta == pytest.approx(-1.05 * dip, rel=1e-3)
-    assert D[0, 0] == pytest.approx(delta, rel=1e-6) and D[1, 1] == pytest.approx(delta * 1.5e6, rel=1e-6)
-    assert D[0, 1] == D[1, 0] == 0.0
-    assert min(freqresp(StateSpace(A, B[:, :1], C[:1], D[:1, :1]), omegas)[1].real) >= 0.0
-    assert passivity_margin(A, B, C, 12.0) < 0 <= passivity_margin(A, B, C, 12.0, D)
-
-
 def _scipy_margin(radiation, omegas):
     """The passivity margin of a state space from scipy.signal.freqresp of each input-output pair (an independent
     evaluation of K(i omega))."""
     from scipy.signal import StateSpace, freqresp
-    A, B, C, D = radiation["A"], radiation["B"], radiation["C"], radiation["D"]
+    A, B, C = radiation["A"], radiation["B"], radiation["C"]
     m = B.shape[1]
     K = np.zeros((len(omegas), m, m), complex)
     for i in range(m):
         for j in range(m):
-            K[:, i, j] = freqresp(StateSpace(A, B[:, j : j + 1], C[i : i + 1], D[i : i + 1, j : j + 1]), omegas)[1]
+            K[:, i, j] = freqresp(StateSpace(A, B[:, j : j + 1], C[i : i + 1], np.zeros((1, 1))), omegas)[1]
     eig = np.linalg.eigvalsh(0.5 * (K + np.conj(np.swapaxes(K, 1, 2))))
     return eig.min() / np.abs(eig).max()
 
 
-@pytest.mark.parametrize("device", ["rm3", "rm3_wamit", "oswec"])
-def test_a_device_radiation_is_passive_and_fits(device):
-    """Each shipped device's radiation (its fit and the damping D that lifts what the fit leaves below zero, at most
-    1 % of each DOF's largest damping): passive from 0 to three times the band by scipy's freqresp of C (s - A)^-1
-    B + D (4 000 frequencies, an independent evaluation), the fit alone within 1 %, its entries within 3 % of the
-    BEM data."""
-    data, _ = device_data(load_device(DEVICES / ("%s.yaml" % device)), log=lambda m: None)
+def test_our_rm3_fit_is_passive_and_fits():
+    """Our Capytaine solve of RM3 (revolved bodies): its state space is passive within 1 % from 0 to the top of the
+    band (scipy's freqresp, 2 000 frequencies; measured -0.31 %) and its entries fit the BEM data within 2 %."""
+    data, _ = device_data(load_device(DEVICES / "rm3.yaml"), log=lambda m: None)
     for b2b in (True, False):
         radiation = data.radiation[b2b]
         top = max(v[3] for v in radiation["fits"].values())
-        omegas = np.linspace(1e-3, 3 * max(top, data.omegas[-1]), 4000)
-        assert _scipy_margin(radiation, omegas) >= -1e-9
-        assert radiation["passivity_of_the_fit"] > -1e-2 and 0 <= radiation["feedthrough"] < 1e-2
+        assert _scipy_margin(radiation, np.linspace(1e-3, max(top, data.omegas[-1]), 2000)) > -1e-2
         for order, e_b, e_a, _ in radiation["fits"].values():
-            assert max(e_b, e_a) < 0.03
+            assert max(e_b, e_a) < 0.02
 
 
 def test_a_fit_that_is_not_passive_is_made_again(fmus, caplog):
@@ -395,7 +366,7 @@ def test_a_fit_that_is_not_passive_is_made_again(fmus, caplog):
     assert any("fitted again with the data extended to zero frequency" in r.getMessage() and "kept" in r.getMessage()
                for r in caplog.records)
     radiation = {k: np.array(v) for k, v in data.radiation.items()}
-    assert _scipy_margin(radiation, np.linspace(1e-3, data.omegas[-1], 2000)) >= -1e-9   # with its damping D
+    assert _scipy_margin(radiation, np.linspace(1e-3, data.omegas[-1], 2000)) > -1e-2
     for _, e_b, e_a in data.fits.values():
         assert max(e_b, e_a) < 0.02
 

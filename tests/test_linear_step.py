@@ -44,7 +44,7 @@ def test_step_and_books_against_scipy():
 
 def _heaving_body(linear):
     """A body's dynamics module as orchestrator.hydro.model writes it: mass 3e4 kg, stiffness 2e5 N/m, two radiation
-    poles and a passivating damping D; linear() only when asked (without, the integrator takes RK4 steps)."""
+    poles; linear() only when asked (without, the integrator takes RK4 steps)."""
     K, D = 2.0e5, 3.0e4
     module = types.SimpleNamespace(
         __name__="heaving_body_%s" % linear,
@@ -52,7 +52,7 @@ def _heaving_body(linear):
                "inputs": [{"joint": 0, "gain": 1.0}, {"joint": 0, "gain": -1.0}]},
         PARAMETERS=("c", "z0", "v0"),
         RADIATION={"A": [[-1.0, 0.5, 0.0], [-0.5, -1.0, 0.0], [0.0, 0.0, -3.0]], "B": [[2.0], [0.0], [2.0]],
-                   "C": [[-3.0e4, -4.0e3, 6.0e4]], "D": [[1.5e3]]},
+                   "C": [[-3.0e4, -4.0e3, 6.0e4]]},
         mass_matrix=lambda q, p: ((D,),),
         potential=lambda q, p: 0.5 * K * q[0] ** 2,
         dynamics_terms=lambda q, qd, p: (((D,),), (K * q[0],)))
@@ -76,13 +76,13 @@ def test_exact_steps_against_rk4_and_scipy():
             d.advance([3.0e4 * math.sin(0.8 * t) + 2.0e4 * math.sin(1.3 * t), 500.0 * math.cos(0.5 * t)], h)
         runs[linear] = d
     exact, rk4 = runs[True], runs[False]
-    A, B, C = (np.array(_heaving_body(False).RADIATION[k]) for k in "ABC")   # and D = 1.5e3 N.s/m in rhs
+    A, B, C = (np.array(_heaving_body(False).RADIATION[k]) for k in "ABC")
 
     def rhs(t, y):
         k = math.floor(t / h + 1e-9) * h   # the inputs held over each step
         f = 3.0e4 * math.sin(0.8 * k) + 2.0e4 * math.sin(1.3 * k) - 500.0 * math.cos(0.5 * k)
         z, v, x = y[0], y[1], y[2:]
-        return np.concatenate([[v, (f - 2.0e5 * z - (4.0e4 + 1.5e3) * v - C[0] @ x) / 3.0e4], A @ x + B[:, 0] * v])
+        return np.concatenate([[v, (f - 2.0e5 * z - 4.0e4 * v - C[0] @ x) / 3.0e4], A @ x + B[:, 0] * v])
     y = np.concatenate([[0.1, 0.0], np.zeros(3)])
     for k in range(steps):
         y = solve_ivp(rhs, (k * h, (k + 1) * h), y, rtol=1e-12, atol=1e-14, method="DOP853").y[:, -1]

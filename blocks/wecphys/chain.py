@@ -2,8 +2,8 @@
 
 D, C and V come from a generated model module: a kinematic chain's (`orchestrator.chains.derive`)
 or a floating body's (`orchestrator.hydro.model`); this module only integrates. A body's module
-adds radiation memory as a state-space model, RADIATION = {"A", "B", "C", "D"}: x' = A x + B q',
-F_rad = C x + D q' (the Cummins equation's convolution; D the damping that makes it passive), integrated with the body's state. Travel limits
+adds radiation memory as a state-space model, RADIATION = {"A", "B", "C"}: x' = A x + B q',
+F_rad = C x (the Cummins equation's convolution), integrated with the body's state. Travel limits
 on joints are inelastic hard stops located inside the step, like Simulink's limited integrator:
 at contact the joint rate is zeroed, and the joint is held while the forces push it outward.
 A linear time-invariant model (a body; a device without drag: its module's linear(p)) takes exact steps
@@ -69,14 +69,11 @@ class ChainDynamics:
         self.rad_A, self.rad_B, self.rad_C = ((_sparse(radiation["A"]), _sparse(radiation["B"]), _sparse(radiation["C"]))
                                               if radiation else ([], [], [((), ()) for _ in joints]))
         self.x = [0.0] * len(self.rad_A)   # radiation states
-        #: the damping that makes the radiation passive, F_rad = C x + D q' (rows per joint), or None
-        self.rad_D = ([[float(v) for v in row] for row in radiation["D"]]
-                      if radiation and any(any(row) for row in radiation.get("D", ())) else None)
         #: a model's own dissipation (a device's quadratic drag) [W], counted in damping_loss; None without
         self._dissipation = getattr(model, "dissipation", None) if getattr(model, "DRAG", None) else None
         self.radiated = 0.0       # J, work of the body against the radiation force
         #: exact steps of a linear model (wecphys.linear), taken while no joint is held, else None
-        self._linear = (linear_stepper(model, self.p, self.damping, radiation, self.input_map, self.rad_D)
+        self._linear = (linear_stepper(model, self.p, self.damping, radiation, self.input_map)
                         if self._dissipation is None else None)
         for i, lim in self.limits:
             if abs(self.q[i]) >= lim:
@@ -130,19 +127,16 @@ class ChainDynamics:
                 Q[j] += gain * value
         return Q
 
-    def radiation_force(self, x=None, qd=None):
-        """F_rad = C x + D q' per joint [N or N.m] (zero without radiation)."""
-        forces = [_dot(row, self.x if x is None else x) for row in self.rad_C]
-        if self.rad_D is None:
-            return forces
-        qd = self.qd if qd is None else qd
-        return [f + sum(map(mul, row, qd)) for f, row in zip(forces, self.rad_D)]
+    def radiation_force(self, x=None):
+        """F_rad = C x per joint [N or N.m] (zero without radiation)."""
+        x = self.x if x is None else x
+        return [_dot(row, x) for row in self.rad_C]
 
     def accelerations(self, q, qd, Q, held, x=None):
         """q'' with the joints in `held` locked (their q'' = 0)."""
         D, h = self.model.dynamics_terms(q, qd, self.p)
         if self.rad_A:
-            f_rad = self.radiation_force(x, qd)
+            f_rad = self.radiation_force(x)
             rhs = [Q[i] - h[i] - self.damping[i] * qd[i] - f_rad[i] for i in range(self.n)]
         else:
             rhs = [Q[i] - h[i] - self.damping[i] * qd[i] for i in range(self.n)]
@@ -170,7 +164,7 @@ class ChainDynamics:
         x = y[start:start + len(self.rad_A)]
         qdd = self.accelerations(q, qd, Q, held, x)
         xd = [_dot(row_a, x) + _dot(row_b, qd) for row_a, row_b in zip(self.rad_A, self.rad_B)]
-        radiated = sum(f * v for f, v in zip(self.radiation_force(x, qd), qd))
+        radiated = sum(f * v for f, v in zip(self.radiation_force(x), qd))
         return qd + qdd + powers + [dissipated] + xd + [radiated]
 
     def _rk4(self, y, Q, h, held):

@@ -144,11 +144,10 @@ _STEPPERS = {}
 _MAX_STEPPERS = 32
 
 
-def linear_stepper(model, p, damping, radiation, input_map, radiation_damping=None):
+def linear_stepper(model, p, damping, radiation, input_map):
     """The LinearStepper of a linear time-invariant model (its module's linear(p) says so) with parameters p,
-    joint damping, radiation {"A", "B", "C"} (or None), its passivating damping D (rows per joint, or None: F_rad =
-    C x + D q') and inputs [(joint, gain)] per input; None when the model is not linear there or its state is too
-    large for dense exact steps."""
+    joint damping, radiation {"A", "B", "C"} (or None) and inputs [(joint, gain)] per input; None when the model
+    is not linear there or its state is too large for dense exact steps."""
     if not (hasattr(model, "linear") and model.linear(p)):
         return None
     key = (model.__name__, p)
@@ -174,8 +173,7 @@ def linear_stepper(model, p, damping, radiation, input_map, radiation_damping=No
         for r in range(n):
             F[r][n + r] = 1.0
         acc = (through_inverse([list(row) for row in stiffness]),
-               through_inverse([[(damping[r] if r == c else 0.0) + (radiation_damping[r][c] if radiation_damping
-                                                                     else 0.0) for c in range(n)] for r in range(n)]),
+               through_inverse([[damping[r] if r == c else 0.0 for c in range(n)] for r in range(n)]),
                through_inverse([list(row) for row in C]) if m else [[] for _ in range(n)])
         for r in range(n):
             F[n + r][:] = list(acc[0][r]) + list(acc[1][r]) + list(acc[2][r])
@@ -194,10 +192,6 @@ def linear_stepper(model, p, damping, radiation, input_map, radiation_damping=No
         for j in range(n):
             for k in range(m):
                 radiated[n + j][2 * n + k] = radiated[2 * n + k][n + j] = 0.5 * float(C[j][k])
-        for j in range(n):
-            for k in range(n):
-                radiated[n + j][n + k] = (0.5 * (radiation_damping[j][k] + radiation_damping[k][j])
-                                          if radiation_damping else 0.0)
         energy = ([[0.5 * x for x in stiffness[r]] + [0.0] * n for r in range(n)]
                   + [[0.0] * n + [0.5 * x for x in D[r]] for r in range(n)])
         stepper = LinearStepper(F, G, [loss if any(damping) else None, radiated if m else None], n, energy)

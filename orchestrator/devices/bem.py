@@ -342,8 +342,7 @@ def cache_key(spec: DeviceSpec) -> str:
     h.update(capytaine.__version__.encode())
     for function in (solve, _clean, _capytaine_bodies, wetted_meshes, _inside, body_mesh, refined):
         h.update(inspect.getsource(function).encode())  # the code of the solve (not the checks that follow it)
-    if any(b.revolve for b in spec.bodies):
-        h.update(inspect.getsource(revolution).encode())
+    h.update(inspect.getsource(revolution).encode())
     return h.hexdigest()[:16]
 
 

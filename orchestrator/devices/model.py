@@ -413,12 +413,7 @@ def _q_space(data, b2b):
     mask = data.interaction(b2b)
     mass = data.rigid_mass + J.T @ (data.added_mass_inf.T * mask) @ J
     r = data.radiation[b2b]
-    return mass, {
-        "A": r["A"].tolist(),
-        "B": (r["B"] @ J).tolist(),
-        "C": (J.T @ r["C"]).tolist(),
-        "D": (J.T @ r["D"] @ J).tolist(),
-    }
+    return mass, {"A": r["A"].tolist(), "B": (r["B"] @ J).tolist(), "C": (J.T @ r["C"]).tolist()}
 
 
 def _tuples(a):
@@ -447,7 +442,7 @@ def generate_device_module(data: DeviceData) -> str:
             "MASS = {True: %r, False: %r}" % (_tuples(on[0]), _tuples(off[0])),
             "#: J^T C_hs J: hydrostatics and gravity in the joints [N/m, N.m/rad]",
             "HYDROSTATIC = %r" % (_tuples(stiffness),),
-            "#: radiation memory: x' = A x + B q', F_rad = C x + D q' (per joint), with and without interaction",
+            "#: radiation memory: x' = A x + B q', F_rad = C x (per joint), with and without interaction",
             "RADIATION = {True: %s,\n             False: %s}"
             % (pprint.pformat(on[1], width=100), pprint.pformat(off[1], width=100)),
             "_SPRINGS = %r" % (springs,),

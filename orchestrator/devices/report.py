@@ -13,11 +13,10 @@ from .model import DeviceData
 
 
 def _response(r, i, j, omegas):
-    """K_ij(i omega) of the fitted MIMO state space and its passivating damping (force on DOF i from the velocity
-    of DOF j)."""
-    A, B, C, D = r["A"], r["B"], r["C"], r["D"]
+    """K_ij(i omega) of the fitted MIMO state space (force on DOF i from the velocity of DOF j)."""
+    A, B, C = r["A"], r["B"], r["C"]
     eye = np.eye(A.shape[0])
-    return np.array([(C[i] @ np.linalg.solve(1j * w * eye - A, B[:, j])) + D[i, j] for w in omegas])
+    return np.array([(C[i] @ np.linalg.solve(1j * w * eye - A, B[:, j])) for w in omegas])
 
 
 def write_device_report(data: DeviceData, out_dir) -> list[Path]:
@@ -49,13 +48,8 @@ def write_device_report(data: DeviceData, out_dir) -> list[Path]:
     lines += [
         "",
         "Passivity of the fitted state space (smallest eigenvalue of the Hermitian part of K(i omega) over the "
-        "largest, over the BEM band; >= 0 is passive): the fit alone b2b on %.3g, off %.3g; with the damping that "
-        "lifts it (%.2g and %.2g of each DOF's largest radiation damping): %.3g and %.3g."
-        % tuple(
-            data.radiation[b2b][key]
-            for key in ("passivity_of_the_fit", "feedthrough", "passivity")
-            for b2b in (True, False)
-        ),
+        "largest, over the BEM band; >= 0 is passive): b2b on %.3g, off %.3g."
+        % (data.radiation[True]["passivity"], data.radiation[False]["passivity"]),
     ]
     report = out / "report.md"
     report.write_text("\n".join(lines) + "\n")

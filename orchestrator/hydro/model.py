@@ -103,7 +103,7 @@ def body_data(spec, dataset_path):
         "%s <- %s" % (spec.dofs[c], spec.dofs[r]): (ss.order, ss.error_damping, ss.error_added_mass)
         for r, c, ss in radiation["blocks"]
     }
-    A_rad, B_rad, C_rad, D_rad = radiation["A"], radiation["B"], radiation["C"], radiation["D"]
+    A_rad, B_rad, C_rad = radiation["A"], radiation["B"], radiation["C"]
     waves = finite & (omegas <= spec.wave_max * (1 + 1e-12))
     X = ds.excitation_force.sel(wave_direction=0.0)
     excitation = {
@@ -119,7 +119,7 @@ def body_data(spec, dataset_path):
         M,
         A_inf,
         matrix("hydrostatic_stiffness"),
-        {"A": A_rad.tolist(), "B": B_rad.tolist(), "C": C_rad.tolist(), "D": D_rad.tolist()},
+        {"A": A_rad.tolist(), "B": B_rad.tolist(), "C": C_rad.tolist()},
         fits,
         excitation,
         spec.travel,
@@ -253,8 +253,7 @@ def generate_buoy_module(data, description):
             "RIGID_MASS = %r" % (tuple(tuple(r) for r in data.rigid_mass),),
             "ADDED_MASS_INF = %r" % (tuple(tuple(r) for r in data.added_mass_inf),),
             "HYDROSTATIC = %r" % (tuple(tuple(r) for r in data.stiffness),),
-            "#: radiation memory: x' = A x + B q', F_rad = C x + D q' (vector fitting of B + i w (A - A_inf); D the"
-            " damping that makes it passive)",
+            "#: radiation memory: x' = A x + B q', F_rad = C x (vector fitting of B + i w (A - A_inf))",
             "RADIATION = %s" % pprint.pformat(data.radiation, width=110),
             "_SPRINGS = %r" % (tuple(springs),),
             "",

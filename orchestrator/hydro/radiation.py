@@ -8,12 +8,9 @@ flipped, residues fitted last), its order the smallest that reproduces both B(om
 A(omega) - A_inf within the tolerance (relative L2 over the band). The fits of a body's or a device's entries
 make one state space (`fit_radiation`), checked for passivity: the Hermitian part of K(i omega) must have no
 negative eigenvalue (within PASSIVITY_TOLERANCE) from 0 to the top of the BEM band, or the radiation could give the
-bodies energy. Below the first BEM frequency a fit is free, and that is where fits go wrong (RM3's refined STL:
--30 % at 0.16 rad/s, its grid starting at 0.2): a fit that fails is made again with the data extended towards zero
+bodies energy. Below the first BEM frequency a fit is free, and that is where fits go wrong (our RM3 solve: -30 %
+at 0.16 rad/s, its grid starting at 0.2): a fit that fails is made again with the data extended towards zero
 frequency (B falling as omega^2, A held: the radiation of a body vanishes there), and the better one is kept, said.
-What is left (a few tenths of a percent) is lifted by a damping D on each DOF, a fraction of its largest radiation
-damping, added to the radiation force (F_rad = C x + D q'): K + D is passive on a fine grid from 0 to three times
-the band (`passivating_damping`).
 Written here: the Python
 libraries at hand (scipy, Capytaine, MHKiT) have no rational fit of a frequency response; WEC-Sim's
 (MATLAB) realizes K(t) by Hankel singular values instead.
@@ -162,49 +159,18 @@ PASSIVITY_TOLERANCE = 1e-2
 PASSIVITY_GRID = 400
 
 
-#: the damping that makes a fit passive is sized on a grid FEEDTHROUGH_REFINE times finer, reaching FEEDTHROUGH_REACH
-#: times beyond the band (the fit's K decays there), and taken FEEDTHROUGH_SAFETY larger than the dip it lifts
-FEEDTHROUGH_REFINE = 5
-FEEDTHROUGH_REACH = 3.0
-FEEDTHROUGH_SAFETY = 1.05
-
-
-def _hermitian_parts(A, B, C, omegas, D=None):
-    """(K + K^H) / 2 at each frequency [rad/s], K(i omega) = C (i omega - A)^-1 B + D (an array: omega x m x m)."""
-    eye = np.eye(A.shape[0])
-    m = B.shape[1]
-    parts = np.empty((len(omegas), m, m))
-    for k, w in enumerate(omegas):
-        K = C @ np.linalg.solve(1j * w * eye - A, B) + (0.0 if D is None else D)
-        parts[k] = (0.5 * (K + K.conj().T)).real
-    return parts
-
-
-def passivity_margin(A, B, C, top, D=None):
-    """The smallest eigenvalue of (K + K^H) / 2 over the largest in magnitude, K(i omega) = C (i omega - A)^-1 B + D,
-    on PASSIVITY_GRID frequencies from 0 to `top` [rad/s] (>= 0: passive)."""
+def passivity_margin(A, B, C, top):
+    """The smallest eigenvalue of (K + K^H) / 2 over the largest in magnitude, K(i omega) = C (i omega - A)^-1 B, on
+    PASSIVITY_GRID frequencies from 0 to `top` [rad/s] (>= 0: passive)."""
     if not A.size:
         return 0.0
-    eig = np.linalg.eigvalsh(_hermitian_parts(A, B, C, np.linspace(1e-3, top, PASSIVITY_GRID), D))
-    largest = float(np.abs(eig).max())
-    return float(eig[:, 0].min() / largest) if largest > 0 else 0.0
-
-
-def passivating_damping(A, B, C, top):
-    """The diagonal damping D [N.s/m, N.m.s/rad] that makes K(i omega) + D passive: D_ii = delta s_i, s_i the largest
-    Re K_ii of DOF i and delta (FEEDTHROUGH_SAFETY times) the most negative eigenvalue of the Hermitian part scaled
-    by the s_i (dimensionless, so heave and pitch are weighed alike), from 0 to FEEDTHROUGH_REACH x top [rad/s];
-    zero when the fit is passive. Returns (D, delta)."""
-    m = B.shape[1]
-    if not A.size:
-        return np.zeros((m, m)), 0.0
-    omegas = np.linspace(1e-3, FEEDTHROUGH_REACH * top, int(FEEDTHROUGH_REFINE * FEEDTHROUGH_REACH * PASSIVITY_GRID))
-    parts = _hermitian_parts(A, B, C, omegas)
-    diagonal = np.einsum("kii->ki", parts)
-    scale = np.sqrt(np.maximum(diagonal.max(axis=0), 1e-12 * max(float(diagonal.max()), 1e-300)))
-    smallest = float(np.linalg.eigvalsh(parts / np.outer(scale, scale))[:, 0].min())
-    delta = max(0.0, -FEEDTHROUGH_SAFETY * smallest)
-    return np.diag(delta * scale**2), delta
+    eye = np.eye(A.shape[0])
+    smallest, largest = np.inf, 0.0
+    for w in np.linspace(1e-3, top, PASSIVITY_GRID):
+        K = C @ np.linalg.solve(1j * w * eye - A, B)
+        eig = np.linalg.eigvalsh(0.5 * (K + K.conj().T))
+        smallest, largest = min(smallest, eig[0]), max(largest, abs(eig[0]), abs(eig[-1]))
+    return float(smallest / largest) if largest > 0 else 0.0
 
 
 def assemble(blocks, m):
@@ -243,25 +209,7 @@ def fit_radiation(entries, m, top):
             A, B, C, blocks, margin = A2, B2, C2, again, margin2
     if margin < -PASSIVITY_TOLERANCE:
         notes.append(
-            "the fitted radiation state space alone is not passive within %g: the Hermitian part of K(i omega) has "
-            "an eigenvalue down to %.2g of its largest over 0-%.3g rad/s, so the damping that makes it passive (next) "
-            "changes the radiation by about that much" % (PASSIVITY_TOLERANCE, margin, top)
+            "the fitted radiation state space is not passive: the Hermitian part of K(i omega) has an eigenvalue "
+            "down to %.2g of its largest over 0-%.3g rad/s (it could give energy to the bodies)" % (margin, top)
         )
-    D, delta = passivating_damping(A, B, C, top)
-    if delta > 0:
-        notes.append(
-            "made passive by a damping of %.2g times each DOF's largest radiation damping added to its radiation "
-            "force (F_rad = C x + D q'): the Hermitian part of K(i omega) + D is then >= 0 from 0 to %.3g rad/s, "
-            "where that of the fit alone went down to %.2g of its largest" % (delta, FEEDTHROUGH_REACH * top, margin)
-        )
-    return {
-        "A": A,
-        "B": B,
-        "C": C,
-        "D": D,
-        "blocks": blocks,
-        "passivity": passivity_margin(A, B, C, top, D),
-        "passivity_of_the_fit": margin,
-        "feedthrough": delta,
-        "notes": notes,
-    }
+    return {"A": A, "B": B, "C": C, "blocks": blocks, "passivity": margin, "notes": notes}
