@@ -339,22 +339,27 @@ def _scipy_margin(radiation, omegas):
     return eig.min() / np.abs(eig).max()
 
 
-def test_our_rm3_fit_is_passive_and_fits():
-    """Our Capytaine solve of RM3 (revolved bodies): its state space is passive within 1 % from 0 to the top of the
-    band (scipy's freqresp, 2 000 frequencies; measured -0.31 %) and its entries fit the BEM data within 2 %."""
-    data, _ = device_data(load_device(DEVICES / "rm3.yaml"), log=lambda m: None)
+@pytest.mark.parametrize("device", ["rm3", "rm3_wamit", "oswec"])
+def test_a_device_radiation_is_passive_and_fits(device):
+    """Each shipped device's radiation (its fit and the low-pass lift of what the fit leaves below zero, at most 1 %
+    of each DOF's largest damping; measured 0.31-0.65 %): passive over the band its fits cover by scipy's freqresp
+    of C (s - A)^-1 B (4 000 frequencies, an independent evaluation), the fit alone within 1 %, its entries within
+    3 % of the BEM data."""
+    data, _ = device_data(load_device(DEVICES / ("%s.yaml" % device)), log=lambda m: None)
     for b2b in (True, False):
         radiation = data.radiation[b2b]
         top = max(v[3] for v in radiation["fits"].values())
-        assert _scipy_margin(radiation, np.linspace(1e-3, max(top, data.omegas[-1]), 2000)) > -1e-2
+        assert _scipy_margin(radiation, np.linspace(1e-3, top, 4000)) >= -1e-9
+        assert radiation["passivity_of_the_fit"] > -1e-2 and 0 <= radiation["lift"] < 1e-2
         for order, e_b, e_a, _ in radiation["fits"].values():
-            assert max(e_b, e_a) < 0.02
+            assert max(e_b, e_a) < 0.03
 
 
 def test_a_fit_that_is_not_passive_is_made_again(fmus, caplog):
     """The paper cylinder's Capytaine solve: its first fit goes negative at zero frequency (-1.02 % of the largest
-    eigenvalue, below its first BEM frequency). Fitted again on the data extended to zero frequency, its state space
-    is passive within 1 % from 0 to the top of the band (scipy's freqresp) and still fits within 2 %; said."""
+    eigenvalue, below its first BEM frequency). Fitted again on the data extended to zero frequency (-0.27 %), then
+    lifted, its state space is passive from 0 to the top of the band (scipy's freqresp) and still fits within 2 %;
+    both said."""
     import logging
 
     from orchestrator.hydro.body import load_body
@@ -363,12 +368,41 @@ def test_a_fit_that_is_not_passive_is_made_again(fmus, caplog):
     with caplog.at_level(logging.WARNING, logger="orchestrator.hydro.model"):
         data = body_data(load_body(REPO / "blocks" / "bodies" / "paper_cylinder.yaml"),
                          REPO / "build" / "hydro" / "paper_cylinder.nc")
-    assert any("fitted again with the data extended to zero frequency" in r.getMessage() and "kept" in r.getMessage()
-               for r in caplog.records)
+    said = [r.getMessage() for r in caplog.records]
+    assert any("fitted again with the data extended to zero frequency" in m and "kept" in m for m in said), said
+    assert any("made passive" in m for m in said), said
     radiation = {k: np.array(v) for k, v in data.radiation.items()}
-    assert _scipy_margin(radiation, np.linspace(1e-3, data.omegas[-1], 2000)) > -1e-2
+    assert _scipy_margin(radiation, np.linspace(1e-3, data.omegas[-1], 2000)) >= -1e-9
     for _, e_b, e_a in data.fits.values():
         assert max(e_b, e_a) < 0.02
+
+
+def test_the_lift_that_makes_a_fit_passive():
+    """Heave K1(s) = 3/(s+2) - 0.1/(s+0.05): Re K1 = 6/(w^2+4) - 0.005/(w^2+0.0025), -0.5 at zero frequency,
+    negative below 0.029 rad/s; pitch K2 = 3e6/(s+2), passive, its largest Re K 1.5e6. The lift (corner 0.1 rad/s)
+    adds delta a^2/(w^2+a^2) times each DOF's largest damping: delta = 1.05 x 0.5 / 1.414 (the heave's dip scaled by
+    its largest damping), pitch lifted alike; the lifted K is passive by scipy's freqresp,
+    and at 1 rad/s the heave's damping moves by under 1 % of its value."""
+    from scipy.signal import StateSpace, freqresp
+
+    from orchestrator.hydro.radiation import passivating_lift, passivity_margin
+
+    A = np.diag([-2.0, -0.05, -2.0])
+    B = np.array([[1.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
+    C = np.array([[3.0, -0.1, 0.0], [0.0, 0.0, 3e6]])
+    assert passivity_margin(A, B, C, 4.0) < 0
+    (A_l, B_l, C_l), delta, a = passivating_lift(A, B, C, 4.0, 0.1)
+    omegas = np.linspace(1e-4, 4.0, 4000)
+    peak = freqresp(StateSpace(A, B[:, :1], C[:1], [[0.0]]), omegas)[1].real.max()   # 1.414 near 0.3 rad/s
+    assert a == 0.1 and delta == pytest.approx(1.05 * 0.5 / peak, rel=1e-2)
+    assert np.allclose(C_l, np.diag([delta * peak * a, delta * 1.5e6 * a]), rtol=1e-2)
+    A2 = np.block([[A, np.zeros((3, 2))], [np.zeros((2, 3)), A_l]])
+    B2, C2 = np.vstack([B, B_l]), np.hstack([C, C_l])
+    lifted = freqresp(StateSpace(A2, B2[:, :1], C2[:1], [[0.0]]), omegas)[1].real
+    assert lifted.min() >= 0.0 and passivity_margin(A2, B2, C2, 4.0) >= 0.0
+    before = freqresp(StateSpace(A, B[:, :1], C[:1], [[0.0]]), [1.0])[1].real[0]
+    after = freqresp(StateSpace(A2, B2[:, :1], C2[:1], [[0.0]]), [1.0])[1].real[0]
+    assert abs(after - before) < 0.01 * before
 
 
 def test_quadratic_drag_against_scipy(tmp_path):

@@ -342,7 +342,8 @@ def cache_key(spec: DeviceSpec) -> str:
     h.update(capytaine.__version__.encode())
     for function in (solve, _clean, _capytaine_bodies, wetted_meshes, _inside, body_mesh, refined):
         h.update(inspect.getsource(function).encode())  # the code of the solve (not the checks that follow it)
-    h.update(inspect.getsource(revolution).encode())
+    if any(b.revolve for b in spec.bodies):
+        h.update(inspect.getsource(revolution).encode())
     return h.hexdigest()[:16]
 
 

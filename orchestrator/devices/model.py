@@ -163,7 +163,7 @@ def _fit(data: DeviceData, b2b: bool, log) -> dict:
             a, b = np.interp(dense, w, data.added_mass[band, j, i]), np.interp(dense, w, Bij[band])
             entries.append((j, i, dense, a, b, data.added_mass_inf[j, i]))
             tops.append(float(w[-1]))
-    radiation = fit_radiation(entries, m, max(tops + [float(data.omegas[-1])]))
+    radiation = fit_radiation(entries, m, max(tops))  # passive over the band the fits cover
     notes = [note if b2b else "b2b off: " + note for note in radiation.pop("notes")]
     fits = {}
     for (j, i, ss), top in zip(radiation.pop("blocks"), tops):

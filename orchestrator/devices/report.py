@@ -48,8 +48,11 @@ def write_device_report(data: DeviceData, out_dir) -> list[Path]:
     lines += [
         "",
         "Passivity of the fitted state space (smallest eigenvalue of the Hermitian part of K(i omega) over the "
-        "largest, over the BEM band; >= 0 is passive): b2b on %.3g, off %.3g."
-        % (data.radiation[True]["passivity"], data.radiation[False]["passivity"]),
+        "largest, over the band its fits cover; >= 0 is passive): the fit alone b2b on %.3g, off %.3g; with the "
+        "low-pass lift (%.2g and %.2g of each DOF's largest radiation damping at zero frequency): %.3g and %.3g."
+        % tuple(
+            data.radiation[b2b][key] for key in ("passivity_of_the_fit", "lift", "passivity") for b2b in (True, False)
+        ),
     ]
     report = out / "report.md"
     report.write_text("\n".join(lines) + "\n")

@@ -11,6 +11,9 @@ negative eigenvalue (within PASSIVITY_TOLERANCE) from 0 to the top of the BEM ba
 bodies energy. Below the first BEM frequency a fit is free, and that is where fits go wrong (our RM3 solve: -30 %
 at 0.16 rad/s, its grid starting at 0.2): a fit that fails is made again with the data extended towards zero
 frequency (B falling as omega^2, A held: the radiation of a body vanishes there), and the better one is kept, said.
+What is left (a few tenths of a percent, near zero frequency) is lifted by a low-pass term on each DOF, delta s_i
+a / (s + a) with a the first BEM frequency (`passivating_lift`): the state space is then passive over the band, and
+the lift is a thousandth of the damping or less where the waves are.
 Written here: the Python
 libraries at hand (scipy, Capytaine, MHKiT) have no rational fit of a frequency response; WEC-Sim's
 (MATLAB) realizes K(t) by Hankel singular values instead.
@@ -159,18 +162,53 @@ PASSIVITY_TOLERANCE = 1e-2
 PASSIVITY_GRID = 400
 
 
+def _hermitian_parts(A, B, C, omegas):
+    """(K + K^H) / 2 at each frequency [rad/s], K(i omega) = C (i omega - A)^-1 B (an array: omega x m x m)."""
+    eye = np.eye(A.shape[0])
+    parts = np.empty((len(omegas), B.shape[1], B.shape[1]))
+    for k, w in enumerate(omegas):
+        K = C @ np.linalg.solve(1j * w * eye - A, B)
+        parts[k] = (0.5 * (K + K.conj().T)).real
+    return parts
+
+
 def passivity_margin(A, B, C, top):
     """The smallest eigenvalue of (K + K^H) / 2 over the largest in magnitude, K(i omega) = C (i omega - A)^-1 B, on
     PASSIVITY_GRID frequencies from 0 to `top` [rad/s] (>= 0: passive)."""
     if not A.size:
         return 0.0
-    eye = np.eye(A.shape[0])
-    smallest, largest = np.inf, 0.0
-    for w in np.linspace(1e-3, top, PASSIVITY_GRID):
-        K = C @ np.linalg.solve(1j * w * eye - A, B)
-        eig = np.linalg.eigvalsh(0.5 * (K + K.conj().T))
-        smallest, largest = min(smallest, eig[0]), max(largest, abs(eig[0]), abs(eig[-1]))
-    return float(smallest / largest) if largest > 0 else 0.0
+    eig = np.linalg.eigvalsh(_hermitian_parts(A, B, C, np.linspace(1e-3, top, PASSIVITY_GRID)))
+    largest = float(np.abs(eig).max())
+    return float(eig[:, 0].min() / largest) if largest > 0 else 0.0
+
+
+#: the lift is sized on LIFT_GRID frequencies over the band, LIFT_SAFETY times what closes the deepest dip
+LIFT_GRID = 2000
+LIFT_SAFETY = 1.05
+
+
+def passivating_lift(A, B, C, top, corner):
+    """The low-pass terms that make K(i omega) passive from 0 to `top` [rad/s]: K_ii(s) += delta s_i a / (s + a), one
+    state a DOF, s_i the largest Re K_ii of DOF i (heave and pitch weighed alike), a the larger of `corner` (the
+    first BEM frequency, below which a fit is free and where its dips are) and the highest frequency of a dip, delta
+    the least (times LIFT_SAFETY) that lifts the smallest eigenvalue of the Hermitian part scaled by the s_i to zero
+    (the lift adds delta a^2 / (omega^2 + a^2) to each). Returns ((A_l, B_l, C_l), delta, a), or (None, 0, 0) when
+    the fit is passive."""
+    if not A.size:
+        return None, 0.0, 0.0
+    omegas = np.linspace(1e-3, top, LIFT_GRID)
+    parts = _hermitian_parts(A, B, C, omegas)
+    diagonal = np.einsum("kii->ki", parts)
+    peaks = np.maximum(diagonal.max(axis=0), 1e-12 * max(float(diagonal.max()), 1e-300))
+    smallest = np.linalg.eigvalsh(parts / np.sqrt(np.outer(peaks, peaks)))[:, 0]
+    dips = smallest < 0
+    if not dips.any():
+        return None, 0.0, 0.0
+    a = max(float(corner), float(omegas[dips].max()))
+    share = a * a / (omegas[dips] ** 2 + a * a)
+    delta = LIFT_SAFETY * float(np.max(-smallest[dips] / share))
+    m = B.shape[1]
+    return (-a * np.eye(m), np.eye(m), np.diag(delta * peaks * a)), delta, a
 
 
 def assemble(blocks, m):
@@ -190,8 +228,9 @@ def assemble(blocks, m):
 def fit_radiation(entries, m, top):
     """The radiation memory of m DOFs as one state space: entries [(radiating j, influenced i, omegas [rad/s],
     A(omega), B(omega), A_inf)], each fitted (fit_state_space), assembled, its passivity checked from 0 to `top`
-    [rad/s]; when it is not passive, fitted again `to_zero` and the more passive one kept. Returns {A, B, C,
-    blocks [(j, i, StateSpace)], passivity (the margin), notes [what was done]}."""
+    [rad/s]; when it is not passive, fitted again `to_zero` and the more passive one kept; what it leaves below zero
+    lifted (passivating_lift, its states after the fits'). Returns {A, B, C, blocks [(j, i, StateSpace)], passivity
+    (the margin, with the lift), passivity_of_the_fit, lift (delta), notes [what was done]}."""
     blocks = [(j, i, fit_state_space(w, a, b, a_inf)) for j, i, w, a, b, a_inf in entries]
     A, B, C = assemble(blocks, m)
     margin, notes = passivity_margin(A, B, C, top), []
@@ -209,7 +248,27 @@ def fit_radiation(entries, m, top):
             A, B, C, blocks, margin = A2, B2, C2, again, margin2
     if margin < -PASSIVITY_TOLERANCE:
         notes.append(
-            "the fitted radiation state space is not passive: the Hermitian part of K(i omega) has an eigenvalue "
-            "down to %.2g of its largest over 0-%.3g rad/s (it could give energy to the bodies)" % (margin, top)
+            "the fitted radiation state space alone is not passive within %g: the Hermitian part of K(i omega) has "
+            "an eigenvalue down to %.2g of its largest over 0-%.3g rad/s, so the lift that makes it passive (next) "
+            "changes the radiation at low frequency by about that much" % (PASSIVITY_TOLERANCE, margin, top)
         )
-    return {"A": A, "B": B, "C": C, "blocks": blocks, "passivity": margin, "notes": notes}
+    lift, delta, corner = passivating_lift(A, B, C, top, min(entry[2][0] for entry in entries))
+    if lift is not None:
+        A_l, B_l, C_l = lift
+        A = np.block([[A, np.zeros((A.shape[0], m))], [np.zeros((m, A.shape[0])), A_l]])
+        B, C = np.vstack([B, B_l]), np.hstack([C, C_l])
+        notes.append(
+            "made passive from 0 to %.3g rad/s (the fit alone down to %.2g of its largest eigenvalue) by a low-pass "
+            "lift on each DOF: %.2g times its largest radiation damping at zero frequency, falling above %.3g rad/s "
+            "(one radiation state a DOF)" % (top, margin, delta, corner)
+        )
+    return {
+        "A": A,
+        "B": B,
+        "C": C,
+        "blocks": blocks,
+        "passivity": passivity_margin(A, B, C, top),
+        "passivity_of_the_fit": margin,
+        "lift": delta,
+        "notes": notes,
+    }
