@@ -56,6 +56,8 @@ class ChainBuoy(CheckedSlave):
             self.output(j["radiation_output"], j["units"][3], "Radiation %s on the body from its memory, the "
                         "convolution of the impulse response with the rate of %s (A_inf is in the inertia)"
                         % ("force" if j["type"] == "prismatic" else "moment", j["name"]))
+        #: (output name, joint index) of each radiation force output
+        self._radiation_outputs = [(j["radiation_output"], chain["joints"].index(j)) for j in self.radiating]
         if self.radiating:
             self.output("E_rad", "J", "Work of the body against the radiation force since the start (radiated "
                         "away, and held in the radiation memory)", accumulated=True)
@@ -111,8 +113,8 @@ class ChainBuoy(CheckedSlave):
         self.E_damping, self.E_stop, self.stop_hits = d.damping_loss, d.stop_loss, d.stop_hits
         if self.radiating:
             forces = d.radiation_force()
-            for j in self.radiating:
-                setattr(self, j["radiation_output"], forces[self.model.CHAIN["joints"].index(j)])
+            for name, k in self._radiation_outputs:
+                setattr(self, name, forces[k])
             self.E_rad = d.radiated
 
     def do_step(self, current_time, step_size):

@@ -239,7 +239,7 @@ class ChainDynamics:
         Returns the time into the step [s] of the first stop impact (a jump of the rate), or None.
         """
         self._u = list(u)
-        Q = self.generalized_forces(u)
+        Q = None   # the generalized forces, for RK4 sub-steps (an exact step takes the inputs as they are)
         n_sub = max(1, int(math.ceil(dt / self.max_substep - 1e-9)))
         h_sub = dt / n_sub
         first_impact = None
@@ -248,6 +248,7 @@ class ChainDynamics:
             if exact is not None and not self.held and self._exact_substep(exact, u):
                 continue
             remaining = h_sub
+            Q = self.generalized_forces(u) if Q is None else Q
             pinned = set()   # joints that left their stop and came back within this sub-step: held to its end
             for _ in range(MAX_CONTACTS_PER_SUBSTEP):
                 if remaining <= 0.0:
@@ -284,7 +285,7 @@ class ChainDynamics:
         if exact is not None and not self.held:
             self.qdd = self._linear.accelerations(self.q + self.qd + self.x + self._u)
         else:
-            self.qdd = self.accelerations(self.q, self.qd, Q, self.held)
+            self.qdd = self.accelerations(self.q, self.qd, self.generalized_forces(u) if Q is None else Q, self.held)
         return first_impact
 
     def _exact_substep(self, step, u):
