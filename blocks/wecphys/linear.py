@@ -151,51 +151,48 @@ def linear_stepper(model, p, damping, radiation, input_map):
     if not (hasattr(model, "linear") and model.linear(p)):
         return None
     key = (model.__name__, p)
-    if key in _STEPPERS:
-        return _STEPPERS[key]
+    if key not in _STEPPERS:
+        if len(_STEPPERS) >= _MAX_STEPPERS:
+            _STEPPERS.clear()
+        _STEPPERS[key] = _stepper(model, p, damping, radiation, input_map)
+    return _STEPPERS[key]
+
+
+def _stepper(model, p, damping, radiation, input_map):
+    """linear_stepper's LinearStepper: s' = F s + G u read off the model (D q'' = Q - K q - c q' - C x), or None."""
     n = len(damping)
     m = len(radiation["A"]) if radiation else 0
     size = 2 * n + m
-    stepper = None
     zero = [0.0] * n
     unit = [[1.0 if r == c else 0.0 for c in range(n)] for r in range(n)]
     D, h0 = model.dynamics_terms(zero, zero, p)
-    if size <= MAX_EXACT_STATES and not any(h0) and all(not any(model.dynamics_terms(zero, e, p)[1]) for e in unit):
-        inverse = list(zip(*[solve_linear(D, e) for e in unit]))   # D^-1, rows
-        stiffness = list(zip(*[model.dynamics_terms(e, zero, p)[1] for e in unit]))   # h = K q, rows of K
-        C = radiation["C"] if radiation else [[] for _ in range(n)]
-        P = [[sum(g for j, g in pairs if j == r) for pairs in input_map] for r in range(n)]
+    if size > MAX_EXACT_STATES or any(h0) or any(any(model.dynamics_terms(zero, e, p)[1]) for e in unit):
+        return None   # too large, or not h = K q
+    inverse = list(zip(*[solve_linear(D, e) for e in unit]))   # D^-1, rows
+    stiffness = [list(row) for row in zip(*[model.dynamics_terms(e, zero, p)[1] for e in unit])]   # rows of K
+    C = [list(row) for row in radiation["C"]] if m else [[] for _ in range(n)]
 
-        def through_inverse(matrix):   # -D^-1 matrix
-            return [[-sum(inverse[r][k] * matrix[k][c] for k in range(n)) for c in range(len(matrix[0]))]
-                    for r in range(n)]
-        F = [[0.0] * size for _ in range(size)]
-        for r in range(n):
-            F[r][n + r] = 1.0
-        acc = (through_inverse([list(row) for row in stiffness]),
-               through_inverse([[damping[r] if r == c else 0.0 for c in range(n)] for r in range(n)]),
-               through_inverse([list(row) for row in C]) if m else [[] for _ in range(n)])
-        for r in range(n):
-            F[n + r][:] = list(acc[0][r]) + list(acc[1][r]) + list(acc[2][r])
-        for r in range(m):
-            F[2 * n + r][n:2 * n] = [float(b) for b in radiation["B"][r]]
-            F[2 * n + r][2 * n:] = [float(a) for a in radiation["A"][r]]
-        G = [[0.0] * len(input_map) for _ in range(size)]
-        forcing = through_inverse(P)
-        for r in range(n):
-            G[n + r] = [-x for x in forcing[r]]
-        total = size + len(input_map)
-        loss = [[0.0] * total for _ in range(total)]
-        for j, c in enumerate(damping):
-            loss[n + j][n + j] = c
-        radiated = [[0.0] * total for _ in range(total)]
-        for j in range(n):
-            for k in range(m):
-                radiated[n + j][2 * n + k] = radiated[2 * n + k][n + j] = 0.5 * float(C[j][k])
-        energy = ([[0.5 * x for x in stiffness[r]] + [0.0] * n for r in range(n)]
-                  + [[0.0] * n + [0.5 * x for x in D[r]] for r in range(n)])
-        stepper = LinearStepper(F, G, [loss if any(damping) else None, radiated if m else None], n, energy)
-    if len(_STEPPERS) >= _MAX_STEPPERS:
-        _STEPPERS.clear()
-    _STEPPERS[key] = stepper
-    return stepper
+    def accelerated(matrix):   # D^-1 matrix: what the joints' accelerations take of it
+        return [[sum(inverse[r][k] * matrix[k][c] for k in range(n)) for c in range(len(matrix[0]))]
+                for r in range(n)]
+    joint_damping = [[damping[r] if r == c else 0.0 for c in range(n)] for r in range(n)]
+    F = [[0.0] * size for _ in range(size)]
+    for r, (k, c, x) in enumerate(zip(accelerated(stiffness), accelerated(joint_damping), accelerated(C))):
+        F[r][n + r] = 1.0                                   # q' = q'
+        F[n + r] = [-v for v in list(k) + list(c) + list(x)]   # q'' = D^-1 (Q - K q - c q' - C x)
+    for r in range(m):                                      # x' = A x + B q'
+        F[2 * n + r][n:2 * n] = [float(b) for b in radiation["B"][r]]
+        F[2 * n + r][2 * n:] = [float(a) for a in radiation["A"][r]]
+    forcing = accelerated([[sum(g for j, g in pairs if j == r) for pairs in input_map] for r in range(n)])
+    G = [[0.0] * len(input_map) for _ in range(n)] + forcing + [[0.0] * len(input_map) for _ in range(m)]
+    total = size + len(input_map)
+    loss = [[0.0] * total for _ in range(total)]   # sum c q'^2
+    for j, c in enumerate(damping):
+        loss[n + j][n + j] = c
+    radiated = [[0.0] * total for _ in range(total)]   # (C x) . q'
+    for j in range(n):
+        for k in range(m):
+            radiated[n + j][2 * n + k] = radiated[2 * n + k][n + j] = 0.5 * float(C[j][k])
+    energy = ([[0.5 * x for x in stiffness[r]] + [0.0] * n for r in range(n)]
+              + [[0.0] * n + [0.5 * x for x in D[r]] for r in range(n)])
+    return LinearStepper(F, G, [loss if any(damping) else None, radiated if m else None], n, energy)
