@@ -8,8 +8,8 @@ flipped, residues fitted last), its order the smallest that reproduces both B(om
 A(omega) - A_inf within the tolerance (relative L2 over the band). The fits of a body's or a device's entries
 make one state space (`fit_radiation`), checked for passivity: the Hermitian part of K(i omega) must have no
 negative eigenvalue (within PASSIVITY_TOLERANCE) from 0 to the top of the BEM band, or the radiation could give the
-bodies energy. Below the first BEM frequency a fit is free, and that is where fits go wrong (our RM3 solve: -30 %
-at 0.16 rad/s, its grid starting at 0.2): a fit that fails is made again with the data extended towards zero
+bodies energy. Below the first BEM frequency a fit is free, and that is where fits go wrong (RM3's refined STL:
+-30 % at 0.16 rad/s, its grid starting at 0.2): a fit that fails is made again with the data extended towards zero
 frequency (B falling as omega^2, A held: the radiation of a body vanishes there), and the better one is kept, said.
 What is left (a few tenths of a percent, near zero frequency) is lifted by a low-pass term on each DOF, delta s_i
 a / (s + a) with a the first BEM frequency (`passivating_lift`): the state space is then passive over the band, and
