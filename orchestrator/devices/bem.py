@@ -25,7 +25,7 @@ import numpy as np
 
 from ..errors import UserError
 from ..hydro import revolution
-from ..hydro.bem import _capytaine, _load_mesh, cache_folder, mesh_properties
+from ..hydro.bem import _capytaine, _load_mesh, cache_folder, fill_in_chunks, mesh_properties
 from ..hydro.revolution import revolved_mesh
 from .kinematics import check_hydrostatics
 from .spec import RIGID_DOFS, DeviceSpec
@@ -37,7 +37,6 @@ LOG = logging.getLogger(__name__)
 PSD_TOLERANCE = 0.02
 #: panels per wavelength a mesh needs over the waves' band (a panel's size is the square root of its area)
 PANELS_PER_WAVELENGTH = 5.0
-CHUNK = 10
 
 
 def dof_names(spec: DeviceSpec) -> list[str]:
@@ -155,26 +154,7 @@ def solve(spec: DeviceSpec, log=LOG.info):
     parts = _capytaine_bodies(spec)
     body = functools.reduce(operator.add, parts)
     t0 = time.perf_counter()
-    solver = cpt.BEMSolver(method=spec.bem_method)
-    omegas = list(spec.omegas) + [math.inf]
-    chunks = []
-    for k in range(0, len(omegas), CHUNK):
-        grid = xr.Dataset(
-            coords={
-                "omega": omegas[k : k + CHUNK],
-                "wave_direction": [0.0],
-                "radiating_dof": list(body.dofs),
-                "rho": [spec.rho],
-                "g": [spec.g],
-                "water_depth": [spec.water_depth],
-            }
-        )
-        chunks.append(solver.fill_dataset(grid, body, hydrostatics=False, progress_bar=False))
-        log(
-            "  BEM %s: %d/%d frequencies (%d panels, %.1f s)"
-            % (spec.name, min(k + CHUNK, len(omegas)), len(omegas), body.mesh.nb_faces, time.perf_counter() - t0)
-        )
-    ds = xr.concat(chunks, dim="omega", data_vars="minimal", coords="minimal", compat="override")
+    ds = fill_in_chunks(cpt.BEMSolver(method=spec.bem_method), body, list(spec.omegas) + [math.inf], spec, log)
     names = dof_names(spec)
     ds = ds.sel(radiating_dof=names, influenced_dof=names)
     stiffness = np.zeros((len(names), len(names)))
@@ -340,7 +320,7 @@ def cache_key(spec: DeviceSpec) -> str:
     }
     h = hashlib.sha256(json.dumps(inputs, sort_keys=True).encode())
     h.update(capytaine.__version__.encode())
-    for function in (solve, _clean, _capytaine_bodies, wetted_meshes, _inside, body_mesh, refined):
+    for function in (solve, fill_in_chunks, _clean, _capytaine_bodies, wetted_meshes, _inside, body_mesh, refined):
         h.update(inspect.getsource(function).encode())  # the code of the solve (not the checks that follow it)
     if any(b.revolve for b in spec.bodies):
         h.update(inspect.getsource(revolution).encode())

@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import UserError
+from ..hydro.model import spring_functions
 from ..hydro.radiation import TOLERANCE, fit_radiation
 from .bem import axisymmetric, check_dataset, device_dataset, displaced_volumes, haskind_ratio, panel_sizes
 from .kinematics import check_hydrostatics, jacobian, rigid_inertia
@@ -456,11 +457,6 @@ def generate_device_module(data: DeviceData) -> str:
             "    return RADIATION[p[_B2B] != 0.0]",
             "",
             "",
-            "def _stiffness(p):",
-            "    return [[HYDROSTATIC[r][c] + (p[_SPRINGS[r]] if r == c else 0.0) for c in range(%d)] for r in range(%d)]"
-            % (n, n),
-            "",
-            "",
             "def linear(p):",
             '    """Linear time-invariant unless the quadratic drag is on (the integrator may then take exact steps)."""',
             "    return not (DRAG and p[_DRAG] != 0.0)",
@@ -476,18 +472,7 @@ def generate_device_module(data: DeviceData) -> str:
             "    return %r" % (tuple((0.0,) * n for _ in range(n)),),
             "",
             "",
-            "def potential(q, p):",
-            '    """q^T (J^T C_hs J + K) q / 2 [J]."""',
-            "    K = _stiffness(p)",
-            "    return 0.5 * sum(q[r] * K[r][c] * q[c] for r in range(%d) for c in range(%d))" % (n, n),
-            "",
-            "",
-            "def potential_gradient(q, p):",
-            '    """(J^T C_hs J + K) q [N, N.m]."""',
-            "    K = _stiffness(p)",
-            "    return tuple(sum(K[r][c] * q[c] for c in range(%d)) for r in range(%d))" % (n, n),
-            "",
-            "",
+            *spring_functions(n, "J^T C_hs J"),
             "def _drag(qd, p):",
             '    """The joints\' drag forces J^T (k |v| v) [N, N.m] (zero when off or none)."""',
             "    forces = [0.0] * %d" % n,

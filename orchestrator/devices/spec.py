@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import UserError
-from ..hydro.body import MAX_FREQUENCIES, MIN_FREQUENCIES, RANGES, _in_range, _positive
+from ..hydro.body import RANGES, _in_range, _positive, frequency_grid
 from ..yamlio import check_keys, load_yaml, require_mapping, suggest
 
 TOP_KEYS = {"name", "description", "water", "bodies", "joints", "bem", "waves", "fit"}
@@ -499,29 +499,7 @@ def load_device(path):
             raise UserError(
                 path, bem.line_of("solve"), "bem.solve", "the solver is capytaine, got %r" % (bem["solve"],)
             )
-        freq = bem.get("frequencies")
-        require_mapping(path, freq, "bem.frequencies", bem, "frequencies")
-        check_keys(path, freq, "bem.frequencies", {"min", "max", "count"}, required=("min", "max", "count"))
-        w0 = _in_range(
-            path, freq, "min", "bem.frequencies.min", "frequency", _positive(path, freq, "min", "bem.frequencies.min")
-        )
-        w1 = _in_range(
-            path, freq, "max", "bem.frequencies.max", "frequency", _positive(path, freq, "max", "bem.frequencies.max")
-        )
-        count = freq["count"]
-        if (
-            isinstance(count, bool)
-            or not isinstance(count, int)
-            or not MIN_FREQUENCIES <= count <= MAX_FREQUENCIES
-            or not w1 > w0
-        ):
-            raise UserError(
-                path,
-                freq.line,
-                "bem.frequencies",
-                "give min < max [rad/s] and a whole count from %d to %d" % (MIN_FREQUENCIES, MAX_FREQUENCIES),
-            )
-        omegas = [w0 + (w1 - w0) * k / (count - 1) for k in range(count)]
+        omegas = frequency_grid(path, bem, "frequencies", "bem.frequencies")
     method = bem.get("method", "indirect")
     if method not in BEM_METHODS or (bem_file is not None and "method" in bem):
         raise UserError(

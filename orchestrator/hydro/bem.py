@@ -123,6 +123,32 @@ def floating_body(spec):
     )
 
 
+def fill_in_chunks(solver, body, omegas, water, log=LOG.info):
+    """Capytaine's fill_dataset for every DOF of `body` at omegas [rad/s] (inf: the infinite frequency) in head
+    seas, CHUNK frequencies at a time, each chunk logged; `water` has rho, g and water_depth. Returns the dataset."""
+    import xarray as xr
+
+    t0 = time.perf_counter()
+    parts = []
+    for k in range(0, len(omegas), CHUNK):
+        grid = xr.Dataset(
+            coords={
+                "omega": omegas[k : k + CHUNK],
+                "wave_direction": [0.0],
+                "radiating_dof": list(body.dofs),
+                "rho": [water.rho],
+                "g": [water.g],
+                "water_depth": [water.water_depth],
+            }
+        )
+        parts.append(solver.fill_dataset(grid, body, hydrostatics=False, progress_bar=False))
+        log(
+            "  BEM %s: %d/%d frequencies (%d panels, %.1f s)"
+            % (water.name, min(k + CHUNK, len(omegas)), len(omegas), body.mesh.nb_faces, time.perf_counter() - t0)
+        )
+    return xr.concat(parts, dim="omega", data_vars="minimal", coords="minimal", compat="override")
+
+
 def solve(spec, log=LOG.info):
     """Solve the body's BEM problems; returns the dataset (see the module docstring) and the wall time [s]."""
     import xarray as xr
@@ -130,27 +156,7 @@ def solve(spec, log=LOG.info):
     cpt = _capytaine()
     body = floating_body(spec)
     t0 = time.perf_counter()
-    omegas = list(spec.omegas) + [math.inf]
-    solver = cpt.BEMSolver()
-    parts = []
-    for k in range(0, len(omegas), CHUNK):
-        chunk = omegas[k : k + CHUNK]
-        matrix = xr.Dataset(
-            coords={
-                "omega": chunk,
-                "wave_direction": [0.0],
-                "radiating_dof": list(body.dofs),
-                "rho": [spec.rho],
-                "g": [spec.g],
-                "water_depth": [spec.water_depth],
-            }
-        )
-        parts.append(solver.fill_dataset(matrix, body, hydrostatics=False, progress_bar=False))
-        log(
-            "  BEM %s: %d/%d frequencies (%d panels, %.1f s)"
-            % (spec.name, min(k + CHUNK, len(omegas)), len(omegas), body.mesh.nb_faces, time.perf_counter() - t0)
-        )
-    dataset = xr.concat(parts, dim="omega", data_vars="minimal", coords="minimal", compat="override")
+    dataset = fill_in_chunks(cpt.BEMSolver(), body, list(spec.omegas) + [math.inf], spec, log)
     hydrostatics = body.compute_hydrostatics(rho=spec.rho, g=spec.g)
     dataset["hydrostatic_stiffness"] = hydrostatics["hydrostatic_stiffness"]
     dofs = [DOF_NAMES[d] for d in spec.dofs]

@@ -106,6 +106,31 @@ def _in_range(path, node, key, where, kind, value):
     return value
 
 
+def frequency_grid(path, parent, key, where):
+    """The equally spaced BEM frequencies [rad/s] of `parent[key]`, {min, max, count} (a body's or a device's),
+    checked: a bad one is one line naming the file and `where`."""
+    freq = parent.get(key)
+    require_mapping(path, freq, where, parent, key)
+    check_keys(path, freq, where, {"min", "max", "count"}, required=("min", "max", "count"))
+    w0 = _in_range(path, freq, "min", where + ".min", "frequency", _positive(path, freq, "min", where + ".min"))
+    w1 = _in_range(path, freq, "max", where + ".max", "frequency", _positive(path, freq, "max", where + ".max"))
+    count = freq["count"]
+    if (
+        isinstance(count, bool)
+        or not isinstance(count, int)
+        or not MIN_FREQUENCIES <= count <= MAX_FREQUENCIES
+        or not w1 > w0
+    ):
+        raise UserError(
+            path,
+            freq.line,
+            where,
+            "give min < max [rad/s] and a whole count from %d to %d (got min %g, max %g, count %r)"
+            % (MIN_FREQUENCIES, MAX_FREQUENCIES, w0, w1, count),
+        )
+    return [w0 + (w1 - w0) * k / (count - 1) for k in range(count)]
+
+
 def cylinder_volume(radius, depth):
     """Volume [m3] of a vertical cylinder of the given radius below z = -depth ... 0."""
     return math.pi * radius * radius * depth
@@ -267,26 +292,8 @@ def load_body(path):
             else _in_range(path, doc, "inertia", "inertia", "inertia", _positive(path, doc, "inertia", "inertia"))
         )
 
-    freq = doc["frequencies"]
-    require_mapping(path, freq, "frequencies", doc, "frequencies")
-    check_keys(path, freq, "frequencies", {"min", "max", "count"}, required=("min", "max", "count"))
-    w0 = _in_range(path, freq, "min", "frequencies.min", "frequency", _positive(path, freq, "min", "frequencies.min"))
-    w1 = _in_range(path, freq, "max", "frequencies.max", "frequency", _positive(path, freq, "max", "frequencies.max"))
-    count = freq["count"]
-    if (
-        isinstance(count, bool)
-        or not isinstance(count, int)
-        or not MIN_FREQUENCIES <= count <= MAX_FREQUENCIES
-        or not w1 > w0
-    ):
-        raise UserError(
-            path,
-            freq.line,
-            "frequencies",
-            "give min < max [rad/s] and a whole count from %d to %d (got min %g, max %g, count %r)"
-            % (MIN_FREQUENCIES, MAX_FREQUENCIES, w0, w1, count),
-        )
-    omegas = [w0 + (w1 - w0) * k / (count - 1) for k in range(count)]
+    omegas = frequency_grid(path, doc, "frequencies", "frequencies")
+    w0, w1 = omegas[0], omegas[-1]
     waves = doc.get("waves") or {}
     require_mapping(path, waves, "waves", doc, "waves")
     check_keys(path, waves, "waves", {"max"})

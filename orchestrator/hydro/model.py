@@ -235,6 +235,31 @@ def chain_metadata(data, description):
     }
 
 
+def spring_functions(n, hydrostatics):
+    """Source lines of a generated module's linear springs over n joints: _stiffness(p), HYDROSTATIC plus the joints'
+    springs p[_SPRINGS]; potential(q, p) and potential_gradient(q, p). `hydrostatics` names HYDROSTATIC in the
+    docstrings (a body's C_hs, a device's J^T C_hs J)."""
+    return [
+        "def _stiffness(p):",
+        "    return [[HYDROSTATIC[r][c] + (p[_SPRINGS[r]] if r == c else 0.0) for c in range(%d)] for r in range(%d)]"
+        % (n, n),
+        "",
+        "",
+        "def potential(q, p):",
+        '    """q^T (%s + K) q / 2 [J]."""' % hydrostatics,
+        "    K = _stiffness(p)",
+        "    return 0.5 * sum(q[r] * K[r][c] * q[c] for r in range(%d) for c in range(%d))" % (n, n),
+        "",
+        "",
+        "def potential_gradient(q, p):",
+        '    """(%s + K) q [N, N.m]."""' % hydrostatics,
+        "    K = _stiffness(p)",
+        "    return tuple(sum(K[r][c] * q[c] for c in range(%d)) for r in range(%d))" % (n, n),
+        "",
+        "",
+    ]
+
+
 def generate_buoy_module(data, description):
     """Source of the buoy's dynamics module (constant D = M + A_inf, linear springs, radiation states)."""
     n = len(data.dofs)
@@ -258,11 +283,6 @@ def generate_buoy_module(data, description):
             "_SPRINGS = %r" % (tuple(springs),),
             "",
             "",
-            "def _stiffness(p):",
-            "    return [[HYDROSTATIC[r][c] + (p[_SPRINGS[r]] if r == c else 0.0) for c in range(%d)] for r in range(%d)]"
-            % (n, n),
-            "",
-            "",
             "def linear(p):",
             '    """True: the body is linear time-invariant (its integrator may take exact steps)."""',
             "    return True",
@@ -278,18 +298,7 @@ def generate_buoy_module(data, description):
             "    return %r" % (tuple((0.0,) * n for _ in range(n)),),
             "",
             "",
-            "def potential(q, p):",
-            '    """q^T (C_hs + K) q / 2 [J]."""',
-            "    K = _stiffness(p)",
-            "    return 0.5 * sum(q[r] * K[r][c] * q[c] for r in range(%d) for c in range(%d))" % (n, n),
-            "",
-            "",
-            "def potential_gradient(q, p):",
-            '    """(C_hs + K) q [N, N.m]."""',
-            "    K = _stiffness(p)",
-            "    return tuple(sum(K[r][c] * q[c] for c in range(%d)) for r in range(%d))" % (n, n),
-            "",
-            "",
+            *spring_functions(n, "C_hs"),
             "def bias_terms(q, qd, p):",
             "    return potential_gradient(q, p)",
             "",
