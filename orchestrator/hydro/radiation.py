@@ -11,9 +11,9 @@ negative eigenvalue (within PASSIVITY_TOLERANCE) from 0 to the top of the BEM ba
 bodies energy. Below the first BEM frequency a fit is free, and that is where fits go wrong (RM3's refined STL:
 -30 % at 0.16 rad/s, its grid starting at 0.2): a fit that fails is made again with the data extended towards zero
 frequency (B falling as omega^2, A held: the radiation of a body vanishes there), and the better one is kept, said.
-What is left (a few tenths of a percent, near zero frequency) is lifted by a low-pass term on each DOF, delta s_i
-a / (s + a) with a the first BEM frequency (`passivating_lift`): the state space is then passive over the band, and
-the lift is a thousandth of the damping or less where the waves are.
+What is left (a few tenths of a percent, mostly near zero frequency) is lifted by a low-pass term on each DOF,
+delta s_i a / (s + a) with a the first BEM frequency, or the highest of a dip (`passivating_lift`): the state space
+is then passive over the band, and the lift falls as a^2 / (omega^2 + a^2) above a.
 Written here: the Python
 libraries at hand (scipy, Capytaine, MHKiT) have no rational fit of a frequency response; WEC-Sim's
 (MATLAB) realizes K(t) by Hankel singular values instead.
