@@ -245,7 +245,7 @@ class ChainDynamics:
         first_impact = None
         exact = self._linear.get(h_sub) if self._linear is not None else None
         for k in range(n_sub):
-            if exact is not None and not self.held and self._exact_substep(exact, u):
+            if exact is not None and not self.held and self._exact_substep(exact):
                 continue
             remaining = h_sub
             Q = self.generalized_forces(u) if Q is None else Q
@@ -288,11 +288,11 @@ class ChainDynamics:
             self.qdd = self.accelerations(self.q, self.qd, self.generalized_forces(u) if Q is None else Q, self.held)
         return first_impact
 
-    def _exact_substep(self, step, u):
-        """Take a sub-step by the exact linear step; False (nothing changed) when it would carry a limited joint
-        past its stop, which the RK4 sub-step then locates."""
-        n = self.n
-        s, (loss, radiated) = step.step(self.q + self.qd + self.x + list(u))
+    def _exact_substep(self, step):
+        """Take a sub-step by the exact linear step with the inputs self._u; False (nothing changed) when it would
+        carry a limited joint past its stop, which the RK4 sub-step then locates."""
+        n, u = self.n, self._u
+        s, (loss, radiated) = step.step(self.q + self.qd + self.x + u)
         for i, lim in self.limits:
             if abs(s[i]) > lim:
                 return False

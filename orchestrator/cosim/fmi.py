@@ -2,6 +2,7 @@
 
 import atexit
 import ctypes
+import functools
 import os
 import shutil
 from ctypes import byref, c_double, c_int, c_uint
@@ -242,32 +243,26 @@ class Instance:
         """The FMU's state in memory (fmi2GetFMUstate); give it back to free_state. Bare calls: the
         master saves states at every step when it may split steps at events."""
         state = self._state_type()
-        status = self._state_calls()[0](self.fmu.component, byref(state))
+        status = self._raw_state[0](self.fmu.component, byref(state))
         if status > 1:
             raise FmuFailure(self.name, self._state_names[0], status, self.failure_log(status))
         return state
 
     def restore_state(self, state):
         """Put the FMU back to a state from save_state (fmi2SetFMUstate)."""
-        status = self._state_calls()[1](self.fmu.component, state)
+        status = self._raw_state[1](self.fmu.component, state)
         if status > 1:
             raise FmuFailure(self.name, self._state_names[1], status, self.failure_log(status))
 
     def free_state(self, state):
         if self._alive:
-            status = self._state_calls()[2](self.fmu.component, byref(state))
+            status = self._raw_state[2](self.fmu.component, byref(state))
             if status > 1:
                 raise FmuFailure(self.name, self._state_names[2], status, self.failure_log(status))
 
-    def _state_calls(self):
-        """(get, set, free) FMU state as bare ctypes functions, looked up once."""
-        calls = self.__dict__.get("_state_functions_raw")
-        if calls is None:
-            calls = self._state_functions_raw = self._raw_state
-        return calls
-
-    @property
+    @functools.cached_property
     def _raw_state(self):
+        """(get, set, free) FMU state as bare ctypes functions, looked up once."""
         dll = self.fmu.dll
         return dll.fmi2GetFMUstate, dll.fmi2SetFMUstate, dll.fmi2FreeFMUstate
 
@@ -408,7 +403,7 @@ class Instance3(Instance):
             lambda c, vrs, n, values: get_f(c, vrs, n, values, n),
         )
 
-    @property
+    @functools.cached_property
     def _raw_state(self):
         dll = self.fmu.dll
         return dll.fmi3GetFMUState, dll.fmi3SetFMUState, dll.fmi3FreeFMUState

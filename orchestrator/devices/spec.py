@@ -205,11 +205,11 @@ def _revolve(path, node, where, mesh, offset):
         )
     panel = _positive(path, entry, "panel", where + ".revolve.panel")
     from ..hydro.bem import _load_mesh
-    from ..hydro.revolution import REVOLVED_VOLUME_TOLERANCE, revolved_mesh
+    from ..hydro.revolution import REVOLVED_VOLUME_TOLERANCE, meridian, revolved_volume
 
     placed = _load_mesh(mesh).translated(offset)
     try:
-        revolved = revolved_mesh(placed, int(sectors), float(panel)).volume
+        revolved: float | None = revolved_volume(meridian(placed))
     except ValueError as exc:
         revolved, problem = None, str(exc)
     wetted = placed.immersed_part().volume

@@ -15,8 +15,8 @@ import math
 
 import numpy as np
 
-#: a revolved mesh's wetted volume within this fraction of its mesh file's (whose polygons lie inside the circles
-#: of revolution: 1.3 % for 20 sectors); beyond, the mesh is not a body of revolution
+#: the wetted meridian's volume of revolution within this fraction of its mesh file's wetted volume (a mesh's
+#: polygons lie inside the circles of revolution: 1.6 % for 20 sectors); beyond, it is not a body of revolution
 REVOLVED_VOLUME_TOLERANCE = 0.05
 #: of the mesh's size: points closer than this are one point
 _SNAP = 1e-7
@@ -189,6 +189,18 @@ def meridian(mesh) -> list[list[tuple[float, float]]]:
     if not wet:
         raise ValueError("no part of its meridian is below the free surface")
     return wet
+
+
+def revolved_volume(lines: list[list[tuple[float, float]]]) -> float:
+    """The volume [m3] the wetted meridian (meridian's lines) encloses with the free surface and the axis, revolved:
+    sum of pi (r0^2 + r0 r1 + r1^2) (z1 - z0) / 3 over its segments (exact for the frustums they sweep)."""
+    return abs(
+        sum(
+            math.pi * (r0 * r0 + r0 * r1 + r1 * r1) * (z1 - z0) / 3.0
+            for line in lines
+            for (r0, z0), (r1, z1) in zip(line[:-1], line[1:])
+        )
+    )
 
 
 def _graded(a, b, panel: float) -> list[np.ndarray]:
