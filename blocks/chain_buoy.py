@@ -13,6 +13,7 @@ class ChainBuoy(CheckedSlave):
     """Parameters, inputs and outputs come from the chain's metadata (model.CHAIN)."""
     author = "wec-fmu"
     model = None  # the generated dynamics module, set by the per-chain subclass
+    step_publishes_outputs = True   # step() takes the inputs as they are and publishes every output
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)

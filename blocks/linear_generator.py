@@ -11,6 +11,7 @@ class LinearGenerator(CheckedSlave):
                    "travel |z| <= z_max; P = R_load i^2, reaction force F_pto = N B(z) l i. Integrated exactly over "
                    "each step with z and v held.")
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=10.0, step_size=0.001)
+    step_publishes_outputs = True   # step() takes the inputs as they are and publishes every output
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)

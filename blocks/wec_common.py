@@ -58,6 +58,10 @@ class BlockMixin:
     #: that left it since the start (work = change of stored + dissipated), declared in the annotations so that
     #: a master checks them.
     energy_books = None
+    #: step() computes every output from the inputs and the state it reached (a buoy, the generator), so the
+    #: outputs of the inputs set before doStep need not be brought up first; a block whose step integrates its
+    #: feedthrough outputs (a PTO's power into its energy) keeps False
+    step_publishes_outputs = False
 
     def annotation_elements(self):
         """[(tag, attributes)] of this block's annotation, or []."""
@@ -68,6 +72,9 @@ class BlockMixin:
             elements.append(("Events", {"timeOutput": self.event_time_output}))
         if self.water:
             elements.append(("Water", {k: repr(float(v)) if v != float("inf") else "inf" for k, v in self.water.items()}))
+        exclusive = [name for name, _, lo, exclusive, _ in self._ranges if exclusive and lo is not None]
+        if exclusive:   # FMI's min is inclusive: the parameters whose min is not a value they may take
+            elements.append(("ExclusiveMinimum", {"variables": " ".join(exclusive)}))
         return elements
 
     def _init_block(self):
@@ -199,6 +206,8 @@ class BlockMixin:
         bad = {n: getattr(self, n) for n in self._input_names if not math.isfinite(getattr(self, n))}
         if bad:
             return self.step_refused("%s: non-finite input at t = %g s: %s" % (self.instance_name, current_time, bad))
+        if self.inputs_pending and not self.step_publishes_outputs:
+            self._follow_inputs()   # the step integrates the outputs of the inputs set, read or not (FMI order)
         self.step(current_time, step_size)
         self.inputs_pending = False
         return True

@@ -87,16 +87,22 @@ class Block:
     script: Path  # its slave script
     files: list = field(default_factory=list)  # project files beside SHARED_FILES
     note: str = ""  # said in the build log (a derivation or a BEM solve cached or done)
+    #: its C FMU's model: (model file, model header) in blocks/c, generated files beside them, constants for
+    #: variables.h (see orchestrator.ctarget); None: no C FMU
+    c_model: tuple[str, str] | None = None
+    c_generated: list = field(default_factory=list)
+    c_constants: dict = field(default_factory=dict)
 
 
-#: the fixed blocks: (FMU name, slave script, extra project files)
-BLOCKS_FIXED: list[tuple[str, Path, list]] = [
-    ("SineWave", BLOCKS / "sine_wave.py", []),
-    ("LinearGenerator", BLOCKS / "linear_generator.py", []),
-    ("LinearPTO", BLOCKS / "linear_pto.py", []),
-    ("RotaryPTO", BLOCKS / "rotary_pto.py", [BLOCKS / "linear_pto.py"]),
-    ("LatchingPTO", BLOCKS / "latching_pto.py", [BLOCKS / "linear_pto.py"]),
-    ("DeclutchingPTO", BLOCKS / "declutching_pto.py", [BLOCKS / "linear_pto.py"]),
+#: the fixed blocks: (FMU name, slave script, extra project files, C model file and header in blocks/c)
+BLOCKS_FIXED: list[tuple[str, Path, list, tuple[str, str]]] = [
+    ("SineWave", BLOCKS / "sine_wave.py", [], ("sine_wave.c", "sine_wave.h")),
+    ("LinearGenerator", BLOCKS / "linear_generator.py", [], ("linear_generator.c", "linear_generator.h")),
+    ("LinearPTO", BLOCKS / "linear_pto.py", [], ("linear_pto.c", "linear_pto.h")),
+    ("RotaryPTO", BLOCKS / "rotary_pto.py", [BLOCKS / "linear_pto.py"], ("linear_pto.c", "linear_pto.h")),
+    ("LatchingPTO", BLOCKS / "latching_pto.py", [BLOCKS / "linear_pto.py"], ("linear_pto.c", "latching_pto.h")),
+    ("DeclutchingPTO", BLOCKS / "declutching_pto.py", [BLOCKS / "linear_pto.py"],
+     ("linear_pto.c", "declutching_pto.h")),
 ]
 
 
@@ -295,7 +301,7 @@ def _fmi3_block(block, build_dir):
 def blocks(sources=None, build_dir="build", log=LOG.info):
     """The registry's blocks: the fixed ones and one family member per data file (default: every chain
     and body file shipped). Every data file is checked (and derived or solved) before any FMU is built."""
-    found = [Block(name, script, list(extra)) for name, script, extra in BLOCKS_FIXED]
+    found = [Block(name, script, list(extra), c_model=c) for name, script, extra, c in BLOCKS_FIXED]
     if sources:
         files = [(_family(Path(p)), Path(p)) for p in sources]
     else:
@@ -315,7 +321,7 @@ def bundled_module_names():
     """The module names every FMU carries beside a block's script (lower case): a block may not take one."""
     names = {p.stem.lower() for files in SHARED_FILES.values() for p in files}
     names |= set(SLAVE_MODULES) | {m + "_fmi3" for m in SLAVE_MODULES} | {"pythonfmu", "pythonfmu3"}
-    return names | {Path(script).stem.lower() for _, script, _ in BLOCKS_FIXED}
+    return names | {Path(script).stem.lower() for _, script, _, _ in BLOCKS_FIXED}
 
 
 def _check_name(path, block, found, reserved):
