@@ -127,7 +127,7 @@ def _stage(build_dir, name, slave, base, attribute, module_path, module, source,
 
 def chain_blocks(chain_path, build_dir, log):
     """The buoy FMU of a chain file (its equations derived, or taken from the cache)."""
-    from .chains.derive import generated_module, module_name
+    from .chains.derive import c_constants, c_module_path, generated_module, module_name
 
     t0 = time.perf_counter()
     spec, module_path, derived_now = generated_module(chain_path, Path(build_dir) / "derived")
@@ -136,7 +136,8 @@ def chain_blocks(chain_path, build_dir, log):
         build_dir, spec.name, "chain_buoy", "ChainBuoy", "model", module_path, module, Path(chain_path).name
     )
     note = "chain %s in %.2f s" % ("derived" if derived_now else "derivation cached", time.perf_counter() - t0)
-    return [Block(spec.name, script, files, note)]
+    return [Block(spec.name, script, files, note, c_model=("chain_buoy.c", "chain_buoy.h"),
+                  c_generated=[c_module_path(module_path)], c_constants=c_constants(spec))]
 
 
 def body_blocks(body_path, build_dir, log):

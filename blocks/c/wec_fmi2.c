@@ -46,6 +46,13 @@ const char *wec_instance_name(Instance *m) { return m->name; }
 
 int wec_was_set(Instance *m, int real_index) { return m->s.set_before_init[real_index]; }
 
+const char *wec_real_name(int real_index) {
+    size_t k;
+    for (k = 0; k < N_VARIABLES; k++)
+        if (VARIABLES[k].type == 'r' && VARIABLES[k].index == real_index) return VARIABLES[k].name;
+    return "?";
+}
+
 static const VariableInfo *variable(fmi2ValueReference vr, char type) {
     if (vr >= N_VR || VR_TABLE[vr] < 0) return NULL;
     return VARIABLES[VR_TABLE[vr]].type == type ? &VARIABLES[VR_TABLE[vr]] : NULL;

@@ -72,5 +72,6 @@ int model_step(Instance *m, double t, double h);
 void wec_log(Instance *m, int status, const char *format, ...);
 const char *wec_instance_name(Instance *m);
 int wec_was_set(Instance *m, int real_index);   /* whether the host set this Real before initialization */
+const char *wec_real_name(int real_index);      /* the name of a Real variable */
 
 #endif

@@ -77,7 +77,7 @@ def compile_binary(folder: Path, work: Path) -> Path:
                     ["cmake", "--build", work.as_posix(), "--target", "install", "--config", "Release"]):
         done = subprocess.run(command, capture_output=True, text=True)
         if done.returncode != 0:
-            raise RuntimeError("compiling %s failed:\n%s%s" % (folder.name, done.stdout[-4000:], done.stderr[-4000:]))
+            raise RuntimeError("compiling %s failed:\n%s%s" % (folder, done.stdout[-4000:], done.stderr[-4000:]))
     built = [p for p in (folder / "binaries").rglob("*") if p.suffix in (".so", ".dylib", ".dll")]
     if not built:
         raise RuntimeError("compiling %s gave no shared library" % folder)
