@@ -15,6 +15,7 @@ $(STAMP): pyproject.toml
 build: $(STAMP)
 	$(BIN)/orchestrator build --if-changed
 	$(BIN)/orchestrator build --fmi 3 --if-changed
+	$(BIN)/orchestrator build --target c --if-changed
 
 run: build
 	$(BIN)/orchestrator paper --out results/paper

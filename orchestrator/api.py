@@ -57,8 +57,10 @@ def load_system(
     start_values : mapping, optional
         ``{"component.variable": value}`` over the file's start values, in SI units (a number, a
         bool, a text, a list for an array).
-    fmu_dir : path, optional
-        Where to look for an FMU that is not where the file says.
+    fmu_dir : path, 'c' or 'python', optional
+        Where to look for an FMU that is not where the file says; or 'c': each component's C FMU
+        (``orchestrator build --target c``) where one is built beside its Python FMU, 'python' (the
+        default): the FMUs the file names. ``summary["fmus"]`` says which ran.
     **experiment
         Experiment settings over the file's: ``stop_time``, ``step_size`` [s], ``algorithm``
         ('gauss-seidel', 'jacobi'), ``input_approximation`` ('midpoint', 'zoh'), ``coupling``,

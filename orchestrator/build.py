@@ -351,9 +351,9 @@ def _check_name(path, block, found, reserved):
 STAMP = ".built-from"
 
 
-def sources_digest(fmi=2):
-    """SHA-256 of everything the shipped FMUs are built from: the blocks (slave scripts, physics, chain and body
-    files, meshes), the generators in orchestrator/ and the FMI toolkit's version."""
+def sources_digest(fmi=2, target="python"):
+    """SHA-256 of everything the shipped FMUs are built from: the blocks (slave scripts, physics, C models, chain
+    and body files, meshes), the generators in orchestrator/ and the FMI toolkit's version."""
     import hashlib
     from importlib.metadata import version
 
@@ -364,8 +364,10 @@ def sources_digest(fmi=2):
         + sorted((here / "chains").glob("*.py"))
         + sorted((here / "hydro").glob("*.py"))
         + sorted((here / "devices").glob("*.py"))
+        + (sorted((here / "ctarget").glob("*.py")) if target == "c" else [])
     )
-    h = hashlib.sha256(("fmi%d %s" % (fmi, version("pythonfmu3" if fmi == 3 else "pythonfmu"))).encode())
+    toolkit = "fmpy %s" % version("fmpy") if target == "c" else version("pythonfmu3" if fmi == 3 else "pythonfmu")
+    h = hashlib.sha256(("fmi%d %s %s" % (fmi, target, toolkit)).encode())
     for f in files:
         name = "blocks/%s" % f.relative_to(BLOCKS) if f.is_relative_to(BLOCKS) else str(f.relative_to(here))
         h.update(name.encode() + b"\0")
@@ -373,10 +375,11 @@ def sources_digest(fmi=2):
     return h.hexdigest()
 
 
-def up_to_date(out_dir, fmi=2):
-    """Whether out_dir holds FMUs built (by build) from the current sources (the default blocks)."""
+def up_to_date(out_dir, fmi=2, target="python"):
+    """Whether out_dir holds FMUs built (by build or ctarget.build_c) from the current sources (the default
+    blocks)."""
     stamp = Path(out_dir) / STAMP
-    return stamp.is_file() and stamp.read_text().strip() == sources_digest(fmi)
+    return stamp.is_file() and stamp.read_text().strip() == sources_digest(fmi, target)
 
 
 def build(sources=None, out_dir="fmus", build_dir=None, log=LOG.info, fmi=2):

@@ -27,9 +27,20 @@ def _warning(msg):
 
 
 def cmd_build(args):
-    from .build import build
+    from .build import build, up_to_date
 
-    build(args.files or None, args.out or ("fmus" if args.fmi == 2 else "fmus/fmi3"), fmi=args.fmi)
+    if args.target == "c" and args.fmi != 2:
+        raise UserError("--fmi", 0, "", "the C target builds FMI 2.0 FMUs so far; leave out --fmi 3")
+    out = args.out or ("fmus/c" if args.target == "c" else "fmus" if args.fmi == 2 else "fmus/fmi3")
+    if args.if_changed and not args.files and up_to_date(out, args.fmi, args.target):
+        _warn("%s: built from the current sources already" % out)
+        return 0
+    if args.target == "c":
+        from .ctarget.build import build_c
+
+        build_c(args.files or None, out)
+    else:
+        build(args.files or None, out, fmi=args.fmi)
     return 0
 
 
@@ -475,6 +486,9 @@ def parser():
     )
     b.add_argument("--out", help="output folder (default fmus, or fmus/fmi3 with --fmi 3)")
     b.add_argument("--fmi", type=int, choices=(2, 3), default=2, help="FMI version (default 2)")
+    b.add_argument("--target", choices=("python", "c"), default="python",
+                   help="python: pythonfmu FMUs (default); c: compiled C FMUs that any FMI tool loads, with their "
+                   "sources, into fmus/c")
     b.add_argument(
         "--if-changed",
         action="store_true",
@@ -485,7 +499,7 @@ def parser():
     experiment = argparse.ArgumentParser(add_help=False)  # the options a system file's experiment also sets
     group = experiment.add_argument_group("experiment (override the system file's experiment section)")
     group.add_argument("--set", action="append", metavar="COMP.VAR=VALUE", help="override a start value (SI units)")
-    group.add_argument("--fmus", metavar="DIR", help="where to look for an FMU that is not where the system file says")
+    group.add_argument("--fmus", metavar="DIR", help="where to look for an FMU that is not where the system file says; or c: the C FMUs (fmus/c) in place of the Python ones where built, python: the FMUs the file names (default)")
     group.add_argument("--start-time", type=float, metavar="S", help="start time [s]")
     group.add_argument("--stop-time", type=float, metavar="S", help="stop time [s]")
     group.add_argument("--step-size", type=float, metavar="H", help="communication step [s]")
@@ -602,7 +616,7 @@ def parser():
         help="output folder (default results/sweeps/<sweep name>); a sweep "
         "started again into the same folder reruns only what did not finish",
     )
-    sw.add_argument("--fmus", metavar="DIR", help="where to look for an FMU that is not where the system file says")
+    sw.add_argument("--fmus", metavar="DIR", help="where to look for an FMU that is not where the system file says; or c: the C FMUs (fmus/c) in place of the Python ones where built, python: the FMUs the file names (default)")
     _executor_options(sw)
     sw.set_defaults(func=cmd_sweep)
 
@@ -621,7 +635,7 @@ def parser():
     pm.add_argument("--duration", type=float, metavar="S", help="simulated time per run [s] (default: the system's)")
     pm.add_argument("--seeds", type=int, default=1, metavar="K", help="random seas per bin, averaged (default 1)")
     pm.add_argument("--out", metavar="DIR", help="output folder (default results/power_matrix/<system name>)")
-    pm.add_argument("--fmus", metavar="DIR", help="where to look for an FMU that is not where the system file says")
+    pm.add_argument("--fmus", metavar="DIR", help="where to look for an FMU that is not where the system file says; or c: the C FMUs (fmus/c) in place of the Python ones where built, python: the FMUs the file names (default)")
     pm.add_argument(
         "--optimize",
         action="append",

@@ -102,6 +102,15 @@ def platform_folders(fmi_version):
     return ["%s%s" % (system, "64" if bits64 else "32")]
 
 
+def fmu_kind(md):
+    """What made an FMU, by its model description's generationTool: "python" (pythonfmu, pythonfmu3: our Python
+    FMUs or anyone's), "c" (our C target, orchestrator.ctarget), else "other"."""
+    tool = str(md.generationTool or "").lower()
+    if tool.startswith("pythonfmu"):
+        return "python"
+    return "c" if tool.startswith("wec-fmu c target") else "other"
+
+
 def check_runnable(fmu, md):
     """Why this master cannot run the FMU here (one sentence naming what it has), or None."""
     import zipfile

@@ -430,6 +430,21 @@ def _experiment(path, exp, options):
     return values, places
 
 
+#: the values of load_system's fmu_dir that choose a kind of FMU rather than a folder
+FMU_KINDS = ("python", "c")
+
+
+def c_twin(fmu):
+    """(the C FMU built beside a Python FMU, <dir>/c/X.fmu for <dir>/X.fmu and <dir>/c/fmi3/X.fmu for
+    <dir>/fmi3/X.fmu, and None; or, when there is none, the FMU itself and the path looked for)."""
+    fmu = Path(fmu)
+    if fmu.parent.name == "c" or (fmu.parent.name == "fmi3" and fmu.parent.parent.name == "c"):
+        return fmu, None   # a C FMU already
+    fmi3 = fmu.parent.name == "fmi3"
+    twin = fmu.parent.parent / "c" / "fmi3" / fmu.name if fmi3 else fmu.parent / "c" / fmu.name
+    return (twin, None) if twin.is_file() else (fmu, twin)
+
+
 def load_system(source, start_values=None, fmu_dir=None, origin="start_values", **options):
     """Read and check a system: a YAML file, or the same document as a mapping (relative paths in it are
     then taken from the working directory). start_values: {'component.variable': value} over the file's
@@ -438,7 +453,9 @@ def load_system(source, start_values=None, fmu_dir=None, origin="start_values", 
     options: the experiment settings (EXPERIMENT: stop_time, step_size, algorithm, ...), each overriding
     the file's value when not None. fmu_dir: where to look for an FMU (by its file name) that is not
     where the file says (the shipped systems of a wheel install, whose FMUs `orchestrator build` wrote
-    elsewhere)."""
+    elsewhere), or a kind of FMU (FMU_KINDS): "c" runs each component's C FMU where one is built beside its
+    Python FMU (c_twin; where not, the Python FMU, said in the system's warnings), "python" (the default) the FMUs
+    the file names."""
     from .types import to_json
 
     if isinstance(source, Mapping):
@@ -473,7 +490,12 @@ def load_system(source, start_values=None, fmu_dir=None, origin="start_values", 
             raise UserError(
                 path, node.line_of("fmu"), where + ".fmu", "cannot use the path %r: %s" % (node["fmu"], exc)
             ) from None
-        if not fmu.is_file() and fmu_dir is not None and (Path(fmu_dir) / fmu.name).is_file():
+        if fmu_dir == "c":
+            fmu, missing = c_twin(fmu)
+            if missing:
+                warnings.append("%s: no C FMU %s (`orchestrator build --target c` builds them): runs the Python FMU"
+                                % (name, missing))
+        elif fmu_dir not in (None, "python") and not fmu.is_file() and (Path(fmu_dir) / fmu.name).is_file():
             fmu = (Path(fmu_dir) / fmu.name).resolve()
         if not fmu.is_file():
             raise UserError(

@@ -15,7 +15,7 @@ import time
 import zipfile
 from pathlib import Path
 
-from ..build import Block, _build_one, _scoped_block, blocks
+from ..build import STAMP, Block, _build_one, _scoped_block, blocks, sources_digest
 from ..resources import BLOCKS
 from .variables import Unsupported, c_guid, c_model_description, read_variables, variables_header, variables_source
 
@@ -123,6 +123,9 @@ def build_c(sources=None, out_dir="fmus/c", build_dir=None, log=LOG.info) -> lis
     model is said in the log and skipped. Returns the FMUs' paths."""
     out_dir, build_dir = Path(out_dir), Path(build_dir or "build")
     out_dir.mkdir(parents=True, exist_ok=True)
+    stamp = out_dir / STAMP
+    if stamp.exists():
+        stamp.unlink()
     built = []
     for block in blocks(sources, build_dir, log):
         if block.c_model is None:
@@ -136,4 +139,6 @@ def build_c(sources=None, out_dir="fmus/c", build_dir=None, log=LOG.info) -> lis
             continue
         log("built %s (C, FMI 2.0, %.1f s)" % (fmu, time.perf_counter() - t0))
         built.append(fmu)
+    if sources is None:
+        stamp.write_text(sources_digest(2, "c") + "\n")
     return built
