@@ -18,17 +18,21 @@ needs_interop = pytest.mark.skipif(not INTEROP.is_dir(), reason="%s (other peopl
                                    "beside this clone; CI has it" % INTEROP)
 
 
-def _built(out_dir, fmi):
+def _built(out_dir, fmi, target="python"):
     """out_dir's FMUs, built from the current sources unless they are already (by `make build`, or by another
     pytest-xdist worker: the build holds a lock)."""
     import fcntl
 
     from orchestrator.build import build, up_to_date
+    from orchestrator.ctarget.build import build_c
     out_dir.mkdir(parents=True, exist_ok=True)
     with open(REPO / "build.lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
-        if not up_to_date(out_dir, fmi):
-            build(out_dir=out_dir, fmi=fmi, log=lambda msg: None)
+        if not up_to_date(out_dir, fmi, target):
+            if target == "c":
+                build_c(out_dir=out_dir, log=lambda msg: None)
+            else:
+                build(out_dir=out_dir, fmi=fmi, log=lambda msg: None)
     return out_dir
 
 
@@ -42,6 +46,12 @@ def fmus():
 def fmus3(fmus):
     """The FMI 3.0 builds of the same blocks (fmus/fmi3)."""
     return _built(FMUS / "fmi3", 3)
+
+
+@pytest.fixture(scope="session")
+def cfmus(fmus):
+    """The C FMUs of the same blocks (fmus/c, `orchestrator build --target c`)."""
+    return _built(FMUS / "c", 2, "c")
 
 
 @pytest.fixture

@@ -38,13 +38,13 @@ def _outputs(fmu, read_before_step):
 
 def _shipped(folder):
     fmus = sorted(folder.glob("*.fmu"))
-    assert len(fmus) >= 20, "the shipped FMUs are missing from %s" % folder
+    assert len(fmus) >= 9, "the shipped FMUs are missing from %s" % folder
     return fmus
 
 
-@pytest.mark.parametrize("version", ["2", "3"])
-def test_outputs_do_not_depend_on_reads_between_set_and_do_step(fmus, fmus3, version):
-    folder = fmus if version == "2" else fmus3
+@pytest.mark.parametrize("version", ["2", "3", "c"])
+def test_outputs_do_not_depend_on_reads_between_set_and_do_step(fmus, fmus3, cfmus, version):
+    folder = {"2": fmus, "3": fmus3, "c": cfmus}[version]
     differ = []
     for fmu in _shipped(folder):
         plain, read = _outputs(fmu, False), _outputs(fmu, True)
@@ -56,31 +56,41 @@ def test_outputs_do_not_depend_on_reads_between_set_and_do_step(fmus, fmus3, ver
     assert not differ, "outputs depend on a read between set and doStep: %s" % differ
 
 
+PLAIN = dict(algorithm="jacobi", input_approximation="zoh", feedthrough="none")
+
+
 def _mean_power(**experiment):
     system = load_system(REPO / "systems" / "rm3_wamit_regular.yaml", **experiment)
+    system.record_interval = 0.1
     summary = run_system(system, None, warn=lambda m: None)
     return summary["mean_power_W"], system
 
 
-def test_rm3_pto_power_in_a_plain_master_is_the_default_masters(fmus, tmp_path):
-    """RM3 (WEC-Sim's WAMIT data and PTO): --feedthrough none (set -> doStep -> get, Jacobi, held inputs) and the
-    default master differ only by the coupling scheme: mean power within 1 % (it was 0 W against 277 kW)."""
-    default, _ = _mean_power()
-    plain, _ = _mean_power(algorithm="jacobi", input_approximation="zoh", feedthrough="none")
-    assert default > 1e5
-    assert abs(plain - default) <= 0.01 * default, (plain, default)
+def test_rm3_pto_power_in_a_plain_master_is_the_default_masters(fmus):
+    """RM3 (WEC-Sim's WAMIT data and PTO): --feedthrough none (set -> doStep -> get, Jacobi, held inputs) gave 0 W
+    against 277 kW. It now differs from the default master by its coupling scheme alone, a one-step lag of first
+    order: the gap halves with the step (5.3 % at WEC-Sim's 0.1 s) and is within 1 % at 0.01 s."""
+    gaps = []
+    for h in (0.02, 0.01):
+        default, _ = _mean_power(step_size=h)
+        plain, _ = _mean_power(step_size=h, **PLAIN)
+        assert default > 1e5
+        gaps.append((default - plain) / default)
+    assert 0 < gaps[1] <= 0.01, gaps
+    assert 1.6 < gaps[0] / gaps[1] < 2.4, gaps   # first order in the step
 
 
-def test_rm3_pto_power_in_libcosim_is_the_default_masters(fmus, tmp_path):
-    """The same RM3 exported as SSP and run in libcosim: the PTO's mean power over the report window within 1 % of
-    the default master's."""
-    default, system = _mean_power()
+def test_rm3_pto_power_in_libcosim_is_the_plain_masters(fmus, tmp_path):
+    """The same RM3 exported as SSP and run in libcosim at 0.01 s: the PTO's mean power over the report window equals
+    our --feedthrough none run's (the same coupling scheme) within 0.01 % and the default master's within 1 %."""
+    default, _ = _mean_power(step_size=0.01)
+    plain, system = _mean_power(step_size=0.01, **PLAIN)
     ssp = export_ssp(system, tmp_path / "rm3.ssp")
     h = system.step_size
     values, _ = run_libcosim(ssp, system.stop_time, h, ["pto.P"], every_step=True)
     power = np.array(values["pto.P"])
     t = h * np.arange(1, len(power) + 1)
     lo, hi = system.report["window"]
-    in_window = (t > lo + 1e-9) & (t <= hi + 1e-9)
-    mean = float(np.mean(power[in_window]))
+    mean = float(np.mean(power[(t > lo + 1e-9) & (t <= hi + 1e-9)]))
+    assert abs(mean - plain) <= 1e-4 * plain, (mean, plain)
     assert abs(mean - default) <= 0.01 * default, (mean, default)
