@@ -101,8 +101,12 @@ BLOCKS_FIXED: list[tuple[str, Path, list, tuple[str, str]]] = [
     ("LinearPTO", BLOCKS / "linear_pto.py", [], ("linear_pto.c", "linear_pto.h")),
     ("RotaryPTO", BLOCKS / "rotary_pto.py", [BLOCKS / "linear_pto.py"], ("linear_pto.c", "linear_pto.h")),
     ("LatchingPTO", BLOCKS / "latching_pto.py", [BLOCKS / "linear_pto.py"], ("linear_pto.c", "latching_pto.h")),
-    ("DeclutchingPTO", BLOCKS / "declutching_pto.py", [BLOCKS / "linear_pto.py"],
-     ("linear_pto.c", "declutching_pto.h")),
+    (
+        "DeclutchingPTO",
+        BLOCKS / "declutching_pto.py",
+        [BLOCKS / "linear_pto.py"],
+        ("linear_pto.c", "declutching_pto.h"),
+    ),
 ]
 
 
@@ -136,8 +140,17 @@ def chain_blocks(chain_path, build_dir, log):
         build_dir, spec.name, "chain_buoy", "ChainBuoy", "model", module_path, module, Path(chain_path).name
     )
     note = "chain %s in %.2f s" % ("derived" if derived_now else "derivation cached", time.perf_counter() - t0)
-    return [Block(spec.name, script, files, note, c_model=("chain_buoy.c", "chain_buoy.h"),
-                  c_generated=[c_module_path(module_path)], c_constants=c_constants(spec))]
+    return [
+        Block(
+            spec.name,
+            script,
+            files,
+            note,
+            c_model=("chain_buoy.c", "chain_buoy.h"),
+            c_generated=[c_module_path(module_path)],
+            c_constants=c_constants(spec),
+        )
+    ]
 
 
 def body_blocks(body_path, build_dir, log):

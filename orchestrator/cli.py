@@ -44,6 +44,13 @@ def cmd_build(args):
     return 0
 
 
+#: the --fmus option of run, validate, export and the studies
+FMUS_HELP = (
+    "where to look for an FMU that is not where the system file says; or c: the C FMUs (fmus/c) in place of the "
+    "Python ones where built; python: the FMUs the file names (default)"
+)
+
+
 def _experiment_options(args):
     """The experiment options given on the command line (None where not given), by experiment key."""
     from .cosim.system import EXPERIMENT
@@ -486,9 +493,13 @@ def parser():
     )
     b.add_argument("--out", help="output folder (default fmus, or fmus/fmi3 with --fmi 3)")
     b.add_argument("--fmi", type=int, choices=(2, 3), default=2, help="FMI version (default 2)")
-    b.add_argument("--target", choices=("python", "c"), default="python",
-                   help="python: pythonfmu FMUs (default); c: compiled C FMUs that any FMI tool loads, with their "
-                   "sources, into fmus/c")
+    b.add_argument(
+        "--target",
+        choices=("python", "c"),
+        default="python",
+        help="python: pythonfmu FMUs (default); c: compiled C FMUs that any FMI tool loads, with their "
+        "sources, into fmus/c",
+    )
     b.add_argument(
         "--if-changed",
         action="store_true",
@@ -499,7 +510,11 @@ def parser():
     experiment = argparse.ArgumentParser(add_help=False)  # the options a system file's experiment also sets
     group = experiment.add_argument_group("experiment (override the system file's experiment section)")
     group.add_argument("--set", action="append", metavar="COMP.VAR=VALUE", help="override a start value (SI units)")
-    group.add_argument("--fmus", metavar="DIR", help="where to look for an FMU that is not where the system file says; or c: the C FMUs (fmus/c) in place of the Python ones where built, python: the FMUs the file names (default)")
+    group.add_argument(
+        "--fmus",
+        metavar="DIR",
+        help=FMUS_HELP,
+    )
     group.add_argument("--start-time", type=float, metavar="S", help="start time [s]")
     group.add_argument("--stop-time", type=float, metavar="S", help="stop time [s]")
     group.add_argument("--step-size", type=float, metavar="H", help="communication step [s]")
@@ -616,7 +631,11 @@ def parser():
         help="output folder (default results/sweeps/<sweep name>); a sweep "
         "started again into the same folder reruns only what did not finish",
     )
-    sw.add_argument("--fmus", metavar="DIR", help="where to look for an FMU that is not where the system file says; or c: the C FMUs (fmus/c) in place of the Python ones where built, python: the FMUs the file names (default)")
+    sw.add_argument(
+        "--fmus",
+        metavar="DIR",
+        help=FMUS_HELP,
+    )
     _executor_options(sw)
     sw.set_defaults(func=cmd_sweep)
 
@@ -635,7 +654,11 @@ def parser():
     pm.add_argument("--duration", type=float, metavar="S", help="simulated time per run [s] (default: the system's)")
     pm.add_argument("--seeds", type=int, default=1, metavar="K", help="random seas per bin, averaged (default 1)")
     pm.add_argument("--out", metavar="DIR", help="output folder (default results/power_matrix/<system name>)")
-    pm.add_argument("--fmus", metavar="DIR", help="where to look for an FMU that is not where the system file says; or c: the C FMUs (fmus/c) in place of the Python ones where built, python: the FMUs the file names (default)")
+    pm.add_argument(
+        "--fmus",
+        metavar="DIR",
+        help=FMUS_HELP,
+    )
     pm.add_argument(
         "--optimize",
         action="append",

@@ -8,8 +8,8 @@ import os
 import numpy as np
 
 from ..errors import RunError
-from .outdir import open_output, truncate_to_whole_rows
 from .introspect import fmu_kind
+from .outdir import open_output, truncate_to_whole_rows
 from .types import to_json
 
 
@@ -284,7 +284,9 @@ class SummaryBuilder:
             "start_values": {
                 c.name: {k: to_json(v) for k, v in c.start.items()} for c in s.components.values() if c.start
             },
-            "fmus": {c.name: {"path": str(c.fmu), "kind": fmu_kind(c.model_description)} for c in s.components.values()},
+            "fmus": {
+                c.name: {"path": str(c.fmu), "kind": fmu_kind(c.model_description)} for c in s.components.values()
+            },
         }
         rep = s.report
         if self.window is not None and self._t_end is not None and self._t_end > self._t_start:

@@ -439,7 +439,7 @@ def c_twin(fmu):
     <dir>/fmi3/X.fmu, and None; or, when there is none, the FMU itself and the path looked for)."""
     fmu = Path(fmu)
     if fmu.parent.name == "c" or (fmu.parent.name == "fmi3" and fmu.parent.parent.name == "c"):
-        return fmu, None   # a C FMU already
+        return fmu, None  # a C FMU already
     fmi3 = fmu.parent.name == "fmi3"
     twin = fmu.parent.parent / "c" / "fmi3" / fmu.name if fmi3 else fmu.parent / "c" / fmu.name
     return (twin, None) if twin.is_file() else (fmu, twin)
@@ -493,8 +493,10 @@ def load_system(source, start_values=None, fmu_dir=None, origin="start_values", 
         if fmu_dir == "c":
             fmu, missing = c_twin(fmu)
             if missing:
-                warnings.append("%s: no C FMU %s (`orchestrator build --target c` builds them): runs the Python FMU"
-                                % (name, missing))
+                warnings.append(
+                    "%s: no C FMU %s (`orchestrator build --target c` builds them): runs the Python FMU"
+                    % (name, missing)
+                )
         elif fmu_dir not in (None, "python") and not fmu.is_file() and (Path(fmu_dir) / fmu.name).is_file():
             fmu = (Path(fmu_dir) / fmu.name).resolve()
         if not fmu.is_file():

@@ -58,10 +58,8 @@ def stage_sources(block: Block, xml_text: str, folder: Path) -> str:
     c_files = sorted(p.name for p in sources.glob("*.c"))
     content = {p.name: p.read_bytes() for p in sources.iterdir()}
     guid = c_guid(xml_text, content)
-    (sources / "variables.h").write_text(
-        variables_header(block.name, guid, model_header, variables, block.c_constants))
-    (folder / "modelDescription.xml").write_text(
-        c_model_description(xml_text, guid, c_files, DEFAULT_EXPERIMENT))
+    (sources / "variables.h").write_text(variables_header(block.name, guid, model_header, variables, block.c_constants))
+    (folder / "modelDescription.xml").write_text(c_model_description(xml_text, guid, c_files, DEFAULT_EXPERIMENT))
     return guid
 
 
@@ -73,8 +71,10 @@ def compile_binary(folder: Path, work: Path) -> Path:
     from fmpy.build import create_cmake_settings
 
     create_cmake_settings(folder, work, cmake_options=dict(CMAKE_OPTIONS))
-    for command in (["cmake", "-S", fmi_headers().as_posix(), "-B", work.as_posix()],
-                    ["cmake", "--build", work.as_posix(), "--target", "install", "--config", "Release"]):
+    for command in (
+        ["cmake", "-S", fmi_headers().as_posix(), "-B", work.as_posix()],
+        ["cmake", "--build", work.as_posix(), "--target", "install", "--config", "Release"],
+    ):
         done = subprocess.run(command, capture_output=True, text=True)
         if done.returncode != 0:
             raise RuntimeError("compiling %s failed:\n%s%s" % (folder, done.stdout[-4000:], done.stderr[-4000:]))
