@@ -10,6 +10,8 @@
 (f) paper_2dof in the orchestrator, in libcosim and in fmpy's SSP runner (same step, Jacobi, hold);
 (g) BEM solve times and hydro_irregular's simulated time over wall time.
 (h) RM3 (a device of two BEM bodies on a chain) simulated over wall time.
+(i) the C FMUs (orchestrator build --target c) against the Python FMUs: instantiation, steps per second of the
+    same systems under the same master, and in libcosim.
 Ratios are measured within one run of this script, since machines are noisy.
 """
 import argparse
@@ -258,6 +260,54 @@ def peers(stop_time):
     return ours, cosim, fmpy_wall
 
 
+def instantiation_ms(fmu, repeat=20):
+    """Mean wall time [ms] of fmi2Instantiate + setup + initialization + fmi2FreeInstance of an FMU, in fmpy."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+
+    md = read_model_description(str(fmu))
+    folder = extract(str(fmu))
+    walls = []
+    for k in range(repeat):
+        t0 = time.perf_counter()
+        slave = FMU2Slave(guid=md.guid, unzipDirectory=folder, modelIdentifier=md.coSimulation.modelIdentifier,
+                          instanceName="bench%d" % k)
+        slave.instantiate()
+        slave.setupExperiment(startTime=0.0)
+        slave.enterInitializationMode()
+        slave.exitInitializationMode()
+        slave.terminate()
+        slave.freeInstance()
+        walls.append(time.perf_counter() - t0)
+    return 1e3 * sorted(walls)[len(walls) // 2]
+
+
+def c_target_figures(stop_time):
+    """(instantiation [ms] of Buoy2DoF python/C, {system: (steps/s python, steps/s C)}, libcosim walls python/C)."""
+    from orchestrator.interchange import export_ssp
+    from orchestrator.interchange.peers import run_libcosim
+
+    fmus = REPO / "fmus"
+    inst = (instantiation_ms(fmus / "Buoy2DoF.fmu"), instantiation_ms(fmus / "c" / "Buoy2DoF.fmu"))
+    rates = {}
+    for name in ("paper_2dof", "coupled_1dof", "buoy3dof"):
+        pair = []
+        for kind in ("python", "c"):
+            system = load_system(SYSTEMS / ("%s.yaml" % name), fmu_dir=kind, stop_time=stop_time)
+            with tempfile.TemporaryDirectory() as out:
+                summary = run_system(system, out, warn=lambda m: None)
+            pair.append(summary["macro_steps"] / (summary["wall_time_s"] - summary["initialization_s"]))
+        rates[name] = tuple(pair)
+    cosim = []
+    for kind in ("python", "c"):
+        system = load_system(SYSTEMS / "paper_2dof.yaml", fmu_dir=kind, stop_time=stop_time, algorithm="jacobi",
+                             input_approximation="zoh")
+        with tempfile.TemporaryDirectory() as d:
+            ssp = export_ssp(system, Path(d) / "paper_2dof.ssp")
+            cosim.append(run_libcosim(ssp, stop_time, system.step_size, ["buoy.z"])[1])
+    return inst, rates, tuple(cosim)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true", help="shorter runs (figures are noisier)")
@@ -335,6 +385,17 @@ def main():
     print("    libcosim / orchestrator %.2f, fmpy / orchestrator %.2f (target: both > 1)"
           % (cosim / ours, fmpy_wall / ours))
     report["peers_over_orchestrator"] = {"libcosim": cosim / ours, "fmpy_ssp": fmpy_wall / ours}
+    print("(i) C FMUs against Python FMUs (the same blocks; the same master)")
+    inst, rates, cosim = c_target_figures(2.0 if quick else 10.0)
+    print("    Buoy2DoF instantiate + initialize + free: Python %.1f ms, C %.3f ms: ratio %.0f"
+          % (inst[0], inst[1], inst[0] / inst[1]))
+    for name, (py, c) in rates.items():
+        print("    %-13s Python FMUs %7.0f steps/s, C FMUs %7.0f steps/s: %.1f x (target >= 3)" % (name, py, c, c / py))
+        report["c_over_python_steps %s" % name] = c / py
+    print("    paper_2dof in libcosim (1 ms, Jacobi, hold): Python FMUs %.2f s, C FMUs %.2f s: %.1f x"
+          % (cosim[0], cosim[1], cosim[0] / cosim[1]))
+    report["c_instantiation_ratio"] = inst[0] / inst[1]
+    report["c_over_python_libcosim"] = cosim[0] / cosim[1]
     print(json.dumps(report, indent=1))
 
 

@@ -24,13 +24,14 @@ def _built(out_dir, fmi, target="python"):
     import fcntl
 
     from orchestrator.build import build, up_to_date
-    from orchestrator.ctarget.build import build_c
     out_dir.mkdir(parents=True, exist_ok=True)
     with open(REPO / "build.lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
         if not up_to_date(out_dir, fmi, target):
-            if target == "c":
-                build_c(out_dir=out_dir, log=lambda msg: None)
+            if target == "c":   # in a process of its own: pythonfmu's builder in a process that ran FMUs finds
+                # their bundled pythonfmu in sys.modules, and no slave class of its own
+                subprocess.run([sys.executable, "-m", "orchestrator.cli", "build", "--target", "c", "--out",
+                                str(out_dir)], cwd=REPO, check=True, capture_output=True, timeout=1200)
             else:
                 build(out_dir=out_dir, fmi=fmi, log=lambda msg: None)
     return out_dir

@@ -125,6 +125,8 @@ def _keep_all_but(fmu):
 
 BAD_SSP = [
     ("malformed", lambda t: t.replace("</ssd:System>", "") if not t.startswith("__keep__") else t, "malformed XML"),
+    ("an encoding Python does not know", lambda t: t.replace("encoding='UTF-8'", "encoding='TF-8'", 1),
+     "malformed XML: unknown encoding: TF-8"),   # found by test_fuzz (a LookupError, not a one-line refusal)
     ("missing fmu", _keep_all_but("Buoy1DoF.fmu"), "its FMU 'resources/Buoy1DoF.fmu' is not in the archive"),
     ("unknown variable", lambda t: t.replace('endConnector="F_wave"', 'endConnector="F_wav"'), "unknown variable 'F_wav'"),
     ("unknown component", lambda t: t.replace('endElement="generator"', 'endElement="gen"', 1),

@@ -90,7 +90,7 @@ def parse_member(archive, name, kind):
     data = archive.read(name)
     try:
         root = ET.fromstring(data)
-    except ET.ParseError as exc:
+    except (ET.ParseError, LookupError) as exc:  # LookupError: an encoding Python does not know
         fail(archive.where(name), "", "malformed XML: %s" % exc)
     try:
         schema = _schema(kind)
