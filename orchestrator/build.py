@@ -202,9 +202,15 @@ def device_blocks(device_path, build_dir, log):
 
 def _family_blocks(name, source_path, build_dir, derived, model, excitation, note, kind):
     """A body's or a device's three FMUs: <Name><kind> (the chain integrator over the generated model), <Name>RegularWave
-    and <Name>IrregularWave (over the excitation data module)."""
+    and <Name>IrregularWave (over the excitation data module). The C of the model is generated from the same data
+    module (ctarget.models)."""
+    from .ctarget.models import generate_model_c, load_module
+
     base = camel(name)
     source = Path(source_path).name
+    c_source, c_constants = generate_model_c(load_module(derived / (model + ".py")))
+    c_model = derived / (model + "_chain.c")
+    c_model.write_text(c_source)
     blocks = []
     for suffix, slave, cls, attribute, module, extra in (
         (kind, "chain_buoy", "ChainBuoy", "model", model, ()),
@@ -214,7 +220,14 @@ def _family_blocks(name, source_path, build_dir, derived, model, excitation, not
         script, files = _stage(
             build_dir, base + suffix, slave, cls, attribute, derived / (module + ".py"), module, source, extra
         )
-        blocks.append(Block(base + suffix, script, files, note))
+        block = Block(base + suffix, script, files, note)
+        if slave == "chain_buoy":
+            block.c_model, block.c_generated, block.c_constants = (
+                ("chain_buoy.c", "chain_buoy.h"),
+                [c_model],
+                c_constants,
+            )
+        blocks.append(block)
     return blocks
 
 

@@ -1,7 +1,9 @@
-/* A buoy on a kinematic chain: D(q) q'' + C(q, q') q' + dV/dq = Q - c q', integrated by RK4 sub-steps with the
- * travel limits as inelastic hard stops located inside the step (Illinois method), the joint held while the forces
- * push it outward. The C port of blocks/wecphys/chain.py (ChainDynamics) and blocks/chain_buoy.py (ChainBuoy),
- * operation for operation, so that both agree to round-off; the chain's own equations are generated. */
+/* A buoy on a kinematic chain, a floating body or a device: D(q) q'' + C(q, q') q' + dV/dq + F_rad = Q - c q',
+ * F_rad = C x with x' = A x + B q' (radiation memory), integrated by RK4 sub-steps with the travel limits as
+ * inelastic hard stops located inside the step (Illinois method), or, for a linear model while no joint is held, by
+ * exact steps (linear_step.c). The C port of blocks/wecphys/chain.py (ChainDynamics), wecphys/linear.py
+ * (LinearStepper) and blocks/chain_buoy.py (ChainBuoy), operation for operation, so that both agree to round-off;
+ * the model's own equations and tables are generated. */
 #include <math.h>
 #include <string.h>
 
@@ -9,7 +11,11 @@
 
 #define N CHAIN_JOINTS
 #define M CHAIN_INPUTS
-#define NY (2 * N + M + 1)   /* y = q, q', the inputs' works, the damping loss */
+#define NR CHAIN_RADIATION_STATES
+#define NS CHAIN_STATES
+#define NZ CHAIN_Z
+#define Y_RAD (2 * N + M + 1)                     /* where the radiation states start in y */
+#define NY (Y_RAD + (NR > 0 ? NR + 1 : 0))        /* y = q, q', works, damping loss (, x, radiated) */
 #define LOCATE_TOL 1e-13
 #define LOCATE_MAX_ITER 80
 #define MAX_CONTACTS_PER_SUBSTEP 64
@@ -60,10 +66,25 @@ static void solve_linear(int n, const double *A, const double *b, double *x) {
     for (r = n - 1; r >= 0; r--) {
         double s = 0.0;
         for (k = r + 1; k < n; k++) s += W[r][k] * x[k];
-        x[r] = W[r][n] - s;
-        x[r] = x[r] / W[r][r];
+        x[r] = (W[r][n] - s) / W[r][r];
     }
 }
+
+/* ---- radiation (chain.py's _sparse and _dot) ---- */
+#if NR > 0
+static double sparse_dot(const SparseRows *rows, int r, const double *x) {
+    double s = 0.0;
+    int k;
+    for (k = rows->start[r]; k < rows->start[r + 1]; k++) s += rows->val[k] * x[rows->col[k]];
+    return s;
+}
+
+static void radiation_force(const ModelData *d, const double *x, double *f) {
+    const ChainRadiation *rad = chain_radiation(d->p);
+    int j;
+    for (j = 0; j < N; j++) f[j] = sparse_dot(&rad->C, j, x);
+}
+#endif
 
 /* ---- the dynamics ---- */
 
@@ -79,23 +100,31 @@ static double kinetic_energy(const ModelData *d, const double *q, const double *
     return 0.5 * total;
 }
 
-static void generalized_forces(const ModelData *d, const double *u, double *Q) {
+static void generalized_forces(const double *u, double *Q) {
     int k, j;
     for (j = 0; j < N; j++) Q[j] = 0.0;
     for (k = 0; k < M; k++)
-        for (j = 0; j < CHAIN_INPUT_TABLE[k].n; j++) Q[CHAIN_INPUT_TABLE[k].joint[j]] += CHAIN_INPUT_TABLE[k].gain[j] * u[k];
+        for (j = 0; j < CHAIN_INPUT_TABLE[k].n; j++)
+            Q[CHAIN_INPUT_TABLE[k].joint[j]] += CHAIN_INPUT_TABLE[k].gain[j] * u[k];
 }
 
-/* q'' with the joints held[i] != 0 locked (their q'' = 0) */
+/* q'' with the joints held[i] != 0 locked (their q'' = 0), the radiation states x (NULL: none) */
 static void accelerations(const ModelData *d, const double *q, const double *qd, const double *Q, const int *held,
-                          double *qdd) {
+                          const double *x, double *qdd) {
     double Dm[N * N], h[N], rhs[N], sub[N * N], subrhs[N], sol[N];
     int free_[N], n_free = 0, any_held = 0, i, r, c;
     chain_dynamics_terms(q, qd, d->p, Dm, h);
-    for (i = 0; i < N; i++) {
-        rhs[i] = Q[i] - h[i] - d->damping[i] * qd[i];
-        any_held |= held[i] != 0;
+    for (i = 0; i < N; i++) rhs[i] = Q[i] - h[i] - d->damping[i] * qd[i];
+#if NR > 0
+    {
+        double f_rad[N];
+        radiation_force(d, x, f_rad);
+        for (i = 0; i < N; i++) rhs[i] = rhs[i] - f_rad[i];
     }
+#else
+    (void)x;
+#endif
+    for (i = 0; i < N; i++) any_held |= held[i] != 0;
     if (!any_held) {
         solve_linear(N, Dm, rhs, qdd);
         return;
@@ -118,7 +147,6 @@ static void derivative(const ModelData *d, const double *y, const double *Q, con
     double dissipated = 0.0;
     int k, j;
     for (j = 0; j < N; j++) dy[j] = qd[j];
-    accelerations(d, q, qd, Q, held, dy + N);
     for (k = 0; k < M; k++) {
         double power = 0.0;
         for (j = 0; j < CHAIN_INPUT_TABLE[k].n; j++)
@@ -126,7 +154,24 @@ static void derivative(const ModelData *d, const double *y, const double *Q, con
         dy[2 * N + k] = power;
     }
     for (j = 0; j < N; j++) dissipated += d->damping[j] * qd[j] * qd[j];
+#if CHAIN_HAS_DRAG
+    dissipated += chain_dissipation(q, qd, d->p);
+#endif
     dy[2 * N + M] = dissipated;
+#if NR > 0
+    {
+        const ChainRadiation *rad = chain_radiation(d->p);
+        const double *x = y + Y_RAD;
+        double f_rad[N], radiated = 0.0;
+        accelerations(d, q, qd, Q, held, x, dy + N);
+        for (k = 0; k < NR; k++) dy[Y_RAD + k] = sparse_dot(&rad->A, k, x) + sparse_dot(&rad->B, k, qd);
+        radiation_force(d, x, f_rad);
+        for (j = 0; j < N; j++) radiated += f_rad[j] * qd[j];
+        dy[Y_RAD + NR] = radiated;
+    }
+#else
+    accelerations(d, q, qd, Q, held, NULL, dy + N);
+#endif
 }
 
 static void rk4(const ModelData *d, const double *y, const double *Q, double h, const int *held, double *out) {
@@ -145,16 +190,24 @@ static void rk4(const ModelData *d, const double *y, const double *Q, double h, 
 static void pack(const ModelData *d, double *y) {
     memcpy(y, d->q, sizeof d->q);
     memcpy(y + N, d->qd, sizeof d->qd);
-    memcpy(y + 2 * N, d->work, sizeof d->work);
+    memcpy(y + 2 * N, d->work, sizeof(double) * M);
     y[2 * N + M] = d->damping_loss;
+#if NR > 0
+    memcpy(y + Y_RAD, d->x, sizeof(double) * NR);
+    y[Y_RAD + NR] = d->radiated;
+#endif
 }
 
 static void unpack(ModelData *d, const double *y) {
     int i;
     memcpy(d->q, y, sizeof d->q);
     memcpy(d->qd, y + N, sizeof d->qd);
-    memcpy(d->work, y + 2 * N, sizeof d->work);
+    memcpy(d->work, y + 2 * N, sizeof(double) * M);
     d->damping_loss = y[2 * N + M];
+#if NR > 0
+    memcpy(d->x, y + Y_RAD, sizeof(double) * NR);
+    d->radiated = y[Y_RAD + NR];
+#endif
     for (i = 0; i < N; i++)
         if (d->held[i]) d->qd[i] = 0.0;
 }
@@ -215,7 +268,7 @@ static void release_check(ModelData *d, const double *Q, const int *pinned) {
         double qdd[N];
         if (pinned[i] || !d->held[i]) continue;
         for (j = 0; j < N; j++) others[j] = j == i ? 0 : d->held[j];
-        accelerations(d, d->q, d->qd, Q, others, qdd);
+        accelerations(d, d->q, d->qd, Q, others, d->x, qdd);
         if (qdd[i] * d->held[i] < 0.0) release(d, i);
     }
 }
@@ -231,19 +284,216 @@ static void impact(ModelData *d, int joint) {
     hold(d, joint, side);
 }
 
+/* ---- exact steps of a linear model (wecphys/linear.py: linear_stepper, LinearStepper, LinearStep) ---- */
+#if CHAIN_LINEAR_MODEL && !CHAIN_HAS_DRAG
+/* the model's s' = F s + G u and its books, when it is linear with these parameters and small enough; ns and nz,
+ * the sizes of s = (q, q', x) and z = (s, u), are the radiation variant's (the arrays' strides) */
+static void build_stepper(ModelCache *k, const ModelData *d) {
+    double zero[N] = {0.0}, e[N], D0[N * N], Dm[N * N], h0[N], h[N], inverse[N * N], stiffness[N * N], sol[N];
+    double accel_k[N * N], accel_c[N * N], accel_x[N * CHAIN_NR], forcing[N * (M > 0 ? M : 1)];
+    int r, c, j, i, nr = 0, ns, nz;
+#if NR > 0
+    const ChainRadiation *rad = chain_radiation(d->p);
+    nr = rad->states;
+#endif
+    memset(k, 0, sizeof *k);
+    k->built = 1;
+    memcpy(k->p, d->p, sizeof k->p);
+    ns = k->ns = 2 * N + nr;
+    nz = k->nz = ns + M;
+    if (!chain_linear(d->p) || ns > LINEAR_MAX_EXACT_STATES) return;
+    chain_dynamics_terms(zero, zero, d->p, D0, h0);
+    for (i = 0; i < N; i++)
+        if (h0[i] != 0.0) return;
+    for (j = 0; j < N; j++) {
+        for (i = 0; i < N; i++) e[i] = i == j ? 1.0 : 0.0;
+        chain_dynamics_terms(zero, e, d->p, Dm, h);
+        for (i = 0; i < N; i++)
+            if (h[i] != 0.0) return;
+    }
+    for (j = 0; j < N; j++) {   /* D^-1 by columns; K by columns */
+        for (i = 0; i < N; i++) e[i] = i == j ? 1.0 : 0.0;
+        solve_linear(N, D0, e, sol);
+        for (i = 0; i < N; i++) inverse[i * N + j] = sol[i];
+        chain_dynamics_terms(e, zero, d->p, Dm, h);
+        for (i = 0; i < N; i++) stiffness[i * N + j] = h[i];
+    }
+    k->linear = 1;
+    for (r = 0; r < N; r++) {   /* accelerated(matrix) = D^-1 matrix */
+        for (c = 0; c < N; c++) {
+            double sk = 0.0, sc = 0.0;
+            for (i = 0; i < N; i++) {
+                sk += inverse[r * N + i] * stiffness[i * N + c];
+                sc += inverse[r * N + i] * (i == c ? d->damping[i] : 0.0);
+            }
+            accel_k[r * N + c] = sk, accel_c[r * N + c] = sc;
+        }
+#if NR > 0
+        for (c = 0; c < nr; c++) {
+            double sx = 0.0;
+            for (i = 0; i < N; i++) sx += inverse[r * N + i] * rad->C_dense[i * nr + c];
+            accel_x[r * nr + c] = sx;
+        }
+#endif
+        for (c = 0; c < M; c++) {
+            double sf = 0.0;
+            for (i = 0; i < N; i++) {
+                double gains = 0.0;
+                for (j = 0; j < CHAIN_INPUT_TABLE[c].n; j++)
+                    if (CHAIN_INPUT_TABLE[c].joint[j] == i) gains += CHAIN_INPUT_TABLE[c].gain[j];
+                sf += inverse[r * N + i] * gains;
+            }
+            forcing[r * M + c] = sf;
+        }
+    }
+    (void)accel_x;
+    for (r = 0; r < N; r++) {
+        k->F[r * ns + N + r] = 1.0;
+        for (c = 0; c < N; c++) {
+            k->F[(N + r) * ns + c] = -accel_k[r * N + c];
+            k->F[(N + r) * ns + N + c] = -accel_c[r * N + c];
+        }
+        for (c = 0; c < nr; c++) k->F[(N + r) * ns + 2 * N + c] = -accel_x[r * nr + c];
+        for (c = 0; c < M; c++) k->G[(N + r) * M + c] = forcing[r * M + c];
+    }
+#if NR > 0
+    for (r = 0; r < nr; r++) {
+        for (c = 0; c < N; c++) k->F[(2 * N + r) * ns + N + c] = rad->B_dense[r * N + c];
+        for (c = 0; c < nr; c++) k->F[(2 * N + r) * ns + 2 * N + c] = rad->A_dense[r * nr + c];
+    }
+#endif
+    for (j = 0; j < N; j++) {   /* the books: sum c q'^2 and (C x) . q' */
+        if (d->damping[j] != 0.0) k->has_Q[0] = 1;
+        k->Q[0][(N + j) * nz + N + j] = d->damping[j];
+#if NR > 0
+        for (c = 0; c < nr; c++) {
+            double half = 0.5 * rad->C_dense[j * nr + c];
+            k->Q[1][(N + j) * nz + 2 * N + c] = k->Q[1][(2 * N + c) * nz + N + j] = half;
+        }
+        k->has_Q[1] = nr > 0;
+#endif
+    }
+    for (r = 0; r < N; r++) {
+        for (c = 0; c < ns; c++) k->acceleration_rows[r * nz + c] = k->F[(N + r) * ns + c];
+        for (c = 0; c < M; c++) k->acceleration_rows[r * nz + ns + c] = k->G[(N + r) * M + c];
+        for (c = 0; c < N; c++) {   /* T + V = (q, q') . E (q, q'), E = [[K, 0], [0, D]] / 2 */
+            k->energy_rows[r * 2 * N + c] = 0.5 * stiffness[r * N + c];
+            k->energy_rows[(N + r) * 2 * N + N + c] = 0.5 * D0[r * N + c];
+        }
+    }
+}
+
+/* the exact step of length h (built and kept), or -1 when LINEAR_MAX_STEP_LENGTHS others are kept */
+static int step_of(ModelCache *k, double h) {
+    double Mh[NZ * NZ], E[NZ * NZ], block[4 * NZ * NZ], EB[4 * NZ * NZ], E12[NZ * NZ], E22T[NZ * NZ], W[NZ * NZ];
+    int i, r, c, b, ns = k->ns, nz = k->nz;
+    for (i = 0; i < k->n_steps; i++)
+        if (k->h[i] == h) return i;
+    if (k->n_steps >= LINEAR_MAX_STEP_LENGTHS) return -1;
+    i = k->n_steps++;
+    k->h[i] = h;
+    for (r = 0; r < nz; r++)
+        for (c = 0; c < nz; c++)
+            Mh[r * nz + c] = r >= ns ? 0.0 * h : c < ns ? k->F[r * ns + c] * h : k->G[r * M + c - ns] * h;
+    linear_expm(nz, Mh, E);
+    memcpy(k->transition[i], E, sizeof(double) * ns * nz);
+    for (b = 0; b < 2; b++) {
+        if (!k->has_Q[b]) continue;
+        /* Van Loan: e^{[[-M^T, Q], [0, M]] h} = [[., E12], [0, e^{Mh}]], W = e^{Mh}^T E12 */
+        for (r = 0; r < nz; r++)
+            for (c = 0; c < nz; c++) {
+                block[r * 2 * nz + c] = -Mh[c * nz + r];
+                block[r * 2 * nz + nz + c] = k->Q[b][r * nz + c] * h;
+                block[(nz + r) * 2 * nz + c] = 0.0;
+                block[(nz + r) * 2 * nz + nz + c] = Mh[r * nz + c];
+            }
+        linear_expm(2 * nz, block, EB);
+        for (r = 0; r < nz; r++)
+            for (c = 0; c < nz; c++) {
+                E12[r * nz + c] = EB[r * 2 * nz + nz + c];
+                E22T[c * nz + r] = EB[(nz + r) * 2 * nz + nz + c];
+            }
+        linear_matmul(nz, nz, nz, E22T, E12, W);
+        for (r = 0; r < nz; r++)
+            for (c = 0; c < nz; c++) k->W[i][b][r * nz + c] = 0.5 * (W[r * nz + c] + W[c * nz + r]);
+    }
+    return i;
+}
+
+static ModelCache *stepper(Instance *m) {
+    ModelCache *k = &m->cache;
+    if (!k->built || memcmp(k->p, D.p, sizeof k->p) != 0) build_stepper(k, &D);
+    return k->linear ? k : NULL;
+}
+
+/* z = (q, q', x, u) with the variant's radiation states */
+static void state_vector(const ModelCache *k, const ModelData *d, double *z) {
+    int ns = k->ns;
+    memcpy(z, d->q, sizeof d->q);
+    memcpy(z + N, d->qd, sizeof d->qd);
+    memcpy(z + 2 * N, d->x, sizeof(double) * (ns - 2 * N));
+    memcpy(z + ns, d->u, sizeof(double) * M);
+}
+
+/* a sub-step by the exact step i; 0 (nothing changed) when it would carry a limited joint past its stop */
+static int exact_substep(ModelCache *k, int i, ModelData *d) {
+    double z[NZ], s[NS], books[2] = {0.0, 0.0};
+    int r, c, j, b, ns = k->ns, nz = k->nz;
+    state_vector(k, d, z);
+    for (r = 0; r < ns; r++) {
+        double v = 0.0;
+        for (c = 0; c < nz; c++) v += k->transition[i][r * nz + c] * z[c];
+        s[r] = v;
+    }
+    for (b = 0; b < 2; b++) {
+        if (!k->has_Q[b]) continue;
+        for (r = 0; r < nz; r++) {
+            double row = 0.0;
+            for (c = 0; c < nz; c++) row += k->W[i][b][r * nz + c] * z[c];
+            books[b] += z[r] * row;
+        }
+    }
+    for (j = 0; j < N; j++)
+        if (d->limit[j] > 0.0 && fabs(s[j]) > d->limit[j]) return 0;
+    for (r = 0; r < M; r++) {
+        double moved = 0.0;
+        for (j = 0; j < CHAIN_INPUT_TABLE[r].n; j++) {
+            int joint = CHAIN_INPUT_TABLE[r].joint[j];
+            moved += CHAIN_INPUT_TABLE[r].gain[j] * (s[joint] - d->q[joint]);
+        }
+        d->work[r] = d->work[r] + d->u[r] * moved;
+    }
+    memcpy(d->q, s, sizeof d->q);
+    memcpy(d->qd, s + N, sizeof d->qd);
+    memcpy(d->x, s + 2 * N, sizeof(double) * (ns - 2 * N));
+    d->damping_loss += books[0];
+    d->radiated += books[1];
+    return 1;
+}
+#endif
+
 /* integrate over dt with the inputs d->u held; *first_impact: the time into the step of the first stop contact,
  * or -1; WEC_ERROR when a sub-step's contacts do not settle */
 static int advance(Instance *m, double dt, double *first_impact) {
     ModelData *d = &D;
     double Q[N], h_sub, y[NY], y_new[NY];
-    int n_sub = (int)ceil(dt / d->max_substep - 1e-9), k, contacts, joint;
+    int n_sub = (int)ceil(dt / d->max_substep - 1e-9), k, contacts, joint, exact = -1;
+#if CHAIN_LINEAR_MODEL && !CHAIN_HAS_DRAG
+    ModelCache *linear = stepper(m);
+#endif
     if (n_sub < 1) n_sub = 1;
     h_sub = dt / n_sub;
     *first_impact = -1.0;
-    generalized_forces(d, d->u, Q);
+    generalized_forces(d->u, Q);
+#if CHAIN_LINEAR_MODEL && !CHAIN_HAS_DRAG
+    if (linear) exact = step_of(linear, h_sub);
+#endif
     for (k = 0; k < n_sub; k++) {
         double remaining = h_sub;
         int pinned[N] = {0};
+#if CHAIN_LINEAR_MODEL && !CHAIN_HAS_DRAG
+        if (exact >= 0 && !d->n_held && exact_substep(linear, exact, d)) continue;
+#endif
         for (contacts = 0; contacts < MAX_CONTACTS_PER_SUBSTEP; contacts++) {
             double s;
             int side;
@@ -279,23 +529,55 @@ static int advance(Instance *m, double dt, double *first_impact) {
             return WEC_ERROR;
         }
     }
-    accelerations(d, d->q, d->qd, Q, d->held, d->qdd);
+#if CHAIN_LINEAR_MODEL && !CHAIN_HAS_DRAG
+    if (exact >= 0 && !d->n_held) {
+        double z[NZ];
+        int r, c;
+        state_vector(linear, d, z);
+        for (r = 0; r < N; r++) {
+            double a = 0.0;
+            for (c = 0; c < linear->nz; c++) a += linear->acceleration_rows[r * linear->nz + c] * z[c];
+            d->qdd[r] = a;
+        }
+        return WEC_OK;
+    }
+#endif
+    accelerations(d, d->q, d->qd, Q, d->held, d->x, d->qdd);
     return WEC_OK;
+}
+
+static double mechanical_energy(Instance *m) {
+#if CHAIN_LINEAR_MODEL && !CHAIN_HAS_DRAG
+    ModelCache *linear = stepper(m);
+    if (linear) {
+        double y[2 * N], total = 0.0;
+        int r, c;
+        memcpy(y, D.q, sizeof D.q);
+        memcpy(y + N, D.qd, sizeof D.qd);
+        for (r = 0; r < 2 * N; r++) {
+            double row = 0.0;
+            for (c = 0; c < 2 * N; c++) row += linear->energy_rows[r * 2 * N + c] * y[c];
+            total += y[r] * row;
+        }
+        return total;
+    }
+#endif
+    return kinetic_energy(&D, D.q, D.qd) + chain_potential(D.q, D.p);
 }
 
 /* ---- the block (chain_buoy.py) ---- */
 
 static void read_inputs(Instance *m) {
     int k;
-    for (k = 0; k < M; k++) D.u[k] = m->s.r[CHAIN_INPUT_TABLE[k].input];
+    for (k = 0; k < M; k++) D.u[k] = m->s.r[CHAIN_INPUT_TABLE[k].variable];
 }
 
 void model_inputs_changed(Instance *m) {
     double Q[N];
     int j;
     read_inputs(m);
-    generalized_forces(&D, D.u, Q);
-    accelerations(&D, D.q, D.qd, Q, D.held, D.qdd);
+    generalized_forces(D.u, Q);
+    accelerations(&D, D.q, D.qd, Q, D.held, D.x, D.qdd);
     for (j = 0; j < N; j++) m->s.r[CHAIN_JOINT_TABLE[j].qdd] = D.qdd[j];
 }
 
@@ -306,10 +588,25 @@ static void publish(Instance *m) {
         m->s.r[CHAIN_JOINT_TABLE[j].qd] = D.qd[j];
         m->s.r[CHAIN_JOINT_TABLE[j].qdd] = D.qdd[j];
     }
-    R(E_mech) = kinetic_energy(&D, D.q, D.qd) + chain_potential(D.q, D.p);
+    for (k = 0; k < CHAIN_BODY_OUTPUTS; k++) {
+        const ChainInput *b = &CHAIN_BODY_OUTPUT_TABLE[k];
+        double value = 0.0;
+        for (j = 0; j < b->n; j++) value += b->gain[j] * D.q[b->joint[j]];
+        m->s.r[b->variable] = value;
+    }
+    R(E_mech) = mechanical_energy(m);
     for (k = 0; k < M; k++) m->s.r[CHAIN_INPUT_TABLE[k].work] = D.work[k];
     R(E_damping) = D.damping_loss, R(E_stop) = D.stop_loss;
     I(stop_hits) = D.stop_hits;
+#if NR > 0
+    {
+        double f_rad[N];
+        radiation_force(&D, D.x, f_rad);
+        for (j = 0; j < N; j++)
+            if (CHAIN_JOINT_TABLE[j].radiation_output >= 0) m->s.r[CHAIN_JOINT_TABLE[j].radiation_output] = f_rad[j];
+        R(E_rad) = D.radiated;
+    }
+#endif
 }
 
 int model_initialize(Instance *m) {
@@ -324,7 +621,10 @@ int model_initialize(Instance *m) {
             return WEC_ERROR;
         }
     }
-    for (j = 0; j < CHAIN_PARAMETERS; j++) D.p[j] = m->s.r[CHAIN_PARAMETER_TABLE[j]];
+    for (j = 0; j < CHAIN_PARAMETERS; j++) {
+        const ChainParameter *p = &CHAIN_PARAMETER_TABLE[j];
+        D.p[j] = p->type == 'b' ? (m->s.b[p->index] ? 1.0 : 0.0) : m->s.r[p->index];
+    }
     D.max_substep = R(max_substep);
     for (j = 0; j < N; j++) {
         const ChainJoint *J = &CHAIN_JOINT_TABLE[j];

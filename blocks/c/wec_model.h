@@ -47,6 +47,12 @@ typedef struct {
     int initialized, terminated, pending;
 } State;
 
+#ifndef MODEL_HAS_CACHE
+typedef struct {
+    int unused;
+} ModelCache;   /* what a model keeps outside its FMU state (a pure function of its parameters) */
+#endif
+
 struct StateCopy;
 
 struct Instance {
@@ -55,6 +61,7 @@ struct Instance {
     fmi2CallbackFunctions callbacks;
     int logging;
     struct StateCopy *states;   /* the FMU states handed out and not yet freed */
+    ModelCache cache;
 };
 
 #define R(name) (m->s.r[R_##name])

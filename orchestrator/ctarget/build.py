@@ -25,6 +25,8 @@ LOG = logging.getLogger(__name__)
 C_SOURCES = BLOCKS / "c"
 #: the files every C FMU carries in sources/ beside its model
 LAYER_FILES = ["wec_model.h", "wec_fmi2.c", "wecphys.h", "wecphys.c"]
+#: the other files of blocks/c a model file needs beside it
+MODEL_SOURCES = {"chain_buoy.c": ["linear_step.c"]}
 #: the standard FMI 2.0 headers (fmpy ships them)
 FMI2_HEADERS = ["fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"]
 #: a step length for the DefaultExperiment of a block whose Python FMU declares none
@@ -49,7 +51,7 @@ def stage_sources(block: Block, xml_text: str, folder: Path) -> str:
     for name in FMI2_HEADERS:
         shutil.copy2(fmi_headers() / name, sources / name)
     headers = sorted(p.name for p in C_SOURCES.glob("*.h"))
-    for name in LAYER_FILES + headers + [model_file]:
+    for name in LAYER_FILES + headers + [model_file] + MODEL_SOURCES.get(model_file, []):
         shutil.copy2(C_SOURCES / name, sources / name)
     for path in block.c_generated:
         shutil.copy2(path, sources / Path(path).name)

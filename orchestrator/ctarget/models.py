@@ -1,0 +1,258 @@
+"""C of a floating body's or a device's model, generated from the same data module its Python FMU carries
+(orchestrator.hydro.model.generate_buoy_module, orchestrator.devices.model.generate_device_module): the constant
+inertia, the hydrostatic and spring stiffness, the radiation state spaces (with and without body-to-body
+interaction), the quadratic drag, and the tables of joints, inputs and body outputs that blocks/c/chain_buoy.c
+integrates. The C computes what the module's functions compute, in the same order."""
+
+from __future__ import annotations
+
+import importlib.util
+from collections.abc import Sequence
+from pathlib import Path
+from types import ModuleType
+from typing import Any
+
+
+def load_module(path: Path) -> ModuleType:
+    """A generated data module, imported from its file (standard library only)."""
+    spec = importlib.util.spec_from_file_location(Path(path).stem, path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _real(name: str | None) -> str:
+    return "R_%s" % name if name else "-1"
+
+
+def _doubles(values: Sequence[float]) -> str:
+    return "{%s}" % ", ".join(repr(float(v)) for v in values) if len(values) else "{0.0}"
+
+
+def _ints(values: Sequence[int]) -> str:
+    return "{%s}" % ", ".join(str(int(v)) for v in values) if len(values) else "{0}"
+
+
+def _gains(entry: dict) -> list[tuple[int, float]]:
+    """[(joint, gain)] of a chain input or body output."""
+    if "gains" in entry:
+        return [(int(j), float(g)) for j, g in entry["gains"]]
+    return [(int(entry["joint"]), float(entry["gain"]))]
+
+
+def _gain_table(name: str, rows: list[tuple[str, str, list[tuple[int, float]]]]) -> str:
+    entries = ", ".join(
+        "{%s, %s, %d, %s, %s}" % (var, work, len(g), _ints([j for j, _ in g]), _doubles([x for _, x in g]))
+        for var, work, g in rows
+    )
+    return "const ChainInput %s[] = {%s};" % (name, entries or "{0}")
+
+
+def chain_tables(chain: dict, parameters: Sequence[str]) -> list[str]:
+    """The C tables of a chain's metadata (a CHAIN dict as the generated modules hold it): parameters in the model's
+    order, joints, inputs and their works, body outputs."""
+    kinds = {p["name"]: "b" if p.get("type") == "Boolean" else "r" for p in chain["parameters"]}
+    params = ", ".join("{'%s', %s_%s}" % (kinds[n], "B" if kinds[n] == "b" else "R", n) for n in parameters)
+    joints = ", ".join(
+        "{%s}"
+        % ", ".join(
+            _real(j.get(k))
+            for k in (
+                "name",
+                "rate",
+                "acceleration",
+                "damping",
+                "limit",
+                "start_position",
+                "start_rate",
+                "radiation_output",
+            )
+        )
+        for j in chain["joints"]
+    )
+    inputs = [(_real(i["name"]), _real("W_" + i["name"]), _gains(i)) for i in chain["inputs"]]
+    bodies = [(_real(b["name"]), "-1", _gains(b)) for b in chain.get("body_outputs", [])]
+    return [
+        "const ChainParameter CHAIN_PARAMETER_TABLE[] = {%s};" % params,
+        "const ChainJoint CHAIN_JOINT_TABLE[] = {%s};" % joints,
+        _gain_table("CHAIN_INPUT_TABLE", inputs),
+        _gain_table("CHAIN_BODY_OUTPUT_TABLE", bodies),
+    ]
+
+
+def chain_constants(
+    chain: dict, parameters: Sequence[str], radiation_states: int = 0, linear: bool = False, drag: bool = False
+) -> dict[str, str]:
+    """The sizes and switches variables.h gives blocks/c/chain_buoy.h."""
+    return {
+        "CHAIN_JOINTS": str(len(chain["joints"])),
+        "CHAIN_INPUTS": str(len(chain["inputs"])),
+        "CHAIN_PARAMETERS": str(len(parameters)),
+        "CHAIN_RADIATION_STATES": str(radiation_states),
+        "CHAIN_BODY_OUTPUTS": str(len(chain.get("body_outputs", []))),
+        "CHAIN_HAS_LIMITS": str(int(any(j["limit"] for j in chain["joints"]))),
+        "CHAIN_LINEAR_MODEL": str(int(linear)),
+        "CHAIN_HAS_DRAG": str(int(drag)),
+    }
+
+
+def _sparse(name: str, matrix: list[list[float]], rows: int) -> list[str]:
+    """A matrix's non-zero entries by rows (chain.py's _sparse), padded to `rows` rows."""
+    start, cols, vals = [0], [], []
+    for r in range(rows):
+        for c, a in enumerate(matrix[r] if r < len(matrix) else []):
+            if float(a) != 0.0:
+                cols.append(c)
+                vals.append(float(a))
+        start.append(len(cols))
+    return [
+        "static const int %s_START[] = %s;" % (name, _ints(start)),
+        "static const int %s_COL[] = %s;" % (name, _ints(cols)),
+        "static const double %s_VAL[] = %s;" % (name, _doubles(vals)),
+    ]
+
+
+def _variants(module: ModuleType) -> list[tuple[Any, Any]]:
+    """[(inertia rows, radiation {A, B, C})] by variant: a device's without and with body-to-body interaction (its
+    b2b parameter picks), a body's one."""
+    if isinstance(module.MASS, dict):
+        return [(module.MASS[False], module.RADIATION[False]), (module.MASS[True], module.RADIATION[True])]
+    return [(module.MASS, module.RADIATION)]
+
+
+def generate_model_c(module: ModuleType) -> tuple[str, dict[str, str]]:
+    """(C source, variables.h constants) of a body's or a device's data module."""
+    chain, names = module.CHAIN, tuple(module.PARAMETERS)
+    n = len(chain["joints"])
+    variants = _variants(module)
+    states = max(len(rad["A"]) for _, rad in variants)
+    drag = tuple(getattr(module, "DRAG", ()) or ())
+    b2b = int(getattr(module, "_B2B", -1))
+    lines = [
+        "/* The model of %s, generated by orchestrator.ctarget.models from its data module: do not edit. */"
+        % chain["name"],
+        "#include <math.h>",
+        "#include <string.h>",
+        "",
+        '#include "wec_model.h"',
+        "",
+    ]
+    lines += chain_tables(chain, names)
+    lines += [
+        "",
+        "#define B2B %d" % b2b,
+        "static const double MASS[%d][%d] = {%s};"
+        % (len(variants), n * n, ", ".join(_doubles([x for row in mass for x in row]) for mass, _ in variants)),
+        "static const double HYDROSTATIC[%d] = %s;" % (n * n, _doubles([x for row in module.HYDROSTATIC for x in row])),
+        "static const int SPRINGS[%d] = %s;" % (n, _ints(module._SPRINGS)),
+    ]
+    radiation = []
+    for k, (_, rad) in enumerate(variants):
+        m = len(rad["A"])
+        for key, rows in (("A", states), ("B", states), ("C", n)):
+            lines += _sparse("RAD%d_%s" % (k, key), rad[key], rows)
+        for key in "ABC":
+            lines.append(
+                "static const double RAD%d_%s_DENSE[] = %s;"
+                % (k, key, _doubles([float(x) for row in rad[key] for x in row]))
+            )
+        radiation.append(
+            "{%d, {RAD{k}_A_START, RAD{k}_A_COL, RAD{k}_A_VAL}, {RAD{k}_B_START, RAD{k}_B_COL, RAD{k}_B_VAL}, "
+            "{RAD{k}_C_START, RAD{k}_C_COL, RAD{k}_C_VAL}, RAD{k}_A_DENSE, RAD{k}_B_DENSE, RAD{k}_C_DENSE}".replace(
+                "{k}", str(k)
+            )
+            % m
+        )
+    lines += ["static const ChainRadiation RADIATION[] = {%s};" % ", ".join(radiation), ""]
+    lines += ["#define DRAG_TERMS %d" % len(drag), "#define DRAG_INDEX %d" % int(getattr(module, "_DRAG", -1))]
+    if drag:
+        lines += [
+            "static const double DRAG_ROWS[%d][%d] = {%s};"
+            % (len(drag), n, ", ".join(_doubles(row) for row, _ in drag)),
+            "static const double DRAG_K[%d] = %s;" % (len(drag), _doubles([k for _, k in drag])),
+        ]
+    lines.append(_C_FUNCTIONS.replace("@N@", str(n)))
+    constants = chain_constants(chain, names, states, linear=hasattr(module, "linear"), drag=bool(drag))
+    return "\n".join(lines), constants
+
+
+#: the functions of the generated modules (hydro.model.spring_functions, devices.model), in C
+_C_FUNCTIONS = """
+static int variant(const double *p) { return B2B >= 0 && p[B2B] != 0.0; }
+
+const ChainRadiation *chain_radiation(const double *p) { return &RADIATION[variant(p)]; }
+
+int chain_linear(const double *p) {
+    (void)p;
+    return !(DRAG_TERMS && p[DRAG_INDEX] != 0.0);
+}
+
+void chain_mass_matrix(const double *q, const double *p, double *inertia) {
+    (void)q;
+    memcpy(inertia, MASS[variant(p)], sizeof(double) * @N@ * @N@);
+}
+
+static void stiffness(const double *p, double *K) {
+    int r, c;
+    for (r = 0; r < @N@; r++)
+        for (c = 0; c < @N@; c++) K[r * @N@ + c] = HYDROSTATIC[r * @N@ + c] + (r == c ? p[SPRINGS[r]] : 0.0);
+}
+
+double chain_potential(const double *q, const double *p) {
+    double K[@N@ * @N@], s = 0.0;
+    int r, c;
+    stiffness(p, K);
+    for (r = 0; r < @N@; r++)
+        for (c = 0; c < @N@; c++) s += q[r] * K[r * @N@ + c] * q[c];
+    return 0.5 * s;
+}
+
+/* the joints' drag forces J^T (k |v| v) [N, N.m] (zero when off or none) */
+static void drag(const double *qd, const double *p, double *forces) {
+    int j;
+    for (j = 0; j < @N@; j++) forces[j] = 0.0;
+#if DRAG_TERMS
+    if (p[DRAG_INDEX] != 0.0) {
+        int t;
+        for (t = 0; t < DRAG_TERMS; t++) {
+            double v = 0.0;
+            for (j = 0; j < @N@; j++) v += DRAG_ROWS[t][j] * qd[j];
+            for (j = 0; j < @N@; j++) forces[j] += DRAG_ROWS[t][j] * DRAG_K[t] * fabs(v) * v;
+        }
+    }
+#else
+    (void)qd, (void)p;
+#endif
+}
+
+double chain_dissipation(const double *q, const double *qd, const double *p) {
+    double forces[@N@], s = 0.0;
+    int j;
+    (void)q;
+    drag(qd, p, forces);
+    for (j = 0; j < @N@; j++) s += forces[j] * qd[j];
+    return s;
+}
+
+void chain_dynamics_terms(const double *q, const double *qd, const double *p, double *inertia, double *bias) {
+    double K[@N@ * @N@];
+    int r, c;
+    memcpy(inertia, MASS[variant(p)], sizeof(double) * @N@ * @N@);
+    stiffness(p, K);
+    for (r = 0; r < @N@; r++) {
+        double s = 0.0;
+        for (c = 0; c < @N@; c++) s += K[r * @N@ + c] * q[c];
+        bias[r] = s;
+    }
+#if DRAG_TERMS
+    {
+        double forces[@N@];
+        drag(qd, p, forces);
+        for (r = 0; r < @N@; r++) bias[r] = bias[r] + forces[r];
+    }
+#else
+    (void)qd;
+#endif
+}
+"""
