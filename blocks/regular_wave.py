@@ -7,11 +7,7 @@ import math
 
 from wec_fmi import CheckedSlave
 from wecphys import wave
-from wecphys.excitation import ExcitationCoefficients, WaveTrain, regular_components
-
-#: the outputs of the excitation of each degree of freedom
-EXCITATION = {"heave": ("F_exc", "N", "Wave excitation force on the body (heave)"),
-              "pitch": ("M_exc", "N.m", "Wave excitation moment on the body (pitch)")}
+from wecphys.excitation import EXCITATION, ExcitationCoefficients, WaveTrain, regular_components
 
 
 class WaveBlock(CheckedSlave):

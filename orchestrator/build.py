@@ -204,13 +204,18 @@ def _family_blocks(name, source_path, build_dir, derived, model, excitation, not
     """A body's or a device's three FMUs: <Name><kind> (the chain integrator over the generated model), <Name>RegularWave
     and <Name>IrregularWave (over the excitation data module). The C of the model is generated from the same data
     module (ctarget.models)."""
-    from .ctarget.models import generate_model_c, load_module
+    from .ctarget.models import generate_excitation_c, generate_model_c, load_module
 
     base = camel(name)
     source = Path(source_path).name
-    c_source, c_constants = generate_model_c(load_module(derived / (model + ".py")))
-    c_model = derived / (model + "_chain.c")
-    c_model.write_text(c_source)
+    c_files = {}  # the C of each slave, from the same data modules: (generated file, variables.h constants)
+    for slave, module, generator in (
+        ("chain_buoy", model, generate_model_c),
+        ("regular_wave", excitation, generate_excitation_c),
+    ):
+        c_source, constants = generator(load_module(derived / (module + ".py")))
+        (derived / (module + "_c.c")).write_text(c_source)
+        c_files[slave] = (derived / (module + "_c.c"), constants)
     blocks = []
     for suffix, slave, cls, attribute, module, extra in (
         (kind, "chain_buoy", "ChainBuoy", "model", model, ()),
@@ -221,12 +226,9 @@ def _family_blocks(name, source_path, build_dir, derived, model, excitation, not
             build_dir, base + suffix, slave, cls, attribute, derived / (module + ".py"), module, source, extra
         )
         block = Block(base + suffix, script, files, note)
-        if slave == "chain_buoy":
-            block.c_model, block.c_generated, block.c_constants = (
-                ("chain_buoy.c", "chain_buoy.h"),
-                [c_model],
-                c_constants,
-            )
+        if slave in c_files:
+            block.c_model = (slave + ".c", slave + ".h")
+            block.c_generated, block.c_constants = [c_files[slave][0]], c_files[slave][1]
         blocks.append(block)
     return blocks
 

@@ -10,6 +10,11 @@ from operator import mul
 
 from .wave import ramp
 
+#: a body's outputs of the excitation of each degree of freedom: (name, unit, description); a device's data module
+#: names its own (OUTPUTS)
+EXCITATION = {"heave": ("F_exc", "N", "Wave excitation force on the body (heave)"),
+              "pitch": ("M_exc", "N.m", "Wave excitation moment on the body (pitch)")}
+
 
 class ExcitationCoefficients:
     """X(omega) per degree of freedom on the BEM frequency grid, interpolated linearly in omega."""
