@@ -226,9 +226,9 @@ def _family_blocks(name, source_path, build_dir, derived, model, excitation, not
             build_dir, base + suffix, slave, cls, attribute, derived / (module + ".py"), module, source, extra
         )
         block = Block(base + suffix, script, files, note)
-        if slave in c_files:
-            block.c_model = (slave + ".c", slave + ".h")
-            block.c_generated, block.c_constants = [c_files[slave][0]], c_files[slave][1]
+        c_data = c_files[slave if slave == "chain_buoy" else "regular_wave"]  # the waves share the excitation's
+        block.c_model = (slave + ".c", slave + ".h")
+        block.c_generated, block.c_constants = [c_data[0]], c_data[1]
         blocks.append(block)
     return blocks
 

@@ -59,10 +59,12 @@ static const VariableInfo *variable(fmi2ValueReference vr, char type) {
 }
 
 static void set_start_values(Instance *m) {
+    int k;
     memset(&m->s, 0, sizeof m->s);
     memcpy(m->s.r, REAL_START, sizeof(double) * N_REAL);
     memcpy(m->s.i, INTEGER_START, sizeof(int) * N_INTEGER);
     memcpy(m->s.b, BOOLEAN_START, sizeof(int) * N_BOOLEAN);
+    for (k = 0; k < N_STRING; k++) strncpy(m->s.s[k], STRING_START[k], WEC_STRING_MAX - 1);
 }
 
 static void follow_inputs(Instance *m) {
@@ -246,11 +248,14 @@ fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t
 }
 
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[]) {
-    (void)value;
-    if (nvr == 0) return fmi2OK;
-    wec_log((Instance *)c, WEC_ERROR, "%s: no String variable has the value reference %u", ((Instance *)c)->name,
-            vr[0]);
-    return fmi2Error;
+    Instance *m = (Instance *)c;
+    size_t k;
+    for (k = 0; k < nvr; k++) {
+        const VariableInfo *v = variable(vr[k], 's');
+        if (!v) return fmi2Error;
+        value[k] = m->s.s[v->index];
+    }
+    return fmi2OK;
 }
 
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
@@ -286,11 +291,19 @@ fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t
 }
 
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[]) {
-    (void)value;
-    if (nvr == 0) return fmi2OK;
-    wec_log((Instance *)c, WEC_ERROR, "%s: no String variable has the value reference %u", ((Instance *)c)->name,
-            vr[0]);
-    return fmi2Error;
+    Instance *m = (Instance *)c;
+    size_t k;
+    for (k = 0; k < nvr; k++) {
+        const VariableInfo *v = variable(vr[k], 's');
+        if (!may_set(m, v, vr[k])) return fmi2Error;
+        if (!value[k] || strlen(value[k]) >= WEC_STRING_MAX) {
+            wec_log(m, WEC_ERROR, "%s: %s: %s", m->name, v->name,
+                    value[k] ? "longer than the C FMU takes (1023 bytes)" : "a NULL string");
+            return fmi2Error;
+        }
+    }
+    for (k = 0; k < nvr; k++) strcpy(m->s.s[variable(vr[k], 's')->index], value[k]);
+    return fmi2OK;
 }
 
 /* ---- FMU states: copies of the State, serialized with a header --------------------------------------------- */

@@ -25,13 +25,15 @@ typedef struct Instance Instance;
 /* one FMI variable: what the layer checks before the host sets it */
 typedef struct {
     const char *name;
-    char type;          /* 'r' Real, 'i' Integer, 'b' Boolean */
+    char type;          /* 'r' Real, 'i' Integer, 'b' Boolean, 's' String */
     int index;          /* into the array of its type */
     char causality;     /* 'p' parameter, 'i' input, 'o' output, 'l' local, 'n' independent */
     const char *unit;   /* "" when none */
     int has_min, has_max, exclusive_min;
     double min, max;
 } VariableInfo;
+
+#define WEC_STRING_MAX 1024   /* the longest String value (a file path) with its terminating NUL */
 
 #include "variables.h"   /* this FMU's variables and constants; it names the model's header */
 #include MODEL_HEADER    /* the model's ModelData and STEP_PUBLISHES_OUTPUTS */
@@ -41,6 +43,7 @@ typedef struct {
     double r[N_REAL > 0 ? N_REAL : 1];
     int i[N_INTEGER > 0 ? N_INTEGER : 1];
     int b[N_BOOLEAN > 0 ? N_BOOLEAN : 1];
+    char s[N_STRING > 0 ? N_STRING : 1][WEC_STRING_MAX];
     char set_before_init[N_REAL > 0 ? N_REAL : 1];
     ModelData data;
     double time, start_time;
@@ -67,6 +70,7 @@ struct Instance {
 #define R(name) (m->s.r[R_##name])
 #define I(name) (m->s.i[I_##name])
 #define B(name) (m->s.b[B_##name])
+#define S(name) (m->s.s[S_##name])
 #define D (m->s.data)
 
 /* the model's part: every function returns WEC_OK or WEC_ERROR (after wec_log explained why) */

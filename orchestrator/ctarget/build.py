@@ -26,7 +26,11 @@ C_SOURCES = BLOCKS / "c"
 #: the files every C FMU carries in sources/ beside its model
 LAYER_FILES = ["wec_model.h", "wec_fmi2.c", "wecphys.h", "wecphys.c"]
 #: the other files of blocks/c a model file needs beside it
-MODEL_SOURCES = {"chain_buoy.c": ["linear_step.c"], "regular_wave.c": ["wave_train.c"]}
+MODEL_SOURCES = {
+    "chain_buoy.c": ["linear_step.c"],
+    "regular_wave.c": ["wave_train.c"],
+    "irregular_wave.c": ["wave_train.c", "seastate.c"],
+}
 #: the standard FMI 2.0 headers (fmpy ships them)
 FMI2_HEADERS = ["fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"]
 #: a step length for the DefaultExperiment of a block whose Python FMU declares none
