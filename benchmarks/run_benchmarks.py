@@ -290,10 +290,11 @@ def c_target_figures(stop_time):
     fmus = REPO / "fmus"
     inst = (instantiation_ms(fmus / "Buoy2DoF.fmu"), instantiation_ms(fmus / "c" / "Buoy2DoF.fmu"))
     rates = {}
-    for name in ("paper_2dof", "coupled_1dof", "buoy3dof"):
+    for name, stop in (("paper_2dof", stop_time), ("coupled_1dof", stop_time), ("buoy3dof", stop_time),
+                       ("rm3_regular", 20 * stop_time), ("hydro_irregular", 10 * stop_time)):
         pair = []
         for kind in ("python", "c"):
-            system = load_system(SYSTEMS / ("%s.yaml" % name), fmu_dir=kind, stop_time=stop_time)
+            system = load_system(SYSTEMS / ("%s.yaml" % name), fmu_dir=kind, stop_time=stop)
             with tempfile.TemporaryDirectory() as out:
                 summary = run_system(system, out, warn=lambda m: None)
             pair.append(summary["macro_steps"] / (summary["wall_time_s"] - summary["initialization_s"]))
@@ -390,7 +391,7 @@ def main():
     print("    Buoy2DoF instantiate + initialize + free: Python %.1f ms, C %.3f ms: ratio %.0f"
           % (inst[0], inst[1], inst[0] / inst[1]))
     for name, (py, c) in rates.items():
-        print("    %-13s Python FMUs %7.0f steps/s, C FMUs %7.0f steps/s: %.1f x (target >= 3)" % (name, py, c, c / py))
+        print("    %-15s Python FMUs %7.0f steps/s, C FMUs %7.0f steps/s: %.1f x (target >= 3)" % (name, py, c, c / py))
         report["c_over_python_steps %s" % name] = c / py
     print("    paper_2dof in libcosim (1 ms, Jacobi, hold): Python FMUs %.2f s, C FMUs %.2f s: %.1f x"
           % (cosim[0], cosim[1], cosim[0] / cosim[1]))

@@ -116,13 +116,15 @@ class FaultyBlock(CheckedSlave):
 
 @pytest.fixture(scope="session")
 def faulty_fmu(tmp_path_factory):
-    """A test block that fails on purpose (built without FMU-state support)."""
-    from pythonfmu import FmuBuilder
-
+    """A test block that fails on purpose (built without FMU-state support). Built in a process of its own: in a
+    worker that has run Python FMUs, `pythonfmu` in sys.modules may be an FMU's bundled copy, whose builder finds no
+    binaries to put in."""
     from orchestrator.build import BLOCKS
     d = tmp_path_factory.mktemp("faulty")
     script = d / "faulty_block_for_tests.py"
     script.write_text(FAULTY)
-    import sys
-    sys.path.insert(0, str(BLOCKS))
-    return FmuBuilder.build_FMU(script, dest=d, project_files=[str(BLOCKS / "wec_common.py"), str(BLOCKS / "wec_fmi.py")])
+    code = ("import sys; sys.path.insert(0, %r); from pythonfmu import FmuBuilder; "
+            "print(FmuBuilder.build_FMU(%r, dest=%r, project_files=[%r, %r]))"
+            % (str(BLOCKS), str(script), str(d), str(BLOCKS / "wec_common.py"), str(BLOCKS / "wec_fmi.py")))
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=300)
+    return Path(done.stdout.strip().splitlines()[-1])

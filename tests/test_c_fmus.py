@@ -32,6 +32,18 @@ CASES = [
     ("Buoy1DoF", {}, 500.0),   # stop contacts
     ("Buoy2DoF", {"z0": 0.4, "omega0": 0.8}, 300.0),
     ("Buoy3DoF", {"z0": 0.4, "omega_phi0": 0.5}, 200.0),
+    ("PaperCylinderBuoy", {"z_max": 0.3}, 300.0),   # exact steps, then RK4 sub-steps that locate the stops
+    ("PaperCylinderPitchBuoy", {}, 100.0),
+    ("Rm3WamitDevice", {"b2b": False}, 5000.0),      # 15 states: exact steps
+    ("Rm3WamitDevice", {"b2b": True}, 5000.0),       # 23 states: RK4 with radiation memory
+    ("OswecDevice", {}, 100.0),
+    ("PaperCylinderRegularWave", {"H": 1.5, "T": 6.0, "phase": 0.3, "t_ramp": 5.0}, 1.0),
+    ("Rm3WamitRegularWave", {"H": 2.5, "T": 8.0}, 1.0),
+    ("PaperCylinderIrregularWave", {"Hs": 1.5, "Tp": 7.0, "seed": 3, "n_components": 50}, 1.0),
+    ("PaperCylinderIrregularWave", {"spectrum": "pierson-moskowitz", "seed": 123456, "t_ramp": 5.0}, 1.0),
+    ("PaperCylinderIrregularWave", {"spectrum": "measured", "spectrum_time": "2018-01-13 11:40",
+                                    "spectrum_file": str(REPO / "data" / "ndbc_spectral_density_2018-01.txt")}, 1.0),
+    ("Rm3WamitIrregularWave", {"Hs": 2.5, "Tp": 8.0, "seed": 7, "n_components": 5000}, 1.0),
 ]
 
 
@@ -225,6 +237,18 @@ def test_c_block_refuses_a_parameter_out_of_range_naming_it(cfmus):
     from fmpy.fmi1 import FMICallException
     with pytest.raises(FMICallException):
         Driver(cfmus / "SineWave.fmu", {"T": 0.0})
+
+
+def test_c_irregular_wave_refuses_a_malformed_ndbc_file_naming_its_line(cfmus, tmp_path, capfd):
+    """A row with a value missing: the C FMU fails its initialization with the Python FMU's reason, file and line."""
+    from fmpy.fmi1 import FMICallException
+    source = (REPO / "data" / "ndbc_spectral_density_2018-01.txt").read_text().splitlines()
+    bad = tmp_path / "bad.txt"
+    bad.write_text("\n".join(source[:2] + [source[2].rsplit(None, 1)[0]] + source[3:]) + "\n")
+    with pytest.raises(FMICallException):
+        Driver(cfmus / "PaperCylinderIrregularWave.fmu", {"spectrum": "measured", "spectrum_file": str(bad),
+                                                           "spectrum_time": "2018-01-13 11:40"})
+    assert "%s:3: the row has" % bad in capfd.readouterr().out
 
 
 def test_build_target_c_from_the_command_line(tmp_path):

@@ -1,7 +1,9 @@
-/* What a block's model file gives the generic FMI layer (wec_fmi2.c), and what it may use of it.
+/* What a block's model file gives the generic FMI layer, and what it may use of it.
  *
- * A C FMU's sources are: the standard FMI headers, this file, wec_fmi2.c (the one FMI layer of every block),
- * wecphys.c/.h (the physics, a C mirror of blocks/wecphys), the block's model file and variables.h, which
+ * A C FMU's sources are: the standard FMI headers, this file, wec_core.c (instances, variables, the call sequence
+ * and FMU states of every block, whatever the FMI version) under wec_fmi2.c or wec_fmi3.c (the FMI 2.0 or 3.0
+ * functions over it), wecphys.c/.h (the physics, a C mirror of blocks/wecphys), the block's model file and
+ * variables.h, which
  * `orchestrator build --target c` writes from the block's model description: the variables' indices
  * (R_<name> into the Real array, I_<name> into the Integer array, B_<name> into the Boolean array), their
  * start values, causalities and ranges, and the model's constants.
@@ -13,8 +15,6 @@
 #define WEC_MODEL_H
 
 #include <stddef.h>
-
-#include "fmi2Functions.h"
 
 #define WEC_OK 0
 #define WEC_WARNING 1
@@ -58,10 +58,14 @@ typedef struct {
 
 struct StateCopy;
 
+/* how the FMI layer passes a log line to its host */
+typedef void (*WecLogger)(Instance *m, int status, const char *category, const char *message);
+
 struct Instance {
     State s;
     char *name;
-    fmi2CallbackFunctions callbacks;
+    WecLogger logger;                 /* NULL: the host takes no log */
+    void *host_logger, *environment;  /* the host's callback and its environment, for the FMI layer */
     int logging;
     struct StateCopy *states;   /* the FMU states handed out and not yet freed */
     ModelCache cache;
@@ -78,6 +82,23 @@ int model_initialize(Instance *m);
 void model_inputs_changed(Instance *m);   /* the outputs with direct feedthrough from the current inputs */
 int model_check_step(Instance *m, double t, double h);   /* before the step: may refuse it */
 int model_step(Instance *m, double t, double h);
+
+/* the core the FMI layers share (wec_core.c); statuses WEC_OK, WEC_WARNING, WEC_ERROR */
+Instance *wec_instantiate(const char *name, const char *guid, int logging, WecLogger logger, void *host_logger,
+                          void *environment);
+void wec_free(Instance *m);
+void wec_reset(Instance *m);
+int wec_setup(Instance *m, double start_time);
+int wec_exit_initialization(Instance *m);
+int wec_get(Instance *m, char type, const unsigned int *vr, size_t n, void *values);   /* double, int, char * */
+int wec_set(Instance *m, char type, const unsigned int *vr, size_t n, const void *values);
+int wec_do_step(Instance *m, double t, double h);
+int wec_get_state(Instance *m, void **state);
+int wec_set_state(Instance *m, void *state);
+int wec_free_state(Instance *m, void **state);
+int wec_state_size(Instance *m, void *state, size_t *size);
+int wec_serialize(Instance *m, void *state, unsigned char *bytes, size_t size);
+int wec_deserialize(Instance *m, const unsigned char *bytes, size_t size, void **state);
 
 /* what the layer gives the model */
 void wec_log(Instance *m, int status, const char *format, ...);

@@ -24,7 +24,7 @@ LOG = logging.getLogger(__name__)
 #: the C side of the blocks: the FMI layer, the physics and the model files
 C_SOURCES = BLOCKS / "c"
 #: the files every C FMU carries in sources/ beside its model
-LAYER_FILES = ["wec_model.h", "wec_fmi2.c", "wecphys.h", "wecphys.c"]
+LAYER_FILES = ["wec_model.h", "wec_core.c", "wec_fmi2.c", "wecphys.h", "wecphys.c"]
 #: the other files of blocks/c a model file needs beside it
 MODEL_SOURCES = {
     "chain_buoy.c": ["linear_step.c"],
