@@ -16,6 +16,7 @@ build: $(STAMP)
 	$(BIN)/orchestrator build --if-changed
 	$(BIN)/orchestrator build --fmi 3 --if-changed
 	$(BIN)/orchestrator build --target c --if-changed
+	$(BIN)/orchestrator build --target c --fmi 3 --if-changed
 
 run: build
 	$(BIN)/orchestrator paper --out results/paper

@@ -5,7 +5,7 @@ Buoy3DoF, PaperCylinderBuoy, ...
 with the generated dynamics module; nothing here is specific to one chain or body. A body's module
 adds radiation memory (RADIATION), integrated with the motion (wecphys.chain).
 """
-from wec_fmi import CheckedSlave
+from wec_fmi import CheckedSlave, DefaultExperiment
 from wecphys.chain import MAX_SUBSTEPS_PER_STEP, MIN_SUBSTEP, MIN_TRAVEL, ChainDynamics
 
 
@@ -14,6 +14,7 @@ class ChainBuoy(CheckedSlave):
     author = "wec-fmu"
     model = None  # the generated dynamics module, set by the per-chain subclass
     step_publishes_outputs = True   # step() takes the inputs as they are and publishes every output
+    default_experiment = DefaultExperiment(start_time=0.0, stop_time=20.0, step_size=0.01)
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)

@@ -5,7 +5,7 @@ body's excitation data module (X(omega) from its BEM solve); nothing here is spe
 """
 import math
 
-from wec_fmi import CheckedSlave
+from wec_fmi import CheckedSlave, DefaultExperiment
 from wecphys import wave
 from wecphys.excitation import EXCITATION, ExcitationCoefficients, WaveTrain, regular_components
 
@@ -14,6 +14,7 @@ class WaveBlock(CheckedSlave):
     """What the regular and the irregular wave share: the body's coefficients, eta and the excitation outputs."""
     author = "wec-fmu"
     data = None   # the body's excitation module, set by the per-body subclass
+    default_experiment = DefaultExperiment(start_time=0.0, stop_time=100.0, step_size=0.01)
 
     def _declare_outputs(self):
         self.water = {"density": self.data.RHO, "gravity": self.data.G, "depth": self.data.WATER_DEPTH}

@@ -30,6 +30,8 @@ class CheckedSlave(BlockMixin, Fmi3Slave):
     def __init__(self, **kwargs):
         self._integer_ranges, self._files = {}, set()
         super().__init__(**kwargs)
+        # pythonfmu3 sets the instance's default_experiment to None, hiding the block's (its class attribute)
+        self.default_experiment = getattr(type(self), "default_experiment", None)
         self._init_block()
         self._units = set()
         self.time = 0.0
@@ -104,7 +106,12 @@ class CheckedSlave(BlockMixin, Fmi3Slave):
         for node in root.find("ModelStructure").findall("Output"):
             name = next(n for n, r in vr.items() if str(r) == node.get("valueReference"))
             node.set("dependencies", " ".join(str(vr[d]) for d in self.dependencies.get(name, ())))
+        ranges = {name: (lo, hi) for name, _, lo, _, hi in self._ranges}
         for node in root.find("ModelVariables"):
+            if node.tag == "Float64" and node.get("name") in ranges:   # pythonfmu3 writes no min and max
+                for key, value in zip(("min", "max"), ranges[node.get("name")]):
+                    if value is not None:
+                        node.set(key, "%.16g" % value)
             if node.get("name") in self._integer_ranges:
                 for key, value in zip(("min", "max"), self._integer_ranges[node.get("name")]):
                     if value is not None:

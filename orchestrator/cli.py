@@ -29,16 +29,16 @@ def _warning(msg):
 def cmd_build(args):
     from .build import build, up_to_date
 
-    if args.target == "c" and args.fmi != 2:
-        raise UserError("--fmi", 0, "", "the C target builds FMI 2.0 FMUs so far; leave out --fmi 3")
-    out = args.out or ("fmus/c" if args.target == "c" else "fmus" if args.fmi == 2 else "fmus/fmi3")
+    out = args.out or ("fmus" if args.fmi == 2 else "fmus/fmi3")
+    if args.target == "c" and not args.out:
+        out = "fmus/c" if args.fmi == 2 else "fmus/c/fmi3"
     if args.if_changed and not args.files and up_to_date(out, args.fmi, args.target):
         _warn("%s: built from the current sources already" % out)
         return 0
     if args.target == "c":
         from .ctarget.build import build_c
 
-        build_c(args.files or None, out)
+        build_c(args.files or None, out, fmi=args.fmi)
     else:
         build(args.files or None, out, fmi=args.fmi)
     return 0
@@ -498,7 +498,7 @@ def parser():
         choices=("python", "c"),
         default="python",
         help="python: pythonfmu FMUs (default); c: compiled C FMUs that any FMI tool loads, with their "
-        "sources, into fmus/c",
+        "sources, into fmus/c (fmus/c/fmi3 with --fmi 3)",
     )
     b.add_argument(
         "--if-changed",

@@ -30,8 +30,8 @@ def _built(out_dir, fmi, target="python"):
         if not up_to_date(out_dir, fmi, target):
             if target == "c":   # in a process of its own: pythonfmu's builder in a process that ran FMUs finds
                 # their bundled pythonfmu in sys.modules, and no slave class of its own
-                subprocess.run([sys.executable, "-m", "orchestrator.cli", "build", "--target", "c", "--out",
-                                str(out_dir)], cwd=REPO, check=True, capture_output=True, timeout=1200)
+                subprocess.run([sys.executable, "-m", "orchestrator.cli", "build", "--target", "c", "--fmi", str(fmi),
+                                "--out", str(out_dir)], cwd=REPO, check=True, capture_output=True, timeout=1200)
             else:
                 build(out_dir=out_dir, fmi=fmi, log=lambda msg: None)
     return out_dir
@@ -53,6 +53,12 @@ def fmus3(fmus):
 def cfmus(fmus):
     """The C FMUs of the same blocks (fmus/c, `orchestrator build --target c`)."""
     return _built(FMUS / "c", 2, "c")
+
+
+@pytest.fixture(scope="session")
+def cfmus3(fmus3):
+    """The FMI 3.0 C FMUs (fmus/c/fmi3, `orchestrator build --target c --fmi 3`)."""
+    return _built(FMUS / "c" / "fmi3", 3, "c")
 
 
 @pytest.fixture

@@ -56,19 +56,22 @@ def _drive(fmu, start, scale):
             d.set({n: scale * v for n, v in d.input_values(k * H).items()})
             d.step(k * H, H)
             rows.append(d.get())
-        counters = [v for v in d.md.modelVariables if v.causality == "output" and v.type == "Integer"]
-        ints = list(d.fmu.getInteger([v.valueReference for v in counters])) if counters else []
+        counters = [v.valueReference for v in d.md.modelVariables if v.causality == "output"
+                    and v.type in ("Integer", "Int32")]
+        ints = list((d.fmu.getInt32 if d.fmi3 else d.fmu.getInteger)(counters)) if counters else []
     finally:
         d.close()
     return np.array(rows), ints
 
 
+@pytest.mark.parametrize("fmi", [2, 3])
 @pytest.mark.parametrize("name,start,scale", CASES, ids=["%s-%d" % (c[0], i) for i, c in enumerate(CASES)])
-def test_c_fmu_equals_the_python_fmu(fmus, cfmus, name, start, scale):
-    """The same start values and inputs: the same outputs within 1e-9 of each output's largest magnitude (they
-    compute the same operations in the same order: in practice bit for bit)."""
-    ours, ints = _drive(fmus / ("%s.fmu" % name), start, scale)
-    theirs, their_ints = _drive(cfmus / ("%s.fmu" % name), start, scale)
+def test_c_fmu_equals_the_python_fmu(request, fmi, name, start, scale):
+    """The same start values and inputs, FMI 2.0 and 3.0: the same outputs within 1e-9 of each output's largest
+    magnitude (they compute the same operations in the same order: in practice bit for bit)."""
+    python, c = (request.getfixturevalue(f) for f in (("fmus", "cfmus") if fmi == 2 else ("fmus3", "cfmus3")))
+    ours, ints = _drive(python / ("%s.fmu" % name), start, scale)
+    theirs, their_ints = _drive(c / ("%s.fmu" % name), start, scale)
     scale_of = np.maximum(np.max(np.abs(ours), axis=0), 1e-300)
     assert np.max(np.abs(theirs - ours) / scale_of) <= 1e-9
     assert their_ints == ints
@@ -110,24 +113,38 @@ def test_every_shipped_system_runs_alike_with_c_fmus(fmus, cfmus, tmp_path, syst
         assert v["kind"] == ("c" if os.path.basename(v["path"])[:-4] in built else "python"), comp
 
 
-def test_c_fmus_need_libc_and_libm_only(cfmus, tmp_path):
-    for fmu in sorted(cfmus.glob("*.fmu")):
+def test_c_fmus_need_libc_and_libm_only(cfmus, cfmus3, tmp_path):
+    for fmu in sorted(cfmus.glob("*.fmu")) + sorted(cfmus3.glob("*.fmu")):
         with zipfile.ZipFile(fmu) as z:
-            binary = [n for n in z.namelist() if n.startswith("binaries/linux64/") and n.endswith(".so")]
+            binary = [n for n in z.namelist() if n.startswith(("binaries/linux64/", "binaries/x86_64-linux/"))
+                      and n.endswith(".so")]
             assert len(binary) == 1, fmu
             z.extract(binary[0], tmp_path / fmu.stem)
         ldd = subprocess.run(["ldd", str(tmp_path / fmu.stem / binary[0])], capture_output=True, text=True).stdout
+        assert "=>" in ldd, ldd
         needed = {line.split()[0] for line in ldd.splitlines() if "=>" in line}
         assert needed <= {"libc.so.6", "libm.so.6"}, (fmu.name, needed)
 
 
-def test_c_fmus_pass_fmu_manipulation_toolbox_checker(cfmus):
+def test_c_fmus_pass_fmu_manipulation_toolbox_checker(cfmus, cfmus3):
     fmutool = shutil.which("fmutool") or str(REPO / ".venv" / "bin" / "fmutool")
-    for fmu in sorted(cfmus.glob("*.fmu")):
-        done = subprocess.run([fmutool, "-input", str(fmu), "-check"], capture_output=True, text=True, timeout=120)
-        text = done.stdout + done.stderr
-        assert done.returncode == 0 and "seems to be compliant with FMI-2.0" in text, text
-        assert "No semantic error" in text, text
+    for folder, version in ((cfmus, "2"), (cfmus3, "3")):
+        for fmu in sorted(folder.glob("*.fmu")):
+            done = subprocess.run([fmutool, "-input", str(fmu), "-check"], capture_output=True, text=True, timeout=120)
+            text = done.stdout + done.stderr
+            assert done.returncode == 0 and "seems to be compliant with FMI-%s.0" % version in text, text
+            assert "No semantic error against the FMI-%s standard" % version in text, text
+
+
+def test_fmi3_c_fmu_carries_a_build_description_and_the_ranges(cfmus3):
+    """FMI 3.0: the sources' buildDescription.xml lists what compiles the FMU, and the Float64 parameters keep their
+    min and max (pythonfmu3 writes none; our FMI 3.0 side adds them, and the C FMU takes them over)."""
+    from fmpy import read_model_description
+    md = read_model_description(str(cfmus3 / "LinearPTO.fmu"))
+    assert md.buildConfigurations and "wec_fmi3.c" in md.buildConfigurations[0].sourceFileSets[0].sourceFiles
+    eta = next(v for v in md.modelVariables if v.name == "eta")
+    assert (float(eta.min), float(eta.max)) == (0.0, 1.0)
+    assert md.defaultExperiment is not None and md.coSimulation.canGetAndSetFMUstate
 
 
 def test_c_fmu_rebuilt_from_its_sources_alone_gives_identical_outputs(cfmus, tmp_path):
@@ -157,13 +174,16 @@ FMUSIM = INTEROP / "bin" / "fmusim"
 
 
 @pytest.mark.skipif(not FMUSIM.exists(), reason="no %s (the Reference FMUs' C host, beside the clone in CI)" % FMUSIM)
+@pytest.mark.parametrize("fmi", [2, 3])
 @pytest.mark.parametrize("name,start", [("Buoy1DoF", {"z0": 0.5, "v0": -0.2, "c": 300.0}),
                                         ("SineWave", {"H": 2.0, "phase": 0.5}),
-                                        ("LinearGenerator", {"R_load": 2.0})])
-def test_c_fmu_runs_in_fmusim_from_a_clean_environment(cfmus, tmp_path, name, start):
-    """`env -i fmusim`: no LD_PRELOAD, no virtual environment, no Python; the outputs equal the orchestrator's run of
-    the Python FMU alone within 1e-9."""
-    fmu = cfmus / ("%s.fmu" % name)
+                                        ("LinearGenerator", {"R_load": 2.0}),
+                                        ("PaperCylinderIrregularWave", {"Hs": 1.5, "Tp": 7.0, "seed": 3})])
+def test_c_fmu_runs_in_fmusim_from_a_clean_environment(request, tmp_path, fmi, name, start):
+    """`env -i fmusim`, FMI 2.0 and 3.0: no LD_PRELOAD, no virtual environment, no Python; the outputs equal the
+    orchestrator's run of the Python FMU (FMI 2.0) alone within 1e-9."""
+    cfmus = request.getfixturevalue("cfmus")
+    fmu = (cfmus if fmi == 2 else request.getfixturevalue("cfmus3")) / ("%s.fmu" % name)
     stop, h = 10.0, 0.01
     args = ["env", "-i", str(FMUSIM), "--interface-type", "cs", "--stop-time", str(stop), "--output-interval", str(h),
             "--output-file", str(tmp_path / "fmusim.csv")]

@@ -42,9 +42,9 @@ def _shipped(folder):
     return fmus
 
 
-@pytest.mark.parametrize("version", ["2", "3", "c"])
-def test_outputs_do_not_depend_on_reads_between_set_and_do_step(fmus, fmus3, cfmus, version):
-    folder = {"2": fmus, "3": fmus3, "c": cfmus}[version]
+@pytest.mark.parametrize("version", ["2", "3", "c", "c3"])
+def test_outputs_do_not_depend_on_reads_between_set_and_do_step(request, version):
+    folder = request.getfixturevalue({"2": "fmus", "3": "fmus3", "c": "cfmus", "c3": "cfmus3"}[version])
     differ = []
     for fmu in _shipped(folder):
         plain, read = _outputs(fmu, False), _outputs(fmu, True)

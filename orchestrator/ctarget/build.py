@@ -15,24 +15,36 @@ import time
 import zipfile
 from pathlib import Path
 
-from ..build import STAMP, Block, _build_one, _scoped_block, blocks, sources_digest
+from ..build import STAMP, Block, _build_one, _fmi3_block, _scoped_block, blocks, sources_digest
 from ..resources import BLOCKS
-from .variables import Unsupported, c_guid, c_model_description, read_variables, variables_header, variables_source
+from .variables import (
+    Unsupported,
+    build_description,
+    c_guid,
+    c_model_description,
+    read_variables,
+    variables_header,
+    variables_source,
+)
 
 LOG = logging.getLogger(__name__)
 
 #: the C side of the blocks: the FMI layer, the physics and the model files
 C_SOURCES = BLOCKS / "c"
-#: the files every C FMU carries in sources/ beside its model
-LAYER_FILES = ["wec_model.h", "wec_core.c", "wec_fmi2.c", "wecphys.h", "wecphys.c"]
+#: the files every C FMU carries in sources/ beside its model, and its FMI layer by FMI version
+LAYER_FILES = ["wec_model.h", "wec_core.c", "wecphys.h", "wecphys.c"]
+FMI_LAYER = {2: "wec_fmi2.c", 3: "wec_fmi3.c"}
 #: the other files of blocks/c a model file needs beside it
 MODEL_SOURCES = {
     "chain_buoy.c": ["linear_step.c"],
     "regular_wave.c": ["wave_train.c"],
     "irregular_wave.c": ["wave_train.c", "seastate.c"],
 }
-#: the standard FMI 2.0 headers (fmpy ships them)
-FMI2_HEADERS = ["fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"]
+#: the standard FMI headers (fmpy ships them)
+FMI_HEADERS = {
+    2: ["fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"],
+    3: ["fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h"],
+}
 #: a step length for the DefaultExperiment of a block whose Python FMU declares none
 DEFAULT_EXPERIMENT = {"startTime": 0.0, "stopTime": 20.0, "stepSize": 0.01}
 #: compile the same arithmetic as the Python FMUs: no fused multiply-add, libm linked explicitly
@@ -46,16 +58,17 @@ def fmi_headers() -> Path:
     return Path(fmpy.__file__).parent / "c-code"
 
 
-def stage_sources(block: Block, xml_text: str, folder: Path) -> str:
-    """Write the C FMU's unzipped tree (modelDescription.xml and sources/) into folder; returns its GUID."""
+def stage_sources(block: Block, xml_text: str, folder: Path, fmi: int = 2) -> str:
+    """Write the C FMU's unzipped tree (modelDescription.xml and sources/) into folder; returns its GUID (FMI 3.0:
+    its instantiation token)."""
     assert block.c_model is not None
     model_file, model_header = block.c_model
     sources = folder / "sources"
     sources.mkdir(parents=True)
-    for name in FMI2_HEADERS:
+    for name in FMI_HEADERS[fmi]:
         shutil.copy2(fmi_headers() / name, sources / name)
     headers = sorted(p.name for p in C_SOURCES.glob("*.h"))
-    for name in LAYER_FILES + headers + [model_file] + MODEL_SOURCES.get(model_file, []):
+    for name in LAYER_FILES + [FMI_LAYER[fmi]] + headers + [model_file] + MODEL_SOURCES.get(model_file, []):
         shutil.copy2(C_SOURCES / name, sources / name)
     for path in block.c_generated:
         shutil.copy2(path, sources / Path(path).name)
@@ -66,6 +79,8 @@ def stage_sources(block: Block, xml_text: str, folder: Path) -> str:
     guid = c_guid(xml_text, content)
     (sources / "variables.h").write_text(variables_header(block.name, guid, model_header, variables, block.c_constants))
     (folder / "modelDescription.xml").write_text(c_model_description(xml_text, guid, c_files, DEFAULT_EXPERIMENT))
+    if fmi == 3:
+        (sources / "buildDescription.xml").write_text(build_description(block.name, c_files))
     return guid
 
 
@@ -100,22 +115,23 @@ def zip_fmu(folder: Path, target: Path) -> Path:
     return target
 
 
-def python_model_description(block: Block, build_dir: Path) -> str:
-    """The model description of the block's Python FMU (FMI 2.0), built from the same slave."""
-    fmu = _build_one(_scoped_block(block, build_dir, 2), build_dir / "c" / "python", 2)
+def python_model_description(block: Block, build_dir: Path, fmi: int = 2) -> str:
+    """The model description of the block's Python FMU (FMI 2.0 or 3.0), built from the same slave."""
+    staged = _fmi3_block(block, build_dir) if fmi == 3 else block
+    fmu = _build_one(_scoped_block(staged, build_dir, fmi), build_dir / "c" / ("python%d" % fmi), fmi)
     with zipfile.ZipFile(fmu) as z:
         return z.read("modelDescription.xml").decode("utf-8")
 
 
-def build_c_fmu(block: Block, out_dir: Path, build_dir: Path) -> Path:
-    """The block's C FMU in out_dir/<name>.fmu."""
+def build_c_fmu(block: Block, out_dir: Path, build_dir: Path, fmi: int = 2) -> Path:
+    """The block's C FMU (FMI 2.0 or 3.0) in out_dir/<name>.fmu."""
     from fmpy.validation import validate_fmu
 
-    xml_text = python_model_description(block, build_dir)
+    xml_text = python_model_description(block, build_dir, fmi)
     with tempfile.TemporaryDirectory(prefix="wec-c-") as tmp:
         folder, work = Path(tmp) / "fmu", Path(tmp) / "cmake"
         work.mkdir()
-        stage_sources(block, xml_text, folder)
+        stage_sources(block, xml_text, folder, fmi)
         compile_binary(folder, work)
         fmu = zip_fmu(folder, out_dir / ("%s.fmu" % block.name))
     problems = validate_fmu(str(fmu))
@@ -124,9 +140,9 @@ def build_c_fmu(block: Block, out_dir: Path, build_dir: Path) -> Path:
     return fmu
 
 
-def build_c(sources=None, out_dir="fmus/c", build_dir=None, log=LOG.info) -> list[Path]:
-    """Build the C FMUs of the registry's blocks (default: every shipped one) into out_dir; a block without a C
-    model is said in the log and skipped. Returns the FMUs' paths."""
+def build_c(sources=None, out_dir="fmus/c", build_dir=None, log=LOG.info, fmi=2) -> list[Path]:
+    """Build the C FMUs (FMI 2.0 or 3.0) of the registry's blocks (default: every shipped one) into out_dir; a block
+    without a C model is said in the log and skipped. Returns the FMUs' paths."""
     out_dir, build_dir = Path(out_dir), Path(build_dir or "build")
     out_dir.mkdir(parents=True, exist_ok=True)
     stamp = out_dir / STAMP
@@ -139,12 +155,12 @@ def build_c(sources=None, out_dir="fmus/c", build_dir=None, log=LOG.info) -> lis
             continue
         t0 = time.perf_counter()
         try:
-            fmu = build_c_fmu(block, out_dir, build_dir)
+            fmu = build_c_fmu(block, out_dir, build_dir, fmi)
         except Unsupported as exc:
             log("no C FMU for %s: %s" % (block.name, exc))
             continue
-        log("built %s (C, FMI 2.0, %.1f s)" % (fmu, time.perf_counter() - t0))
+        log("built %s (C, FMI %d.0, %.1f s)" % (fmu, fmi, time.perf_counter() - t0))
         built.append(fmu)
     if sources is None:
-        stamp.write_text(sources_digest(2, "c") + "\n")
+        stamp.write_text(sources_digest(fmi, "c") + "\n")
     return built

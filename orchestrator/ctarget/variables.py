@@ -8,8 +8,8 @@ import uuid
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 
-#: model description type element -> the C layer's type letter
-_TYPES = {"Real": "r", "Integer": "i", "Boolean": "b", "String": "s"}
+#: model description type element (FMI 2.0, FMI 3.0) -> the C layer's type letter
+_TYPES = {"Real": "r", "Integer": "i", "Boolean": "b", "String": "s", "Float64": "r", "Int32": "i"}
 _CAUSALITY = {
     "parameter": "p",
     "input": "i",
@@ -48,14 +48,17 @@ def read_variables(xml_text: str) -> list[Variable]:
         exclusive |= set(node.get("variables", "").split())
     counters = {"r": 0, "i": 0, "b": 0, "s": 0}
     found = []
+    fmi3 = root.get("fmiVersion", "").startswith("3")
     for sv in _child(root, "ModelVariables"):
-        typed, name = sv[0], sv.get("name", "")
+        typed, name = (sv if fmi3 else sv[0]), sv.get("name", "")  # FMI 3.0: the variable is its typed element
         if typed.tag not in _TYPES:
             raise Unsupported("variable %s is of type %s, which the C target does not take" % (name, typed.tag))
         kind = _TYPES[typed.tag]
         if not re.fullmatch(r"[A-Za-z_]\w*", name):
             raise Unsupported("variable %s is not a C identifier" % name)
         start, low, high = typed.get("start"), typed.get("min"), typed.get("max")
+        if fmi3 and kind == "s" and typed.find("Start") is not None:
+            start = typed.find("Start").get("value")  # type: ignore[union-attr]
         if kind == "s":
             value: float | str = start or ""
         else:
@@ -182,7 +185,19 @@ def c_guid(xml_text: str, sources: dict[str, bytes]) -> str:
     return "{%s}" % uuid.UUID(h.hexdigest()[:32])
 
 
-#: the co-simulation capabilities of a C block (CoSimulation attributes)
+#: the co-simulation capabilities of a C block (CoSimulation attributes), FMI 2.0 and 3.0
+CAPABILITIES_FMI3 = {
+    "needsExecutionTool": "false",
+    "canHandleVariableCommunicationStepSize": "true",
+    "canBeInstantiatedOnlyOncePerProcess": "false",
+    "canGetAndSetFMUState": "true",
+    "canSerializeFMUState": "true",
+    "providesDirectionalDerivatives": "false",
+    "providesAdjointDerivatives": "false",
+    "hasEventMode": "false",
+    "providesIntermediateUpdate": "false",
+    "canReturnEarly": "false",
+}
 CAPABILITIES = {
     "needsExecutionTool": "false",
     "canHandleVariableCommunicationStepSize": "true",
@@ -201,20 +216,36 @@ def c_model_description(
     """The Python FMU's model description for the C FMU: the same variables, units, ranges and annotations; a
     binary's capabilities, the source files and a DefaultExperiment (the block's own, else the one given)."""
     root = ET.fromstring(xml_text)
-    root.set("guid", guid)
+    fmi3 = root.get("fmiVersion", "").startswith("3")
+    root.set("instantiationToken" if fmi3 else "guid", guid)
     root.set("generationTool", "wec-fmu C target (orchestrator build --target c)")
     cosim = _child(root, "CoSimulation")
-    for key, value in CAPABILITIES.items():
+    for key, value in (CAPABILITIES_FMI3 if fmi3 else CAPABILITIES).items():
         cosim.set(key, value)
     for old in cosim.findall("SourceFiles"):
         cosim.remove(old)
-    files = ET.SubElement(cosim, "SourceFiles")
-    for name in source_files:
-        ET.SubElement(files, "File", {"name": name})
+    if not fmi3:  # FMI 3.0 lists them in sources/buildDescription.xml
+        files = ET.SubElement(cosim, "SourceFiles")
+        for name in source_files:
+            ET.SubElement(files, "File", {"name": name})
     if root.find("DefaultExperiment") is None and default_experiment:
         node = ET.Element("DefaultExperiment", {k: repr(float(v)) for k, v in default_experiment.items()})
         after = [root.find(t) for t in ("LogCategories", "TypeDefinitions", "UnitDefinitions", "CoSimulation")]
         anchor = next(n for n in after if n is not None)
         root.insert(list(root).index(anchor) + 1, node)
+    ET.indent(root, "\t")
+    return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
+
+
+def build_description(model_identifier: str, source_files: list[str]) -> str:
+    """sources/buildDescription.xml of an FMI 3.0 source FMU: one C99 source file set."""
+    root = ET.Element("fmiBuildDescription", {"fmiVersion": "3.0"})
+    files = ET.SubElement(
+        ET.SubElement(root, "BuildConfiguration", {"modelIdentifier": model_identifier}),
+        "SourceFileSet",
+        {"language": "C99"},
+    )
+    for name in source_files:
+        ET.SubElement(files, "SourceFile", {"name": name})
     ET.indent(root, "\t")
     return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
