@@ -147,16 +147,17 @@ def test_fmi3_c_fmu_carries_a_build_description_and_the_ranges(cfmus3):
     assert md.defaultExperiment is not None and md.coSimulation.canGetAndSetFMUstate
 
 
-def test_c_fmu_rebuilt_from_its_sources_alone_gives_identical_outputs(cfmus, tmp_path):
-    """A fresh folder, the FMU and a C compiler only: the sources/ its model description lists compile into a binary
-    that gives the shipped binary's outputs bit for bit."""
-    fmu = cfmus / "Buoy2DoF.fmu"
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_c_fmu_rebuilt_from_its_sources_alone_gives_identical_outputs(request, tmp_path, fmi):
+    """A fresh folder, the FMU and a C compiler only: the sources/ its model description (FMI 2.0) or its
+    buildDescription.xml (FMI 3.0) lists compile into a binary that gives the shipped binary's outputs bit for bit."""
+    fmu = request.getfixturevalue("cfmus" if fmi == 2 else "cfmus3") / "Buoy2DoF.fmu"
     unzipped = tmp_path / "fmu"
     with zipfile.ZipFile(fmu) as z:
         z.extractall(unzipped)
     from fmpy import read_model_description
     files = read_model_description(str(fmu)).buildConfigurations[0].sourceFileSets[0].sourceFiles
-    binary = unzipped / "binaries" / "linux64" / "Buoy2DoF.so"
+    binary = unzipped / "binaries" / ("linux64" if fmi == 2 else "x86_64-linux") / "Buoy2DoF.so"
     binary.unlink()
     cc = shutil.which("cc") or shutil.which("gcc")
     subprocess.run([cc, "-shared", "-fPIC", "-O2", "-ffp-contract=off", "-I", "sources", *["sources/" + f for f in files],
@@ -277,3 +278,23 @@ def test_build_target_c_from_the_command_line(tmp_path):
     code, out, err = run_cli("build", "--target", "c", chain, "--out", tmp_path)
     assert code == 0, err
     assert (tmp_path / "Buoy1DoF.fmu").is_file()
+
+
+def test_c_fmus_in_libcosim_equal_our_plain_master(cfmus, tmp_path):
+    """The two-way coupled_1dof with C FMUs, exported as SSP and run in libcosim (set -> doStep -> get, Jacobi, held
+    inputs), equals `--fmus c --feedthrough none --algorithm jacobi --input-approximation zoh` within 1e-9 at every
+    step."""
+    from orchestrator.interchange import export_ssp
+    from orchestrator.interchange.peers import run_libcosim
+    signals = ["buoy.z", "buoy.v", "generator.i", "generator.F_pto"]
+    system = load_system(REPO / "systems" / "coupled_1dof.yaml", fmu_dir="c", stop_time=2.0, algorithm="jacobi",
+                         input_approximation="zoh", feedthrough="none")
+    system.record_interval = system.step_size
+    summary = run_system(system, tmp_path / "ours", warn=lambda m: None)
+    assert {v["kind"] for v in summary["fmus"].values()} == {"c"}
+    ours, _ = read_csv(tmp_path / "ours" / "results.csv")
+    values, _ = run_libcosim(export_ssp(system, tmp_path / "c.ssp"), 2.0, system.step_size, signals, every_step=True)
+    for sig in signals:
+        theirs = np.array(values[sig])
+        assert len(theirs) == 2000
+        assert np.max(np.abs(theirs - ours[sig][1:])) <= 1e-9 * max(1.0, np.max(np.abs(ours[sig]))), sig
