@@ -126,14 +126,15 @@ def test_c_fmus_need_libc_and_libm_only(cfmus, cfmus3, tmp_path):
         assert needed <= {"libc.so.6", "libm.so.6"}, (fmu.name, needed)
 
 
-def test_c_fmus_pass_fmu_manipulation_toolbox_checker(cfmus, cfmus3):
+@pytest.mark.parametrize("version", ["2", "3"])
+def test_c_fmus_pass_fmu_manipulation_toolbox_checker(request, version):
     fmutool = shutil.which("fmutool") or str(REPO / ".venv" / "bin" / "fmutool")
-    for folder, version in ((cfmus, "2"), (cfmus3, "3")):
-        for fmu in sorted(folder.glob("*.fmu")):
-            done = subprocess.run([fmutool, "-input", str(fmu), "-check"], capture_output=True, text=True, timeout=120)
-            text = done.stdout + done.stderr
-            assert done.returncode == 0 and "seems to be compliant with FMI-%s.0" % version in text, text
-            assert "No semantic error against the FMI-%s standard" % version in text, text
+    folder = request.getfixturevalue("cfmus" if version == "2" else "cfmus3")
+    for fmu in sorted(folder.glob("*.fmu")):
+        done = subprocess.run([fmutool, "-input", str(fmu), "-check"], capture_output=True, text=True, timeout=120)
+        text = done.stdout + done.stderr
+        assert done.returncode == 0 and "seems to be compliant with FMI-%s.0" % version in text, text
+        assert "No semantic error against the FMI-%s standard" % version in text, text
 
 
 def test_fmi3_c_fmu_carries_a_build_description_and_the_ranges(cfmus3):

@@ -16,6 +16,7 @@ import zipfile
 from pathlib import Path
 
 from ..build import STAMP, Block, _build_one, _fmi3_block, _scoped_block, blocks, sources_digest
+from ..errors import UserError
 from ..resources import BLOCKS
 from .variables import (
     Unsupported,
@@ -143,6 +144,13 @@ def build_c_fmu(block: Block, out_dir: Path, build_dir: Path, fmi: int = 2) -> P
 def build_c(sources=None, out_dir="fmus/c", build_dir=None, log=LOG.info, fmi=2) -> list[Path]:
     """Build the C FMUs (FMI 2.0 or 3.0) of the registry's blocks (default: every shipped one) into out_dir; a block
     without a C model is said in the log and skipped. Returns the FMUs' paths."""
+    if not any(shutil.which(cc) for cc in ("cc", "gcc", "clang")):
+        raise UserError(
+            "--target c",
+            0,
+            "",
+            "no C compiler on PATH (cc, gcc or clang): install one (Debian: apt-get install gcc) to build the C FMUs",
+        )
     out_dir, build_dir = Path(out_dir), Path(build_dir or "build")
     out_dir.mkdir(parents=True, exist_ok=True)
     stamp = out_dir / STAMP
