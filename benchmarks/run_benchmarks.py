@@ -283,12 +283,13 @@ def instantiation_ms(fmu, repeat=20):
 
 
 def c_target_figures(stop_time):
-    """(instantiation [ms] of Buoy2DoF python/C, {system: (steps/s python, steps/s C)}, libcosim walls python/C)."""
+    """(instantiation [ms] of Rm3WamitDevice python/C, {system: (steps/s python, steps/s C)}, libcosim walls
+    python/C)."""
     from orchestrator.interchange import export_ssp
     from orchestrator.interchange.peers import run_libcosim
 
     fmus = REPO / "fmus"
-    inst = (instantiation_ms(fmus / "Buoy2DoF.fmu"), instantiation_ms(fmus / "c" / "Buoy2DoF.fmu"))
+    inst = (instantiation_ms(fmus / "Rm3WamitDevice.fmu"), instantiation_ms(fmus / "c" / "Rm3WamitDevice.fmu"))
     rates = {}
     for name, stop in (("paper_2dof", stop_time), ("coupled_1dof", stop_time), ("buoy3dof", stop_time),
                        ("rm3_regular", 20 * stop_time), ("hydro_irregular", 10 * stop_time)):
@@ -388,7 +389,7 @@ def main():
     report["peers_over_orchestrator"] = {"libcosim": cosim / ours, "fmpy_ssp": fmpy_wall / ours}
     print("(i) C FMUs against Python FMUs (the same blocks; the same master)")
     inst, rates, cosim = c_target_figures(2.0 if quick else 10.0)
-    print("    Buoy2DoF instantiate + initialize + free: Python %.1f ms, C %.3f ms: ratio %.0f"
+    print("    Rm3WamitDevice instantiate + initialize + free: Python %.1f ms, C %.3f ms: ratio %.0f"
           % (inst[0], inst[1], inst[0] / inst[1]))
     for name, (py, c) in rates.items():
         print("    %-15s Python FMUs %7.0f steps/s, C FMUs %7.0f steps/s: %.1f x (target >= 3)" % (name, py, c, c / py))
