@@ -420,13 +420,14 @@ def build(sources=None, out_dir="fmus", build_dir=None, log=LOG.info, fmi=2):
         stamp.unlink()
     build_dir = Path(build_dir or "build")
     built = []
-    for block in blocks(sources, build_dir, log):
+    found = blocks(sources, build_dir, log)
+    for k, block in enumerate(found, 1):
         t0 = time.perf_counter()
         staged = _scoped_block(_fmi3_block(block, build_dir) if fmi == 3 else block, build_dir, fmi)
         fmu = _build_one(staged, out_dir, fmi)
         log(
-            "built %s (FMI %d.0%s, %.1f s)"
-            % (fmu, fmi, "; " + block.note if block.note else "", time.perf_counter() - t0)
+            "[%d/%d] built %s (FMI %d.0%s, %.1f s)"
+            % (k, len(found), fmu, fmi, "; " + block.note if block.note else "", time.perf_counter() - t0)
         )
         built.append(fmu)
     if sources is None:

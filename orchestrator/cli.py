@@ -35,12 +35,16 @@ def cmd_build(args):
     if args.if_changed and not args.files and up_to_date(out, args.fmi, args.target):
         _warn("%s: built from the current sources already" % out)
         return 0
+
+    def progress(line):  # a line a block, on stdout (stderr keeps the one-line errors)
+        print(line, flush=True)
+
     if args.target == "c":
         from .ctarget.build import build_c
 
-        build_c(args.files or None, out, fmi=args.fmi)
+        build_c(args.files or None, out, fmi=args.fmi, log=progress)
     else:
-        build(args.files or None, out, fmi=args.fmi)
+        build(args.files or None, out, fmi=args.fmi, log=progress)
     return 0
 
 

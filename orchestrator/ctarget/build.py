@@ -157,17 +157,18 @@ def build_c(sources=None, out_dir="fmus/c", build_dir=None, log=LOG.info, fmi=2)
     if stamp.exists():
         stamp.unlink()
     built = []
-    for block in blocks(sources, build_dir, log):
+    found = blocks(sources, build_dir, log)
+    for k, block in enumerate(found, 1):
         if block.c_model is None:
-            log("no C model for %s yet: only its Python FMU" % block.name)
+            log("[%d/%d] no C model for %s yet: only its Python FMU" % (k, len(found), block.name))
             continue
         t0 = time.perf_counter()
         try:
             fmu = build_c_fmu(block, out_dir, build_dir, fmi)
         except Unsupported as exc:
-            log("no C FMU for %s: %s" % (block.name, exc))
+            log("[%d/%d] no C FMU for %s: %s" % (k, len(found), block.name, exc))
             continue
-        log("built %s (C, FMI %d.0, %.1f s)" % (fmu, fmi, time.perf_counter() - t0))
+        log("[%d/%d] built %s (C, FMI %d.0, %.1f s)" % (k, len(found), fmu, fmi, time.perf_counter() - t0))
         built.append(fmu)
     if sources is None:
         stamp.write_text(sources_digest(fmi, "c") + "\n")
