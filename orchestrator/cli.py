@@ -2,6 +2,7 @@
 paper."""
 
 import argparse
+import math
 import signal
 import sys
 from pathlib import Path
@@ -134,6 +135,19 @@ def format_summary(result, out_dir):
         lines.append(
             "  max |%s| = %.4g %s"
             % (result["displacement_signal"], result["max_abs_displacement_m"], result.get("displacement_unit", "m"))
+        )
+    response = (result.get("regular_wave_response") or {}).get("signals", {}).get(result.get("displacement_signal"))
+    if response:
+        lines.append(
+            "  %s in the regular wave: amplitude %.4g %s, phase %.4g deg from %s%s"
+            % (
+                result["displacement_signal"],
+                response["amplitude"],
+                response["unit"],
+                math.degrees(response["phase_rad"]),
+                result["regular_wave_response"]["phase_reference"],
+                ", RAO %.4g %s" % (response["rao"], response["rao_unit"]) if "rao" in response else "",
+            )
         )
     if "stop_contacts" in result:
         lines.append("  stop contacts: %d" % result["stop_contacts"])

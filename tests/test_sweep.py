@@ -61,6 +61,25 @@ def test_every_case_equals_the_same_run_alone(cluster, tmp_path):
         assert float(r["max_abs_displacement_m"]) == summary["max_abs_displacement_m"]
 
 
+def test_a_sweep_collects_the_regular_wave_response(cluster, tmp_path):
+    """collect: buoy.z:amplitude, buoy.z:phase_rad: each case's steady amplitude and phase of the buoy's heave, as its
+    run alone's summary gives them (regular_wave_response)."""
+    sweep = tmp_path / "sweep.yaml"
+    sweep.write_text("system: %s\nparameters: {wave.H: [0.5, 1.0]}\nstop_time: 6.0\n"
+                     "collect: [mean_power_W, 'buoy.z:amplitude', 'buoy.z:phase_rad']\n" % SYSTEM)
+    code, _, err = run_cli("sweep", sweep, "--out", tmp_path / "s", "--scheduler", cluster[0].scheduler_address)
+    assert code == 0, err
+    rows = _rows(tmp_path / "s")
+    assert len(rows) == 2 and {r["status"] for r in rows} == {"ok"}
+    for r in rows:
+        alone = tmp_path / ("alone_%s" % r["case"])
+        code, _, err = run_cli("run", SYSTEM, "--set", "wave.H=%s" % r["wave.H [m]"], "--stop-time", "6", "--out", alone,
+                               "--quiet")
+        assert code == 0, err
+        z = json.loads((alone / "summary.json").read_text())["regular_wave_response"]["signals"]["buoy.z"]
+        assert float(r["buoy.z:amplitude"]) == z["amplitude"] > 0 and float(r["buoy.z:phase_rad"]) == z["phase_rad"]
+
+
 def test_a_worker_killed_mid_case_is_replaced_and_its_case_rerun(cluster, tmp_path):
     from orchestrator.studies.sweep import run_sweep
     c, client = cluster

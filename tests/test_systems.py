@@ -165,3 +165,34 @@ report: {power: generator.P, window: [2.0, 8.0]}
     # and the trapezoid agrees with the exact energy difference to its own accuracy (1 ms samples)
     exact = (data["generator.E"][-1] - data["generator.E"][window][0]) / (w1 - w0)
     assert summary["mean_power_W"] == pytest.approx(exact, rel=1e-4)
+
+
+def test_regular_wave_response_is_the_forced_oscillators(write_system):
+    """A regular-wave run's summary gives each recorded signal's steady amplitude and phase (relative to the wave's
+    eta) and its RAO: the damped 1-DoF buoy, m z'' + c z' + k z = F0 sin(w t), is the closed form's
+    F0 / sqrt((k - m w^2)^2 + (c w)^2), lagging the force by atan2(c w, k - m w^2)."""
+    import math
+
+    from orchestrator.cosim.runner import run_system
+    from orchestrator.cosim.system import load_system
+    m, k, c, H, T = 250.0, 1.0e4, 400.0, 0.5, 2.5
+    path = write_system("""
+name: forced
+components:
+  wave: {fmu: {fmus}/SineWave.fmu, start: {H: %r, T: %r}}
+  buoy: {fmu: {fmus}/Buoy1DoF.fmu, start: {m: %r, k: %r, c: %r}}
+connections:
+  - {from: wave.F, to: buoy.F_wave}
+experiment: {stop_time: 60.0, step_size: 0.001}
+record: {interval: 0.01, signals: [wave.eta, wave.F, buoy.z]}
+report: {power: buoy.E_damping, displacement: buoy.z, window: [40.0, 60.0]}
+""" % (H, T, m, k, c))
+    response = run_system(load_system(path), None, warn=lambda msg: None)["regular_wave_response"]
+    w = 2 * math.pi / T
+    F0 = 1030.0 * 9.81 * H * H / 8.0   # the SineWave's E_w width, width 1 m
+    z = response["signals"]["buoy.z"]
+    assert response["phase_reference"] == "wave.eta" and response["period_s"] == T
+    assert z["amplitude"] == pytest.approx(F0 / math.hypot(k - m * w * w, c * w), rel=1e-4)
+    assert z["phase_rad"] == pytest.approx(-math.atan2(c * w, k - m * w * w), abs=1e-4)
+    assert z["rao"] == pytest.approx(z["amplitude"] / (H / 2), rel=1e-9) and z["rao_unit"] == "m/m"
+    assert response["signals"]["wave.F"]["phase_rad"] == pytest.approx(0.0, abs=1e-9)

@@ -10,6 +10,7 @@ import numpy as np
 from ..errors import RunError
 from .introspect import fmu_kind
 from .outdir import open_output, truncate_to_whole_rows
+from .system import regular_wave_period
 from .types import to_json
 
 
@@ -187,6 +188,9 @@ class SummaryBuilder:
             self._lo, self._hi = self.window[0] - eps, self.window[1] + eps
         if self.e_slot is not None:  # the mean comes from the energy: no trapezoid of the power
             self.p_slot = None
+        #: a regular-wave run: (wave component, period [s]); its recorded rows in the window are fitted by harmonics
+        self.wave = regular_wave_period(system.components) if self.window is not None else None
+        self.fit = None  # {"basis": [n, sum c, sum s, sum cc, sum ss, sum cs], "signals": [[sum y, yc, ys], ...]}
 
     def sample(self, t, cur):
         if self.z_slot is not None:
@@ -208,7 +212,60 @@ class SummaryBuilder:
                 self._integral += 0.5 * (p + self._last[1]) * (t - self._last[0])
             self._last = (t, p)
 
-    _STATE = ("max_abs_z", "_last", "_integral", "_e_start", "_e_end", "_t_start", "_t_end", "books_start")
+    def sample_row(self, t, values):
+        """A recorded row (the values of system.record_signals at t [s]) into the harmonic fit of a regular-wave run:
+        each signal as mean + a cos(omega t) + b sin(omega t), least squares over the rows in the window."""
+        if self.wave is None or t < self._lo or t > self._hi:
+            return
+        omega = 2.0 * math.pi / self.wave[1]
+        c, s = math.cos(omega * t), math.sin(omega * t)
+        if self.fit is None:
+            self.fit = {"basis": [0.0] * 6, "signals": [[0.0, 0.0, 0.0] for _ in values]}
+        basis = self.fit["basis"]
+        for k, x in enumerate((1.0, c, s, c * c, s * s, c * s)):
+            basis[k] += x
+        for sums, y in zip(self.fit["signals"], values):
+            sums[0] += y
+            sums[1] += y * c
+            sums[2] += y * s
+
+    def regular_wave_response(self):
+        """Each recorded signal's steady amplitude, phase (relative to the wave's eta when it is recorded) and mean, and
+        its amplitude per metre of wave amplitude (a motion's RAO), from the harmonic fit; None without one."""
+        if self.fit is None or self.fit["basis"][0] < 3:
+            return None
+        n, sc, ss, scc, sss, scs = self.fit["basis"]
+        normal = np.array([[n, sc, ss], [sc, scc, scs], [ss, scs, sss]])
+        if np.linalg.cond(normal) > 1e10:  # rows too sparse in a period to tell the phase
+            return None
+        s = self.system
+        fitted = {}
+        for (comp, var), sums in zip(s.record_signals, self.fit["signals"]):
+            mean, a, b = np.linalg.solve(normal, sums)
+            unit = s.components[comp].variables[var].unit or "1"
+            fitted["%s.%s" % (comp, var)] = (float(mean), float(math.hypot(a, b)), float(math.atan2(-b, a)), unit)
+        name, period = self.wave
+        reference = "%s.eta" % name if "%s.eta" % name in fitted else None
+        eta_amplitude, eta_phase = (fitted[reference][1], fitted[reference][2]) if reference else (None, 0.0)
+        signals = {}
+        for signal, (mean, amplitude, phase, unit) in fitted.items():
+            relative = (phase - eta_phase + math.pi) % (2.0 * math.pi) - math.pi
+            entry = {"amplitude": amplitude, "unit": unit, "phase_rad": relative, "mean": mean}
+            if eta_amplitude:
+                entry["rao"] = amplitude / eta_amplitude
+                entry["rao_unit"] = "%s/m" % unit
+            signals[signal] = entry
+        return {
+            "wave": name,
+            "period_s": period,
+            "samples": int(n),
+            "phase_reference": reference or "cos(2 pi t / T)",
+            "method": "least squares of mean + a cos(2 pi t / T) + b sin(2 pi t / T) over the recorded rows of the "
+            "averaging window; a signal is mean + amplitude cos(2 pi t / T + phase + the reference's phase)",
+            "signals": signals,
+        }
+
+    _STATE = ("max_abs_z", "_last", "_integral", "_e_start", "_e_end", "_t_start", "_t_end", "books_start", "fit")
 
     #: what the summary's energy_books says it computes
     BOOKS = (
@@ -323,6 +380,9 @@ class SummaryBuilder:
         books = self.energy_books(finals)
         if books is not None:
             out["energy_books"] = books
+        response = self.regular_wave_response()
+        if response is not None:
+            out["regular_wave_response"] = response
         return out
 
 

@@ -78,6 +78,7 @@ class Runner:
         values, bad = self.rows.read()
         for recorder in self.recorders:
             recorder.write(t, values)
+        self._summary.sample_row(t, values)
         self._t_recorded = t
         return bad
 

@@ -44,6 +44,8 @@ SCALAR_KEYS = (
     "complete",
 )
 DICT_KEYS = ("energy_totals_J", "counters")
+#: the figures of a regular-wave run's response a sweep collects as '<component.variable>:<figure>'
+RESPONSE_FIGURES = ("amplitude", "phase_rad", "mean", "rao")
 #: a column header of a cases file: component.variable, with its unit in brackets if wanted
 HEADER = re.compile(r"\s*([A-Za-z_][A-Za-z0-9_.]*)\s*(?:\[([^\]]*)\])?\s*")  # fullmatch
 
@@ -88,13 +90,17 @@ def _collect(path, doc):
 def check_collect_key(path, line, key, where="collect"):
     """A summary key a sweep can collect (a scalar of the summary, or energy_totals_J./counters. a signal)."""
     head = str(key).split(".", 1)[0]
+    signal, colon, figure = str(key).rpartition(":")
+    if colon and "." in signal and figure in RESPONSE_FIGURES:
+        return
     if not (key in SCALAR_KEYS or (head in DICT_KEYS and "." in str(key))):
         raise UserError(
             path,
             line,
             where,
             "unknown summary key %r%s; collect one of %s, "
-            "or energy_totals_J.<component.variable>, counters.<component.variable>"
+            "or energy_totals_J.<component.variable>, counters.<component.variable>, or in a regular wave "
+            "<component.variable>:<figure> (figure: amplitude, phase_rad, mean, rao)"
             % (key, suggest(key, SCALAR_KEYS + DICT_KEYS), ", ".join(SCALAR_KEYS)),
         )
 
@@ -281,6 +287,9 @@ def collected(summary, key):
         return None
     if key in summary:
         return summary[key]
+    signal, colon, figure = key.rpartition(":")
+    if colon:  # a regular-wave run's response
+        return ((summary.get("regular_wave_response") or {}).get("signals", {}).get(signal) or {}).get(figure)
     head, _, rest = key.partition(".")
     return (summary.get(head) or {}).get(rest)
 
