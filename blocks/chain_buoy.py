@@ -20,6 +20,7 @@ class ChainBuoy(CheckedSlave):
         super().__init__(**kwargs)
         chain = self.model.CHAIN
         self.description = chain["description"]
+        self.data_notes = tuple(chain.get("hydro", {}).get("warnings", ()))
         limits = {j["limit"] for j in chain["joints"] if j["limit"]}
         for p in chain["parameters"]:
             if p.get("type") == "Boolean":

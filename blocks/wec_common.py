@@ -62,6 +62,9 @@ class BlockMixin:
     #: outputs of the inputs set before doStep need not be brought up first; a block whose step integrates its
     #: feedthrough outputs (a PTO's power into its energy) keeps False
     step_publishes_outputs = False
+    #: what the checks and fits of the block's data said (a body's or a device's BEM data), declared in the
+    #: annotations so that every run of the FMU repeats it in its warnings
+    data_notes = ()
 
     def annotation_elements(self):
         """[(tag, attributes)] of this block's annotation, or []."""
@@ -72,6 +75,7 @@ class BlockMixin:
             elements.append(("Events", {"timeOutput": self.event_time_output}))
         if self.water:
             elements.append(("Water", {k: repr(float(v)) if v != float("inf") else "inf" for k, v in self.water.items()}))
+        elements += [("Note", {"text": note}) for note in self.data_notes]
         exclusive = [name for name, _, lo, exclusive, _ in self._ranges if exclusive and lo is not None]
         if exclusive:   # FMI's min is inclusive: the parameters whose min is not a value they may take
             elements.append(("ExclusiveMinimum", {"variables": " ".join(exclusive)}))

@@ -47,21 +47,28 @@ _model_descriptions: dict = {}
 EVENTS_ANNOTATION = "org.wec-fmu"
 
 
-def fmu_annotation(path, tag):
-    """The attributes of element `tag` in an FMU's org.wec-fmu annotation (FMI 2.0 VendorAnnotations, FMI 3.0
-    Annotations), or None: Events (timeOutput), Water (density, gravity, depth)."""
+def fmu_annotations(path, tag):
+    """The attributes of every element `tag` in an FMU's org.wec-fmu annotation (FMI 2.0 VendorAnnotations, FMI 3.0
+    Annotations), in file order: Events (timeOutput), Water (density, gravity, depth), Note (text)."""
     import zipfile
     from xml.etree import ElementTree as ET
 
     with zipfile.ZipFile(path) as z:
         root = ET.fromstring(z.read("modelDescription.xml"))
-    for node in (
-        root.find("VendorAnnotations/Tool[@name='%s']//%s" % (EVENTS_ANNOTATION, tag)),
-        root.find("Annotations/Annotation[@type='%s']//%s" % (EVENTS_ANNOTATION, tag)),
-    ):
-        if node is not None:
-            return dict(node.attrib)
-    return None
+    found = root.findall("VendorAnnotations/Tool[@name='%s']//%s" % (EVENTS_ANNOTATION, tag))
+    found += root.findall("Annotations/Annotation[@type='%s']//%s" % (EVENTS_ANNOTATION, tag))
+    return [dict(node.attrib) for node in found]
+
+
+def fmu_annotation(path, tag):
+    """The attributes of the first element `tag` in an FMU's org.wec-fmu annotation (see fmu_annotations), or None."""
+    found = fmu_annotations(path, tag)
+    return found[0] if found else None
+
+
+def data_notes(path):
+    """What the checks and fits of an FMU's BEM data said when it was built (org.wec-fmu Note elements)."""
+    return [node.get("text", "") for node in fmu_annotations(path, "Note")]
 
 
 def energy_books(path, variables):

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from ..errors import UserError
 from ..yamlio import LineDict, LineList, as_document, check_keys, load_yaml, require_mapping, suggest
-from .introspect import check_runnable, energy_books, event_output, read_fmu_variables
+from .introspect import check_runnable, data_notes, energy_books, event_output, read_fmu_variables
 
 ALGORITHMS = ("gauss-seidel", "jacobi")
 APPROXIMATIONS = ("midpoint", "zoh")
@@ -517,6 +517,7 @@ def load_system(source, start_values=None, fmu_dir=None, origin="start_values", 
         if problem:
             raise UserError(path, node.line_of("fmu"), where + ".fmu", "cannot run %s: %s" % (fmu.name, problem))
         components[name] = Component(name, fmu, {}, md, variables, event_output(fmu), energy_books(fmu, variables))
+        warnings += ["%s (%s): %s" % (name, fmu.name, note) for note in data_notes(fmu)]  # its BEM data's notes
         if md.coSimulation is None:
             from .model_exchange import RELATIVE_TOLERANCE
 

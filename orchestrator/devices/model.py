@@ -24,7 +24,7 @@ import numpy as np
 
 from ..errors import UserError
 from ..hydro.model import spring_functions
-from ..hydro.radiation import TOLERANCE, fit_radiation
+from ..hydro.radiation import TOLERANCE, data_warnings, fit_radiation
 from .bem import axisymmetric, check_dataset, device_dataset, displaced_volumes, haskind_ratio, panel_sizes
 from .kinematics import check_hydrostatics, jacobian, rigid_inertia
 from .spec import DeviceSpec
@@ -33,6 +33,10 @@ LOG = logging.getLogger(__name__)
 
 #: a radiation entry whose damping stays below this fraction of the largest is left out of the state space
 NEGLIGIBLE = 1e-3
+#: a fit worse than this many times its tolerance, or a passivity lift above MAX_LIFT of the largest damping, fails
+#: the build unless the device file says accept_fit: true
+REFUSE_FACTOR = 5.0
+MAX_LIFT = 0.05
 #: an entry is fitted up to the highest frequency where |B| is at least FIT_FLOOR of its peak
 FIT_FLOOR = 0.05
 #: the fit sees each entry at this many frequencies at least, interpolated linearly between the BEM's: a fit of
@@ -70,6 +74,7 @@ class DeviceData:
     radiation: dict  # b2b (True/False) -> {"A", "B", "C", "fits"} in the moved DOFs
     notes: list = field(default_factory=list)  # what the checks and the fits said
     source: str = ""
+    warnings: list = field(default_factory=list)  # of the notes, what every run of its FMUs repeats (data_warnings)
 
     def interaction(self, b2b: bool) -> np.ndarray:
         """dofs x dofs: 1 where an entry is kept (all with b2b, the same body's only without)."""
@@ -142,6 +147,7 @@ def device_data(spec: DeviceSpec, cache_dir=None, log=LOG.info) -> tuple[DeviceD
         list(check.notes),
         str(ds.attrs.get("source", "")),
     )
+    data.warnings.extend(check.notes)
     for b2b in (True, False):
         data.radiation[b2b] = _fit(data, b2b, log)
     return data, solved
@@ -187,7 +193,40 @@ def _fit(data: DeviceData, b2b: bool, log) -> dict:
         LOG.warning("%s: %s", data.spec.name, note)
         log("  %s: %s" % (data.spec.name, note))
     data.notes.extend(notes)
+    data.warnings.extend(data_warnings(notes, radiation.get("lift") or 0.0, "b2b off: " if not b2b else ""))
+    if not data.spec.accept_fit:
+        _refuse_bad_fit(data, fits, radiation.get("lift") or 0.0, b2b)
     return {**radiation, "fits": fits}
+
+
+def _refuse_bad_fit(data: DeviceData, fits: dict, lift: float, b2b: bool) -> None:
+    """One line naming the device file, the entry, its errors and the fix, when a fit misses its tolerance by more
+    than REFUSE_FACTOR or the passivity lift exceeds MAX_LIFT: such FMUs would be wrong by several percent."""
+    spec = data.spec
+    fix = (
+        "fit it over a narrower band (fit: {max: ...} in rad/s; it now reaches %.3g rad/s) or take fewer waves "
+        "(waves: {max: ...}), or build it anyway with accept_fit: true (its runs then say so in their warnings)"
+    )
+    where = "" if b2b else " (b2b off)"
+    for key, (order, err_b, err_a, top) in fits.items():
+        if max(err_b, err_a) > REFUSE_FACTOR * TOLERANCE:
+            raise UserError(
+                spec.path,
+                spec.lines.get("fit", spec.lines.get("bem", 0)),
+                "fit",
+                "the radiation fit of %s%s misses the %g %% tolerance by more than %g times: order %d, errors %.3g %% "
+                "(damping) and %.3g %% (added mass); %s"
+                % (key, where, 100 * TOLERANCE, REFUSE_FACTOR, order, 100 * err_b, 100 * err_a, fix % top),
+            )
+    if lift > MAX_LIFT:
+        raise UserError(
+            spec.path,
+            spec.lines.get("fit", spec.lines.get("bem", 0)),
+            "fit",
+            "the radiation state space%s needs a passivity lift of %.3g of the largest damping (more than %g %%) to "
+            "take no energy from the waves: the fit is far off its data; %s"
+            % (where, lift, 100 * MAX_LIFT, fix % max(top for _, _, _, top in fits.values())),
+        )
 
 
 def _fit_band(omegas, damping, top=None):
@@ -374,6 +413,7 @@ def chain_metadata(data: DeviceData) -> dict:
                 for k, v in data.radiation[b2b]["fits"].items()
             },
             "notes": data.notes,
+            "warnings": data.warnings,
         },
     }
 

@@ -18,7 +18,7 @@ from ..errors import UserError
 from ..hydro.body import RANGES, _in_range, _positive, frequency_grid
 from ..yamlio import check_keys, load_yaml, require_mapping, suggest
 
-TOP_KEYS = {"name", "description", "water", "bodies", "joints", "bem", "waves", "fit"}
+TOP_KEYS = {"name", "description", "water", "bodies", "joints", "bem", "waves", "fit", "accept_fit"}
 BODY_KEYS = {
     "name",
     "mesh",
@@ -105,6 +105,8 @@ class DeviceSpec:
     wave_max: float | None  # rad/s: the wave FMUs accept waves up to this frequency (None: the grid's end)
     fit_max: float | None  # rad/s: the radiation is fitted up to this frequency at most (None: where B fades)
     lines: dict = field(default_factory=dict)
+    #: build FMUs even from a radiation fit that misses its tolerance badly (their runs then say so in their warnings)
+    accept_fit: bool = False
 
     def body(self, name):
         return next(b for b in self.bodies if b.name == name)
@@ -524,6 +526,9 @@ def load_device(path):
     require_mapping(path, fit, "fit", doc, "fit")
     check_keys(path, fit, "fit", {"max"})
     fit_max = _positive(path, fit, "max", "fit.max") if "max" in fit else None
+    accept_fit = doc.get("accept_fit", False)
+    if not isinstance(accept_fit, bool):
+        raise UserError(path, doc.line_of("accept_fit"), "accept_fit", "expected true or false, got %r" % (accept_fit,))
     nodes = doc["bodies"]
     if not isinstance(nodes, list) or not nodes:
         raise UserError(path, doc.line_of("bodies"), "bodies", "expected a list of bodies")
@@ -575,4 +580,5 @@ def load_device(path):
         wave_max,
         fit_max,
         {k: doc.line_of(k) for k in doc},
+        accept_fit,
     )

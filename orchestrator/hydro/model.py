@@ -10,12 +10,12 @@ at run time an FMU needs only the standard library.
 import logging
 import math
 import pprint
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from .bem import DOF_NAMES, read_dataset
-from .radiation import fit_radiation
+from .radiation import TOLERANCE, data_warnings, fit_radiation
 
 LOG = logging.getLogger(__name__)
 
@@ -73,6 +73,8 @@ class BodyData:
     rho: float
     g: float
     water_depth: float  # m (inf: deep water)
+    notes: list = field(default_factory=list)  # what the fit said
+    warnings: list = field(default_factory=list)  # of that, what every run of its FMUs repeats (data_warnings)
 
 
 def body_data(spec, dataset_path):
@@ -103,6 +105,13 @@ def body_data(spec, dataset_path):
         "%s <- %s" % (spec.dofs[c], spec.dofs[r]): (ss.order, ss.error_damping, ss.error_added_mass)
         for r, c, ss in radiation["blocks"]
     }
+    notes = list(radiation["notes"]) + [
+        "radiation fit of %s misses the %g %% tolerance: order %d, errors %.2g %% (damping) and %.2g %% (added mass)"
+        % (key, 100 * TOLERANCE, order, 100 * err_b, 100 * err_a)
+        for key, (order, err_b, err_a) in fits.items()
+        if max(err_b, err_a) > TOLERANCE
+    ]
+    warnings = data_warnings(notes, radiation.get("lift") or 0.0)
     A_rad, B_rad, C_rad = radiation["A"], radiation["B"], radiation["C"]
     waves = finite & (omegas <= spec.wave_max * (1 + 1e-12))
     X = ds.excitation_force.sel(wave_direction=0.0)
@@ -126,6 +135,8 @@ def body_data(spec, dataset_path):
         spec.rho,
         spec.g,
         spec.water_depth,
+        notes,
+        warnings,
     )
 
 
@@ -231,7 +242,7 @@ def chain_metadata(data, description):
         "joints": joints,
         "inputs": inputs,
         "max_substep": MAX_SUBSTEP,
-        "hydro": {"body": data.name, "fits": data.fits},
+        "hydro": {"body": data.name, "fits": data.fits, "notes": data.notes, "warnings": data.warnings},
     }
 
 

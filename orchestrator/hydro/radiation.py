@@ -272,3 +272,19 @@ def fit_radiation(entries, m, top):
         "lift": delta,
         "notes": notes,
     }
+
+
+#: a passivity lift above this fraction of the largest damping is said in every run of the FMUs
+WARN_LIFT = 0.01
+
+
+def data_warnings(notes: list, lift: float, prefix: str = "") -> list:
+    """Of a fit's notes, those every run of its FMUs repeats in its warnings: a tolerance missed, and the passivity
+    lift when above WARN_LIFT of the largest damping (a smaller one changes the data by less than the fit's own
+    errors)."""
+    kept = [n for n in notes if "misses the" in n]
+    if lift > WARN_LIFT:
+        kept.append(
+            "%sthe radiation state space is lifted by %.3g of its largest damping to be passive" % (prefix, lift)
+        )
+    return kept
