@@ -64,7 +64,7 @@ def load_system(
     **experiment
         Experiment settings over the file's: ``stop_time``, ``step_size`` [s], ``algorithm``
         ('gauss-seidel', 'jacobi'), ``input_approximation`` ('midpoint', 'zoh'), ``coupling``,
-        ``events``, ``feedthrough`` ...
+        ``events``, ``feedthrough`` ..., and ``record_interval`` [s] over the file's ``record.interval``.
 
     Returns
     -------
@@ -83,10 +83,11 @@ def load_system(
     >>> s.components["wave"].start["H"], s.stop_time, s.steps
     (2.0, 20.0, 2000)
     """
-    unknown = set(experiment) - set(EXPERIMENT)
+    unknown = set(experiment) - set(EXPERIMENT) - {"record_interval"}
     if unknown:
         raise TypeError(
-            "unknown experiment settings: %s (known: %s)" % (", ".join(sorted(unknown)), ", ".join(EXPERIMENT))
+            "unknown experiment settings: %s (known: %s, record_interval)"
+            % (", ".join(sorted(unknown)), ", ".join(EXPERIMENT))
         )
     return _load_system(source, dict(start_values or {}), fmu_dir=fmu_dir, **experiment)
 

@@ -60,7 +60,7 @@ def _experiment_options(args):
     """The experiment options given on the command line (None where not given), by experiment key."""
     from .cosim.system import EXPERIMENT
 
-    return {key: getattr(args, key) for key in EXPERIMENT}
+    return {key: getattr(args, key) for key in (*EXPERIMENT, "record_interval")}
 
 
 def _start_values(args):
@@ -535,6 +535,9 @@ def parser():
     )
     group.add_argument("--start-time", type=float, metavar="S", help="start time [s]")
     group.add_argument("--stop-time", type=float, metavar="S", help="stop time [s]")
+    group.add_argument(
+        "--record-interval", type=float, metavar="S", help="time between recorded rows [s], over record.interval"
+    )
     group.add_argument("--step-size", type=float, metavar="H", help="communication step [s]")
     group.add_argument("--algorithm", choices=("gauss-seidel", "jacobi"), help="master algorithm")
     group.add_argument(

@@ -124,3 +124,19 @@ def test_progress_lines_on_a_long_run(fmus, tmp_path):
     assert m, lines[0]
     t, percent = float(m.group(1)), int(m.group(2))
     assert 0 < t < 60 and percent == round(100 * t / 60) and float(m.group(3)) >= 2.0
+
+
+def test_record_interval_overrides_the_files(tmp_path):
+    """--record-interval S: a step the file's record.interval is no multiple of runs with rows every S; without it the
+    refusal names the option."""
+    from helpers import read_csv
+    system = REPO / "systems" / "paper_1dof.yaml"
+    code, _, err = run_cli("run", system, "--step-size", "0.003", "--stop-time", "3", "--out", tmp_path / "a")
+    assert code == 2 and "--record-interval" in err
+    code, _, err = run_cli("run", system, "--step-size", "0.003", "--record-interval", "0.03", "--stop-time", "3",
+                           "--out", tmp_path / "b")
+    assert code == 0, err
+    data, _ = read_csv(tmp_path / "b" / "results.csv")
+    assert len(data["time"]) == 101 and abs(data["time"][1] - 0.03) < 1e-12
+    code, _, err = run_cli("run", system, "--record-interval", "0.0005", "--out", tmp_path / "c")
+    assert code == 2 and "--record-interval" in err and "shorter than the step" in err

@@ -211,7 +211,7 @@ def system_of(data):
     from .system import EXPERIMENT, load_system
 
     prov = data["provenance"]
-    options = {k: v for k, v in prov["options"].items() if k in EXPERIMENT}
+    options = {k: v for k, v in prov["options"].items() if k in EXPERIMENT or k == "record_interval"}
     return load_system(prov["system"] or prov["document"], prov["start_values"], fmu_dir=prov["fmus"], **options)
 
 

@@ -598,7 +598,9 @@ def load_system(source, start_values=None, fmu_dir=None, origin="start_values", 
     exp = doc.get("experiment") or LineDict()
     require_mapping(path, exp, "experiment", doc, "experiment")
     check_keys(path, exp, "experiment", EXPERIMENT_KEYS)
-    experiment, places = _experiment(path, exp, dict(options))
+    options = dict(options)
+    record_interval = options.pop("record_interval", None)  # over the file's record.interval
+    experiment, places = _experiment(path, exp, options)
     start_time, stop, step = experiment["start_time"], experiment["stop_time"], experiment["step_size"]
     if experiment["coupling"] == "iterative":
         unable = [c.name for c in components.values() if not c.can_save_state]
@@ -614,21 +616,24 @@ def load_system(source, start_values=None, fmu_dir=None, origin="start_values", 
     rec = doc.get("record") or LineDict()
     require_mapping(path, rec, "record", doc, "record")
     check_keys(path, rec, "record", RECORD_KEYS)
-    interval = _number(path, rec.line_of("interval"), "record.interval", rec.get("interval", step))
-    if interval < step * (1 - 1e-9):
-        raise UserError(
-            path,
-            rec.line_of("interval"),
-            "record.interval",
-            "interval %g s is shorter than the step %g s" % (interval, step),
-        )
+    if record_interval is not None:
+        place = ("--record-interval", 0, "record_interval")
+        interval = _number(place[0], 0, place[2], record_interval)
+    else:
+        place = (path, rec.line_of("interval"), "record.interval")
+        interval = _number(path, place[1], place[2], rec.get("interval", step))
+    if not (interval < math.inf and interval >= step * (1 - 1e-9)):
+        raise UserError(*place, "interval %g s is shorter than the step %g s" % (interval, step))
     if abs(interval / step - round(interval / step)) > 1e-6 * max(1.0, interval / step):
         raise UserError(
-            path,
-            rec.line_of("interval"),
-            "record.interval",
+            *place,
             "interval %g s is not a whole number of steps of %g s (rows fall on steps); give a multiple of the step"
-            % (interval, step),
+            "%s"
+            % (
+                interval,
+                step,
+                "" if record_interval is not None else " (or --record-interval S, API record_interval=S)",
+            ),
         )
     if "signals" in rec:
         sig_node = rec["signals"]
