@@ -180,3 +180,16 @@ def test_an_unreachable_scheduler_is_told_within_10_s(fmus, tmp_path):
     assert code == 2 and time.time() - t0 < 20   # 10 s to give up, and the interpreter's start
     assert lines[-1].startswith("error: --scheduler: tcp://127.0.0.1:9: cannot reach a Dask scheduler there"), err
     assert len([line for line in lines if line.startswith("error")]) == 1
+
+
+def test_a_script_without_a_main_guard_is_told_what_to_add(fmus, tmp_path):
+    """A script that calls sweep at its top level: Dask's worker processes import it again; the script stops with
+    orchestrator's UserError naming the script and the `if __name__ == "__main__":` it needs (not "Nanny failed to
+    start"), within a minute."""
+    script = tmp_path / "no_guard.py"
+    script.write_text("import orchestrator\norchestrator.sweep(%r, {'wave.H': [0.5, 1.0]}, stop_time=1.0, workers=2)\n"
+                      % str(SYSTEM))
+    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert done.returncode != 0
+    last = done.stderr.strip().splitlines()[-1]
+    assert last.startswith("orchestrator.errors.UserError: %s:" % script) and 'if __name__ == "__main__":' in last

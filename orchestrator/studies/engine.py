@@ -15,6 +15,7 @@ import logging
 import os
 import re
 import shutil
+import sys
 import tempfile
 import time
 import zipfile
@@ -239,6 +240,13 @@ WORKER_SETTINGS = {
 }
 
 
+#: why a study started from a script without a main guard cannot start its workers, and the fix
+MAIN_GUARD = (
+    "the study's worker processes import this script again and would start the study again: put the call under "
+    '`if __name__ == "__main__":` (as multiprocessing asks of any script that starts processes)'
+)
+
+
 def local_cluster(n, scratch=None):
     """A local Dask cluster of n worker processes of one thread each, with WORKER_SETTINGS (the nannies hand
     this process's Dask configuration to the workers); no dashboard (the scheduler's HTTP endpoints on a
@@ -246,16 +254,25 @@ def local_cluster(n, scratch=None):
     import dask
     from dask.distributed import LocalCluster
 
+    main = sys.modules.get("__main__")
+    script = getattr(main, "__file__", None)
+    if getattr(main, "__name__", "") == "__mp_main__":  # a worker process importing the user's script again
+        raise UserError(script or "<script>", 0, "", MAIN_GUARD)
     with dask.config.set(WORKER_SETTINGS):
-        return LocalCluster(
-            n_workers=n,
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=None,
-            scheduler_kwargs={"dashboard_address": ":0"},
-            silence_logs=logging.ERROR,
-            **({"env": {"TMPDIR": str(scratch)}} if scratch else {}),
-        )
+        try:
+            return LocalCluster(
+                n_workers=n,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+                scheduler_kwargs={"dashboard_address": ":0"},
+                silence_logs=logging.ERROR,
+                **({"env": {"TMPDIR": str(scratch)}} if scratch else {}),
+            )
+        except RuntimeError as exc:
+            if script and "failed to start" in str(exc):  # most likely the workers ran into the study again
+                raise UserError(script, 0, "", MAIN_GUARD) from None
+            raise
 
 
 def describe(client):
