@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: run test lint build clean bench coverage
+.PHONY: run test lint build paper-fmus clean bench coverage
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -12,13 +12,16 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install --quiet -e '.[test]'
 	touch $(STAMP)
 
-build: $(STAMP)
+build: $(STAMP)   # every FMU: Python and C, FMI 2.0 and 3.0, with the BEM solves they need
 	$(BIN)/orchestrator build --if-changed
 	$(BIN)/orchestrator build --fmi 3 --if-changed
 	$(BIN)/orchestrator build --target c --if-changed
 	$(BIN)/orchestrator build --target c --fmi 3 --if-changed
 
-run: build
+paper-fmus: $(STAMP)   # what the paper's reproduction runs: the fixed blocks, the chains and the paper's cylinder
+	$(BIN)/orchestrator build --if-changed blocks/chains/*.yaml blocks/bodies/paper_cylinder.yaml
+
+run: paper-fmus
 	$(BIN)/orchestrator paper --out results/paper
 
 lint: $(STAMP)   # style and types of the library (ruff, mypy)

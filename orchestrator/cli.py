@@ -27,14 +27,21 @@ def _warning(msg):
     _warn("warning: " + msg)
 
 
+def _shipped(path):
+    """Whether a data file is one of the shipped chain, body or device files (a full build holds its FMUs)."""
+    from .resources import BODIES, CHAINS, DEVICES
+
+    return Path(path).resolve().parent in {p.resolve() for p in (CHAINS, BODIES, DEVICES)}
+
+
 def cmd_build(args):
     from .build import build, up_to_date
 
     out = args.out or ("fmus" if args.fmi == 2 else "fmus/fmi3")
     if args.target == "c" and not args.out:
         out = "fmus/c" if args.fmi == 2 else "fmus/c/fmi3"
-    if args.if_changed and not args.files and up_to_date(out, args.fmi, args.target):
-        _warn("%s: built from the current sources already" % out)
+    if args.if_changed and up_to_date(out, args.fmi, args.target) and all(map(_shipped, args.files)):
+        _warn("%s: built from the current sources already" % out)  # a full build holds every shipped block
         return 0
 
     def progress(line):  # a line a block, on stdout (stderr keeps the one-line errors)
@@ -521,7 +528,7 @@ def parser():
     b.add_argument(
         "--if-changed",
         action="store_true",
-        help="do nothing when the FMUs in the output folder were built from the current sources (the shipped blocks)",
+        help="do nothing when the output folder holds a build of every shipped block from the current sources",
     )
     b.set_defaults(func=cmd_build)
 

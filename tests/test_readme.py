@@ -33,7 +33,9 @@ def test_the_two_commands_do_what_the_readme_says():
     run_deps, run_body = recipe("run")
     test_deps, test_body = recipe("test")
     build_deps, build_body = recipe("build")
-    assert "build" in run_deps and "orchestrator paper" in run_body
+    assert "paper-fmus" in run_deps and "orchestrator paper" in run_body
+    paper_deps, paper_body = recipe("paper-fmus")
+    assert "orchestrator build" in paper_body and "paper_cylinder.yaml" in paper_body and "$(STAMP)" in paper_deps
     assert "build" in test_deps and "pytest" in test_body
     assert "orchestrator build" in build_body and "$(STAMP)" in build_deps
     assert "make test" in (REPO / ".ci" / "run").read_text()
