@@ -31,7 +31,7 @@ lint: $(STAMP)   # style and types of the library (ruff, mypy)
 
 test: build lint
 	tools/system_packages.sh
-	$(BIN)/python -m pytest -q -n auto
+	$(BIN)/python -m pytest -q -n auto --durations=15
 
 coverage: build   # the tests under coverage, subprocesses and the FMUs' slave code included (pyproject.toml)
 	tools/system_packages.sh
