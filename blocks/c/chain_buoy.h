@@ -82,6 +82,8 @@ typedef struct {
 } ModelCache;
 #define MODEL_HAS_CACHE 1
 
+#define MODEL_HAS_FEEDTHROUGH 1
+#define MODEL_CHECKS_STEP 1
 #define STEP_PUBLISHES_OUTPUTS 1
 
 #endif

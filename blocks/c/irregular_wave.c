@@ -12,13 +12,6 @@
 #define ENERGY_WARNING 0.99
 #define GRID 500           /* points of an analytic spectrum from 0.2 fp to 10 fp, to measure its energy */
 
-static void update(Instance *m, double t) {
-    double forces[WAVE_DOFS];
-    int d;
-    wave_train_at(&D.train, t, &R(eta), forces);
-    for (d = 0; d < WAVE_DOFS; d++) m->s.r[EXCITATION_OUTPUT[d]] = forces[d];
-}
-
 int model_initialize(Instance *m) {
     static double freqs[GRID > SEASTATE_MAX_FREQUENCIES ? GRID : SEASTATE_MAX_FREQUENCIES];
     static double values[GRID > SEASTATE_MAX_FREQUENCIES ? GRID : SEASTATE_MAX_FREQUENCIES];
@@ -66,18 +59,11 @@ int model_initialize(Instance *m) {
     if (share < ENERGY_WARNING)
         wec_log(m, WEC_WARNING, "%s: the components carry %.1f %% of the spectrum's energy (the BEM band of body %s is "
                 "[%.4g, %.4g] rad/s)", wec_instance_name(m), 100 * share, WAVE_BODY, w_lo, w_hi);
-    update(m, m->s.start_time);
-    return WEC_OK;
-}
-
-void model_inputs_changed(Instance *m) { (void)m; }
-
-int model_check_step(Instance *m, double t, double h) {
-    (void)m, (void)t, (void)h;
+    wave_publish(m, &D.train, m->s.start_time);
     return WEC_OK;
 }
 
 int model_step(Instance *m, double t, double h) {
-    update(m, t + h);
+    wave_publish(m, &D.train, t + h);
     return WEC_OK;
 }

@@ -39,11 +39,6 @@ int model_initialize(Instance *m) {
     return WEC_OK;
 }
 
-int model_check_step(Instance *m, double t, double h) {
-    (void)m, (void)t, (void)h;
-    return WEC_OK;
-}
-
 int model_step(Instance *m, double t, double h) {
     double B = flux_density(R(z), D.circuit.B0, D.circuit.a);
     if (!D.sign_warned && B < 0.0) {

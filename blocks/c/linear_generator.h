@@ -4,4 +4,5 @@ typedef struct {
     CoilCircuit circuit;
     int sign_warned;
 } ModelData;
+#define MODEL_HAS_FEEDTHROUGH 1
 #define STEP_PUBLISHES_OUTPUTS 1

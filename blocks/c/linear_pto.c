@@ -44,11 +44,6 @@ int model_initialize(Instance *m) {
     return WEC_OK;
 }
 
-int model_check_step(Instance *m, double t, double h) {
-    (void)m, (void)t, (void)h;
-    return WEC_OK;
-}
-
 int model_step(Instance *m, double t, double h) {
 #ifdef PTO_LATCHING
     D.energy_brake += R(P_brake) * h;

@@ -6,4 +6,5 @@ typedef struct {
     Latching latching;
     Declutching declutching;
 } ModelData;
+#define MODEL_HAS_FEEDTHROUGH 1
 #define STEP_PUBLISHES_OUTPUTS 0

@@ -8,13 +8,6 @@
 #define PI 3.141592653589793
 #define G_STANDARD 9.81
 
-static void update(Instance *m, double t) {
-    double forces[WAVE_DOFS];
-    int d;
-    wave_train_at(&D.train, t, &R(eta), forces);
-    for (d = 0; d < WAVE_DOFS; d++) m->s.r[EXCITATION_OUTPUT[d]] = forces[d];
-}
-
 int model_initialize(Instance *m) {
     double omega = 2 * PI / R(T), lo = EXCITATION_OMEGAS[0], hi = EXCITATION_OMEGAS[WAVE_OMEGAS - 1];
     double amplitude = R(H) / 2.0, phase = R(phase), s = wave_steepness(R(H), R(T), G_STANDARD);
@@ -29,18 +22,11 @@ int model_initialize(Instance *m) {
                 "breaking limit 1/7: such a regular wave would break", wec_instance_name(m), R(H), R(T), s);
     omega = 2.0 * PI / R(T);   /* regular_components */
     wave_train_init(&D.train, 1, &omega, &amplitude, &phase, R(t_ramp));
-    update(m, m->s.start_time);
-    return WEC_OK;
-}
-
-void model_inputs_changed(Instance *m) { (void)m; }
-
-int model_check_step(Instance *m, double t, double h) {
-    (void)m, (void)t, (void)h;
+    wave_publish(m, &D.train, m->s.start_time);
     return WEC_OK;
 }
 
 int model_step(Instance *m, double t, double h) {
-    update(m, t + h);
+    wave_publish(m, &D.train, t + h);
     return WEC_OK;
 }

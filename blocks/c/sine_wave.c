@@ -21,13 +21,6 @@ int model_initialize(Instance *m) {
     return WEC_OK;
 }
 
-void model_inputs_changed(Instance *m) { (void)m; }
-
-int model_check_step(Instance *m, double t, double h) {
-    (void)m, (void)t, (void)h;
-    return WEC_OK;
-}
-
 int model_step(Instance *m, double t, double h) {
     update(m, t + h);
     return WEC_OK;

@@ -97,3 +97,10 @@ void wave_train_at(WaveTrain *w, double t, double *eta, double *forces) {
             forces[o - 1] = ramp * s;
     }
 }
+
+void wave_publish(Instance *m, WaveTrain *w, double t) {
+    double forces[WAVE_DOFS];
+    int d;
+    wave_train_at(w, t, &R(eta), forces);
+    for (d = 0; d < WAVE_DOFS; d++) m->s.r[EXCITATION_OUTPUT[d]] = forces[d];
+}

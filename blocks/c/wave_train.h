@@ -33,5 +33,8 @@ void wave_train_init(WaveTrain *w, int n, const double *omega, const double *amp
                      double t_ramp);
 /* eta [m] and the excitation of each DOF at t [s] (called at increasing times, as a step's end) */
 void wave_train_at(WaveTrain *w, double t, double *eta, double *forces);
+/* a wave block's outputs at t [s]: its eta and each DOF's excitation output */
+struct Instance;
+void wave_publish(struct Instance *m, WaveTrain *w, double t);
 
 #endif

@@ -69,7 +69,9 @@ static void set_start_values(Instance *m) {
 
 static void follow_inputs(Instance *m) {
     m->s.pending = 0;
+#ifdef MODEL_HAS_FEEDTHROUGH
     model_inputs_changed(m);
+#endif
 }
 
 /* ---- instances ---- */
@@ -253,7 +255,9 @@ int wec_do_step(Instance *m, double t, double h) {
             return WEC_ERROR;
         }
     }
+#ifdef MODEL_CHECKS_STEP
     if (model_check_step(m, t, h) != WEC_OK) return WEC_ERROR;
+#endif
     if (m->s.pending && !STEP_PUBLISHES_OUTPUTS) follow_inputs(m);
     if (model_step(m, t, h) != WEC_OK) return WEC_ERROR;
     m->s.pending = 0;

@@ -9,7 +9,8 @@
  * start values, causalities and ranges, and the model's constants.
  *
  * A model file defines ModelData (plain numbers, no pointers: an FMU state is a copy of it) in its header
- * model.h and the four functions below; it reads and writes variables as R(name), I(name), B(name) and its own
+ * (MODEL_HEADER), model_initialize and model_step, and, when its header says so (MODEL_HAS_FEEDTHROUGH,
+ * MODEL_CHECKS_STEP), model_inputs_changed and model_check_step; it reads and writes variables as R(name), I(name), B(name) and its own
  * data as D. */
 #ifndef WEC_MODEL_H
 #define WEC_MODEL_H
@@ -79,8 +80,8 @@ struct Instance {
 
 /* the model's part: every function returns WEC_OK or WEC_ERROR (after wec_log explained why) */
 int model_initialize(Instance *m);
-void model_inputs_changed(Instance *m);   /* the outputs with direct feedthrough from the current inputs */
-int model_check_step(Instance *m, double t, double h);   /* before the step: may refuse it */
+void model_inputs_changed(Instance *m);   /* MODEL_HAS_FEEDTHROUGH: the outputs with direct feedthrough */
+int model_check_step(Instance *m, double t, double h);   /* MODEL_CHECKS_STEP: before the step, may refuse it */
 int model_step(Instance *m, double t, double h);
 
 /* the core the FMI layers share (wec_core.c); statuses WEC_OK, WEC_WARNING, WEC_ERROR */
