@@ -600,7 +600,7 @@ def load_system(source, start_values=None, fmu_dir=None, origin="start_values", 
     check_keys(path, exp, "experiment", EXPERIMENT_KEYS)
     options = dict(options)
     record_interval = options.pop("record_interval", None)  # over the file's record.interval
-    experiment, places = _experiment(path, exp, options)
+    experiment, places = _experiment(path, exp, dict(options))  # _experiment takes what it reads out of its copy
     start_time, stop, step = experiment["start_time"], experiment["stop_time"], experiment["step_size"]
     if experiment["coupling"] == "iterative":
         unable = [c.name for c in components.values() if not c.can_save_state]
