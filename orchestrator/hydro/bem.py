@@ -25,6 +25,8 @@ LOG = logging.getLogger(__name__)
 DOF_NAMES = {"heave": "Heave", "pitch": "Pitch"}
 #: frequencies solved per call, between two progress lines
 CHUNK = 10
+#: s between the progress lines of a BEM solve (about)
+PROGRESS_INTERVAL = 10.0
 
 
 def _capytaine():
@@ -125,15 +127,23 @@ def floating_body(spec):
 
 def fill_in_chunks(solver, body, omegas, water, log=LOG.info):
     """Capytaine's fill_dataset for every DOF of `body` at omegas [rad/s] (inf: the infinite frequency) in head
-    seas, CHUNK frequencies at a time, each chunk logged; `water` has rho, g and water_depth. Returns the dataset."""
+    seas, a chunk of frequencies at a time; `water` has rho, g and water_depth. The problem is announced before the
+    first solve, then each chunk with the time spent and left: chunks are sized from the time a frequency takes so
+    that a line comes about every PROGRESS_INTERVAL seconds (at most CHUNK frequencies). Returns the dataset."""
     import xarray as xr
 
+    n = len(omegas)
+    log(
+        "  BEM %s: %d panels, %d frequencies x %d DOFs: solving (a line about every %g s)"
+        % (water.name, body.mesh.nb_faces, n, len(body.dofs), PROGRESS_INTERVAL)
+    )
     t0 = time.perf_counter()
-    parts = []
-    for k in range(0, len(omegas), CHUNK):
+    parts, done, size = [], 0, 1
+    while done < n:
+        chunk = omegas[done : done + size]
         grid = xr.Dataset(
             coords={
-                "omega": omegas[k : k + CHUNK],
+                "omega": chunk,
                 "wave_direction": [0.0],
                 "radiating_dof": list(body.dofs),
                 "rho": [water.rho],
@@ -142,10 +152,14 @@ def fill_in_chunks(solver, body, omegas, water, log=LOG.info):
             }
         )
         parts.append(solver.fill_dataset(grid, body, hydrostatics=False, progress_bar=False))
+        done += len(chunk)
+        elapsed = time.perf_counter() - t0
+        per_frequency = elapsed / done
         log(
-            "  BEM %s: %d/%d frequencies (%d panels, %.1f s)"
-            % (water.name, min(k + CHUNK, len(omegas)), len(omegas), body.mesh.nb_faces, time.perf_counter() - t0)
+            "  BEM %s: %d/%d frequencies, %.0f s elapsed, about %.0f s left"
+            % (water.name, done, n, elapsed, per_frequency * (n - done))
         )
+        size = max(1, min(CHUNK, int(PROGRESS_INTERVAL / max(per_frequency, 1e-9))))
     return xr.concat(parts, dim="omega", data_vars="minimal", coords="minimal", compat="override")
 
 
