@@ -159,7 +159,8 @@ def fill_in_chunks(solver, body, omegas, water, log=LOG.info):
             "  BEM %s: %d/%d frequencies, %.0f s elapsed, about %.0f s left"
             % (water.name, done, n, elapsed, per_frequency * (n - done))
         )
-        size = max(1, min(CHUNK, int(PROGRESS_INTERVAL / max(per_frequency, 1e-9))))
+        # each call costs Capytaine's set-up too (RM3: frequencies one a call took 20 % longer than ten a call)
+        size = max(1, min(CHUNK, round(PROGRESS_INTERVAL / max(per_frequency, 1e-9))))
     return xr.concat(parts, dim="omega", data_vars="minimal", coords="minimal", compat="override")
 
 
