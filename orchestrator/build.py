@@ -419,6 +419,7 @@ def build(sources=None, out_dir="fmus", build_dir=None, log=LOG.info, fmi=2):
     if stamp.exists():
         stamp.unlink()
     build_dir = Path(build_dir or "build")
+    digest = sources_digest(fmi)  # of the sources as the build starts (a file edited meanwhile is not in it)
     built = []
     found = blocks(sources, build_dir, log)
     for k, block in enumerate(found, 1):
@@ -431,5 +432,5 @@ def build(sources=None, out_dir="fmus", build_dir=None, log=LOG.info, fmi=2):
         )
         built.append(fmu)
     if sources is None:
-        stamp.write_text(sources_digest(fmi) + "\n")
+        stamp.write_text(digest + "\n")
     return built

@@ -156,6 +156,7 @@ def build_c(sources=None, out_dir="fmus/c", build_dir=None, log=LOG.info, fmi=2)
     stamp = out_dir / STAMP
     if stamp.exists():
         stamp.unlink()
+    digest = sources_digest(fmi, "c")  # of the sources as the build starts (a file edited meanwhile is not in it)
     built = []
     found = blocks(sources, build_dir, log)
     for k, block in enumerate(found, 1):
@@ -171,5 +172,5 @@ def build_c(sources=None, out_dir="fmus/c", build_dir=None, log=LOG.info, fmi=2)
         log("[%d/%d] built %s (C, FMI %d.0, %.1f s)" % (k, len(found), fmu, fmi, time.perf_counter() - t0))
         built.append(fmu)
     if sources is None:
-        stamp.write_text(sources_digest(fmi, "c") + "\n")
+        stamp.write_text(digest + "\n")
     return built
