@@ -16,7 +16,7 @@ from typing import Any
 from .cosim import checkpoint
 from .cosim.results import Result
 from .cosim.runner import Progress, Runner
-from .cosim.system import EXPERIMENT, System
+from .cosim.system import OPTIONS, System
 from .cosim.system import load_system as _load_system
 from .errors import Interrupted, RunError, UserError
 
@@ -83,11 +83,10 @@ def load_system(
     >>> s.components["wave"].start["H"], s.stop_time, s.steps
     (2.0, 20.0, 2000)
     """
-    unknown = set(experiment) - set(EXPERIMENT) - {"record_interval"}
+    unknown = set(experiment) - set(OPTIONS)
     if unknown:
         raise TypeError(
-            "unknown experiment settings: %s (known: %s, record_interval)"
-            % (", ".join(sorted(unknown)), ", ".join(EXPERIMENT))
+            "unknown experiment settings: %s (known: %s)" % (", ".join(sorted(unknown)), ", ".join(OPTIONS))
         )
     return _load_system(source, dict(start_values or {}), fmu_dir=fmu_dir, **experiment)
 

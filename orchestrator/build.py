@@ -208,14 +208,11 @@ def _family_blocks(name, source_path, build_dir, derived, model, excitation, not
 
     base = camel(name)
     source = Path(source_path).name
-    c_files = {}  # the C of each slave, from the same data modules: (generated file, variables.h constants)
-    for slave, module, generator in (
-        ("chain_buoy", model, generate_model_c),
-        ("regular_wave", excitation, generate_excitation_c),
-    ):
+    c_files = {}  # by data module, its C (the generated file, variables.h constants): the waves share the excitation's
+    for module, generator in ((model, generate_model_c), (excitation, generate_excitation_c)):
         c_source, constants = generator(load_module(derived / (module + ".py")))
         (derived / (module + "_c.c")).write_text(c_source)
-        c_files[slave] = (derived / (module + "_c.c"), constants)
+        c_files[module] = (derived / (module + "_c.c"), constants)
     blocks = []
     for suffix, slave, cls, attribute, module, extra in (
         (kind, "chain_buoy", "ChainBuoy", "model", model, ()),
@@ -225,11 +222,8 @@ def _family_blocks(name, source_path, build_dir, derived, model, excitation, not
         script, files = _stage(
             build_dir, base + suffix, slave, cls, attribute, derived / (module + ".py"), module, source, extra
         )
-        block = Block(base + suffix, script, files, note)
-        c_data = c_files[slave if slave == "chain_buoy" else "regular_wave"]  # the waves share the excitation's
-        block.c_model = (slave + ".c", slave + ".h")
-        block.c_generated, block.c_constants = [c_data[0]], c_data[1]
-        blocks.append(block)
+        c_file, c_constants = c_files[module]
+        blocks.append(Block(base + suffix, script, files, note, (slave + ".c", slave + ".h"), [c_file], c_constants))
     return blocks
 
 

@@ -64,10 +64,10 @@ FMUS_HELP = (
 
 
 def _experiment_options(args):
-    """The experiment options given on the command line (None where not given), by experiment key."""
-    from .cosim.system import EXPERIMENT
+    """The experiment options given on the command line (None where not given), by load_system's option."""
+    from .cosim.system import OPTIONS
 
-    return {key: getattr(args, key) for key in (*EXPERIMENT, "record_interval")}
+    return {key: getattr(args, key) for key in OPTIONS}
 
 
 def _start_values(args):

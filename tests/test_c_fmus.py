@@ -189,8 +189,8 @@ FMUSIM = INTEROP / "bin" / "fmusim"
 def test_c_fmu_runs_in_fmusim_from_a_clean_environment(request, tmp_path, fmi, name, start):
     """`env -i fmusim`, FMI 2.0 and 3.0: no LD_PRELOAD, no virtual environment, no Python; the outputs equal the
     orchestrator's run of the Python FMU (FMI 2.0) alone within 1e-9."""
-    cfmus = request.getfixturevalue("cfmus")
-    fmu = (cfmus if fmi == 2 else request.getfixturevalue("cfmus3")) / ("%s.fmu" % name)
+    python = request.getfixturevalue("fmus")
+    fmu = request.getfixturevalue("cfmus" if fmi == 2 else "cfmus3") / ("%s.fmu" % name)
     stop, h = 10.0, 0.01
     args = ["env", "-i", str(FMUSIM), "--interface-type", "cs", "--stop-time", str(stop), "--output-interval", str(h),
             "--output-file", str(tmp_path / "fmusim.csv")]
@@ -204,7 +204,7 @@ def test_c_fmu_runs_in_fmusim_from_a_clean_environment(request, tmp_path, fmi, n
     system = tmp_path / "alone.yaml"
     system.write_text("name: alone\ncomponents:\n  block:\n    fmu: %s\n    start: {%s}\n"
                       "experiment: {stop_time: %r, step_size: %r}\nrecord: {interval: %r}\n"
-                      % (fmus_python(cfmus) / fmu.name, ", ".join("%s: %r" % kv for kv in start.items()), stop, h, h))
+                      % (python / fmu.name, ", ".join("%s: %r" % kv for kv in start.items()), stop, h, h))
     code, out, err = run_cli("run", system, "--out", tmp_path / "ours")
     assert code == 0, err
     ours, _ = read_csv(tmp_path / "ours" / "results.csv")
@@ -215,11 +215,6 @@ def test_c_fmu_runs_in_fmusim_from_a_clean_environment(request, tmp_path, fmi, n
         if "block." + n in ours:
             scale = max(1.0, np.max(np.abs(ours["block." + n])))
             assert np.max(np.abs(theirs[:, k] - ours["block." + n])) <= 1e-9 * scale, n
-
-
-def fmus_python(cfmus):
-    """The Python FMUs' folder beside fmus/c."""
-    return cfmus.parent
 
 
 def test_c_fmu_states_restore_and_refuse_what_is_not_theirs(cfmus):

@@ -208,10 +208,10 @@ def _no_duplicates(pairs):
 def system_of(data):
     """The System a checkpoint's run was loaded from (its provenance: file or document, start values,
     options, FMU folder)."""
-    from .system import EXPERIMENT, load_system
+    from .system import OPTIONS, load_system
 
     prov = data["provenance"]
-    options = {k: v for k, v in prov["options"].items() if k in EXPERIMENT or k == "record_interval"}
+    options = {k: v for k, v in prov["options"].items() if k in OPTIONS}
     return load_system(prov["system"] or prov["document"], prov["start_values"], fmu_dir=prov["fmus"], **options)
 
 

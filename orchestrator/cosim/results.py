@@ -190,6 +190,7 @@ class SummaryBuilder:
             self.p_slot = None
         #: a regular-wave run: (wave component, period [s]); its recorded rows in the window are fitted by harmonics
         self.wave = regular_wave_period(system.components) if self.window is not None else None
+        self.omega = 2.0 * math.pi / self.wave[1] if self.wave else None
         self.fit = None  # {"basis": [n, sum c, sum s, sum cc, sum ss, sum cs], "signals": [[sum y, yc, ys], ...]}
 
     def sample(self, t, cur):
@@ -215,10 +216,9 @@ class SummaryBuilder:
     def sample_row(self, t, values):
         """A recorded row (the values of system.record_signals at t [s]) into the harmonic fit of a regular-wave run:
         each signal as mean + a cos(omega t) + b sin(omega t), least squares over the rows in the window."""
-        if self.wave is None or t < self._lo or t > self._hi:
+        if self.omega is None or t < self._lo or t > self._hi:
             return
-        omega = 2.0 * math.pi / self.wave[1]
-        c, s = math.cos(omega * t), math.sin(omega * t)
+        c, s = math.cos(self.omega * t), math.sin(self.omega * t)
         if self.fit is None:
             self.fit = {"basis": [0.0] * 6, "signals": [[0.0, 0.0, 0.0] for _ in values]}
         basis = self.fit["basis"]

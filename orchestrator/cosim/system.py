@@ -36,6 +36,8 @@ EXPERIMENT = {
     "feedthrough": ("correct", FEEDTHROUGH),
 }
 EXPERIMENT_KEYS = set(EXPERIMENT)
+#: load_system's options: the experiment's settings and the record interval over the file's record.interval
+OPTIONS = (*EXPERIMENT, "record_interval")
 MIN_STEP = 1e-9  # s: a communication step
 MAX_STEPS = 1e10  # macro steps of a run
 RECORD_KEYS = {"interval", "signals"}
@@ -497,7 +499,7 @@ def load_system(source, start_values=None, fmu_dir=None, origin="start_values", 
                     "%s: no C FMU %s (`orchestrator build --target c` builds them): runs the Python FMU"
                     % (name, missing)
                 )
-        elif fmu_dir not in (None, "python") and not fmu.is_file() and (Path(fmu_dir) / fmu.name).is_file():
+        elif fmu_dir not in (None, *FMU_KINDS) and not fmu.is_file() and (Path(fmu_dir) / fmu.name).is_file():
             fmu = (Path(fmu_dir) / fmu.name).resolve()
         if not fmu.is_file():
             raise UserError(
@@ -598,9 +600,8 @@ def load_system(source, start_values=None, fmu_dir=None, origin="start_values", 
     exp = doc.get("experiment") or LineDict()
     require_mapping(path, exp, "experiment", doc, "experiment")
     check_keys(path, exp, "experiment", EXPERIMENT_KEYS)
-    options = dict(options)
-    record_interval = options.pop("record_interval", None)  # over the file's record.interval
-    experiment, places = _experiment(path, exp, dict(options))  # _experiment takes what it reads out of its copy
+    record_interval = options.get("record_interval")  # over the file's record.interval
+    experiment, places = _experiment(path, exp, {k: v for k, v in options.items() if k != "record_interval"})
     start_time, stop, step = experiment["start_time"], experiment["stop_time"], experiment["step_size"]
     if experiment["coupling"] == "iterative":
         unable = [c.name for c in components.values() if not c.can_save_state]
@@ -618,11 +619,10 @@ def load_system(source, start_values=None, fmu_dir=None, origin="start_values", 
     check_keys(path, rec, "record", RECORD_KEYS)
     if record_interval is not None:
         place = ("--record-interval", 0, "record_interval")
-        interval = _number(place[0], 0, place[2], record_interval)
     else:
         place = (path, rec.line_of("interval"), "record.interval")
-        interval = _number(path, place[1], place[2], rec.get("interval", step))
-    if not (interval < math.inf and interval >= step * (1 - 1e-9)):
+    interval = _number(*place, rec.get("interval", step) if record_interval is None else record_interval)
+    if interval < step * (1 - 1e-9):
         raise UserError(*place, "interval %g s is shorter than the step %g s" % (interval, step))
     if abs(interval / step - round(interval / step)) > 1e-6 * max(1.0, interval / step):
         raise UserError(

@@ -24,7 +24,7 @@ import numpy as np
 
 from ..errors import UserError
 from ..hydro.model import spring_functions
-from ..hydro.radiation import TOLERANCE, data_warnings, fit_radiation
+from ..hydro.radiation import TOLERANCE, data_warnings, fit_radiation, tolerance_notes
 from .bem import axisymmetric, check_dataset, device_dataset, displaced_volumes, haskind_ratio, panel_sizes
 from .kinematics import check_hydrostatics, jacobian, rigid_inertia
 from .spec import DeviceSpec
@@ -174,59 +174,48 @@ def _fit(data: DeviceData, b2b: bool, log) -> dict:
     notes = [note if b2b else "b2b off: " + note for note in radiation.pop("notes")]
     fits = {}
     for (j, i, ss), top in zip(radiation.pop("blocks"), tops):
-        key = "%s <- %s" % (data.dofs[i], data.dofs[j])
-        fits[key] = (ss.order, ss.error_damping, ss.error_added_mass, top)
-        if max(ss.error_damping, ss.error_added_mass) > TOLERANCE:
-            notes.append(
-                "radiation fit of %s%s misses the %g %% tolerance: order %d, errors %.2g %% (damping) and %.2g %% "
-                "(added mass)"
-                % (
-                    key,
-                    "" if b2b else " (b2b off)",
-                    100 * TOLERANCE,
-                    ss.order,
-                    100 * ss.error_damping,
-                    100 * ss.error_added_mass,
-                )
-            )
+        fits["%s <- %s" % (data.dofs[i], data.dofs[j])] = (ss.order, ss.error_damping, ss.error_added_mass, top)
+    missed = tolerance_notes(fits, "" if b2b else " (b2b off)")
+    notes += missed
     for note in notes:
         LOG.warning("%s: %s", data.spec.name, note)
         log("  %s: %s" % (data.spec.name, note))
     data.notes.extend(notes)
-    data.warnings.extend(data_warnings(notes, radiation.get("lift") or 0.0, "b2b off: " if not b2b else ""))
+    lift = radiation.get("lift") or 0.0
+    data.warnings.extend(data_warnings(missed, lift, "" if b2b else "b2b off: "))
     if not data.spec.accept_fit:
-        _refuse_bad_fit(data, fits, radiation.get("lift") or 0.0, b2b)
+        _refuse_bad_fit(data, fits, lift, b2b)
     return {**radiation, "fits": fits}
 
 
 def _refuse_bad_fit(data: DeviceData, fits: dict, lift: float, b2b: bool) -> None:
     """One line naming the device file, the entry, its errors and the fix, when a fit misses its tolerance by more
     than REFUSE_FACTOR or the passivity lift exceeds MAX_LIFT: such FMUs would be wrong by several percent."""
-    spec = data.spec
-    fix = (
-        "fit it over a narrower band (fit: {max: ...} in rad/s; it now reaches %.3g rad/s) or take fewer waves "
-        "(waves: {max: ...}), or build it anyway with accept_fit: true (its runs then say so in their warnings)"
-    )
     where = "" if b2b else " (b2b off)"
-    for key, (order, err_b, err_a, top) in fits.items():
-        if max(err_b, err_a) > REFUSE_FACTOR * TOLERANCE:
-            raise UserError(
-                spec.path,
-                spec.lines.get("fit", spec.lines.get("bem", 0)),
-                "fit",
-                "the radiation fit of %s%s misses the %g %% tolerance by more than %g times: order %d, errors %.3g %% "
-                "(damping) and %.3g %% (added mass); %s"
-                % (key, where, 100 * TOLERANCE, REFUSE_FACTOR, order, 100 * err_b, 100 * err_a, fix % top),
-            )
-    if lift > MAX_LIFT:
-        raise UserError(
-            spec.path,
-            spec.lines.get("fit", spec.lines.get("bem", 0)),
-            "fit",
-            "the radiation state space%s needs a passivity lift of %.3g of the largest damping (more than %g %%) to "
-            "take no energy from the waves: the fit is far off its data; %s"
-            % (where, lift, 100 * MAX_LIFT, fix % max(top for _, _, _, top in fits.values())),
+    bad = [(key, fit) for key, fit in fits.items() if max(fit[1], fit[2]) > REFUSE_FACTOR * TOLERANCE]
+    if bad:
+        key, (order, err_b, err_a, top) = bad[0]
+        problem = (
+            "the radiation fit of %s%s misses the %g %% tolerance by more than %g times: order %d, errors %.3g %% "
+            "(damping) and %.3g %% (added mass)"
+            % (key, where, 100 * TOLERANCE, REFUSE_FACTOR, order, 100 * err_b, 100 * err_a)
         )
+    elif lift > MAX_LIFT:
+        top = max(fit[3] for fit in fits.values())
+        problem = (
+            "the radiation state space%s needs a passivity lift of %.3g of the largest damping (more than %g %%) "
+            "to take no energy from the waves: the fit is far off its data" % (where, lift, 100 * MAX_LIFT)
+        )
+    else:
+        return
+    raise UserError(
+        data.spec.path,
+        data.spec.lines.get("fit", data.spec.lines.get("bem", 0)),
+        "fit",
+        "%s; fit it over a narrower band (fit: {max: ...} in rad/s; it now reaches %.3g rad/s) or take fewer waves "
+        "(waves: {max: ...}), or build it anyway with accept_fit: true (its runs then say so in their warnings)"
+        % (problem, top),
+    )
 
 
 def _fit_band(omegas, damping, top=None):

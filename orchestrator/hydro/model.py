@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .bem import DOF_NAMES, read_dataset
-from .radiation import TOLERANCE, data_warnings, fit_radiation
+from .radiation import data_warnings, fit_radiation, tolerance_notes
 
 LOG = logging.getLogger(__name__)
 
@@ -105,13 +105,9 @@ def body_data(spec, dataset_path):
         "%s <- %s" % (spec.dofs[c], spec.dofs[r]): (ss.order, ss.error_damping, ss.error_added_mass)
         for r, c, ss in radiation["blocks"]
     }
-    notes = list(radiation["notes"]) + [
-        "radiation fit of %s misses the %g %% tolerance: order %d, errors %.2g %% (damping) and %.2g %% (added mass)"
-        % (key, 100 * TOLERANCE, order, 100 * err_b, 100 * err_a)
-        for key, (order, err_b, err_a) in fits.items()
-        if max(err_b, err_a) > TOLERANCE
-    ]
-    warnings = data_warnings(notes, radiation.get("lift") or 0.0)
+    missed = tolerance_notes(fits)
+    notes = list(radiation["notes"]) + missed
+    warnings = data_warnings(missed, radiation.get("lift") or 0.0)
     A_rad, B_rad, C_rad = radiation["A"], radiation["B"], radiation["C"]
     waves = finite & (omegas <= spec.wave_max * (1 + 1e-12))
     X = ds.excitation_force.sel(wave_direction=0.0)

@@ -278,13 +278,23 @@ def fit_radiation(entries, m, top):
 WARN_LIFT = 0.01
 
 
-def data_warnings(notes: list, lift: float, prefix: str = "") -> list:
-    """Of a fit's notes, those every run of its FMUs repeats in its warnings: a tolerance missed, and the passivity
-    lift when above WARN_LIFT of the largest damping (a smaller one changes the data by less than the fit's own
-    errors)."""
-    kept = [n for n in notes if "misses the" in n]
+def tolerance_notes(fits: dict, where: str = "") -> list:
+    """The notes of the fits (entry -> (order, error of B, error of A - A_inf, ...)) that miss TOLERANCE."""
+    return [
+        "radiation fit of %s%s misses the %g %% tolerance: order %d, errors %.2g %% (damping) and %.2g %% (added mass)"
+        % (key, where, 100 * TOLERANCE, fit[0], 100 * fit[1], 100 * fit[2])
+        for key, fit in fits.items()
+        if max(fit[1], fit[2]) > TOLERANCE
+    ]
+
+
+def data_warnings(missed: list, lift: float, prefix: str = "") -> list:
+    """What every run of a body's or a device's FMUs repeats in its warnings: the tolerance_notes of its fits, and the
+    passivity lift when above WARN_LIFT of the largest damping (a smaller one changes the data by less than the fit's
+    own errors)."""
     if lift > WARN_LIFT:
-        kept.append(
-            "%sthe radiation state space is lifted by %.3g of its largest damping to be passive" % (prefix, lift)
-        )
-    return kept
+        return [
+            *missed,
+            "%sthe radiation state space is lifted by %.3g of its largest damping to be passive" % (prefix, lift),
+        ]
+    return list(missed)
