@@ -1,6 +1,6 @@
-"""A device's BEM data: every rigid-body DOF of each moving body, from our own Capytaine solve of all its
-bodies together (their hydrodynamic interaction included) or from a file someone else wrote (a Capytaine
-NetCDF, a WAMIT .out), in one shape, and checked.
+"""A device's BEM data: the rigid-body DOFs its joints move, from our own Capytaine solve of all its bodies
+together (their hydrodynamic interaction included), or every rigid-body DOF of each moving body from a file
+someone else wrote (a Capytaine NetCDF, a WAMIT .out), in one shape, and checked.
 
 The dataset (xarray, Capytaine's names and e^{-i omega t} convention): `added_mass`, `radiation_damping`
 (omega, radiating_dof, influenced_dof), `excitation_force` (omega, influenced_dof; complex; head seas),
@@ -25,9 +25,10 @@ import numpy as np
 
 from ..errors import UserError
 from ..hydro import revolution
-from ..hydro.bem import _capytaine, _load_mesh, cache_folder, fill_in_chunks, mesh_properties
+from ..hydro.bem import _capytaine, cache_folder, fill_in_chunks, hull_properties
 from ..hydro.revolution import revolved_mesh
-from .kinematics import check_hydrostatics
+from . import geometry
+from .kinematics import check_hydrostatics, moved_dofs
 from .spec import RIGID_DOFS, DeviceSpec
 
 LOG = logging.getLogger(__name__)
@@ -39,8 +40,9 @@ PSD_TOLERANCE = 0.02
 PANELS_PER_WAVELENGTH = 5.0
 
 
-def dof_names(spec: DeviceSpec) -> list[str]:
-    """The BEM DOFs of the device's moving bodies, `<body>__<Dof>`, six a body in file order."""
+def all_dofs(spec: DeviceSpec) -> list[str]:
+    """Every rigid-body DOF of the device's moving bodies, `<body>__<Dof>`, six a body in file order (what an
+    imported file holds, and what our solve covered before it solved only the moved DOFs)."""
     return ["%s__%s" % (b.name, d) for b in spec.moving for d in RIGID_DOFS]
 
 
@@ -65,7 +67,7 @@ def refined(mesh):
 def body_mesh(body):
     """A device body's immersed mesh as our solve takes it: placed, then re-panelled as a body of revolution
     (`body.revolve`) or refined `body.refine` times and clipped at z = 0."""
-    mesh = _load_mesh(body.mesh).translated(body.offset)
+    mesh = body.hull
     if body.revolve is not None:
         return revolved_mesh(mesh, *body.revolve, name=mesh.name)
     for _ in range(body.refine):
@@ -117,7 +119,9 @@ def wetted_meshes(spec: DeviceSpec):
     return meshes, removed
 
 
-def _capytaine_bodies(spec):
+def _capytaine_bodies(spec, dofs):
+    """The Capytaine bodies of the device, each with the rigid-body DOFs of `dofs` (`<body>__<Dof>`) about its
+    reference point; a body none of them moves (fixed, or held still by the joints) radiates nothing."""
     cpt = _capytaine()
     bodies = []
     meshes, removed = wetted_meshes(spec)
@@ -130,12 +134,12 @@ def _capytaine_bodies(spec):
                 b.name,
             )
         lid = mesh.generate_lid(z=b.lid) if b.lid is not None else None
-        dofs = {} if b.fixed else cpt.rigid_body_dofs(rotation_center=b.reference_point)
+        own = [d for d in RIGID_DOFS if "%s__%s" % (b.name, d) in dofs]
         bodies.append(
             cpt.FloatingBody(
                 mesh=mesh,
                 lid_mesh=lid,
-                dofs=dofs,
+                dofs=cpt.rigid_body_dofs(only=own, rotation_center=b.reference_point) if own else {},
                 center_of_mass=b.center_of_mass,
                 mass=None if b.fixed else b.mass,
                 name=b.name,
@@ -144,25 +148,29 @@ def _capytaine_bodies(spec):
     return bodies
 
 
-def solve(spec: DeviceSpec, log=LOG.info):
-    """Our Capytaine solve of all the device's bodies together: radiation of every moving DOF, diffraction of
-    head seas, at the device's frequencies and at infinite frequency; hydrostatics per body (about its
-    reference point, gravity included). Returns the dataset."""
+def solve(spec: DeviceSpec, log=LOG.info, dofs: list[str] | None = None):
+    """Our Capytaine solve of all the device's bodies together: radiation of the DOFs its joints move (`dofs`,
+    default kinematics.moved_dofs; every rigid-body DOF of the moving bodies with `dofs=all_dofs(spec)`),
+    diffraction of head seas with the excitation in them, at the device's frequencies and at infinite frequency;
+    hydrostatics per body (about its reference point, gravity included). Returns the dataset."""
     import xarray as xr
 
     cpt = _capytaine()
-    parts = _capytaine_bodies(spec)
+    names = moved_dofs(spec)[0] if dofs is None else list(dofs)
+    parts = _capytaine_bodies(spec, names)
     body = functools.reduce(operator.add, parts)
     t0 = time.perf_counter()
     ds = fill_in_chunks(cpt.BEMSolver(method=spec.bem_method), body, list(spec.omegas) + [math.inf], spec, log)
-    names = dof_names(spec)
+    if len(parts) == 1:  # Capytaine names the DOFs of a body alone without its name
+        own = ["%s__%s" % (parts[0].name, d) for d in ds.radiating_dof.values]
+        ds = ds.assign_coords(radiating_dof=own, influenced_dof=own)
     ds = ds.sel(radiating_dof=names, influenced_dof=names)
     stiffness = np.zeros((len(names), len(names)))
     for b, part in zip(spec.bodies, parts):
-        if b.fixed:
+        if not part.dofs:
             continue
-        k = names.index("%s__Surge" % b.name)
-        stiffness[k : k + 6, k : k + 6] = part.compute_hydrostatic_stiffness(rho=spec.rho, g=spec.g).values
+        own = [names.index("%s__%s" % (b.name, d)) for d in part.dofs]
+        stiffness[np.ix_(own, own)] = part.compute_hydrostatic_stiffness(rho=spec.rho, g=spec.g).values
     finite = np.isfinite(ds.omega.values)
     out = xr.Dataset(
         {
@@ -293,7 +301,8 @@ def imported(spec: DeviceSpec):
 def cache_key(spec: DeviceSpec) -> str:
     """A digest of what our solve depends on: the water, the frequencies and method, each body as the solve takes it
     (its mesh's bytes, placement, mass, centres, lid, refinement or revolution), Capytaine's version and the solve's code (not
-    the joints, the waves' band or the comments: a change there does not solve again)."""
+    the waves' band or the comments: a change there does not solve again; nor the joints, but a joint that moves a
+    DOF the cached solve lacks is solved again, see device_dataset)."""
     import json
 
     import capytaine
@@ -305,7 +314,7 @@ def cache_key(spec: DeviceSpec) -> str:
         "bodies": [
             [
                 b.name,
-                hashlib.sha256(Path(b.mesh).read_bytes()).hexdigest(),
+                hashlib.sha256(Path(b.mesh).read_bytes()).hexdigest() if b.mesh is not None else repr(b.geometry),
                 list(b.offset),
                 b.fixed,
                 repr(b.mass),
@@ -324,12 +333,15 @@ def cache_key(spec: DeviceSpec) -> str:
         h.update(inspect.getsource(function).encode())  # the code of the solve (not the checks that follow it)
     if any(b.revolve for b in spec.bodies):
         h.update(inspect.getsource(revolution).encode())
+    if any(b.geometry for b in spec.bodies):
+        h.update(inspect.getsource(geometry).encode())
     return h.hexdigest()[:16]
 
 
 def device_dataset(spec: DeviceSpec, out=None, cache_dir=None, log=LOG.info):
     """(the device's dataset, solved now?). Imported data is read each time; our solve is cached in
-    cache_folder(cache_dir)/<device>.nc (or written to `out`) and solved again only when its inputs change."""
+    cache_folder(cache_dir)/<device>.nc (or written to `out`) and solved again only when its inputs change or the
+    joints move a DOF the cached solve lacks."""
     import xarray as xr
 
     if spec.bem_file is not None:
@@ -342,7 +354,8 @@ def device_dataset(spec: DeviceSpec, out=None, cache_dir=None, log=LOG.info):
     if path.is_file():
         try:
             with xr.open_dataset(path) as old:
-                if old.attrs.get("wec_fmu_cache_key") == key:
+                solved = {str(d) for d in old.radiating_dof.values}
+                if old.attrs.get("wec_fmu_cache_key") == key and set(moved_dofs(spec)[0]) <= solved:
                     return _read(path), False
         except (OSError, ValueError):
             pass
@@ -356,7 +369,7 @@ def device_dataset(spec: DeviceSpec, out=None, cache_dir=None, log=LOG.info):
 
 def displaced_volumes(spec: DeviceSpec) -> dict[str, float]:
     """{moving body: its mesh's volume below z = 0, as placed [m3]}."""
-    return {b.name: mesh_properties(spec.path, b.line, b.mesh, b.offset)[1] for b in spec.moving}
+    return {b.name: hull_properties(spec.path, b.line, b.hull, b.source, "bodies.%s" % b.name)[1] for b in spec.moving}
 
 
 def _write(ds, path):
@@ -416,7 +429,7 @@ def axisymmetric(spec: DeviceSpec) -> bool:
     from scipy.spatial import cKDTree
 
     for b in spec.bodies:
-        mesh = _load_mesh(b.mesh).translated(b.offset)
+        mesh = b.hull
         v = mesh.vertices
         turned = np.column_stack([-v[:, 1], v[:, 0], v[:, 2]])
         if np.max(cKDTree(v).query(turned)[0]) > float(np.sqrt(mesh.faces_areas.max())):

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import UserError
-from .spec import DeviceSpec
+from .spec import RIGID_DOFS, DeviceSpec
 
 
 def path_to_world(spec: DeviceSpec, body: str) -> list[int]:
@@ -40,6 +40,17 @@ def jacobian(spec: DeviceSpec, body: str) -> np.ndarray:
             J[:3, k] = np.cross(axis, np.array(b.reference_point) - np.array(joint.origin))
             J[3:, k] = axis
     return J
+
+
+def moved_dofs(spec: DeviceSpec) -> tuple[list[str], np.ndarray, list[np.ndarray]]:
+    """(the rigid-body DOFs the joints move, `<body>__<Dof>` in file order; J, those DOFs x joints; each moving
+    body's J_b, 6 x joints). A DOF is moved when a joint's twist has a component in it: the BEM solve covers these
+    (the span of J's columns lies in them), and a joint added later that moves another DOF needs a new solve."""
+    blocks = [jacobian(spec, b.name) for b in spec.moving]
+    stacked = np.vstack(blocks) if blocks else np.zeros((0, len(spec.joints)))
+    names = ["%s__%s" % (b.name, d) for b in spec.moving for d in RIGID_DOFS]
+    moved = [k for k in range(len(names)) if np.any(np.abs(stacked[k]) > 1e-12)]
+    return [names[k] for k in moved], stacked[moved], blocks
 
 
 def rigid_inertia(mass: float, center_of_mass, inertia, reference_point) -> np.ndarray:

@@ -26,7 +26,7 @@ from ..errors import UserError
 from ..hydro.model import spring_functions
 from ..hydro.radiation import TOLERANCE, data_warnings, fit_radiation, tolerance_notes
 from .bem import axisymmetric, check_dataset, device_dataset, displaced_volumes, haskind_ratio, panel_sizes
-from .kinematics import check_hydrostatics, jacobian, rigid_inertia
+from .kinematics import check_hydrostatics, moved_dofs, rigid_inertia
 from .spec import DeviceSpec
 
 LOG = logging.getLogger(__name__)
@@ -93,12 +93,7 @@ def device_data(spec: DeviceSpec, cache_dir=None, log=LOG.info) -> tuple[DeviceD
             volumes[b.name] = float(volume)
             if b.equilibrium:
                 b.mass = spec.rho * volumes[b.name]
-    blocks = [jacobian(spec, b.name) for b in spec.moving]
-    stacked = np.vstack(blocks)
-    names = ["%s__%s" % (b.name, d) for b in spec.moving for d in ("Surge", "Sway", "Heave", "Roll", "Pitch", "Yaw")]
-    moved = [k for k in range(len(names)) if np.any(np.abs(stacked[k]) > 1e-12)]
-    dofs = [names[k] for k in moved]
-    J = stacked[moved]
+    dofs, J, blocks = moved_dofs(spec)
     D = sum(
         (
             Jb.T @ rigid_inertia(b.mass, b.center_of_mass, b.inertia, b.reference_point) @ Jb
@@ -148,6 +143,13 @@ def device_data(spec: DeviceSpec, cache_dir=None, log=LOG.info) -> tuple[DeviceD
         str(ds.attrs.get("source", "")),
     )
     data.warnings.extend(check.notes)
+    for b in spec.moving:
+        if not b.inertia_given:
+            data.notes.append(
+                "body %s has no inertia in its file: none is needed, no joint turns it (its rotations are not modelled)"
+                % b.name
+            )
+            data.warnings.append(data.notes[-1])
     for b2b in (True, False):
         data.radiation[b2b] = _fit(data, b2b, log)
     return data, solved

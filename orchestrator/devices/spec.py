@@ -10,8 +10,9 @@ naming the file, the line and the entry. Units: m, kg, kg.m2, rad/s, N/m, N.s/m 
 
 from __future__ import annotations
 
+import functools
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from ..errors import UserError
@@ -22,6 +23,7 @@ TOP_KEYS = {"name", "description", "water", "bodies", "joints", "bem", "waves", 
 BODY_KEYS = {
     "name",
     "mesh",
+    "geometry",
     "mesh_offset",
     "fixed",
     "mass",
@@ -50,7 +52,7 @@ MAX_SECTORS = 720  # a revolved body's sectors (half a degree each)
 @dataclass
 class DeviceBody:
     name: str
-    mesh: Path  # the mesh file (resolved)
+    mesh: Path | None  # the mesh file (resolved), or None for a primitive
     offset: tuple  # m: the mesh moved by this into the still-water frame (waterline z = 0)
     fixed: bool  # held by the seabed: no joint, no degree of freedom (it still diffracts the waves)
     mass: float  # kg (0 for a fixed body)
@@ -65,6 +67,25 @@ class DeviceBody:
     line: int = 0
     #: (sectors, panel [m]): our solve re-panels the body of revolution from its meridian (hydro.revolution)
     revolve: tuple | None = None
+    geometry: dict | None = None  # a primitive (devices.geometry) in place of the mesh file
+    inertia_given: bool = True  # False: no joint turns the body and its file gives no inertia (zero taken)
+
+    @functools.cached_property
+    def hull(self):
+        """The body's closed hull as placed in the still-water frame (its mesh file moved by its offset, or its
+        primitive), a Capytaine mesh."""
+        if self.geometry is not None:
+            from .geometry import hull
+
+            return hull(self.geometry, self.name).translated(self.offset)
+        from ..hydro.bem import _load_mesh
+
+        return _load_mesh(self.mesh).translated(self.offset)
+
+    @property
+    def source(self) -> str:
+        """What the hull is made from, for messages: the mesh file's name or the primitive."""
+        return self.mesh.name if self.mesh is not None else "its %s" % self.geometry["type"]  # type: ignore[index]
 
 
 @dataclass
@@ -189,12 +210,12 @@ def _inertia(path, node, where):
     return tensor
 
 
-def _revolve(path, node, where, mesh, offset):
-    """(sectors, panel [m]) of a body's `revolve: {sectors: N, panel: m}`, its mesh checked to be a body of
-    revolution about the vertical axis through (0, 0) as placed; None without the key."""
+def _revolve(path, node, where, placed, source, default=None):
+    """(sectors, panel [m]) of a body's `revolve: {sectors: N, panel: m}`, its placed hull checked to be a body of
+    revolution about the vertical axis through (0, 0); `default` without the key."""
     entry = node.get("revolve")
     if entry is None:
-        return None
+        return default
     require_mapping(path, entry, where + ".revolve", node, "revolve")
     check_keys(path, entry, where + ".revolve", {"sectors", "panel"}, required=("sectors", "panel"))
     sectors = entry["sectors"]
@@ -206,10 +227,8 @@ def _revolve(path, node, where, mesh, offset):
             "expected a whole number of sectors from 8 to %d, got %r" % (MAX_SECTORS, sectors),
         )
     panel = _positive(path, entry, "panel", where + ".revolve.panel")
-    from ..hydro.bem import _load_mesh
     from ..hydro.revolution import REVOLVED_VOLUME_TOLERANCE, meridian, revolved_volume
 
-    placed = _load_mesh(mesh).translated(offset)
     try:
         revolved: float | None = revolved_volume(meridian(placed))
     except ValueError as exc:
@@ -224,7 +243,7 @@ def _revolve(path, node, where, mesh, offset):
             node.line_of("revolve"),
             where + ".revolve",
             "%s is not a body of revolution about the vertical axis through (0, 0) as placed: %s (leave revolve out "
-            "for this mesh)" % (mesh.name, problem),
+            "for this mesh)" % (source, problem),
         )
     return int(sectors), float(panel)
 
@@ -232,7 +251,7 @@ def _revolve(path, node, where, mesh, offset):
 def _body(path, node, index, rho, bem_file):
     where = "bodies[%d]" % index
     require_mapping(path, node, where)
-    check_keys(path, node, where, BODY_KEYS, required=("name", "mesh"))
+    check_keys(path, node, where, BODY_KEYS, required=("name",))
     name = node["name"]
     if not isinstance(name, str) or not name.isidentifier() or name == WORLD:
         raise UserError(
@@ -242,22 +261,43 @@ def _body(path, node, index, rho, bem_file):
             "%r is not a body name (letters, digits, _; not 'world')" % (name,),
         )
     where = "bodies.%s" % name
-    file = node["mesh"]
-    mesh = (path.parent / file).resolve() if isinstance(file, str) and "\0" not in file else None
-    if mesh is None or not mesh.is_file():
+    if ("mesh" in node) == ("geometry" in node):
         raise UserError(
             path,
-            node.line_of("mesh"),
-            where + ".mesh",
-            "mesh file %r not found; give a file Capytaine reads (STL, GDF, ...)" % (file,),
+            node.line,
+            where,
+            "give the body's hull as a mesh file (`mesh:`) or a primitive (`geometry: {type: cylinder, ...}`), one of them",
         )
+    mesh, geometry = None, None
+    if "mesh" in node:
+        file = node["mesh"]
+        mesh = (path.parent / file).resolve() if isinstance(file, str) and "\0" not in file else None
+        if mesh is None or not mesh.is_file():
+            raise UserError(
+                path,
+                node.line_of("mesh"),
+                where + ".mesh",
+                "mesh file %r not found; give a file Capytaine reads (STL, GDF, ...)" % (file,),
+            )
+    else:
+        from .geometry import parse_geometry
+
+        geometry = parse_geometry(path, node, where + ".geometry")
     offset = _vector(path, node, "mesh_offset", where + ".mesh_offset", [0.0, 0.0, 0.0])
     fixed = node.get("fixed", False)
     if not isinstance(fixed, bool):
         raise UserError(path, node.line_of("fixed"), where + ".fixed", "expected true or false, got %r" % (fixed,))
-    from ..hydro.bem import mesh_properties
+    from ..hydro.bem import hull_properties, mesh_properties
 
-    _, immersed, centroid, _ = mesh_properties(path, node.line_of("mesh"), mesh, offset, where + ".mesh")
+    if mesh is not None:
+        _, immersed, centroid, _ = mesh_properties(path, node.line_of("mesh"), mesh, offset, where + ".mesh")
+    zero = [[0.0] * 3] * 3
+    body = DeviceBody(name, mesh, offset, fixed, 0.0, (0.0,) * 3, zero, (0.0,) * 3, name, False, None, line=node.line)
+    body.geometry = geometry
+    if geometry is not None:
+        _, immersed, centroid, _ = hull_properties(
+            path, node.line_of("geometry"), body.hull, body.source, where + ".geometry"
+        )
     lid = node.get("lid")
     if lid is not None and (
         isinstance(lid, bool) or not isinstance(lid, (int, float)) or not math.isfinite(lid) or not lid < 0
@@ -272,10 +312,16 @@ def _body(path, node, index, rho, bem_file):
             "expected a whole number of refinements from 0 to %d (each splits every panel in four), got %r"
             % (MAX_REFINE, refine),
         )
-    revolve = _revolve(path, node, where, mesh, offset)
-    if revolve is not None and refine:
+    from .geometry import default_revolve
+
+    default = default_revolve(geometry) if geometry is not None else None
+    revolve = _revolve(path, node, where, body.hull, body.source, default)
+    if refine and (revolve is not None or geometry is not None):
         raise UserError(
-            path, node.line_of("refine"), where + ".refine", "a revolved body is re-panelled: leave refine out"
+            path,
+            node.line_of("refine"),
+            where + ".refine",
+            "a revolved body or a primitive is re-panelled: leave refine out",
         )
     bem_name = node.get("bem_name", name)
     if not isinstance(bem_name, str) or not bem_name:
@@ -289,22 +335,14 @@ def _body(path, node, index, rho, bem_file):
                 where + "." + extra[0],
                 "a fixed body does not move: leave %s out" % ", ".join(extra),
             )
-        return DeviceBody(
-            name,
-            mesh,
-            offset,
-            True,
-            0.0,
-            tuple(centroid),
-            [[0.0] * 3] * 3,
-            tuple(centroid),
-            bem_name,
-            False,
-            lid,
-            refine,
-            {},
-            node.line,
-            revolve,
+        return replace(
+            body,
+            center_of_mass=tuple(centroid),
+            reference_point=tuple(centroid),
+            bem_name=bem_name,
+            lid=lid,
+            refine=refine,
+            revolve=revolve,
         )
     mass = node.get("mass", "equilibrium")
     equilibrium = mass == "equilibrium"
@@ -313,11 +351,7 @@ def _body(path, node, index, rho, bem_file):
     else:
         mass = _in_range(path, node, "mass", where + ".mass", "mass", _positive(path, node, "mass", where + ".mass"))
     com = _vector(path, node, "center_of_mass", where + ".center_of_mass", list(centroid))
-    if "inertia" not in node:
-        raise UserError(
-            path, node.line, where, "missing required key 'inertia' ([Ixx, Iyy, Izz] about the centre of mass, kg.m2)"
-        )
-    inertia = _inertia(path, node, where + ".inertia")
+    inertia = _inertia(path, node, where + ".inertia") if "inertia" in node else zero  # needed if a joint turns it
     reference = _vector(path, node, "reference_point", where + ".reference_point", list(com))
     drag = {}
     table = node.get("drag") or {}
@@ -337,22 +371,19 @@ def _body(path, node, index, rho, bem_file):
             _number(path, entry, "Cd", where + ".drag.%s.Cd" % dof),
             _number(path, entry, "area", where + ".drag.%s.area" % dof),
         )
-    return DeviceBody(
-        name,
-        mesh,
-        offset,
-        False,
-        float(mass),
-        com,
-        inertia,
-        reference,
-        bem_name,
-        equilibrium,
-        lid,
-        refine,
-        drag,
-        node.line,
-        revolve,
+    return replace(
+        body,
+        mass=float(mass),
+        center_of_mass=com,
+        inertia=inertia,
+        reference_point=reference,
+        bem_name=bem_name,
+        equilibrium=equilibrium,
+        lid=lid,
+        refine=refine,
+        drag=drag,
+        revolve=revolve,
+        inertia_given="inertia" in node,
     )
 
 
@@ -445,6 +476,26 @@ def _ordered(path, joints, bodies):
     if len({j.name for j in joints}) != len(joints):
         raise UserError(path, 0, "joints", "two joints have one name")
     return ordered
+
+
+def _check_inertia(path, bodies, joints):
+    """Refuse a body without `inertia` that a revolute joint turns (through its chain of joints to the world)."""
+    by_child = {j.child: j for j in joints}
+    for b in bodies:
+        if b.fixed or b.inertia_given:
+            continue
+        name = b.name
+        while name in by_child:
+            joint = by_child[name]
+            if joint.type == "revolute":
+                raise UserError(
+                    path,
+                    b.line,
+                    "bodies.%s" % b.name,
+                    "missing required key 'inertia' ([Ixx, Iyy, Izz] about the centre of mass, kg.m2): joint %s turns "
+                    "body %s" % (joint.name, b.name),
+                )
+            name = joint.parent
 
 
 def load_device(path):
@@ -553,17 +604,17 @@ def load_device(path):
                 "the joint's name %s is that of a body or a body's DOF output; rename the joint" % j.name,
             )
     if depth != math.inf:
-        from ..hydro.bem import _load_mesh
-
         for b in bodies:
-            bottom = float(_load_mesh(b.mesh).translated(b.offset).vertices[:, 2].min())
+            bottom = float(b.hull.vertices[:, 2].min())
             if bottom < -depth - 1e-6:
                 raise UserError(
                     path,
                     b.line,
-                    "bodies.%s.mesh" % b.name,
-                    "the mesh reaches z = %g m, below the seabed at %g m" % (bottom, -depth),
+                    "bodies.%s.%s" % (b.name, "mesh" if b.mesh is not None else "geometry"),
+                    "the %s reaches z = %g m, below the seabed at %g m"
+                    % ("mesh" if b.mesh is not None else "hull", bottom, -depth),
                 )
+    _check_inertia(path, bodies, joints)
     return DeviceSpec(
         path,
         name,

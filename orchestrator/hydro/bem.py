@@ -40,9 +40,15 @@ def mesh_properties(path, line, mesh_file, offset=(0.0, 0.0, 0.0), where="geomet
     """(volume, volume below z = 0 [m3], centroid [m], pitch inertia per kg of a uniform solid [m2]) of a mesh
     file moved by `offset` [m]; refuses one Capytaine cannot read or that is not a closed hull."""
     try:
-        mesh = _load_mesh(mesh_file).translated(tuple(offset)).merged()
+        mesh = _load_mesh(mesh_file).translated(tuple(offset))
     except Exception as exc:
         raise UserError(path, line, where, "Capytaine cannot read %s: %s" % (mesh_file, exc)) from None
+    return hull_properties(path, line, mesh, mesh_file, where)
+
+
+def hull_properties(path, line, mesh, label, where):
+    """mesh_properties of a Capytaine mesh as placed; `label` names it in the messages."""
+    mesh = mesh.merged()
     volumes = [_divergence_volume(mesh, axis) for axis in range(3)]
     if min(volumes) <= 0 or (max(volumes) - min(volumes)) > 1e-3 * max(volumes):
         raise UserError(
@@ -51,7 +57,7 @@ def mesh_properties(path, line, mesh_file, offset=(0.0, 0.0, 0.0), where="geomet
             where,
             "%s is not a closed hull (its volume by the divergence theorem "
             "along x, y, z: %s m3; a closed hull gives one positive volume)"
-            % (mesh_file, ", ".join("%.6g" % v for v in volumes)),
+            % (label, ", ".join("%.6g" % v for v in volumes)),
         )
     immersed = mesh.immersed_part()
     below = _divergence_volume(immersed, 2) if immersed.nb_faces else 0.0
@@ -60,7 +66,7 @@ def mesh_properties(path, line, mesh_file, offset=(0.0, 0.0, 0.0), where="geomet
             path,
             line,
             where,
-            "%s has nothing below z = 0: place the hull with its waterline at z = 0" % mesh_file,
+            "%s has nothing below z = 0: place the hull with its waterline at z = 0" % label,
         )
     c, n, a = mesh.faces_centers, mesh.faces_normals, mesh.faces_areas
     volume = volumes[2]

@@ -1,0 +1,182 @@
+"""Device bodies from primitives (`geometry:`), inertia only where a joint turns a body, and a BEM solve of the DOFs
+the joints move: the hulls against their closed-form volumes, a cylinder device against the body file's cylinder
+(another mesh of the same hull, Capytaine's), the moved-DOF solve against a solve of every rigid-body DOF, and a
+float around a spar with a 0.25 m gap (a gap resonance) refused by the build in one line."""
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from conftest import REPO, run_cli
+
+from orchestrator.devices import bem
+from orchestrator.devices.geometry import hull
+from orchestrator.devices.model import device_data
+from orchestrator.devices.spec import load_device
+from orchestrator.errors import UserError
+from orchestrator.hydro.bem import read_dataset
+
+SHAPES = [  # (shape, its volume, its volume below z = 0) [m3]
+    ({"type": "cylinder", "radius": 2.0, "height": 3.0, "draft": 1.0}, math.pi * 4 * 3, math.pi * 4 * 1),
+    ({"type": "annulus", "inner_radius": 1.0, "outer_radius": 3.0, "height": 2.0, "draft": 1.5},
+     math.pi * 8 * 2, math.pi * 8 * 1.5),
+    ({"type": "disk", "radius": 4.0, "thickness": 0.2, "z": -10.0}, math.pi * 16 * 0.2, math.pi * 16 * 0.2),
+    ({"type": "sphere", "radius": 2.0, "draft": 1.0}, 4 / 3 * math.pi * 8, math.pi * 1 * (3 * 2 - 1) / 3),
+    ({"type": "box", "length": 4.0, "width": 2.0, "height": 3.0, "draft": 1.0}, 24.0, 8.0),
+    ({"type": "profile", "points": [[0, 1], [2, 1], [0, -3]]}, math.pi * 4 * 4 / 3, math.pi * 4 * 4 / 3 * (27 / 64)),
+]
+
+
+@pytest.mark.parametrize("shape, volume, below", SHAPES, ids=[s[0]["type"] for s in SHAPES])
+def test_a_primitive_hull_has_its_closed_form_volume(shape, volume, below):
+    """Closed (the divergence theorem gives one volume along x, y and z), outward, and within 2e-3 of the shape's
+    volume above and below the free surface (an inscribed polygon of 128 sides is 4e-4 short, a sphere's meridian of
+    64 points 1.1e-3 more; our solve's 64 sectors are 1.6e-3 short)."""
+    mesh = hull(shape, "body")
+    volumes = [float(np.sum(mesh.faces_areas * mesh.faces_normals[:, k] * mesh.faces_centers[:, k])) for k in range(3)]
+    assert max(volumes) - min(volumes) < 1e-9 * volume and volumes[0] > 0
+    assert volumes[0] == pytest.approx(volume, rel=2e-3)
+    assert mesh.immersed_part().volume == pytest.approx(below, rel=2e-3)
+
+
+CYLINDER = """\
+name: cyl
+water: {rho: 1030.0, g: 9.81, depth: infinite}
+bem:
+  solve: capytaine
+  frequencies: {min: 0.5, max: 5.0, count: 10}
+bodies:
+  - name: buoy
+    geometry: {type: cylinder, radius: 2.5, height: 0.5, draft: 0.25}
+    lid: -0.05
+joints:
+  - {name: z, type: prismatic, parent: world, child: buoy, axis: [0, 0, 1]}
+"""
+
+
+@pytest.fixture(scope="module")
+def cylinder(tmp_path_factory):
+    """The paper's cylinder as a device of one primitive body on a heave joint, no inertia given."""
+    folder = tmp_path_factory.mktemp("cylinder")
+    (folder / "cyl.yaml").write_text(CYLINDER)
+    return load_device(folder / "cyl.yaml")
+
+
+def test_a_cylinder_device_equals_the_body_files_cylinder(cylinder, fmus, tmp_path):
+    """Mass rho pi R^2 d (the hull of 128 sides is 4e-4 short) and hydrostatic stiffness rho g pi R^2 (our solve's
+    64-sector revolution is 1.6e-3
+    short of the circle), added mass and damping within 3 % of the paper cylinder's body file solve (Capytaine's own
+    mesh of the same hull, 2688 panels) at every frequency of the device's grid, its excitation within 3 %."""
+    data, solved = device_data(cylinder, cache_dir=tmp_path, log=lambda m: None)
+    rho, g, area = 1030.0, 9.81, math.pi * 2.5**2
+    assert solved and data.dofs == ["buoy__Heave"]
+    assert cylinder.body("buoy").mass == pytest.approx(rho * area * 0.25, rel=1e-3)
+    assert data.stiffness[0, 0] == pytest.approx(rho * g * area, rel=3e-3)
+    paper = read_dataset(REPO / "build" / "hydro" / "paper_cylinder.nc").sel(omega=data.omegas, method="nearest")
+    assert np.allclose(paper.omega.values, data.omegas)
+    scale = float(np.max(paper.radiation_damping.values))
+    assert np.max(np.abs(data.damping[:, 0, 0] - paper.radiation_damping.values.ravel())) < 0.03 * scale
+    assert np.allclose(data.added_mass[:, 0, 0], paper.added_mass.values.ravel(), rtol=0.03)
+    excitation = np.conj(paper.excitation_force.values.ravel())  # Capytaine's phasor to ours (e^{+i omega t})
+    assert np.max(np.abs(data.excitation[:, 0] - excitation)) < 0.03 * np.max(np.abs(excitation))
+    assert any("has no inertia in its file: none is needed" in w for w in data.warnings)
+
+
+def test_the_solve_covers_the_moved_dofs_and_equals_a_solve_of_every_dof(cylinder):
+    """A heave joint moves one of the six DOFs: the dataset has that one, equal within 1e-9 to the same entry of a
+    solve of all six (each radiation problem is its own; the diffraction force is integrated per DOF)."""
+    moved = bem.solve(cylinder, log=lambda m: None)
+    every = bem.solve(cylinder, log=lambda m: None, dofs=bem.all_dofs(cylinder))
+    assert list(moved.radiating_dof.values) == ["buoy__Heave"] and len(every.radiating_dof) == 6
+    for name in ("added_mass", "radiation_damping", "excitation_force", "added_mass_inf", "hydrostatic_stiffness"):
+        a, b = moved[name], every[name]
+        b = b.sel({d: ["buoy__Heave"] for d in ("radiating_dof", "influenced_dof") if d in b.dims})
+        assert np.max(np.abs(a.values - b.values)) <= 1e-9 * np.max(np.abs(b.values)), name
+
+
+def test_a_cached_solve_is_taken_while_it_holds_the_moved_dofs(cylinder, tmp_path):
+    """A second build takes the cached dataset; a joint that moves a DOF the cache lacks solves again."""
+    _, first = bem.device_dataset(cylinder, cache_dir=tmp_path, log=lambda m: None)
+    _, second = bem.device_dataset(cylinder, cache_dir=tmp_path, log=lambda m: None)
+    assert first and not second
+    text = CYLINDER.replace("axis: [0, 0, 1]}", "axis: [1, 0, 1]}")  # surge and heave
+    (tmp_path / "cyl2.yaml").write_text(text)
+    tilted = load_device(tmp_path / "cyl2.yaml")
+    ds, third = bem.device_dataset(tilted, cache_dir=tmp_path, log=lambda m: None)
+    assert third and list(ds.radiating_dof.values) == ["buoy__Surge", "buoy__Heave"]
+
+
+def test_inertia_is_required_where_a_joint_turns_the_body(tmp_path):
+    text = CYLINDER.replace("type: prismatic, parent: world, child: buoy, axis: [0, 0, 1]",
+                            "type: revolute, parent: world, child: buoy, axis: [0, 1, 0]")
+    (tmp_path / "turned.yaml").write_text(text)
+    with pytest.raises(UserError) as refused:
+        load_device(tmp_path / "turned.yaml")
+    assert "missing required key 'inertia'" in str(refused.value) and "joint z turns body buoy" in str(refused.value)
+
+
+BAD_SHAPES = [
+    ("mesh and geometry", "    lid: -0.05\n", "    lid: -0.05\n    mesh: x.stl\n", "a primitive (`geometry:"),
+    ("unknown shape", "type: cylinder", "type: cylindre", "unknown shape 'cylindre' (did you mean 'cylinder'?)"),
+    ("missing key", ", draft: 0.25}", "}", "missing required key 'draft'"),
+    ("draft over height", "draft: 0.25}", "draft: 0.75}", "the draft must be less than the height"),
+    ("open profile", "{type: cylinder, radius: 2.5, height: 0.5, draft: 0.25}",
+     "{type: profile, points: [[0, 1], [2, 1], [2, -1]]}", "must start and end on the axis"),
+]
+
+
+@pytest.mark.parametrize("name, old, new, message", BAD_SHAPES, ids=[b[0] for b in BAD_SHAPES])
+def test_a_bad_primitive_is_refused_in_one_line(tmp_path, name, old, new, message):
+    path = tmp_path / "device.yaml"
+    path.write_text(CYLINDER.replace(old, new))
+    code, out, err = run_cli("hydro", path, "--out", tmp_path / "x.nc")
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert code == 2 and len(lines) == 1 and lines[0].startswith("error: %s:" % path) and message in lines[0], err
+    assert not (tmp_path / "x.nc").exists()
+
+
+GAP = """\
+# a float around a spar, 0.25 m between them: the water in the gap resonates near 2.6 rad/s
+name: gapspar
+water: {rho: 1000.0, g: 9.81, depth: infinite}
+bem:
+  solve: capytaine
+  frequencies: {min: 0.5, max: 4.0, count: 15}
+bodies:
+  - name: float
+    geometry: {type: annulus, inner_radius: 1.5, outer_radius: 4.0, height: 2.0, draft: 1.0}
+    revolve: {sectors: 32, panel: 0.25}
+  - name: spar
+    geometry: {type: cylinder, radius: 1.25, height: 8.0, draft: 6.0}
+    revolve: {sectors: 32, panel: 0.5}
+joints:
+  - {name: spar_z, type: prismatic, parent: world, child: spar, axis: [0, 0, 1]}
+  - {name: stroke, type: prismatic, parent: spar, child: float, axis: [0, 0, 1]}
+"""
+
+
+def test_a_gap_resonance_is_refused_by_the_build_and_fits_below_it(tmp_path):
+    """The fit over the resonance misses its 2 % by more than 5 times: `orchestrator build` says so in one line naming
+    the device file and the fixes, after printing the checks' notes, and writes no FMU; fitted below the resonance
+    (`fit: {max: 2.0}`, waves too) every entry is within the tolerance and the FMUs are built."""
+    path = tmp_path / "gap.yaml"
+    path.write_text(GAP)
+
+    def build():  # in tmp_path: its build/ folder (BEM cache, derived modules) there
+        p = subprocess.run([sys.executable, "-m", "orchestrator.cli", "build", str(path), "--out", "fmus"],
+                           capture_output=True, text=True, cwd=tmp_path, timeout=600)
+        return p.returncode, p.stdout, p.stderr
+
+    code, out, err = build()
+    errors = [line for line in err.splitlines() if line.startswith("error:")]
+    assert code == 2 and len(errors) == 1, err
+    assert errors[0].startswith("error: %s:" % path) and "misses the 2 % tolerance by more than 5 times" in errors[0]
+    assert "fit: {max: ...}" in errors[0] and "accept_fit: true" in errors[0]
+    assert "Haskind" in out + err  # the checks' notes printed before the refusal
+    assert not list((tmp_path / "fmus").glob("*.fmu"))
+    path.write_text(GAP.replace("bodies:", "fit: {max: 2.0}\nwaves: {max: 2.0}\nbodies:"))
+    code, out, err = build()
+    assert code == 0, err
+    assert {p.name for p in (tmp_path / "fmus").glob("Gapspar*.fmu")} == {
+        "GapsparDevice.fmu", "GapsparIrregularWave.fmu", "GapsparRegularWave.fmu"}
