@@ -321,12 +321,25 @@ def _fmi3_block(block, build_dir):
     return Block(block.name, target, files, block.note)
 
 
-def blocks(sources=None, build_dir="build", log=LOG.info):
+def blocks(sources=None, build_dir="build", log=LOG.info, names=None):
     """The registry's blocks: the fixed ones and one family member per data file (default: every chain
-    and body file shipped). Every data file is checked (and derived or solved) before any FMU is built."""
+    and body file shipped), or of those only the ones named in `names` (FMU names). Every data file is checked
+    (and derived or solved) before any FMU is built."""
     found = [Block(name, script, list(extra), c_model=c) for name, script, extra, c in BLOCKS_FIXED]
     if sources:
         files = [(_family(Path(p)), Path(p)) for p in sources]
+    elif names is not None:  # shipped blocks by name: only the files that make them
+        shipped = shipped_blocks()
+        unknown = [name for name in names if name not in shipped]
+        if unknown:
+            raise UserError(
+                "--block",
+                0,
+                "",
+                "no shipped block %s; they are %s (for a block of your own chain, body or device file, give the file)"
+                % (unknown[0], ", ".join(shipped)),
+            )
+        files = [(_family(p), p) for p in sorted({shipped[name] for name in names} - {None})]
     else:
         files = [(family, p) for family, folder, _ in FAMILIES for p in sorted(folder.glob("*.yaml"))]
     generators = {family: generator for family, _, generator in FAMILIES}
@@ -337,7 +350,98 @@ def blocks(sources=None, build_dir="build", log=LOG.info):
         for block in generators[family](path, build_dir, log):
             _check_name(path, block, found, reserved)
             found.append(block)
+    if names is not None:
+        missing = sorted(set(names) - {b.name for b in found})
+        if missing:
+            raise UserError(
+                "--block",
+                0,
+                "",
+                "no block %s among those of the files given: %s" % (missing[0], ", ".join(b.name for b in found)),
+            )
+        found = [b for b in found if b.name in names]
     return found
+
+
+def shipped_blocks() -> dict[str, Path | None]:
+    """{the FMU name of every shipped block: the shipped chain, body or device file it is made from, None for a fixed
+    block}, read from the files' names without deriving or solving anything."""
+    from .yamlio import load_yaml
+
+    table: dict[str, Path | None] = {fixed: None for fixed, _, _, _ in BLOCKS_FIXED}
+    suffixes = {"chain": ("",), "body": ("Buoy", "RegularWave", "IrregularWave")}
+    suffixes["device"] = ("Device", "RegularWave", "IrregularWave")
+    for family, folder, _ in FAMILIES:
+        for path in sorted(folder.glob("*.yaml")):
+            doc = load_yaml(path)
+            base = str(doc.get("name", "")) if isinstance(doc, dict) else ""
+            base = base if family == "chain" else camel(base)
+            table.update({base + suffix: path for suffix in suffixes[family] if base})
+    return table
+
+
+class FirstUseError(Exception):
+    """A shipped FMU built on first use whose build failed: the message is the build's own error line."""
+
+
+#: the folder that shipped FMUs are built into (as `make build` does) and looked for on first use
+FMU_FOLDER = "fmus"
+
+
+def fmu_layout(fmu: Path) -> tuple[Path, str, int]:
+    """(the FMU folder it is in, fmus/; 'python' or 'c'; its FMI version) by the layout `make build` writes:
+    fmus/X.fmu, fmus/fmi3/X.fmu, fmus/c/X.fmu, fmus/c/fmi3/X.fmu."""
+    folder = Path(fmu).parent
+    fmi = 3 if folder.name == "fmi3" else 2
+    if fmi == 3:
+        folder = folder.parent
+    target = "c" if folder.name == "c" else "python"
+    return (folder.parent if target == "c" else folder), target, fmi
+
+
+def build_on_first_use(fmu: Path, log=LOG.info) -> bool:
+    """Build a shipped FMU that is not built yet where `make build` would put it (in a folder named fmus/, by
+    fmu_layout), as `orchestrator build --block NAME` does, in a process of its own (its lines passed to log); True
+    when it is there afterwards, False when it is no shipped FMU of a folder fmus/. Concurrent first uses build it
+    once (a lock in the folder). Raises FirstUseError when the build fails."""
+    import fcntl
+    import subprocess
+
+    from .resources import SYSTEMS
+
+    fmu = Path(fmu)
+    root, target, fmi = fmu_layout(fmu)
+    if root.name != FMU_FOLDER or fmu.suffix != ".fmu":
+        return False
+    if SYSTEMS.name != "systems" and root.parent == SYSTEMS.parent:  # beside a wheel install's package data
+        return False
+    shipped = shipped_blocks()
+    if fmu.stem not in shipped:
+        return False
+    source = shipped[fmu.stem]
+    fmu.parent.mkdir(parents=True, exist_ok=True)
+    with open(root / ".first-use.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if fmu.is_file():  # another process built it meanwhile
+            return True
+        LOG.warning(
+            "%s is not built yet: building it now from %s (`make build` builds every FMU at once)",
+            fmu,
+            source.name if source else "its block",
+        )
+        command = [sys.executable, "-m", "orchestrator.cli", "build", *([str(source)] if source else [])]
+        command += ["--block", fmu.stem, "--out", str(fmu.parent), "--fmi", str(fmi), "--target", target]
+        child = subprocess.Popen(command, cwd=root.parent, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        errors = []
+        assert child.stdout is not None
+        for line in child.stdout:
+            if line.startswith("error: "):
+                errors.append(line[len("error: ") :].strip())
+            else:
+                log("  " + line.rstrip())
+        if child.wait() != 0 or not fmu.is_file():
+            raise FirstUseError(errors[-1] if errors else "`%s` exited with %d" % (" ".join(command), child.returncode))
+    return True
 
 
 def bundled_module_names():
@@ -404,9 +508,9 @@ def up_to_date(out_dir, fmi=2, target="python"):
     return stamp.is_file() and stamp.read_text().strip() == sources_digest(fmi, target)
 
 
-def build(sources=None, out_dir="fmus", build_dir=None, log=LOG.info, fmi=2):
-    """Build the registry's FMUs into out_dir (FMI 2.0 or 3.0); returns their paths. A build of every shipped
-    block leaves out_dir/.built-from (see up_to_date)."""
+def build(sources=None, out_dir="fmus", build_dir=None, log=LOG.info, fmi=2, names=None):
+    """Build the registry's FMUs (those named in `names` only, if given) into out_dir (FMI 2.0 or 3.0); returns
+    their paths. A build of every shipped block leaves out_dir/.built-from (see up_to_date)."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     stamp = out_dir / STAMP
@@ -415,7 +519,7 @@ def build(sources=None, out_dir="fmus", build_dir=None, log=LOG.info, fmi=2):
     build_dir = Path(build_dir or "build")
     digest = sources_digest(fmi)  # of the sources as the build starts (a file edited meanwhile is not in it)
     built = []
-    found = blocks(sources, build_dir, log)
+    found = blocks(sources, build_dir, log, names)
     for k, block in enumerate(found, 1):
         t0 = time.perf_counter()
         staged = _scoped_block(_fmi3_block(block, build_dir) if fmi == 3 else block, build_dir, fmi)
@@ -425,6 +529,6 @@ def build(sources=None, out_dir="fmus", build_dir=None, log=LOG.info, fmi=2):
             % (k, len(found), fmu, fmi, "; " + block.note if block.note else "", time.perf_counter() - t0)
         )
         built.append(fmu)
-    if sources is None:
+    if sources is None and names is None:
         stamp.write_text(digest + "\n")
     return built

@@ -2,6 +2,7 @@
 paper."""
 
 import argparse
+import logging
 import math
 import signal
 import sys
@@ -47,12 +48,13 @@ def cmd_build(args):
     def progress(line):  # a line a block, on stdout (stderr keeps the one-line errors)
         print(line, flush=True)
 
+    files = args.files or None
     if args.target == "c":
         from .ctarget.build import build_c
 
-        build_c(args.files or None, out, fmi=args.fmi, log=progress)
+        build_c(files, out, fmi=args.fmi, log=progress, names=args.block)
     else:
-        build(args.files or None, out, fmi=args.fmi, log=progress)
+        build(files, out, fmi=args.fmi, log=progress, names=args.block)
     return 0
 
 
@@ -526,6 +528,12 @@ def parser():
         "sources, into fmus/c (fmus/c/fmi3 with --fmi 3)",
     )
     b.add_argument(
+        "--block",
+        action="append",
+        metavar="NAME",
+        help="build only the FMU NAME (e.g. Rm3Device: a shipped one, or one of the files given); repeatable",
+    )
+    b.add_argument(
         "--if-changed",
         action="store_true",
         help="do nothing when the output folder holds a build of every shipped block from the current sources",
@@ -755,8 +763,21 @@ def _terminated(signum, frame):
     raise SystemExit(128 + signum)
 
 
+def _show_first_use_builds():
+    """The lines of a shipped FMU built on first use (build.build_on_first_use logs them) on stderr, as they come."""
+    logger = logging.getLogger("orchestrator.build")
+    if not any(getattr(h, "wec_cli", False) for h in logger.handlers):
+        handler = logging.StreamHandler(sys.stderr)
+        handler.setFormatter(logging.Formatter("%(message)s"))
+        handler.wec_cli = True  # type: ignore[attr-defined]
+        logger.addHandler(handler)
+        logger.setLevel(logging.INFO)
+        logger.propagate = False
+
+
 def main(argv=None):
     args = parser().parse_args(argv)
+    _show_first_use_builds()
     try:
         signal.signal(signal.SIGTERM, _terminated)
     except ValueError:  # not the main thread

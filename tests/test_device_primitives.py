@@ -65,9 +65,9 @@ def cylinder(tmp_path_factory):
 
 def test_a_cylinder_device_equals_the_body_files_cylinder(cylinder, fmus, tmp_path):
     """Mass rho pi R^2 d (the hull of 128 sides is 4e-4 short) and hydrostatic stiffness rho g pi R^2 (our solve's
-    64-sector revolution is 1.6e-3
-    short of the circle), added mass and damping within 3 % of the paper cylinder's body file solve (Capytaine's own
-    mesh of the same hull, 2688 panels) at every frequency of the device's grid, its excitation within 3 %."""
+    64-sector revolution is 1.6e-3 short of the circle), added mass and damping within 3 % of the paper cylinder's
+    body file solve (Capytaine's own mesh of the same hull, 2688 panels) at every frequency of the device's grid, its
+    excitation within 3 %."""
     data, solved = device_data(cylinder, cache_dir=tmp_path, log=lambda m: None)
     rho, g, area = 1030.0, 9.81, math.pi * 2.5**2
     assert solved and data.dofs == ["buoy__Heave"]

@@ -27,9 +27,11 @@ def test_wheel_install_builds_the_fmus_and_runs_the_paper(tmp_path):
         if (REPO / name).is_file():
             (source / name).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(REPO / name, source / name)
-    pip = subprocess.run([sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--target", str(site),
+    pip = subprocess.run([sys.executable, "-m", "pip", "install", "--verbose", "--no-deps", "--target", str(site),
                           str(source)], capture_output=True, text=True, timeout=600)
     assert pip.returncode == 0, pip.stderr[-2000:]
+    assert "BuildBackendWarning" in pip.stdout + pip.stderr or "build_py" in pip.stdout + pip.stderr  # verbose
+    assert "absent from the `packages` configuration" not in pip.stdout + pip.stderr  # each data folder listed
     for shipped in ("wec_blocks/chains/buoy2dof.yaml", "wec_blocks/sine_wave.py", "wec_systems/paper_1dof.yaml",
                     "wecphys/chain.py", "orchestrator/cosim/kernel.py"):
         assert (site / shipped).is_file(), shipped

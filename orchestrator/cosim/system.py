@@ -447,6 +447,22 @@ def c_twin(fmu):
     return (twin, None) if twin.is_file() else (fmu, twin)
 
 
+def _first_use(path, node, where, fmu):
+    """build.build_on_first_use of a component's FMU: whether it is there now; a failed build is the system's
+    UserError at the component's fmu entry."""
+    from ..build import FirstUseError, build_on_first_use
+
+    try:
+        return build_on_first_use(fmu)
+    except FirstUseError as exc:
+        raise UserError(
+            path,
+            node.line_of("fmu"),
+            where + ".fmu",
+            "%s is built on first use, and its build failed: %s" % (fmu.name, exc),
+        ) from None
+
+
 def load_system(source, start_values=None, fmu_dir=None, origin="start_values", **options):
     """Read and check a system: a YAML file, or the same document as a mapping (relative paths in it are
     then taken from the working directory). start_values: {'component.variable': value} over the file's
@@ -494,13 +510,19 @@ def load_system(source, start_values=None, fmu_dir=None, origin="start_values", 
             ) from None
         if fmu_dir == "c":
             fmu, missing = c_twin(fmu)
-            if missing:
+            if missing and _first_use(path, node, where, missing):
+                fmu = missing
+            elif missing:
                 warnings.append(
                     "%s: no C FMU %s (`orchestrator build --target c` builds them): runs the Python FMU"
                     % (name, missing)
                 )
-        elif fmu_dir not in (None, *FMU_KINDS) and not fmu.is_file() and (Path(fmu_dir) / fmu.name).is_file():
-            fmu = (Path(fmu_dir) / fmu.name).resolve()
+        elif fmu_dir not in (None, *FMU_KINDS) and not fmu.is_file():  # (a wheel install's FMUs: in fmu_dir)
+            elsewhere = Path(fmu_dir) / fmu.name
+            if elsewhere.is_file() or _first_use(path, node, where, elsewhere):
+                fmu = elsewhere.resolve()
+        if not fmu.is_file() and fmu_dir in (None, *FMU_KINDS):  # a shipped FMU not built yet: built where it belongs
+            _first_use(path, node, where, fmu)
         if not fmu.is_file():
             raise UserError(
                 path,

@@ -141,9 +141,10 @@ def build_c_fmu(block: Block, out_dir: Path, build_dir: Path, fmi: int = 2) -> P
     return fmu
 
 
-def build_c(sources=None, out_dir="fmus/c", build_dir=None, log=LOG.info, fmi=2) -> list[Path]:
-    """Build the C FMUs (FMI 2.0 or 3.0) of the registry's blocks (default: every shipped one) into out_dir; a block
-    without a C model is said in the log and skipped. Returns the FMUs' paths."""
+def build_c(sources=None, out_dir="fmus/c", build_dir=None, log=LOG.info, fmi=2, names=None) -> list[Path]:
+    """Build the C FMUs (FMI 2.0 or 3.0) of the registry's blocks (default: every shipped one; those named in `names`
+    only, if given) into out_dir; a block without a C model is said in the log and skipped. Returns the FMUs'
+    paths."""
     if not any(shutil.which(cc) for cc in ("cc", "gcc", "clang")):
         raise UserError(
             "--target c",
@@ -158,7 +159,7 @@ def build_c(sources=None, out_dir="fmus/c", build_dir=None, log=LOG.info, fmi=2)
         stamp.unlink()
     digest = sources_digest(fmi, "c")  # of the sources as the build starts (a file edited meanwhile is not in it)
     built = []
-    found = blocks(sources, build_dir, log)
+    found = blocks(sources, build_dir, log, names)
     for k, block in enumerate(found, 1):
         if block.c_model is None:
             log("[%d/%d] no C model for %s yet: only its Python FMU" % (k, len(found), block.name))
@@ -171,6 +172,6 @@ def build_c(sources=None, out_dir="fmus/c", build_dir=None, log=LOG.info, fmi=2)
             continue
         log("[%d/%d] built %s (C, FMI %d.0, %.1f s)" % (k, len(found), fmu, fmi, time.perf_counter() - t0))
         built.append(fmu)
-    if sources is None:
+    if sources is None and names is None:
         stamp.write_text(digest + "\n")
     return built
