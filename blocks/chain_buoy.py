@@ -73,6 +73,22 @@ class ChainBuoy(CheckedSlave):
             self.event_time_output = "t_event"
         self.dynamics = None
 
+    def annotation_elements(self):
+        """The chain's linearization at the default parameters and start state for a master's step guard: Joints
+        (each joint's position and rate outputs, D, K and the joints' damping, row-major) and a Force per input (the
+        joints it acts on and the gains)."""
+        chain = self.model.CHAIN
+        D, K, C = self._new_dynamics().linearization()
+        joints = {"positions": " ".join(j["name"] for j in chain["joints"]),
+                  "rates": " ".join(j["rate"] for j in chain["joints"])}
+        joints.update({key: " ".join(repr(x) for row in matrix for x in row)
+                       for key, matrix in (("mass", D), ("stiffness", K), ("damping", C))})
+        forces = [("Force", {"input": inp["name"],
+                             "gains": " ".join("%d %r" % (int(j), float(g)) for j, g in
+                                               (inp["gains"] if "gains" in inp else [(inp["joint"], inp["gain"])]))})
+                  for inp in chain["inputs"]]
+        return super().annotation_elements() + [("Joints", joints)] + forces
+
     def _new_dynamics(self):
         params = {p["name"]: getattr(self, p["name"]) for p in self.model.CHAIN["parameters"]}
         return ChainDynamics(self.model, params, self.max_substep)

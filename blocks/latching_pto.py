@@ -9,6 +9,7 @@ balance_loader_reference(globals(), locals())  # see wec_fmi.balance_loader_refe
 class LatchingPTO(LinearPTO):
     """Between latches F_pto = k x + c v; latched (from a zero crossing of v, for t_latch or until the holding force
     exceeds F_release) F_pto = c_latch v, which holds the joint; within F_max either way."""
+    guard_damping = ("c", "c_latch")
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)

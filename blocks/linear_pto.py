@@ -13,6 +13,8 @@ class LinearPTO(CheckedSlave):
     #: (joint, position, rate, force, stiffness, damping) units
     UNITS = ("prismatic", "m", "m/s", "N", "N/m", "N.s/m")
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=100.0, step_size=0.01)
+    #: the parameters whose largest is the damping a master's step guard takes (LatchingPTO adds its latch's)
+    guard_damping = ("c",)
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -42,6 +44,13 @@ class LinearPTO(CheckedSlave):
         self.output("E", "J", "Mechanical energy absorbed since the start", accumulated=True)
         self.output("E_elec", "J", "Electrical energy delivered since the start", accumulated=True)
         self.energy = self.energy_elec = 0.0
+
+    def annotation_elements(self):
+        """Declares F_pto = k x + c v (Impedance: the names of force, position, rate, stiffness and damping) for a
+        master's step guard."""
+        return super().annotation_elements() + [("Impedance", {
+            "force": "F_pto", "position": "x", "velocity": "v", "stiffness": "k",
+            "damping": " ".join(self.guard_damping)})]
 
     def initialize(self):
         self.energy = self.energy_elec = 0.0

@@ -769,7 +769,7 @@ def _show_first_use_builds():
     if not any(getattr(h, "wec_cli", False) for h in logger.handlers):
         handler = logging.StreamHandler(sys.stderr)
         handler.setFormatter(logging.Formatter("%(message)s"))
-        handler.wec_cli = True  # type: ignore[attr-defined]
+        handler.wec_cli = True
         logger.addHandler(handler)
         logger.setLevel(logging.INFO)
         logger.propagate = False

@@ -82,6 +82,22 @@ class ChainDynamics:
                 self.held[i] = 1 if self.q[i] > 0 else -1
 
     # -- state as plain data (FMU states) ---------------------------------------------
+    def linearization(self):
+        """(D, K, damping) at the start state, each n x n: the inertia D(q0) [kg, kg.m2], the stiffness of the
+        potential d2V/dq2 at q0 (central differences of dV/dq) and the joints' own damping, diagonal."""
+        D = [list(map(float, row)) for row in self.model.mass_matrix(self.q, self.p)]
+        K = [[0.0] * self.n for _ in range(self.n)]
+        for j in range(self.n):
+            h = 1e-6 * max(1.0, abs(self.q[j]))
+            up, down = list(self.q), list(self.q)
+            up[j] += h
+            down[j] -= h
+            gu, gd = self.model.potential_gradient(up, self.p), self.model.potential_gradient(down, self.p)
+            for i in range(self.n):
+                K[i][j] = (float(gu[i]) - float(gd[i])) / (2 * h)
+        C = [[self.damping[i] if i == j else 0.0 for j in range(self.n)] for i in range(self.n)]
+        return D, K, C
+
     def state(self):
         return {"q": list(self.q), "qd": list(self.qd), "qdd": list(self.qdd),
                 "held": sorted([j, s] for j, s in self.held.items()), "stop_hits": self.stop_hits,

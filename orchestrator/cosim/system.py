@@ -746,7 +746,7 @@ def load_system(source, start_values=None, fmu_dir=None, origin="start_values", 
             "system name %r is not a name (letters, digits, _ and -): it names the output folder "
             "results/<name>; rename the system" % (name,),
         )
-    return System(
+    system = System(
         path,
         name,
         str(doc.get("description", "")),
@@ -768,3 +768,7 @@ def load_system(source, start_values=None, fmu_dir=None, origin="start_values", 
         warnings,
         provenance,
     )
+    from .stepguard import step_warnings
+
+    system.warnings += step_warnings(system)  # a PTO that will diverge at this step: the largest step that will not
+    return system

@@ -162,8 +162,8 @@ def solve(spec: DeviceSpec, log=LOG.info, dofs: list[str] | None = None):
     t0 = time.perf_counter()
     ds = fill_in_chunks(cpt.BEMSolver(method=spec.bem_method), body, list(spec.omegas) + [math.inf], spec, log)
     if len(parts) == 1:  # Capytaine names the DOFs of a body alone without its name
-        own = ["%s__%s" % (parts[0].name, d) for d in ds.radiating_dof.values]
-        ds = ds.assign_coords(radiating_dof=own, influenced_dof=own)
+        prefixed = ["%s__%s" % (parts[0].name, d) for d in ds.radiating_dof.values]
+        ds = ds.assign_coords(radiating_dof=prefixed, influenced_dof=prefixed)
     ds = ds.sel(radiating_dof=names, influenced_dof=names)
     stiffness = np.zeros((len(names), len(names)))
     for b, part in zip(spec.bodies, parts):
