@@ -19,6 +19,7 @@ from .cosim.runner import Progress, Runner
 from .cosim.system import OPTIONS, System
 from .cosim.system import load_system as _load_system
 from .errors import Interrupted, RunError, UserError
+from .progress import case_bar, run_bar
 
 LOG = logging.getLogger("orchestrator")
 
@@ -122,7 +123,7 @@ def simulate(
     out: PathLike | None = None,
     fmu_dir: PathLike | None = None,
     checkpoint_every: float | None = None,
-    progress: Progress | None = None,
+    progress: Progress | bool = True,
     handle_signals: bool = False,
     **experiment: Any,
 ) -> Result:
@@ -141,8 +142,9 @@ def simulate(
         them (the folder is locked for the run). Without it the run stays in memory.
     checkpoint_every : float, optional
         [s] of simulated time between checkpoints in ``out`` (continue with :func:`resume`).
-    progress : callable, optional
-        ``progress(t, t_start, t_stop, wall_s)``, called at most every 2 s.
+    progress : bool or callable
+        True (default): a progress bar of the simulated time on stderr (a terminal's or a notebook's); False: none;
+        a callable: ``progress(t, t_start, t_stop, wall_s)``, called at most every 2 s.
     handle_signals : bool
         SIGINT and SIGTERM stop the run at a step boundary (main thread only; the CLI sets it).
 
@@ -170,24 +172,25 @@ def simulate(
     (True, True)
     """
     loaded = _system(system, start_values, fmu_dir, dict(experiment, stop_time=stop_time, step_size=step_size))
-    runner = Runner(
-        loaded,
-        out,
-        progress,
-        LOG.warning,
-        checkpoint_every=checkpoint_every,
-        memory=True,
-        handle_signals=handle_signals,
-    )
-    folder = Path(out) if out is not None else None
-    assert runner.memory is not None
-    try:
-        summary = runner.run()
-    except RunError as exc:  # what was recorded goes with the error
-        exc.result = Result.from_rows(
-            runner.rows, runner.memory.times, runner.memory.values, getattr(runner, "summary", {}), folder
+    with run_bar(progress, loaded.name, loaded.start_time, loaded.stop_time) as report:
+        runner = Runner(
+            loaded,
+            out,
+            report,
+            LOG.warning,
+            checkpoint_every=checkpoint_every,
+            memory=True,
+            handle_signals=handle_signals,
         )
-        raise
+        folder = Path(out) if out is not None else None
+        assert runner.memory is not None
+        try:
+            summary = runner.run()
+        except RunError as exc:  # what was recorded goes with the error
+            exc.result = Result.from_rows(
+                runner.rows, runner.memory.times, runner.memory.values, getattr(runner, "summary", {}), folder
+            )
+            raise
     return Result.from_rows(runner.rows, runner.memory.times, runner.memory.values, summary, folder)
 
 
@@ -195,11 +198,14 @@ def resume(
     folder: PathLike,
     *,
     checkpoint_every: float | None = None,
-    progress: Progress | None = None,
+    progress: Progress | bool = True,
     handle_signals: bool = False,
 ) -> Result:
     """Continue a checkpointed run (``simulate(..., out=DIR, checkpoint_every=S)`` or `orchestrator run
     --checkpoint-every S`) in its folder, to the same results as a run that was never stopped.
+
+    progress : bool or callable
+        As :func:`simulate`'s.
 
     Returns
     -------
@@ -227,17 +233,18 @@ def resume(
     data, states = checkpoint.read(folder)
     loaded = checkpoint.system_of(data)
     every = checkpoint_every or data["provenance"].get("checkpoint_every")
-    runner = Runner(
-        loaded,
-        folder,
-        progress,
-        LOG.warning,
-        checkpoint_every=every,
-        resume=(data, states),
-        provenance=dict(loaded.provenance, checkpoint_every=every),
-        handle_signals=handle_signals,
-    )
-    summary = runner.run()
+    with run_bar(progress, loaded.name, loaded.start_time, loaded.stop_time) as report:
+        runner = Runner(
+            loaded,
+            folder,
+            report,
+            LOG.warning,
+            checkpoint_every=every,
+            resume=(data, states),
+            provenance=dict(loaded.provenance, checkpoint_every=every),
+            handle_signals=handle_signals,
+        )
+        summary = runner.run()
     return Result.from_csv(Path(folder) / "results.csv", summary, Path(folder))
 
 
@@ -254,6 +261,7 @@ def sweep(
     scheduler: str | None = None,
     fmu_dir: PathLike | None = None,
     log: Callable[[str], None] = LOG.info,
+    progress: bool = True,
 ):
     """Run a system over a grid of start values or a table of cases, on Dask, and collect summary figures.
 
@@ -275,6 +283,9 @@ def sweep(
         folder, only the cases that did not finish run. Default: a temporary folder, removed after.
     workers, scheduler
         Dask: local worker processes (default: the number of cores), or a scheduler's address.
+    progress : bool
+        A progress bar of the cases done on stderr (default); Dask's own log lines are kept out unless
+        ``dask.config.set({"wec-fmu.dask-logs": True})``.
 
     Returns
     -------
@@ -312,7 +323,8 @@ def sweep(
     spec = study.Sweep(Path("<api>"), Path(path).resolve(), columns, rows, stop_time, step_size, list(collect), grid)
     with tempfile.TemporaryDirectory(prefix="wec-sweep-") as scratch:
         folder = Path(out) if out is not None else Path(scratch)
-        cases_run, records = study.execute(spec, folder, workers, scheduler, fmu_dir, log)
+        with case_bar(progress, "sweep %s" % Path(path).stem):
+            cases_run, records = study.execute(spec, folder, workers, scheduler, fmu_dir, log)
         dataset = study.to_dataset(spec, cases_run, records)
         if out is not None:
             dataset.to_netcdf(folder / "sweep.nc")
@@ -337,6 +349,7 @@ def power_matrix(
     optimize: Sequence[Any] = (),
     constraints: Sequence[Any] = (),
     max_evaluations: int | None = None,
+    progress: bool = True,
 ):
     """Mean power per sea state: a system with an irregular-wave component run over Hm0 x Te bins, on Dask.
 
@@ -364,6 +377,8 @@ def power_matrix(
         With ``optimize``: summary keys bounded in every evaluation (``Constraint("max_abs_z_m", "<=", 2.0)``).
     max_evaluations : int, optional
         With ``optimize``: the evaluations a bin may take at most (default 200).
+    progress : bool
+        A progress bar of the runs done on stderr (default), as :func:`sweep`'s.
 
     Returns
     -------
@@ -385,24 +400,25 @@ def power_matrix(
     from .studies.power_matrix import power_matrix as run_matrix
 
     path = _system_file(system, "a power matrix")
-    _, _, dataset = run_matrix(
-        path,
-        hm0,
-        te,
-        hm0_step,
-        te_step,
-        spectrum=spectrum,
-        duration=duration,
-        seeds=seeds,
-        out=out,
-        workers=workers,
-        scheduler=scheduler,
-        fmu_dir=fmu_dir,
-        log=log,
-        optimize=list(optimize),
-        constraints=list(constraints),
-        max_evaluations=max_evaluations,
-    )
+    with case_bar(progress, "power matrix %s" % Path(path).stem):
+        _, _, dataset = run_matrix(
+            path,
+            hm0,
+            te,
+            hm0_step,
+            te_step,
+            spectrum=spectrum,
+            duration=duration,
+            seeds=seeds,
+            out=out,
+            workers=workers,
+            scheduler=scheduler,
+            fmu_dir=fmu_dir,
+            log=log,
+            optimize=list(optimize),
+            constraints=list(constraints),
+            max_evaluations=max_evaluations,
+        )
     return dataset
 
 
@@ -420,6 +436,7 @@ def optimize(
     stop_time: float | None = None,
     max_evaluations: int | None = None,
     log: Callable[[str], None] = LOG.info,
+    progress: bool = True,
 ) -> dict:
     """Tune start values (a PTO's damping and stiffness) for the best summary figure, bounded, on Dask, resumable.
 
@@ -439,6 +456,8 @@ def optimize(
         history.csv, optimum.json, optimum.png and one folder an evaluation (a restart reuses them).
     max_evaluations : int, optional
         The evaluations the optimization may take at most (default 200); it stops there with the best so far.
+    progress : bool
+        A progress bar of the evaluations done on stderr (default), as :func:`sweep`'s.
 
     Returns
     -------
@@ -457,20 +476,21 @@ def optimize(
     from .studies.optimize import Constraint, Variable
     from .studies.optimize import optimize as run_optimization
 
-    return run_optimization(
-        system,
-        [Variable(name, float(low), float(high)) for name, (low, high) in vary.items()],
-        objective,
-        maximize,
-        [Constraint(key, sense, float(limit)) for key, (sense, limit) in (constraints or {}).items()],
-        dict(start_values or {}),
-        out,
-        workers=workers,
-        scheduler=scheduler,
-        stop_time=stop_time,
-        max_evaluations=max_evaluations,
-        log=log,
-    )
+    with case_bar(progress, "optimize %s" % Path(system).stem):
+        return run_optimization(
+            system,
+            [Variable(name, float(low), float(high)) for name, (low, high) in vary.items()],
+            objective,
+            maximize,
+            [Constraint(key, sense, float(limit)) for key, (sense, limit) in (constraints or {}).items()],
+            dict(start_values or {}),
+            out,
+            workers=workers,
+            scheduler=scheduler,
+            stop_time=stop_time,
+            max_evaluations=max_evaluations,
+            log=log,
+        )
 
 
 def annual_energy(

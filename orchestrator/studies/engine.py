@@ -25,6 +25,7 @@ from pathlib import Path
 
 from ..cosim.outdir import write_atomic
 from ..errors import UserError
+from ..progress import case_hook
 
 LOG = logging.getLogger(__name__)
 
@@ -159,6 +160,11 @@ def finished_record(case):
     return record if record.get("key") == case.key and record.get("status") == "ok" else None
 
 
+#: the Dask configuration key that asks for Dask's own log lines of a local cluster (they are kept out by default):
+#: dask.config.set({"wec-fmu.dask-logs": True}), or DASK_WEC_FMU__DASK_LOGS=True in the environment
+DASK_LOGS = "wec-fmu.dask-logs"
+
+
 @contextmanager
 def dask_client(workers=None, scheduler=None):
     """A Dask client: on a new local cluster of `workers` processes (default: the cores), one thread each, or
@@ -187,6 +193,13 @@ def dask_client(workers=None, scheduler=None):
     if n < 1:
         raise UserError("--workers", 0, "", "%d workers: give 1 or more" % n)
     scratch = tempfile.mkdtemp(prefix="wec-fmu-workers-")  # the workers' temporary folder (their unpacked FMUs)
+    import dask
+
+    dask_log = logging.getLogger("distributed")
+    level = dask_log.level
+    quiet = not dask.config.get(DASK_LOGS, False)
+    if quiet:  # Dask's own lines (workers starting, connections) kept out of the user's log: warnings only
+        dask_log.setLevel(logging.WARNING)
     try:
         cluster = local_cluster(n, scratch)
         client = Client(cluster)
@@ -203,6 +216,8 @@ def dask_client(workers=None, scheduler=None):
                 LOG.warning("the local Dask cluster did not close within %g s: %s", CLOSE_TIMEOUT, exc)
     finally:  # what a worker stopped mid-case left behind goes too
         shutil.rmtree(scratch, ignore_errors=True)
+        if quiet:
+            dask_log.setLevel(level)
 
 
 def _end_worker_processes(grace=1.0):
@@ -258,7 +273,10 @@ def local_cluster(n, scratch=None):
     script = getattr(main, "__file__", None)
     if getattr(main, "__name__", "") == "__mp_main__":  # a worker process importing the user's script again
         raise UserError(script or "<script>", 0, "", MAIN_GUARD)
-    with dask.config.set(WORKER_SETTINGS):
+    settings = dict(WORKER_SETTINGS)
+    if not dask.config.get(DASK_LOGS, False):  # the workers' own lines kept out too (their logging set at start)
+        settings["distributed.worker.preload"] = ["orchestrator.studies.dask_quiet"]
+    with dask.config.set(settings):
         try:
             return LocalCluster(
                 n_workers=n,
@@ -301,6 +319,9 @@ def run_cases(cases, function=run_case, workers=None, scheduler=None, done=None,
         else:
             pending.append(i)
     reused = len(cases) - len(pending)
+    hook = case_hook.get()  # the API's progress bar, if any
+    if hook:
+        hook(reused, len(cases))
     if reused:
         log("  %d of %d cases already finished in their folders: not run again" % (reused, len(cases)))
     t0 = time.perf_counter()
@@ -326,6 +347,8 @@ def run_cases(cases, function=run_case, workers=None, scheduler=None, done=None,
                         }
                     if done:
                         done(records[i], cases[i])
+                    if hook:
+                        hook(k + reused, len(cases))
                     elapsed = time.perf_counter() - t0
                     log(
                         "  [%d/%d] %s %s (%.1f s elapsed, about %.0f s left)"
