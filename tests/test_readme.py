@@ -41,3 +41,10 @@ def test_the_two_commands_do_what_the_readme_says():
     assert "make test" in (REPO / ".ci" / "run").read_text()
     setup = README.split("## Set-up", 1)[1].split("\n## ", 1)[0]
     assert "make run" in setup and "make test" in setup
+
+
+def test_the_readme_lists_every_device_key_from_the_one_place_that_defines_them():
+    """The table of a device file's keys is orchestrator/devices/keys.py's (where devices.spec takes its keys and
+    defaults from)."""
+    from orchestrator.devices.keys import key_table
+    assert key_table() in README, "README's device-key table is not keys.py's: run tools/readme_tables.py"

@@ -40,8 +40,23 @@ def variable_table(fmu):
     return "\n".join(rows)
 
 
+#: the README's table of a device file's keys: after this heading's paragraph, up to the next blank line and bold line
+KEYS_HEADING = "#### Device file keys\n"
+
+
+def rewrite_keys(text):
+    """The README's text with its device-key table written from orchestrator/devices/keys.py."""
+    from orchestrator.devices.keys import key_table
+
+    pattern = re.compile(r"(%s\n[^\n]*\n[^\n]*\n\n)(.*?)(?=\n\n\*\*)" % re.escape(KEYS_HEADING), re.S)
+    text, n = pattern.subn(lambda m: m.group(1) + key_table(), text)
+    if not n:
+        print("README has no device-key table", file=sys.stderr)
+    return text
+
+
 def rewrite(readme, fmu_dir):
-    text = readme.read_text()
+    text = rewrite_keys(readme.read_text())
     for fmu in sorted(Path(fmu_dir).glob("*.fmu")):
         pattern = re.compile(r"(#### `%s\.fmu`\n\n)(\|.*?\n)(?=\n|\Z)" % re.escape(fmu.stem), re.S)
         text, n = pattern.subn(lambda m: m.group(1) + variable_table(fmu) + "\n", text)

@@ -18,26 +18,9 @@ from pathlib import Path
 from ..errors import UserError
 from ..hydro.body import RANGES, _in_range, _positive, frequency_grid
 from ..yamlio import check_keys, load_yaml, require_mapping, suggest
+from .keys import default, keys, required
 
-TOP_KEYS = {"name", "description", "water", "bodies", "joints", "bem", "waves", "fit", "accept_fit"}
-BODY_KEYS = {
-    "name",
-    "mesh",
-    "geometry",
-    "mesh_offset",
-    "fixed",
-    "mass",
-    "center_of_mass",
-    "inertia",
-    "reference_point",
-    "bem_name",
-    "lid",
-    "refine",
-    "revolve",
-    "drag",
-}
-JOINT_KEYS = {"name", "type", "parent", "child", "axis", "origin", "stiffness", "damping", "limit", "start"}
-BEM_KEYS = {"solve", "file", "format", "frequencies", "method"}
+TOP_KEYS, BODY_KEYS, JOINT_KEYS, BEM_KEYS = keys("top"), keys("body"), keys("joint"), keys("bem")
 #: Capytaine's formulations: indirect (sources, its default) and direct (potential; better for thin parts)
 BEM_METHODS = ("indirect", "direct")
 JOINT_TYPES = ("prismatic", "revolute")
@@ -251,7 +234,7 @@ def _revolve(path, node, where, placed, source, default=None):
 def _body(path, node, index, rho, bem_file):
     where = "bodies[%d]" % index
     require_mapping(path, node, where)
-    check_keys(path, node, where, BODY_KEYS, required=("name",))
+    check_keys(path, node, where, BODY_KEYS, required=required("body"))
     name = node["name"]
     if not isinstance(name, str) or not name.isidentifier() or name == WORLD:
         raise UserError(
@@ -390,7 +373,7 @@ def _body(path, node, index, rho, bem_file):
 def _joint(path, node, index, bodies):
     where = "joints[%d]" % index
     require_mapping(path, node, where)
-    check_keys(path, node, where, JOINT_KEYS, required=("name", "type", "parent", "child", "axis"))
+    check_keys(path, node, where, JOINT_KEYS, required=required("joint"))
     name = node["name"]
     if not isinstance(name, str) or not name.isidentifier():
         raise UserError(
@@ -503,16 +486,17 @@ def load_device(path):
     path = Path(path)
     doc = load_yaml(path)
     require_mapping(path, doc, "top level")
-    check_keys(path, doc, "top level", TOP_KEYS, required=("name", "bodies", "joints", "bem"))
+    check_keys(path, doc, "top level", TOP_KEYS, required=required("top"))
     name = doc["name"]
     if not isinstance(name, str) or not name.isidentifier():
         raise UserError(path, doc.line_of("name"), "name", "'%s' is not a name (letters, digits, _)" % (name,))
     water = doc.get("water") or {}
     require_mapping(path, water, "water", doc, "water")
-    check_keys(path, water, "water", {"rho", "g", "depth"})
-    rho = _in_range(path, water, "rho", "water.rho", "rho", _positive(path, water, "rho", "water.rho", 1025.0))
-    g = _in_range(path, water, "g", "water.g", "g", _positive(path, water, "g", "water.g", 9.81))
-    depth = _positive(path, water, "depth", "water.depth", math.inf, allow_inf=True)
+    check_keys(path, water, "water", keys("water"))
+    rho = _positive(path, water, "rho", "water.rho", default("water", "rho"))
+    rho = _in_range(path, water, "rho", "water.rho", "rho", rho)
+    g = _in_range(path, water, "g", "water.g", "g", _positive(path, water, "g", "water.g", default("water", "g")))
+    depth = _positive(path, water, "depth", "water.depth", default("water", "depth"), allow_inf=True)
     if depth != math.inf:
         _in_range(path, water, "depth", "water.depth", "water_depth", depth)
 
@@ -553,7 +537,7 @@ def load_device(path):
                 path, bem.line_of("solve"), "bem.solve", "the solver is capytaine, got %r" % (bem["solve"],)
             )
         omegas = frequency_grid(path, bem, "frequencies", "bem.frequencies")
-    method = bem.get("method", "indirect")
+    method = bem.get("method", default("bem", "method"))
     if method not in BEM_METHODS or (bem_file is not None and "method" in bem):
         raise UserError(
             path,
@@ -563,7 +547,7 @@ def load_device(path):
         )
     waves = doc.get("waves") or {}
     require_mapping(path, waves, "waves", doc, "waves")
-    check_keys(path, waves, "waves", {"max"})
+    check_keys(path, waves, "waves", keys("waves"))
     wave_max = _positive(path, waves, "max", "waves.max") if "max" in waves else None
     if wave_max is not None and omegas and not omegas[0] < wave_max <= omegas[-1]:
         raise UserError(
@@ -575,9 +559,9 @@ def load_device(path):
 
     fit = doc.get("fit") or {}
     require_mapping(path, fit, "fit", doc, "fit")
-    check_keys(path, fit, "fit", {"max"})
+    check_keys(path, fit, "fit", keys("fit"))
     fit_max = _positive(path, fit, "max", "fit.max") if "max" in fit else None
-    accept_fit = doc.get("accept_fit", False)
+    accept_fit = doc.get("accept_fit", default("top", "accept_fit"))
     if not isinstance(accept_fit, bool):
         raise UserError(path, doc.line_of("accept_fit"), "accept_fit", "expected true or false, got %r" % (accept_fit,))
     nodes = doc["bodies"]
