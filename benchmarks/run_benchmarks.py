@@ -12,6 +12,10 @@
 (h) RM3 (a device of two BEM bodies on a chain) simulated over wall time.
 (i) the C FMUs (orchestrator build --target c) against the Python FMUs: instantiation, steps per second of the
     same systems under the same master, and in libcosim.
+(j) the first hour: what `make run` does after the install (the paper's FMUs and the cylinder's BEM solve, then the
+    paper's 42 runs) from an empty build folder and BEM cache.
+(k) a device's BEM solve of the DOFs its joints move against one of every rigid-body DOF (RM3, OSWEC): times and
+    the largest difference in the moved DOFs.
 Ratios are measured within one run of this script, since machines are noisy.
 """
 import argparse
@@ -310,6 +314,61 @@ def c_target_figures(stop_time):
     return inst, rates, tuple(cosim)
 
 
+def first_hour():
+    """(seconds of the paper's FMUs with the cylinder's BEM solve, seconds of `orchestrator paper`), each in a process of
+    its own from an empty folder (no build/, no BEM cache), as `make run` runs them after the install."""
+    import os
+    with tempfile.TemporaryDirectory() as work:
+        env = dict(os.environ, WEC_FMU_BEM_CACHE=str(Path(work) / "hydro"))
+        command = [sys.executable, "-m", "orchestrator.cli"]
+        sources = sorted(str(p) for p in (REPO / "blocks" / "chains").glob("*.yaml"))
+        sources.append(str(REPO / "blocks" / "bodies" / "paper_cylinder.yaml"))
+        t0 = time.perf_counter()
+        subprocess.run(command + ["build", "--out", "fmus", *sources], cwd=work, env=env, check=True,
+                       capture_output=True)
+        t1 = time.perf_counter()
+        subprocess.run(command + ["paper", "--out", "paper", "--fmus", "fmus"], cwd=work, env=env, check=True,
+                       capture_output=True)
+        return t1 - t0, time.perf_counter() - t1
+
+
+def moved_dof_solves(names=("rm3", "oswec")):
+    """{device: (s of every rigid-body DOF's solve, s of the moved DOFs' solve, largest |difference| / largest |value|
+    over the moved DOFs' added mass, damping and excitation, and the same between two solves of every DOF: Capytaine's
+    own repeatability, measured where the water is finite (its deep-water solves repeat to the last bit))}."""
+    import math
+
+    import numpy as np
+
+    from orchestrator.devices import bem
+    from orchestrator.devices.spec import load_device
+    from orchestrator.hydro import bem as body_bem
+    body_bem.PROGRESS_INTERVAL = 1e9  # the same chunks of frequencies in every solve
+
+    def difference(a, b, dofs):
+        worst = 0.0
+        for var in ("added_mass", "radiation_damping", "excitation_force"):
+            sel = {d: dofs for d in ("radiating_dof", "influenced_dof") if d in b[var].dims}
+            x, y = a[var].sel(sel).values, b[var].sel(sel).values
+            worst = max(worst, float(np.max(np.abs(x - y)) / np.max(np.abs(y))))
+        return worst
+
+    figures = {}
+    for name in names:
+        spec = load_device(REPO / "blocks" / "devices" / ("%s.yaml" % name))
+        t0 = time.perf_counter()
+        every = bem.solve(spec, log=lambda m: None, dofs=bem.all_dofs(spec))
+        t1 = time.perf_counter()
+        moved = bem.solve(spec, log=lambda m: None)
+        t2 = time.perf_counter()
+        dofs = [str(d) for d in moved.radiating_dof.values]
+        again = 0.0
+        if not math.isinf(spec.water_depth):
+            again = difference(bem.solve(spec, log=lambda m: None, dofs=bem.all_dofs(spec)), every, dofs)
+        figures[name] = (t1 - t0, t2 - t1, difference(moved, every, dofs), again)
+    return figures
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true", help="shorter runs (figures are noisier)")
@@ -398,6 +457,19 @@ def main():
           % (cosim[0], cosim[1], cosim[0] / cosim[1]))
     report["c_instantiation_ratio"] = inst[0] / inst[1]
     report["c_over_python_libcosim"] = cosim[0] / cosim[1]
+
+    print("(j) the first hour: make run's build and paper from an empty build folder (target: within 6 min)")
+    build_s, paper_s = first_hour()
+    print("    paper FMUs with the cylinder's BEM solve %.0f s, the paper's 42 runs %.0f s: %.0f s in all"
+          % (build_s, paper_s, build_s + paper_s))
+    report["first_hour_s"] = {"build": build_s, "paper": paper_s}
+
+    print("(k) device BEM: the DOFs the joints move against every rigid-body DOF")
+    for name, (every, moved, worst, again) in moved_dof_solves().items():
+        print("    %-6s every DOF %5.1f s, moved DOFs %5.1f s (%.2f x); largest difference %.1e (two solves of every DOF: "
+              "%.1e)" % (name, every, moved, every / moved, worst, again))
+        report["moved_dof_solve %s" % name] = {"every_s": every, "moved_s": moved, "difference": worst,
+                                               "repeat_difference": again}
     print(json.dumps(report, indent=1))
 
 

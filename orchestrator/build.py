@@ -163,7 +163,7 @@ def body_blocks(body_path, build_dir, log):
     spec = load_body(body_path)
     t0 = time.perf_counter()
     dataset, solved = hydro_dataset(spec, log=log)
-    data = body_data(spec, dataset)
+    data = body_data(spec, dataset, log=log)
     derived = Path(build_dir) / "derived" / spec.name
     derived.mkdir(parents=True, exist_ok=True)
     model, excitation = spec.name + "_model", spec.name + "_excitation"

@@ -287,7 +287,7 @@ def cmd_hydro(args):
     spec = load_body(args.body)
     path, solved = hydro_dataset(spec, out=args.out, cache_dir=args.cache, log=lambda msg: print(msg, file=sys.stderr))
     ds = read_dataset(path)
-    data = body_data(spec, path)
+    data = body_data(spec, path, log=lambda msg: print(msg, file=sys.stderr))
     finite = [w for w in ds.omega.values if w < float("inf")]
     print(
         "%s: %s %s (%d panels, BEM %s s at %d frequencies %.3g to %.3g rad/s and infinity; the wave FMUs take "

@@ -77,8 +77,8 @@ class BodyData:
     warnings: list = field(default_factory=list)  # of that, what every run of its FMUs repeats (data_warnings)
 
 
-def body_data(spec, dataset_path):
-    """BodyData of a BodySpec from its dataset (the radiation fit made here)."""
+def body_data(spec, dataset_path, log=LOG.warning):
+    """BodyData of a BodySpec from its dataset (the radiation fit made here; its notes said through log)."""
     ds = read_dataset(dataset_path)
     names = [DOF_NAMES[d] for d in spec.dofs]
     omegas = ds.omega.values
@@ -99,14 +99,14 @@ def body_data(spec, dataset_path):
             if np.max(np.abs(B)) >= NEGLIGIBLE * largest:
                 entries.append((r, c, omegas[finite], A, B, A_inf[c][r]))
     radiation = fit_radiation(entries, len(names), float(omegas[finite][-1]))
-    for note in radiation["notes"]:
-        LOG.warning("%s: %s", spec.name, note)
     fits = {
         "%s <- %s" % (spec.dofs[c], spec.dofs[r]): (ss.order, ss.error_damping, ss.error_added_mass)
         for r, c, ss in radiation["blocks"]
     }
     missed = tolerance_notes(fits)
     notes = list(radiation["notes"]) + missed
+    for note in notes:  # every fit note printed by the build (a missed tolerance too)
+        log("  %s: %s" % (spec.name, note))
     warnings = data_warnings(missed, radiation.get("lift") or 0.0)
     A_rad, B_rad, C_rad = radiation["A"], radiation["B"], radiation["C"]
     waves = finite & (omegas <= spec.wave_max * (1 + 1e-12))
