@@ -143,7 +143,8 @@ def simulate(
     checkpoint_every : float, optional
         [s] of simulated time between checkpoints in ``out`` (continue with :func:`resume`).
     progress : bool or callable
-        True (default): a progress bar of the simulated time on stderr (a terminal's or a notebook's); False: none;
+        True (default): a progress bar of the simulated time on stderr when it is a terminal, or in a notebook
+        (into a pipe nothing); False: none;
         a callable: ``progress(t, t_start, t_stop, wall_s)``, called at most every 2 s.
     handle_signals : bool
         SIGINT and SIGTERM stop the run at a step boundary (main thread only; the CLI sets it).

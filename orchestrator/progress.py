@@ -1,5 +1,6 @@
 """Progress bars of the Python API (rich: in a terminal and in a notebook alike), on stderr, off with
-``progress=False``: simulated time for a run, cases done for a study.
+``progress=False``: simulated time for a run, cases done for a study. Only where someone watches: when stderr is
+a terminal or the code runs in a notebook; into a pipe or a log file they print nothing.
 
 A study's engine reports each case through `case_hook` (a context variable the API sets), so that sweeps, power
 matrices and optimizations share one bar without passing it through their layers.
@@ -16,6 +17,14 @@ from typing import Any
 case_hook: contextvars.ContextVar[Callable[[int, int], None] | None] = contextvars.ContextVar(
     "wec_fmu_case_hook", default=None
 )
+
+
+def _watched() -> bool:
+    """Whether stderr is a terminal, or this is a notebook (rich's own test)."""
+    from rich.console import Console
+
+    console = Console(stderr=True)
+    return bool(console.is_terminal or console.is_jupyter)
 
 
 def _bar(description: str, total: float, unit: str):
@@ -39,8 +48,8 @@ def _bar(description: str, total: float, unit: str):
 def run_bar(progress: Any, description: str, start: float, stop: float) -> Iterator[Any]:
     """The runner's progress callback for `progress`: a bar of the simulated time [s] when True, the callable itself
     when one is given, None when False or None."""
-    if progress is not True:
-        yield progress or None
+    if progress is not True or not _watched():
+        yield progress if callable(progress) else None
         return
     bar, task = _bar(description, stop - start, "s")
 
@@ -55,7 +64,7 @@ def run_bar(progress: Any, description: str, start: float, stop: float) -> Itera
 @contextmanager
 def case_bar(progress: bool, description: str) -> Iterator[None]:
     """A bar of the cases a study runs inside the block, when progress is True."""
-    if not progress:
+    if not progress or not _watched():
         yield
         return
     bar, task = _bar(description, 1, "cases")
