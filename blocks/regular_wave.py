@@ -54,8 +54,9 @@ class RegularWave(WaveBlock):
         self.description = ("Regular wave at floating body %s: eta = H/2 ramp(t) cos(2 pi t / T + phase) and the wave "
                             "excitation from the body's BEM excitation coefficients" % self.data.BODY)
         self.parameter("H", 1.75, "m", "Wave height (crest to trough)", 0.0)
-        self.parameter("T", getattr(self.data, "DEFAULT_PERIOD", 3.5), "s", "Wave period (inside the body's BEM band)",
-                       0.0, exclusive_min=True)
+        omegas = [float(w) for w in self.data.OMEGAS]
+        self.parameter("T", getattr(self.data, "DEFAULT_PERIOD", 3.5), "s", "Wave period (inside the body's BEM band: "
+                       "its range)", 2 * math.pi / max(omegas), 2 * math.pi / min(omegas))
         self.parameter("phase", 0.0, "rad", "Phase of the wave at t = 0")
         self.parameter("t_ramp", 0.0, "s", "Cosine start-up ramp duration (0: none)", 0.0)
         self._declare_outputs()

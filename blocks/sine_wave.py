@@ -14,7 +14,8 @@ class SineWave(CheckedSlave):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self.parameter("H", 1.75, "m", "Wave height (crest to trough)", 0.0)
-        self.parameter("T", 3.5, "s", "Wave period", 0.0, exclusive_min=True)
+        self.parameter("T", 3.5, "s", "Wave period (a gravity wave: %g s or longer)" % wave.MIN_PERIOD,
+                       wave.MIN_PERIOD)
         self.parameter("rho", 1030.0, "kg/m3", "Sea water density", 0.0, exclusive_min=True)
         self.parameter("g", 9.81, "m/s2", "Gravitational acceleration", 0.0, exclusive_min=True)
         self.parameter("width", 1.0, "m", "Crest width turning E_w [J/m2 = N/m] into a force amplitude [N]", 0.0)

@@ -7,6 +7,7 @@ the target (absolute, `..`, drive letters), symbolic links and duplicate names a
 """
 
 import os
+import re
 import shutil
 import stat
 import tempfile
@@ -88,6 +89,30 @@ def read_member(z, name, where, limit=MAX_XML):
         raise UserError(where, 0, name, "cannot unpack it: %s" % exc) from None
 
 
+#: an FMU this master unpacked: fmu_<pid>_<random> in the temporary folder (its process's pid)
+_UNPACKED = re.compile(r"fmu_(\d+)_.+")
+_swept = False
+
+
+def remove_stale_unpacked():
+    """Once a process: remove the unpacked FMUs that processes no longer alive left in the temporary folder (a run
+    killed by SIGKILL cannot remove its own); a live process's, another user's and anything else are left alone."""
+    global _swept
+    if _swept:
+        return
+    _swept = True
+    for entry in Path(tempfile.gettempdir()).glob("fmu_*_*"):
+        m = _UNPACKED.fullmatch(entry.name)
+        try:
+            if not m or int(m.group(1)) == os.getpid() or entry.lstat().st_uid != os.getuid() or not entry.is_dir():
+                continue
+            os.kill(int(m.group(1)), 0)  # alive (or not ours to signal): kept
+        except ProcessLookupError:
+            shutil.rmtree(entry, ignore_errors=True)
+        except (OSError, OverflowError, ValueError):
+            continue
+
+
 def extract(path, what="an FMU"):
     """Unpack an archive into a new temporary folder (streamed, bounded); returns the folder. On any
     failure the folder is removed and a UserError names the member."""
@@ -99,7 +124,8 @@ def extract(path, what="an FMU"):
         why = problem(z)
         if why:
             raise UserError(path, 0, "", "refused: %s" % why)
-        target = Path(tempfile.mkdtemp(prefix="fmu_"))
+        remove_stale_unpacked()
+        target = Path(tempfile.mkdtemp(prefix="fmu_%d_" % os.getpid()))
         try:
             for info in infos:
                 dest = target.joinpath(*PurePosixPath(info.filename.replace("\\", "/")).parts)

@@ -250,16 +250,31 @@ def cmd_export(args):
         raise UserError(target, 0, "--out", "is a folder: an SSP archive is a file (FILE.ssp)")
     if args.format == "osp" and target.exists() and not target.is_dir():
         raise UserError(target, 0, "--out", "is a file: an OSP configuration is a folder")
-    out = (export_ssp if args.format == "ssp" else export_osp)(s, target)
+    out = _written(target, lambda: (export_ssp if args.format == "ssp" else export_osp)(s, target))
     print("wrote %s (%s)" % (out, args.format.upper()))
     return 0
+
+
+def _written(target, write):
+    """write() of an --out file; an OSError (a full disk, no permission) is one line naming it, and a file it had
+    begun is removed."""
+    target = Path(target)
+    existed = target.exists()
+    try:
+        return write()
+    except OSError as exc:
+        if not existed and target.is_file():
+            target.unlink()
+        raise UserError(target, 0, "--out", "cannot write it: %s" % (exc.strerror or exc)) from None
 
 
 def cmd_import(args):
     from .cosim.system import load_system
     from .interchange import import_system
 
-    out = import_system(args.source, args.out, warn=_warning)
+    if Path(args.out).is_dir():
+        raise UserError(args.out, 0, "--out", "is a folder: give the system file's name (FILE.yaml)")
+    out = _written(args.out, lambda: import_system(args.source, args.out, warn=_warning))
     load_system(out)  # the imported file checks like any other
     print("wrote %s" % out)
     return 0

@@ -17,6 +17,9 @@ import sympy as sp
 MAX_LENGTH = 400  # characters
 MAX_NODES = 200  # syntax-tree nodes
 MAX_EXPONENT = 16  # |exponent| of a power
+#: the degree a formula may reach in its names, powers of powers multiplied out ((q**16)**16 is q**256, whose
+#: derivatives sympy would work on for minutes); a product's degrees add
+MAX_DEGREE = 64
 MAX_DIGITS = 40  # of a number literal
 FUNCTIONS = {
     "sin": (sp.sin, math.sin),
@@ -66,6 +69,28 @@ def _small_exponent(node):
     return value
 
 
+def _degree(node, names) -> float:
+    """An upper bound of the formula's degree in its names: a name 1, a number 0, sums the largest, products and
+    quotients the sum, a power its base's times |exponent|, a function its argument's (0 where a part is not a
+    formula: the walk refuses it)."""
+    if isinstance(node, ast.Name):
+        return 1.0 if node.id in names else 0.0
+    if isinstance(node, ast.UnaryOp):
+        return _degree(node.operand, names)
+    if isinstance(node, ast.BinOp):
+        left = _degree(node.left, names)
+        if isinstance(node.op, ast.Pow):
+            try:
+                return left * abs(float(_small_exponent(node.right)))
+            except FormulaError:
+                return 0.0
+        right = _degree(node.right, names)
+        return left + right if isinstance(node.op, (ast.Mult, ast.Div)) else max(left, right)
+    if isinstance(node, ast.Call) and len(node.args) == 1:
+        return _degree(node.args[0], names)
+    return 0.0
+
+
 def parse(text, names, symbolic=True):
     """The value of formula `text`: a sympy expression (symbolic) or a float, with `names` (name ->
     sympy symbol or float) the only names allowed besides the constants and functions."""
@@ -82,6 +107,11 @@ def parse(text, names, symbolic=True):
         ) from None
     if sum(1 for _ in ast.walk(tree)) > MAX_NODES:
         raise FormulaError("the formula has more than %d terms" % MAX_NODES)
+    if _degree(tree.body, names) > MAX_DEGREE:
+        raise FormulaError(
+            "the formula's degree in its names is above %d (powers of powers multiply: (x**16)**16 is x**256): "
+            "write it with smaller powers" % MAX_DEGREE
+        )
     k = 0 if symbolic else 1
 
     def walk(node):

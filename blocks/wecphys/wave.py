@@ -39,6 +39,11 @@ def steepness(H, T, g=G_STANDARD):
     return H / deep_water_wavelength(T, g)
 
 
+#: s: the shortest period the regular-wave formulas take (shorter waves are capillary, not gravity waves; a
+#: period of 1e-300 s would overflow them)
+MIN_PERIOD = 0.1
+
+
 def breaking_warning(H, T, g=G_STANDARD):
     """A warning text if the wave is steeper than the breaking limit, else None."""
     s = steepness(H, T, g)

@@ -146,7 +146,17 @@ def check_regular(der, samples=20, seed=1):
         for _ in range(samples)
     ]
     for state in states:
-        D = np.array(D_num(*state), dtype=float)
+        with np.errstate(over="ignore", invalid="ignore"):
+            D = np.array(D_num(*state), dtype=float)
+        if not np.all(np.isfinite(D)):
+            raise UserError(
+                spec.path,
+                0,
+                "bodies",
+                "the inertia matrix D is not finite at %s (a mass or inertia formula overflows a double, 1.8e308, at "
+                "the parameters' start values): check the bodies' masses and inertias"
+                % dict(zip([j.name for j in spec.joints], np.round(state, 4).tolist())),
+            )
         eig = np.linalg.eigvalsh(D)
         if eig.min() <= 1e-12 * max(1.0, abs(eig).max()):
             raise UserError(

@@ -71,6 +71,14 @@ def data_notes(path):
     return [node.get("text", "") for node in fmu_annotations(path, "Note")]
 
 
+def exclusive_minimum(path) -> frozenset:
+    """The variables whose declared min is not a value they may take (org.wec-fmu ExclusiveMinimum: FMI's min is
+    inclusive), by name."""
+    return frozenset(
+        name for node in fmu_annotations(path, "ExclusiveMinimum") for name in node.get("variables", "").split()
+    )
+
+
 def energy_books(path, variables):
     """The energy books an FMU declares (org.wec-fmu EnergyBooks: work "output:input ...", stored, dissipated),
     as {"work": [(output, input)], "stored": [...], "dissipated": [...]}, or None (none declared, or naming a

@@ -13,7 +13,14 @@ from pathlib import Path
 
 from ..errors import UserError
 from ..yamlio import LineDict, LineList, as_document, check_keys, load_yaml, require_mapping, suggest
-from .introspect import check_runnable, data_notes, energy_books, event_output, read_fmu_variables
+from .introspect import (
+    check_runnable,
+    data_notes,
+    energy_books,
+    event_output,
+    exclusive_minimum,
+    read_fmu_variables,
+)
 
 ALGORITHMS = ("gauss-seidel", "jacobi")
 APPROXIMATIONS = ("midpoint", "zoh")
@@ -54,6 +61,7 @@ class Component:
     variables: dict  # name -> Variable
     event_output: str | None = None  # output with the time of the first discontinuity in the last step (annotation)
     energy_books: dict | None = None  # the FMU's energy books (introspect.energy_books), or None
+    exclusive_min: frozenset = frozenset()  # variables whose declared min they may not take (introspect)
 
     @property
     def can_save_state(self):
@@ -355,8 +363,17 @@ def check_start(path, line, where, comp, var, value, base=None, from_text=False)
         value = check_value(value, v.fmi_type, v.items)
     except ValueError as exc:
         raise UserError(path, line, where, "%s: %s" % (var, exc)) from None
+    exclusive = var in comp.exclusive_min
     for x in value if isinstance(value, list) else [value]:
         if v.type in ("Real", "Integer") and not isinstance(x, bool):
+            if exclusive and v.minimum is not None and x <= v.minimum:
+                raise UserError(
+                    path,
+                    line,
+                    where,
+                    "%s = %r %s must be above %g (%s declares that it may not be %g)"
+                    % (var, x, v.unit, v.minimum, comp.fmu.name, v.minimum),
+                )
             if v.minimum is not None and x < v.minimum or v.maximum is not None and x > v.maximum:
                 raise UserError(
                     path,
@@ -540,7 +557,9 @@ def load_system(source, start_values=None, fmu_dir=None, origin="start_values", 
         problem = check_runnable(fmu, md)
         if problem:
             raise UserError(path, node.line_of("fmu"), where + ".fmu", "cannot run %s: %s" % (fmu.name, problem))
-        components[name] = Component(name, fmu, {}, md, variables, event_output(fmu), energy_books(fmu, variables))
+        components[name] = Component(
+            name, fmu, {}, md, variables, event_output(fmu), energy_books(fmu, variables), exclusive_minimum(fmu)
+        )
         warnings += ["%s (%s): %s" % (name, fmu.name, note) for note in data_notes(fmu)]  # its BEM data's notes
         if md.coSimulation is None:
             from .model_exchange import RELATIVE_TOLERANCE

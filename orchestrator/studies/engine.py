@@ -165,6 +165,27 @@ def finished_record(case):
 DASK_LOGS = "wec-fmu.dask-logs"
 
 
+def scheduler_address(text: str) -> str:
+    """A Dask scheduler's address as `--scheduler` takes it, tcp://HOST:PORT (or HOST:PORT), checked: the port a whole
+    number from 1 to 65535; TLS (certificates), UCX and the rest are refused in one line."""
+    scheme, _, rest = text.rpartition("://") if "://" in text else ("tcp", "", text)
+    host, _, port = rest.rpartition(":")
+    if (
+        scheme != "tcp"
+        or not host
+        or "/" in rest
+        or not (port.isdigit() and len(port) <= 5 and 1 <= int(port) <= 65535)
+    ):
+        raise UserError(
+            "--scheduler",
+            0,
+            text,
+            "expected a Dask scheduler's address tcp://HOST:PORT (a port from 1 to 65535); TLS, UCX and other "
+            "protocols are not supported",
+        )
+    return "tcp://%s:%d" % (host, int(port))
+
+
 @contextmanager
 def dask_client(workers=None, scheduler=None):
     """A Dask client: on a new local cluster of `workers` processes (default: the cores), one thread each, or
@@ -172,6 +193,7 @@ def dask_client(workers=None, scheduler=None):
     from dask.distributed import Client
 
     if scheduler:
+        scheduler = scheduler_address(scheduler)
         try:
             client = Client(scheduler, timeout=CONNECT_TIMEOUT)
         except (OSError, TimeoutError, ValueError) as exc:

@@ -31,6 +31,8 @@ from .engine import Case, assign_keys, run_cases
 LOG = logging.getLogger(__name__)
 
 SWEEP_KEYS = {"system", "parameters", "cases", "stop_time", "step_size", "collect"}
+#: the cases a sweep may have at most (each a run and a folder): a grid's product is bounded before it is expanded
+MAX_CASES = 100_000
 DEFAULT_COLLECT = ("mean_power_W", "max_abs_displacement_m", "stop_contacts")
 #: the summary keys with one number each (a sweep collects these, or one entry of the dictionaries below)
 SCALAR_KEYS = (
@@ -162,11 +164,20 @@ def grid_rows(path, system, parameters, line_of=lambda name: 0):
 
     if not parameters:
         raise UserError(path, 0, "parameters", "no parameters: name at least one component.variable with its values")
-    columns, values = [], []
+    columns, values, product = [], [], 1
     for name, items in parameters.items():
         where = "parameters.%s" % name
         comp, var = _variable(path, line_of(name), where, name, system)
         items = list(items) if isinstance(items, (list, tuple)) or hasattr(items, "tolist") else [items]
+        product *= max(1, len(items))
+        if product > MAX_CASES:
+            raise UserError(
+                path,
+                line_of(name),
+                where,
+                "the grid has more than %d cases with this parameter (each a run): give fewer values, or a table of "
+                "the cases you want (cases: FILE.csv)" % MAX_CASES,
+            )
         if not items:
             raise UserError(
                 path,
@@ -239,6 +250,10 @@ def table_rows(path, system, numbered, base):
         columns.append((comp, var))
     if len(set(columns)) != len(columns):
         raise UserError(path, head_line, "header", "a variable is named twice")
+    if len(numbered) - 1 > MAX_CASES:
+        raise UserError(
+            path, numbered[MAX_CASES + 1][0], "", "more than %d cases (each a run): split the table" % MAX_CASES
+        )
     rows = []
     for n, row in numbered[1:]:
         if len(row) != len(columns):
