@@ -230,7 +230,7 @@ def cmd_run(args):
                     args.system,
                     exc,
                     out,
-                    "" if isinstance(exc, WriteFailure) else " (marked incomplete)",
+                    "" if isinstance(exc, WriteFailure) or getattr(exc, "complete", False) else " (marked incomplete)",
                     "; continue with --resume %s" % out if (Path(out) / "checkpoint.json").exists() else "",
                 )
             ),

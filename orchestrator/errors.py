@@ -35,9 +35,10 @@ class RunError(Exception):
 class Interrupted(RunError):
     """A run stopped at a step boundary by SIGINT or SIGTERM; the CLI exits with 128 + the signal number."""
 
-    def __init__(self, message, signum):
+    def __init__(self, message, signum, complete=False):
         super().__init__(message)
         self.signum = signum
+        self.complete = complete  # the signal came after the last step: every row recorded
 
     def __reduce__(self):
-        return Interrupted, (str(self), self.signum)
+        return Interrupted, (str(self), self.signum, self.complete)

@@ -146,3 +146,32 @@ def test_a_killed_runs_unpacked_fmus_are_removed_by_the_next_start(tmp_path, fmu
                           capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
     assert not any(folder.exists() for folder in left) and mine.exists()
+
+
+def test_signals_after_the_last_step_still_stop_the_run(tmp_path, fmus, monkeypatch):
+    """Both SIGINTs while the run closes, after its last step, the second raised inside an FMU's Python code (where
+    pythonfmu swallows it; here the close swallows it the same way): before, the run returned as if nothing had come
+    (the CLI's exit 0); now it stops as asked, Interrupted (the CLI's exit 130), its summary complete and saying so."""
+    import json
+
+    import orchestrator
+    from orchestrator.cosim.kernel import Kernel
+
+    original = Kernel.close
+
+    def close(self):
+        os.kill(os.getpid(), signal.SIGINT)
+        try:
+            os.kill(os.getpid(), signal.SIGINT)  # the second one: KeyboardInterrupt, swallowed as pythonfmu does
+        except KeyboardInterrupt:
+            pass
+        original(self)
+
+    monkeypatch.setattr(Kernel, "close", close)
+    with pytest.raises(orchestrator.Interrupted) as stopped:
+        orchestrator.simulate(REPO / "systems" / "paper_1dof.yaml", stop_time=0.5, out=tmp_path / "run",
+                              handle_signals=True, progress=False)
+    assert stopped.value.signum == signal.SIGINT and stopped.value.complete
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert summary["complete"] and summary["signal"] == "SIGINT" and summary["signal_after_last_step"]
+    assert float(stopped.value.result.time[-1]) == 0.5 and len(stopped.value.result.time) == 51   # every row

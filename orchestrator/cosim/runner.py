@@ -160,6 +160,9 @@ class Runner:
         if signum is not None and failure:
             result["signal"] = signal.Signals(signum).name
             result["checkpoint"] = self.interrupt.get("checkpoint")
+        elif signum is not None:  # after the last step, while the run closed: complete, and the signal still honoured
+            result["signal"] = signal.Signals(signum).name
+            result["signal_after_last_step"] = True
         if self.out_dir is not None:
             if failure is None:
                 checkpoint.remove(self.out_dir)
@@ -170,9 +173,13 @@ class Runner:
                     "%s; and summary.json could not be written: %s" % (failure or "the run finished", exc.strerror)
                 ) from None
         self.summary = result
+        if signum is not None:  # the caller stops as after any signal (the CLI exits with 128 + its number)
+            raise Interrupted(
+                failure or "%s after the last step: the run is complete, every row recorded" % result["signal"],
+                signum,
+                complete=not failure,
+            )
         if failure:
-            if signum is not None:
-                raise Interrupted(failure, signum)
             raise RunError(failure)
         return result
 
