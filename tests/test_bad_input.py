@@ -111,16 +111,16 @@ def test_no_fmu_is_loaded_before_the_checks(write_system, monkeypatch):
 
 
 def test_parameter_out_of_range_stops_the_run(write_system, tmp_path):
-    """Below the FMU's declared min: refused by validate; at an exclusive minimum (which FMI cannot declare):
-    refused by the FMU at initialization, its reason passed on."""
+    """Below the FMU's declared min: refused by validate; at an exclusive minimum (which FMI cannot declare; our FMUs
+    say it in their org.wec-fmu annotation, ExclusiveMinimum): refused by validate too, in one line."""
     path = write_system(GOOD.replace("buoy: {fmu: {fmus}/Buoy1DoF.fmu}", "buoy: {fmu: {fmus}/Buoy1DoF.fmu, start: {m: -250}}"))
     code, out, err = run_cli("run", path, "--out", tmp_path / "out", "--quiet")
     assert code == 2 and len(err.splitlines()) == 1
     assert "components.buoy.start.m: m = -250.0 kg is outside the range Buoy1DoF.fmu declares for it: [0, inf]" in err
     path = write_system(GOOD.replace("buoy: {fmu: {fmus}/Buoy1DoF.fmu}", "buoy: {fmu: {fmus}/Buoy1DoF.fmu, start: {m: 0}}"))
     code, out, err = run_cli("run", path, "--out", tmp_path / "out", "--quiet")
-    assert code == 2
-    assert "buoy" in err and "m = 0 kg must be > 0" in err
+    assert code == 2 and len(err.splitlines()) == 1
+    assert "components.buoy.start.m: m = 0.0 kg must be above 0 (Buoy1DoF.fmu declares that it may not be 0)" in err
 
 
 def test_breaking_wave_warns(write_system, tmp_path):

@@ -225,7 +225,7 @@ def test_generator_steady_amplitude(fmus):
     ("Buoy2DoF", "I", 0.0, "I = 0 kg.m2 must be > 0"),
     ("LinearGenerator", "L", 0.0, "L = 0 H must be > 0"),
     ("LinearGenerator", "N", -200.0, "N = -200 1 must be > 0"),
-    ("SineWave", "T", 0.0, "T = 0 s must be > 0"),
+    ("SineWave", "T", 0.0, "T = 0 s must be >= 0.1"),   # a gravity wave's period (wecphys.wave.MIN_PERIOD)
 ])
 def test_parameter_out_of_range_is_refused(fmus, name, value, text, fmu):
     from orchestrator.cosim.fmi import FmuFailure, Instance

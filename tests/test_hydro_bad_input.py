@@ -110,5 +110,5 @@ connections:
 experiment: {stop_time: 1.0, step_size: 0.01}
 """)
     line = _one_line(*run_cli("run", path, "--out", tmp_path / "o", "--quiet")[::2])
-    assert ("T = 1 s (omega = 6.283 rad/s) is outside the BEM band of body paper_cylinder, [0.1, 5] rad/s "
-            "(periods 1.257 to 62.83 s)") in line, line
+    # refused before the run: the wave FMU declares the periods of its body's BEM band, [0.1, 5] rad/s, as T's range
+    assert "T = 1.0 s is outside the range PaperCylinderRegularWave.fmu declares for it: [1.25664, 62.8319]" in line, line

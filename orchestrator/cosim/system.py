@@ -366,14 +366,6 @@ def check_start(path, line, where, comp, var, value, base=None, from_text=False)
     exclusive = var in comp.exclusive_min
     for x in value if isinstance(value, list) else [value]:
         if v.type in ("Real", "Integer") and not isinstance(x, bool):
-            if exclusive and v.minimum is not None and x <= v.minimum:
-                raise UserError(
-                    path,
-                    line,
-                    where,
-                    "%s = %r %s must be above %g (%s declares that it may not be %g)"
-                    % (var, x, v.unit, v.minimum, comp.fmu.name, v.minimum),
-                )
             if v.minimum is not None and x < v.minimum or v.maximum is not None and x > v.maximum:
                 raise UserError(
                     path,
@@ -388,6 +380,14 @@ def check_start(path, line, where, comp, var, value, base=None, from_text=False)
                         "%g" % v.minimum if v.minimum is not None else "-inf",
                         "%g" % v.maximum if v.maximum is not None else "inf",
                     ),
+                )
+            if exclusive and v.minimum is not None and x <= v.minimum:
+                raise UserError(
+                    path,
+                    line,
+                    where,
+                    "%s = %r %s must be above %g (%s declares that it may not be %g)"
+                    % (var, x, v.unit, v.minimum, comp.fmu.name, v.minimum),
                 )
     if v.type == "String" and v.declared_type == "File" and value:
         return str((Path(base or ".") / value).resolve())
