@@ -165,10 +165,11 @@ class CheckedSlave(BlockMixin, Fmi2Slave):
             types = Element("TypeDefinitions")
             SubElement(SubElement(types, "SimpleType", {"name": "File", "description": "A file path"}), "String")
             root.insert(list(root).index(definitions) + 1, types)
-        if self.annotation_elements():
+        elements = self.annotation_elements()   # once: a chain's linearizes its dynamics
+        if elements:
             vendor = Element("VendorAnnotations")
             tool = SubElement(SubElement(vendor, "Tool", {"name": self.ANNOTATION}), self.ANNOTATION_WRAPPER)
-            for tag, attributes in self.annotation_elements():
+            for tag, attributes in elements:
                 SubElement(tool, tag, attributes)
             root.insert(list(root).index(root.find("ModelVariables")), vendor)
         self._write_model_structure(root)

@@ -123,12 +123,13 @@ class CheckedSlave(BlockMixin, Fmi3Slave):
             SubElement(types, "StringType", {"name": "File", "description": "A file path"})
             after = [root.find(tag) for tag in ("UnitDefinitions", "CoSimulation")]
             root.insert(list(root).index(next(n for n in after if n is not None)) + 1, types)
-        if self.annotation_elements():
+        elements = self.annotation_elements()   # once: a chain's linearizes its dynamics
+        if elements:
             annotation = SubElement(
                 SubElement(SubElement(root, "Annotations"), "Annotation", {"type": self.ANNOTATION}),
                 self.ANNOTATION_WRAPPER,
             )
-            for tag, attributes in self.annotation_elements():
+            for tag, attributes in elements:
                 SubElement(annotation, tag, attributes)
         return root
 

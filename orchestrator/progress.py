@@ -19,18 +19,15 @@ case_hook: contextvars.ContextVar[Callable[[int, int], None] | None] = contextva
 )
 
 
-def _watched() -> bool:
-    """Whether stderr is a terminal, or this is a notebook (rich's own test)."""
-    from rich.console import Console
-
-    console = Console(stderr=True)
-    return bool(console.is_terminal or console.is_jupyter)
-
-
 def _bar(description: str, total: float, unit: str):
+    """(a rich bar on stderr with one task, the task), or None where nobody watches: stderr is no terminal and this
+    is no notebook (rich's own test)."""
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
+    console = Console(stderr=True)
+    if not (console.is_terminal or console.is_jupyter):
+        return None
     bar = Progress(
         TextColumn("{task.description}"),
         BarColumn(),
@@ -38,7 +35,7 @@ def _bar(description: str, total: float, unit: str):
         TimeElapsedColumn(),
         TextColumn("left"),
         TimeRemainingColumn(),
-        console=Console(stderr=True),
+        console=console,
         transient=False,
     )
     return bar, bar.add_task(description, total=total)
@@ -48,10 +45,11 @@ def _bar(description: str, total: float, unit: str):
 def run_bar(progress: Any, description: str, start: float, stop: float) -> Iterator[Any]:
     """The runner's progress callback for `progress`: a bar of the simulated time [s] when True, the callable itself
     when one is given, None when False or None."""
-    if progress is not True or not _watched():
+    shown = _bar(description, stop - start, "s") if progress is True else None
+    if shown is None:
         yield progress if callable(progress) else None
         return
-    bar, task = _bar(description, stop - start, "s")
+    bar, task = shown
 
     def update(t: float, t_start: float, t_stop: float, wall: float) -> None:
         bar.update(task, completed=t - t_start)
@@ -64,10 +62,11 @@ def run_bar(progress: Any, description: str, start: float, stop: float) -> Itera
 @contextmanager
 def case_bar(progress: bool, description: str) -> Iterator[None]:
     """A bar of the cases a study runs inside the block, when progress is True."""
-    if not progress or not _watched():
+    shown = _bar(description, 1, "cases") if progress else None
+    if shown is None:
         yield
         return
-    bar, task = _bar(description, 1, "cases")
+    bar, task = shown
 
     def update(done: int, total: int) -> None:
         bar.update(task, completed=done, total=total)

@@ -47,17 +47,24 @@ _model_descriptions: dict = {}
 EVENTS_ANNOTATION = "org.wec-fmu"
 
 
+_annotations: dict = {}
+
+
 def fmu_annotations(path, tag):
     """The attributes of every element `tag` in an FMU's org.wec-fmu annotation (FMI 2.0 VendorAnnotations, FMI 3.0
-    Annotations), in file order: Events (timeOutput), Water (density, gravity, depth), Note (text)."""
+    Annotations), in file order: Events (timeOutput), Water (density, gravity, depth), Note (text), ... The
+    model description is read once per version of the file (by its modification time)."""
     import zipfile
     from xml.etree import ElementTree as ET
 
-    with zipfile.ZipFile(path) as z:
-        root = ET.fromstring(z.read("modelDescription.xml"))
-    found = root.findall("VendorAnnotations/Tool[@name='%s']//%s" % (EVENTS_ANNOTATION, tag))
-    found += root.findall("Annotations/Annotation[@type='%s']//%s" % (EVENTS_ANNOTATION, tag))
-    return [dict(node.attrib) for node in found]
+    key = (str(path), Path(path).stat().st_mtime)
+    if key not in _annotations:
+        with zipfile.ZipFile(path) as z:
+            root = ET.fromstring(z.read("modelDescription.xml"))
+        found = root.findall("VendorAnnotations/Tool[@name='%s']//*" % EVENTS_ANNOTATION)
+        found += root.findall("Annotations/Annotation[@type='%s']//*" % EVENTS_ANNOTATION)
+        _annotations[key] = [(node.tag, dict(node.attrib)) for node in found]
+    return [dict(attributes) for name, attributes in _annotations[key] if name == tag]
 
 
 def fmu_annotation(path, tag):

@@ -193,7 +193,7 @@ def _inertia(path, node, where):
     return tensor
 
 
-def _revolve(path, node, where, placed, source, default=None):
+def _revolve(path, node, where, body, default=None):
     """(sectors, panel [m]) of a body's `revolve: {sectors: N, panel: m}`, its placed hull checked to be a body of
     revolution about the vertical axis through (0, 0); `default` without the key."""
     entry = node.get("revolve")
@@ -212,6 +212,7 @@ def _revolve(path, node, where, placed, source, default=None):
     panel = _positive(path, entry, "panel", where + ".revolve.panel")
     from ..hydro.revolution import REVOLVED_VOLUME_TOLERANCE, meridian, revolved_volume
 
+    placed = body.hull
     try:
         revolved: float | None = revolved_volume(meridian(placed))
     except ValueError as exc:
@@ -226,7 +227,7 @@ def _revolve(path, node, where, placed, source, default=None):
             node.line_of("revolve"),
             where + ".revolve",
             "%s is not a body of revolution about the vertical axis through (0, 0) as placed: %s (leave revolve out "
-            "for this mesh)" % (source, problem),
+            "for this mesh)" % (body.source, problem),
         )
     return int(sectors), float(panel)
 
@@ -275,8 +276,21 @@ def _body(path, node, index, rho, bem_file):
     if mesh is not None:
         _, immersed, centroid, _ = mesh_properties(path, node.line_of("mesh"), mesh, offset, where + ".mesh")
     zero = [[0.0] * 3] * 3
-    body = DeviceBody(name, mesh, offset, fixed, 0.0, (0.0,) * 3, zero, (0.0,) * 3, name, False, None, line=node.line)
-    body.geometry = geometry
+    body = DeviceBody(
+        name,
+        mesh,
+        offset,
+        fixed,
+        0.0,
+        (0.0,) * 3,
+        zero,
+        (0.0,) * 3,
+        name,
+        False,
+        None,
+        line=node.line,
+        geometry=geometry,
+    )
     if geometry is not None:
         _, immersed, centroid, _ = hull_properties(
             path, node.line_of("geometry"), body.hull, body.source, where + ".geometry"
@@ -298,7 +312,7 @@ def _body(path, node, index, rho, bem_file):
     from .geometry import default_revolve
 
     default = default_revolve(geometry) if geometry is not None else None
-    revolve = _revolve(path, node, where, body.hull, body.source, default)
+    revolve = _revolve(path, node, where, body, default)
     if refine and (revolve is not None or geometry is not None):
         raise UserError(
             path,
@@ -318,7 +332,7 @@ def _body(path, node, index, rho, bem_file):
                 where + "." + extra[0],
                 "a fixed body does not move: leave %s out" % ", ".join(extra),
             )
-        return replace(
+        return _completed(
             body,
             center_of_mass=tuple(centroid),
             reference_point=tuple(centroid),
@@ -354,7 +368,7 @@ def _body(path, node, index, rho, bem_file):
             _number(path, entry, "Cd", where + ".drag.%s.Cd" % dof),
             _number(path, entry, "area", where + ".drag.%s.area" % dof),
         )
-    return replace(
+    return _completed(
         body,
         mass=float(mass),
         center_of_mass=com,
@@ -368,6 +382,14 @@ def _body(path, node, index, rho, bem_file):
         revolve=revolve,
         inertia_given="inertia" in node,
     )
+
+
+def _completed(body: DeviceBody, **fields) -> DeviceBody:
+    """The body with the fields read after its hull, keeping the hull made meanwhile (it depends on none of them)."""
+    done = replace(body, **fields)
+    if "hull" in body.__dict__:
+        done.__dict__["hull"] = body.__dict__["hull"]
+    return done
 
 
 def _joint(path, node, index, bodies):

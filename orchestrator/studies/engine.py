@@ -165,6 +165,12 @@ def finished_record(case):
 DASK_LOGS = "wec-fmu.dask-logs"
 
 
+def _dask_logs_asked() -> bool:
+    import dask
+
+    return bool(dask.config.get(DASK_LOGS, False))
+
+
 def scheduler_address(text: str) -> str:
     """A Dask scheduler's address as `--scheduler` takes it, tcp://HOST:PORT (or HOST:PORT), checked: the port a whole
     number from 1 to 65535; TLS (certificates), UCX and the rest are refused in one line."""
@@ -215,11 +221,9 @@ def dask_client(workers=None, scheduler=None):
     if n < 1:
         raise UserError("--workers", 0, "", "%d workers: give 1 or more" % n)
     scratch = tempfile.mkdtemp(prefix="wec-fmu-workers-")  # the workers' temporary folder (their unpacked FMUs)
-    import dask
-
     dask_log = logging.getLogger("distributed")
     level = dask_log.level
-    quiet = not dask.config.get(DASK_LOGS, False)
+    quiet = not _dask_logs_asked()
     if quiet:  # Dask's own lines (workers starting, connections) kept out of the user's log: warnings only
         dask_log.setLevel(logging.WARNING)
     try:
@@ -296,7 +300,7 @@ def local_cluster(n, scratch=None):
     if getattr(main, "__name__", "") == "__mp_main__":  # a worker process importing the user's script again
         raise UserError(script or "<script>", 0, "", MAIN_GUARD)
     settings = dict(WORKER_SETTINGS)
-    if not dask.config.get(DASK_LOGS, False):  # the workers' own lines kept out too (their logging set at start)
+    if not _dask_logs_asked():  # the workers' own lines kept out too (their logging set at start)
         settings["distributed.worker.preload"] = ["orchestrator.studies.dask_quiet"]
     with dask.config.set(settings):
         try:
