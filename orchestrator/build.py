@@ -399,11 +399,12 @@ def fmu_layout(fmu: Path) -> tuple[Path, str, int]:
     return (folder.parent if target == "c" else folder), target, fmi
 
 
-def build_on_first_use(fmu: Path, log=LOG.info) -> bool:
+def build_on_first_use(fmu: Path, log=LOG.info, named: bool = False) -> bool:
     """Build a shipped FMU that is not built yet where `make build` would put it (in a folder named fmus/, by
-    fmu_layout), as `orchestrator build --block NAME` does, in a process of its own (its lines passed to log); True
-    when it is there afterwards, False when it is no shipped FMU of a folder fmus/. Concurrent first uses build it
-    once (a lock in the folder). Raises FirstUseError when the build fails."""
+    fmu_layout, beside a project's systems/ folder, or in the FMU folder the user named: named), as `orchestrator
+    build --block NAME` does, in a process of its own (its lines passed to log); True when it is there afterwards,
+    False when it is no shipped FMU of such a folder (a mistyped path builds nothing). Concurrent first uses build
+    it once (a lock in the folder). Raises FirstUseError when the build fails."""
     import fcntl
     import subprocess
 
@@ -412,6 +413,8 @@ def build_on_first_use(fmu: Path, log=LOG.info) -> bool:
     fmu = Path(fmu)
     root, target, fmi = fmu_layout(fmu)
     if root.name != FMU_FOLDER or fmu.suffix != ".fmu":
+        return False
+    if not named and not (root.parent / "systems").is_dir():  # not a project's FMU folder
         return False
     if SYSTEMS.name != "systems" and root.parent == SYSTEMS.parent:  # beside a wheel install's package data
         return False

@@ -5,6 +5,7 @@ import os
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 from conftest import REPO
 
@@ -65,3 +66,18 @@ def test_a_failed_first_use_build_is_the_runs_one_line_error(tmp_path):
     assert errors[0].startswith("error: %s:" % system) and ".fmu: SineWave.fmu is built on first use" in errors[0]
     assert "no C compiler on PATH" in errors[0]
     assert not (tmp_path / "out" / "results.csv").exists()
+
+
+def test_a_mistyped_fmu_path_builds_nothing(tmp_path):
+    """A path that ends in fmus/SineWave.fmu but is in no project (no systems/ beside its fmus/; the fuzz found
+    ':/…/fmus/SineWave.fmu') is a file not found, and nothing is written beside the system file."""
+    import yaml
+    doc = yaml.safe_load((REPO / "systems" / "paper_1dof.yaml").read_text())
+    for component in doc["components"].values():
+        component["fmu"] = str(REPO / "fmus" / Path(component["fmu"]).name)
+    doc["components"]["wave"]["fmu"] = ":" + doc["components"]["wave"]["fmu"]
+    system = tmp_path / "typo.yaml"
+    system.write_text(yaml.safe_dump(doc))
+    code, out, err = _result(_orchestrator("validate", system))
+    assert code == 2 and "components.wave.fmu: FMU file" in err and "not found" in err, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["typo.yaml"]

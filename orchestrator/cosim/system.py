@@ -464,13 +464,13 @@ def c_twin(fmu):
     return (twin, None) if twin.is_file() else (fmu, twin)
 
 
-def _first_use(path, node, where, fmu):
+def _first_use(path, node, where, fmu, named=False):
     """build.build_on_first_use of a component's FMU: whether it is there now; a failed build is the system's
     UserError at the component's fmu entry."""
     from ..build import FirstUseError, build_on_first_use
 
     try:
-        return build_on_first_use(fmu)
+        return build_on_first_use(fmu, named=named)
     except FirstUseError as exc:
         raise UserError(
             path,
@@ -536,7 +536,7 @@ def load_system(source, start_values=None, fmu_dir=None, origin="start_values", 
                 )
         elif fmu_dir not in (None, *FMU_KINDS) and not fmu.is_file():  # (a wheel install's FMUs: in fmu_dir)
             elsewhere = Path(fmu_dir) / fmu.name
-            if elsewhere.is_file() or _first_use(path, node, where, elsewhere):
+            if elsewhere.is_file() or _first_use(path, node, where, elsewhere, named=True):
                 fmu = elsewhere.resolve()
         if not fmu.is_file() and fmu_dir in (None, *FMU_KINDS):  # a shipped FMU not built yet: built where it belongs
             _first_use(path, node, where, fmu)
