@@ -18,7 +18,7 @@ class WaveBlock(CheckedSlave):
 
     def _declare_outputs(self):
         self.water = {"density": self.data.RHO, "gravity": self.data.G, "depth": self.data.WATER_DEPTH}
-        self.coefficients = ExcitationCoefficients(self.data.OMEGAS, self.data.X)
+        self.coefficients = ExcitationCoefficients(self.data.OMEGAS, self.data.X, self.data.DOFS)
         self.output("eta", "m", "Free-surface elevation of the incident wave at the body")
         #: per dof (name, unit, description) of its excitation output: a device's data module names its own
         self.excitation_outputs = [getattr(self.data, "OUTPUTS", EXCITATION)[dof] for dof in self.data.DOFS]

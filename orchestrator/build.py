@@ -107,6 +107,7 @@ BLOCKS_FIXED: list[tuple[str, Path, list, tuple[str, str]]] = [
         [BLOCKS / "linear_pto.py"],
         ("linear_pto.c", "declutching_pto.h"),
     ),
+    ("MooringMatrix", BLOCKS / "mooring_matrix.py", [], ("mooring_matrix.c", "mooring_matrix.h")),
 ]
 
 
@@ -191,7 +192,7 @@ def device_blocks(device_path, build_dir, log):
     model, excitation = spec.name + "_device", spec.name + "_excitation"
     (derived / (model + ".py")).write_text(generate_device_module(data))
     (derived / (excitation + ".py")).write_text(generate_excitation_module(data))
-    fits = data.radiation[True]["fits"]
+    fits = data.radiation[spec.b2b]["fits"]
     note = "BEM %s in %.1f s, radiation fit %s" % (
         "imported" if spec.bem_file else "solved" if solved else "cached",
         time.perf_counter() - t0,

@@ -369,7 +369,7 @@ def _hydro_device(args):
     )
     for b in spec.moving:
         print("  %s: mass %.6g kg" % (b.name, b.mass))
-    for b2b in (True, False):
+    for b2b in data.radiation:
         for pair, (order, e_b, e_a, top) in data.radiation[b2b]["fits"].items():
             print(
                 "  radiation %s%s: order %d up to %.3g rad/s, errors %.2f %% (B), %.2f %% (A - A_inf)"

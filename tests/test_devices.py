@@ -380,9 +380,9 @@ def test_a_fit_that_is_not_passive_is_made_again(fmus, caplog):
 def test_the_lift_that_makes_a_fit_passive():
     """Heave K1(s) = 3/(s+2) - 0.1/(s+0.05): Re K1 = 6/(w^2+4) - 0.005/(w^2+0.0025), -0.5 at zero frequency,
     negative below 0.029 rad/s; pitch K2 = 3e6/(s+2), passive, its largest Re K 1.5e6. The lift (corner 0.1 rad/s)
-    adds delta a^2/(w^2+a^2) times each DOF's largest damping: delta = 1.05 x 0.5 / 1.414 (the heave's dip scaled by
-    its largest damping), pitch lifted alike; the lifted K is passive by scipy's freqresp,
-    and at 1 rad/s the heave's damping moves by under 1 % of its value."""
+    adds delta a^2/(w^2+a^2) times the DOF's largest damping: delta = 1.05 x 0.5 / 1.414 (the heave's dip scaled by
+    its largest damping); the pitch, which no state couples to the heave and is passive, is left as it is; the lifted
+    K is passive by scipy's freqresp, and at 1 rad/s the heave's damping moves by under 1 % of its value."""
     from scipy.signal import StateSpace, freqresp
 
     from orchestrator.hydro.radiation import passivating_lift, passivity_margin
@@ -391,12 +391,13 @@ def test_the_lift_that_makes_a_fit_passive():
     B = np.array([[1.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
     C = np.array([[3.0, -0.1, 0.0], [0.0, 0.0, 3e6]])
     assert passivity_margin(A, B, C, 4.0) < 0
-    (A_l, B_l, C_l), delta, a = passivating_lift(A, B, C, 4.0, 0.1)
+    (A_l, B_l, C_l), delta, a, lifted_dofs = passivating_lift(A, B, C, 4.0, 0.1)
     omegas = np.linspace(1e-4, 4.0, 4000)
     peak = freqresp(StateSpace(A, B[:, :1], C[:1], [[0.0]]), omegas)[1].real.max()   # 1.414 near 0.3 rad/s
     assert a == 0.1 and delta == pytest.approx(1.05 * 0.5 / peak, rel=1e-2)
-    assert np.allclose(C_l, np.diag([delta * peak * a, delta * 1.5e6 * a]), rtol=1e-2)
-    A2 = np.block([[A, np.zeros((3, 2))], [np.zeros((2, 3)), A_l]])
+    assert lifted_dofs == [0] and np.allclose(B_l, [[1.0, 0.0]])
+    assert np.allclose(C_l, [[delta * peak * a], [0.0]], rtol=1e-2)
+    A2 = np.block([[A, np.zeros((3, 1))], [np.zeros((1, 3)), A_l]])
     B2, C2 = np.vstack([B, B_l]), np.hstack([C, C_l])
     lifted = freqresp(StateSpace(A2, B2[:, :1], C2[:1], [[0.0]]), omegas)[1].real
     assert lifted.min() >= 0.0 and passivity_margin(A2, B2, C2, 4.0) >= 0.0

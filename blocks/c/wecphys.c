@@ -108,3 +108,30 @@ int declutching_update(Declutching *d, double t, double v) {
     half = d->crossings[1] - d->crossings[0];
     return t - d->crossings[1] >= d->fraction * half;
 }
+
+/* mooring.py */
+void mooring_force(const double *K, const double *C, const double *F0, const double *x, const double *v, double *F) {
+    for (int i = 0; i < 6; i++) {
+        double kx = 0.0, cv = 0.0;
+        for (int j = 0; j < 6; j++) kx += K[6 * i + j] * x[j];
+        for (int j = 0; j < 6; j++) cv += C[6 * i + j] * v[j];
+        F[i] = F0[i] - kx - cv;
+    }
+}
+
+double mooring_stored_energy(const double *K, const double *F0, const double *x) {
+    double elastic = 0.0, pre = 0.0;
+    for (int i = 0; i < 6; i++)
+        for (int j = 0; j < 6; j++) elastic += 0.5 * x[i] * K[6 * i + j] * x[j];
+    for (int i = 0; i < 6; i++) pre += F0[i] * x[i];
+    return elastic - pre;
+}
+
+double mooring_dissipated_power(const double *K, const double *C, const double *x, const double *v) {
+    double circulatory = 0.0, damped = 0.0;
+    for (int i = 0; i < 6; i++)
+        for (int j = 0; j < 6; j++) circulatory += x[i] * 0.5 * (K[6 * i + j] - K[6 * j + i]) * v[j];
+    for (int i = 0; i < 6; i++)
+        for (int j = 0; j < 6; j++) damped += v[i] * C[6 * i + j] * v[j];
+    return damped + circulatory;
+}

@@ -1,4 +1,4 @@
-/* The physics of the short laws in C: a mirror of blocks/wecphys (wave.py, generator.py, pto.py), function for
+/* The physics of the short laws in C: a mirror of blocks/wecphys (wave.py, generator.py, pto.py, mooring.py), function for
  * function and operation for operation, so that a C FMU and its Python FMU agree to round-off (tested:
  * tests/test_c_fmus.py runs both on the same inputs). Knows nothing of FMI. */
 #ifndef WECPHYS_H
@@ -40,5 +40,10 @@ typedef struct {
 } Declutching;
 void declutching_init(Declutching *d, double fraction);
 int declutching_update(Declutching *d, double t, double v);
+
+/* mooring.py: K and C row-major 6 x 6, F0, x, v and F six */
+void mooring_force(const double *K, const double *C, const double *F0, const double *x, const double *v, double *F);
+double mooring_stored_energy(const double *K, const double *F0, const double *x);
+double mooring_dissipated_power(const double *K, const double *C, const double *x, const double *v);
 
 #endif

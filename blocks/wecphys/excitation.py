@@ -19,10 +19,11 @@ EXCITATION = {"heave": ("F_exc", "N", "Wave excitation force on the body (heave)
 class ExcitationCoefficients:
     """X(omega) per degree of freedom on the BEM frequency grid, interpolated linearly in omega."""
 
-    def __init__(self, omegas, coefficients):
-        """omegas: increasing [rad/s]; coefficients: {dof: [(re, im), ...]} on that grid."""
+    def __init__(self, omegas, coefficients, dofs=None):
+        """omegas: increasing [rad/s]; coefficients: {dof: [(re, im), ...]} on that grid; dofs: their order (the
+        outputs'), by default the mapping's."""
         self.omegas = list(omegas)
-        self.dofs = list(coefficients)
+        self.dofs = list(coefficients if dofs is None else dofs)
         self._re = {d: [c[0] for c in coefficients[d]] for d in self.dofs}
         self._im = {d: [c[1] for c in coefficients[d]] for d in self.dofs}
 

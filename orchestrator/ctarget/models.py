@@ -116,8 +116,8 @@ def _sparse(name: str, matrix: list[list[float]], rows: int) -> list[str]:
 def _variants(module: ModuleType) -> list[tuple[Any, Any]]:
     """[(inertia rows, radiation {A, B, C})] by variant: a device's without and with body-to-body interaction (its
     b2b parameter picks), a body's one."""
-    if isinstance(module.MASS, dict):
-        return [(module.MASS[False], module.RADIATION[False]), (module.MASS[True], module.RADIATION[True])]
+    if isinstance(module.MASS, dict):  # (a device with b2b: false in its file has the one without)
+        return [(module.MASS[b2b], module.RADIATION[b2b]) for b2b in (False, True) if b2b in module.MASS]
     return [(module.MASS, module.RADIATION)]
 
 

@@ -27,9 +27,11 @@ def path_to_world(spec: DeviceSpec, body: str) -> list[int]:
     return chain
 
 
-def jacobian(spec: DeviceSpec, body: str) -> np.ndarray:
-    """J_b (6 x n): the body's velocity (translation of its reference point, rotation) per unit joint rate."""
+def jacobian(spec: DeviceSpec, body: str, point=None) -> np.ndarray:
+    """J_b (6 x n): the body's velocity (translation of its reference point, or of `point` [m] of it, and rotation)
+    per unit joint rate."""
     b = spec.body(body)
+    at = np.array(b.reference_point if point is None else point, dtype=float)
     J = np.zeros((6, len(spec.joints)))
     for k in path_to_world(spec, body):
         joint = spec.joints[k]
@@ -37,7 +39,7 @@ def jacobian(spec: DeviceSpec, body: str) -> np.ndarray:
         if joint.type == "prismatic":
             J[:3, k] = axis
         else:
-            J[:3, k] = np.cross(axis, np.array(b.reference_point) - np.array(joint.origin))
+            J[:3, k] = np.cross(axis, at - np.array(joint.origin))
             J[3:, k] = axis
     return J
 

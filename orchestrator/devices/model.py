@@ -26,7 +26,7 @@ from ..errors import UserError
 from ..hydro.model import spring_functions
 from ..hydro.radiation import TOLERANCE, data_warnings, fit_radiation, tolerance_notes
 from .bem import axisymmetric, check_dataset, device_dataset, displaced_volumes, haskind_ratio, panel_sizes
-from .kinematics import check_hydrostatics, moved_dofs, rigid_inertia
+from .kinematics import check_hydrostatics, jacobian, moved_dofs, rigid_inertia
 from .spec import DeviceSpec
 
 LOG = logging.getLogger(__name__)
@@ -150,7 +150,7 @@ def device_data(spec: DeviceSpec, cache_dir=None, log=LOG.info) -> tuple[DeviceD
                 % b.name
             )
             data.warnings.append(data.notes[-1])
-    for b2b in (True, False):
+    for b2b in (True, False) if spec.b2b else (False,):
         data.radiation[b2b] = _fit(data, b2b, log)
     return data, solved
 
@@ -244,10 +244,14 @@ def interpolated(data: DeviceData, omega: float):
     return lerp(data.added_mass), lerp(data.damping), lerp(data.excitation)
 
 
-def frequency_response(data: DeviceData, omega: float, b2b: bool = True, damping=None, stiffness=None):
+def frequency_response(
+    data: DeviceData, omega: float, b2b: bool = True, damping=None, stiffness=None, impedance=None
+) -> np.ndarray:
     """The joints' complex amplitudes q per metre of wave amplitude at omega [rad/s] (e^{+i omega t}), with
     linear PTOs: damping and stiffness {joint: N.s/m or N.m.s/rad, N/m or N.m/rad} on the joints (added to
-    the joints' own)."""
+    the joints' own); impedance: a joints x joints matrix added to Z (a mooring's, mooring_impedance)."""
+    if b2b and not data.spec.b2b:
+        raise ValueError("device %s models no body-to-body interaction (b2b: false in its file)" % data.spec.name)
     A, B, X = interpolated(data, omega)
     mask = data.interaction(b2b)
     J = data.J
@@ -257,7 +261,16 @@ def frequency_response(data: DeviceData, omega: float, b2b: bool = True, damping
     # Capytaine's [radiating, influenced]: the force on i from the motion of j is A[j, i]
     Aq, Bq = J.T @ (A.T * mask) @ J, J.T @ (B.T * mask) @ J
     Z = -(omega**2) * (data.rigid_mass + Aq) + 1j * omega * (Bq + c) + J.T @ data.stiffness @ J + k
+    if impedance is not None:
+        Z = Z + impedance
     return np.linalg.solve(Z, J.T @ X)
+
+
+def mooring_impedance(spec: DeviceSpec, body: str, point, stiffness, damping, omega: float) -> np.ndarray:
+    """J_p^T (K + i omega C) J_p: a mooring matrix (stiffness and damping 6 x 6, wecphys.mooring) about `point` [m]
+    of `body` in the joints' coordinates, J_p the point's Jacobian at q = 0."""
+    Jp = jacobian(spec, body, point)
+    return Jp.T @ (np.asarray(stiffness) + 1j * omega * np.asarray(damping)) @ Jp
 
 
 # -- the generated modules ----------------------------------------------------------------------------------
@@ -301,6 +314,25 @@ def _joint_parameters(joint):
     return params
 
 
+def _joint_description(joint) -> str:
+    """The FMU's description of a joint's coordinate: a one-DOF joint's slide or turn, a floating joint's DOF."""
+    if joint.floating:
+        body = joint.child.split(".")[0]
+        return "Joint %s: %s of body %s at %s (joint %s)" % (
+            joint.name,
+            joint.name[len(joint.floating) + 1 :],
+            body,
+            "[%g, %g, %g] m" % tuple(joint.origin),
+            joint.floating,
+        )
+    return "Joint %s: %s of %s relative to %s" % (
+        joint.name,
+        "slide" if joint.type == "prismatic" else "turn",
+        joint.child,
+        joint.parent,
+    )
+
+
 def _param(name, start, unit, description, minimum=None, exclusive_min=False, kind="Real"):
     return {
         "name": name,
@@ -324,8 +356,7 @@ def chain_metadata(data: DeviceData) -> dict:
             {
                 "name": joint.name,
                 "type": joint.type,
-                "description": "Joint %s: %s of %s relative to %s"
-                % (joint.name, "slide" if joint.type == "prismatic" else "turn", joint.child, joint.parent),
+                "description": _joint_description(joint),
                 "rate": joint.name + "_rate",
                 "acceleration": joint.name + "_acc",
                 "units": list(joint.units),
@@ -349,6 +380,17 @@ def chain_metadata(data: DeviceData) -> dict:
             }
         )
     for k, joint in enumerate(spec.joints):
+        if joint.floating:  # a floating joint's DOF: a mooring's force on the body, as it pushes
+            inputs.append(
+                {
+                    "name": "F_" + joint.name,
+                    "gains": [[k, 1.0]],
+                    "unit": joint.units[3],
+                    "description": "%s on the body along %s, at the joint's origin (a mooring's: MooringMatrix)"
+                    % ("Force" if joint.type == "prismatic" else "Moment", joint.name),
+                }
+            )
+            continue
         inputs.append(
             {
                 "name": "F_pto_" + joint.name,
@@ -368,15 +410,16 @@ def chain_metadata(data: DeviceData) -> dict:
                 kind="Boolean",
             )
         )
-    params.append(
-        _param(
-            "b2b",
-            True,
-            "",
-            "Body-to-body hydrodynamic interaction (false: each body radiates as if alone, WEC-Sim's default)",
-            kind="Boolean",
+    if spec.b2b:
+        params.append(
+            _param(
+                "b2b",
+                True,
+                "",
+                "Body-to-body hydrodynamic interaction (false: each body radiates as if alone, WEC-Sim's default)",
+                kind="Boolean",
+            )
         )
-    )
     body_outputs = [
         {
             "name": output_name(d),
@@ -400,7 +443,7 @@ def chain_metadata(data: DeviceData) -> dict:
             "source": data.source,
             "fits": {
                 ("%s%s" % (k, "" if b2b else " (b2b off)")): v
-                for b2b in (True, False)
+                for b2b in data.radiation
                 for k, v in data.radiation[b2b]["fits"].items()
             },
             "notes": data.notes,
@@ -419,7 +462,7 @@ def max_substep(data: DeviceData) -> float:
     """The device's RK4 sub-step [s], from its fastest radiation pole and natural frequency (b2b on and off)."""
     fastest = 0.0
     stiffness = data.J.T @ data.stiffness @ data.J
-    for b2b in (True, False):
+    for b2b in data.radiation:
         A = data.radiation[b2b]["A"]
         if A.size:
             fastest = max(fastest, float(np.abs(np.linalg.eigvals(A)).max()))
@@ -459,7 +502,7 @@ def generate_device_module(data: DeviceData) -> str:
     names = tuple(p["name"] for p in meta["parameters"])
     n = len(data.spec.joints)
     springs = tuple(names.index(j.name + "_k") for j in data.spec.joints)
-    on, off = _q_space(data, True), _q_space(data, False)
+    variants = {b2b: _q_space(data, b2b) for b2b in data.radiation}
     stiffness = data.J.T @ data.stiffness @ data.J
     return "\n".join(
         [
@@ -471,21 +514,26 @@ def generate_device_module(data: DeviceData) -> str:
             "#: J: the moved body DOFs %s per unit joint rate" % (data.dofs,),
             "JACOBIAN = %r" % (_tuples(data.J),),
             "#: D + J^T A_inf J [kg, kg.m2] with body-to-body interaction (True) and without (False)",
-            "MASS = {True: %r, False: %r}" % (_tuples(on[0]), _tuples(off[0])),
+            "MASS = {%s}" % ", ".join("%r: %r" % (b2b, _tuples(v[0])) for b2b, v in variants.items()),
             "#: J^T C_hs J: hydrostatics and gravity in the joints [N/m, N.m/rad]",
             "HYDROSTATIC = %r" % (_tuples(stiffness),),
             "#: radiation memory: x' = A x + B q', F_rad = C x (per joint), with and without interaction",
-            "RADIATION = {True: %s,\n             False: %s}"
-            % (pprint.pformat(on[1], width=100), pprint.pformat(off[1], width=100)),
+            "RADIATION = {%s}"
+            % ",\n             ".join("%r: %s" % (b2b, pprint.pformat(v[1], width=100)) for b2b, v in variants.items()),
             "_SPRINGS = %r" % (springs,),
-            "_B2B = %d" % names.index("b2b"),
+            "#: the b2b parameter's index (-1: the device models no interaction)",
+            "_B2B = %d" % (names.index("b2b") if "b2b" in names else -1),
             "#: quadratic drag: (J row of a moved body DOF, 0.5 rho Cd A), on when p[_DRAG] is true",
             "DRAG = %r" % (tuple((tuple(row), k) for row, k in drag_terms(data)),),
             "_DRAG = %d" % (names.index("quad_drag") if "quad_drag" in names else -1),
             "",
             "",
+            "def _b2b(p):",
+            "    return _B2B >= 0 and p[_B2B] != 0.0",
+            "",
+            "",
             "def radiation(p):",
-            "    return RADIATION[p[_B2B] != 0.0]",
+            "    return RADIATION[_b2b(p)]",
             "",
             "",
             "def linear(p):",
@@ -495,7 +543,7 @@ def generate_device_module(data: DeviceData) -> str:
             "",
             "def mass_matrix(q, p):",
             '    """D + J^T A_inf J [kg, kg.m2]: constant (linear hydrodynamics about the equilibrium)."""',
-            "    return MASS[p[_B2B] != 0.0]",
+            "    return MASS[_b2b(p)]",
             "",
             "",
             "def coriolis_matrix(q, qd, p):",
@@ -526,8 +574,8 @@ def generate_device_module(data: DeviceData) -> str:
             "",
             "def dynamics_terms(q, qd, p):",
             "    if DRAG:",
-            "        return MASS[p[_B2B] != 0.0], tuple(a + b for a, b in zip(potential_gradient(q, p), _drag(qd, p)))",
-            "    return MASS[p[_B2B] != 0.0], potential_gradient(q, p)",
+            "        return MASS[_b2b(p)], tuple(a + b for a, b in zip(potential_gradient(q, p), _drag(qd, p)))",
+            "    return MASS[_b2b(p)], potential_gradient(q, p)",
             "",
         ]
     )
@@ -555,11 +603,11 @@ def generate_excitation_module(data: DeviceData) -> str:
             "",
             "BODY = %r" % data.spec.name,
             "DOFS = %r" % (tuple(data.dofs),),
-            "OUTPUTS = %s" % pprint.pformat(outputs, width=110),
+            "OUTPUTS = %s" % pprint.pformat(outputs, width=110, sort_dicts=False),
             "OMEGAS = %r" % (tuple(float(w) for w in data.omegas[waves]),),
             "#: the regular wave's default period [s]: WEC-Sim's 8 s, or the middle of the band when 8 s is outside it",
             "DEFAULT_PERIOD = %r" % default_period(data.omegas[waves]),
-            "X = %s" % pprint.pformat(X, width=110),
+            "X = %s" % pprint.pformat(X, width=110, sort_dicts=False),
             "RHO, G = %r, %r" % (data.spec.rho, data.spec.g),
             "WATER_DEPTH = %s" % ("float('inf')" if math.isinf(depth) else repr(depth)),
             "",

@@ -39,7 +39,7 @@ def write_device_report(data: DeviceData, out_dir) -> list[Path]:
         "| entry | b2b | order | band end [rad/s] | error B [%] | error A - A_inf [%] |",
         "|---|---|---|---|---|---|",
     ]
-    for b2b in (True, False):
+    for b2b in data.radiation:
         for pair, (order, e_b, e_a, top) in data.radiation[b2b]["fits"].items():
             lines.append(
                 "| %s | %s | %d | %.3g | %.2f | %.2f |"
@@ -48,10 +48,12 @@ def write_device_report(data: DeviceData, out_dir) -> list[Path]:
     lines += [
         "",
         "Passivity of the fitted state space (smallest eigenvalue of the Hermitian part of K(i omega) over the "
-        "largest, over the band its fits cover; >= 0 is passive): the fit alone b2b on %.3g, off %.3g; with the "
-        "low-pass lift (%.2g and %.2g of each DOF's largest radiation damping at zero frequency): %.3g and %.3g."
-        % tuple(
-            data.radiation[b2b][key] for key in ("passivity_of_the_fit", "lift", "passivity") for b2b in (True, False)
+        "largest, over the band its fits cover; >= 0 is passive), %s."
+        % "; ".join(
+            "b2b %s: the fit alone %.3g, with the low-pass lift (up to %.2g of a DOF's largest radiation damping at zero "
+            "frequency) %.3g"
+            % ("on" if b2b else "off", float(r["passivity_of_the_fit"]), float(r["lift"]), float(r["passivity"]))
+            for b2b, r in data.radiation.items()
         ),
     ]
     report = out / "report.md"
@@ -64,7 +66,9 @@ def write_device_report(data: DeviceData, out_dir) -> list[Path]:
         for j in range(m):
             ax = axes[i][j]
             ax.plot(w, data.damping[:, j, i], "k.", label="BEM B")
-            ax.plot(w, _response(data.radiation[True], i, j, w).real, "C0-", label="fit Re K (b2b on)")
+            b2b = data.spec.b2b
+            label = "fit Re K (b2b %s)" % ("on" if b2b else "off")
+            ax.plot(w, _response(data.radiation[b2b], i, j, w).real, "C0-", label=label)
             ax.set_title("%s <- %s" % (data.dofs[i], data.dofs[j]))
             ax.set_xlabel("omega [rad/s]")
             ax.set_ylabel("B [N.s/m, N.s, N.m.s/rad]")

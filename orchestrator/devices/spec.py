@@ -23,7 +23,24 @@ from .keys import default, keys, required
 TOP_KEYS, BODY_KEYS, JOINT_KEYS, BEM_KEYS = keys("top"), keys("body"), keys("joint"), keys("bem")
 #: Capytaine's formulations: indirect (sources, its default) and direct (potential; better for thin parts)
 BEM_METHODS = ("indirect", "direct")
-JOINT_TYPES = ("prismatic", "revolute")
+JOINT_TYPES = ("prismatic", "revolute", "planar", "free")
+#: a floating joint's coordinates, each a prismatic or revolute joint along or about a still-water axis through
+#: the joint's origin (WEC-Sim's Floating 3DOF and 6DOF): translations first, then rotations
+FLOATING = {
+    "planar": (
+        ("surge", "prismatic", (1.0, 0.0, 0.0)),
+        ("heave", "prismatic", (0.0, 0.0, 1.0)),
+        ("pitch", "revolute", (0.0, 1.0, 0.0)),
+    ),
+    "free": (
+        ("surge", "prismatic", (1.0, 0.0, 0.0)),
+        ("sway", "prismatic", (0.0, 1.0, 0.0)),
+        ("heave", "prismatic", (0.0, 0.0, 1.0)),
+        ("roll", "revolute", (1.0, 0.0, 0.0)),
+        ("pitch", "revolute", (0.0, 1.0, 0.0)),
+        ("yaw", "revolute", (0.0, 0.0, 1.0)),
+    ),
+}
 WORLD = "world"
 #: Capytaine's names of a rigid body's six degrees of freedom, in order (surge ... yaw)
 RIGID_DOFS = ("Surge", "Sway", "Heave", "Roll", "Pitch", "Yaw")
@@ -83,6 +100,7 @@ class Joint:
     damping: float  # N.s/m or N.m.s/rad
     limit: float | None  # m or rad: |q| <= limit (an inelastic stop), or None
     line: int = 0
+    floating: str = ""  # the planar or free joint this is a coordinate of (its name), or ""
 
     @property
     def units(self):
@@ -111,6 +129,8 @@ class DeviceSpec:
     lines: dict = field(default_factory=dict)
     #: build FMUs even from a radiation fit that misses its tolerance badly (their runs then say so in their warnings)
     accept_fit: bool = False
+    #: the FMUs model the bodies' hydrodynamic interaction (their b2b parameter); False: never (no b2b parameter)
+    b2b: bool = True
 
     def body(self, name):
         return next(b for b in self.bodies if b.name == name)
@@ -408,8 +428,20 @@ def _joint(path, node, index, bodies):
             path,
             node.line_of("type"),
             where + ".type",
-            "unknown joint type %r%s; use prismatic or revolute" % (kind, suggest(kind, JOINT_TYPES)),
+            "unknown joint type %r%s; use %s" % (kind, suggest(kind, JOINT_TYPES), ", ".join(JOINT_TYPES)),
         )
+    if kind in FLOATING:
+        extra = sorted(set(node) & {"axis", "stiffness", "damping", "limit"})
+        if extra:
+            raise UserError(
+                path,
+                node.line_of(extra[0]),
+                where + "." + extra[0],
+                "a %s joint takes no %s: its axes are the still-water frame's; give a mooring or a spring as a block "
+                "(MooringMatrix) on the body" % (kind, extra[0]),
+            )
+    elif "axis" not in node:
+        raise UserError(path, node.line, where, "missing required key 'axis' ([x, y, z]) of a %s joint" % kind)
     for key in ("parent", "child"):
         other = node[key]
         allowed = [b.name for b in bodies] + ([WORLD] if key == "parent" else [])
@@ -428,18 +460,46 @@ def _joint(path, node, index, bodies):
     limit = _number(path, node, "limit", where + ".limit", None, 0.0)
     if limit is not None and not limit >= 1e-3:
         raise UserError(path, node.line_of("limit"), where + ".limit", "a travel limit is at least 0.001 (m or rad)")
-    return Joint(
-        name,
-        kind,
-        node["parent"],
-        node["child"],
-        _vector(path, node, "axis", where + ".axis", unit=True),
-        _vector(path, node, "origin", where + ".origin", [0.0, 0.0, 0.0]),
-        _number(path, node, "stiffness", where + ".stiffness"),
-        _number(path, node, "damping", where + ".damping"),
-        limit,
-        node.line,
-    )
+    if kind in FLOATING:
+        return _floating(path, node, where, kind)
+    return [
+        Joint(
+            name,
+            kind,
+            node["parent"],
+            node["child"],
+            _vector(path, node, "axis", where + ".axis", unit=True),
+            _vector(path, node, "origin", where + ".origin", [0.0, 0.0, 0.0]),
+            _number(path, node, "stiffness", where + ".stiffness"),
+            _number(path, node, "damping", where + ".damping"),
+            limit,
+            node.line,
+        )
+    ]
+
+
+def _floating(path, node, where, kind):
+    """A planar or free joint as its chain of one-DOF joints `<name>_<dof>` (FLOATING) through frames between the
+    parent and the child (named `<child>.<dof>`, not bodies), all through the joint's origin."""
+    origin = _vector(path, node, "origin", where + ".origin", [0.0, 0.0, 0.0])
+    dofs = FLOATING[kind]
+    frames = [node["parent"]] + ["%s.%s" % (node["child"], dof) for dof, _, _ in dofs[:-1]] + [node["child"]]
+    return [
+        Joint(
+            "%s_%s" % (node["name"], dof),
+            one,
+            frames[k],
+            frames[k + 1],
+            axis,
+            origin,
+            0.0,
+            0.0,
+            None,
+            node.line,
+            floating=node["name"],
+        )
+        for k, (dof, one, axis) in enumerate(dofs)
+    ]
 
 
 def _ordered(path, joints, bodies):
@@ -452,7 +512,7 @@ def _ordered(path, joints, bodies):
                 j.line,
                 "joints.%s" % j.name,
                 "body %s is the child of two joints (%s and %s): a chain is a tree, each body has one joint to its parent"
-                % (j.child, by_child[j.child].name, j.name),
+                % (j.child, by_child[j.child].floating or by_child[j.child].name, j.floating or j.name),
             )
         by_child[j.child] = j
     for b in bodies:
@@ -586,6 +646,9 @@ def load_device(path):
     accept_fit = doc.get("accept_fit", default("top", "accept_fit"))
     if not isinstance(accept_fit, bool):
         raise UserError(path, doc.line_of("accept_fit"), "accept_fit", "expected true or false, got %r" % (accept_fit,))
+    b2b = doc.get("b2b", default("top", "b2b"))
+    if not isinstance(b2b, bool):
+        raise UserError(path, doc.line_of("b2b"), "b2b", "expected true or false, got %r" % (b2b,))
     nodes = doc["bodies"]
     if not isinstance(nodes, list) or not nodes:
         raise UserError(path, doc.line_of("bodies"), "bodies", "expected a list of bodies")
@@ -599,7 +662,7 @@ def load_device(path):
     nodes = doc["joints"]
     if not isinstance(nodes, list) or not nodes:
         raise UserError(path, doc.line_of("joints"), "joints", "expected a list of joints")
-    joints = _ordered(path, [_joint(path, node, k, bodies) for k, node in enumerate(nodes)], bodies)
+    joints = _ordered(path, [j for k, node in enumerate(nodes) for j in _joint(path, node, k, bodies)], bodies)
     body_outputs = {"%s_%s" % (b.name, d.lower()) for b in bodies for d in RIGID_DOFS}
     for j in joints:
         if j.name in body_outputs or j.name in names:
@@ -638,4 +701,5 @@ def load_device(path):
         fit_max,
         {k: doc.line_of(k) for k in doc},
         accept_fit,
+        b2b,
     )

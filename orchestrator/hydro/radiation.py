@@ -187,28 +187,63 @@ LIFT_GRID = 2000
 LIFT_SAFETY = 1.05
 
 
+def coupled_groups(B, C) -> list[list[int]]:
+    """The groups of DOFs the state space couples (a state between them: a fitted entry), each a sorted list of DOF
+    indices; K(i omega) is block diagonal over them (without body-to-body interaction, each body's at most)."""
+    m = B.shape[1]
+    link = (np.abs(C) @ np.abs(B)) > 0
+    link = link | link.T | np.eye(m, dtype=bool)
+    groups, seen = [], set()
+    for start in range(m):
+        if start in seen:
+            continue
+        stack, group = [start], []
+        while stack:
+            k = stack.pop()
+            if k not in seen:
+                seen.add(k)
+                group.append(k)
+                stack.extend(int(j) for j in np.nonzero(link[k])[0])
+        groups.append(sorted(group))
+    return groups
+
+
 def passivating_lift(A, B, C, top, corner):
     """The low-pass terms that make K(i omega) passive from 0 to `top` [rad/s]: K_ii(s) += delta s_i a / (s + a), one
-    state a DOF, s_i the largest Re K_ii of DOF i (heave and pitch weighed alike), a the larger of `corner` (the
-    first BEM frequency, below which a fit is free and where its dips are) and the highest frequency of a dip, delta
-    the least (times LIFT_SAFETY) that lifts the smallest eigenvalue of the Hermitian part scaled by the s_i to zero
-    (the lift adds delta a^2 / (omega^2 + a^2) to each). Returns ((A_l, B_l, C_l), delta, a), or (None, 0, 0) when
-    the fit is passive."""
+    state a DOF of each coupled group (coupled_groups) that is not passive, s_i the largest Re K_ii of DOF i (heave
+    and pitch weighed alike), a the larger of `corner` (the first BEM frequency, below which a fit is free and where
+    its dips are) and the highest frequency of the group's dips, delta the least (times LIFT_SAFETY) that lifts the
+    smallest eigenvalue of the group's Hermitian part scaled by the s_i to zero (the lift adds delta a^2 / (omega^2 +
+    a^2) to each). The groups that are passive are left as they are. Returns ((A_l, B_l, C_l), the largest delta,
+    its a, the DOFs lifted), or (None, 0, 0, []) when the fit is passive."""
     if not A.size:
-        return None, 0.0, 0.0
+        return None, 0.0, 0.0, []
     omegas = np.linspace(1e-3, top, LIFT_GRID)
     parts = _hermitian_parts(A, B, C, omegas)
     diagonal = np.einsum("kii->ki", parts)
     peaks = np.maximum(diagonal.max(axis=0), 1e-12 * max(float(diagonal.max()), 1e-300))
-    smallest = np.linalg.eigvalsh(parts / np.sqrt(np.outer(peaks, peaks)))[:, 0]
-    dips = smallest < 0
-    if not dips.any():
-        return None, 0.0, 0.0
-    a = max(float(corner), float(omegas[dips].max()))
-    share = a * a / (omegas[dips] ** 2 + a * a)
-    delta = LIFT_SAFETY * float(np.max(-smallest[dips] / share))
-    m = B.shape[1]
-    return (-a * np.eye(m), np.eye(m), np.diag(delta * peaks * a)), delta, a
+    lifted, deltas, corners = [], [], []
+    for group in coupled_groups(B, C):
+        sub = parts[:, group][:, :, group] / np.sqrt(np.outer(peaks[group], peaks[group]))
+        smallest = np.linalg.eigvalsh(sub)[:, 0]
+        dips = smallest < 0
+        if not dips.any():
+            continue
+        a = max(float(corner), float(omegas[dips].max()))
+        share = a * a / (omegas[dips] ** 2 + a * a)
+        delta = LIFT_SAFETY * float(np.max(-smallest[dips] / share))
+        lifted += group
+        deltas += [delta] * len(group)
+        corners += [a] * len(group)
+    if not lifted:
+        return None, 0.0, 0.0, []
+    m, n = B.shape[1], len(lifted)
+    B_l, C_l = np.zeros((n, m)), np.zeros((m, n))
+    for k, (dof, delta, a) in enumerate(zip(lifted, deltas, corners)):
+        B_l[k, dof] = 1.0
+        C_l[dof, k] = delta * peaks[dof] * a
+    worst = int(np.argmax(deltas))
+    return (-np.diag(corners), B_l, C_l), deltas[worst], corners[worst], sorted(lifted)
 
 
 def assemble(blocks, m):
@@ -252,15 +287,17 @@ def fit_radiation(entries, m, top):
             "an eigenvalue down to %.2g of its largest over 0-%.3g rad/s, so the lift that makes it passive (next) "
             "changes the radiation at low frequency by about that much" % (PASSIVITY_TOLERANCE, margin, top)
         )
-    lift, delta, corner = passivating_lift(A, B, C, top, min(entry[2][0] for entry in entries))
+    lift, delta, corner, lifted = passivating_lift(A, B, C, top, min(entry[2][0] for entry in entries))
     if lift is not None:
         A_l, B_l, C_l = lift
-        A = np.block([[A, np.zeros((A.shape[0], m))], [np.zeros((m, A.shape[0])), A_l]])
+        n = A_l.shape[0]
+        A = np.block([[A, np.zeros((A.shape[0], n))], [np.zeros((n, A.shape[0])), A_l]])
         B, C = np.vstack([B, B_l]), np.hstack([C, C_l])
         notes.append(
             "made passive from 0 to %.3g rad/s (the fit alone down to %.2g of its largest eigenvalue) by a low-pass "
-            "lift on each DOF: %.2g times its largest radiation damping at zero frequency, falling above %.3g rad/s "
-            "(one radiation state a DOF)" % (top, margin, delta, corner)
+            "lift on %s: up to %.2g times its largest radiation damping at zero frequency, falling above %.3g rad/s "
+            "(one radiation state a DOF lifted)"
+            % (top, margin, "each DOF" if len(lifted) == m else "%d of the %d DOFs" % (len(lifted), m), delta, corner)
         )
     return {
         "A": A,
