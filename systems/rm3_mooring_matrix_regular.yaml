@@ -40,7 +40,7 @@ experiment:
   step_size: 0.1        # s
 record:
   interval: 0.1         # s
-  signals: [wave.eta, device.float_surge, device.float_heave, device.float_pitch, device.spar_surge,
+  signals: [wave.eta, device.floating_surge, device.floating_heave, device.floating_pitch, device.float_surge, device.float_heave, device.float_pitch, device.spar_surge,
             device.spar_heave, device.spar_pitch, device.stroke, pto.F_pto, pto.P, pto.E, mooring.F_surge,
             mooring.E_stored]
 report:

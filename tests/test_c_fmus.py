@@ -37,8 +37,11 @@ CASES = [
     ("Rm3WamitDevice", {"b2b": False}, 5000.0),      # 15 states: exact steps
     ("Rm3WamitDevice", {"b2b": True}, 5000.0),       # 23 states: RK4 with radiation memory
     ("OswecDevice", {}, 100.0),
+    ("Rm3MooredDevice", {}, 5000.0),                 # a planar joint, b2b: false
+    ("MooringMatrix", {"k_11": 1e5, "k_15": -2e5, "k_55": 3e7, "c_11": 1e4, "c_33": 2e3, "F0_1": 50.0}, 1.0),
     ("PaperCylinderRegularWave", {"H": 1.5, "T": 6.0, "phase": 0.3, "t_ramp": 5.0}, 1.0),
     ("Rm3WamitRegularWave", {"H": 2.5, "T": 8.0}, 1.0),
+    ("Rm3MooredRegularWave", {"H": 2.5, "T": 8.0}, 1.0),   # three DOFs a body: the outputs in their DOF order
     ("PaperCylinderIrregularWave", {"Hs": 1.5, "Tp": 7.0, "seed": 3, "n_components": 50}, 1.0),
     ("PaperCylinderIrregularWave", {"spectrum": "pierson-moskowitz", "seed": 123456, "t_ramp": 5.0}, 1.0),
     ("PaperCylinderIrregularWave", {"spectrum": "measured", "spectrum_time": "2018-01-13 11:40",
