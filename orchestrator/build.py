@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .errors import UserError
-from .resources import BLOCKS, BODIES, CHAINS, DEVICES, WECPHYS
+from .resources import BLOCKS, BODIES, CHAINS, DEVICES, MOORINGS, WECPHYS
 
 LOG = logging.getLogger(__name__)
 
@@ -228,8 +228,37 @@ def _family_blocks(name, source_path, build_dir, derived, model, excitation, not
     return blocks
 
 
+def mooring_blocks(mooring_path, build_dir, log):
+    """The MoorDyn FMU of a mooring file (<Name>MoorDyn: its lines file in the FMU's resources, checked here and by
+    MoorDyn, whose initial equilibrium the build reports). Python only: no C FMU (it would link MoorDyn's library)."""
+    from .moorings import generate_mooring_module, load_mooring, moordyn_equilibrium
+
+    spec = load_mooring(mooring_path)
+    t0 = time.perf_counter()
+    load = moordyn_equilibrium(spec)
+    derived = Path(build_dir) / "derived" / ("mooring_" + spec.name)
+    derived.mkdir(parents=True, exist_ok=True)
+    module = spec.name + "_mooring"
+    (derived / (module + ".py")).write_text(generate_mooring_module(spec, load))
+    name = camel(spec.name) + "MoorDyn"
+    script, files = _stage(
+        build_dir, name, "moordyn_mooring", "MoorDynMooring", "lines", derived / (module + ".py"), module,
+        Path(mooring_path).name, (spec.lines_file,)
+    )
+    note = "MoorDyn's initial equilibrium in %.1f s: load %s N, N.m" % (
+        time.perf_counter() - t0,
+        " ".join("%.4g" % f for f in load),
+    )
+    return [Block(name, script, files, note)]
+
+
 #: the families of blocks made from data files: (name, folder of the default files, generator)
-FAMILIES = [("chain", CHAINS, chain_blocks), ("body", BODIES, body_blocks), ("device", DEVICES, device_blocks)]
+FAMILIES = [
+    ("chain", CHAINS, chain_blocks),
+    ("body", BODIES, body_blocks),
+    ("device", DEVICES, device_blocks),
+    ("mooring", MOORINGS, mooring_blocks),
+]
 
 
 def _family(path):
@@ -237,6 +266,8 @@ def _family(path):
     from .yamlio import load_yaml
 
     doc = load_yaml(path)
+    if isinstance(doc, dict) and "moordyn" in doc:
+        return "mooring"
     if isinstance(doc, dict) and "bem" in doc:  # a chain file has bodies too (point masses), not BEM data
         return "device"
     if isinstance(doc, dict) and "joints" in doc:
@@ -244,7 +275,11 @@ def _family(path):
     if isinstance(doc, dict) and "geometry" in doc:
         return "body"
     raise UserError(
-        path, 0, "", "neither a chain file (with joints), a body file (with a geometry) nor a device file (with bem)"
+        path,
+        0,
+        "",
+        "neither a chain file (with joints), a body file (with a geometry), a device file (with bem) nor a mooring "
+        "file (with moordyn)",
     )
 
 
@@ -372,6 +407,7 @@ def shipped_blocks() -> dict[str, Path | None]:
     table: dict[str, Path | None] = {fixed: None for fixed, _, _, _ in BLOCKS_FIXED}
     suffixes = {"chain": ("",), "body": ("Buoy", "RegularWave", "IrregularWave")}
     suffixes["device"] = ("Device", "RegularWave", "IrregularWave")
+    suffixes["mooring"] = ("MoorDyn",)
     for family, folder, _ in FAMILIES:
         for path in sorted(folder.glob("*.yaml")):
             doc = load_yaml(path)

@@ -19,5 +19,6 @@ BLOCKS = _package_dir("wec_blocks")
 CHAINS = BLOCKS / "chains"
 BODIES = BLOCKS / "bodies"
 DEVICES = BLOCKS / "devices"
+MOORINGS = BLOCKS / "moorings"
 WECPHYS = _package_dir("wecphys")
 SYSTEMS = _package_dir("wec_systems")
