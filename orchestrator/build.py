@@ -28,7 +28,7 @@ SHARED_FILES = {
     3: [BLOCKS / "wec_common.py", BLOCKS / "wec_fmi3.py", WECPHYS],
 }
 #: slave-side modules a generated script or a slave imports, with an FMI 3.0 copy of their own
-SLAVE_MODULES = ("chain_buoy", "regular_wave", "irregular_wave", "linear_pto")
+SLAVE_MODULES = ("chain_buoy", "regular_wave", "irregular_wave", "elevation_wave", "linear_pto", "moordyn_mooring")
 
 #: Put first in every slave script at build time: the script imports the modules its FMU carries (wec_fmi,
 #: wecphys, a generated model...) from its own resources folder, whatever the host process has imported
@@ -202,9 +202,9 @@ def device_blocks(device_path, build_dir, log):
 
 
 def _family_blocks(name, source_path, build_dir, derived, model, excitation, note, kind):
-    """A body's or a device's three FMUs: <Name><kind> (the chain integrator over the generated model), <Name>RegularWave
-    and <Name>IrregularWave (over the excitation data module). The C of the model is generated from the same data
-    module (ctarget.models)."""
+    """A body's or a device's four FMUs: <Name><kind> (the chain integrator over the generated model), <Name>RegularWave,
+    <Name>IrregularWave and <Name>ElevationWave (over the excitation data module). The C of the model is generated from
+    the same data module (ctarget.models); the elevation wave has no C FMU yet."""
     from .ctarget.models import generate_excitation_c, generate_model_c, load_module
 
     base = camel(name)
@@ -219,10 +219,14 @@ def _family_blocks(name, source_path, build_dir, derived, model, excitation, not
         (kind, "chain_buoy", "ChainBuoy", "model", model, ()),
         ("RegularWave", "regular_wave", "RegularWave", "data", excitation, ()),
         ("IrregularWave", "irregular_wave", "IrregularWave", "data", excitation, (BLOCKS / "regular_wave.py",)),
+        ("ElevationWave", "elevation_wave", "ElevationWave", "data", excitation, (BLOCKS / "regular_wave.py",)),
     ):
         script, files = _stage(
             build_dir, base + suffix, slave, cls, attribute, derived / (module + ".py"), module, source, extra
         )
+        if suffix == "ElevationWave":  # Python only: no C FMU reads an elevation record yet
+            blocks.append(Block(base + suffix, script, files, note))
+            continue
         c_file, c_constants = c_files[module]
         blocks.append(Block(base + suffix, script, files, note, (slave + ".c", slave + ".h"), [c_file], c_constants))
     return blocks
@@ -242,8 +246,15 @@ def mooring_blocks(mooring_path, build_dir, log):
     (derived / (module + ".py")).write_text(generate_mooring_module(spec, load))
     name = camel(spec.name) + "MoorDyn"
     script, files = _stage(
-        build_dir, name, "moordyn_mooring", "MoorDynMooring", "lines", derived / (module + ".py"), module,
-        Path(mooring_path).name, (spec.lines_file,)
+        build_dir,
+        name,
+        "moordyn_mooring",
+        "MoorDynMooring",
+        "lines",
+        derived / (module + ".py"),
+        module,
+        Path(mooring_path).name,
+        (spec.lines_file,),
     )
     note = "MoorDyn's initial equilibrium in %.1f s: load %s N, N.m" % (
         time.perf_counter() - t0,
@@ -405,8 +416,8 @@ def shipped_blocks() -> dict[str, Path | None]:
     from .yamlio import load_yaml
 
     table: dict[str, Path | None] = {fixed: None for fixed, _, _, _ in BLOCKS_FIXED}
-    suffixes = {"chain": ("",), "body": ("Buoy", "RegularWave", "IrregularWave")}
-    suffixes["device"] = ("Device", "RegularWave", "IrregularWave")
+    suffixes = {"chain": ("",), "body": ("Buoy", "RegularWave", "IrregularWave", "ElevationWave")}
+    suffixes["device"] = ("Device", "RegularWave", "IrregularWave", "ElevationWave")
     suffixes["mooring"] = ("MoorDyn",)
     for family, folder, _ in FAMILIES:
         for path in sorted(folder.glob("*.yaml")):

@@ -87,10 +87,17 @@ def read_lines_file(path: Path) -> dict:
 
 def _vector(path, node, key, where):
     value = node.get(key)
-    if not (isinstance(value, list) and len(value) == 3 and all(
-            isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in value)):
-        raise UserError(path, node.line_of(key) if key in node else node.line, where + "." + key,
-                        "expected [x, y, z] in m, got %r" % (value,))
+    if not (
+        isinstance(value, list)
+        and len(value) == 3
+        and all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in value)
+    ):
+        raise UserError(
+            path,
+            node.line_of(key) if key in node else node.line,
+            where + "." + key,
+            "expected [x, y, z] in m, got %r" % (value,),
+        )
     return tuple(float(x) for x in value)
 
 
@@ -112,20 +119,38 @@ def load_mooring(path) -> MooringSpec:
     for point, attachment, line in rows["points"]:
         word = attachment.upper()
         if word.startswith("BODY") and word[4:] not in body_ids:
-            raise UserError(lines_file, line, "POINTS", "point %s is attached to %s, and the file has no body %s "
-                            "(its bodies: %s)" % (point, attachment, word[4:], ", ".join(body_ids) or "none"))
+            raise UserError(
+                lines_file,
+                line,
+                "POINTS",
+                "point %s is attached to %s, and the file has no body %s "
+                "(its bodies: %s)" % (point, attachment, word[4:], ", ".join(body_ids) or "none"),
+            )
         if not word.startswith(("BODY", "TURBINE")) and word not in OTHER_ATTACHMENTS:
-            raise UserError(lines_file, line, "POINTS", "point %s: unknown attachment %r (Fixed, Free, Coupled or "
-                            "BodyN)" % (point, attachment))
+            raise UserError(
+                lines_file,
+                line,
+                "POINTS",
+                "point %s: unknown attachment %r (Fixed, Free, Coupled or BodyN)" % (point, attachment),
+            )
     points = {row[0] for row in rows["points"]}
     for line_id, a, b, line in rows["lines"]:
         for end in (a, b):
             if end not in points:
-                raise UserError(lines_file, line, "LINES", "line %s ends at point %s, which the file does not have "
-                                "(its points: %s)" % (line_id, end, ", ".join(sorted(points, key=str)) or "none"))
+                raise UserError(
+                    lines_file,
+                    line,
+                    "LINES",
+                    "line %s ends at point %s, which the file does not have "
+                    "(its points: %s)" % (line_id, end, ", ".join(sorted(points, key=str)) or "none"),
+                )
     if not rows["lines"]:
-        raise UserError(lines_file, 0, "LINES", "no mooring line in the file (a LINES section of ID, LineType, "
-                        "AttachA, AttachB rows)")
+        raise UserError(
+            lines_file,
+            0,
+            "LINES",
+            "no mooring line in the file (a LINES section of ID, LineType, AttachA, AttachB rows)",
+        )
     nodes = doc["bodies"]
     if not isinstance(nodes, list) or not nodes:
         raise UserError(path, doc.line_of("bodies"), "bodies", "expected a list of the lines file's coupled bodies")
@@ -136,13 +161,22 @@ def load_mooring(path) -> MooringSpec:
         check_keys(path, node, where, BODY_KEYS, required=("id", "point", "frame"))
         body = str(node["id"])
         if body not in coupled:
-            raise UserError(path, node.line_of("id"), where + ".id", "body %s is not a coupled body of %s (coupled: "
-                            "%s)" % (body, lines_file.name, ", ".join(sorted(coupled)) or "none"))
+            raise UserError(
+                path,
+                node.line_of("id"),
+                where + ".id",
+                "body %s is not a coupled body of %s (coupled: "
+                "%s)" % (body, lines_file.name, ", ".join(sorted(coupled)) or "none"),
+            )
         bodies.append((int(body), _vector(path, node, "point", where), _vector(path, node, "frame", where)))
     missing = coupled - {str(b[0]) for b in bodies}
     if missing:
-        raise UserError(path, doc.line_of("bodies"), "bodies", "%s couples body %s: give it here (id, point, frame)"
-                        % (lines_file.name, sorted(missing)[0]))
+        raise UserError(
+            path,
+            doc.line_of("bodies"),
+            "bodies",
+            "%s couples body %s: give it here (id, point, frame)" % (lines_file.name, sorted(missing)[0]),
+        )
     return MooringSpec(path, name, str(doc.get("description", "")), lines_file, bodies, len(rows["lines"]))
 
 
@@ -168,34 +202,52 @@ def moordyn_equilibrium(spec: MooringSpec) -> list:
 
     x = [c for _, _, frame in spec.bodies for c in (*frame, 0.0, 0.0, 0.0)]
     try:
-        done = subprocess.run([sys.executable, "-c", _CHECK, str(BLOCKS), str(spec.lines_file), json.dumps(x)],
-                              capture_output=True, text=True, timeout=MOORDYN_TIMEOUT)
+        done = subprocess.run(
+            [sys.executable, "-c", _CHECK, str(BLOCKS), str(spec.lines_file), json.dumps(x)],
+            capture_output=True,
+            text=True,
+            timeout=MOORDYN_TIMEOUT,
+        )
     except subprocess.TimeoutExpired:
-        raise UserError(spec.lines_file, 0, "", "MoorDyn found no initial equilibrium within %d s" % MOORDYN_TIMEOUT)
+        raise UserError(
+            spec.lines_file, 0, "", "MoorDyn found no initial equilibrium within %d s" % MOORDYN_TIMEOUT
+        ) from None
     lines = done.stdout.strip().splitlines()
     answer = json.loads(lines[-1]) if done.returncode == 0 and lines and lines[-1].startswith("{") else None
     if answer is None:
         said = [line for line in (done.stdout + done.stderr).splitlines() if "ERR" in line or "rror" in line]
-        raise UserError(spec.lines_file, 0, "", "MoorDyn cannot take the file: %s" % (
-            said[-1].strip() if said else "it exited with %d" % done.returncode))
+        raise UserError(
+            spec.lines_file,
+            0,
+            "",
+            "MoorDyn cannot take the file: %s" % (said[-1].strip() if said else "it exited with %d" % done.returncode),
+        )
     if answer["dof"] != len(x) or not all(math.isfinite(f) for f in answer["load"]):
-        raise UserError(spec.lines_file, 0, "", "MoorDyn's initial equilibrium is not finite (%s): check the lines' "
-                        "properties and lengths" % answer["load"])
+        raise UserError(
+            spec.lines_file,
+            0,
+            "",
+            "MoorDyn's initial equilibrium is not finite (%s): check the lines' "
+            "properties and lengths" % answer["load"],
+        )
     return answer["load"]
 
 
 def generate_mooring_module(spec: MooringSpec, load: list) -> str:
     """Source of the mooring's data module (blocks/moordyn_mooring.py reads it)."""
-    return "\n".join([
-        '"""The mooring %s, generated by orchestrator.moorings from %s: do not edit."""' % (spec.name, spec.path.name),
-        "",
-        "NAME = %r" % spec.name,
-        "#: the MoorDyn file, beside this module",
-        "LINES_FILE = %r" % spec.lines_file.name,
-        "#: (MoorDyn's coupled body id, the still-water position of the point the inputs move [m], the body frame's)",
-        "BODIES = %r" % (tuple(spec.bodies),),
-        "LINES = %d" % spec.lines,
-        "#: MoorDyn's initial equilibrium at the build: the load on the body frames at rest [N, N.m]",
-        "EQUILIBRIUM = %r" % (tuple(load),),
-        "",
-    ])
+    return "\n".join(
+        [
+            '"""The mooring %s, generated by orchestrator.moorings from %s: do not edit."""'
+            % (spec.name, spec.path.name),
+            "",
+            "NAME = %r" % spec.name,
+            "#: the MoorDyn file, beside this module",
+            "LINES_FILE = %r" % spec.lines_file.name,
+            "#: (MoorDyn's coupled body id, the still-water position of the point the inputs move [m], the body frame's)",
+            "BODIES = %r" % (tuple(spec.bodies),),
+            "LINES = %d" % spec.lines,
+            "#: MoorDyn's initial equilibrium at the build: the load on the body frames at rest [N, N.m]",
+            "EQUILIBRIUM = %r" % (tuple(load),),
+            "",
+        ]
+    )

@@ -1,0 +1,51 @@
+# WEC-Sim's Mooring/MoorDyn example (WEC-Sim_Applications, Apache-2.0) in its imported wave (data/rm3_mooring_eta.mat,
+# WEC-Sim's elevationImport record: Hm0 1.97 m): RM3 free in surge, heave and pitch (blocks/devices/rm3_moored.yaml,
+# WEC-Sim's WAMIT data, no body-to-body interaction), WEC-Sim's PTO of 1.2e6 N.s/m on the stroke, moored by MoorDyn (blocks/moorings/rm3.yaml:
+# WEC-Sim's lines file, three catenary chains with buoys, depth 70 m), the spar 0.21 m down at the start (the float
+# where it floats: the stroke 0.21 m). dt 0.05 s (MoorDyn sub-steps at its 0.5 ms), a 40 s ramp, 400 s. Units: SI.
+name: rm3_moordyn
+description: RM3 moored by MoorDyn (WEC-Sim's lines file) in WEC-Sim's imported wave, PTO 1.2e6 N.s/m
+components:
+  wave:
+    fmu: ../fmus/Rm3MooredElevationWave.fmu
+    start: {elevation_file: ../data/rm3_mooring_eta.mat, t_ramp: 40.0}   # s: WEC-Sim's ramp
+  device:
+    fmu: ../fmus/Rm3MooredDevice.fmu
+    start: {floating_heave_0: -0.21, stroke_0: 0.21}   # m: WEC-Sim's initial displacement of the spar
+  pto:
+    fmu: ../fmus/LinearPTO.fmu
+    start: {c: 1.2e6, k: 0.0}                  # N.s/m, N/m
+  mooring:
+    fmu: ../fmus/Rm3MoorDyn.fmu
+connections:
+  - {from: wave.F_exc_float_surge, to: device.F_exc_float_surge}   # N
+  - {from: wave.F_exc_float_heave, to: device.F_exc_float_heave}   # N
+  - {from: wave.F_exc_float_pitch, to: device.F_exc_float_pitch}   # N.m
+  - {from: wave.F_exc_spar_surge, to: device.F_exc_spar_surge}     # N
+  - {from: wave.F_exc_spar_heave, to: device.F_exc_spar_heave}     # N
+  - {from: wave.F_exc_spar_pitch, to: device.F_exc_spar_pitch}     # N.m
+  - {from: device.stroke, to: pto.x}                               # m
+  - {from: device.stroke_rate, to: pto.v}                          # m/s
+  - {from: pto.F_pto, to: device.F_pto_stroke}                     # N
+  - {from: device.floating_surge, to: mooring.surge}               # m: the spar at the origin (the planar joint's)
+  - {from: device.floating_heave, to: mooring.heave}               # m
+  - {from: device.floating_pitch, to: mooring.pitch}               # rad
+  - {from: device.floating_surge_rate, to: mooring.surge_rate}     # m/s
+  - {from: device.floating_heave_rate, to: mooring.heave_rate}     # m/s
+  - {from: device.floating_pitch_rate, to: mooring.pitch_rate}     # rad/s
+  - {from: mooring.F_surge, to: device.F_floating_surge}           # N
+  - {from: mooring.F_heave, to: device.F_floating_heave}           # N
+  - {from: mooring.M_pitch, to: device.F_floating_pitch}           # N.m
+experiment:
+  stop_time: 400.0      # s: WEC-Sim's
+  step_size: 0.05       # s
+record:
+  interval: 0.1         # s
+  signals: [wave.eta, device.floating_surge, device.floating_heave, device.floating_pitch, device.spar_surge,
+            device.spar_heave, device.spar_pitch, device.float_heave, device.stroke, pto.F_pto, pto.P, pto.E,
+            mooring.F_surge, mooring.F_heave, mooring.M_pitch, mooring.T_B_4, mooring.T_B_5, mooring.T_B_6]
+report:
+  power: pto.P
+  energy: pto.E
+  window: [200.0, 400.0] # s, after the start-up
+  displacement: device.stroke
