@@ -16,6 +16,8 @@
     paper's 42 runs) from an empty build folder and BEM cache.
 (k) a device's BEM solve of the DOFs its joints move against one of every rigid-body DOF (RM3, OSWEC): times and
     the largest difference in the moved DOFs.
+(l) RM3 moored by MoorDyn (rm3_moordyn_regular): steps per second with MoorDyn's sub-steps, and each component's
+    part of a step (its doStep's wall time in the bare loop of the same calls).
 Ratios are measured within one run of this script, since machines are noisy.
 """
 import argparse
@@ -65,6 +67,31 @@ def bare_loop_time(system_path, stop_time):
     wall = time.perf_counter() - wall0
     kernel.close()
     return wall
+
+
+def step_shares(system_path, stop_time):
+    """{component: the fraction of the bare loop's wall time its doStep (with its sets and gets) takes}."""
+    system = load_system(system_path, stop_time=stop_time)
+    kernel = Kernel(system, warn=lambda m: None)
+    kernel.initialize()
+    names = list(kernel.order)
+    calls = [(*kernel.plans[n].instance.raw_functions(), kernel.plans[n].instance.fmu.component, kernel.plans[n].in_vrs,
+              kernel.plans[n].in_values, kernel.plans[n].out_vrs, kernel.plans[n].out_values) for n in names]
+    spent = [0.0] * len(names)
+    h, t0 = system.step_size, system.start_time
+    for step in range(system.steps):
+        t = t0 + step * h
+        for k, (set_real, do_step, get_real, comp, in_vrs, in_values, out_vrs, out_values) in enumerate(calls):
+            start = time.perf_counter()
+            if len(in_vrs):
+                set_real(comp, in_vrs, len(in_vrs), in_values)
+            do_step(comp, t, h, 1)
+            if len(out_vrs):
+                get_real(comp, out_vrs, len(out_vrs), out_values)
+            spent[k] += time.perf_counter() - start
+    kernel.close()
+    total = sum(spent)
+    return {name: x / total for name, x in zip(names, spent)}
 
 
 def master_time(system_path, stop_time, events=None):
@@ -470,6 +497,14 @@ def main():
               "%.1e)" % (name, every, moved, every / moved, worst, again))
         report["moved_dof_solve %s" % name] = {"every_s": every, "moved_s": moved, "difference": worst,
                                                "repeat_difference": again}
+    print("(l) RM3 moored by MoorDyn (rm3_moordyn_regular, dt 0.05 s, MoorDyn's dtM 0.5 ms: 100 sub-steps a step)")
+    stop = 20.0 if quick else 100.0
+    system = load_system(SYSTEMS / "rm3_moordyn_regular.yaml", stop_time=stop)
+    wall = master_time(SYSTEMS / "rm3_moordyn_regular.yaml", stop)
+    shares = step_shares(SYSTEMS / "rm3_moordyn_regular.yaml", stop)
+    print("    %.0f steps/s (%.1f x real time); part of a step: %s" % (
+        system.steps / wall, stop / wall, ", ".join("%s %.0f %%" % (n, 100 * x) for n, x in shares.items())))
+    report["rm3_moordyn"] = {"steps_per_s": system.steps / wall, "shares": shares}
     print(json.dumps(report, indent=1))
 
 

@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 from conftest import REPO, run_cli
 from fmu_driver import Driver
-
 from wecphys.elevation import elevation_components, read_elevation
 
 SYSTEM = REPO / "systems" / "rm3_mooring_matrix.yaml"

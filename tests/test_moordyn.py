@@ -3,7 +3,6 @@ called directly from Python with the same motion (the body frame's pose from sci
 and its surge stiffness; its FMU state; bad mooring files; and the FMU in a fresh Python with only fmpy and
 moordyn."""
 import subprocess
-import sys
 import venv
 
 import numpy as np
@@ -37,7 +36,6 @@ def _frame(x, v):
 def _direct(steps, tmp_path):
     """MoorDyn from Python on a copy of the lines file: the load at the origin after each step."""
     import moordyn
-
     from wecphys.moordyn_lines import quiet_copy
     system = moordyn.Create(quiet_copy(str(LINES), str(tmp_path)))
     x, v = _motion(0.0)
