@@ -22,15 +22,19 @@ class ElevationWave(WaveBlock):
                             % self.data.BODY)
         self.string_parameter("elevation_file", "", "Surface elevation at the body: a CSV of time [s], eta [m] "
                               "(evenly sampled), or a MATLAB file with an N x 2 array etaData (WEC-Sim's; needs "
-                              "scipy)", file=True)
+                              "scipy); empty: no wave (said in a warning)", file=True)
         self.parameter("t_ramp", 0.0, "s", "Cosine start-up ramp duration (0: none)", 0.0)
         self._declare_outputs()
         self.output("Hm0", "m", "Significant height 4 sqrt(m0) of the components")
 
     def initialize(self):
         if not self.elevation_file:
-            self.refuse("%s: elevation_file is empty: give the surface-elevation record (a CSV time [s], eta [m])"
-                        % self.instance_name)
+            self.warn("%s: elevation_file is empty: no wave (a calm sea); give the surface-elevation record (a CSV "
+                      "time [s], eta [m])" % self.instance_name)
+            self.train = WaveTrain([], self.coefficients, self.t_ramp)
+            self.Hm0 = 0.0
+            self._update(self.start_time)
+            return
         try:
             times, eta = read_elevation(self.elevation_file)
         except (OSError, ValueError) as exc:

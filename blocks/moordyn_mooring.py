@@ -2,8 +2,6 @@
 body moved through a point of it (its displacement and rates in), the lines' load at that point out, the line ends'
 tensions and positions, MoorDyn sub-stepping inside each macro step (wecphys.moordyn_lines). Needs the `moordyn`
 package in the Python that runs the FMU."""
-import os
-
 from wec_fmi import CheckedSlave, DefaultExperiment, balance_loader_reference
 from wecphys.moordyn_lines import DOFS, MooringLines, frame_motion, load_at_point
 
@@ -80,7 +78,10 @@ class MoorDynMooring(CheckedSlave):
     def initialize(self):
         data = self.lines
         self.release()
-        self.system = MooringLines(os.path.join(os.path.dirname(os.path.abspath(data.__file__)), data.LINES_FILE))
+        try:
+            self.system = MooringLines(data.LINES_FILE, data.LINES_TEXT)
+        except (OSError, RuntimeError) as exc:
+            self.refuse("%s: MoorDyn could not start on %s: %r" % (self.instance_name, data.LINES_FILE, exc))
         if self.system.n_dof != 6 * len(data.BODIES):
             self.refuse("%s: %s couples %d DOFs, the FMU's bodies %d" % (self.instance_name, data.LINES_FILE,
                                                                        self.system.n_dof, 6 * len(data.BODIES)))

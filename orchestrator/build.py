@@ -224,7 +224,7 @@ def _family_blocks(name, source_path, build_dir, derived, model, excitation, not
         script, files = _stage(
             build_dir, base + suffix, slave, cls, attribute, derived / (module + ".py"), module, source, extra
         )
-        if suffix == "ElevationWave":  # Python only: no C FMU reads an elevation record yet
+        if python_only([base + suffix]):  # no C FMU reads an elevation record yet
             blocks.append(Block(base + suffix, script, files, note))
             continue
         c_file, c_constants = c_files[module]
@@ -428,6 +428,15 @@ def shipped_blocks() -> dict[str, Path | None]:
     return table
 
 
+#: the FMU names of the shipped blocks that have no C FMU: by the end of their name
+PYTHON_ONLY = ("ElevationWave", "MoorDyn")
+
+
+def python_only(names=None) -> set[str]:
+    """Of the shipped FMU names (or of `names`), those with no C FMU (PYTHON_ONLY)."""
+    return {name for name in (shipped_blocks() if names is None else names) if name.endswith(PYTHON_ONLY)}
+
+
 class FirstUseError(Exception):
     """A shipped FMU built on first use whose build failed: the message is the build's own error line."""
 
@@ -467,7 +476,7 @@ def build_on_first_use(fmu: Path, log=LOG.info, named: bool = False) -> bool:
     if SYSTEMS.name != "systems" and root.parent == SYSTEMS.parent:  # beside a wheel install's package data
         return False
     shipped = shipped_blocks()
-    if fmu.stem not in shipped:
+    if fmu.stem not in shipped or (target == "c" and python_only([fmu.stem])):
         return False
     source = shipped[fmu.stem]
     fmu.parent.mkdir(parents=True, exist_ok=True)

@@ -243,6 +243,8 @@ def generate_mooring_module(spec: MooringSpec, load: list) -> str:
             "NAME = %r" % spec.name,
             "#: the MoorDyn file, beside this module",
             "LINES_FILE = %r" % spec.lines_file.name,
+            "#: its text (the FMU runs MoorDyn on a copy of it)",
+            "LINES_TEXT = %r" % spec.lines_file.read_text(encoding="utf-8", errors="replace"),
             "#: (MoorDyn's coupled body id, the still-water position of the point the inputs move [m], the body frame's)",
             "BODIES = %r" % (tuple(spec.bodies),),
             "LINES = %d" % spec.lines,

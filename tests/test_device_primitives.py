@@ -179,4 +179,4 @@ def test_a_gap_resonance_is_refused_by_the_build_and_fits_below_it(tmp_path):
     code, out, err = build()
     assert code == 0, err
     assert {p.name for p in (tmp_path / "fmus").glob("Gapspar*.fmu")} == {
-        "GapsparDevice.fmu", "GapsparIrregularWave.fmu", "GapsparRegularWave.fmu"}
+        "GapsparDevice.fmu", "GapsparIrregularWave.fmu", "GapsparRegularWave.fmu", "GapsparElevationWave.fmu"}

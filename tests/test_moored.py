@@ -146,10 +146,10 @@ def test_bad_moored_device_files_get_one_line(tmp_path):
 
 
 def test_a_power_matrix_of_the_moored_device(tmp_path):
-    """rm3_mooring_matrix_irregular over Hm0 1 and 2 m at Te 7 s (100 s runs, the same seed): the device, its mooring
+    """rm3_mooring_matrix_irregular over Hm0 1 and 2 m at Te 7 s (300 s runs, the same seed): the device, its mooring
     and PTO are linear, so the mean power scales as Hm0^2: the 2 m bin has 4 times the 1 m bin's, within 1e-6."""
     from orchestrator import power_matrix
-    matrix = power_matrix(REPO / "systems" / "rm3_mooring_matrix_irregular.yaml", [1.0, 2.0], [7.0], duration=100.0,
+    matrix = power_matrix(REPO / "systems" / "rm3_mooring_matrix_irregular.yaml", [1.0, 2.0], [7.0], te_step=1.0, duration=300.0,
                           out=tmp_path / "pm", workers=1, progress=False, log=lambda m: None)
     power = matrix["mean_power_W"].sel(Te=7.0).values
     assert power[0] > 0 and power[1] / power[0] == pytest.approx(4.0, rel=1e-6)

@@ -82,8 +82,10 @@ def fmpy_only(tmp_path_factory):
 
 
 def _shipped(fmus, fmus3):
-    """Every shipped FMU, FMI 2.0 and 3.0 interleaved (so that each version follows the other)."""
-    two, three = sorted(fmus.glob("*.fmu")), sorted(fmus3.glob("*.fmu"))
+    """Every shipped FMU, FMI 2.0 and 3.0 interleaved (so that each version follows the other); not the MoorDyn
+    FMUs, which need the moordyn package on the host (tests/test_moordyn.py runs them in a Python with only fmpy
+    and moordyn)."""
+    two, three = ([p for p in sorted(folder.glob("*.fmu")) if not p.stem.endswith("MoorDyn")] for folder in (fmus, fmus3))
     assert len(two) == len(three) >= 10
     return [str(p) for pair in zip(two, three[::-1]) for p in pair]
 

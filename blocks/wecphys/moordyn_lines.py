@@ -51,10 +51,12 @@ def load_at_point(load, r):
     return list(load[:3]) + [load[3 + i] + moment[i] for i in range(3)]
 
 
-def quiet_copy(lines_file, folder):
-    """A copy of a lines file in `folder` that writes nothing (disableOutput, disableOutTime, writeLog 0 in its
-    options), its physics as given; the copy's path."""
-    text = open(lines_file, encoding="utf-8", errors="replace").read().splitlines()
+def quiet_copy(lines_file, folder, text=None):
+    """A copy of a lines file (or of its `text`) in `folder` that writes nothing (disableOutput, disableOutTime,
+    writeLog 0 in its options), its physics as given; the copy's path."""
+    if text is None:
+        text = open(lines_file, encoding="utf-8", errors="replace").read()
+    text = text.splitlines()
     out, added = [], False
     for line in text:
         words = line.split()
@@ -90,12 +92,13 @@ def _quietly(call, folder):
 class MooringLines:
     """A MoorDyn system of a lines file, in a temporary folder of its own."""
 
-    def __init__(self, lines_file):
+    def __init__(self, lines_file, text=None):
+        """lines_file: the MoorDyn input file (its name, and its text unless `text` gives it)."""
         import moordyn
         self.md = moordyn
         self.folder = tempfile.mkdtemp(prefix="wec_moordyn_")
         self._cleanup = weakref.finalize(self, shutil.rmtree, self.folder, True)   # also when never closed
-        self.path = quiet_copy(lines_file, self.folder)
+        self.path = quiet_copy(lines_file, self.folder, text)
         self.system, self.messages = _quietly(lambda: moordyn.Create(self.path), self.folder)
         self.n_dof = moordyn.NCoupledDOF(self.system)
         self.lines = [moordyn.GetLine(self.system, k + 1) for k in range(moordyn.GetNumberLines(self.system))]
