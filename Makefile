@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: run test lint build paper-fmus clean bench coverage
+.PHONY: run test lint build paper-fmus clean bench coverage validate
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -32,6 +32,9 @@ lint: $(STAMP)   # style and types of the library (ruff, mypy)
 test: build lint
 	tools/system_packages.sh
 	$(BIN)/python -m pytest -q -n auto --durations=15
+
+validate: build   # the long checks whose figures the README shows (minutes): MoorDyn's RM3 against the frequency domain
+	$(BIN)/python tools/validate_moordyn.py
 
 coverage: build   # the tests under coverage, subprocesses and the FMUs' slave code included (pyproject.toml)
 	tools/system_packages.sh
