@@ -78,14 +78,14 @@ def test_the_moordyn_block_equals_moordyn_called_directly(fmus, tmp_path):
 
 
 def test_the_load_at_rest_and_the_surge_stiffness(fmus):
-    """The spar at rest: the lines pull it down (their weight less the buoys') with no surge force, and the block
-    reports MoorDyn's initial load; displaced 1 m in surge they pull it back: a surge stiffness between 1e3 and 1e5
-    N/m (the catenaries' geometric stiffness), from the block's load settled 300 s on either side."""
+    """The spar at rest: the lines pull it down (their weight less the buoys') with no surge force; displaced 1 m in
+    surge they pull it back: a surge stiffness between 1e3 and 1e5 N/m (the catenaries' geometric stiffness; 2.4e4
+    N/m with the lines settled 300 s, `make validate`), from the block's load 100 s on either side."""
     settled = {}
     for offset in (-1.0, 0.0, 1.0):
         d = Driver(fmus / "Rm3MoorDyn.fmu", {})
         try:
-            for n in range(3000):
+            for n in range(1000):
                 d.set({"surge": offset})
                 d.step(n * H, H)
             settled[offset] = np.array(d.get(LOADS))

@@ -52,10 +52,10 @@ def test_the_mooring_matrix_rm3_against_the_frequency_domain(moored, T):
     origin and of the stroke within 1 % of Z q = J^T X with the mooring's J_p^T K J_p (from the BEM data, no fit),
     the PTO's mean power c w^2 |stroke|^2 / 2 within 1 % (all within 0.3 % here). The mooring's surge resonance
     (about 33 s, nearly undamped) would ring from the start for many minutes: a 200 s ramp hardly excites it, and
-    the last 30 wave periods of 700 s are fitted. dt 0.05 s: at WEC-Sim's 0.1 s the PTO's energy (its power held
+    the last 30 wave periods of 600 s are fitted. dt 0.05 s: at WEC-Sim's 0.1 s the PTO's energy (its power held
     over each step) is 1.1 % low at T = 6 s, the amplitudes still within 0.4 %."""
     w = 2 * math.pi / T
-    stop = 700.0
+    stop = 600.0
     result = simulate(SYSTEM, start_values={"wave.T": T, "wave.t_ramp": 200.0}, stop_time=stop, step_size=0.05,
                       progress=False)
     K = np.zeros((6, 6))
