@@ -97,6 +97,16 @@ def test_the_load_at_rest_and_the_surge_stiffness(fmus):
     assert 1e3 < stiffness < 1e5, stiffness
 
 
+def _surge_steps(d, first, last):
+    """Steps first..last-1 with the point 0.5 m in surge: the loads after each."""
+    loads = []
+    for n in range(first, last):
+        d.set({"surge": 0.5})
+        d.step(n * H, H)
+        loads.append(d.get(LOADS))
+    return loads
+
+
 def test_the_moordyn_state_continues_bit_for_bit(fmus):
     """Get the FMU state after 50 steps, run 50 more, set it back and run them again: the same loads; a serialized
     state does the same in a new instance."""
@@ -106,28 +116,16 @@ def test_the_moordyn_state_continues_bit_for_bit(fmus):
             d.step(n * H, H)
         state = d.fmu.getFMUstate()
         blob = d.fmu.serializeFMUstate(state)
-        first = []
-        for n in range(50, 100):
-            d.set({"surge": 0.5})
-            d.step(n * H, H)
-            first.append(d.get(LOADS))
+        first = _surge_steps(d, 50, 100)
         d.fmu.setFMUstate(state)
-        again = []
-        for n in range(50, 100):
-            d.set({"surge": 0.5})
-            d.step(n * H, H)
-            again.append(d.get(LOADS))
+        again = _surge_steps(d, 50, 100)
     finally:
         d.close()
     assert first == again
     other = Driver(fmus / "Rm3MoorDyn.fmu", {})
     try:
         other.fmu.setFMUstate(other.fmu.deSerializeFMUstate(blob))
-        restored = []
-        for n in range(50, 100):
-            other.set({"surge": 0.5})
-            other.step(n * H, H)
-            restored.append(other.get(LOADS))
+        restored = _surge_steps(other, 50, 100)
     finally:
         other.close()
     assert restored == first
