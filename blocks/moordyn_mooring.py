@@ -3,7 +3,7 @@ body moved through a point of it (its displacement and rates in), the lines' loa
 tensions and positions, MoorDyn sub-stepping inside each macro step (wecphys.moordyn_lines). Needs the `moordyn`
 package in the Python that runs the FMU."""
 from wec_fmi import CheckedSlave, DefaultExperiment, balance_loader_reference
-from wecphys.moordyn_lines import DOFS, MooringLines, frame_motion, load_at_point
+from wecphys.moordyn_lines import DOFS, MooringLines, frame_motion, frame_offset, load_at_point
 
 balance_loader_reference(globals(), locals())  # see wec_fmi.balance_loader_reference
 
@@ -57,15 +57,22 @@ class MoorDynMooring(CheckedSlave):
         x, v, offsets = [], [], []
         for (body, point, reference), (inputs, rates, _) in zip(self.lines.BODIES, self.names):
             u, w = [getattr(self, n) for n in inputs], [getattr(self, n) for n in rates]
-            pose, velocity, _ = frame_motion(point, reference, u, w)
+            pose, velocity, r = frame_motion(point, reference, u, w)
             x += pose
             v += velocity
-            offsets.append(frame_motion(point, reference, [a + ahead * b for a, b in zip(u, w)], w)[2])
+            offsets.append(frame_offset(point, reference, [a + ahead * b for a, b in zip(u[3:], w[3:])]) if ahead
+                           else r)
         return x, v, offsets
 
-    def _publish(self, load, offsets):
-        for k, ((_, _, loads), r) in enumerate(zip(self.names, offsets)):
-            for name, value in zip(loads, load_at_point(load[6 * k:6 * k + 6], r)):
+    @staticmethod
+    def _at_points(load, offsets):
+        """MoorDyn's load on the body frames (six a body) moved to the bodies' points."""
+        return [f for k, r in enumerate(offsets) for f in load_at_point(load[6 * k:6 * k + 6], r)]
+
+    def _publish(self, loads):
+        """Publish the loads at the points (_at_points), the line ends and the work."""
+        for k, (_, _, names) in enumerate(self.names):
+            for name, value in zip(names, loads[6 * k:6 * k + 6]):
                 setattr(self, name, value)
         for k, (t_a, t_b, a, b) in enumerate(self.system.line_ends(), 1):
             setattr(self, "T_A_%d" % k, t_a)
@@ -91,17 +98,16 @@ class MoorDynMooring(CheckedSlave):
         for line in self.system.messages.splitlines():
             if line.strip():
                 self.log("MoorDyn: " + line.strip())
-        self._publish(load, offsets)
+        self._publish(self._at_points(load, offsets))
         self.log("%s: MoorDyn's initial equilibrium of %s: load on the bodies %s N, N.m" % (
             self.instance_name, data.LINES_FILE, ["%.6g" % f for f in load]))
 
     def step(self, current_time, step_size):
         x, v, offsets = self._motions(step_size)
-        load = self.system.step(x, v, current_time, step_size)
+        loads = self._at_points(self.system.step(x, v, current_time, step_size), offsets)
         rates = [getattr(self, n) for _, names, _ in self.names for n in names]
-        loads = [f for k, r in enumerate(offsets) for f in load_at_point(load[6 * k:6 * k + 6], r)]
         self.work -= sum(f * r for f, r in zip(loads, rates)) * step_size
-        self._publish(load, offsets)
+        self._publish(loads)
 
     def internal_state(self):
         return {"work": self.work, "moordyn": self.system.state() if self.system else None}
@@ -112,7 +118,7 @@ class MoorDynMooring(CheckedSlave):
         self.system.restore(data["moordyn"])
         self.work = float(data["work"])
         x, v, offsets = self._motions()
-        self._publish(self.system.step(x, v, 0.0, 0.0), offsets)
+        self._publish(self._at_points(self.system.step(x, v, 0.0, 0.0), offsets))
 
     def release(self):
         if self.system is not None:

@@ -21,6 +21,7 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
+from .devices.spec import vector
 from .errors import UserError
 from .yamlio import check_keys, load_yaml, require_mapping
 
@@ -83,22 +84,6 @@ def read_lines_file(path: Path) -> dict:
                 raise UserError(path, number, current.upper(), "a row needs ID and Attachment: got %r" % line)
             rows[current].append((words[0], words[1], number))
     return rows
-
-
-def _vector(path, node, key, where):
-    value = node.get(key)
-    if not (
-        isinstance(value, list)
-        and len(value) == 3
-        and all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in value)
-    ):
-        raise UserError(
-            path,
-            node.line_of(key) if key in node else node.line,
-            where + "." + key,
-            "expected [x, y, z] in m, got %r" % (value,),
-        )
-    return tuple(float(x) for x in value)
 
 
 def load_mooring(path) -> MooringSpec:
@@ -168,7 +153,8 @@ def load_mooring(path) -> MooringSpec:
                 "body %s is not a coupled body of %s (coupled: "
                 "%s)" % (body, lines_file.name, ", ".join(sorted(coupled)) or "none"),
             )
-        bodies.append((int(body), _vector(path, node, "point", where), _vector(path, node, "frame", where)))
+        point, frame = (vector(path, node, key, where + "." + key) for key in ("point", "frame"))
+        bodies.append((int(body), point, frame))
     missing = coupled - {str(b[0]) for b in bodies}
     if missing:
         raise UserError(

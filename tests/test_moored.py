@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 import yaml
 from conftest import REPO, run_cli
+from test_devices import _phasor
 
 from orchestrator import simulate
 from orchestrator.devices.model import device_data, frequency_response, mooring_impedance
@@ -23,12 +24,6 @@ SURGE = 1e5     # N/m: WEC-Sim's mooring matrix, surge only, at the origin
 @pytest.fixture(scope="module")
 def moored(fmus):
     return device_data(load_device(MOORED), log=lambda m: None)[0]
-
-
-def _phasor(t, x, w):
-    """The complex amplitude X of x(t) = Re(X e^{i w t}) by least squares."""
-    c, s = np.linalg.lstsq(np.column_stack([np.cos(w * t), np.sin(w * t)]), x, rcond=None)[0]
-    return c - 1j * s
 
 
 def test_a_planar_joint_is_surge_heave_and_pitch_about_its_origin(moored):

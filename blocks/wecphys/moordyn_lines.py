@@ -31,13 +31,19 @@ def _cross(a, b):
     return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
 
 
-def frame_motion(point, reference, x, v):
-    """(pose, velocity) of the body frame whose still-water origin is `reference` [m], for the point at `point` [m]
-    in still water displaced by x (surge, sway, heave [m], roll, pitch, yaw [rad]) at the rates v: the frame turns
-    with the point, its origin at point + x + R (reference - point), moving at v + w x R (reference - point)."""
-    R = rotation(*x[3:6])
+def frame_offset(point, reference, angles):
+    """R (reference - point) [m]: the body frame's origin from the point, the body turned by angles (roll, pitch,
+    yaw [rad]); point and reference their still-water positions [m]."""
+    R = rotation(*angles)
     r0 = [b - a for a, b in zip(point, reference)]
-    r = [sum(R[i][j] * r0[j] for j in range(3)) for i in range(3)]
+    return [sum(R[i][j] * r0[j] for j in range(3)) for i in range(3)]
+
+
+def frame_motion(point, reference, x, v):
+    """(pose, velocity, frame_offset) of the body frame whose still-water origin is `reference` [m], for the point at
+    `point` [m] in still water displaced by x (surge, sway, heave [m], roll, pitch, yaw [rad]) at the rates v: the
+    frame turns with the point, its origin at point + x + r, moving at v + w x r, r = R (reference - point)."""
+    r = frame_offset(point, reference, x[3:6])
     w = v[3:6]
     swing = _cross(w, r)
     pose = [point[i] + x[i] + r[i] for i in range(3)] + list(x[3:6])

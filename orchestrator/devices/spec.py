@@ -140,7 +140,9 @@ class DeviceSpec:
         return [b for b in self.bodies if not b.fixed]
 
 
-def _vector(path, node, key, where, default=None, unit=False):
+def vector(path, node, key, where, default=None, unit=False):
+    """node[key] as [x, y, z] [m] (or a unit direction): three finite numbers within the lengths' range, else one
+    UserError at `where`."""
     value = node.get(key, default)
     if not (
         isinstance(value, list)
@@ -287,7 +289,7 @@ def _body(path, node, index, rho, bem_file):
         from .geometry import parse_geometry
 
         geometry = parse_geometry(path, node, where + ".geometry")
-    offset = _vector(path, node, "mesh_offset", where + ".mesh_offset", [0.0, 0.0, 0.0])
+    offset = vector(path, node, "mesh_offset", where + ".mesh_offset", [0.0, 0.0, 0.0])
     fixed = node.get("fixed", False)
     if not isinstance(fixed, bool):
         raise UserError(path, node.line_of("fixed"), where + ".fixed", "expected true or false, got %r" % (fixed,))
@@ -367,9 +369,9 @@ def _body(path, node, index, rho, bem_file):
         mass = rho * immersed
     else:
         mass = _in_range(path, node, "mass", where + ".mass", "mass", _positive(path, node, "mass", where + ".mass"))
-    com = _vector(path, node, "center_of_mass", where + ".center_of_mass", list(centroid))
+    com = vector(path, node, "center_of_mass", where + ".center_of_mass", list(centroid))
     inertia = _inertia(path, node, where + ".inertia") if "inertia" in node else zero  # needed if a joint turns it
-    reference = _vector(path, node, "reference_point", where + ".reference_point", list(com))
+    reference = vector(path, node, "reference_point", where + ".reference_point", list(com))
     drag = {}
     table = node.get("drag") or {}
     require_mapping(path, table, where + ".drag", node, "drag")
@@ -468,8 +470,8 @@ def _joint(path, node, index, bodies):
             kind,
             node["parent"],
             node["child"],
-            _vector(path, node, "axis", where + ".axis", unit=True),
-            _vector(path, node, "origin", where + ".origin", [0.0, 0.0, 0.0]),
+            vector(path, node, "axis", where + ".axis", unit=True),
+            vector(path, node, "origin", where + ".origin", [0.0, 0.0, 0.0]),
             _number(path, node, "stiffness", where + ".stiffness"),
             _number(path, node, "damping", where + ".damping"),
             limit,
@@ -481,7 +483,7 @@ def _joint(path, node, index, bodies):
 def _floating(path, node, where, kind):
     """A planar or free joint as its chain of one-DOF joints `<name>_<dof>` (FLOATING) through frames between the
     parent and the child (named `<child>.<dof>`, not bodies), all through the joint's origin."""
-    origin = _vector(path, node, "origin", where + ".origin", [0.0, 0.0, 0.0])
+    origin = vector(path, node, "origin", where + ".origin", [0.0, 0.0, 0.0])
     dofs = FLOATING[kind]
     frames = [node["parent"]] + ["%s.%s" % (node["child"], dof) for dof, _, _ in dofs[:-1]] + [node["child"]]
     return [
