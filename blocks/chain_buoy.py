@@ -42,7 +42,7 @@ class ChainBuoy(CheckedSlave):
             self.output(j["rate"], rate, "Rate of %s: d%s/dt" % (j["name"], j["name"]))
             self.output(j["acceleration"], acc, "Acceleration of %s: d%s/dt, from the state and the inputs at the "
                         "same instant" % (j["name"], j["rate"]), depends_on=self._inputs)
-        self.body_outputs = chain.get("body_outputs", [])   # a device's bodies: a DOF's motion, J q
+        self.body_outputs = chain.get("body_outputs", [])   # a device's bodies: a DOF's motion, J q or X(q)
         for b in self.body_outputs:
             self.output(b["name"], b["unit"], b["description"])
         self.output("E_mech", "J", "Mechanical energy: kinetic + potential (springs, gravity, buoyancy)")
@@ -124,8 +124,13 @@ class ChainBuoy(CheckedSlave):
             setattr(self, j["name"], q)
             setattr(self, j["rate"], qd)
             setattr(self, j["acceleration"], qdd)
+        if self.body_outputs and "dof" in self.body_outputs[0]:   # a device at q: X(q)
+            X = self.model.displacement(d.q, d.p)
+            for b in self.body_outputs:
+                setattr(self, b["name"], X[b["dof"]])
         for b in self.body_outputs:
-            setattr(self, b["name"], sum(g * d.q[j] for j, g in b["gains"]))
+            if "dof" not in b:
+                setattr(self, b["name"], sum(g * d.q[j] for j, g in b["gains"]))
         self.E_mech = d.mechanical_energy()
         for name, w in zip(self._inputs, d.work):
             setattr(self, "W_" + name, w)

@@ -190,7 +190,7 @@ def device_blocks(device_path, build_dir, log):
     derived = Path(build_dir) / "derived" / spec.name
     derived.mkdir(parents=True, exist_ok=True)
     model, excitation = spec.name + "_device", spec.name + "_excitation"
-    (derived / (model + ".py")).write_text(generate_device_module(data))
+    (derived / (model + ".py")).write_text(generate_device_module(data, log))
     (derived / (excitation + ".py")).write_text(generate_excitation_module(data))
     fits = data.radiation[spec.b2b]["fits"]
     note = "BEM %s in %.1f s, radiation fit %s" % (

@@ -38,6 +38,7 @@ CASES = [
     ("Rm3WamitDevice", {"b2b": True}, 5000.0),       # 23 states: RK4 with radiation memory
     ("OswecDevice", {}, 100.0),
     ("Rm3MooredDevice", {}, 5000.0),                 # a planar joint, b2b: false
+    ("Rm3MooredDevice", {"floating_pitch_0": 0.4, "stroke_0": 1.5, "floating_surge_rate0": 0.3}, 5e4),   # far from q = 0
     ("MooringMatrix", {"k_11": 1e5, "k_15": -2e5, "k_55": 3e7, "c_11": 1e4, "c_33": 2e3, "F0_1": 50.0}, 1.0),
     ("PaperCylinderRegularWave", {"H": 1.5, "T": 6.0, "phase": 0.3, "t_ramp": 5.0}, 1.0),
     ("Rm3WamitRegularWave", {"H": 2.5, "T": 8.0}, 1.0),

@@ -43,20 +43,22 @@ def test_a_planar_joint_is_surge_heave_and_pitch_about_its_origin(moored):
 
 @pytest.mark.parametrize("T", [6.0, 8.0, 10.0, 12.0])
 def test_the_mooring_matrix_rm3_against_the_frequency_domain(moored, T):
-    """rm3_mooring_matrix_regular at H = 2.5 m: the steady amplitudes of the spar's surge, heave and pitch at the
-    origin and of the stroke within 1 % of Z q = J^T X with the mooring's J_p^T K J_p (from the BEM data, no fit),
-    the PTO's mean power c w^2 |stroke|^2 / 2 within 1 % (all within 0.3 % here). The mooring's surge resonance
-    (about 33 s, nearly undamped) would ring from the start for many minutes: a 200 s ramp hardly excites it, and
-    the last 30 wave periods of 600 s are fitted. dt 0.05 s: at WEC-Sim's 0.1 s the PTO's energy (its power held
-    over each step) is 1.1 % low at T = 6 s, the amplitudes still within 0.4 %."""
+    """rm3_mooring_matrix_regular at H = 0.25 m, where linear theory holds: the steady amplitudes of the spar's
+    surge, heave and pitch at the origin and of the stroke within 1 % of Z q = J^T X with the mooring's J_p^T K J_p
+    (from the BEM data, no fit), the PTO's mean power c w^2 |stroke|^2 / 2 within 1 % (all within 0.25 % here). The
+    device's chain is evaluated at q: at the system's H = 2.5 m the time domain departs from the linear solution by
+    up to 1.3 % (pitch at T = 12 s), by 0.03 % at 0.25 m. The mooring's surge resonance (about 33 s, nearly
+    undamped) would ring from the start for many minutes: a 200 s ramp hardly excites it, and the last 30 wave
+    periods of 600 s are fitted. dt 0.05 s: at WEC-Sim's 0.1 s the PTO's energy (its power held over each step) is
+    1.1 % low at T = 6 s, the amplitudes still within 0.4 %."""
     w = 2 * math.pi / T
-    stop = 600.0
-    result = simulate(SYSTEM, start_values={"wave.T": T, "wave.t_ramp": 200.0}, stop_time=stop, step_size=0.05,
-                      progress=False)
+    stop, H = 600.0, 0.25
+    result = simulate(SYSTEM, start_values={"wave.T": T, "wave.H": H, "wave.t_ramp": 200.0}, stop_time=stop,
+                      step_size=0.05, progress=False)
     K = np.zeros((6, 6))
     K[0, 0] = SURGE
     impedance = mooring_impedance(moored.spec, "spar", [0.0, 0.0, 0.0], K, np.zeros((6, 6)), w)
-    q = frequency_response(moored, w, False, damping={"stroke": PTO}, impedance=impedance) * 1.25
+    q = frequency_response(moored, w, False, damping={"stroke": PTO}, impedance=impedance) * H / 2
     t = result.time
     last = t >= stop - 30 * T
     for k, joint in enumerate(moored.spec.joints):
@@ -141,10 +143,12 @@ def test_bad_moored_device_files_get_one_line(tmp_path):
 
 
 def test_a_power_matrix_of_the_moored_device(tmp_path):
-    """rm3_mooring_matrix_irregular over Hm0 1 and 2 m at Te 7 s (300 s runs, the same seed): the device, its mooring
-    and PTO are linear, so the mean power scales as Hm0^2: the 2 m bin has 4 times the 1 m bin's, within 1e-6."""
+    """rm3_mooring_matrix_irregular over Hm0 0.05 and 0.1 m at Te 7 s (300 s runs, the same seed): in seas this small
+    the device (its chain evaluated at q), its mooring and PTO are linear, so the mean power scales as Hm0^2: the
+    0.1 m bin has 4 times the 0.05 m bin's, within 1e-5 (6e-7 here; 2e-4 between 1 and 2 m, the chain's
+    nonlinearity)."""
     from orchestrator import power_matrix
-    matrix = power_matrix(REPO / "systems" / "rm3_mooring_matrix_irregular.yaml", [1.0, 2.0], [7.0], te_step=1.0, duration=300.0,
-                          out=tmp_path / "pm", workers=1, progress=False, log=lambda m: None)
+    matrix = power_matrix(REPO / "systems" / "rm3_mooring_matrix_irregular.yaml", [0.05, 0.1], [7.0], te_step=1.0,
+                          duration=300.0, out=tmp_path / "pm", workers=1, progress=False, log=lambda m: None)
     power = matrix["mean_power_W"].sel(Te=7.0).values
-    assert power[0] > 0 and power[1] / power[0] == pytest.approx(4.0, rel=1e-6)
+    assert power[0] > 0 and power[1] / power[0] == pytest.approx(4.0, rel=1e-5)

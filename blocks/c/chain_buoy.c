@@ -3,7 +3,8 @@
  * inelastic hard stops located inside the step (Illinois method), or, for a linear model while no joint is held, by
  * exact steps (linear_step.c). The C port of blocks/wecphys/chain.py (ChainDynamics), wecphys/linear.py
  * (LinearStepper) and blocks/chain_buoy.py (ChainBuoy), operation for operation, so that both agree to round-off;
- * the model's own equations and tables are generated. */
+ * the model's own equations and tables are generated. A device evaluated at q (CHAIN_AT_Q) takes its excitation
+ * inputs and its radiation memory on the body DOFs, through J_h(q)^T (chain_hydro_jacobian). */
 #include <math.h>
 #include <string.h>
 
@@ -79,10 +80,24 @@ static double sparse_dot(const SparseRows *rows, int r, const double *x) {
     return s;
 }
 
-static void radiation_force(const ModelData *d, const double *x, double *f) {
+/* F_rad = C x per joint; at q, J_h(q)^T C x */
+static void radiation_force(const ModelData *d, const double *q, const double *x, double *f) {
     const ChainRadiation *rad = chain_radiation(d->p);
     int j;
+#if CHAIN_AT_Q
+    double J[CHAIN_DOFS * N], forces[CHAIN_DOFS];
+    int r;
+    chain_hydro_jacobian(q, d->p, J);
+    for (r = 0; r < CHAIN_DOFS; r++) forces[r] = sparse_dot(&rad->C, r, x);
+    for (j = 0; j < N; j++) {
+        double s = 0.0;
+        for (r = 0; r < CHAIN_DOFS; r++) s += forces[r] * J[r * N + j];
+        f[j] = s;
+    }
+#else
+    (void)q;
     for (j = 0; j < N; j++) f[j] = sparse_dot(&rad->C, j, x);
+#endif
 }
 #endif
 
@@ -100,12 +115,27 @@ static double kinetic_energy(const ModelData *d, const double *q, const double *
     return 0.5 * total;
 }
 
-static void generalized_forces(const double *u, double *Q) {
+/* Q from the inputs u; at q the body DOFs' inputs reach the joints through J_h(q) (q: where; J: J_h there or NULL) */
+static void generalized_forces(const ModelData *d, const double *q, const double *J, const double *u, double *Q) {
     int k, j;
     for (j = 0; j < N; j++) Q[j] = 0.0;
     for (k = 0; k < M; k++)
         for (j = 0; j < CHAIN_INPUT_TABLE[k].n; j++)
             Q[CHAIN_INPUT_TABLE[k].joint[j]] += CHAIN_INPUT_TABLE[k].gain[j] * u[k];
+#if CHAIN_AT_Q
+    {
+        double here[CHAIN_DOFS * N];
+        if (!J) {
+            chain_hydro_jacobian(q, d->p, here);
+            J = here;
+        }
+        for (k = 0; k < M; k++)
+            if (CHAIN_INPUT_TABLE[k].dof >= 0)
+                for (j = 0; j < N; j++) Q[j] += J[CHAIN_INPUT_TABLE[k].dof * N + j] * u[k];
+    }
+#else
+    (void)d, (void)q, (void)J;
+#endif
 }
 
 /* q'' with the joints held[i] != 0 locked (their q'' = 0), the radiation states x (NULL: none) */
@@ -118,7 +148,7 @@ static void accelerations(const ModelData *d, const double *q, const double *qd,
 #if NR > 0
     {
         double f_rad[N];
-        radiation_force(d, x, f_rad);
+        radiation_force(d, q, x, f_rad);
         for (i = 0; i < N; i++) rhs[i] = rhs[i] - f_rad[i];
     }
 #else
@@ -143,14 +173,30 @@ static void accelerations(const ModelData *d, const double *q, const double *qd,
 }
 
 static void derivative(const ModelData *d, const double *y, const double *Q, const int *held, double *dy) {
-    const double *q = y, *qd = y + N;
+    const double *q = y, *qd = y + N, *rates = qd;
     double dissipated = 0.0;
     int k, j;
+#if CHAIN_AT_Q
+    double J[CHAIN_DOFS * N], Q_here[N], v[CHAIN_DOFS];
+    int r;
+    chain_hydro_jacobian(q, d->p, J);
+    generalized_forces(d, q, J, d->u, Q_here);
+    Q = Q_here;
+    for (r = 0; r < CHAIN_DOFS; r++) {
+        double s = 0.0;
+        for (j = 0; j < N; j++) s += J[r * N + j] * qd[j];
+        v[r] = s;
+    }
+    rates = v;
+#endif
     for (j = 0; j < N; j++) dy[j] = qd[j];
     for (k = 0; k < M; k++) {
         double power = 0.0;
         for (j = 0; j < CHAIN_INPUT_TABLE[k].n; j++)
             power += CHAIN_INPUT_TABLE[k].gain[j] * d->u[k] * qd[CHAIN_INPUT_TABLE[k].joint[j]];
+#if CHAIN_AT_Q
+        if (CHAIN_INPUT_TABLE[k].dof >= 0) power = d->u[k] * v[CHAIN_INPUT_TABLE[k].dof];
+#endif
         dy[2 * N + k] = power;
     }
     for (j = 0; j < N; j++) dissipated += d->damping[j] * qd[j] * qd[j];
@@ -164,12 +210,13 @@ static void derivative(const ModelData *d, const double *y, const double *Q, con
         const double *x = y + Y_RAD;
         double f_rad[N], radiated = 0.0;
         accelerations(d, q, qd, Q, held, x, dy + N);
-        for (k = 0; k < NR; k++) dy[Y_RAD + k] = sparse_dot(&rad->A, k, x) + sparse_dot(&rad->B, k, qd);
-        radiation_force(d, x, f_rad);
+        for (k = 0; k < NR; k++) dy[Y_RAD + k] = sparse_dot(&rad->A, k, x) + sparse_dot(&rad->B, k, rates);
+        radiation_force(d, q, x, f_rad);
         for (j = 0; j < N; j++) radiated += f_rad[j] * qd[j];
         dy[Y_RAD + NR] = radiated;
     }
 #else
+    (void)rates;
     accelerations(d, q, qd, Q, held, NULL, dy + N);
 #endif
 }
@@ -484,7 +531,7 @@ static int advance(Instance *m, double dt, double *first_impact) {
     if (n_sub < 1) n_sub = 1;
     h_sub = dt / n_sub;
     *first_impact = -1.0;
-    generalized_forces(d->u, Q);
+    generalized_forces(d, d->q, NULL, d->u, Q);
 #if CHAIN_LINEAR_MODEL && !CHAIN_HAS_DRAG
     if (linear) exact = step_of(linear, h_sub);
 #endif
@@ -493,6 +540,9 @@ static int advance(Instance *m, double dt, double *first_impact) {
         int pinned[N] = {0};
 #if CHAIN_LINEAR_MODEL && !CHAIN_HAS_DRAG
         if (exact >= 0 && !d->n_held && exact_substep(linear, exact, d)) continue;
+#endif
+#if CHAIN_AT_Q
+        generalized_forces(d, d->q, NULL, d->u, Q);   /* at this sub-step's q */
 #endif
         for (contacts = 0; contacts < MAX_CONTACTS_PER_SUBSTEP; contacts++) {
             double s;
@@ -542,6 +592,9 @@ static int advance(Instance *m, double dt, double *first_impact) {
         return WEC_OK;
     }
 #endif
+#if CHAIN_AT_Q
+    generalized_forces(d, d->q, NULL, d->u, Q);
+#endif
     accelerations(d, d->q, d->qd, Q, d->held, d->x, d->qdd);
     return WEC_OK;
 }
@@ -576,7 +629,7 @@ void model_inputs_changed(Instance *m) {
     double Q[N];
     int j;
     read_inputs(m);
-    generalized_forces(D.u, Q);
+    generalized_forces(&D, D.q, NULL, D.u, Q);
     accelerations(&D, D.q, D.qd, Q, D.held, D.x, D.qdd);
     for (j = 0; j < N; j++) m->s.r[CHAIN_JOINT_TABLE[j].qdd] = D.qdd[j];
 }
@@ -588,12 +641,20 @@ static void publish(Instance *m) {
         m->s.r[CHAIN_JOINT_TABLE[j].qd] = D.qd[j];
         m->s.r[CHAIN_JOINT_TABLE[j].qdd] = D.qdd[j];
     }
+#if CHAIN_AT_Q
+    {
+        double X[CHAIN_DOFS];
+        chain_displacement(D.q, D.p, X);
+        for (k = 0; k < CHAIN_BODY_OUTPUTS; k++) m->s.r[CHAIN_BODY_OUTPUT_TABLE[k].variable] = X[CHAIN_BODY_OUTPUT_TABLE[k].dof];
+    }
+#else
     for (k = 0; k < CHAIN_BODY_OUTPUTS; k++) {
         const ChainInput *b = &CHAIN_BODY_OUTPUT_TABLE[k];
         double value = 0.0;
         for (j = 0; j < b->n; j++) value += b->gain[j] * D.q[b->joint[j]];
         m->s.r[b->variable] = value;
     }
+#endif
     R(E_mech) = mechanical_energy(m);
     for (k = 0; k < M; k++) m->s.r[CHAIN_INPUT_TABLE[k].work] = D.work[k];
     R(E_damping) = D.damping_loss, R(E_stop) = D.stop_loss;
@@ -601,7 +662,7 @@ static void publish(Instance *m) {
 #if NR > 0
     {
         double f_rad[N];
-        radiation_force(&D, D.x, f_rad);
+        radiation_force(&D, D.q, D.x, f_rad);
         for (j = 0; j < N; j++)
             if (CHAIN_JOINT_TABLE[j].radiation_output >= 0) m->s.r[CHAIN_JOINT_TABLE[j].radiation_output] = f_rad[j];
         R(E_rad) = D.radiated;

@@ -2,8 +2,9 @@
  * tables and state. The model's equations and tables are generated into <name>_chain.c: a chain's from its
  * derivation (orchestrator.chains.derive.generate_c_module), a body's or a device's from its generated data module
  * (orchestrator.ctarget.models). variables.h gives the sizes: CHAIN_JOINTS, CHAIN_INPUTS, CHAIN_PARAMETERS,
- * CHAIN_RADIATION_STATES, CHAIN_BODY_OUTPUTS, and the switches CHAIN_HAS_LIMITS, CHAIN_LINEAR_MODEL (the model says
- * when it is linear: exact steps), CHAIN_HAS_DRAG (a device's quadratic drag). */
+ * CHAIN_RADIATION_STATES, CHAIN_BODY_OUTPUTS, CHAIN_DOFS, and the switches CHAIN_HAS_LIMITS, CHAIN_LINEAR_MODEL (the
+ * model says when it is linear: exact steps), CHAIN_HAS_DRAG (a device's quadratic drag), CHAIN_AT_Q (a device's
+ * chain evaluated at q: its radiation B and C are on its CHAIN_DOFS body DOFs). */
 #ifndef CHAIN_BUOY_H
 #define CHAIN_BUOY_H
 
@@ -24,11 +25,13 @@ typedef struct {
     int q, qd, qdd, damping, limit, start_position, start_rate, radiation_output;
 } ChainJoint;
 
-/* an input (or a body output), its work output and the joints it acts on (it reads) with their gains */
+/* an input (or a body output), its work output and the joints it acts on (it reads) with their gains; at q
+ * (CHAIN_AT_Q), the body DOF it is on (its gains are J_h(q)'s row: n = 0), else -1 */
 typedef struct {
     int variable, work, n;
     int joint[CHAIN_JOINTS];
     double gain[CHAIN_JOINTS];
+    int dof;
 } ChainInput;
 
 /* rows of a sparse matrix: row r's entries are col[start[r]..start[r+1]), val[...] */
@@ -56,6 +59,9 @@ double chain_potential(const double *q, const double *p);
 int chain_linear(const double *p);                              /* CHAIN_LINEAR_MODEL */
 double chain_dissipation(const double *q, const double *qd, const double *p);   /* CHAIN_HAS_DRAG: [W] */
 const ChainRadiation *chain_radiation(const double *p);        /* CHAIN_RADIATION_STATES > 0 */
+/* CHAIN_AT_Q: J_h(q), CHAIN_DOFS x n rows (the body DOFs' velocities per joint rate), and X(q) [m, rad] */
+void chain_hydro_jacobian(const double *q, const double *p, double *J);
+void chain_displacement(const double *q, const double *p, double *X);
 
 typedef struct {
     double p[CHAIN_PARAMETERS], damping[CHAIN_JOINTS], limit[CHAIN_JOINTS];

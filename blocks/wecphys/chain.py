@@ -8,6 +8,9 @@ on joints are inelastic hard stops located inside the step, like Simulink's limi
 at contact the joint rate is zeroed, and the joint is held while the forces push it outward.
 A linear time-invariant model (a body; a device without drag: its module's linear(p)) takes exact steps
 (wecphys.linear) while no joint is held; a sub-step that would reach a stop is taken by RK4, which locates it.
+A device evaluated at its configuration q (a module with hydro_jacobian(q, p): devices.configuration) has its
+excitation inputs and its radiation memory on the body DOFs, which reach the joints through J_h(q)^T; its body
+DOFs move at J_h(q) q'.
 """
 import math
 from operator import mul
@@ -56,6 +59,12 @@ class ChainDynamics:
         #: per input, the joints it acts on: [(joint, gain)] (a body's excitation acts on every joint that moves it)
         self.input_map = [[(int(j), float(g)) for j, g in inp["gains"]] if "gains" in inp
                           else [(inp["joint"], float(inp["gain"]))] for inp in chain["inputs"]]
+        #: a device at q: J_h(q) of its body DOFs, and (input, body DOF) of the inputs on them (else None, [])
+        self._hydro_jacobian = getattr(model, "hydro_jacobian", None)
+        self._dof_inputs = ([(k, int(inp["dof"])) for k, inp in enumerate(chain["inputs"]) if "dof" in inp]
+                            if self._hydro_jacobian else [])
+        for k, _ in self._dof_inputs:
+            self.input_map[k] = []
         self.max_substep = float(max_substep)
         self.q = [float(params[j["start_position"]]) for j in joints]
         self.qd = [float(params[j["start_rate"]]) for j in joints]
@@ -135,24 +144,36 @@ class ChainDynamics:
         return self.kinetic_energy() + self.potential_energy()
 
     # -- dynamics --------------------------------------------------------------
-    def generalized_forces(self, u):
-        """Q from the inputs u (list, order of the chain's inputs) [N or N m per joint]."""
+    def generalized_forces(self, u, J=None):
+        """Q from the inputs u (list, order of the chain's inputs) [N or N m per joint]; a device at q takes its body
+        DOFs' inputs through J_h (rows, at the current q when not given)."""
         Q = [0.0] * self.n
         for pairs, value in zip(self.input_map, u):
             for j, gain in pairs:
                 Q[j] += gain * value
+        if self._dof_inputs:
+            J = self._hydro_jacobian(self.q, self.p) if J is None else J
+            for k, dof in self._dof_inputs:
+                for j, g in enumerate(J[dof]):
+                    Q[j] += g * u[k]
         return Q
 
-    def radiation_force(self, x=None):
-        """F_rad = C x per joint [N or N.m] (zero without radiation)."""
+    def radiation_force(self, x=None, J=None):
+        """F_rad = C x per joint [N or N.m] (zero without radiation); a device at q: J_h^T C x (J_h rows, at the
+        current q when not given)."""
         x = self.x if x is None else x
-        return [_dot(row, x) for row in self.rad_C]
+        forces = [_dot(row, x) for row in self.rad_C]
+        if self._hydro_jacobian is None:
+            return forces
+        J = self._hydro_jacobian(self.q, self.p) if J is None else J
+        return [sum(f * row[j] for f, row in zip(forces, J)) for j in range(self.n)]
 
-    def accelerations(self, q, qd, Q, held, x=None):
-        """q'' with the joints in `held` locked (their q'' = 0)."""
+    def accelerations(self, q, qd, Q, held, x=None, J=None):
+        """q'' with the joints in `held` locked (their q'' = 0); J: a device's J_h at q (rows), when at q."""
         D, h = self.model.dynamics_terms(q, qd, self.p)
         if self.rad_A:
-            f_rad = self.radiation_force(x)
+            f_rad = self.radiation_force(x, J if J is not None or self._hydro_jacobian is None
+                                         else self._hydro_jacobian(q, self.p))
             rhs = [Q[i] - h[i] - self.damping[i] * qd[i] - f_rad[i] for i in range(self.n)]
         else:
             rhs = [Q[i] - h[i] - self.damping[i] * qd[i] for i in range(self.n)]
@@ -171,16 +192,24 @@ class ChainDynamics:
         n = self.n
         q, qd = y[:n], y[n:2 * n]
         powers = [sum(gain * value * qd[j] for j, gain in pairs) for pairs, value in zip(self.input_map, self._u)]
-        dissipated = sum(c * v * v for c, v in zip(self.damping, qd))
+        J = v = None
+        if self._hydro_jacobian is not None:   # at q: the body DOFs' forces and velocities through J_h(q)
+            J = self._hydro_jacobian(q, self.p)
+            Q = self.generalized_forces(self._u, J)
+            v = [sum(map(mul, row, qd)) for row in J]
+            for k, dof in self._dof_inputs:
+                powers[k] = self._u[k] * v[dof]
+        dissipated = sum(c * w * w for c, w in zip(self.damping, qd))
         if self._dissipation is not None:
             dissipated += self._dissipation(q, qd, self.p)
         if not self.rad_A:
-            return qd + self.accelerations(q, qd, Q, held) + powers + [dissipated]
+            return qd + self.accelerations(q, qd, Q, held, None, J) + powers + [dissipated]
         start = 2 * n + len(self.input_map) + 1
         x = y[start:start + len(self.rad_A)]
-        qdd = self.accelerations(q, qd, Q, held, x)
-        xd = [_dot(row_a, x) + _dot(row_b, qd) for row_a, row_b in zip(self.rad_A, self.rad_B)]
-        radiated = sum(f * v for f, v in zip(self.radiation_force(x), qd))
+        qdd = self.accelerations(q, qd, Q, held, x, J)
+        rates = qd if v is None else v
+        xd = [_dot(row_a, x) + _dot(row_b, rates) for row_a, row_b in zip(self.rad_A, self.rad_B)]
+        radiated = sum(f * w for f, w in zip(self.radiation_force(x, J), qd))
         return qd + qdd + powers + [dissipated] + xd + [radiated]
 
     def _rk4(self, y, Q, h, held):
@@ -264,7 +293,7 @@ class ChainDynamics:
             if exact is not None and not self.held and self._exact_substep(exact):
                 continue
             remaining = h_sub
-            Q = self.generalized_forces(u) if Q is None else Q
+            Q = self.generalized_forces(u) if Q is None or self._hydro_jacobian is not None else Q
             pinned = set()   # joints that left their stop and came back within this sub-step: held to its end
             for _ in range(MAX_CONTACTS_PER_SUBSTEP):
                 if remaining <= 0.0:
@@ -301,7 +330,8 @@ class ChainDynamics:
         if exact is not None and not self.held:
             self.qdd = self._linear.accelerations(self.q + self.qd + self.x + self._u)
         else:
-            self.qdd = self.accelerations(self.q, self.qd, self.generalized_forces(u) if Q is None else Q, self.held)
+            Q = self.generalized_forces(u) if Q is None or self._hydro_jacobian is not None else Q
+            self.qdd = self.accelerations(self.q, self.qd, Q, self.held)
         return first_impact
 
     def _exact_substep(self, step):

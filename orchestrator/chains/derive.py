@@ -104,17 +104,7 @@ def derive(spec):
             V += psym[j.stiffness] * qi**2 / 2  # eq. (9): springs
     V = _simplify(V)
 
-    C = sp.zeros(n, n)  # eq. (12)
-    for k in range(n):
-        for jj in range(n):
-            C[k, jj] = _simplify(
-                sum(
-                    sp.Rational(1, 2)
-                    * (sp.diff(D[k, jj], q[i]) + sp.diff(D[k, i], q[jj]) - sp.diff(D[i, jj], q[k]))
-                    * qd[i]
-                    for i in range(n)
-                )
-            )
+    C = christoffel(D, q, qd)
     gradV = sp.Matrix([_simplify(sp.diff(V, qi)) for qi in q])
 
     inputs = [sp.Symbol(inp.name, real=True) for inp in spec.inputs]
@@ -125,6 +115,24 @@ def derive(spec):
         if j.damping:
             tau[idx] -= psym[j.damping] * qdi
     return Derivation(spec, q, qd, qdd, A, H, jacobians, D, C, V, gradV, tau, inputs)
+
+
+def christoffel(D, q, qd, simplify=_simplify):
+    """The Christoffel matrix C(q, q') of an inertia matrix D(q), eq. (12): C_kj = sum_i (dD_kj/dq_i + dD_ki/dq_j
+    - dD_ij/dq_k) q'_i / 2, so that D q'' + C q' are the Euler-Lagrange equations' inertial terms."""
+    n = len(q)
+    C = sp.zeros(n, n)
+    for k in range(n):
+        for jj in range(n):
+            C[k, jj] = simplify(
+                sum(
+                    sp.Rational(1, 2)
+                    * (sp.diff(D[k, jj], q[i]) + sp.diff(D[k, i], q[jj]) - sp.diff(D[i, jj], q[k]))
+                    * qd[i]
+                    for i in range(n)
+                )
+            )
+    return C
 
 
 def check_regular(der, samples=20, seed=1):

@@ -41,10 +41,17 @@ def _gains(entry: dict) -> list[tuple[int, float]]:
     return [(int(entry["joint"]), float(entry["gain"]))]
 
 
-def _gain_table(name: str, rows: list[tuple[str, str, list[tuple[int, float]]]]) -> str:
+def _on(entry: dict) -> tuple[list[tuple[int, float]], int]:
+    """(gains, body DOF) of a chain input or body output: at q (a `dof` in its entry) no constant gains, its DOF."""
+    if "dof" in entry:
+        return [], int(entry["dof"])
+    return _gains(entry), -1
+
+
+def _gain_table(name: str, rows: list[tuple[str, str, list[tuple[int, float]], int]]) -> str:
     entries = ", ".join(
-        "{%s, %s, %d, %s, %s}" % (var, work, len(g), _ints([j for j, _ in g]), _doubles([x for _, x in g]))
-        for var, work, g in rows
+        "{%s, %s, %d, %s, %s, %d}" % (var, work, len(g), _ints([j for j, _ in g]), _doubles([x for _, x in g]), dof)
+        for var, work, g, dof in rows
     )
     return "const ChainInput %s[] = {%s};" % (name, entries or "{0}")
 
@@ -71,8 +78,8 @@ def chain_tables(chain: dict, parameters: Sequence[str]) -> list[str]:
         )
         for j in chain["joints"]
     )
-    inputs = [(_real(i["name"]), _real("W_" + i["name"]), _gains(i)) for i in chain["inputs"]]
-    bodies = [(_real(b["name"]), "-1", _gains(b)) for b in chain.get("body_outputs", [])]
+    inputs = [(_real(i["name"]), _real("W_" + i["name"]), *_on(i)) for i in chain["inputs"]]
+    bodies = [(_real(b["name"]), "-1", *_on(b)) for b in chain.get("body_outputs", [])]
     return [
         "const ChainParameter CHAIN_PARAMETER_TABLE[] = {%s};" % params,
         "const ChainJoint CHAIN_JOINT_TABLE[] = {%s};" % joints,
@@ -82,10 +89,17 @@ def chain_tables(chain: dict, parameters: Sequence[str]) -> list[str]:
 
 
 def chain_constants(
-    chain: dict, parameters: Sequence[str], radiation_states: int = 0, linear: bool = False, drag: bool = False
+    chain: dict,
+    parameters: Sequence[str],
+    radiation_states: int = 0,
+    linear: bool = False,
+    drag: bool = False,
+    dofs: int = 0,
 ) -> dict[str, str]:
-    """The sizes and switches variables.h gives blocks/c/chain_buoy.h."""
+    """The sizes and switches variables.h gives blocks/c/chain_buoy.h (dofs: a device at q's body DOFs, else 0)."""
     return {
+        "CHAIN_AT_Q": str(int(dofs > 0)),
+        "CHAIN_DOFS": str(dofs),
         "CHAIN_JOINTS": str(len(chain["joints"])),
         "CHAIN_INPUTS": str(len(chain["inputs"])),
         "CHAIN_PARAMETERS": str(len(parameters)),
@@ -123,6 +137,8 @@ def _variants(module: ModuleType) -> list[tuple[Any, Any]]:
 
 def generate_model_c(module: ModuleType) -> tuple[str, dict[str, str]]:
     """(C source, variables.h constants) of a body's or a device's data module."""
+    if hasattr(module, "hydro_jacobian"):
+        return _at_q_model_c(module)
     chain, names = module.CHAIN, tuple(module.PARAMETERS)
     n = len(chain["joints"])
     variants = _variants(module)
@@ -147,11 +163,26 @@ def generate_model_c(module: ModuleType) -> tuple[str, dict[str, str]]:
         "static const double HYDROSTATIC[%d] = %s;" % (n * n, _doubles([x for row in module.HYDROSTATIC for x in row])),
         "static const int SPRINGS[%d] = %s;" % (n, _ints(module._SPRINGS)),
     ]
-    radiation = []
-    for k, (_, rad) in enumerate(variants):
-        m = len(rad["A"])
-        for key, rows in (("A", states), ("B", states), ("C", n)):
-            lines += _sparse("RAD%d_%s" % (k, key), rad[key], rows)
+    lines += _radiation_c([rad for _, rad in variants], n)
+    lines += ["#define DRAG_TERMS %d" % len(drag), "#define DRAG_INDEX %d" % int(getattr(module, "_DRAG", -1))]
+    if drag:
+        lines += [
+            "static const double DRAG_ROWS[%d][%d] = {%s};"
+            % (len(drag), n, ", ".join(_doubles(row) for row, _ in drag)),
+            "static const double DRAG_K[%d] = %s;" % (len(drag), _doubles([k for _, k in drag])),
+        ]
+    lines.append(_C_FUNCTIONS.replace("@N@", str(n)))
+    constants = chain_constants(chain, names, states, linear=hasattr(module, "linear"), drag=bool(drag))
+    return "\n".join(lines), constants
+
+
+def _radiation_c(variants: list[dict], rows: int) -> list[str]:
+    """The radiation state spaces of the variants (sparse and dense) and their table RADIATION; C has `rows` rows."""
+    states = max(len(rad["A"]) for rad in variants)
+    lines, radiation = [], []
+    for k, rad in enumerate(variants):
+        for key, count in (("A", states), ("B", states), ("C", rows)):
+            lines += _sparse("RAD%d_%s" % (k, key), rad[key], count)
         for key in "ABC":
             lines.append(
                 "static const double RAD%d_%s_DENSE[] = %s;"
@@ -162,18 +193,45 @@ def generate_model_c(module: ModuleType) -> tuple[str, dict[str, str]]:
             "{RAD{k}_C_START, RAD{k}_C_COL, RAD{k}_C_VAL}, RAD{k}_A_DENSE, RAD{k}_B_DENSE, RAD{k}_C_DENSE}".replace(
                 "{k}", str(k)
             )
-            % m
+            % len(rad["A"])
         )
-    lines += ["static const ChainRadiation RADIATION[] = {%s};" % ", ".join(radiation), ""]
-    lines += ["#define DRAG_TERMS %d" % len(drag), "#define DRAG_INDEX %d" % int(getattr(module, "_DRAG", -1))]
-    if drag:
-        lines += [
-            "static const double DRAG_ROWS[%d][%d] = {%s};"
-            % (len(drag), n, ", ".join(_doubles(row) for row, _ in drag)),
-            "static const double DRAG_K[%d] = %s;" % (len(drag), _doubles([k for _, k in drag])),
-        ]
-    lines.append(_C_FUNCTIONS.replace("@N@", str(n)))
-    constants = chain_constants(chain, names, states, linear=hasattr(module, "linear"), drag=bool(drag))
+    return lines + ["static const ChainRadiation RADIATION[] = {%s};" % ", ".join(radiation), ""]
+
+
+def _at_q_model_c(module: ModuleType) -> tuple[str, dict[str, str]]:
+    """(C source, constants) of a device evaluated at q (devices.model._configuration_module): its generated
+    kinematics (the module's C_CONFIGURATION) and the C twins of its functions over them."""
+    chain, names = module.CHAIN, tuple(module.PARAMETERS)
+    n, m = int(module.N), len(module.DOFS)
+    keys = [b2b for b2b in (False, True) if b2b in module.ADDED_MASS]
+    variants = [module.RADIATION[b2b] for b2b in keys]
+    drag = tuple(module.DRAG)
+    lines = [
+        "/* The model of %s at its configuration q, generated by orchestrator.ctarget.models from its data module: do "
+        "not edit. */" % chain["name"],
+        "#include <math.h>",
+        "#include <string.h>",
+        "",
+        '#include "wec_model.h"',
+        "",
+        *chain_tables(chain, names),
+        "",
+        "#define B2B %d" % int(module._B2B),
+        "static const double ADDED_MASS[%d][%d] = {%s};"
+        % (len(keys), m * m, ", ".join(_doubles([x for row in module.ADDED_MASS[b2b] for x in row]) for b2b in keys)),
+        "static const double STIFFNESS[%d] = %s;" % (m * m, _doubles([x for row in module.STIFFNESS for x in row])),
+        "static const int SPRINGS[%d] = %s;" % (n, _ints(module._SPRINGS)),
+        *_radiation_c(variants, m),
+        "#define DRAG_TERMS %d" % len(drag),
+        "#define DRAG_INDEX %d" % int(module._DRAG),
+        "static const int DRAG_DOF[] = %s;" % _ints([r for r, _ in drag]),
+        "static const double DRAG_K[] = %s;" % _doubles([k for _, k in drag]),
+        "",
+        module.C_CONFIGURATION,
+        _C_AT_Q_FUNCTIONS.replace("@N@", str(n)).replace("@M@", str(m)),
+    ]
+    states = max(len(rad["A"]) for rad in variants)
+    constants = chain_constants(chain, names, states, linear=False, drag=bool(drag), dofs=m)
     return "\n".join(lines), constants
 
 
@@ -280,5 +338,106 @@ void chain_dynamics_terms(const double *q, const double *qd, const double *p, do
 #else
     (void)qd;
 #endif
+}
+"""
+
+
+#: a device at q's functions (devices.model._CONFIGURATION_FUNCTIONS), in C, in the same order of operations
+_C_AT_Q_FUNCTIONS = """
+#define NC (@N@ * @N@ + @N@ + 2 * @M@ * @N@ + @M@)
+#define J_AT (@N@ * @N@ + @N@)
+#define JDQ_AT (J_AT + @M@ * @N@)
+#define G_AT (JDQ_AT + @M@)
+
+static int variant(const double *p) { return B2B >= 0 && p[B2B] != 0.0; }
+
+const ChainRadiation *chain_radiation(const double *p) { return &RADIATION[variant(p)]; }
+
+int chain_linear(const double *p) {
+    (void)p;
+    return 0;
+}
+
+/* the body DOFs' drag forces k |v| v [N, N.m] (zero when off or none) */
+static void drag_forces(const double *J, const double *qd, const double *p, double *forces) {
+    int r;
+    for (r = 0; r < @M@; r++) forces[r] = 0.0;
+#if DRAG_TERMS
+    if (p[DRAG_INDEX] != 0.0) {
+        int t, j;
+        for (t = 0; t < DRAG_TERMS; t++) {
+            double v = 0.0;
+            for (j = 0; j < @N@; j++) v += J[DRAG_DOF[t] * @N@ + j] * qd[j];
+            forces[DRAG_DOF[t]] = DRAG_K[t] * fabs(v) * v;
+        }
+    }
+#else
+    (void)J, (void)qd, (void)p;
+#endif
+}
+
+static void terms(const double *q, const double *qd, const double *p, double *inertia, double *bias) {
+    double c[NC], X[@M@], AJ[@M@ * @N@], inertial[@M@], drag[@M@], restoring[@M@];
+    const double *A = ADDED_MASS[variant(p)], *J = c + J_AT, *G = c + G_AT;
+    int r, s, i, j;
+    configuration(q, qd, c);
+    chain_displacement(q, p, X);
+    for (r = 0; r < @M@; r++)
+        for (j = 0; j < @N@; j++) {
+            double t = 0.0;
+            for (s = 0; s < @M@; s++) t += A[r * @M@ + s] * J[s * @N@ + j];
+            AJ[r * @N@ + j] = t;
+        }
+    for (i = 0; i < @N@; i++)
+        for (j = 0; j < @N@; j++) {
+            double t = 0.0;
+            for (r = 0; r < @M@; r++) t += J[r * @N@ + i] * AJ[r * @N@ + j];
+            inertia[i * @N@ + j] = c[i * @N@ + j] + t;
+        }
+    for (r = 0; r < @M@; r++) {
+        double t = 0.0, u = 0.0;
+        for (s = 0; s < @M@; s++) t += A[r * @M@ + s] * c[JDQ_AT + s];
+        inertial[r] = t;
+        for (s = 0; s < @M@; s++) u += STIFFNESS[r * @M@ + s] * X[s];
+        restoring[r] = u;
+    }
+    drag_forces(J, qd, p, drag);
+    for (i = 0; i < @N@; i++) {
+        double t = 0.0;
+        for (r = 0; r < @M@; r++) t += J[r * @N@ + i] * (inertial[r] + drag[r]) + G[r * @N@ + i] * restoring[r];
+        bias[i] = c[@N@ * @N@ + i] + t + p[SPRINGS[i]] * q[i];
+    }
+}
+
+void chain_mass_matrix(const double *q, const double *p, double *inertia) {
+    double qd[@N@] = {0.0}, bias[@N@];
+    terms(q, qd, p, inertia, bias);
+}
+
+void chain_dynamics_terms(const double *q, const double *qd, const double *p, double *inertia, double *bias) {
+    terms(q, qd, p, inertia, bias);
+}
+
+double chain_potential(const double *q, const double *p) {
+    double X[@M@], s = 0.0, springs = 0.0;
+    int r, c;
+    chain_displacement(q, p, X);
+    for (r = 0; r < @M@; r++)
+        for (c = 0; c < @M@; c++) s += X[r] * STIFFNESS[r * @M@ + c] * X[c];
+    for (r = 0; r < @N@; r++) springs += p[SPRINGS[r]] * q[r] * q[r];
+    return 0.5 * (s + springs);
+}
+
+double chain_dissipation(const double *q, const double *qd, const double *p) {
+    double J[@M@ * @N@], forces[@M@], total = 0.0;
+    int r, j;
+    chain_hydro_jacobian(q, p, J);
+    drag_forces(J, qd, p, forces);
+    for (r = 0; r < @M@; r++) {
+        double v = 0.0;
+        for (j = 0; j < @N@; j++) v += J[r * @N@ + j] * qd[j];
+        total += forces[r] * v;
+    }
+    return total;
 }
 """

@@ -26,6 +26,7 @@ from ..errors import UserError
 from ..hydro.model import spring_functions
 from ..hydro.radiation import TOLERANCE, data_warnings, fit_radiation, tolerance_notes
 from .bem import axisymmetric, check_dataset, device_dataset, displaced_volumes, haskind_ratio, panel_sizes
+from .configuration import Configuration, configuration
 from .kinematics import check_hydrostatics, jacobian, moved_dofs, rigid_inertia
 from .spec import DeviceSpec
 
@@ -346,8 +347,9 @@ def _param(name, start, unit, description, minimum=None, exclusive_min=False, ki
     }
 
 
-def chain_metadata(data: DeviceData) -> dict:
-    """The device's metadata in the form of a chain's (wecphys.chain, blocks/chain_buoy.py)."""
+def chain_metadata(data: DeviceData, at_q: bool = False) -> dict:
+    """The device's metadata in the form of a chain's (wecphys.chain, blocks/chain_buoy.py); at_q: the chain is
+    evaluated at q (its excitation inputs and body outputs name their body DOF: `dof`, an index into the DOFs)."""
     spec = data.spec
     joints, inputs, params = [], [], []
     for joint in spec.joints:
@@ -368,12 +370,13 @@ def chain_metadata(data: DeviceData) -> dict:
                 "radiation_output": "F_rad_" + joint.name,
             }
         )
-    for d, row in zip(data.dofs, data.J):
+    for index, (d, row) in enumerate(zip(data.dofs, data.J)):
         unit = dof_unit(d)[1]
         inputs.append(
             {
                 "name": "F_exc_" + output_name(d),
                 "gains": [[k, float(g)] for k, g in enumerate(row) if abs(g) > 1e-12],
+                **({"dof": index} if at_q else {}),
                 "unit": unit,
                 "description": "Wave excitation %s on body %s, DOF %s (from the device's wave FMU)"
                 % ("force" if unit == "N" else "moment", d.split("__")[0], d.split("__")[1]),
@@ -425,10 +428,15 @@ def chain_metadata(data: DeviceData) -> dict:
             "name": output_name(d),
             "unit": dof_unit(d)[0],
             "gains": [[k, float(g)] for k, g in enumerate(row) if abs(g) > 1e-12],
-            "description": "Body %s's %s from its still-water position (linear: J q)"
-            % (d.split("__")[0], d.split("__")[1].lower()),
+            **({"dof": index} if at_q else {}),
+            "description": "Body %s's %s from its still-water position (%s)"
+            % (
+                d.split("__")[0],
+                d.split("__")[1].lower(),
+                "its reference point's travel or its angle, at q" if at_q else "linear: J q",
+            ),
         }
-        for d, row in zip(data.dofs, data.J)
+        for index, (d, row) in enumerate(zip(data.dofs, data.J))
     ]
     return {
         "name": spec.name,
@@ -471,15 +479,20 @@ def max_substep(data: DeviceData) -> float:
     return min(MAX_DEVICE_SUBSTEP, SUBSTEP_LAMBDA_H / fastest) if fastest > 0 else MAX_DEVICE_SUBSTEP
 
 
-def drag_terms(data: DeviceData) -> list:
-    """[(the row of J of a moved body DOF, 0.5 rho Cd A [kg/m or kg.m2])] of the DOFs with drag."""
+def _drag_dofs(data: DeviceData) -> list[tuple[str, float]]:
+    """[(a moved body DOF with drag, 0.5 rho Cd A [kg/m or kg.m2])]."""
     terms = []
-    for k, dof in enumerate(data.dofs):
+    for dof in data.dofs:
         body, _, name = dof.partition("__")
         if name in data.spec.body(body).drag:
             cd, area = data.spec.body(body).drag[name]
-            terms.append(([float(g) for g in data.J[k]], 0.5 * data.spec.rho * cd * area))
+            terms.append((dof, 0.5 * data.spec.rho * cd * area))
     return terms
+
+
+def drag_terms(data: DeviceData) -> list:
+    """[(the row of J of a moved body DOF, 0.5 rho Cd A [kg/m or kg.m2])] of the DOFs with drag."""
+    return [([float(g) for g in data.J[data.dofs.index(dof)]], k) for dof, k in _drag_dofs(data)]
 
 
 def _q_space(data, b2b):
@@ -495,9 +508,20 @@ def _tuples(a):
     return tuple(tuple(float(x) for x in row) for row in np.asarray(a))
 
 
-def generate_device_module(data: DeviceData) -> str:
-    """Source of the device's dynamics module: constant D + J^T A_inf J, linear springs, radiation states; with
-    and without body-to-body interaction (the `b2b` parameter picks)."""
+def generate_device_module(data: DeviceData, log=LOG.info, linearized: bool = False) -> str:
+    """Source of the device's dynamics module: with and without body-to-body interaction (the `b2b` parameter
+    picks), linear springs, radiation states, and either the constant D + J^T A_inf J (a chain whose Jacobians and
+    inertia do not depend on q: prismatic joints, a revolute joint about a body's reference point; or any chain
+    when `linearized`, taken at q = 0) or the chain evaluated at q (devices.configuration)."""
+    conf = None if linearized else configuration(data.spec, data.dofs)
+    if conf is not None and conf.varies():
+        for dof in conf.uncovered:
+            data.notes.append(
+                "the joints move %s away from q = 0, which the BEM data do not cover: its hydrodynamics are left out"
+                % dof
+            )
+            log("  %s: %s" % (data.spec.name, data.notes[-1]))
+        return _configuration_module(data, conf)
     meta = chain_metadata(data)
     names = tuple(p["name"] for p in meta["parameters"])
     n = len(data.spec.joints)
@@ -579,6 +603,183 @@ def generate_device_module(data: DeviceData) -> str:
             "",
         ]
     )
+
+
+def _configuration_module(data: DeviceData, conf: Configuration) -> str:
+    """Source of the dynamics module of a device evaluated at q: D(q) + J_h^T A_inf J_h, C(q, q') q' + J_h^T A_inf
+    J_h' q' + (dX/dq)^T C_hs X(q), the excitation and the radiation memory on the body DOFs through J_h(q)^T
+    (wecphys.chain takes the DOF inputs and the radiation through hydro_jacobian)."""
+    from ..chains.derive import _c_function, _function
+
+    meta = chain_metadata(data, at_q=True)
+    names = tuple(p["name"] for p in meta["parameters"])
+    n, m = len(data.spec.joints), len(data.dofs)
+    qn, qdn = [str(x) for x in conf.q], [str(x) for x in conf.qd]
+    flat = [*conf.rigid_mass, *conf.rigid_bias, *conf.jacobian, *conf.jacobian_rate, *conf.displacement_jacobian]
+    added = {b2b: data.added_mass_inf.T * data.interaction(b2b) for b2b in data.radiation}
+    radiation = {
+        b2b: {"A": r["A"].tolist(), "B": r["B"].tolist(), "C": r["C"].tolist()} for b2b, r in data.radiation.items()
+    }
+    drag = tuple((data.dofs.index(d), k) for d, k in _drag_dofs(data))
+    c_source = "\n\n".join(
+        [
+            _c_function(
+                "static void configuration(const double *q, const double *qd, double *out)",
+                [("q", qn), ("qd", qdn)],
+                [("out", flat)],
+                "D(q), C(q, q') q', J_h(q), J_h' q', dX/dq, flat (rows): the chain at q.",
+            ),
+            _c_function(
+                "void chain_hydro_jacobian(const double *q, const double *p, double *J)",
+                [("q", qn), ("p", [])],
+                [("J", list(conf.jacobian))],
+                "J_h(q), rows: the body DOFs' velocities per joint rate.",
+            ),
+            _c_function(
+                "void chain_displacement(const double *q, const double *p, double *X)",
+                [("q", qn), ("p", [])],
+                [("X", list(conf.displacement))],
+                "X(q): the body DOFs' displacement from the still-water pose [m, rad].",
+            ),
+        ]
+    )
+    return "\n".join(
+        [
+            '"""Dynamics of device %s at its configuration q, generated by orchestrator.devices.model from its chain '
+            'and BEM data: do not edit."""' % data.spec.name,
+            "import math",
+            "",
+            "CHAIN = %s" % pprint.pformat(meta, sort_dicts=False, width=110),
+            "PARAMETERS = %r" % (names,),
+            "N, DOFS = %d, %r" % (n, tuple(data.dofs)),
+            "#: A_inf of the body DOFs, force per acceleration [kg, kg.m, kg.m2], with interaction (True) and without",
+            "ADDED_MASS = {%s}" % ", ".join("%r: %r" % (b2b, _tuples(a)) for b2b, a in added.items()),
+            "#: C_hs of the body DOFs, gravity included [N/m, N, N.m/rad]",
+            "STIFFNESS = %r" % (_tuples(data.stiffness),),
+            "#: radiation memory of the body DOFs: x' = A x + B v, F_rad = C x (v = J_h(q) q'; per joint J_h^T F_rad)",
+            "RADIATION = {%s}"
+            % ",\n             ".join("%r: %s" % (b2b, pprint.pformat(v, width=100)) for b2b, v in radiation.items()),
+            "_SPRINGS = %r" % (tuple(names.index(j.name + "_k") for j in data.spec.joints),),
+            "_B2B = %d" % (names.index("b2b") if "b2b" in names else -1),
+            "#: quadratic drag: (body DOF index, 0.5 rho Cd A), on when p[_DRAG] is true",
+            "DRAG = %r" % (drag,),
+            "_DRAG = %d" % (names.index("quad_drag") if "quad_drag" in names else -1),
+            "#: the C of the three generated functions below (orchestrator.ctarget.models builds the C FMU on them)",
+            "C_CONFIGURATION = %r" % c_source,
+            "",
+            "",
+            _function(
+                "_configuration",
+                ["q", "qd"],
+                [("q", qn), ("qd", qdn)],
+                flat,
+                "vector",
+                "D(q), C(q, q') q', J_h(q), J_h' q', dX/dq, flat (rows): the chain at q.",
+            ),
+            "",
+            "",
+            _function(
+                "hydro_jacobian",
+                ["q", "p"],
+                [("q", qn)],
+                list(conf.jacobian),
+                (m, n),
+                "J_h(q): the body DOFs' velocities per joint rate [m/s, rad/s], rows %s." % (tuple(data.dofs),),
+            ),
+            "",
+            "",
+            _function(
+                "displacement",
+                ["q", "p"],
+                [("q", qn)],
+                list(conf.displacement),
+                "vector",
+                "X(q): the body DOFs' displacement from the still-water pose [m, rad].",
+            ),
+            "",
+            "",
+            _CONFIGURATION_FUNCTIONS.replace("@N@", str(n))
+            .replace("@M@", str(m))
+            .replace("@J@", str(n * n + n))
+            .replace("@JDQ@", str(n * n + n + m * n))
+            .replace("@G@", str(n * n + n + m * n + m)),
+        ]
+    )
+
+
+#: the functions of a device module at q over its generated _configuration (the C target has their C twins)
+_CONFIGURATION_FUNCTIONS = '''def _b2b(p):
+    return _B2B >= 0 and p[_B2B] != 0.0
+
+
+def radiation(p):
+    return RADIATION[_b2b(p)]
+
+
+def linear(p):
+    """False: the chain turns (D and J_h depend on q)."""
+    return False
+
+
+def _drag_forces(J, qd, p):
+    """The body DOFs' drag forces k |v| v [N, N.m] (zero when off or none)."""
+    forces = [0.0] * @M@
+    if DRAG and p[_DRAG] != 0.0:
+        for r, k in DRAG:
+            v = sum(g * x for g, x in zip(J[r], qd))
+            forces[r] = k * abs(v) * v
+    return forces
+
+
+def _terms(q, qd, p):
+    """(D(q) + J_h^T A_inf J_h, C q' + J_h^T (A_inf J_h' q' + C_hs X + drag) + K q, the rows of J_h)."""
+    c = _configuration(q, qd)
+    J = [c[@J@ + r * @N@:@J@ + (r + 1) * @N@] for r in range(@M@)]
+    G = [c[@G@ + r * @N@:@G@ + (r + 1) * @N@] for r in range(@M@)]
+    X = displacement(q, p)
+    A = ADDED_MASS[_b2b(p)]
+    AJ = [[sum(A[r][s] * J[s][j] for s in range(@M@)) for j in range(@N@)] for r in range(@M@)]
+    mass = tuple(tuple(c[i * @N@ + j] + sum(J[r][i] * AJ[r][j] for r in range(@M@)) for j in range(@N@))
+                 for i in range(@N@))
+    inertial = [sum(A[r][s] * c[@JDQ@ + s] for s in range(@M@)) for r in range(@M@)]
+    drag = _drag_forces(J, qd, p)
+    restoring = [sum(STIFFNESS[r][s] * X[s] for s in range(@M@)) for r in range(@M@)]
+    bias = tuple(c[@N@ * @N@ + i] + sum(J[r][i] * (inertial[r] + drag[r]) + G[r][i] * restoring[r] for r in range(@M@))
+                 + p[_SPRINGS[i]] * q[i] for i in range(@N@))
+    return mass, bias, J
+
+
+def mass_matrix(q, p):
+    """D(q) + J_h^T A_inf J_h [kg, kg.m, kg.m2]."""
+    return _terms(q, [0.0] * @N@, p)[0]
+
+
+def potential(q, p):
+    """X^T C_hs X / 2 + the joints' springs [J]."""
+    X = displacement(q, p)
+    return 0.5 * (sum(X[r] * STIFFNESS[r][s] * X[s] for r in range(@M@) for s in range(@M@))
+                  + sum(p[_SPRINGS[i]] * q[i] * q[i] for i in range(@N@)))
+
+
+def potential_gradient(q, p):
+    """(dX/dq)^T C_hs X + K q [N, N.m]."""
+    return _terms(q, [0.0] * @N@, p)[1]
+
+
+def dissipation(q, qd, p):
+    """The power [W] the drag takes from the bodies."""
+    J = hydro_jacobian(q, p)
+    return sum(f * sum(g * x for g, x in zip(row, qd)) for f, row in zip(_drag_forces(J, qd, p), J))
+
+
+def bias_terms(q, qd, p):
+    return _terms(q, qd, p)[1]
+
+
+def dynamics_terms(q, qd, p):
+    mass, bias, _ = _terms(q, qd, p)
+    return mass, bias
+'''
 
 
 def default_period(omegas) -> float:
