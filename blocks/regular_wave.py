@@ -17,7 +17,9 @@ class WaveBlock(CheckedSlave):
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=100.0, step_size=0.01)
 
     def _declare_outputs(self):
-        self.water = {"density": self.data.RHO, "gravity": self.data.G, "depth": self.data.WATER_DEPTH}
+        #: the water, and the bodies the wave drives (a device's several): a master bounds the power absorbed
+        self.water = {"density": self.data.RHO, "gravity": self.data.G, "depth": self.data.WATER_DEPTH,
+                      "bodies": len({d.split("__")[0] for d in self.data.DOFS if "__" in d}) or 1}
         self.coefficients = ExcitationCoefficients(self.data.OMEGAS, self.data.X, self.data.DOFS)
         self.output("eta", "m", "Free-surface elevation of the incident wave at the body")
         #: per dof (name, unit, description) of its excitation output: a device's data module names its own

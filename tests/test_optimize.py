@@ -140,19 +140,22 @@ def test_rm3_optimal_passive_damping_is_its_port_impedance(fmus, tmp_path):
 
 def test_a_diverged_evaluation_is_no_optimum(fmus, tmp_path):
     """RM3 at dt 0.1 s with a damper near c dt = the stroke mode's mass (1.67e6 kg): the explicit coupling diverges
-    and such a run "absorbs" 1e57 W or more. `power-matrix --optimize` bounds each evaluation by what any body can
-    absorb in the bin's sea (3 lambda / 2 pi over the spectrum): the diverged runs are among the evaluations, the
-    optimum is not one of them."""
+    and such a run "absorbed" 1e57 W or more. Such a run now fails (its power beyond what its bodies can absorb
+    from the wave FMU's sea, or its values beyond any physical magnitude), and `power-matrix --optimize` bounds each
+    evaluation by what any body can absorb in the bin's sea (3 lambda / 2 pi over the spectrum): the diverged runs
+    are among the evaluations, failed, and the optimum is not one of them."""
     import glob
 
     from orchestrator import power_matrix
     from orchestrator.studies.power_matrix import absorption_limit, te_over_tp
     pm = power_matrix(REPO / "systems" / "rm3_irregular.yaml", [1.0], [10.0], hm0_step=2.0, te_step=2.0,
                       duration=200.0, out=tmp_path / "pm", workers=1, optimize=[Variable("pto.c", 1e5, 2e7)])
-    powers = [json.loads(open(f).read())["summary"]["mean_power_W"]
-              for f in glob.glob(str(tmp_path / "pm" / "bins" / "*" / "evaluations" / "*" / "case.json"))]
+    records = [json.loads(open(f).read())
+               for f in glob.glob(str(tmp_path / "pm" / "bins" / "*" / "evaluations" / "*" / "case.json"))]
     limit = absorption_limit("jonswap", 10.0 / te_over_tp("jonswap", 3.3), 3.3, 9.81)  # the wave FMU's gamma, g
     ceiling = limit * float(pm["energy_flux_W_per_m"].values[0, 0])
-    assert max(powers) > 1e3 * ceiling
+    failed = [r for r in records if not r["summary"].get("complete", False)]
+    assert failed and all("diverged" in r["summary"]["error"] for r in failed)
+    assert all(r["summary"]["mean_power_W"] <= ceiling for r in records if r not in failed)
     assert 0 < float(pm["mean_power_W"].values[0, 0]) <= ceiling
     assert float(pm["capture_length_m"].values[0, 0]) < limit

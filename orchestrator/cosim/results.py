@@ -313,6 +313,17 @@ class SummaryBuilder:
             "method": self.BOOKS,
         }
 
+    def mean_power(self):
+        """(mean power [W] over the window so far, how it was taken), or None without a window or samples in it."""
+        if self.window is None or self._t_end is None or not self._t_end > self._t_start:
+            return None
+        span = self._t_end - self._t_start
+        if self.e_slot is not None:
+            return (self._e_end - self._e_start) / span, "energy difference of %s.%s over the window" % (
+                self.system.report["energy"]
+            )
+        return self._integral / span, "trapezoidal mean of %s.%s at every step" % self.system.report["power"]
+
     def state(self):
         return {k: getattr(self, k) for k in self._STATE}
 
@@ -346,14 +357,9 @@ class SummaryBuilder:
             },
         }
         rep = s.report
-        if self.window is not None and self._t_end is not None and self._t_end > self._t_start:
-            span = self._t_end - self._t_start
-            if self.e_slot is not None:
-                mean = (self._e_end - self._e_start) / span
-                method = "energy difference of %s.%s over the window" % rep["energy"]
-            else:
-                mean = self._integral / span
-                method = "trapezoidal mean of %s.%s at every step" % rep["power"]
+        power = self.mean_power()
+        if power is not None:
+            mean, method = power
             out["mean_power_W"] = mean
             out["power_window_s"] = [self._t_start, self._t_end]
             periods = rep.get("periods")

@@ -17,7 +17,8 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import Interrupted, RunError, UserError
-from . import checkpoint, outdir
+from . import checkpoint, introspect, outdir
+from .absorption import system_absorption_limit
 from .fmi import FmuFailure, Instance, Reader
 from .kernel import Kernel, StepDiscarded, StepFailed
 from .outdir import write_atomic
@@ -29,6 +30,8 @@ LOG = logging.getLogger(__name__)
 
 #: What the step loop returns when an FMU asked to stop (fmi2Discard, terminateSimulation): not a failure.
 STOPPED = "stopped"
+#: a signal beyond this magnitude [SI] means the run diverged (the world's yearly energy use is 6e20 J)
+MAX_MAGNITUDE = 1e30
 
 Progress = Callable[[float, float, float, float], None]
 
@@ -119,6 +122,8 @@ class Runner:
             failure = self._loop(summary, wall0, first_step, next_record)
             if failure == STOPPED:
                 failure = None
+            if failure is None:
+                failure = self._beyond_absorption(summary)
         except WriteFailure as exc:
             failure = str(exc)
         finally:
@@ -218,7 +223,7 @@ class Runner:
                 return str(exc)
             t_next = t0 + (step + 1) * h
             total = sum(cur)
-            if total - total != 0.0:  # NaN or Inf
+            if total - total != 0.0 or abs(total) > MAX_MAGNITUDE:  # NaN, Inf, or a run that diverged
                 return self._nonfinite(t_next)
             if sample is not None:
                 sample(t_next, cur)
@@ -258,17 +263,42 @@ class Runner:
         return None
 
     def _nonfinite(self, t: float) -> str:
-        """Record the row with the bad value and describe it (signal, time, the FMU's log)."""
+        """Record the row with the bad value and describe it (signal, time, the FMU's log): the first signal that is
+        not finite, else the largest (beyond MAX_MAGNITUDE, or finite values whose sum overflows)."""
         self.record(t)
         kernel = self.kernel
-        sig = next(sig for sig, slot in kernel.slots.items() if not kernel.cur[slot] - kernel.cur[slot] == 0.0)
-        return "signal %s.%s became %r at t = %.6g s; FMU log of %s: %s" % (
+        cur = kernel.cur
+        bad = [sig for sig, slot in kernel.slots.items() if not cur[slot] - cur[slot] == 0.0]
+        sig = bad[0] if bad else max(kernel.slots, key=lambda k: abs(cur[kernel.slots[k]]))
+        value = cur[kernel.slots[sig]]
+        return "signal %s.%s became %r at t = %.6g s%s; FMU log of %s: %s" % (
             sig[0],
             sig[1],
-            kernel.cur[kernel.slots[sig]],
+            value,
             t,
+            ""
+            if bad
+            else ": the run diverged (no quantity of a wave-energy converter in SI units comes near %g; a coupling "
+            "too stiff for the step, or an unstable spring, grows without bound)" % MAX_MAGNITUDE,
             sig[0],
             " | ".join(kernel.instances[sig[0]].warnings()) or "(nothing logged)",
+        )
+
+    def _beyond_absorption(self, summary: SummaryBuilder) -> str | None:
+        """Why the run failed when its mean power exceeds what its bodies can absorb from the sea of its wave FMUs
+        (cosim.absorption): it diverged; else None."""
+        power = summary.mean_power()
+        if power is None or not power[0] > 0.0:
+            return None
+        limit = system_absorption_limit(
+            self.system.components, lambda comp, tag: introspect.fmu_annotation(comp.fmu, tag)
+        )
+        if limit is None or power[0] <= limit:
+            return None
+        return (
+            "the mean power %.4g W exceeds the %.4g W the bodies can absorb from this sea (3 lambda / 2 pi of its "
+            "energy flux, at any depth): the run diverged; a PTO or a coupling too stiff for the step %g s does "
+            "this: shorten the step or soften the PTO" % (power[0], limit, self.system.step_size)
         )
 
     # -- an FMU that asks to stop -----------------------------------------------------------

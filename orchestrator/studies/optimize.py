@@ -27,6 +27,8 @@ LOG = logging.getLogger(__name__)
 GRID_1D, GRID_ND = 6, 4
 #: the refinement stops when the parameters move less than this fraction of their ranges
 XTOL = 1e-3
+#: a variable whose positive bounds span this ratio or more is searched on a log scale (a damping from 1e3 to 1e9)
+LOG_SPAN = 1e3
 MAX_EVALUATIONS = 200
 #: summary keys under a shorter name
 ALIASES = {"max_abs_z_m": "max_abs_displacement_m"}
@@ -261,11 +263,27 @@ class Optimization:
             )
         )
 
+    def unit(self, point) -> list[float]:
+        """A point's place in the unit box the method searches (a log scale for a variable spanning LOG_SPAN)."""
+        return [
+            math.log(x / v.low) / math.log(v.high / v.low) if self.logarithmic(v) else (x - v.low) / (v.high - v.low)
+            for v, x in zip(self.variables, point)
+        ]
+
+    @staticmethod
+    def logarithmic(v) -> bool:
+        return v.low > 0 and v.high / v.low >= LOG_SPAN
+
     def score(self, e: Evaluation, scale: float) -> float:
         """What the method minimizes: -objective (or +) and, for a constraint not met, a penalty above every
-        feasible score."""
+        feasible score; a failed run (one that diverged) scores above them all, the more the farther it is from
+        the best feasible evaluation (so that the method turns back towards it)."""
         if e.status != "ok" or not math.isfinite(e.objective):
-            return 1e3 * scale
+            best = self.best()
+            if best is None:
+                return 1e3 * scale
+            distance = math.dist(self.unit(e.point), self.unit(best.point))
+            return 1e3 * scale * (1.0 + distance)
         value = -e.objective if self.maximize else e.objective
         excess = sum(e.violations)
         return value + (10.0 * scale * (1.0 + excess) if excess else 0.0)
@@ -282,11 +300,11 @@ class Optimization:
         import numpy as np
         from scipy import optimize as scipy_optimize
 
-        lows = np.array([v.low for v in self.variables])
-        spans = np.array([v.high - v.low for v in self.variables])
-
         def point(u):
-            return tuple(lows + np.clip(np.asarray(u, dtype=float), 0.0, 1.0) * spans)
+            return tuple(
+                v.low * (v.high / v.low) ** x if self.logarithmic(v) else v.low + x * (v.high - v.low)
+                for v, x in zip(self.variables, np.clip(np.asarray(u, dtype=float), 0.0, 1.0))
+            )
 
         n = len(self.variables)
         axis = np.linspace(0.0, 1.0, GRID_1D if n == 1 else GRID_ND)
@@ -329,11 +347,13 @@ class Optimization:
     @property
     def method(self) -> str:
         n = len(self.variables)
-        return "a grid of %d, then %s" % (
+        logs = [v.name for v in self.variables if self.logarithmic(v)]
+        return "a grid of %d, then %s%s" % (
             GRID_1D if n == 1 else GRID_ND**n,
             "Brent's bounded method (scipy.optimize.minimize_scalar)"
             if n == 1
             else "Nelder-Mead within the bounds (scipy.optimize.minimize)",
+            ", on a log scale of %s (bounds %g times apart or more)" % (", ".join(logs), LOG_SPAN) if logs else "",
         )
 
 

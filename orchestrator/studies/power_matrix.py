@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..cosim.absorption import DEFAULT_DENSITY, DEFAULT_GRAVITY, capture_length_limit, spectrum_grid
 from ..cosim.outdir import clear_link, open_output, write_text
 from ..errors import UserError
 from .engine import Case, assign_keys
@@ -27,7 +28,7 @@ SPECTRA = ("jonswap", "pierson-moskowitz")
 #: the variables that mark an irregular-wave component
 WAVE_VARIABLES = ("Hs", "Tp", "seed", "spectrum")
 #: the density [kg/m3] and gravity [m/s2] where a wave FMU does not declare its water (MHKiT's defaults)
-DEFAULT_WATER = {"density": 1025.0, "gravity": 9.80665, "depth": math.inf}
+DEFAULT_WATER = {"density": DEFAULT_DENSITY, "gravity": DEFAULT_GRAVITY, "depth": math.inf}
 
 
 MAX_BINS = 200  # along an axis
@@ -105,8 +106,7 @@ def spectrum_density(spectrum, Hm0, Tp, gamma, f):
 
 
 def _grid(Tp):
-    fp = 1.0 / Tp
-    return np.linspace(0.02 * fp, 20.0 * fp, 8000)
+    return np.array(spectrum_grid(Tp))
 
 
 def te_over_tp(spectrum, gamma):
@@ -429,11 +429,9 @@ def to_dataset(bins, hm0s, tes, meta):
 
 def absorption_limit(spectrum, Tp, gamma, g):
     """The largest capture length [m] any body can have in the sea state (deep water): 3 lambda / (2 pi) at each
-    frequency, heave, surge and pitch together (Falnes, Ocean Waves and Oscillating Systems, 2002), weighted by
-    the spectrum's energy flux: 3 g / (4 pi^2) m_-3 / m_-1 (moments of S(f) in Hz)."""
+    frequency, heave, surge and pitch together (cosim.absorption), weighted by the spectrum's energy flux."""
     f = _grid(Tp)
-    S = np.asarray(spectrum_density(spectrum, 1.0, Tp, gamma, f)).ravel()
-    return 3.0 * g / (4.0 * math.pi**2) * float(np.trapezoid(S / f**3, f) / np.trapezoid(S / f, f))
+    return capture_length_limit(f, np.asarray(spectrum_density(spectrum, 1.0, Tp, gamma, f)).ravel(), g)
 
 
 def beyond_absorption_limit(bins, limits):

@@ -1,0 +1,107 @@
+"""Diverged runs are failed runs (issue 29, items 1 and 9): a mean power beyond what the bodies can absorb from
+the sea of the system's wave FMUs, or a signal grown beyond any physical magnitude, ends the run with exit 1, its
+record marked incomplete and its summary written, in `run`, sweeps and `optimize` alike."""
+
+import json
+import math
+
+import pytest
+from conftest import REPO, run_cli
+
+from orchestrator.cosim.absorption import DEPTH_FACTOR, absorbable_power, capture_length_limit, spectrum_grid
+from orchestrator.cosim.introspect import fmu_annotation
+
+CYLINDER = REPO / "systems" / "cylinder_pto_regular.yaml"
+
+
+def test_the_absorption_limit_against_linear_wave_theory():
+    """A regular wave: 3 lambda / (2 pi) times the energy flux rho g^2 H^2 T / (32 pi) (deep water, Airy), times
+    the depth factor; JONSWAP: the capture length limit times MHKiT's energy flux of MHKiT's spectrum equals the
+    power bound from our spectrum's m_-3 within 1 % (the two spectra's normalizations differ a little)."""
+    import numpy as np
+    from mhkit.wave import resource
+    from wecphys.seastate import jonswap, moment
+    rho, g, H, T = 1025.0, 9.81, 1.5, 7.0
+    flux = rho * g**2 * H**2 * T / (32 * math.pi)
+    wavelength = g * T**2 / (2 * math.pi)
+    assert absorbable_power(H**2 * T**3 / 8, rho, g) == pytest.approx(DEPTH_FACTOR * 3 * wavelength / (2 * math.pi)
+                                                                      * flux, rel=1e-12)
+    f = spectrum_grid(9.0)
+    S = resource.jonswap_spectrum(np.array(f), 9.0, 2.0, 3.3)
+    J = float(np.asarray(resource.energy_flux(S, 1000.0, deep=True, rho=rho, g=g)).ravel()[0])
+    ours = absorbable_power(moment(f, [jonswap(x, 2.0, 9.0, 3.3) for x in f], -3), rho, g) / DEPTH_FACTOR
+    assert capture_length_limit(f, np.asarray(S).ravel(), g) * J == pytest.approx(ours, rel=1e-2)
+
+
+def test_a_pto_too_stiff_for_the_step_fails_the_run(fmus, tmp_path):
+    """The paper cylinder with pto.c = 3e6 (explicitly coupled at 0.01 s: unstable) reported 1.8e9 W as complete:
+    now exit 1, the record marked incomplete, the summary says why, with the bound of its wave (H 1 m, T 3.5 s, the
+    FMU's water)."""
+    out = tmp_path / "run"
+    code, _, err = run_cli("run", str(CYLINDER), "--set", "pto.c=3e6", "--out", str(out))
+    assert code == 1, err
+    assert "exceeds" in err and "diverged" in err
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["complete"] is False and "exceeds" in summary["error"]
+    assert (out / "results.csv").read_text().splitlines()[-1].startswith("# INCOMPLETE")
+    water = fmu_annotation(REPO / "fmus" / "PaperCylinderRegularWave.fmu", "Water")
+    limit = absorbable_power(1.0**2 * 3.5**3 / 8, float(water["density"]), float(water["gravity"]))
+    assert ("%.4g W the bodies" % limit) in summary["error"]
+    assert summary["mean_power_W"] > limit
+
+
+def test_a_run_within_the_bound_is_complete(fmus, tmp_path):
+    """The same system at its own c = 2e4 N.s/m absorbs a fraction of the bound and completes."""
+    out = tmp_path / "run"
+    code, _, err = run_cli("run", str(CYLINDER), "--out", str(out), "--stop-time", "30")
+    assert code == 0, err
+    summary = json.loads((out / "summary.json").read_text())
+    water = fmu_annotation(REPO / "fmus" / "PaperCylinderRegularWave.fmu", "Water")
+    limit = absorbable_power(3.5**3 / 8, float(water["density"]), float(water["gravity"]))
+    assert summary["complete"] and 0 < summary["mean_power_W"] < limit
+
+
+def test_a_device_wave_bounds_all_its_bodies(fmus):
+    """A device's wave FMU says how many bodies it drives (RM3: float and spar), a body's one."""
+    assert fmu_annotation(REPO / "fmus" / "Rm3WamitRegularWave.fmu", "Water")["bodies"] == "2.0"
+    assert fmu_annotation(REPO / "fmus" / "PaperCylinderRegularWave.fmu", "Water")["bodies"] == "1.0"
+
+
+def test_an_unstable_spring_fails_the_run_and_keeps_its_record(fmus, tmp_path):
+    """RM3 with pto.k = -1e7 N/m grows until its values' sum overflows while each is finite: it raised
+    StopIteration and lost its record; now exit 1 naming the largest signal, the rows kept, summary.json written."""
+    out = tmp_path / "run"
+    code, _, err = run_cli("run", str(REPO / "systems" / "rm3_regular.yaml"), "--set", "pto.k=-1e7", "--stop-time", "200",
+                   "--out", str(out))
+    assert code == 1, err
+    assert "Traceback" not in err and "diverged" in err
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["complete"] is False and summary["stopped_at_s"] < 200
+    assert (out / "results.csv").read_text().splitlines()[-1].startswith("# INCOMPLETE")
+
+
+def test_a_sweep_counts_a_diverged_case_as_failed(fmus, tmp_path):
+    """A sweep over pto.c of 2e4 and 3e6 N.s/m: the first case finishes, the second failed (it diverged; its figures
+    stay beside its status, as any failed case's, those of the part it ran)."""
+    from orchestrator import sweep
+    data = sweep(CYLINDER, {"pto.c": [2e4, 3e6]}, out=tmp_path / "sweep", workers=1, stop_time=30.0,
+                 progress=False, log=lambda m: None)
+    status = [str(x) for x in data["status"].values]
+    assert status[0] == "ok" and status[1] != "ok", status
+    assert "exceeds" in str(data["error"].values[1])
+
+
+def test_optimize_over_decades_skips_the_diverged_dampers(fmus, tmp_path):
+    """`optimize --vary pto.c:1e3:1e9` returned 1.16e15 W at c = 4e8 (a diverged run): now the dampers that diverge
+    are failed evaluations, the range of six decades is searched on a log scale, and the optimum (12 evaluations)
+    is a run that completed, below the bound and above the system's own c = 2e4 N.s/m."""
+    from orchestrator import optimize, simulate
+    doc = optimize(CYLINDER, {"pto.c": (1e3, 1e9)}, out=tmp_path / "opt", workers=1, stop_time=40.0,
+                   max_evaluations=12, log=lambda m: None, progress=False)
+    history = (tmp_path / "opt" / "history.csv").read_text().splitlines()[1:]
+    assert any(",failed," in row for row in history)
+    water = fmu_annotation(REPO / "fmus" / "PaperCylinderRegularWave.fmu", "Water")
+    limit = absorbable_power(3.5**3 / 8, float(water["density"]), float(water["gravity"]))
+    own = simulate(CYLINDER, stop_time=40.0, progress=False).summary["mean_power_W"]
+    assert own < doc["objective"]["value"] < limit
+    assert "log scale of pto.c" in doc["method"]
