@@ -29,6 +29,7 @@ class LatchingPTO(LinearPTO):
         self.held = False
         self.energy_brake = 0.0
         self.t_now = 0.0
+        self.energy_books = {"work": ["E:v", "E_brake:v"], "stored": [], "dissipated": ["E", "E_brake"]}
 
     def initialize(self):
         self.latching = Latching(self.t_latch, self.F_release)

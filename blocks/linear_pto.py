@@ -44,6 +44,9 @@ class LinearPTO(CheckedSlave):
         self.output("E", "J", "Mechanical energy absorbed since the start", accumulated=True)
         self.output("E_elec", "J", "Electrical energy delivered since the start", accumulated=True)
         self.energy = self.energy_elec = 0.0
+        #: the work the joint does on it through its rate is what it absorbs (a master compares it with the work
+        #: the device's books count through its force: both sides of the connection)
+        self.energy_books = {"work": ["E:v"], "stored": [], "dissipated": ["E"]}
 
     def annotation_elements(self):
         """Declares F_pto = k x + c v (Impedance: the names of force, position, rate, stiffness and damping) for a

@@ -105,3 +105,47 @@ def test_optimize_over_decades_skips_the_diverged_dampers(fmus, tmp_path):
     own = simulate(CYLINDER, stop_time=40.0, progress=False).summary["mean_power_W"]
     assert own < doc["objective"]["value"] < limit
     assert "log scale of pto.c" in doc["method"]
+
+
+def _latching(c_latch):
+    """The paper cylinder in a regular wave H 1 m, T 3.5 s on a LatchingPTO (c 1e5 N.s/m, t_latch 1.2 s), 60 s."""
+    return {
+        "name": "latching",
+        "components": {
+            "wave": {"fmu": str(REPO / "fmus" / "PaperCylinderRegularWave.fmu"),
+                     "start": {"H": 1.0, "T": 3.5, "t_ramp": 5.0}},
+            "buoy": {"fmu": str(REPO / "fmus" / "PaperCylinderBuoy.fmu")},
+            "pto": {"fmu": str(REPO / "fmus" / "LatchingPTO.fmu"),
+                    "start": {"c": 1e5, "t_latch": 1.2, "c_latch": c_latch}},
+        },
+        "connections": [{"from": "wave.F_exc", "to": "buoy.F_exc"}, {"from": "buoy.z", "to": "pto.x"},
+                        {"from": "buoy.v", "to": "pto.v"}, {"from": "pto.F_pto", "to": "buoy.F_pto"}],
+        "experiment": {"stop_time": 60.0, "step_size": 0.01},
+        "report": {"power": "pto.P", "energy": "pto.E", "window": [30.0, 60.0], "displacement": "buoy.z"},
+    }
+
+
+@pytest.mark.parametrize("c_latch, warned", [(1e6, False), (3e6, True)])
+def test_a_pto_counting_energy_the_device_never_gave_is_a_warning(fmus, c_latch, warned):
+    """Both sides of the buoy-PTO connection: the buoy's books count the work the latch's force did on it, the
+    latch's books what it absorbed (E + E_brake, its inputs held over each step). At c_latch = 1e6 N.s/m they agree
+    (within 1 % of the largest work in the books); at 3e6 (c dt above the third of the buoy's inertia, 2.95e4 kg,
+    that keeps the coupling accurate) they do not, and the summary's warning says so, with the step m / (3 c) that
+    keeps it accurate (the buoy's inertia from its Joints annotation)."""
+    import numpy as np
+
+    from orchestrator import simulate
+    result = simulate(_latching(c_latch), progress=False)
+    books = result.summary["energy_books"]
+    (pair,) = books["connections"]
+    assert pair["between"] == ["buoy", "pto"]
+    totals = result.summary["energy_totals_J"]
+    assert pair["work_on_J"]["pto"] == pytest.approx(totals["pto.E"] + totals["pto.E_brake"], rel=1e-12)
+    assert pair["work_on_J"]["buoy"] == pytest.approx(totals["buoy.W_F_pto"], rel=1e-12)
+    warnings = [w for w in result.summary["warnings"] if w.startswith("energy books")]
+    assert bool(warnings) is warned, warnings
+    if warned:
+        joints = fmu_annotation(REPO / "fmus" / "PaperCylinderBuoy.fmu", "Joints")
+        mass = float(np.array(joints["mass"].split(), dtype=float)[0])
+        assert "too stiff for the step 0.01 s" in warnings[0]
+        assert "below about %.3g s" % (mass / (3 * c_latch)) in warnings[0]

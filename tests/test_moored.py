@@ -108,15 +108,21 @@ def test_the_mooring_matrix_block_against_its_closed_form(request, folder):
 
 def test_the_energy_books_with_the_mooring(fmus):
     """rm3_mooring_matrix_regular with a damped, pretensioned mooring (k_11 1e5 N/m, k_55 2e7 N.m/rad, c_11 2e4
-    N.s/m, F0_1 1e4 N): the wave's work equals the device's stored and dissipated energy, the PTO's and the
-    mooring's, within 1e-4 of it (the summary's books); the mooring's own books close within 1e-3 of its work (its
-    inputs held over each step)."""
+    N.s/m, F0_1 1e4 N) at dt 0.05 s: each FMU's own books close within 1e-4 of its work (the mooring's, its inputs
+    held over each step, 5e-5); across each connection the two sides' books agree within 2e-3 of the work (the
+    explicit coupling's truncation, second order in the step: the PTO's 1.1e-3 at 0.05 s is 2.7e-4 at 0.025 s),
+    and the wave's work equals every stored and dissipated energy within 1e-3 of it."""
     start = {"mooring.k_55": 2e7, "mooring.c_11": 2e4, "mooring.F0_1": 1e4}
     result = simulate(SYSTEM, start_values=start, stop_time=200.0, step_size=0.05, progress=False)
     books = result.summary["energy_books"]
-    assert books["relative_residual"] is not None and abs(books["relative_residual"]) < 1e-4, books
-    mooring = books["components"]["mooring"]
-    assert mooring["dissipated_J"] > 0 and abs(mooring["residual_J"]) < 1e-3 * abs(mooring["work_J"]), mooring
+    for name, own in books["components"].items():
+        assert abs(own["residual_J"]) <= 1e-4 * abs(own["work_J"]), (name, own)
+    assert books["components"]["mooring"]["dissipated_J"] > 0
+    pairs = {tuple(c["between"]): c for c in books["connections"]}
+    assert set(pairs) == {("device", "mooring"), ("device", "pto")}
+    assert all(abs(c["relative_mismatch"]) < 2e-3 for c in pairs.values()), pairs
+    assert books["relative_residual"] is not None and abs(books["relative_residual"]) < 1e-3, books
+    assert not [w for w in result.summary["warnings"] if w.startswith("energy books")]
 
 
 def test_bad_moored_device_files_get_one_line(tmp_path):

@@ -307,6 +307,7 @@ class SummaryBuilder:
             scale = max([scale] + [abs(finals[(name, w)]) for w, _ in b["work"]])
         return {
             "components": components,
+            "connections": self._connections(finals, booked, driver, scale),
             "external_work_J": external,
             "residual_J": external - spent,
             "relative_residual": (external - spent) / scale if scale else None,
@@ -323,6 +324,31 @@ class SummaryBuilder:
                 self.system.report["energy"]
             )
         return self._integral / span, "trapezoidal mean of %s.%s at every step" % self.system.report["power"]
+
+    @staticmethod
+    def _connections(finals, booked, driver, scale):
+        """Both sides of each connection between two FMUs with books: the work each does on the other (through the
+        inputs the other drives); energy conserved across the connection makes them sum to zero, and an explicit
+        coupling too stiff for its step does not (a PTO counting energy the device never gave it). The mismatch is
+        relative to `scale`, the largest work in the books (a mooring's net work over a run is near zero)."""
+        pairs = []
+        names = sorted(booked)
+        for i, a in enumerate(names):
+            for b in names[i + 1 :]:
+                on_a = [finals[(a, w)] for w, inp in booked[a]["work"] if driver.get((a, inp)) == b]
+                on_b = [finals[(b, w)] for w, inp in booked[b]["work"] if driver.get((b, inp)) == a]
+                if not on_a or not on_b:
+                    continue
+                work_a, work_b = sum(on_a), sum(on_b)
+                pairs.append(
+                    {
+                        "between": [a, b],
+                        "work_on_J": {a: work_a, b: work_b},
+                        "mismatch_J": work_a + work_b,
+                        "relative_mismatch": (work_a + work_b) / scale if scale else None,
+                    }
+                )
+        return pairs
 
     def state(self):
         return {k: getattr(self, k) for k in self._STATE}

@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import Interrupted, RunError, UserError
-from . import checkpoint, introspect, outdir
+from . import checkpoint, introspect, outdir, stepguard
 from .absorption import system_absorption_limit
 from .fmi import FmuFailure, Instance, Reader
 from .kernel import Kernel, StepDiscarded, StepFailed
@@ -32,6 +32,8 @@ LOG = logging.getLogger(__name__)
 STOPPED = "stopped"
 #: a signal beyond this magnitude [SI] means the run diverged (the world's yearly energy use is 6e20 J)
 MAX_MAGNITUDE = 1e30
+#: the two sides of a connection's books may differ by this fraction of its work (the step's truncation)
+BOOKS_MISMATCH = 0.01
 
 Progress = Callable[[float, float, float, float], None]
 
@@ -156,7 +158,7 @@ class Runner:
                 "max_per_step": it["max"],
                 "steps_not_converged": it["not_converged"],
             }
-        result["warnings"] = kernel.warnings
+        result["warnings"] = kernel.warnings + self._book_warnings(result.get("energy_books"))
         if self.stopped_by is not None:
             result["stopped_by"] = self.stopped_by
         if self.resume is not None:
@@ -283,6 +285,40 @@ class Runner:
             sig[0],
             " | ".join(kernel.instances[sig[0]].warnings()) or "(nothing logged)",
         )
+
+    def _book_warnings(self, books: dict | None) -> list[str]:
+        """A warning per connection whose two sides' books differ by more than BOOKS_MISMATCH of the work across it
+        (a PTO counting energy the device did not give it), with the step that keeps the coupling accurate."""
+        warnings = []
+        steps = None
+        for pair in (books or {}).get("connections", []):
+            relative = pair["relative_mismatch"]
+            if relative is None or abs(relative) <= BOOKS_MISMATCH:
+                continue
+            if steps is None:
+                steps = stepguard.accurate_steps(self.system)
+            a, b = pair["between"]
+            step = steps.get(a) or steps.get(b)
+            warnings.append(
+                "energy books of %s and %s: the work %s did on %s is %.4g J by %s's books and %.4g J by %s's, %.2g %% "
+                "of the largest work in the books apart: the coupling is too stiff for the step %g s%s"
+                % (
+                    a,
+                    b,
+                    a,
+                    b,
+                    -pair["work_on_J"][a],
+                    a,
+                    pair["work_on_J"][b],
+                    b,
+                    100 * abs(relative),
+                    self.system.step_size,
+                    "; it stays accurate below about %.3g s (c dt below a third of the joint's inertia)" % step
+                    if step
+                    else "; shorten the step, or use coupling: iterative",
+                )
+            )
+        return warnings
 
     def _beyond_absorption(self, summary: SummaryBuilder) -> str | None:
         """Why the run failed when its mean power exceeds what its bodies can absorb from the sea of its wave FMUs

@@ -120,13 +120,15 @@ def _value(system: System, component: str, name: str) -> float:
     return float(value) if value is not None else 0.0
 
 
-def step_warnings(system: System) -> list[str]:
-    """A warning per PTO whose explicit coupling with a joint diverges at the system's step, with the largest step
-    that does not (see the module's docstring); [] for iterative coupling."""
-    if system.coupling != "explicit":
-        return []
+#: an explicit coupling stays accurate (its books within about 1 %) while c dt is below this fraction of the joint's
+#: inertia (RM3: 5e6 N.s/m at 0.1 s against 1.67e6 kg; it diverges near c dt = m)
+ACCURATE_FRACTION = 1.0 / 3.0
+
+
+def _couplings(system: System):
+    """(pto, device, force input, the joint's loop model, c, k) of each PTO (an FMU declaring its Impedance) whose
+    force drives a device's joint that declares its linearization."""
     feeds = {c.target: c for c in system.connections}  # an input's connection
-    warnings = []
     for pto, comp in system.components.items():
         impedance = fmu_annotation(comp.fmu, "Impedance")
         if not impedance:
@@ -140,35 +142,55 @@ def step_warnings(system: System) -> list[str]:
                 continue
             c = max(_value(system, pto, name) for name in impedance.get("damping", "c").split())
             k = _value(system, pto, impedance.get("stiffness", "k"))
-            lags = force_lags(system, pto, device)
-            c_read, k_read = c * model["rate_factor"], k * model["position_factor"]  # as the PTO reads the joint
-            safe = largest_stable_step(model["model"], c_read, k_read, system.step_size, lags)
-            if safe >= system.step_size:
-                continue
-            joint = model["label"]
-            if safe == 0.0:
-                warnings.append(
-                    "%s on %s.%s: the coupled joint is unstable at any step (c = %.4g, k = %.4g on joint %s, of "
-                    "stiffness %.4g): check the PTO's c and k" % (pto, device, force_input, c, k, joint, model["K"])
-                )
-                continue
+            yield pto, device, force_input, model, c, k
+
+
+def accurate_steps(system: System) -> dict[str, float]:
+    """{pto: the longest step [s] at which its explicit coupling stays accurate, ACCURATE_FRACTION m / c} of the
+    PTOs the guard models (with damping)."""
+    return {
+        pto: ACCURATE_FRACTION * model["m"] / (c * abs(model["rate_factor"]))
+        for pto, _, _, model, c, _ in _couplings(system)
+        if c > 0 and model["rate_factor"]
+    }
+
+
+def step_warnings(system: System) -> list[str]:
+    """A warning per PTO whose explicit coupling with a joint diverges at the system's step, with the largest step
+    that does not (see the module's docstring); [] for iterative coupling."""
+    if system.coupling != "explicit":
+        return []
+    warnings = []
+    for pto, device, force_input, model, c, k in _couplings(system):
+        lags = force_lags(system, pto, device)
+        c_read, k_read = c * model["rate_factor"], k * model["position_factor"]  # as the PTO reads the joint
+        safe = largest_stable_step(model["model"], c_read, k_read, system.step_size, lags)
+        if safe >= system.step_size:
+            continue
+        joint = model["label"]
+        if safe == 0.0:
             warnings.append(
-                "%s on %s.%s: c = %.4g and k = %.4g against joint %s (inertia %.4g) diverge with the explicit "
-                "coupling at the step %.4g s: the largest step that does not is about %.3g s (or lower c, or use "
-                "coupling: iterative)%s"
-                % (
-                    pto,
-                    device,
-                    force_input,
-                    c,
-                    k,
-                    joint,
-                    model["m"],
-                    system.step_size,
-                    safe,
-                    "; with feedthrough: none, smaller still" if system.feedthrough == "none" else "",
-                )
+                "%s on %s.%s: the coupled joint is unstable at any step (c = %.4g, k = %.4g on joint %s, of "
+                "stiffness %.4g): check the PTO's c and k" % (pto, device, force_input, c, k, joint, model["K"])
             )
+            continue
+        warnings.append(
+            "%s on %s.%s: c = %.4g and k = %.4g against joint %s (inertia %.4g) diverge with the explicit "
+            "coupling at the step %.4g s: the largest step that does not is about %.3g s (or lower c, or use "
+            "coupling: iterative)%s"
+            % (
+                pto,
+                device,
+                force_input,
+                c,
+                k,
+                joint,
+                model["m"],
+                system.step_size,
+                safe,
+                "; with feedthrough: none, smaller still" if system.feedthrough == "none" else "",
+            )
+        )
     return warnings
 
 
