@@ -474,16 +474,15 @@ def optimize(
     >>> 5e4 < best["parameters"]["pto.c"] < 6e4, best["evaluations"] <= 30
     (True, True)
     """
-    from .studies.optimize import Constraint, Variable
     from .studies.optimize import optimize as run_optimization
 
     with case_bar(progress, "optimize %s" % Path(system).stem):
         return run_optimization(
             system,
-            [Variable(name, float(low), float(high)) for name, (low, high) in vary.items()],
+            _variables(vary),
             objective,
             maximize,
-            [Constraint(key, sense, float(limit)) for key, (sense, limit) in (constraints or {}).items()],
+            _constraints(constraints),
             dict(start_values or {}),
             out,
             workers=workers,
@@ -492,6 +491,40 @@ def optimize(
             max_evaluations=max_evaluations,
             log=log,
         )
+
+
+def _variables(vary: Any) -> list:
+    """{"pto.c": (low, high)} as optimize's Variables; UserError for another shape."""
+    from .studies.optimize import Variable
+
+    if not isinstance(vary, Mapping):
+        raise UserError("vary", 0, type(vary).__name__, 'expected a mapping {"pto.c": (low, high), ...}')
+    variables = []
+    for name, bounds in vary.items():
+        try:
+            low, high = bounds
+            variables.append(Variable(str(name), float(low), float(high)))
+        except (TypeError, ValueError):
+            raise UserError("vary", 0, str(name), "expected (low, high) numbers, got %r" % (bounds,)) from None
+    return variables
+
+
+def _constraints(constraints: Any) -> list:
+    """{"max_abs_z_m": ("<=", 2.0)} as optimize's Constraints; UserError for another shape."""
+    from .studies.optimize import Constraint
+
+    if constraints is None:
+        return []
+    if not isinstance(constraints, Mapping):
+        raise UserError("constraints", 0, type(constraints).__name__, 'expected a mapping {"max_abs_z_m": ("<=", 2.0)}')
+    found = []
+    for key, bound in constraints.items():
+        try:
+            sense, limit = bound
+            found.append(Constraint(str(key), str(sense), float(limit)))
+        except (TypeError, ValueError):
+            raise UserError("constraints", 0, str(key), 'expected ("<=" or ">=", limit), got %r' % (bound,)) from None
+    return found
 
 
 def annual_energy(

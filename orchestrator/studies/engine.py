@@ -120,6 +120,10 @@ def assign_keys(cases):
     return cases
 
 
+#: the summary figures studies collect: a reused record's must be numbers
+FIGURES = ("mean_power_W", "max_abs_displacement_m", "stop_contacts")
+
+
 def run_case(case):
     """Run one case (in a worker) into its folder; returns its record: key, status ('ok' or 'failed'),
     error, the run's summary. The record is also written to the folder's case.json."""
@@ -151,13 +155,24 @@ def run_case(case):
 
 
 def finished_record(case):
-    """The record of a case that already finished ok in its folder with the same key, else None."""
-    path = Path(case.out) / CASE_FILE
+    """The record of a case that already finished ok in its folder with the same key, else None (the case runs
+    again): a record that is not one (a list, null, a string), or whose summary is not the run's own summary.json
+    (edited, or its run gone), or whose figures are not numbers (true for a power), is not trusted. Its run_dir
+    is the folder it is in now (a study folder may have moved)."""
+    folder = Path(case.out)
     try:
-        record = json.loads(path.read_text())
+        record = json.loads((folder / CASE_FILE).read_text())
+        summary = json.loads((folder / "summary.json").read_text())
     except (OSError, ValueError):
         return None
-    return record if record.get("key") == case.key and record.get("status") == "ok" else None
+    if not (isinstance(record, dict) and record.get("key") == case.key and record.get("status") == "ok"):
+        return None
+    same = json.dumps(record.get("summary"), sort_keys=True) == json.dumps(summary, sort_keys=True)  # NaN == NaN
+    if not (isinstance(summary, dict) and same and summary.get("complete") is True):
+        return None
+    if any(isinstance(v, bool) or not isinstance(v, (int, float)) for k, v in summary.items() if k in FIGURES):
+        return None
+    return {**record, "run_dir": str(folder)}
 
 
 #: the Dask configuration key that asks for Dask's own log lines of a local cluster (they are kept out by default):

@@ -90,9 +90,30 @@ def parse_constraint(text: str) -> Constraint:
 
 
 def check_variables(system, variables: list[Variable]) -> None:
-    """Refuse a variable the system does not have, one that is not a Real parameter or input start, and bounds
-    outside the range the FMU declares."""
+    """Refuse a variable the system does not have, one given twice, one that is not a Real parameter or input start
+    (or an input a connection drives: it overwrites the start every step), bounds that are not numbers with low <
+    high, and bounds outside the range the FMU declares."""
+    driven = {"%s.%s" % c.target for c in system.connections}
+    seen = set()
     for v in variables:
+        if not isinstance(v, Variable):
+            raise UserError("vary", 0, repr(v), "expected {component.variable: (low, high)} or Variable objects")
+        if v.name in seen:
+            raise UserError("--vary", 0, v.name, "%s is varied twice: give it once" % v.name)
+        seen.add(v.name)
+        if not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in (v.low, v.high)) or not (
+            math.isfinite(v.low) and math.isfinite(v.high) and v.low < v.high
+        ):
+            raise UserError(
+                "--vary", 0, v.name, "the bounds must be finite numbers with low < high (got %r, %r)" % (v.low, v.high)
+            )
+        if v.name in driven:
+            raise UserError(
+                "--vary",
+                0,
+                v.name,
+                "%s is an input a connection drives: it is overwritten every step; vary a parameter" % v.name,
+            )
         component, _, name = v.name.partition(".")
         if component not in system.components or name not in system.components[component].variables:
             raise UserError("--vary", 0, v.name, "the system has no start value %s" % v.name)
@@ -371,9 +392,23 @@ def evaluation_budget(max_evaluations) -> int:
     return max_evaluations
 
 
+def check_constraints(constraints) -> None:
+    """Refuse a constraint that is not key <= limit or key >= limit with a finite limit (the API's Constraint)."""
+    for c in constraints:
+        if not isinstance(c, Constraint):
+            raise UserError("constraints", 0, repr(c), "expected {key: (sense, limit)} or Constraint objects")
+        if c.sense not in ("<=", ">="):
+            raise UserError(
+                "--constraint", 0, c.key, "the sense %r is not one of <= and >= (a bound includes its limit)" % c.sense
+            )
+        if isinstance(c.limit, bool) or not isinstance(c.limit, (int, float)) or not math.isfinite(c.limit):
+            raise UserError("--constraint", 0, c.key, "the limit %r is not a finite number" % (c.limit,))
+
+
 def check_problem(system, variables, objective, constraints):
     """Refuse variables, an objective or constraints the system cannot take (see check_variables, summary_keys)."""
     check_variables(system, variables)
+    check_constraints(constraints)
     keys = summary_keys(system)
     for key, option in [(objective, "--objective")] + [(c.key, "--constraint") for c in constraints]:
         if key not in keys:

@@ -325,6 +325,16 @@ def _optimized_bins(system, cases, variables, constraints, out, workers, schedul
     from .optimize import Constraint, Optimization, check_problem, units_of
 
     check_problem(system, variables, "mean_power_W", constraints)
+    wave, _ = wave_component(system)
+    for v in variables:  # each bin is its own sea: tuning it would report another sea as that bin
+        component, _, name = v.name.partition(".")
+        if component == wave and name in WAVE_VARIABLES + ("gamma", "spectrum", "spectrum_file", "spectrum_time"):
+            raise UserError(
+                "--optimize",
+                0,
+                v.name,
+                "%s is the bin's sea (each bin sets it): tune the PTO or the device, not the wave" % v.name,
+            )
     units = units_of(system, variables)
     by_bin: dict = {}
     for case in cases:
@@ -450,6 +460,11 @@ def beyond_absorption_limit(bins, limits):
     return messages
 
 
+def _finite(value) -> bool:
+    """A number that is not NaN or infinite (a seed whose mean power is NaN did not finish)."""
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
 def summarize(cases, records, hm0s, tes, spectrum, gamma, ratio, water):
     """One row a bin: the mean power over its seeds and their spread, the flux, the capture length."""
     by_bin = {}
@@ -459,7 +474,9 @@ def summarize(cases, records, hm0s, tes, spectrum, gamma, ratio, water):
     for Hm0 in hm0s:
         for Te in tes:
             recs = by_bin[(Hm0, Te)]
-            ok = [r["summary"] for r in recs if r["status"] == "ok" and "mean_power_W" in (r["summary"] or {})]
+            ok = [
+                r["summary"] for r in recs if r["status"] == "ok" and _finite((r["summary"] or {}).get("mean_power_W"))
+            ]
             powers = np.array([s["mean_power_W"] for s in ok])
             J = energy_flux(spectrum, Hm0, Te / ratio, gamma, water)
             mean = float(powers.mean()) if len(powers) else math.nan
