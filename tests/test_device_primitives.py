@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from conftest import REPO, run_cli
 
+from orchestrator import UserError
 from orchestrator.devices import bem
 from orchestrator.devices.geometry import hull
 from orchestrator.devices.model import device_data
@@ -180,3 +181,35 @@ def test_a_gap_resonance_is_refused_by_the_build_and_fits_below_it(tmp_path):
     assert code == 0, err
     assert {p.name for p in (tmp_path / "fmus").glob("Gapspar*.fmu")} == {
         "GapsparDevice.fmu", "GapsparIrregularWave.fmu", "GapsparRegularWave.fmu", "GapsparElevationWave.fmu"}
+
+
+@pytest.mark.parametrize("body, resolution, message", [
+    ("    geometry: {type: cylinder, radius: 2.5, height: 0.5, draft: 0.25}\n    revolve: {sectors: 720, panel: 0.001}\n",
+     10, "more than the 40000"),
+    ("    mesh: many.stl\n    mass: equilibrium\n    refine: 3\n", 40, "after 3 refinements"),
+    ("    mesh: many.stl\n    mass: equilibrium\n", 110, "a body without symmetry takes"),
+], ids=["revolve", "refine", "stl"])
+def test_a_mesh_bomb_is_refused_before_the_solve(tmp_path, body, resolution, message):
+    """Bounds on our solve (device solves had none; body files 10 000): 720 sectors of 1 mm panels, an STL of 3 200
+    triangles refined three times (64 times its panels), an STL of 24 200 triangles. Each is one line naming the
+    body, within seconds, before any solve."""
+    import time
+
+    import capytaine as cpt
+
+    from orchestrator.devices.bem import device_dataset
+    sphere = cpt.mesh_sphere(radius=2.0, center=(0.0, 0.0, 0.0), resolution=(resolution, resolution))
+    lines = ["solid many"]
+    for face in sphere.faces:
+        corners = [sphere.vertices[k] for k in face]
+        for tri in ((corners[0], corners[1], corners[2]), (corners[0], corners[2], corners[3])):
+            lines += ["facet normal 0 0 0", "outer loop"] + ["vertex %r %r %r" % tuple(float(x) for x in p) for p in tri]
+            lines += ["endloop", "endfacet"]
+    lines.append("endsolid many")
+    (tmp_path / "many.stl").write_text("\n".join(lines) + "\n")
+    text = CYLINDER.replace("    geometry: {type: cylinder, radius: 2.5, height: 0.5, draft: 0.25}\n    lid: -0.05\n", body)
+    (tmp_path / "bomb.yaml").write_text(text)
+    t0 = time.perf_counter()
+    with pytest.raises(UserError, match=message):
+        device_dataset(load_device(tmp_path / "bomb.yaml"), cache_dir=tmp_path)
+    assert time.perf_counter() - t0 < 30

@@ -26,6 +26,7 @@ import numpy as np
 from ..errors import UserError
 from ..hydro import revolution
 from ..hydro.bem import _capytaine, cache_folder, fill_in_chunks, hull_properties
+from ..hydro.body import MAX_PANELS
 from ..hydro.revolution import revolved_mesh
 from . import geometry
 from .kinematics import check_hydrostatics, moved_dofs
@@ -62,6 +63,61 @@ def refined(mesh):
             ab, bc, cd, da, m = (a + b) / 2, (b + c) / 2, (c + d) / 2, (d + a) / 2, (a + b + c + d) / 4
             panels += [[a, ab, m, da], [ab, b, bc, m], [m, bc, c, cd], [da, m, cd, d]]
     return cpt.Mesh.from_list_of_faces(np.array(panels), name=mesh.name)
+
+
+#: the panels of our solve of a device at most: of its bodies together (RM3's two revolved bodies: 21 216, in 96
+#: sectors of 221), and of a body without symmetry, hydro.body's MAX_PANELS (a dense solve grows as their square)
+MAX_DEVICE_PANELS = 40_000
+
+
+def check_panels(spec: DeviceSpec) -> None:
+    """Refuse, before any mesh is made, a device whose solve would have more panels than MAX_DEVICE_PANELS (a body of
+    revolution: its sectors times its meridian's panels, the meridian at most twice the radius and the draft), or a
+    body without symmetry more than MAX_PANELS (its mesh's panels times 4 per refinement)."""
+    total = 0
+    for b in spec.bodies:
+        where = "bodies.%s" % b.name
+        if b.revolve is not None:
+            sectors, panel = b.revolve
+            v = b.hull.vertices
+            meridian = 2.0 * float(np.hypot(v[:, 0], v[:, 1]).max()) + max(0.0, -float(v[:, 2].min()))
+            panels = sectors * math.ceil(meridian / panel)
+            if panels > MAX_DEVICE_PANELS:
+                raise UserError(
+                    spec.path,
+                    b.line,
+                    where + ".revolve",
+                    "%d sectors of panels of %g m make up to %d panels (a meridian of %.3g m), more than the %d a "
+                    "device's solve takes: give fewer sectors or longer panels"
+                    % (sectors, panel, panels, meridian, MAX_DEVICE_PANELS),
+                )
+        else:
+            below = int((b.hull.faces_centers[:, 2] < 0).sum())
+            panels = below * 4**b.refine
+            if panels > MAX_PANELS:
+                raise UserError(
+                    spec.path,
+                    b.line,
+                    where + (".refine" if b.refine else ".mesh"),
+                    "%s has %d panels under water%s, more than the %d a body without symmetry takes (a dense solve "
+                    "grows as their square): give a coarser mesh%s, or `revolve:` for a body of revolution"
+                    % (
+                        b.source,
+                        panels,
+                        " after %d refinements" % b.refine if b.refine else "",
+                        MAX_PANELS,
+                        " or fewer refinements" if b.refine else "",
+                    ),
+                )
+        total += panels
+    if total > MAX_DEVICE_PANELS:
+        raise UserError(
+            spec.path,
+            0,
+            "bodies",
+            "the bodies have %d panels together, more than the %d a device's solve "
+            "takes: coarsen their meshes" % (total, MAX_DEVICE_PANELS),
+        )
 
 
 def body_mesh(body):
@@ -156,6 +212,7 @@ def solve(spec: DeviceSpec, log=LOG.info, dofs: list[str] | None = None):
     import xarray as xr
 
     cpt = _capytaine()
+    check_panels(spec)  # (device_dataset checks first; a caller of solve alone too)
     names = moved_dofs(spec)[0] if dofs is None else list(dofs)
     parts = _capytaine_bodies(spec, names)
     body = functools.reduce(operator.add, parts)
@@ -359,6 +416,7 @@ def device_dataset(spec: DeviceSpec, out=None, cache_dir=None, log=LOG.info):
                     return _read(path), False
         except (OSError, ValueError):
             pass
+    check_panels(spec)  # a mesh bomb is refused before anything is made of it
     volumes = displaced_volumes(spec)  # a device its joints cannot hold is refused before the solve, not after it
     check_hydrostatics(spec, {name: spec.rho * v for name, v in volumes.items()})
     ds = solve(spec, log)
