@@ -117,3 +117,35 @@ def test_a_nan_power_is_no_finished_seed():
     water = {"density": 1025.0, "gravity": 9.81, "depth": math.inf}
     (row,) = summarize([case], records, [1.0], [8.0], "jonswap", 3.3, 0.9, water)
     assert row["seeds_ok"] == 0 and row["seeds_failed"] == 1 and math.isnan(row["mean_power_W"])
+
+
+@pytest.mark.parametrize("constraint", ["stop_contacts<=1e", "stop_contacts<=.", "stop_contacts<=e"])
+def test_a_constraint_that_is_no_number_is_one_line(fmus, tmp_path, constraint):
+    code, _, err = run_cli("optimize", CYLINDER, "--vary", "pto.c:1e3:1e4", "--constraint", constraint, "--out",
+                           tmp_path / "opt")
+    assert code == 2 and "Traceback" not in err and "KEY<=LIMIT" in err, err
+
+
+def test_optimize_writes_only_into_its_own_folder(fmus, tmp_path):
+    """--out naming a file, a history.csv that is a folder, a symlinked evaluations/ folder: one line each, before
+    any evaluation; a planted optimum.png link is replaced, the file it pointed to untouched."""
+    a_file = tmp_path / "file.txt"
+    a_file.write_text("keep\n")
+    code, _, err = run_cli("optimize", CYLINDER, "--vary", "pto.c:1e3:1e4", "--out", a_file)
+    assert code == 2 and "not a folder" in err, err
+    out = tmp_path / "opt"
+    (out / "history.csv").mkdir(parents=True)
+    code, _, err = run_cli("optimize", CYLINDER, "--vary", "pto.c:1e3:1e4", "--out", out)
+    assert code == 2 and "history.csv" in err, err
+    (out / "history.csv").rmdir()
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    (out / "evaluations").symlink_to(elsewhere)
+    code, _, err = run_cli("optimize", CYLINDER, "--vary", "pto.c:1e3:1e4", "--out", out)
+    assert code == 2 and "evaluations" in err and not list(elsewhere.iterdir()), err
+    (out / "evaluations").unlink()
+    (out / "optimum.png").symlink_to(a_file)
+    doc = optimize(CYLINDER, {"pto.c": (1e3, 1e4)}, out=out, workers=1, stop_time=25.0, max_evaluations=2,
+                   progress=False, log=lambda m: None)
+    assert doc["evaluations"] == 2 and a_file.read_text() == "keep\n"
+    assert (out / "optimum.png").is_file() and not (out / "optimum.png").is_symlink()

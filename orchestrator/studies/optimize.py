@@ -82,11 +82,15 @@ def parse_vary(text: str) -> Variable:
 def parse_constraint(text: str) -> Constraint:
     """'max_abs_z_m<=2' -> Constraint; UserError for anything else."""
     match = _CONSTRAINT.match(text)
-    if not match:
+    try:
+        if not match:
+            raise ValueError
+        limit = float(match.group(3))
+    except ValueError:
         raise UserError(
             "--constraint", 0, text, "expected KEY<=LIMIT or KEY>=LIMIT with a summary key, e.g. max_abs_z_m<=2"
-        )
-    return Constraint(match.group(1), match.group(2), float(match.group(3)))
+        ) from None
+    return Constraint(match.group(1), match.group(2), limit)
 
 
 def check_variables(system, variables: list[Variable]) -> None:
@@ -451,9 +455,14 @@ def optimize(
     max_evaluations = evaluation_budget(max_evaluations)
     loaded = load_system(system, start_values or {})
     check_problem(loaded, variables, objective, constraints)
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    with dask_client(workers, scheduler) as client:
+    from ..cosim import outdir
+
+    out = outdir.prepare(out)
+    for name in ("evaluations", "history.csv"):  # never followed out of the folder, nor a folder for a file
+        path = out / name
+        if path.is_symlink() or (name != "evaluations" and path.is_dir()):
+            raise UserError(path, 0, "--out", "is a link or a folder where the optimization writes its own: remove it")
+    with outdir.locked(out, outdir.command_line()), dask_client(workers, scheduler) as client:
         run = Optimization(
             system, variables, objective, maximize, constraints, start_values, out, client, stop_time=stop_time, log=log
         )
@@ -479,7 +488,7 @@ def optimize(
     }
     _write_history(out / "history.csv", run)
     write_atomic(out / "optimum.json", json.dumps(document, indent=1) + "\n")
-    _plot(out / "optimum.png", run, best)
+    _plot(outdir.clear_link(out / "optimum.png"), run, best)
     return document
 
 
