@@ -213,3 +213,22 @@ def test_a_mesh_bomb_is_refused_before_the_solve(tmp_path, body, resolution, mes
     with pytest.raises(UserError, match=message):
         device_dataset(load_device(tmp_path / "bomb.yaml"), cache_dir=tmp_path)
     assert time.perf_counter() - t0 < 30
+
+
+@pytest.mark.parametrize("old, new, message", [
+    ("axis: [0, 0, 1]}", "axis: [1e200, 1e200, 1e200]}", None),
+    ("    lid: -0.05\n", "    lid: -0.05\n    mass: 1.5e4\n", "would sink"),
+    ("    lid: -0.05\n", "    lid: -0.05\n    drag: {surge: {Cd: 1.0, area: 2.0}}\n", "no joint moves body buoy in surge"),
+], ids=["huge-axis", "heavy", "drag"])
+def test_device_files_that_meant_something_else(tmp_path, old, new, message):
+    """A joint axis [1e200, 1e200, 1e200] was the zero axis (its square overflowed): now the diagonal; a float of
+    three times its buoyancy on a free heave joint, and drag on a DOF no joint moves, were taken without a word:
+    now one line each, before any solve."""
+    from orchestrator.devices.bem import device_dataset
+    (tmp_path / "d.yaml").write_text(CYLINDER.replace(old, new))
+    spec = load_device(tmp_path / "d.yaml")
+    if message is None:
+        assert np.allclose(spec.joints[0].axis, [3**-0.5] * 3, rtol=1e-15)
+        return
+    with pytest.raises(UserError, match=message):
+        device_dataset(spec, cache_dir=tmp_path)

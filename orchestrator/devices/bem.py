@@ -401,6 +401,16 @@ def device_dataset(spec: DeviceSpec, out=None, cache_dir=None, log=LOG.info):
     joints move a DOF the cached solve lacks."""
     import xarray as xr
 
+    dofs = moved_dofs(spec)[0]
+    for b in spec.moving:  # drag on a DOF no joint moves would be dropped without a word
+        for dof in b.drag:
+            if "%s__%s" % (b.name, dof) not in dofs:
+                raise UserError(
+                    spec.path,
+                    b.line,
+                    "bodies.%s.drag.%s" % (b.name, dof.lower()),
+                    "no joint moves body %s in %s: its drag would act on nothing; leave it out" % (b.name, dof.lower()),
+                )
     if spec.bem_file is not None:
         ds = imported(spec)
         if out:

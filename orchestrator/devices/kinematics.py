@@ -75,6 +75,16 @@ def check_hydrostatics(spec: DeviceSpec, displaced_mass: dict[str, float]) -> No
     for b in spec.moving:
         if abs(b.mass - displaced_mass[b.name]) <= 1e-3 * displaced_mass[b.name]:
             continue
+        if np.any(np.abs(jacobian(spec, b.name)[2]) > 1e-12):
+            raise UserError(
+                spec.path,
+                b.line,
+                "bodies.%s.mass" % b.name,
+                "body %s weighs %.6g kg and displaces %.6g kg, and its joints let it heave: it would %s off the "
+                "still-water position the linear hydrodynamics take it at rest in; give `mass: equilibrium` (or "
+                "hold it with a joint that does not move it in heave)"
+                % (b.name, b.mass, displaced_mass[b.name], "sink" if b.mass > displaced_mass[b.name] else "rise"),
+            )
         for k in path_to_world(spec, b.name):
             joint = spec.joints[k]
             if joint.type != "revolute":

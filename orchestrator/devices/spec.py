@@ -154,10 +154,12 @@ def vector(path, node, key, where, default=None, unit=False):
         )
     value = tuple(float(x) for x in value)
     if unit:
-        norm = math.sqrt(sum(x * x for x in value))
-        if not norm > 0:
+        largest = max(abs(x) for x in value)  # scaled first: [1e200, 1e200, 0] squared overflows
+        if not largest > 0:
             raise UserError(path, node.line_of(key), where, "the axis is a direction: it cannot be [0, 0, 0]")
-        value = tuple(x / norm for x in value)
+        scaled = [x / largest for x in value]
+        norm = math.sqrt(sum(x * x for x in scaled))
+        value = tuple(x / norm for x in scaled)
     if any(abs(x) > RANGES["length"][1] for x in value):
         raise UserError(
             path, node.line_of(key), where, "%r is beyond %g m: check the unit" % (value, RANGES["length"][1])
