@@ -232,3 +232,25 @@ def test_device_files_that_meant_something_else(tmp_path, old, new, message):
         return
     with pytest.raises(UserError, match=message):
         device_dataset(spec, cache_dir=tmp_path)
+
+
+@pytest.mark.parametrize("old, new, message", [
+    ("{name: z, type: prismatic", "{name: E_mech, type: prismatic", "also the FMU's own E_mech"),
+    ("{name: z, type: prismatic, parent: world, child: buoy, axis: [0, 0, 1]}",
+     "{name: z, type: prismatic, parent: world, child: buoy, axis: [0, 0, 1]}\n"
+     "  - {name: z_rate, type: prismatic, parent: buoy, child: top, axis: [0, 0, 1]}", "also joint z's z_rate"),
+    ("name: cyl\n", "name: cyl\ndescription: \"a bell \\a here\"\n", "control character"),
+    ("name: cyl\n", "name: %s\n" % ("c" * 260), "at most 64"),
+    ("    lid: -0.05\n", "    lid: -0.05\n    drag: {heave: {Cd: 1e300, area: 1e300}}\n", "at most 100"),
+], ids=["E_mech", "z_rate", "control", "long-name", "drag-inf"])
+def test_device_files_that_failed_with_a_traceback(tmp_path, old, new, message):
+    """Names that collide among the FMU's variables (pythonfmu refused them after the solve, leaving FMUs behind), a
+    control character in the description (ExpatError), a 260-character name (ENAMETOOLONG), a drag of 1e300 x 1e300
+    (inf in the generated module): one line each when the file is read."""
+    text = CYLINDER.replace(old, new)
+    if "z_rate" in new:  # a second body for the second joint
+        text = text.replace("joints:", "  - name: top\n    geometry: {type: sphere, radius: 0.5, draft: 0.5}\n"
+                            "    mass: 10.0\n    inertia: [1.0, 1.0, 1.0]\njoints:")
+    (tmp_path / "d.yaml").write_text(text)
+    with pytest.raises(UserError, match=message):
+        load_device(tmp_path / "d.yaml")

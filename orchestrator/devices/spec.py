@@ -47,6 +47,8 @@ RIGID_DOFS = ("Surge", "Sway", "Heave", "Roll", "Pitch", "Yaw")
 BEM_FORMATS = ("capytaine", "wamit")
 MAX_REFINE = 3  # a mesh refined three times has 64 times its panels
 MAX_SECTORS = 720  # a revolved body's sectors (half a degree each)
+MAX_NAME = 64  # characters of a device's name (its FMUs' and folders' names; a file name holds 255 bytes)
+MAX_DRAG_COEFFICIENT, MAX_DRAG_AREA = 100.0, 1e8  # a drag's Cd and its area [m2, m5 for a rotation]
 
 
 @dataclass
@@ -392,6 +394,14 @@ def _body(path, node, index, rho, bem_file):
             _number(path, entry, "Cd", where + ".drag.%s.Cd" % dof),
             _number(path, entry, "area", where + ".drag.%s.area" % dof),
         )
+        if drag[names[dof]][0] > MAX_DRAG_COEFFICIENT or drag[names[dof]][1] > MAX_DRAG_AREA:
+            raise UserError(
+                path,
+                table.line_of(dof),
+                where + ".drag." + dof,
+                "Cd %g and area %g m2 (m5 for a rotation): at most %g and %g (a drag coefficient is of order 1)"
+                % (*drag[names[dof]], MAX_DRAG_COEFFICIENT, MAX_DRAG_AREA),
+            )
     return _completed(
         body,
         mass=float(mass),
@@ -567,6 +577,33 @@ def _check_inertia(path, bodies, joints):
             name = joint.parent
 
 
+#: the variables every device FMU has besides its joints' and bodies' (blocks/chain_buoy.py, devices.model)
+FIXED_VARIABLES = ("max_substep", "E_mech", "E_damping", "E_stop", "stop_hits", "E_rad", "t_event", "quad_drag", "b2b")
+
+
+def _check_variable_names(path, bodies, joints):
+    """Refuse joints and bodies whose FMU variables would share a name (a joint spar_z_rate beside spar_z's rate, a
+    joint E_mech): pythonfmu would refuse the FMU after the BEM solve."""
+    owner = {name: "the FMU's own %s" % name for name in FIXED_VARIABLES}
+    for b in bodies:
+        for dof in RIGID_DOFS:
+            out = "%s_%s" % (b.name, dof.lower())
+            for name in (out, "F_exc_" + out, "W_F_exc_" + out):
+                owner.setdefault(name, "body %s's %s" % (b.name, name))
+    for j in joints:
+        force = ("F_" if j.floating else "F_pto_") + j.name
+        suffixes = ("", "_rate", "_acc", "_0", "_rate0", "_k", "_c", "_limit")
+        for name in [j.name + s for s in suffixes] + ["F_rad_" + j.name, force, "W_" + force]:
+            mine = "joint %s's %s" % (j.floating or j.name, name)
+            if owner.setdefault(name, mine) != mine:
+                raise UserError(
+                    path,
+                    j.line,
+                    "joints.%s" % (j.floating or j.name),
+                    "its FMU variable %s is also %s: rename the joint" % (name, owner[name]),
+                )
+
+
 def load_device(path):
     """Read and check a device file; returns a DeviceSpec."""
     path = Path(path)
@@ -574,8 +611,13 @@ def load_device(path):
     require_mapping(path, doc, "top level")
     check_keys(path, doc, "top level", TOP_KEYS, required=required("top"))
     name = doc["name"]
-    if not isinstance(name, str) or not name.isidentifier():
-        raise UserError(path, doc.line_of("name"), "name", "'%s' is not a name (letters, digits, _)" % (name,))
+    if not isinstance(name, str) or not name.isidentifier() or len(name) > MAX_NAME:
+        raise UserError(
+            path,
+            doc.line_of("name"),
+            "name",
+            "'%s' is not a name (letters, digits, _; at most %d: it names files)" % (str(name)[:80], MAX_NAME),
+        )
     water = doc.get("water") or {}
     require_mapping(path, water, "water", doc, "water")
     check_keys(path, water, "water", keys("water"))
@@ -676,6 +718,16 @@ def load_device(path):
                 "joints.%s" % j.name,
                 "the joint's name %s is that of a body or a body's DOF output; rename the joint" % j.name,
             )
+    _check_variable_names(path, bodies, joints)
+    description = str(doc.get("description", ""))
+    bad = next((k for k, c in enumerate(description) if ord(c) < 32 or 127 <= ord(c) < 160), None)
+    if bad is not None:
+        raise UserError(
+            path,
+            doc.line_of("description"),
+            "description",
+            "a control character (U+%04X) at character %d: the FMUs' XML cannot hold it" % (ord(description[bad]), bad),
+        )
     if depth != math.inf:
         for b in bodies:
             bottom = float(b.hull.vertices[:, 2].min())
@@ -691,7 +743,7 @@ def load_device(path):
     return DeviceSpec(
         path,
         name,
-        str(doc.get("description", "")),
+        description,
         rho,
         g,
         depth,
