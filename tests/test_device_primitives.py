@@ -254,3 +254,15 @@ def test_device_files_that_failed_with_a_traceback(tmp_path, old, new, message):
     (tmp_path / "d.yaml").write_text(text)
     with pytest.raises(UserError, match=message):
         load_device(tmp_path / "d.yaml")
+
+
+@pytest.mark.parametrize("key", ["waves", "fit"])
+def test_a_band_below_the_imported_data_is_one_line(tmp_path, key):
+    """`waves: {max: 0.001}` or `fit: {max: 0.001}` on WEC-Sim's WAMIT data (0.02 to 5.2 rad/s): IndexError before;
+    now one line naming the key and the data's band."""
+    folder = REPO / "blocks" / "devices"
+    text = (folder / "rm3_wamit.yaml").read_text().replace("wecsim/", str(folder / "wecsim") + "/")
+    text = "\n".join(line for line in text.splitlines() if not line.startswith(("waves:", "fit:")))
+    (tmp_path / "d.yaml").write_text(text + "\n%s: {max: 0.001}\n" % key)
+    with pytest.raises(UserError, match=r"%s\.max: 0\.001 rad/s leaves fewer than 3" % key):
+        device_data(load_device(tmp_path / "d.yaml"), log=lambda m: None)

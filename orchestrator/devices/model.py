@@ -40,6 +40,8 @@ REFUSE_FACTOR = 5.0
 MAX_LIFT = 0.05
 #: an entry is fitted up to the highest frequency where |B| is at least FIT_FLOOR of its peak
 FIT_FLOOR = 0.05
+#: a wave band or a fit band holds at least this many of the data's frequencies
+MIN_BAND = 3
 #: the fit sees each entry at this many frequencies at least, interpolated linearly between the BEM's: a fit of
 #: high order to a coarse grid (RM3's 16 frequencies) otherwise puts sharp resonances between them that no error
 #: at the grid sees, and the state space stops being passive
@@ -118,6 +120,15 @@ def device_data(spec: DeviceSpec, cache_dir=None, log=LOG.info) -> tuple[DeviceD
     kept = check.kept
     sub = ds.isel(omega=kept)
     omegas = sub.omega.values
+    for key, top in (("waves.max", spec.wave_max), ("fit.max", spec.fit_max)):
+        if top is not None and np.count_nonzero(omegas <= top * (1 + 1e-12)) < MIN_BAND:
+            raise UserError(
+                spec.path,
+                spec.lines.get(key.split(".")[0], 0),
+                key,
+                "%g rad/s leaves fewer than %d of the BEM data's frequencies (%.4g to %.4g rad/s) below it: give a "
+                "max inside the data" % (top, MIN_BAND, omegas[0], omegas[-1]),
+            )
     order = ("omega", "radiating_dof", "influenced_dof")
     A = sub.added_mass.sel(radiating_dof=dofs, influenced_dof=dofs).transpose(*order).values
     B = sub.radiation_damping.sel(radiating_dof=dofs, influenced_dof=dofs).transpose(*order).values
