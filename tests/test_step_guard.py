@@ -42,11 +42,17 @@ def test_a_negative_stiffness_beyond_the_joints_own_is_unstable_at_any_step():
 
 
 def _rm3(c, step):
-    """RM3 regular with the PTO's c [N.s/m] at the step [s], 1600-1700 steps: (largest |stroke| [m], warnings)."""
+    """RM3 regular with the PTO's c [N.s/m] at the step [s], 1600-1700 steps: (largest |stroke| [m], warnings, and
+    why the run failed: a diverged run fails, its rows kept)."""
+    from orchestrator import RunError
     steps = 1700 if step < 0.092 else 1600
-    r = simulate(REPO / "systems" / "rm3_regular.yaml", {"pto.c": c}, step_size=step, record_interval=step,
-                 stop_time=round(steps * step, 9))
-    return float(np.max(np.abs(r["device.stroke"]))), r.summary["warnings"]
+    try:
+        r = simulate(REPO / "systems" / "rm3_regular.yaml", {"pto.c": c}, step_size=step, record_interval=step,
+                     stop_time=round(steps * step, 9))
+        error = None
+    except RunError as exc:
+        r, error = exc.result, str(exc)
+    return float(np.max(np.abs(r["device.stroke"]))), r.summary["warnings"] + ([error] if error else [])
 
 
 def test_rm3_diverges_beyond_the_step_the_guard_names_and_not_below(fmus):
@@ -60,6 +66,7 @@ def test_rm3_diverges_beyond_the_step_the_guard_names_and_not_below(fmus):
     assert stroke < 0.2 and not any("diverge" in w for w in warnings)
     stroke, warnings = _rm3(1.8e7, 0.095)
     assert stroke > 1e3 and any("diverge" in w for w in warnings)
+    assert "the run diverged" in warnings[-1]  # and the run failed
 
 
 @pytest.mark.parametrize("name", sorted(p.stem for p in (REPO / "systems").glob("*.yaml")))

@@ -284,6 +284,41 @@ def _renamed(spec, ds, source):
     )
 
 
+#: an imported dataset has at least this many finite frequencies (the radiation fit needs a grid)
+MIN_IMPORTED_FREQUENCIES = 3
+
+
+def _checked_frequencies(spec: DeviceSpec, ds):
+    """The dataset with its frequencies ascending, once checked: no NaN, none <= 0, at most one infinite, no
+    duplicate, at least MIN_IMPORTED_FREQUENCIES finite; every coefficient finite. One line naming the file
+    otherwise (a NaN frequency became A_inf; two infinite ones, one or descending frequencies broke the fit)."""
+    where = ("bem.file", spec.lines.get("bem", 0))
+
+    def refuse(why):
+        raise UserError(spec.path, where[1], where[0], "%s: %s" % (Path(spec.bem_file or "").name, why))
+
+    omegas = np.asarray(ds.omega.values, dtype=float)
+    if np.isnan(omegas).any():
+        refuse("a frequency is NaN (at index %d)" % int(np.nonzero(np.isnan(omegas))[0][0]))
+    if (omegas <= 0).any():
+        refuse("a frequency is %g rad/s: they must be > 0 (infinity for A_inf)" % float(omegas[omegas <= 0][0]))
+    if np.isinf(omegas).sum() > 1:
+        refuse("%d infinite frequencies: at most one (A_inf)" % int(np.isinf(omegas).sum()))
+    finite = np.sort(omegas[np.isfinite(omegas)])
+    if len(np.unique(finite)) < len(finite):
+        refuse("the frequency %g rad/s is given twice" % float(finite[np.nonzero(np.diff(finite) == 0)[0][0]]))
+    if len(finite) < MIN_IMPORTED_FREQUENCIES:
+        refuse("%d finite frequencies: the radiation fit needs at least %d" % (len(finite), MIN_IMPORTED_FREQUENCIES))
+    at = np.isfinite(omegas)
+    for name in ("added_mass", "radiation_damping", "excitation_force", "hydrostatic_stiffness"):
+        values = ds[name].isel(omega=at) if "omega" in ds[name].dims else ds[name]  # at omega = inf only A_inf
+        if not np.isfinite(np.asarray(values.values)).all():
+            refuse("%s holds NaN or infinite values" % name)
+    if (~at).any() and not np.isfinite(np.asarray(ds.added_mass.isel(omega=~at).values)).all():
+        refuse("the infinite-frequency added mass holds NaN or infinite values")
+    return ds.sortby("omega") if np.any(np.diff(omegas[np.isfinite(omegas)]) < 0) else ds
+
+
 def imported(spec: DeviceSpec):
     """The device's dataset from its BEM file (Capytaine NetCDF or WAMIT .out)."""
     import xarray as xr
@@ -315,6 +350,7 @@ def imported(spec: DeviceSpec):
                 % (path.name, ", ".join(sorted(needed - set(ds.data_vars)))),
             )
         note = "Capytaine dataset %s" % path.name
+        ds = _checked_frequencies(spec, ds)
         omegas = ds.omega.values
         finite = np.isfinite(omegas)
         if (~finite).any():
