@@ -8,6 +8,7 @@ The examples run from the repository's root once the FMUs are built (`make build
 from __future__ import annotations
 
 import logging
+import math
 import tempfile
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
@@ -172,6 +173,18 @@ def simulate(
     >>> bool(abs(r["buoy.z"]).max() < 2.0), r.summary["complete"]
     (True, True)
     """
+    if checkpoint_every is not None and (
+        isinstance(checkpoint_every, bool)
+        or not isinstance(checkpoint_every, (int, float))
+        or not (math.isfinite(checkpoint_every) and checkpoint_every > 0)
+        or out is None
+    ):
+        raise UserError(
+            "checkpoint_every",
+            0,
+            repr(checkpoint_every),
+            "a checkpoint interval is a number of seconds > 0, with `out` (the folder the checkpoints go to)",
+        )
     loaded = _system(system, start_values, fmu_dir, dict(experiment, stop_time=stop_time, step_size=step_size))
     with run_bar(progress, loaded.name, loaded.start_time, loaded.stop_time) as report:
         runner = Runner(
@@ -312,6 +325,10 @@ def sweep(
     if parameters is not None:
         columns, rows, grid = study.grid_rows("<parameters>", loaded, parameters)
     else:
+        header = [str(c) for c in getattr(cases, "columns", [])]
+        if len(set(header)) != len(header):  # to_dict would keep one of a column given twice
+            twice = sorted({c for c in header if header.count(c) > 1})
+            raise UserError("<cases>", 0, "header", "%s is a column twice: give it once" % ", ".join(twice))
         table = cases.to_dict(orient="list") if hasattr(cases, "to_dict") else dict(cases)
         names = list(table)
         lengths = {len(v) for v in table.values()}

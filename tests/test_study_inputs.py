@@ -149,3 +149,28 @@ def test_optimize_writes_only_into_its_own_folder(fmus, tmp_path):
                    progress=False, log=lambda m: None)
     assert doc["evaluations"] == 2 and a_file.read_text() == "keep\n"
     assert (out / "optimum.png").is_file() and not (out / "optimum.png").is_symlink()
+
+
+def test_lesser_settings_are_refused_before_any_run(fmus, tmp_path):
+    """Item 17: a stop time that makes no run (-5 s, 1e12 s) in optimize, --constraint or --max-evaluations without
+    --optimize in a power matrix (silently ignored), `1_0` as a bound (float() takes it), a checkpoint interval <= 0
+    or without `out` in the API, a table with a column twice: one line each, before a cluster starts."""
+    import pandas as pd
+
+    from orchestrator import simulate
+    for stop in ("-5", "1e12"):
+        code, _, err = run_cli("optimize", CYLINDER, "--vary", "pto.c:1e3:1e4", "--stop-time", stop, "--out",
+                               tmp_path / "opt")
+        assert code == 2 and ("stop" in err or "1e+12 s" in err), err
+    rm3 = REPO / "systems" / "rm3_irregular.yaml"
+    for extra in (["--constraint", "max_abs_z_m<=2"], ["--max-evaluations", "5"]):
+        code, _, err = run_cli("power-matrix", rm3, "--hm0", "1:1:1", "--te", "8:8:1", *extra, "--out", tmp_path / "pm")
+        assert code == 2 and "only with --optimize" in err, err
+    code, _, err = run_cli("optimize", CYLINDER, "--vary", "pto.c:1_0:2_0", "--out", tmp_path / "opt")
+    assert code == 2 and "LOW:HIGH" in err, err
+    for every, out in ((-1.0, tmp_path / "run"), (0.0, tmp_path / "run"), (1.0, None)):
+        with pytest.raises(UserError, match="checkpoint interval"):
+            simulate(CYLINDER, stop_time=5.0, checkpoint_every=every, out=out, progress=False)
+    table = pd.DataFrame([[1e4, 2e4]], columns=["pto.c", "pto.c"])
+    with pytest.raises(UserError, match="pto.c is a column twice"):
+        sweep(CYLINDER, cases=table, out=tmp_path / "sweep", workers=1, progress=False, log=lambda m: None)

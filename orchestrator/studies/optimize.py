@@ -62,11 +62,13 @@ class Constraint:
 
 def parse_vary(text: str) -> Variable:
     """'pto.c:1e4:1e6' -> Variable; UserError for anything else."""
+    from ..cosim.types import from_text
+
     parts = text.split(":")
     try:
         if len(parts) != 3 or "." not in parts[0]:
             raise ValueError
-        low, high = float(parts[1]), float(parts[2])
+        low, high = from_text(parts[1], "Real"), from_text(parts[2], "Real")  # decimal digits: not 1_0
     except ValueError:
         raise UserError("--vary", 0, text, "expected COMPONENT.VARIABLE:LOW:HIGH, e.g. pto.c:1e4:1e6") from None
     if not (math.isfinite(low) and math.isfinite(high) and low < high):
@@ -453,7 +455,7 @@ def optimize(
     from ..cosim.system import load_system
 
     max_evaluations = evaluation_budget(max_evaluations)
-    loaded = load_system(system, start_values or {})
+    loaded = load_system(system, start_values or {}, stop_time=stop_time)  # a stop time is checked here, not per run
     check_problem(loaded, variables, objective, constraints)
     from ..cosim import outdir
 

@@ -212,6 +212,13 @@ def power_matrix(
         raise UserError("--seeds", 0, "", "%r seeds: give 1 to %d" % (seeds, MAX_SEEDS))
     from .optimize import evaluation_budget
 
+    if not optimize and (constraints or max_evaluations is not None):
+        raise UserError(
+            "--constraint" if constraints else "--max-evaluations",
+            0,
+            "",
+            "only with --optimize (the PTO tuned per bin): a plain power matrix runs each bin's system as it is",
+        )
     max_evaluations = evaluation_budget(max_evaluations)
     (hm0s, hm0_step), (tes, te_step) = check_bins(hm0s, hm0_step, "hm0"), check_bins(tes, te_step, "te")
     window = load_system(system_file, fmu_dir=fmu_dir).report.get("window")  # the file's, before --duration
