@@ -96,13 +96,13 @@ def test_optimize_over_decades_skips_the_diverged_dampers(fmus, tmp_path):
     are failed evaluations, the range of six decades is searched on a log scale, and the optimum (12 evaluations)
     is a run that completed, below the bound and above the system's own c = 2e4 N.s/m."""
     from orchestrator import optimize, simulate
-    doc = optimize(CYLINDER, {"pto.c": (1e3, 1e9)}, out=tmp_path / "opt", workers=1, stop_time=40.0,
+    doc = optimize(CYLINDER, {"pto.c": (1e3, 1e9)}, out=tmp_path / "opt", workers=1, stop_time=30.0,
                    max_evaluations=12, log=lambda m: None, progress=False)
     history = (tmp_path / "opt" / "history.csv").read_text().splitlines()[1:]
     assert any(",failed," in row for row in history)
     water = fmu_annotation(REPO / "fmus" / "PaperCylinderRegularWave.fmu", "Water")
     limit = absorbable_power(3.5**3 / 8, float(water["density"]), float(water["gravity"]))
-    own = simulate(CYLINDER, stop_time=40.0, progress=False).summary["mean_power_W"]
+    own = simulate(CYLINDER, stop_time=30.0, progress=False).summary["mean_power_W"]
     assert own < doc["objective"]["value"] < limit
     assert "log scale of pto.c" in doc["method"]
 

@@ -488,3 +488,16 @@ def test_fuzz_sea_state_files(tmp_path_factory, data):
         times, hm0, period, _, _ = result
         assert len(times) == len(hm0) == len(period) > 0
         assert np.isfinite(hm0).all() and np.isfinite(period).all()
+
+
+def test_an_osp_initial_value_without_its_variable_is_one_line(exported_osp, tmp_path):
+    """Found by the OSP fuzz: an <InitialValue> without its variable attribute raised TypeError; now one line."""
+    import shutil
+    folder = tmp_path / "in"
+    shutil.copytree(exported_osp, folder)
+    xml = folder / "OspSystemStructure.xml"
+    text = xml.read_text()
+    assert 'InitialValue variable="' in text
+    xml.write_text(text.replace('InitialValue variable="', 'InitialValue other="', 1))
+    code, _, err = cli("import", xml, "--out", tmp_path / "out.yaml")
+    assert code == 2 and "has no variable attribute" in err and "Traceback" not in err, err

@@ -93,6 +93,8 @@ def read_osp(path):
         fmus[source] = fmu.read_bytes()
         start = {}
         for iv in sim.findall("o:InitialValues/o:InitialValue", ns):
+            if not iv.get("variable"):
+                fail(xml, '<Simulator name="%s"> <InitialValue>' % sim.get("name"), "has no variable attribute")
             start[iv.get("variable")] = read_typed(
                 xml,
                 '<InitialValue variable="%s">' % iv.get("variable"),
