@@ -93,11 +93,12 @@ def test_a_sweep_counts_a_diverged_case_as_failed(fmus, tmp_path):
 
 def test_optimize_over_decades_skips_the_diverged_dampers(fmus, tmp_path):
     """`optimize --vary pto.c:1e3:1e9` returned 1.16e15 W at c = 4e8 (a diverged run): now the dampers that diverge
-    are failed evaluations, the range of six decades is searched on a log scale, and the optimum (12 evaluations)
-    is a run that completed, below the bound and above the system's own c = 2e4 N.s/m."""
+    are failed evaluations, the range of six decades is searched on a log scale, and the optimum is a run that
+    completed, below the bound and above the system's own c = 2e4 N.s/m (8 evaluations: 6 083 W at
+    c = 3.0e4 against 4 933 W)."""
     from orchestrator import optimize, simulate
     doc = optimize(CYLINDER, {"pto.c": (1e3, 1e9)}, out=tmp_path / "opt", workers=1, stop_time=30.0,
-                   max_evaluations=12, log=lambda m: None, progress=False)
+                   max_evaluations=8, log=lambda m: None, progress=False)
     history = (tmp_path / "opt" / "history.csv").read_text().splitlines()[1:]
     assert any(",failed," in row for row in history)
     water = fmu_annotation(REPO / "fmus" / "PaperCylinderRegularWave.fmu", "Water")

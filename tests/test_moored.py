@@ -54,7 +54,7 @@ def test_the_mooring_matrix_rm3_against_the_frequency_domain(moored, T):
     w = 2 * math.pi / T
     stop, H = 600.0, 0.25
     result = simulate(SYSTEM, start_values={"wave.T": T, "wave.H": H, "wave.t_ramp": 200.0}, stop_time=stop,
-                      step_size=0.05, progress=False)
+                      step_size=0.05, fmu_dir="c", progress=False)  # the C FMUs: equal to the Python ones (test_c_fmus)
     K = np.zeros((6, 6))
     K[0, 0] = SURGE
     impedance = mooring_impedance(moored.spec, "spar", [0.0, 0.0, 0.0], K, np.zeros((6, 6)), w)

@@ -149,7 +149,8 @@ def test_a_diverged_evaluation_is_no_optimum(fmus, tmp_path):
     from orchestrator import power_matrix
     from orchestrator.studies.power_matrix import absorption_limit, te_over_tp
     pm = power_matrix(REPO / "systems" / "rm3_irregular.yaml", [1.0], [10.0], hm0_step=2.0, te_step=2.0,
-                      duration=200.0, out=tmp_path / "pm", workers=1, optimize=[Variable("pto.c", 1e5, 2e7)])
+                      duration=200.0, out=tmp_path / "pm", workers=1, optimize=[Variable("pto.c", 1e5, 2e7)],
+                      fmu_dir="c")  # the C FMUs (equal to the Python ones, test_c_fmus): the same divergence, faster
     records = [json.loads(open(f).read())
                for f in glob.glob(str(tmp_path / "pm" / "bins" / "*" / "evaluations" / "*" / "case.json"))]
     limit = absorption_limit("jonswap", 10.0 / te_over_tp("jonswap", 3.3), 3.3, 9.81)  # the wave FMU's gamma, g
