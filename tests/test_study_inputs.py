@@ -174,3 +174,28 @@ def test_lesser_settings_are_refused_before_any_run(fmus, tmp_path):
     table = pd.DataFrame([[1e4, 2e4]], columns=["pto.c", "pto.c"])
     with pytest.raises(UserError, match="pto.c is a column twice"):
         sweep(CYLINDER, cases=table, out=tmp_path / "sweep", workers=1, progress=False, log=lambda m: None)
+
+
+@pytest.mark.parametrize("damage, words", [
+    ({"attr": "{not json"}, "not JSON"),
+    ({"attr": "[]"}, "not a mapping"),
+    ({"attr": '{"hm0_bins_m": {"step": "one"}}'}, "step 'one' is not a number"),
+    ({"attr": '{"gamma": "high"}'}, "gamma 'high' is not a number"),
+    ({"no_te": True}, "mean_power_W along Hm0 x Te"),
+], ids=["json", "list", "step-text", "gamma-text", "no-Te"])
+def test_a_damaged_power_matrix_is_one_line_for_aep(tmp_path, damage, words):
+    """Item 11: `aep` on a power_matrix.nc whose description is not JSON, is a list, has a bin step as text, or that
+    has no Te coordinate raised JSONDecodeError, AttributeError or TypeError: now one line naming the file."""
+    import numpy as np
+    import xarray as xr
+
+    from orchestrator.studies.aep import matrix_bins
+    power = xr.DataArray(np.ones((2, 2)), dims=("Hm0", "Te"), coords={"Hm0": [1.0, 2.0], "Te": [6.0, 8.0]})
+    if damage.get("no_te"):
+        power = xr.DataArray(np.ones((2, 2)), dims=("Hm0", "x"), coords={"Hm0": [1.0, 2.0]})
+    ds = xr.Dataset({"mean_power_W": power}, attrs={"wec_fmu_power_matrix": damage.get("attr", "{}")})
+    path = tmp_path / "power_matrix.nc"
+    ds.to_netcdf(path)
+    with pytest.raises(UserError, match=words):
+        matrix_bins(path)
+    assert matrix_bins(ds.assign_attrs(wec_fmu_power_matrix="{}"))[0] if not damage.get("no_te") else True

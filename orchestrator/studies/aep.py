@@ -92,9 +92,31 @@ def read_power_matrix(path):
             meta = json.loads(meta_path.read_text())
         except (ValueError, UnicodeDecodeError) as exc:
             raise UserError(meta_path, 0, "", "not the JSON `orchestrator power-matrix` writes (%s)" % exc) from None
-        if not isinstance(meta, dict):
-            raise UserError(meta_path, 0, "", "not the JSON `orchestrator power-matrix` writes (a mapping)")
-    return bins, meta
+    return bins, checked_meta(meta_path, meta)
+
+
+def checked_meta(where, meta):
+    """A power matrix's description as `orchestrator power-matrix` writes it, checked: a mapping whose spectrum is a
+    word, gamma a number, and bin steps numbers; one line naming the file otherwise."""
+
+    def refuse(why):
+        raise UserError(where, 0, "", "not the description `orchestrator power-matrix` writes: %s" % why)
+
+    if not isinstance(meta, dict):
+        refuse("not a mapping")
+    if not isinstance(meta.get("spectrum", "jonswap"), str):
+        refuse("spectrum %r is not a word" % (meta.get("spectrum"),))
+    gamma = meta.get("gamma", 3.3)
+    if isinstance(gamma, bool) or not isinstance(gamma, (int, float)) or not math.isfinite(gamma):
+        refuse("gamma %r is not a number" % (gamma,))
+    for key in ("hm0_bins_m", "te_bins_s"):
+        bins = meta.get(key, {})
+        step = bins.get("step") if isinstance(bins, dict) else "?"
+        if not isinstance(bins, dict) or not (
+            step is None or (isinstance(step, (int, float)) and not isinstance(step, bool) and math.isfinite(step))
+        ):
+            refuse("%s's step %r is not a number" % (key, step))
+    return meta
 
 
 def _edges(centres, step):
@@ -208,11 +230,21 @@ def matrix_bins(power_matrix):
             ds = xr.load_dataset(where)
         except (OSError, ValueError) as exc:
             raise UserError(where, 0, "", "cannot read the power matrix: %s" % exc) from None
-    if "mean_power_W" not in ds or "wec_fmu_power_matrix" not in ds.attrs:
+    if (
+        "mean_power_W" not in ds
+        or "wec_fmu_power_matrix" not in ds.attrs
+        or set(ds["mean_power_W"].dims) != {"Hm0", "Te"}
+        or not {"Hm0", "Te"} <= set(ds.coords)
+    ):
         raise UserError(where, 0, "", "not a power matrix of `orchestrator power-matrix` (mean_power_W along Hm0 x Te)")
+    try:
+        meta = json.loads(str(ds.attrs["wec_fmu_power_matrix"]))
+    except ValueError:
+        raise UserError(where, 0, "wec_fmu_power_matrix", "its description is not JSON") from None
+    meta = checked_meta(where, meta)
     power = ds["mean_power_W"]
     bins = {(float(h), float(t)): float(power.sel(Hm0=h, Te=t)) for h in ds.Hm0.values for t in ds.Te.values}
-    return bins, json.loads(ds.attrs["wec_fmu_power_matrix"]), where
+    return bins, meta, where
 
 
 def annual_energy(
