@@ -510,20 +510,31 @@ def optimize(
         )
 
 
+def _pairs(mapping: Any, what: str, example: str, expected: str, make: Callable[[str, Any, Any], Any]) -> list:
+    """[make(key, a, b)] of a mapping {key: (a, b)}; UserError naming `what` for another shape."""
+    if not isinstance(mapping, Mapping):
+        raise UserError(what, 0, type(mapping).__name__, "expected a mapping %s" % example)
+    found = []
+    for key, pair in mapping.items():
+        try:
+            a, b = pair
+            found.append(make(str(key), a, b))
+        except (TypeError, ValueError):
+            raise UserError(what, 0, str(key), "expected %s, got %r" % (expected, pair)) from None
+    return found
+
+
 def _variables(vary: Any) -> list:
     """{"pto.c": (low, high)} as optimize's Variables; UserError for another shape."""
     from .studies.optimize import Variable
 
-    if not isinstance(vary, Mapping):
-        raise UserError("vary", 0, type(vary).__name__, 'expected a mapping {"pto.c": (low, high), ...}')
-    variables = []
-    for name, bounds in vary.items():
-        try:
-            low, high = bounds
-            variables.append(Variable(str(name), float(low), float(high)))
-        except (TypeError, ValueError):
-            raise UserError("vary", 0, str(name), "expected (low, high) numbers, got %r" % (bounds,)) from None
-    return variables
+    return _pairs(
+        vary,
+        "vary",
+        '{"pto.c": (low, high), ...}',
+        "(low, high) numbers",
+        lambda name, low, high: Variable(name, float(low), float(high)),
+    )
 
 
 def _constraints(constraints: Any) -> list:
@@ -532,16 +543,13 @@ def _constraints(constraints: Any) -> list:
 
     if constraints is None:
         return []
-    if not isinstance(constraints, Mapping):
-        raise UserError("constraints", 0, type(constraints).__name__, 'expected a mapping {"max_abs_z_m": ("<=", 2.0)}')
-    found = []
-    for key, bound in constraints.items():
-        try:
-            sense, limit = bound
-            found.append(Constraint(str(key), str(sense), float(limit)))
-        except (TypeError, ValueError):
-            raise UserError("constraints", 0, str(key), 'expected ("<=" or ">=", limit), got %r' % (bound,)) from None
-    return found
+    return _pairs(
+        constraints,
+        "constraints",
+        '{"max_abs_z_m": ("<=", 2.0)}',
+        '("<=" or ">=", limit)',
+        lambda key, sense, limit: Constraint(key, str(sense), float(limit)),
+    )
 
 
 def annual_energy(
