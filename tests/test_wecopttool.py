@@ -33,31 +33,43 @@ HELD = [(3000.0, 0.0), (10000.0, 0.0), (50000.0, 0.0), (20000.0, -24000.0)]
 K_SOFT = -24000.0  # N/m: the softest PTO spring that leaves the WaveBot (C = 24 393 N/m) a restoring stiffness
 
 
+WECOPTTOOL = "wecopttool==3.3.0"
+
+
 @pytest.fixture(scope="module")
 def wecopttool(tmp_path_factory, fmus):
     """WecOptTool's results on the WaveBot (tests/wecopttool_wavebot.py in a fresh venv with WecOptTool 3.3.0), made
-    once for all pytest-xdist workers (in their shared temporary folder, under a lock)."""
+    once for all pytest-xdist workers (under a lock) and kept in build/wecopttool/ under a digest of what they depend
+    on (the script, the mesh, the held controllers, the pinned version): a warm build does not install and solve them
+    again (about 90 s, while the other worker waits)."""
     import fcntl
+    import hashlib
 
+    digest = hashlib.sha256(b"\0".join([SCRIPT.read_bytes(), MESH.read_bytes(), json.dumps(HELD).encode(),
+                                        WECOPTTOOL.encode()])).hexdigest()[:16]
+    cache = REPO / "build" / "wecopttool"
+    cache.mkdir(parents=True, exist_ok=True)
+    out = cache / ("%s.json" % digest)
     folder = tmp_path_factory.getbasetemp().parent / "wecopttool"
     folder.mkdir(exist_ok=True)
-    out, skipped = folder / "wecopttool.json", folder / "skipped.txt"
-    with open(folder / "lock", "w") as lock:
+    skipped = folder / "skipped.txt"
+    with open(cache / "lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
         if not out.exists() and not skipped.exists():
             venv.create(folder / "venv", with_pip=True)
             python = folder / "venv" / "bin" / "python"
             p = subprocess.run([str(python), "-m", "pip", "install", "--quiet", "--disable-pip-version-check",
-                                "wecopttool==3.3.0"], capture_output=True, text=True, timeout=900)
+                                WECOPTTOOL], capture_output=True, text=True, timeout=900)
             if p.returncode:
                 skipped.write_text("cannot install WecOptTool into a fresh venv (no package index?): %s"
                                    % p.stderr.strip()[-300:])
             else:
-                p = subprocess.run([str(python), str(SCRIPT), str(MESH), str(out) + ".part", json.dumps(HELD)],
+                part = cache / ("%s.json.part" % digest)  # beside it: the rename stays on one file system
+                p = subprocess.run([str(python), str(SCRIPT), str(MESH), str(part), json.dumps(HELD)],
                                    capture_output=True, text=True, timeout=900, cwd=folder)
                 assert p.returncode == 0, p.stderr[-3000:]
-                (folder / "wecopttool.json.part").rename(out)
-    if skipped.exists():
+                part.replace(out)
+    if skipped.exists() and not out.exists():
         pytest.skip(skipped.read_text())
     return json.loads(out.read_text())
 
