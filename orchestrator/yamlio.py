@@ -11,6 +11,7 @@ import difflib
 import os
 import re
 import stat
+from pathlib import Path
 
 import yaml
 
@@ -155,6 +156,17 @@ def _construct_sequence(loader, node):
 
 _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
 _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_SEQUENCE_TAG, _construct_sequence)
+
+
+def resolved_file(folder, name) -> Path | None:
+    """The file an input file names (relative to `folder`), resolved; None for a name that is no file's: not a string,
+    a NUL in it, a loop of symbolic links, a name too long (each caller then says "not found" with its line)."""
+    if not isinstance(name, str) or "\0" in name:
+        return None
+    try:
+        return (Path(folder) / name).resolve()
+    except (RuntimeError, OSError):  # a symlink loop raises RuntimeError before Python 3.13
+        return None
 
 
 def check_regular(path, max_bytes, what="the file"):

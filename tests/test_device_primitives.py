@@ -266,3 +266,19 @@ def test_a_band_below_the_imported_data_is_one_line(tmp_path, key):
     (tmp_path / "d.yaml").write_text(text + "\n%s: {max: 0.001}\n" % key)
     with pytest.raises(UserError, match=r"%s\.max: 0\.001 rad/s leaves fewer than 3" % key):
         device_data(load_device(tmp_path / "d.yaml"), log=lambda m: None)
+
+
+@pytest.mark.parametrize("body, bem", [
+    ("    mesh: loop.stl\n    mass: equilibrium\n", "  solve: capytaine\n  frequencies: {min: 0.5, max: 5.0, count: 10}\n"),
+    ("    geometry: {type: cylinder, radius: 2.5, height: 0.5, draft: 0.25}\n", "  file: loop.nc\n"),
+], ids=["mesh", "bem-file"])
+def test_a_loop_of_symbolic_links_is_a_file_not_found(tmp_path, body, bem):
+    """A mesh or BEM file that is a loop of symbolic links (a -> b -> a) was a RuntimeError traceback: one line."""
+    for suffix in ("stl", "nc"):
+        (tmp_path / ("loop.%s" % suffix)).symlink_to(tmp_path / ("back.%s" % suffix))
+        (tmp_path / ("back.%s" % suffix)).symlink_to(tmp_path / ("loop.%s" % suffix))
+    text = CYLINDER.replace("    geometry: {type: cylinder, radius: 2.5, height: 0.5, draft: 0.25}\n    lid: -0.05\n", body)
+    text = text.replace("  solve: capytaine\n  frequencies: {min: 0.5, max: 5.0, count: 10}\n", bem)
+    (tmp_path / "d.yaml").write_text(text)
+    with pytest.raises(UserError, match="not found"):
+        load_device(tmp_path / "d.yaml")

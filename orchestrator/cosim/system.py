@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import UserError
-from ..yamlio import LineDict, LineList, as_document, check_keys, load_yaml, require_mapping, suggest
+from ..yamlio import LineDict, LineList, as_document, check_keys, load_yaml, require_mapping, resolved_file, suggest
 from .introspect import (
     check_runnable,
     data_notes,
@@ -390,7 +390,10 @@ def check_start(path, line, where, comp, var, value, base=None, from_text=False)
                     % (var, x, v.unit, v.minimum, comp.fmu.name, v.minimum),
                 )
     if v.type == "String" and v.declared_type == "File" and value:
-        return str((Path(base or ".") / value).resolve())
+        file = resolved_file(base or ".", value)
+        if file is None:
+            raise UserError(path, line, where, "cannot use the path %r (a loop of symbolic links?)" % (value,))
+        return str(file)
     return value
 
 

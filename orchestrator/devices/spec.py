@@ -17,7 +17,7 @@ from pathlib import Path
 
 from ..errors import UserError
 from ..hydro.body import RANGES, _in_range, _positive, frequency_grid
-from ..yamlio import check_keys, load_yaml, require_mapping, suggest
+from ..yamlio import check_keys, load_yaml, require_mapping, resolved_file, suggest
 from .keys import default, keys, required
 
 TOP_KEYS, BODY_KEYS, JOINT_KEYS, BEM_KEYS = keys("top"), keys("body"), keys("joint"), keys("bem")
@@ -281,7 +281,7 @@ def _body(path, node, index, rho, bem_file):
     mesh, geometry = None, None
     if "mesh" in node:
         file = node["mesh"]
-        mesh = (path.parent / file).resolve() if isinstance(file, str) and "\0" not in file else None
+        mesh = resolved_file(path.parent, file)
         if mesh is None or not mesh.is_file():
             raise UserError(
                 path,
@@ -641,7 +641,7 @@ def load_device(path):
         )
     if "file" in bem:
         file = bem["file"]
-        bem_file = (path.parent / file).resolve() if isinstance(file, str) and "\0" not in file else None
+        bem_file = resolved_file(path.parent, file)
         if bem_file is None or not bem_file.is_file():
             raise UserError(path, bem.line_of("file"), "bem.file", "BEM data file %r not found" % (file,))
         bem_format = bem.get("format", "wamit" if bem_file.suffix.lower() == ".out" else "capytaine")

@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import UserError
-from ..yamlio import check_keys, load_yaml, require_mapping, suggest
+from ..yamlio import check_keys, load_yaml, require_mapping, resolved_file, suggest
 
 GEOMETRIES = {
     "cylinder": {"type", "radius", "height", "draft"},
@@ -251,7 +251,7 @@ def load_body(path):
         file = geo.get("file")
         if isinstance(file, str) and "\0" in file:
             raise UserError(path, geo.line_of("file"), "geometry.file", "the mesh path holds a NUL character")
-        mesh_file = (path.parent / str(file)).resolve() if isinstance(file, str) else None
+        mesh_file = resolved_file(path.parent, file)
         if mesh_file is None or not mesh_file.is_file():
             raise UserError(
                 path,

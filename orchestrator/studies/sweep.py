@@ -25,7 +25,7 @@ from pathlib import Path
 
 from ..cosim.outdir import clear_link, open_output, write_text
 from ..errors import UserError
-from ..yamlio import check_keys, load_yaml, require_mapping, suggest
+from ..yamlio import check_keys, load_yaml, require_mapping, resolved_file, suggest
 from .engine import Case, assign_keys, run_cases
 
 LOG = logging.getLogger(__name__)
@@ -137,7 +137,9 @@ def load_sweep(path, fmu_dir=None):
             "",
             "give either parameters (a grid) or cases (a CSV file), one of the two",
         )
-    system_path = (path.parent / str(doc["system"])).resolve()
+    system_path = resolved_file(path.parent, str(doc["system"]))
+    if system_path is None or not system_path.is_file():
+        raise UserError(path, doc.line_of("system"), "system", "system file %r not found" % (doc["system"],))
     system = load_system(system_path, fmu_dir=fmu_dir)
     if "parameters" in doc:
         node = doc["parameters"]
