@@ -160,3 +160,42 @@ def test_a_diverged_evaluation_is_no_optimum(fmus, tmp_path):
     assert all(r["summary"]["mean_power_W"] <= ceiling for r in records if r not in failed)
     assert 0 < float(pm["mean_power_W"].values[0, 0]) <= ceiling
     assert float(pm["capture_length_m"].values[0, 0]) < limit
+
+
+@pytest.mark.parametrize("signum", ["SIGINT", "SIGTERM"])
+def test_a_power_matrix_tuning_stops_at_once_and_resumes_to_the_same_answer(fmus, tmp_path, signum):
+    """Ctrl-C (SIGINT to the process group, as a terminal sends it) or SIGTERM while `power-matrix --optimize` tunes
+    its bins on two workers: before, SIGINT hung (each bin's tuning thread went on) and SIGTERM waited for every
+    bin's tuning; now the command ends within the README's 2 s (3 s here for a loaded machine) with its exit code,
+    no traceback, no worker and no temporary folder left; started again it reuses what finished and ends with the
+    matrix of a run never stopped."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+    temp = tmp_path / "tmp"
+    temp.mkdir()
+    args = [sys.executable, "-m", "orchestrator.cli", "power-matrix", str(REPO / "systems" / "cylinder_pto_irregular.yaml"),
+            "--hm0", "0.5:1:0.5", "--te", "6:6:2", "--duration", "100", "--optimize", "pto.c:1e3:3e5",
+            "--max-evaluations", "6", "--workers", "2"]
+    env = dict(os.environ, TMPDIR=str(temp))
+    p = subprocess.Popen(args + ["--out", str(tmp_path / "pm")], cwd=REPO, stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True, env=env, start_new_session=True)
+    deadline = time.time() + 120
+    while time.time() < deadline and not list((tmp_path / "pm").glob("bins/*/evaluations/*/summary.json")):
+        time.sleep(0.1)  # an evaluation has finished: the bins are being tuned
+    assert p.poll() is None, p.communicate()
+    t0 = time.time()
+    os.killpg(p.pid, getattr(signal, signum))
+    _, err = p.communicate(timeout=60)
+    assert p.returncode == 128 + getattr(signal, signum) and time.time() - t0 < 3.0, err
+    assert "Traceback" not in err and not list(temp.iterdir()), err
+    assert not (tmp_path / "pm" / "power_matrix.csv").exists()
+    if signum == "SIGTERM":
+        return  # (the resume is the same after either)
+    for out in ("pm", "whole"):
+        done = subprocess.run(args + ["--out", str(tmp_path / out)], cwd=REPO, capture_output=True, text=True,
+                              env=env, timeout=300)
+        assert done.returncode == 0, done.stderr
+    assert (tmp_path / "pm" / "power_matrix.csv").read_text() == (tmp_path / "whole" / "power_matrix.csv").read_text()

@@ -125,6 +125,38 @@ def stop_on_signals(flag):
                 signal.signal(sig, old)
 
 
+@contextmanager
+def signals_held():
+    """While the block runs (in the main thread), SIGINT and SIGTERM wait: delivered to their own handlers when the
+    block ends, so that work an interrupt must not cut half-way (a Dask cluster starting its workers: half-made, it
+    ends in a traceback at exit or a hang) ends first, then stops as it would have. SIGINT is blocked, not only
+    caught: the processes and threads started in the block keep it blocked, so that a Ctrl-C to the process group
+    reaches this process alone (which ends its workers) and not workers still importing (a traceback each).
+    Elsewhere (a worker thread), or for a signal that is ignored, nothing changes."""
+    held: list[int] = []
+    previous = {}
+    try:
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            old = signal.getsignal(sig)
+            if old not in (signal.SIG_IGN, None):
+                signal.signal(sig, lambda signum, frame: held.append(signum))
+                previous[sig] = old
+    except ValueError:  # not the main thread
+        pass
+    blocked = signal.SIGINT in previous and signal.SIGINT not in signal.pthread_sigmask(
+        signal.SIG_BLOCK, [signal.SIGINT]
+    )
+    try:
+        yield
+    finally:
+        for sig, old in previous.items():
+            signal.signal(sig, old)
+        if blocked:  # a SIGINT that came meanwhile is delivered now, to its own handler
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, [signal.SIGINT])
+        if held:  # one that a thread not blocking it took meanwhile
+            signal.raise_signal(held[0])
+
+
 def open_output(path, mode="w", newline=None, buffering=-1):
     """A file of a run's or a study's output opened for writing ('w': created or emptied; 'r+': as it is) without
     following a symbolic link there (UserError naming it)."""

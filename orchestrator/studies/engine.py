@@ -23,7 +23,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..cosim.outdir import write_atomic
+from ..cosim.outdir import signals_held, write_atomic
 from ..errors import UserError
 from ..progress import case_hook
 
@@ -241,22 +241,24 @@ def dask_client(workers=None, scheduler=None):
     quiet = not _dask_logs_asked()
     if quiet:  # Dask's own lines (workers starting, connections) kept out of the user's log: warnings only
         dask_log.setLevel(logging.WARNING)
+    cluster = client = None
     try:
-        cluster = local_cluster(n, scratch)
-        client = Client(cluster)
+        with signals_held():  # an interrupt while the workers start would leave the cluster half-made
+            cluster = local_cluster(n, scratch)
+            client = Client(cluster)
+        yield client
+    except (KeyboardInterrupt, SystemExit):  # stopped by a signal: end the workers now, mid-case or not
+        dask_log.setLevel(logging.CRITICAL)  # (Dask's complaints about the cases it loses are no news then)
+        _end_worker_processes()
+        raise
+    finally:
         try:
-            yield client
-        except (KeyboardInterrupt, SystemExit):  # stopped by a signal: end the workers now, mid-case or not
-            _end_worker_processes()
-            raise
-        finally:
-            try:
-                client.close(timeout=CLOSE_TIMEOUT)
-                cluster.close(timeout=CLOSE_TIMEOUT)
-            except (TimeoutError, OSError) as exc:  # the workers are ended with this process all the same
-                LOG.warning("the local Dask cluster did not close within %g s: %s", CLOSE_TIMEOUT, exc)
-    finally:  # what a worker stopped mid-case left behind goes too
-        shutil.rmtree(scratch, ignore_errors=True)
+            for part in (client, cluster):
+                if part is not None:
+                    part.close(timeout=CLOSE_TIMEOUT)
+        except (TimeoutError, OSError) as exc:  # the workers are ended with this process all the same
+            LOG.warning("the local Dask cluster did not close within %g s: %s", CLOSE_TIMEOUT, exc)
+        shutil.rmtree(scratch, ignore_errors=True)  # what a worker stopped mid-case left behind goes too
         if quiet:
             dask_log.setLevel(level)
 
@@ -306,7 +308,8 @@ MAIN_GUARD = (
 def local_cluster(n, scratch=None):
     """A local Dask cluster of n worker processes of one thread each, with WORKER_SETTINGS (the nannies hand
     this process's Dask configuration to the workers); no dashboard (the scheduler's HTTP endpoints on a
-    free port rather than a warning that 8787 is taken); the workers' temporary folder in scratch if given."""
+    free port rather than a warning that 8787 is taken); the workers' temporary folder and Dask's scratch space (its
+    workers' folders and locks) in scratch if given."""
     import dask
     from dask.distributed import LocalCluster
 
@@ -315,6 +318,8 @@ def local_cluster(n, scratch=None):
     if getattr(main, "__name__", "") == "__mp_main__":  # a worker process importing the user's script again
         raise UserError(script or "<script>", 0, "", MAIN_GUARD)
     settings = dict(WORKER_SETTINGS)
+    if scratch:
+        settings["temporary-directory"] = str(scratch)
     if not _dask_logs_asked():  # the workers' own lines kept out too (their logging set at start)
         settings["distributed.worker.preload"] = ["orchestrator.studies.dask_quiet"]
     with dask.config.set(settings):

@@ -14,6 +14,7 @@ import json
 import logging
 import math
 import re
+import threading
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -32,7 +33,13 @@ LOG_SPAN = 1e3
 MAX_EVALUATIONS = 200
 #: summary keys under a shorter name
 ALIASES = {"max_abs_z_m": "max_abs_displacement_m"}
+#: how often [s] an evaluation waiting for its cases looks whether the optimization was stopped (from another thread)
+STOP_POLL = 0.2
 _CONSTRAINT = re.compile(r"^\s*([A-Za-z_][\w.]*)\s*(<=|>=)\s*([-+0-9.eE]+)\s*$")
+
+
+class Stopped(Exception):
+    """An optimization ended by its `stopping` event (its caller was interrupted)."""
 
 
 @dataclass
@@ -212,6 +219,8 @@ class Optimization:
         self.history: list[Evaluation] = []
         self._known: dict = {}
         self.units: dict = {}
+        #: set (by the thread that was interrupted) to end the optimization running in another thread within STOP_POLL
+        self.stopping = threading.Event()
 
     def cases(self, point):
         """The point's cases, one per variant, with their keys and folders (out/evaluations/<key>)."""
@@ -235,6 +244,8 @@ class Optimization:
         for p in points:
             if p not in self._known and p not in todo:
                 todo[p] = [(case, finished_record(case)) for case in self.cases(p)]
+        if self.stopping.is_set():
+            raise Stopped
         futures = {
             (p, k): self.client.submit(run_case, case, pure=False)
             for p, pairs in todo.items()
@@ -245,7 +256,7 @@ class Optimization:
         for p in points:
             if p not in self._known:
                 records = [
-                    record if record is not None else futures[(p, k)].result()
+                    record if record is not None else self._wait(futures[(p, k)])
                     for k, (case, record) in enumerate(todo[p])
                 ]
                 reused = all(record is not None for _, record in todo[p])
@@ -254,6 +265,16 @@ class Optimization:
                 self._progress(self._known[p])
             results.append(self._known[p])
         return results
+
+    def _wait(self, future):
+        """The record of a case's future, waited for in slices of STOP_POLL so that a stop ends the wait."""
+        while True:
+            if self.stopping.is_set():  # (the cluster's end cancels the case)
+                raise Stopped
+            try:
+                return future.result(timeout=STOP_POLL)
+            except TimeoutError:
+                continue
 
     def _record(self, point, records, reused):
         key = ALIASES.get(self.objective, self.objective)

@@ -391,8 +391,15 @@ def _optimized_bins(system, cases, variables, constraints, out, workers, schedul
             )
             return best
 
-        with ThreadPoolExecutor(threads) as pool:
+        pool = ThreadPoolExecutor(threads)
+        try:
             optima = dict(zip(runs, pool.map(tune, runs)))
+        except BaseException:  # interrupted (SIGINT, SIGTERM): the bins' threads stop too, not after their tuning
+            for run in runs.values():
+                run.stopping.set()
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
+        pool.shutdown()
     chosen, records, rows = [], [], {}
     for key, run in runs.items():
         best = optima[key]
