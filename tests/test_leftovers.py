@@ -175,3 +175,20 @@ def test_signals_after_the_last_step_still_stop_the_run(tmp_path, fmus, monkeypa
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert summary["complete"] and summary["signal"] == "SIGINT" and summary["signal_after_last_step"]
     assert float(stopped.value.result.time[-1]) == 0.5 and len(stopped.value.result.time) == 51   # every row
+
+
+def test_a_signal_while_the_cluster_starts_waits_for_it(monkeypatch):
+    """A SIGINT while the local Dask cluster starts (issue 29 item 11: a half-made cluster printed Dask's atexit
+    AssertionError) waits until the block that starts it ends, then stops the process as it would have: the block
+    runs to its end, the KeyboardInterrupt comes after it, and the handler is the one before."""
+    from orchestrator.cosim.outdir import signals_held
+
+    handler = signal.getsignal(signal.SIGINT)
+    finished = []
+    with pytest.raises(KeyboardInterrupt):
+        with signals_held():
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.05)  # (a signal is handled between bytecodes: it would have come by now)
+            finished.append(True)
+    assert finished == [True] and signal.getsignal(signal.SIGINT) is handler
+    assert signal.SIGINT not in signal.pthread_sigmask(signal.SIG_BLOCK, [])
