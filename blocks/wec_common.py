@@ -287,7 +287,11 @@ class BlockMixin:
         self.inputs_pending = False
         self.initialized, self.start_time = initialized, float(start_time)
         if self.initialized:
-            self.restore_internal_state(internal)
+            try:
+                self.restore_internal_state(internal)
+            except (KeyError, TypeError, ValueError, IndexError) as exc:
+                self.refuse("%s: FMU state refused: its internal part is not this FMU's (%s)"
+                            % (self.instance_name, exc))
 
     @staticmethod
     def _state_dict(state):

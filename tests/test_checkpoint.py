@@ -10,9 +10,9 @@ from conftest import REPO, run_cli
 SYSTEM = REPO / "systems" / "coupled_1dof.yaml"
 
 
-def _kill_after_checkpoint(out, at_least, stop_time="20"):
+def _kill_after_checkpoint(out, at_least, stop_time="20", system=SYSTEM):
     """Start a checkpointing run, SIGKILL it once a checkpoint at >= at_least s exists."""
-    p = subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "run", str(SYSTEM), "--stop-time", stop_time,
+    p = subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "run", str(system), "--stop-time", stop_time,
                           "--checkpoint-every", "2", "--out", str(out), "--quiet"], cwd=REPO,
                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.time() + 120
@@ -74,3 +74,50 @@ def test_resume_refuses_a_foreign_state(fmus, tmp_path):
 def test_resume_takes_no_other_options(tmp_path):
     code, _, err = run_cli("run", SYSTEM, "--resume", tmp_path)
     assert code == 2 and "give only --resume DIR" in err
+
+
+@pytest.fixture(scope="module")
+def rm3_checkpoint(fmus, tmp_path_factory):
+    """A checkpoint of RM3 in its regular wave (a device with radiation states, a LinearPTO, a regular wave)."""
+    out = tmp_path_factory.mktemp("rm3") / "killed"
+    _kill_after_checkpoint(out, 4.0, stop_time="200", system=REPO / "systems" / "rm3_regular.yaml")
+    return out
+
+
+def _edit_state(doc, component, edit):
+    import base64
+    state = json.loads(base64.b64decode(doc["fmu_states"][component]))
+    edit(state)
+    doc["fmu_states"][component] = base64.b64encode(json.dumps(state).encode()).decode()
+
+
+@pytest.mark.parametrize("component, edit, message", [
+    ("device", lambda s: s["internal"]["x"].append(0.0), "its x has"),
+    ("device", lambda s: s["internal"]["q"].pop(), "its q has 1 values, this chain's 2"),
+    ("pto", lambda s: s["variables"].update(c=0.0), "the state holds c = 0.0, the system 1200000.0"),
+    ("wave", lambda s: s["variables"].update(T=4.0), "the state holds T = 4.0, the system 8.0"),
+], ids=["radiation-state", "joint", "pto-damping", "wave-period"])
+def test_resume_refuses_a_state_that_is_not_of_this_run(rm3_checkpoint, tmp_path, component, edit, message):
+    """States edited in a checkpoint (issue 29 item 5) were resumed: an extra radiation state in the device's, a
+    PTO damping of 0 where the system says 1.2e6 N.s/m, a wave period of 4 s where it says 8 s. Now one line naming
+    the state, exit 2, and the run folder as it was."""
+    import shutil
+    run = tmp_path / "run"
+    shutil.copytree(rm3_checkpoint, run)
+    doc = json.loads((run / "checkpoint.json").read_text())
+    _edit_state(doc, component, edit)
+    (run / "checkpoint.json").write_text(json.dumps(doc))
+    before = (run / "results.csv").read_bytes()
+    code, _, err = run_cli("run", "--resume", run)
+    errors = [line for line in err.splitlines() if line.startswith("error:")]
+    assert code == 2 and len(errors) == 1 and "fmu_states.%s" % component in errors[0] and message in errors[0], err
+    assert (run / "results.csv").read_bytes() == before and (run / "checkpoint.json").exists()
+
+
+def test_an_untouched_rm3_checkpoint_resumes(rm3_checkpoint, tmp_path):
+    """The same checkpoint unedited resumes (the checks above refuse only the edits)."""
+    import shutil
+    run = tmp_path / "run"
+    shutil.copytree(rm3_checkpoint, run)
+    code, out, err = run_cli("run", "--resume", run, "--quiet")
+    assert code == 0 and "resumed from the checkpoint at t = " in out, err

@@ -114,6 +114,17 @@ class ChainDynamics:
                 "x": list(self.x), "radiated": self.radiated}
 
     def restore(self, data):
+        """Put back a state() (ValueError if it is not one of this chain: another number of joints or of
+        radiation states, a held joint it does not have, a value that is not finite)."""
+        fresh = self.state()
+        for key in ("q", "qd", "qdd", "work", "x"):
+            if not isinstance(data[key], list) or len(data[key]) != len(fresh[key]):
+                raise ValueError("its %s has %s values, this chain's %d" % (
+                    key, len(data[key]) if isinstance(data[key], list) else "no", len(fresh[key])))
+            if not all(math.isfinite(float(x)) for x in data[key]):
+                raise ValueError("its %s holds a value that is not finite" % key)
+        if any(not 0 <= int(j) < self.n for j, _ in data["held"]):
+            raise ValueError("it holds a joint this chain does not have")
         self.q = [float(x) for x in data["q"]]
         self.qd = [float(x) for x in data["qd"]]
         self.qdd = [float(x) for x in data["qdd"]]

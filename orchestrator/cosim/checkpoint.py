@@ -14,6 +14,7 @@ from pathlib import Path
 
 from ..errors import UserError
 from .outdir import write_atomic
+from .types import from_text
 
 FORMAT = "wec-fmu-checkpoint/2"
 FILE = "checkpoint.json"
@@ -225,6 +226,30 @@ def check_fmus(out_dir, data, system):
                 "components.%s" % name,
                 "%s has changed since the checkpoint was written; its state cannot be restored "
                 "into another build" % comp.fmu,
+            )
+
+
+def check_parameters(out_dir, comp, inst):
+    """Refuse a restored FMU state whose parameters are not the system's (a state edited to another damping or wave
+    period would resume as another run): each scalar number or Boolean parameter as the FMU now holds it against its
+    start value in the system, or else the FMU's declared start."""
+    for var in comp.variables.values():
+        if var.causality != "parameter" or var.shape or var.type not in ("Real", "Integer", "Boolean", "Enumeration"):
+            continue
+        expected = comp.start.get(var.name)
+        if expected is None and var.start is not None:
+            expected = from_text(var.start, var.fmi_type, var.items)
+        if expected is None:
+            continue
+        held = inst.get_values(var.fmi_type, [var.vr], 1)[0]
+        same = math.isclose(held, expected, rel_tol=1e-12, abs_tol=0.0) if var.type == "Real" else held == expected
+        if not same:
+            raise UserError(
+                Path(out_dir) / FILE,
+                0,
+                "fmu_states.%s" % comp.name,
+                "the state holds %s = %r, the system %r: the checkpoint is not of this run; start the run again "
+                "without --resume" % (var.name, held, expected),
             )
 
 

@@ -418,6 +418,7 @@ class Runner:
                 raise UserError(
                     self.out_dir / checkpoint.FILE, 0, "fmu_states.%s" % name, "the state cannot be restored: %s" % exc
                 ) from None
+            checkpoint.check_parameters(self.out_dir, self.system.components[name], inst)
         kernel.cur[:], kernel.prev[:] = [float(x) for x in data["cur"]], [float(x) for x in data["prev"]]
         try:
             summary.restore(data["summary"])
