@@ -208,3 +208,15 @@ def test_a_capytaine_dataset_in_descending_order_is_the_same_data(capytaine_data
     damaged["radiation_damping"][{"omega": int(finite[2])}] = math.nan
     with pytest.raises(UserError, match="radiation_damping holds NaN"):
         _checked_frequencies(_nc_spec(), damaged)
+
+
+def test_a_capytaine_dataset_of_beam_seas_alone_is_refused(capytaine_data):
+    """Excitation in beam seas only (wave_direction pi/2) was taken as head seas (the nearest direction) and ran
+    five times longer: one line naming the directions. Head seas among others, or written as 2 pi, are taken."""
+    from orchestrator.devices.bem import _checked_frequencies
+    beam = capytaine_data.assign_coords(wave_direction=[math.pi / 2])
+    with pytest.raises(UserError, match="no head seas in it"):
+        _checked_frequencies(_nc_spec(), beam)
+    assert _checked_frequencies(_nc_spec(), capytaine_data.assign_coords(wave_direction=[2 * math.pi])) is not None
+    both = xr.concat([capytaine_data, beam], dim="wave_direction")
+    assert _checked_frequencies(_nc_spec(), both) is not None

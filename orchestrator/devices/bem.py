@@ -288,10 +288,15 @@ def _renamed(spec, ds, source):
 MIN_IMPORTED_FREQUENCIES = 3
 
 
+#: how far [rad] from 0 an imported dataset's wave direction may be and still be the head seas our waves make
+HEAD_SEAS = 1e-6
+
+
 def _checked_frequencies(spec: DeviceSpec, ds):
     """The dataset with its frequencies ascending, once checked: no NaN, none <= 0, at most one infinite, no
-    duplicate, at least MIN_IMPORTED_FREQUENCIES finite; every coefficient finite. One line naming the file
-    otherwise (a NaN frequency became A_inf; two infinite ones, one or descending frequencies broke the fit)."""
+    duplicate, at least MIN_IMPORTED_FREQUENCIES finite; every coefficient finite; head seas among its wave
+    directions. One line naming the file otherwise (a NaN frequency became A_inf; two infinite ones, one or
+    descending frequencies broke the fit; beam seas alone were taken for head seas, the nearest direction)."""
     where = ("bem.file", spec.lines.get("bem", 0))
 
     def refuse(why):
@@ -316,6 +321,13 @@ def _checked_frequencies(spec: DeviceSpec, ds):
             refuse("%s holds NaN or infinite values" % name)
     if (~at).any() and not np.isfinite(np.asarray(ds.added_mass.isel(omega=~at).values)).all():
         refuse("the infinite-frequency added mass holds NaN or infinite values")
+    if "wave_direction" in ds.excitation_force.dims:
+        directions = np.asarray(ds.wave_direction.values, dtype=float)
+        if not (np.abs(np.angle(np.exp(1j * directions))) <= HEAD_SEAS).any():
+            refuse(
+                "no head seas in it (wave_direction %s rad): our waves run along +x, wave_direction 0; solve it with "
+                "that direction too" % ", ".join("%.4g" % d for d in directions)
+            )
     return ds.sortby("omega") if np.any(np.diff(omegas[np.isfinite(omegas)]) < 0) else ds
 
 
@@ -380,8 +392,9 @@ def imported(spec: DeviceSpec):
                 "water.depth",
                 "the BEM data is for a depth of %g m, the device says %g" % (float(ds.water_depth), spec.water_depth),
             )
-    if "wave_direction" in ds.excitation_force.dims:  # head seas
-        ds["excitation_force"] = ds.excitation_force.sel(wave_direction=0.0, method="nearest", drop=True)
+    if "wave_direction" in ds.excitation_force.dims:  # head seas (0 or 2 pi; _checked_frequencies: it has them)
+        head = int(np.argmin(np.abs(np.angle(np.exp(1j * np.asarray(ds.wave_direction.values, dtype=float))))))
+        ds["excitation_force"] = ds.excitation_force.isel(wave_direction=head, drop=True)
     volumes = {b.name: ds.attrs.get("displaced_volume_m3 %s" % b.bem_name) for b in spec.moving}
     ds = _renamed(spec, _clean(ds), path.name)
     for name, volume in volumes.items():
