@@ -85,6 +85,7 @@ def test_a_stopped_optimization_restarts_from_its_evaluations(tmp_path):
     (["--vary", "pto.c:0:1e5", "--constraint", "max_abs_z_m<2"], "expected KEY<=LIMIT or KEY>=LIMIT"),
     (["--vary", "pto.c:0:1e5", "--sea", "2,8"], "no irregular-wave component"),
     (["--vary", "pto.c:0:1e5", "--max-evaluations", "0"], "--max-evaluations: 0: give a whole number of evaluations"),
+    (["--vary", "pto.c:0:1e5", "--regular", "1,1"], "--regular: T: T = 1.0 s is outside the range"),
 ])
 def test_bad_optimize_input(fmus, tmp_path, args, message):
     """One line naming the option and the fix, exit code 2, nothing run."""

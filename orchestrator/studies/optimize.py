@@ -158,10 +158,14 @@ def wave_start_values(system, kind: str, values: tuple[float, float]) -> dict:
         raise UserError(
             system.path, 0, "components", "no %s-wave component (with %s and %s) to set" % (kind, names[0], names[1])
         )
+    from ..cosim.system import check_start
+
     wave = "wave" if "wave" in found else found[0]
+    option = "--sea" if kind == "irregular" else "--regular"
     for name, value in zip(names, values):
         if not (math.isfinite(value) and value > 0):
-            raise UserError("--sea" if kind == "irregular" else "--regular", 0, name, "%g must be > 0" % value)
+            raise UserError(option, 0, name, "%g must be > 0" % value)
+        check_start(option, 0, name, system.components[wave], name, float(value))  # within the FMU's range
     return {"%s.%s" % (wave, n): float(v) for n, v in zip(names, values)}
 
 
