@@ -219,7 +219,8 @@ def test_a_mesh_bomb_is_refused_before_the_solve(tmp_path, body, resolution, mes
     ("axis: [0, 0, 1]}", "axis: [1e200, 1e200, 1e200]}", None),
     ("    lid: -0.05\n", "    lid: -0.05\n    mass: 1.5e4\n", "would sink"),
     ("    lid: -0.05\n", "    lid: -0.05\n    drag: {surge: {Cd: 1.0, area: 2.0}}\n", "no joint moves body buoy in surge"),
-], ids=["huge-axis", "heavy", "drag"])
+    ("    lid: -0.05\n", "    lid: -0.5\n", "the lid at z = -0.5 m is not inside the body"),
+], ids=["huge-axis", "heavy", "drag", "lid-below-keel"])
 def test_device_files_that_meant_something_else(tmp_path, old, new, message):
     """A joint axis [1e200, 1e200, 1e200] was the zero axis (its square overflowed): now the diagonal; a float of
     three times its buoyancy on a free heave joint, and drag on a DOF no joint moves, were taken without a word:

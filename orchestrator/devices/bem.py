@@ -73,10 +73,20 @@ MAX_DEVICE_PANELS = 40_000
 def check_panels(spec: DeviceSpec) -> None:
     """Refuse, before any mesh is made, a device whose solve would have more panels than MAX_DEVICE_PANELS (a body of
     revolution: its sectors times its meridian's panels, the meridian at most twice the radius and the draft), or a
-    body without symmetry more than MAX_PANELS (its mesh's panels times 4 per refinement)."""
+    body without symmetry more than MAX_PANELS (its mesh's panels times 4 per refinement); or a lid below its body's
+    keel (the lid would not remove the body's irregular frequencies, and its panels would be the water's)."""
     total = 0
     for b in spec.bodies:
         where = "bodies.%s" % b.name
+        keel = float(b.hull.vertices[:, 2].min())
+        if b.lid is not None and not b.lid > keel:  # (body files refuse it too: hydro.body)
+            raise UserError(
+                spec.path,
+                b.line,
+                where + ".lid",
+                "the lid at z = %g m is not inside the body (its keel is at z = %.4g m): give a lid between them"
+                % (b.lid, keel),
+            )
         if b.revolve is not None:
             sectors, panel = b.revolve
             v = b.hull.vertices
