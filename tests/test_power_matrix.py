@@ -220,3 +220,21 @@ def test_absorption_limit_against_its_closed_form():
     bins = [{"Hm0_m": 2.0, "Te_s": 8.1, "Tp_s": Tp, "capture_length_m": c} for c in (0.9 * limit, 1.1 * limit)]
     said = beyond_absorption_limit(bins, {8.1: limit})
     assert len(said) == 1 and "Te = 8.1 s" in said[0] and "diverge" in said[0]
+
+
+def test_a_hinge_s_largest_displacement_is_labelled_in_radians():
+    """A power matrix of a flap (OSWEC: its displacement a hinge angle) labelled its largest displacement
+    max_abs_z_m: now max_abs_z_rad, with units rad in the NetCDF, from the runs' displacement_unit."""
+    import types
+
+    from orchestrator.studies.power_matrix import summarize, to_dataset
+    water = {"density": 1025.0, "gravity": 9.81, "depth": math.inf}
+    cases = [types.SimpleNamespace(labels={"Hm0": 1.0, "Te": 8.0})]
+    summary = {"mean_power_W": 1e4, "max_abs_displacement_m": 0.3, "displacement_unit": "rad", "stop_contacts": 0}
+    bins = summarize(cases, [{"status": "ok", "summary": summary}], [1.0], [8.0], "jonswap", 3.3, 0.9, water)
+    assert bins[0]["max_abs_z_rad"] == 0.3 and "max_abs_z_m" not in bins[0]
+    ds = to_dataset(bins, [1.0], [8.0], {"spectrum": "jonswap", "system": "x"})
+    assert ds["max_abs_z_rad"].attrs["units"] == "rad"
+    summary.pop("displacement_unit")
+    metres = summarize(cases, [{"status": "ok", "summary": summary}], [1.0], [8.0], "jonswap", 3.3, 0.9, water)
+    assert metres[0]["max_abs_z_m"] == 0.3

@@ -11,6 +11,7 @@ import csv
 import json
 import logging
 import math
+import re
 import warnings
 from pathlib import Path
 
@@ -315,9 +316,14 @@ BIN_UNITS = {
     "seeds_failed": "1",
     "energy_flux_W_per_m": "W/m",
     "capture_length_m": "m",
-    "max_abs_z_m": "m",
     "stop_contacts": "1",
 }
+
+
+def displacement_key(summaries) -> str:
+    """The bins' largest displacement's key, in its unit: max_abs_z_m, or max_abs_z_rad for a hinge (OSWEC's flap)."""
+    unit = next((s["displacement_unit"] for s in summaries if s.get("displacement_unit")), "m")
+    return "max_abs_z_%s" % re.sub(r"\W", "_", unit.replace("/", "_per_"))
 
 
 def _optimized_bins(system, cases, variables, constraints, out, workers, scheduler, log, max_evaluations, ceilings):
@@ -431,6 +437,7 @@ def to_dataset(bins, hm0s, tes, meta):
     cell = {(b["Hm0_m"], b["Te_s"]): b for b in bins}
     units = dict(BIN_UNITS)
     units.update({k: k.rsplit("[", 1)[1].rstrip("]") for k in bins[0] if k.startswith("opt ")})
+    units.update({k: k[len("max_abs_z_") :].replace("_per_", "/") for k in bins[0] if k.startswith("max_abs_z_")})
     if "evaluations" in bins[0]:
         units["evaluations"] = "1"
     data = {
@@ -484,6 +491,7 @@ def summarize(cases, records, hm0s, tes, spectrum, gamma, ratio, water):
     by_bin = {}
     for case, record in zip(cases, records):
         by_bin.setdefault((case.labels["Hm0"], case.labels["Te"]), []).append(record)
+    z_key = displacement_key([r["summary"] for r in records if isinstance(r.get("summary"), dict)])
     bins = []
     for Hm0 in hm0s:
         for Te in tes:
@@ -507,7 +515,7 @@ def summarize(cases, records, hm0s, tes, spectrum, gamma, ratio, water):
                     "seeds_failed": len(recs) - len(powers),
                     "energy_flux_W_per_m": J,
                     "capture_length_m": mean / J,
-                    "max_abs_z_m": max((s.get("max_abs_displacement_m", math.nan) for s in ok), default=math.nan),
+                    z_key: max((s.get("max_abs_displacement_m", math.nan) for s in ok), default=math.nan),
                     "stop_contacts": sum(s.get("stop_contacts", 0) for s in ok),
                 }
             )
