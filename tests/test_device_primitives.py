@@ -283,3 +283,34 @@ def test_a_loop_of_symbolic_links_is_a_file_not_found(tmp_path, body, bem):
     (tmp_path / "d.yaml").write_text(text)
     with pytest.raises(UserError, match="not found"):
         load_device(tmp_path / "d.yaml")
+
+
+def _stl_of(mesh, path):
+    """An ASCII STL of a Capytaine mesh (its quads as two triangles each)."""
+    lines = ["solid parts"]
+    for face in mesh.faces:
+        corners = [mesh.vertices[k] for k in face]
+        for tri in ((corners[0], corners[1], corners[2]), (corners[0], corners[2], corners[3])):
+            lines += ["facet normal 0 0 0", "outer loop"] + ["vertex %r %r %r" % tuple(float(x) for x in p) for p in tri]
+            lines += ["endloop", "endfacet"]
+    path.write_text("\n".join(lines + ["endsolid parts"]) + "\n")
+
+
+@pytest.mark.parametrize("shift, overlapping", [(0.3, True), (3.0, False)], ids=["overlapping", "apart"])
+def test_a_mesh_of_parts_that_overlap_is_refused(tmp_path, shift, overlapping):
+    """An STL of two boxes through each other counted their common volume twice (the mass at equilibrium doubled
+    there): refused in one line. Two boxes apart are taken, their volume the two boxes' sum (closed form
+    2 x 1 m x 1 m x 0.6 m below the water)."""
+    import capytaine as cpt
+
+    from orchestrator.devices.bem import displaced_volumes
+    box = cpt.mesh_parallelepiped(size=(1.0, 1.0, 1.0), resolution=(4, 4, 4), center=(0.0, 0.0, -0.1))
+    _stl_of(box + box.translated_x(shift), tmp_path / "parts.stl")
+    text = CYLINDER.replace("    geometry: {type: cylinder, radius: 2.5, height: 0.5, draft: 0.25}\n    lid: -0.05\n",
+                            "    mesh: parts.stl\n    mass: equilibrium\n")
+    (tmp_path / "parts.yaml").write_text(text)
+    if overlapping:
+        with pytest.raises(UserError, match="parts.stl holds parts that overlap"):
+            load_device(tmp_path / "parts.yaml")
+    else:
+        assert displaced_volumes(load_device(tmp_path / "parts.yaml"))["buoy"] == pytest.approx(2 * 0.6, rel=1e-9)

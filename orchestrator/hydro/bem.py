@@ -59,6 +59,15 @@ def hull_properties(path, line, mesh, label, where):
             "along x, y, z: %s m3; a closed hull gives one positive volume)"
             % (label, ", ".join("%.6g" % v for v in volumes)),
         )
+    inside = _deepest_winding(mesh)
+    if inside > OVERLAPPING:
+        raise UserError(
+            path,
+            line,
+            where,
+            "%s holds parts that overlap (points inside it %d times: their volume, and a mass at equilibrium, "
+            "would count twice): join them into one closed hull" % (label, round(inside)),
+        )
     immersed = mesh.immersed_part()
     below = _divergence_volume(immersed, 2) if immersed.nb_faces else 0.0
     if not below > 0:
@@ -74,6 +83,40 @@ def hull_properties(path, line, mesh, label, where):
     # second moments of the uniform solid about its centroid, by the divergence theorem: int x^2 dV = int x^3 n_x / 3 dA
     second = [float(np.sum(a * n[:, k] * c[:, k] ** 3) / 3.0) / volume - centroid[k] ** 2 for k in range(3)]
     return volume, below, centroid, second[0] + second[2]
+
+
+#: points sampled just inside a hull's faces to find parts that overlap (a sample of its faces, spread over them)
+WINDING_SAMPLES = 256
+#: the winding number above which parts overlap: 2 inside two of them; parts that only touch give 1.5 at their
+#: shared faces (the other part's face half surrounds a point beside it), one solid 1
+OVERLAPPING = 1.75
+
+
+def _deepest_winding(mesh) -> float:
+    """The largest winding number of points just inside a closed hull's faces (a sample of WINDING_SAMPLES): 1 for
+    one solid, 2 where two closed parts of the mesh overlap (an STL of two boxes through each other). The winding
+    number is the solid angle the surface subtends at the point over 4 pi (Van Oosterom and Strackee's formula per
+    triangle), exact for a closed mesh at any point off it."""
+    faces = np.asarray(mesh.faces)
+    v = np.asarray(mesh.vertices, dtype=float)
+    triangles = np.concatenate([faces[:, [0, 1, 2]], faces[:, [0, 2, 3]]])
+    triangles = triangles[(triangles[:, 0] != triangles[:, 1]) & (triangles[:, 1] != triangles[:, 2])]
+    triangles = triangles[triangles[:, 0] != triangles[:, 2]]
+    corners = v[triangles]  # (triangles, 3 corners, xyz)
+    chosen = np.linspace(0, mesh.nb_faces - 1, min(WINDING_SAMPLES, mesh.nb_faces)).astype(int)
+    step = 1e-3 * np.sqrt(np.asarray(mesh.faces_areas)[chosen])
+    points = np.asarray(mesh.faces_centers)[chosen] - step[:, None] * np.asarray(mesh.faces_normals)[chosen]
+    deepest = 0.0
+    for start in range(0, len(points), 16):  # (16 points at a time: the arrays stay small)
+        r = corners[None, :, :, :] - points[start : start + 16, None, None, :]
+        a, b, c = r[:, :, 0], r[:, :, 1], r[:, :, 2]
+        la, lb, lc = (np.linalg.norm(x, axis=-1) for x in (a, b, c))
+        det = np.einsum("ptk,ptk->pt", a, np.cross(b, c))
+        dots = np.einsum("ptk,ptk->pt", a, b) * lc + np.einsum("ptk,ptk->pt", b, c) * la
+        dots += np.einsum("ptk,ptk->pt", c, a) * lb
+        winding = np.arctan2(det, la * lb * lc + dots).sum(axis=1) / (2 * math.pi)
+        deepest = max(deepest, float(np.abs(winding).max()))
+    return deepest
 
 
 def _load_mesh(mesh_file):
