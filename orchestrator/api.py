@@ -126,6 +126,7 @@ def simulate(
     checkpoint_every: float | None = None,
     progress: Progress | bool = True,
     handle_signals: bool = False,
+    kernel: str = "auto",
     **experiment: Any,
 ) -> Result:
     """Run a system of FMUs to its stop time.
@@ -149,6 +150,10 @@ def simulate(
         a callable: ``progress(t, t_start, t_stop, wall_s)``, called at most every 2 s.
     handle_signals : bool
         SIGINT and SIGTERM stop the run at a step boundary (main thread only; the CLI sets it).
+    kernel : str
+        The step loop: ``"auto"`` (default: the compiled loop where the system allows it, else the Python kernel;
+        ``result.summary["kernel"]`` says which ran, ``"kernel_note"`` why not the compiled one), ``"compiled"``
+        (a UserError where it cannot run) or ``"python"``. Both give the same results.csv, bit for bit.
 
     Returns
     -------
@@ -195,6 +200,7 @@ def simulate(
             checkpoint_every=checkpoint_every,
             memory=True,
             handle_signals=handle_signals,
+            kernel=kernel,
         )
         folder = Path(out) if out is not None else None
         assert runner.memory is not None

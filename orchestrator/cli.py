@@ -221,6 +221,7 @@ def cmd_run(args):
             provenance=provenance,
             resume=resume,
             handle_signals=True,
+            kernel=args.kernel,
         )
     except RunError as exc:  # one line: why it stopped, what is kept, how to go on
         print(
@@ -608,6 +609,13 @@ def parser():
         help="write DIR/checkpoint.json every S seconds of simulated time",
     )
     r.add_argument("--resume", metavar="DIR", help="continue the checkpointed run in DIR")
+    r.add_argument(
+        "--kernel",
+        choices=("auto", "compiled", "python"),
+        default="auto",
+        help="the step loop: auto (default: the compiled loop where the system allows it), compiled, or python "
+        "(today's loop, for comparison); summary.json says which ran",
+    )
     r.set_defaults(func=cmd_run)
 
     v = sub.add_parser("validate", parents=[experiment], help="check a system file and its FMUs without running")

@@ -65,6 +65,18 @@ class _CallFailed(Exception):
         self.index, self.function, self.status = index, function, status
 
 
+def failed_call(inst: Instance, function: int, status: int, t: float) -> Exception:
+    """The exception of a bare FMI call of a pass (function: its index in inst.RAW_NAMES) that returned `status` in
+    the step from t [s]: StepDiscarded for a doStep that discarded, else StepFailed naming the call and the log."""
+    if function == 1 and status == 2:
+        return StepDiscarded(inst, t)
+    call = inst.RAW_NAMES[function]
+    return StepFailed(
+        "component '%s' failed at t = %.6g s: %s"
+        % (inst.name, t, FmuFailure(inst.name, call, status, inst.failure_log(status)))
+    )
+
+
 def execution_order(system: System) -> list[str]:
     """Components in dependency order (sources first); a cycle is broken in file order."""
     names = list(system.components)
@@ -569,14 +581,7 @@ class Kernel:
             for plan in self._ft:
                 update(plan, cur, prev, recording, exact=True)
         except _CallFailed as exc:
-            inst = self.plans[self.order[exc.index]].instance
-            if exc.function == 1 and exc.status == 2:
-                raise StepDiscarded(inst, t) from None
-            call = inst.RAW_NAMES[exc.function]
-            raise StepFailed(
-                "component '%s' failed at t = %.6g s: %s"
-                % (inst.name, t, FmuFailure(inst.name, call, exc.status, inst.failure_log(exc.status)))
-            ) from None
+            raise failed_call(self.plans[self.order[exc.index]].instance, exc.function, exc.status, t) from None
         except FmuFailure as exc:
             if exc.status == 2:
                 raise StepDiscarded(self.instances[exc.instance], t) from None

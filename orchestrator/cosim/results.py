@@ -132,6 +132,14 @@ class CsvRecorder:
             self._failed(exc)
         self.last_time = t
 
+    def write_text(self, text, last_time):
+        """Rows already written as text (the compiled loop's: as write() writes them), the last at last_time [s]."""
+        try:
+            self._file.write(text)
+        except OSError as exc:
+            self._failed(exc)
+        self.last_time = last_time
+
     def close(self, incomplete=None):
         """Close the file, with the INCOMPLETE marker after the last row when the run stopped early (a
         disk too full to take the marker keeps the rows, cut to whole rows)."""
@@ -164,6 +172,11 @@ class MemoryRecorder:
         self.times.append(t)
         self.values.append(values)
         self.last_time = t
+
+    def write_reals(self, rows):
+        self.times.extend(row[0] for row in rows)
+        self.values.extend(row[1:] for row in rows)
+        self.last_time = rows[-1][0]
 
 
 class SummaryBuilder:

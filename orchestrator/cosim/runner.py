@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import logging
+import math
 import signal
 import time
 from collections.abc import Callable
@@ -17,10 +18,10 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import Interrupted, RunError, UserError
-from . import checkpoint, introspect, outdir, stepguard
+from . import checkpoint, compiled, introspect, outdir, stepguard
 from .absorption import system_absorption_limit
 from .fmi import FmuFailure, Instance, Reader
-from .kernel import Kernel, StepDiscarded, StepFailed
+from .kernel import Kernel, StepDiscarded, StepFailed, failed_call
 from .outdir import write_atomic
 from .results import CsvRecorder, MemoryRecorder, Rows, SummaryBuilder, WriteFailure
 from .system import System
@@ -32,6 +33,8 @@ LOG = logging.getLogger(__name__)
 STOPPED = "stopped"
 #: a signal beyond this magnitude [SI] means the run diverged (the world's yearly energy use is 6e20 J)
 MAX_MAGNITUDE = 1e30
+#: the step loops a run may take (Runner(kernel=...)): the compiled one where the system allows it, or either
+KERNELS = ("auto", "compiled", "python")
 #: the two sides of a connection's books may differ by this fraction of its work (the step's truncation)
 BOOKS_MISMATCH = 0.01
 
@@ -52,12 +55,17 @@ class Runner:
         resume: tuple | None = None,
         memory: bool = False,
         handle_signals: bool = False,
+        kernel: str = "auto",
     ):
         """out_dir: the folder for results.csv and summary.json (None: nothing written); progress: called as
         progress(t, t_start, t_stop, wall) at most every 2 s; checkpoint_every: simulated seconds between
         checkpoints (needs out_dir); provenance: how the system was loaded (file, overrides, options), stored in
         checkpoints; resume: (data, states) of checkpoint.read() to continue from; memory: keep every row in
-        memory (self.memory); handle_signals: SIGINT and SIGTERM stop the run at a step boundary."""
+        memory (self.memory); handle_signals: SIGINT and SIGTERM stop the run at a step boundary; kernel: the step
+        loop, "auto" (the compiled loop where the system allows it, else the Python kernel), "compiled" (or a
+        UserError saying why not) or "python"."""
+        if kernel not in KERNELS:
+            raise UserError("kernel", 0, repr(kernel), "give one of %s" % ", ".join(KERNELS))
         if (checkpoint_every or resume) and out_dir is None:
             raise ValueError("checkpoints and resuming need an output folder")
         self.system = system
@@ -76,16 +84,22 @@ class Runner:
         self.recorders = [r for r in (self.csv, self.memory) if r is not None]
         self.stopped_by: dict | None = None  # who stopped the run early, when and why
         self.interrupt: dict[str, Any] = {"signum": None}  # set by SIGINT/SIGTERM (outdir.stop_on_signals)
+        self.kernel_option = kernel
+        self.loop_kind = "python"  # the loop that ran: "compiled" or "python" (and why, kernel_note)
+        self.kernel_note: str | None = None
         self._wall_before = 0.0
 
     def record(self, t: float) -> tuple[str, Any] | None:
         """A row at time t into every recorder; returns (signal, value) of a non-finite value, else None."""
         values, bad = self.rows.read()
+        self._write_row(t, values)
+        return bad
+
+    def _write_row(self, t: float, values: list) -> None:
         for recorder in self.recorders:
             recorder.write(t, values)
         self._summary.sample_row(t, values)
         self._t_recorded = t
-        return bad
 
     def run(self) -> dict:
         """Run; returns the summary (raises RunError, or Interrupted, if the run stopped early)."""
@@ -141,6 +155,9 @@ class Runner:
         kernel = self.kernel
         result = summary.finish(finals, wall, t_end, failure)
         result["initialization_s"] = round(getattr(self, "_initialization_s", wall), 4)  # of wall_time_s
+        result["kernel"] = self.loop_kind
+        if self.kernel_note and self.kernel_option == "auto":
+            result["kernel_note"] = self.kernel_note
         result["coupling"] = self.system.coupling
         result["feedthrough"] = self.system.feedthrough
         result["events"] = {
@@ -204,8 +221,7 @@ class Runner:
         """Step from first_step to the stop time; returns None, or why the run stopped early."""
         s = self.system
         kernel = self.kernel
-        h, t0, n = s.step_size, s.start_time, s.steps
-        every = max(1, int(round(s.record_interval / h)))
+        every = max(1, int(round(s.record_interval / s.step_size)))
         state: dict[str, Any] = {
             "every": every,
             "next_record": next_record or every,
@@ -214,8 +230,25 @@ class Runner:
             "next_checkpoint": self.checkpoint_steps
             and (first_step // self.checkpoint_steps + 1) * self.checkpoint_steps,
         }
+        why = compiled.unavailable(kernel, self.kernel_option)
+        if why is None:
+            self.loop_kind = "compiled"
+            return self._compiled_loop(summary, wall0, first_step, state)
+        if self.kernel_option == "compiled":
+            raise UserError("kernel", 0, "compiled", "the compiled loop cannot run %s: %s" % (s.name, why))
+        self.kernel_note = why
+        return self._python_steps(first_step, summary, wall0, state)
+
+    def _python_steps(
+        self, first_step: int, summary: SummaryBuilder, wall0: float, state: dict, until_regular: bool = False
+    ) -> str | None:
+        """The Python kernel's steps from first_step to the stop time (until_regular: until a step of the regular
+        length comes next, kernel.h_last None); state["step"]: the next step to take. None, or why it stopped."""
+        s, kernel = self.system, self.kernel
+        h, t0, n = s.step_size, s.start_time, s.steps
         advance, cur, sample, interrupt = kernel.advance, kernel.cur, state["sample"], self.interrupt
         for step in range(first_step, n):
+            state["step"] = step + 1
             recording = step + 1 == state["next_record"] or step + 1 == n
             try:
                 advance(step, recording)
@@ -235,7 +268,106 @@ class Runner:
                     return stop
             if kernel.stop_request is not None:
                 return self._terminated(*kernel.stop_request)
+            if until_regular and kernel.h_last is None:
+                break
         return None
+
+    def _compiled_loop(self, summary: SummaryBuilder, wall0: float, first_step: int, state: dict) -> str | None:
+        """_loop's steps in the compiled loop (compiled.CompiledLoop), a chunk at a time: between chunks the rows
+        are written, the samples taken, and signals, progress and checkpoints seen to, as after each step of the
+        Python loop (a signal is seen at the end of its chunk, some hundredths of a second later)."""
+        kernel = self.kernel
+        sample = state["sample"]
+        state["step"] = first_step
+        if kernel.h_last is not None:  # resumed right after a split step: the steps that follow in Python
+            stop = self._python_steps(first_step, summary, wall0, state, until_regular=True)
+            if stop:
+                return stop
+        loop = compiled.CompiledLoop(
+            kernel, state["every"], state["next_record"], state["step"], sample is not None, MAX_MAGNITUDE
+        )
+        try:
+            return self._compiled_chunks(loop, summary, wall0, state)
+        finally:
+            loop.close()
+
+    def _compiled_chunks(
+        self, loop: compiled.CompiledLoop, summary: SummaryBuilder, wall0: float, state: dict
+    ) -> str | None:
+        s, kernel = self.system, self.kernel
+        h, t0, n = s.step_size, s.start_time, s.steps
+        sample = state["sample"]
+        while loop.step < n:
+            code = loop.run(min(n, state["next_checkpoint"] or n))
+            while code == compiled.CALL_FAILED:  # a doStep discarded that reached the end of the step all the same
+                k, function, status = loop.failure()
+                inst = kernel.plans[kernel.order[k]].instance
+                t_next = t0 + (loop.step + 1) * h
+                if not (function == 1 and status == 2 and inst.completed_to(t_next)):
+                    break
+                kernel.stop_request = (inst, t_next)
+                code = loop.finish_step(k + 1)
+            loop.sync()
+            if sample is not None:
+                for row in loop.take_samples():
+                    sample(row[0], row[1:])
+            stop = self._write_rows(loop)
+            if stop:
+                return stop
+            state["next_record"] = loop.next_record
+            t_done = t0 + loop.step * h
+            if code == compiled.CALL_FAILED:
+                k, function, status = loop.failure()
+                exc = failed_call(kernel.plans[kernel.order[k]].instance, function, status, t_done)
+                return self._discarded(exc.instance, exc.time) if isinstance(exc, StepDiscarded) else str(exc)
+            if code == compiled.NOT_FINITE:
+                return self._nonfinite(t_done)
+            if code == compiled.EVENT:  # the step is put back: the Python kernel splits it, then goes on until a
+                stop = self._python_steps(loop.step, summary, wall0, state, until_regular=True)  # regular step
+                if stop:
+                    return stop
+                loop.go_on(state["step"], state["next_record"])
+                continue
+            if code == compiled.TERMINATE:
+                kernel.stop_request = (kernel.plans[kernel.order[loop.terminated_by()]].instance, t_done)
+            self._report_progress(t_done, wall0, state)
+            if self.interrupt["signum"] is not None or loop.step == state["next_checkpoint"]:
+                stop = self._checkpoint_or_stop(loop.step - 1, t_done, summary, wall0, state)
+                if stop:
+                    return stop
+            if kernel.stop_request is not None:
+                return self._terminated(*kernel.stop_request)
+        return None
+
+    def _write_rows(self, loop: compiled.CompiledLoop) -> str | None:
+        """The compiled loop's rows into every recorder and the summary's fit, up to the first with a value that is
+        not finite (then why the run stops), as record() writes them one by one; the loop's rows emptied."""
+        n = loop.n_rows
+        if not n:
+            return None
+        bad = loop.first_bad_row()
+        count = n if bad is None else bad + 1
+        values = loop.row_values(count) if self.memory is not None or self._summary.omega is not None else None
+        last = loop.row_values(count)[-1] if values is None else values[-1]
+        if self.csv is not None:
+            self.csv.write_text(loop.row_text(count), last[0])
+        if self.memory is not None and values is not None:
+            self.memory.write_reals(values)
+        for row in values or ():
+            self._summary.sample_row(row[0], row[1:])
+        self._t_recorded = last[0]
+        loop.clear_rows()
+        if bad is None:
+            return None
+        k, value = next((k, v) for k, v in enumerate(last[1:]) if not math.isfinite(v))
+        return "signal %s became %r at t = %.6g s" % (self.rows.signals[k], value, last[0])
+
+    def _report_progress(self, t: float, wall0: float, state: dict) -> None:
+        if self.progress is not None:
+            now = time.perf_counter()
+            if now >= state["next_report"]:
+                self.progress(t, self.system.start_time, self.system.stop_time, now - wall0)
+                state["next_report"] = now + 2.0
 
     def _after_step(self, step: int, t_next: float, summary: SummaryBuilder, wall0: float, state: dict) -> str | None:
         """Recording, progress and checkpoints after a macro step where one falls due or a signal came; returns
@@ -247,11 +379,15 @@ class Runner:
             bad = self.record(t_next)
             if bad:
                 return "signal %s became %r at t = %.6g s" % (bad[0], bad[1], t_next)
-            if self.progress is not None:
-                now = time.perf_counter()
-                if now >= state["next_report"]:
-                    self.progress(t_next, s.start_time, s.stop_time, now - wall0)
-                    state["next_report"] = now + 2.0
+            self._report_progress(t_next, wall0, state)
+        return self._checkpoint_or_stop(step, t_next, summary, wall0, state)
+
+    def _checkpoint_or_stop(
+        self, step: int, t_next: float, summary: SummaryBuilder, wall0: float, state: dict
+    ) -> str | None:
+        """After step `step`: a checkpoint when one falls due or a signal came (checkpoints on); why the run stops
+        after a signal, or None."""
+        s = self.system
         signum = self.interrupt["signum"]
         due = state["next_checkpoint"] and step + 1 == state["next_checkpoint"]
         if (due or signum is not None and self.checkpoint_steps) and step + 1 < s.steps:
