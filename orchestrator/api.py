@@ -220,12 +220,13 @@ def resume(
     checkpoint_every: float | None = None,
     progress: Progress | bool = True,
     handle_signals: bool = False,
+    kernel: str = "auto",
 ) -> Result:
     """Continue a checkpointed run (``simulate(..., out=DIR, checkpoint_every=S)`` or `orchestrator run
     --checkpoint-every S`) in its folder, to the same results as a run that was never stopped.
 
-    progress : bool or callable
-        As :func:`simulate`'s.
+    progress, kernel
+        As :func:`simulate`'s (either loop continues a checkpoint of either).
 
     Returns
     -------
@@ -263,6 +264,7 @@ def resume(
             resume=(data, states),
             provenance=dict(loaded.provenance, checkpoint_every=every),
             handle_signals=handle_signals,
+            kernel=kernel,
         )
         summary = runner.run()
     return Result.from_csv(Path(folder) / "results.csv", summary, Path(folder))
