@@ -18,6 +18,11 @@
     the largest difference in the moved DOFs.
 (l) RM3 moored by MoorDyn (rm3_moordyn_regular): steps per second with MoorDyn's sub-steps, and each component's
     part of a step (its doStep's wall time in the bare loop of the same calls).
+(m) the compiled loop (issue 27): rm3_regular and hydro_irregular steps per second with the Python FMUs and the
+    Python kernel (the loop before it), the C FMUs and the Python kernel, the C FMUs and the compiled loop; the
+    compiled loop's C part against a bare C loop over the same FMUs (benchmarks/bare_loop.c); RM3's power matrix
+    at PacWave and a power-matrix --optimize of RM3 with the Python loop and FMUs, and with the compiled loop and
+    the C FMUs (WEC_FMU_KERNEL sets the workers' loop).
 Ratios are measured within one run of this script, since machines are noisy.
 """
 import argparse
@@ -505,7 +510,108 @@ def main():
     print("    %.0f steps/s (%.1f x real time); part of a step: %s" % (
         system.steps / wall, stop / wall, ", ".join("%s %.0f %%" % (n, 100 * x) for n, x in shares.items())))
     report["rm3_moordyn"] = {"steps_per_s": system.steps / wall, "shares": shares}
+    compiled_loop_figures(quick, report)
     print(json.dumps(report, indent=1))
+
+
+def _steps_per_second(name, stop, fmu_dir, kernel):
+    system = load_system(SYSTEMS / ("%s.yaml" % name), fmu_dir=fmu_dir, stop_time=stop)
+    with tempfile.TemporaryDirectory() as out:
+        summary = run_system(system, out, warn=lambda m: None, kernel=kernel)
+    assert summary["kernel"] == kernel
+    return summary["macro_steps"] / (summary["wall_time_s"] - summary["initialization_s"])
+
+
+def c_loop_times(name, stop, events=None):
+    """(seconds of the compiled loop's C part, of the bare C loop) over the same steps of the same C FMUs, each from a
+    freshly initialized kernel, no rows due."""
+    import ctypes
+
+    from orchestrator.cosim import compiled
+    from orchestrator.ctarget.build import fmi_headers
+
+    with tempfile.TemporaryDirectory() as d:
+        bare_so = Path(d) / "bare.so"
+        subprocess.run(["cc", "-O2", "-ffp-contract=off", "-fPIC", "-shared", "-I", str(fmi_headers()), "-o",
+                        str(bare_so), str(REPO / "benchmarks" / "bare_loop.c"), "-lm"], check=True)
+        bare = ctypes.CDLL(str(bare_so))
+        bare.wec_bare.argtypes = [ctypes.POINTER(compiled._Loop), ctypes.c_long]
+        times = []
+        for which in ("compiled", "bare"):
+            system = load_system(SYSTEMS / ("%s.yaml" % name), fmu_dir="c", stop_time=stop, events=events)
+            kernel = Kernel(system, warn=lambda m: None)
+            kernel.initialize()
+            loop = compiled.CompiledLoop(kernel, system.steps + 1, system.steps + 1, 0, False, 1e30)
+            t0 = time.perf_counter()
+            if which == "compiled":
+                while loop.step < system.steps:
+                    assert loop.run(system.steps) == compiled.DONE
+            else:
+                assert bare.wec_bare(ctypes.byref(loop.loop), system.steps) == 0
+            times.append(time.perf_counter() - t0)
+            loop.close()
+            kernel.close()
+    return tuple(times)
+
+
+def _matrix_wall(kernel, fmu_dir, out, args):
+    import os
+
+    env = dict(os.environ, WEC_FMU_KERNEL=kernel)
+    command = [sys.executable, "-m", "orchestrator.cli", "power-matrix", str(SYSTEMS / "rm3_irregular.yaml"), *args,
+               "--workers", "2", "--out", str(out)] + (["--fmus", fmu_dir] if fmu_dir else [])
+    t0 = time.perf_counter()
+    subprocess.run(command, check=True, capture_output=True, env=env, cwd=REPO)
+    return time.perf_counter() - t0
+
+
+def compiled_loop_figures(quick, report):
+    print("(m) the compiled loop (issue 27)")
+    figures = {}
+    for name, stop in (("rm3_regular", 400.0 if quick else 2000.0), ("hydro_irregular", 200.0 if quick else 1200.0)):
+        before = _steps_per_second(name, stop, None, "python")
+        c_python = _steps_per_second(name, stop, "c", "python")
+        c_compiled = _steps_per_second(name, stop, "c", "compiled")
+        figures[name] = {"python_fmus_python_loop": before, "c_fmus_python_loop": c_python,
+                         "c_fmus_compiled_loop": c_compiled}
+        print("    %-15s steps/s: Python FMUs + Python loop %.0f; C FMUs + Python loop %.0f; C FMUs + compiled %.0f "
+              "(%.1f x the first, %.1f x the second; target >= 30 x the first)"
+              % (name, before, c_python, c_compiled, c_compiled / before, c_compiled / c_python))
+    rm3 = SYSTEMS / "rm3_regular.yaml"
+    dt = load_system(rm3).step_size
+    print("    RM3 real-time factor (C FMUs, compiled loop, dt %g s): %.0f x" % (
+        dt, figures["rm3_regular"]["c_fmus_compiled_loop"] * dt))
+    # (hydro_irregular's buoy has stops: with --events split the compiled loop saves the FMUs' states every step and
+    # hands a step with a contact to Python; its C part alone is timed with the events ignored)
+    for name, stop, events in (("rm3_regular", 400.0 if quick else 2000.0, None),
+                               ("hydro_irregular", 200.0 if quick else 1200.0, "ignore")):
+        loop, bare = c_loop_times(name, stop, events)
+        steps = load_system(SYSTEMS / ("%s.yaml" % name), stop_time=stop).steps
+        figures["c_loop %s %s" % (name, events or "split")] = {"compiled_us": 1e6 * loop / steps,
+                                                             "bare_us": 1e6 * bare / steps}
+        print("    %-15s%s the compiled loop's C part %.2f us a step, a bare C loop %.2f us: ratio %.2f (goal <= 2)"
+              % (name, " (events ignored)" if events else "", 1e6 * loop / steps, 1e6 * bare / steps, loop / bare))
+    bins = ["--hm0", "1:5:2", "--te", "6:14:4", "--duration", "400"] if quick else \
+        ["--hm0", "0.5:9.5:1", "--te", "4:20:2", "--duration", "1200"]
+    with tempfile.TemporaryDirectory() as d:
+        if quick:
+            matrix_before = _matrix_wall("python", None, Path(d) / "before", bins)
+        after = _matrix_wall("compiled", "c", Path(d) / "after", bins)
+        tuned_args = ["--hm0", "2:2:1", "--te", "8:10:2", "--duration", "400", "--optimize", "pto.c:1e5:1e7",
+                      "--max-evaluations", "8"]
+        tuned_before = _matrix_wall("python", None, Path(d) / "tuned_before", tuned_args)
+        tuned_after = _matrix_wall("compiled", "c", Path(d) / "tuned_after", tuned_args)
+    evaluations = 2 * 8
+    figures["power_matrix_s"] = {"before": matrix_before if quick else 490.0, "after": after}
+    figures["power_matrix_optimize_evaluations_per_s"] = {"before": evaluations / tuned_before,
+                                                          "after": evaluations / tuned_after}
+    print("    RM3's power matrix at PacWave (%s, 2 workers): %.1f s with the C FMUs and the compiled loop, %s"
+          % (" ".join(bins), after, "%.1f s with the Python FMUs and loop (%.1f x)" % (matrix_before, matrix_before / after)
+             if quick else "against 490 s measured with the Python FMUs and loop (README; %.0f x)" % (490.0 / after)))
+    print("    power-matrix --optimize of RM3 (2 bins, 8 evaluations each, 400 s seas): %.2f evaluations/s with the "
+          "Python FMUs and loop, %.2f with the C FMUs and the compiled loop (%.1f x)"
+          % (evaluations / tuned_before, evaluations / tuned_after, tuned_before / tuned_after))
+    report["compiled_loop"] = figures
 
 
 if __name__ == "__main__":

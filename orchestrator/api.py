@@ -126,7 +126,7 @@ def simulate(
     checkpoint_every: float | None = None,
     progress: Progress | bool = True,
     handle_signals: bool = False,
-    kernel: str = "auto",
+    kernel: str | None = None,
     **experiment: Any,
 ) -> Result:
     """Run a system of FMUs to its stop time.
@@ -150,10 +150,11 @@ def simulate(
         a callable: ``progress(t, t_start, t_stop, wall_s)``, called at most every 2 s.
     handle_signals : bool
         SIGINT and SIGTERM stop the run at a step boundary (main thread only; the CLI sets it).
-    kernel : str
-        The step loop: ``"auto"`` (default: the compiled loop where the system allows it, else the Python kernel;
+    kernel : str, optional
+        The step loop: ``"auto"`` (the compiled loop where the system allows it, else the Python kernel;
         ``result.summary["kernel"]`` says which ran, ``"kernel_note"`` why not the compiled one), ``"compiled"``
-        (a UserError where it cannot run) or ``"python"``. Both give the same results.csv, bit for bit.
+        (a UserError where it cannot run) or ``"python"``; default: $WEC_FMU_KERNEL, else ``"auto"``. Both give
+        the same results.csv, bit for bit.
 
     Returns
     -------
@@ -220,7 +221,7 @@ def resume(
     checkpoint_every: float | None = None,
     progress: Progress | bool = True,
     handle_signals: bool = False,
-    kernel: str = "auto",
+    kernel: str | None = None,
 ) -> Result:
     """Continue a checkpointed run (``simulate(..., out=DIR, checkpoint_every=S)`` or `orchestrator run
     --checkpoint-every S`) in its folder, to the same results as a run that was never stopped.

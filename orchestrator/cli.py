@@ -612,9 +612,8 @@ def parser():
     r.add_argument(
         "--kernel",
         choices=("auto", "compiled", "python"),
-        default="auto",
-        help="the step loop: auto (default: the compiled loop where the system allows it), compiled, or python "
-        "(today's loop, for comparison); summary.json says which ran",
+        help="the step loop: auto (the compiled loop where the system allows it), compiled, or python (the loop "
+        "in Python, for comparison); default $WEC_FMU_KERNEL, else auto; summary.json says which ran",
     )
     r.set_defaults(func=cmd_run)
 

@@ -1,5 +1,6 @@
 """The package works as a wheel install, not only as the editable one of a checkout: `pip install .`,
 then `orchestrator build` and `orchestrator paper` from any folder."""
+import json
 import subprocess
 import sys
 
@@ -33,7 +34,7 @@ def test_wheel_install_builds_the_fmus_and_runs_the_paper(tmp_path):
     assert "BuildBackendWarning" in pip.stdout + pip.stderr or "build_py" in pip.stdout + pip.stderr  # verbose
     assert "absent from the `packages` configuration" not in pip.stdout + pip.stderr  # each data folder listed
     for shipped in ("wec_blocks/chains/buoy2dof.yaml", "wec_blocks/sine_wave.py", "wec_systems/paper_1dof.yaml",
-                    "wecphys/chain.py", "orchestrator/cosim/kernel.py"):
+                    "wecphys/chain.py", "orchestrator/cosim/kernel.py", "orchestrator/cosim/loop.c"):
         assert (site / shipped).is_file(), shipped
     work = tmp_path / "work"
     work.mkdir()
@@ -53,3 +54,5 @@ def test_wheel_install_builds_the_fmus_and_runs_the_paper(tmp_path):
                          "--workers", "1")
     assert paper.returncode == 0, paper.stderr[-2000:]
     assert (work / "paper" / "report.md").is_file() and (work / "paper" / "table4_mean_power.csv").is_file()
+    kernels = {json.loads(p.read_text()).get("kernel") for p in (work / "paper").rglob("summary.json")}
+    assert kernels == {"compiled"}, kernels  # the compiled loop's source travels with the wheel

@@ -7,9 +7,18 @@
 
 #define STATUS(x) ((x) == WEC_OK ? fmi2OK : fmi2Error)
 
+/* The message as the logger's format, its % doubled: FMI 2.0 hosts format it as printf does (fmusim), and a host
+   that cannot read variadic arguments (one in Python, through ctypes) reads the text itself, not a bare "%s". */
 static void log_to_host(Instance *m, int status, const char *category, const char *message) {
     fmi2CallbackLogger logger = (fmi2CallbackLogger)m->host_logger;
-    logger((fmi2ComponentEnvironment)m->environment, m->name, (fmi2Status)status, category, "%s", message);
+    char format[2 * 1024 + 1];
+    size_t n = 0;
+    for (const char *c = message; *c && n + 2 < sizeof format; c++) {
+        if (*c == '%') format[n++] = '%';
+        format[n++] = *c;
+    }
+    format[n] = '\0';
+    logger((fmi2ComponentEnvironment)m->environment, m->name, (fmi2Status)status, category, format);
 }
 
 const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }

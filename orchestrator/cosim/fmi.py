@@ -110,7 +110,9 @@ class Instance:
             raise
 
     def _log(self, env, instance, status, category, message):
-        text = message.decode("utf-8", "replace") if message else ""
+        """An FMI 2.0 log message: its text is a printf format whose arguments ctypes cannot read; ours (the C
+        FMUs) and most FMUs pass the text itself, '%' doubled."""
+        text = message.decode("utf-8", "replace").replace("%%", "%") if message else ""
         self.messages.append("[%s] %s" % (STATUS.get(status, status), text))
 
     @property

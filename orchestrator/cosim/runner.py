@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import logging
 import math
+import os
 import signal
 import time
 from collections.abc import Callable
@@ -35,6 +36,8 @@ STOPPED = "stopped"
 MAX_MAGNITUDE = 1e30
 #: the step loops a run may take (Runner(kernel=...)): the compiled one where the system allows it, or either
 KERNELS = ("auto", "compiled", "python")
+#: the environment variable that sets the step loop of runs that do not say (a study's on its workers too)
+KERNEL_ENV = "WEC_FMU_KERNEL"
 #: the two sides of a connection's books may differ by this fraction of its work (the step's truncation)
 BOOKS_MISMATCH = 0.01
 
@@ -55,7 +58,7 @@ class Runner:
         resume: tuple | None = None,
         memory: bool = False,
         handle_signals: bool = False,
-        kernel: str = "auto",
+        kernel: str | None = None,
     ):
         """out_dir: the folder for results.csv and summary.json (None: nothing written); progress: called as
         progress(t, t_start, t_stop, wall) at most every 2 s; checkpoint_every: simulated seconds between
@@ -63,9 +66,12 @@ class Runner:
         checkpoints; resume: (data, states) of checkpoint.read() to continue from; memory: keep every row in
         memory (self.memory); handle_signals: SIGINT and SIGTERM stop the run at a step boundary; kernel: the step
         loop, "auto" (the compiled loop where the system allows it, else the Python kernel), "compiled" (or a
-        UserError saying why not) or "python"."""
+        UserError saying why not) or "python"; None: $WEC_FMU_KERNEL, else "auto" (studies' runs take it too)."""
+        kernel = kernel or os.environ.get(KERNEL_ENV) or "auto"
         if kernel not in KERNELS:
-            raise UserError("kernel", 0, repr(kernel), "give one of %s" % ", ".join(KERNELS))
+            raise UserError(
+                "kernel", 0, repr(kernel), "give one of %s (or leave %s unset)" % (", ".join(KERNELS), KERNEL_ENV)
+            )
         if (checkpoint_every or resume) and out_dir is None:
             raise ValueError("checkpoints and resuming need an output folder")
         self.system = system
