@@ -54,5 +54,6 @@ def test_wheel_install_builds_the_fmus_and_runs_the_paper(tmp_path):
                          "--workers", "1")
     assert paper.returncode == 0, paper.stderr[-2000:]
     assert (work / "paper" / "report.md").is_file() and (work / "paper" / "table4_mean_power.csv").is_file()
-    kernels = {json.loads(p.read_text()).get("kernel") for p in (work / "paper").rglob("summary.json")}
+    summaries = [json.loads(p.read_text()) for p in (work / "paper").rglob("summary.json")]
+    kernels = {s.get("kernel") for s in summaries if isinstance(s, dict)}
     assert kernels == {"compiled"}, kernels  # the compiled loop's source travels with the wheel

@@ -202,9 +202,13 @@ def unavailable(kernel, option: str = "auto") -> str | None:
         return "the Python kernel was asked for"
     if s.coupling != "explicit":
         return "iterative coupling runs in the Python kernel"
+    from .model_exchange import ModelExchangeInstance
+
     for name, plan in kernel.plans.items():
         if plan.typed_in is not None or plan.typed_out is not None:
             return "%s has connections other than Real scalars" % name
+        if isinstance(plan.instance, ModelExchangeInstance):
+            return "%s is a model-exchange FMU stepped by the master's integrator (in Python)" % name
     for comp, var in s.record_signals:
         v = s.components[comp].variables[var]
         if not (v.fast or _recorded_integer(v)):
