@@ -150,3 +150,39 @@ def test_a_signal_stops_the_compiled_loop_within_its_chunk(cfmus, tmp_path):
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert summary["kernel"] == "compiled" and summary["signal"] == "SIGINT" and not summary["complete"]
     assert float(stopped.value.result.time[-1]) < system.stop_time
+
+
+def test_the_summary_takes_blocks_of_any_length_to_the_same_bits(cfmus):
+    """The summary takes its samples and rows in blocks (numpy, summed sequentially from the running totals): over
+    blocks of 1, 7 and 1000 steps it gives the bits of the streaming sums written out a step at a time (the
+    trapezoid of the power, the harmonic fit's sums), on random values."""
+    import math
+
+    import numpy as np
+
+    from orchestrator.cosim.results import SummaryBuilder
+    system = load_system(REPO / "systems" / "cylinder_pto_regular.yaml", fmu_dir="c")
+    rng = np.random.default_rng(7)
+    n = 3000
+    times = system.start_time + system.step_size * np.arange(1, n + 1)
+    slots = {sig: k for k, sig in enumerate([system.report["power"], system.report["displacement"]])}
+    values = rng.normal(size=(n, 2)) * [1e4, 1.0]
+    rows = rng.normal(size=(n, len(system.record_signals)))
+    lo, hi = system.report["window"]
+    integral, last, basis, sums = 0.0, None, [0.0] * 6, [[0.0] * 3 for _ in system.record_signals]
+    w = 2 * math.pi / system.components["wave"].start["T"]
+    for t, (p, _), row in zip(times.tolist(), values.tolist(), rows.tolist()):  # a step at a time
+        if lo <= t <= hi:
+            if last is not None:
+                integral += 0.5 * (p + last[1]) * (t - last[0])
+            last = (t, p)
+            c, s = math.cos(w * t), math.sin(w * t)
+            basis = [b + x for b, x in zip(basis, (1.0, c, s, c * c, s * s, c * s))]
+            sums = [[a + y, b + y * c, d + y * s] for (a, b, d), y in zip(sums, row)]
+    for size in (1, 7, 1000):
+        summary = SummaryBuilder(system, slots)
+        for k in range(0, n, size):
+            summary.sample_block(times[k : k + size], values[k : k + size])
+            summary.fit_block(times[k : k + size], rows[k : k + size])
+        assert summary._integral == integral and summary.fit["basis"] == basis and summary.fit["signals"] == sums
+        assert summary.max_abs_z == float(np.max(np.abs(values[:, 1])))

@@ -405,13 +405,21 @@ class CompiledLoop:
     def clear_rows(self) -> None:
         self.loop.n_rows = 0
 
-    def take_samples(self) -> list[list[float]]:
-        """The steps' samples since the last call ([t, cur...] each), the buffer emptied."""
+    def take_samples(self):
+        """(times (n,), values by slot (n, slots)) of the steps since the last call, numpy copies; buffer emptied."""
+        import numpy as np
+
         w = 1 + len(self.kernel.cur)
-        n = self.loop.n_samples * w
-        flat = self.samples[:n]
+        block = np.ctypeslib.as_array(self.samples)[: self.loop.n_samples * w].reshape(-1, w).copy()
         self.loop.n_samples = 0
-        return [flat[i : i + w] for i in range(0, n, w)]
+        return block[:, 0], block[:, 1:]
+
+    def row_block(self, n: int):
+        """(times (n,), values (n, signals)) of the first n recorded rows, numpy views (valid until clear_rows)."""
+        import numpy as np
+
+        block = np.ctypeslib.as_array(self.rows)[: n * self.n_columns].reshape(-1, self.n_columns)
+        return block[:, 0], block[:, 1:]
 
     def failure(self) -> tuple[int, int, int]:
         """(place in the order, call: 0 set, 1 doStep, 2 get, status) of the call that failed."""

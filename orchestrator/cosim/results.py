@@ -205,46 +205,96 @@ class SummaryBuilder:
         self.wave = regular_wave_period(system.components) if self.window is not None else None
         self.omega = 2.0 * math.pi / self.wave[1] if self.wave else None
         self.fit = None  # {"basis": [n, sum c, sum s, sum cc, sum ss, sum cs], "signals": [[sum y, yc, ys], ...]}
+        self._samples: list = []  # (t, values by slot...) of the steps not yet taken
+        self._rows: list = []  # (t, recorded values...) in the window not yet fitted
+
+    #: samples and rows kept before they are taken in a block (sample_block, fit_block)
+    PENDING = 4096
 
     def sample(self, t, cur):
-        if self.z_slot is not None:
-            z = abs(cur[self.z_slot])
-            if z > self.max_abs_z:
-                self.max_abs_z = z
-        if self.window is None or t < self._lo or t > self._hi:
-            return
-        if self._t_start is None:
-            self._t_start = t
-            if self.e_slot is not None:
-                self._e_start = cur[self.e_slot]
-        self._t_end = t
-        if self.e_slot is not None:
-            self._e_end = cur[self.e_slot]
-        if self.p_slot is not None:
-            p = cur[self.p_slot]
-            if self._last is not None:
-                self._integral += 0.5 * (p + self._last[1]) * (t - self._last[0])
-            self._last = (t, p)
+        """The report signals at a step's end t [s] (cur: the kernel's values by slot), taken in blocks."""
+        self._samples.append((t, *cur))
+        if len(self._samples) >= self.PENDING:
+            self.flush()
 
     def sample_row(self, t, values):
-        """A recorded row (the values of system.record_signals at t [s]) into the harmonic fit of a regular-wave run:
-        each signal as mean + a cos(omega t) + b sin(omega t), least squares over the rows in the window."""
-        if self.omega is None or t < self._lo or t > self._hi:
+        """A recorded row (the values of system.record_signals at t [s]) for the harmonic fit, taken in blocks."""
+        if self.omega is not None and self._lo <= t <= self._hi:
+            self._rows.append((t, *values))
+            if len(self._rows) >= self.PENDING:
+                self.flush()
+
+    def flush(self):
+        """Take the samples and rows kept so far (before the figures are read, or a checkpoint saves them)."""
+        if self._samples:
+            block = np.array(self._samples, dtype=float)
+            self._samples = []
+            self.sample_block(block[:, 0], block[:, 1:])
+        if self._rows:
+            try:
+                block = np.array(self._rows, dtype=float)
+            except (TypeError, ValueError):  # a recorded signal that is no number (a String): no fit
+                self.omega, self.fit = None, None
+                block = np.zeros((0, 1))
+            self._rows = []
+            self.fit_block(block[:, 0], block[:, 1:])
+
+    def sample_block(self, times, values):
+        """Steps' ends times [s] (n,) and the values there by slot (n, slots), in order: the largest displacement,
+        and over the window the first and last times and energies and the trapezoid of the power. The sums run
+        sequentially (np.cumsum from the running total), as a step at a time would add them."""
+        if not len(times):
             return
-        c, s = math.cos(self.omega * t), math.sin(self.omega * t)
+        if self.z_slot is not None:
+            z = float(np.max(np.abs(values[:, self.z_slot])))
+            if z > self.max_abs_z:
+                self.max_abs_z = z
+        if self.window is None:
+            return
+        inside = (times >= self._lo) & (times <= self._hi)
+        if not inside.any():
+            return
+        t, v = times[inside], values[inside]
+        if self._t_start is None:
+            self._t_start = float(t[0])
+            if self.e_slot is not None:
+                self._e_start = float(v[0, self.e_slot])
+        self._t_end = float(t[-1])
+        if self.e_slot is not None:
+            self._e_end = float(v[-1, self.e_slot])
+        if self.p_slot is not None:
+            p = v[:, self.p_slot]
+            if self._last is not None:
+                t, p = np.concatenate(([self._last[0]], t)), np.concatenate(([self._last[1]], p))
+            terms = 0.5 * (p[1:] + p[:-1]) * (t[1:] - t[:-1])
+            if len(terms):
+                self._integral = float(np.cumsum(np.concatenate(([self._integral], terms)))[-1])
+            self._last = (float(t[-1]), float(p[-1]))
+
+    def fit_block(self, times, rows):
+        """Recorded rows, times [s] (n,) and values (n, signals), those in the window into the harmonic fit of a
+        regular-wave run: each signal as mean + a cos(omega t) + b sin(omega t), least squares over the rows. The
+        sums run sequentially from the running totals, as a row at a time would add them."""
+        if not len(times) or self.omega is None:
+            return
+        inside = (times >= self._lo) & (times <= self._hi)
+        times, rows = times[inside], rows[inside]
+        if not len(times):
+            return
+        c = np.array([math.cos(self.omega * t) for t in times.tolist()])
+        s = np.array([math.sin(self.omega * t) for t in times.tolist()])
         if self.fit is None:
-            self.fit = {"basis": [0.0] * 6, "signals": [[0.0, 0.0, 0.0] for _ in values]}
-        basis = self.fit["basis"]
-        for k, x in enumerate((1.0, c, s, c * c, s * s, c * s)):
-            basis[k] += x
-        for sums, y in zip(self.fit["signals"], values):
-            sums[0] += y
-            sums[1] += y * c
-            sums[2] += y * s
+            self.fit = {"basis": [0.0] * 6, "signals": [[0.0, 0.0, 0.0] for _ in range(rows.shape[1])]}
+        basis = np.column_stack((np.ones_like(c), c, s, c * c, s * s, c * s))
+        self.fit["basis"] = np.cumsum(np.vstack((self.fit["basis"], basis)), axis=0)[-1].tolist()
+        sums = np.stack((rows, rows * c[:, None], rows * s[:, None]), axis=2)  # (n, signals, 3)
+        total = np.cumsum(np.concatenate((np.array(self.fit["signals"])[None], sums)), axis=0)[-1]
+        self.fit["signals"] = total.tolist()
 
     def regular_wave_response(self):
         """Each recorded signal's steady amplitude, phase (relative to the wave's eta when it is recorded) and mean, and
         its amplitude per metre of wave amplitude (a motion's RAO), from the harmonic fit; None without one."""
+        self.flush()
         if self.fit is None or self.fit["basis"][0] < 3:
             return None
         n, sc, ss, scc, sss, scs = self.fit["basis"]
@@ -329,6 +379,7 @@ class SummaryBuilder:
 
     def mean_power(self):
         """(mean power [W] over the window so far, how it was taken), or None without a window or samples in it."""
+        self.flush()
         if self.window is None or self._t_end is None or not self._t_end > self._t_start:
             return None
         span = self._t_end - self._t_start
@@ -364,14 +415,17 @@ class SummaryBuilder:
         return pairs
 
     def state(self):
+        self.flush()
         return {k: getattr(self, k) for k in self._STATE}
 
     def restore(self, data):
+        self._samples, self._rows = [], []
         for k in self._STATE:
             value = data[k]
             setattr(self, k, tuple(value) if k == "_last" and value is not None else value)
 
     def finish(self, finals, wall, t_end, failure):
+        self.flush()
         s = self.system
         steps_done = int(round((t_end - s.start_time) / s.step_size))
         out = {

@@ -314,9 +314,9 @@ class Runner:
                 kernel.stop_request = (inst, t_next)
                 code = loop.finish_step(k + 1)
             loop.sync()
-            if sample is not None:
-                for row in loop.take_samples():
-                    sample(row[0], row[1:])
+            if sample is not None:  # (after the samples the Python kernel's steps kept, if any)
+                summary.flush()
+                summary.sample_block(*loop.take_samples())
             stop = self._write_rows(loop)
             if stop:
                 return stop
@@ -353,20 +353,21 @@ class Runner:
             return None
         bad = loop.first_bad_row()
         count = n if bad is None else bad + 1
-        values = loop.row_values(count) if self.memory is not None or self._summary.omega is not None else None
-        last = loop.row_values(count)[-1] if values is None else values[-1]
+        times, values = loop.row_block(count)
+        t_last = float(times[-1])
         if self.csv is not None:
-            self.csv.write_text(loop.row_text(count), last[0])
-        if self.memory is not None and values is not None:
-            self.memory.write_reals(values)
-        for row in values or ():
-            self._summary.sample_row(row[0], row[1:])
-        self._t_recorded = last[0]
+            self.csv.write_text(loop.row_text(count), t_last)
+        if self.memory is not None:
+            self.memory.write_reals(loop.row_values(count))
+        self._summary.flush()
+        self._summary.fit_block(times, values)
+        self._t_recorded = t_last
+        last = values[-1].tolist()
         loop.clear_rows()
         if bad is None:
             return None
-        k, value = next((k, v) for k, v in enumerate(last[1:]) if not math.isfinite(v))
-        return "signal %s became %r at t = %.6g s" % (self.rows.signals[k], value, last[0])
+        k, value = next((k, v) for k, v in enumerate(last) if not math.isfinite(v))
+        return "signal %s became %r at t = %.6g s" % (self.rows.signals[k], value, t_last)
 
     def _report_progress(self, t: float, wall0: float, state: dict) -> None:
         if self.progress is not None:
