@@ -41,6 +41,9 @@ DONE, CALL_FAILED, NOT_FINITE, TERMINATE, ROWS_FULL, EVENT = range(6)
 #: the steps of one call of the loop at most (its buffers' size); between calls Python writes the rows out, takes
 #: the samples, and looks for signals, progress and checkpoints
 MAX_CHUNK = 65536
+#: steps between two saves of the FMU states of our C FMUs for a step split at an event (a step with an event puts
+#: them back by taking the steps since the save again; others' FMUs are saved every step, as the Python kernel does)
+SAVE_EVERY = 64
 #: the wall time [s] a call of the loop aims at (the chunk grows from 64 steps until a call takes this long)
 CHUNK_SECONDS = 0.05
 
@@ -124,6 +127,9 @@ class _Loop(Structure):
         ("start_cur", POINTER(c_double)),
         ("start_prev", POINTER(c_double)),
         ("event_time", c_double),
+        ("save_every", c_int),
+        ("saved_step", c_long),
+        ("saved_next_record", c_long),
         ("fail_component", c_int),
         ("fail_call", c_int),
         ("fail_status", c_int),
@@ -313,6 +319,8 @@ class CompiledLoop:
         self.rows = (c_double * (self.max_rows * self.n_columns))()
         loop.n_columns, loop.rows, loop.max_rows = self.n_columns, self.rows, self.max_rows
         loop.events, loop.margin = int(bool(kernel.rollback)), kernel._margin
+        ours = all(c.keep_state for c in components)  # (all are saved and stepped again)
+        loop.save_every, loop.saved_step = SAVE_EVERY if ours else 1, -1
         loop.start_cur, loop.start_prev = self._new(c_double, [0.0] * n), self._new(c_double, [0.0] * n)
         loop.sampling = int(sampling)
         self.samples = (c_double * ((MAX_CHUNK if sampling else 1) * (1 + n)))()
@@ -366,7 +374,7 @@ class CompiledLoop:
     def go_on(self, step: int, next_record: int) -> None:
         """Go on from `step` (the Python kernel took the steps before), the kernel's cur and prev, the next row due
         after step `next_record`."""
-        self.loop.step, self.loop.next_record = step, next_record
+        self.loop.step, self.loop.next_record, self.loop.saved_step = step, next_record, -1
         for i, (x, y) in enumerate(zip(self.kernel.cur, self.kernel.prev)):
             self.cur[i], self.prev[i] = x, y
 

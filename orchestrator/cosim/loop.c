@@ -81,8 +81,10 @@ typedef struct {
     int terminate;                  /* 1 + the place in the order of an FMU that asked to stop, or 0 */
     int events;                     /* FMUs report events and the step is rolled back at one (kernel.Kernel._advance) */
     double margin;                  /* an event this close to either end of the step is not split off */
-    double *start_cur, *start_prev; /* cur and prev at the start of the step, to roll back to */
+    double *start_cur, *start_prev; /* cur and prev at the start of the step the states were saved at */
     double event_time;              /* the event that ended the last call (RUN_EVENT) */
+    int save_every;                 /* save the states every this many steps (1: every step, as the Python kernel) */
+    long saved_step, saved_next_record;  /* the step the saved states start (-1: none), next_record then */
     int fail_component, fail_call, fail_status;
 } Loop;
 
@@ -270,7 +272,7 @@ static int states(Loop *L, void **saved, int call) {
     for (int k = 0; k < L->n_components; k++) {
         Component *c = &L->components[k];
         int status;
-        if (!c->rollback)
+        if (!c->rollback && L->save_every <= 1)  /* (saved every few steps: all, since all are stepped again) */
             continue;
         if (call == CALL_GET_STATE) {  /* FMI: a state given back to fmi2GetFMUstate is overwritten */
             saved[k] = c->keep_state ? c->kept : NULL;
@@ -278,7 +280,7 @@ static int states(Loop *L, void **saved, int call) {
             if (c->keep_state)
                 c->kept = saved[k];
         } else if (call == CALL_SET_STATE) {
-            status = ((fmi2SetFMUstateTYPE *)c->set_state)(c->instance, saved[k]);
+            status = ((fmi2SetFMUstateTYPE *)c->set_state)(c->instance, c->keep_state ? c->kept : saved[k]);
         } else if (!c->keep_state) {
             status = ((fmi2FreeFMUstateTYPE *)c->free_state)(c->instance, &saved[k]);
         } else {
@@ -290,28 +292,53 @@ static int states(Loop *L, void **saved, int call) {
     return 0;
 }
 
-/* a pass with the rollback of kernel.Kernel._advance: the states saved first; at an event the FMUs and cur, prev
-   are put back to the start of the step and RUN_EVENT returned (the Python kernel then splits the step) */
-static int pass_with_events(Loop *L, double t, int recording, int first, void **saved) {
-    int status = states(L, saved, CALL_GET_STATE);
-    if (status)
-        return status;
-    for (int i = 0; i < L->n_slots; i++) {
-        L->start_cur[i] = L->cur[i];
-        L->start_prev[i] = L->prev[i];
+/* a pass with the rollback of kernel.Kernel._advance: the FMUs' states saved at the start of the step; at an event
+   the FMUs and cur, prev are put back to the start of the step and RUN_EVENT returned (the Python kernel then
+   splits the step). With save_every > 1 (every FMU is ours: they overwrite a kept state and step the same from a
+   restored one) every FMU's state is saved every save_every steps only, and put back to the start of the step
+   with the event by taking again, from the states saved, the steps since: the same calls with the same values,
+   so the same bits, with a state copy every save_every steps instead of every step. */
+static int pass_with_events(Loop *L, long step, double t, int recording, void **saved) {
+    int status;
+    int every_step = L->save_every <= 1;
+    if (every_step || L->saved_step < 0 || step - L->saved_step >= L->save_every) {
+        if ((status = states(L, saved, CALL_GET_STATE)))
+            return status;
+        L->saved_step = step;
+        L->saved_next_record = L->next_record;
+        for (int i = 0; i < L->n_slots; i++) {
+            L->start_cur[i] = L->cur[i];
+            L->start_prev[i] = L->prev[i];
+        }
     }
-    status = one_pass(L, t, L->h, recording, first);
+    status = one_pass(L, t, L->h, recording, 0);
     if (status == RUN_EVENT) {
-        int put = states(L, saved, CALL_SET_STATE);
+        double at = L->event_time;
+        int put = states(L, saved, CALL_SET_STATE), terminate = L->terminate;
         for (int i = 0; i < L->n_slots; i++) {
             L->cur[i] = L->start_cur[i];
             L->prev[i] = L->start_prev[i];
         }
-        if (put)
-            status = put;
+        long next_record = L->saved_next_record;
+        L->events = 0;  /* (the steps taken again had no event) */
+        for (long again = L->saved_step; again < step && !put; again++) {
+            int row = again + 1 == next_record || again + 1 == L->n_steps;
+            if (row)
+                next_record += L->every;
+            put = one_pass(L, L->t0 + again * L->h, L->h, row, 0);
+        }
+        L->events = 1;
+        L->terminate = terminate;
+        L->saved_step = -1;
+        L->event_time = at;
+        status = put ? put : RUN_EVENT;
     }
-    int freed = states(L, saved, CALL_FREE_STATE);
-    return status ? status : freed;
+    if (every_step) {
+        int freed = states(L, saved, CALL_FREE_STATE);
+        if (!status)
+            status = freed;
+    }
+    return status;
 }
 
 static int take_step(Loop *L, int first) {
@@ -319,7 +346,7 @@ static int take_step(Loop *L, int first) {
     int recording = step + 1 == L->next_record || step + 1 == L->n_steps;
     double t = L->t0 + step * L->h;
     void *saved[L->n_components > 0 ? L->n_components : 1];
-    int status = L->events && first == 0 ? pass_with_events(L, t, recording, first, saved)
+    int status = L->events && first == 0 ? pass_with_events(L, step, t, recording, saved)
                                          : one_pass(L, t, L->h, recording, first);
     if (status)
         return status;
