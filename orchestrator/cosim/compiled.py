@@ -115,6 +115,9 @@ class _Loop(Structure):
         ("next_record", c_long),
         ("n_columns", c_int),
         ("integer_columns", POINTER(c_int)),
+        ("n_slot_columns", c_int),
+        ("slot_column_slots", POINTER(c_int)),
+        ("slot_column_columns", POINTER(c_int)),
         ("rows", POINTER(c_double)),
         ("max_rows", c_long),
         ("n_rows", c_long),
@@ -280,7 +283,7 @@ class CompiledLoop:
             c.ft_slots = self._new(c_int, plan.ft_slots)
             c.ft_recorded = int(plan.ft_recorded)
             variables = s.components[name].variables
-            recorded = [(k, v) for k, v in columns.get(name, []) if variables[v].fast]
+            recorded = [(k, v) for k, v in columns.get(name, []) if variables[v].fast and (name, v) not in kernel.slots]
             rec_vrs, rec_values = inst.real_buffers([v for _, v in recorded])
             c.n_rec = len(recorded)
             c.rec_vrs, c.rec_values = self._keep_all(rec_vrs, rec_values)
@@ -315,6 +318,10 @@ class CompiledLoop:
             1 + k for k, (comp, var) in enumerate(s.record_signals) if not s.components[comp].variables[var].fast
         ]
         loop.integer_columns = self._new(c_int, [int(j in self.integer_columns) for j in range(self.n_columns)])
+        read = [(kernel.slots[sig], k) for k, sig in enumerate(s.record_signals) if sig in kernel.slots]
+        loop.n_slot_columns = len(read)  # (their values at the step's end are in cur: no getReal again)
+        loop.slot_column_slots = self._new(c_int, [slot for slot, _ in read])
+        loop.slot_column_columns = self._new(c_int, [k for _, k in read])
         self.max_rows = MAX_CHUNK // every + 2
         self.rows = (c_double * (self.max_rows * self.n_columns))()
         loop.n_columns, loop.rows, loop.max_rows = self.n_columns, self.rows, self.max_rows

@@ -73,6 +73,8 @@ typedef struct {
     long step, next_record;         /* the next step to take; the step after which the next row falls due */
     int n_columns;                  /* the time and the recorded signals */
     const int *integer_columns;     /* per column: an Integer signal's (written as an integer) */
+    int n_slot_columns;             /* recorded signals the step has read already: from cur, not read again */
+    const int *slot_column_slots, *slot_column_columns;
     double *rows;
     long max_rows, n_rows;
     int sampling;                   /* keep every step's time and values (the summary's samples) */
@@ -238,6 +240,8 @@ static int one_pass(Loop *L, double t, double h, int recording, int first) {
 static int record(Loop *L, double t) {
     double *row = L->rows + L->n_rows * L->n_columns;
     row[0] = t;
+    for (int i = 0; i < L->n_slot_columns; i++)
+        row[1 + L->slot_column_columns[i]] = L->cur[L->slot_column_slots[i]];
     for (int k = 0; k < L->n_components; k++) {
         Component *c = &L->components[k];
         if (!c->n_rec)
