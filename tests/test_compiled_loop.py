@@ -136,9 +136,9 @@ def test_studies_take_the_compiled_loop(cfmus, tmp_path):
 def test_a_signal_stops_the_compiled_loop_within_its_chunk(cfmus, tmp_path):
     """SIGINT while the compiled loop runs: the run stops at a step boundary soon after (the loop looks between
     chunks of about 0.05 s), its rows whole and its summary saying where."""
-    system = load_system(REPO / "systems" / "hydro_irregular.yaml", fmu_dir="c")
+    system = load_system(REPO / "systems" / "hydro_irregular.yaml", fmu_dir="c", stop_time=36000.0)  # ~5 s of wall
     previous = signal.signal(signal.SIGALRM, lambda *_: os.kill(os.getpid(), signal.SIGINT))
-    signal.setitimer(signal.ITIMER_REAL, 0.3)
+    signal.setitimer(signal.ITIMER_REAL, 0.5)
     t0 = time.perf_counter()
     try:
         with pytest.raises(orchestrator.Interrupted) as stopped:
@@ -146,7 +146,7 @@ def test_a_signal_stops_the_compiled_loop_within_its_chunk(cfmus, tmp_path):
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, previous)
-    assert time.perf_counter() - t0 < 5.0
+    assert time.perf_counter() - t0 < 3.0
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert summary["kernel"] == "compiled" and summary["signal"] == "SIGINT" and not summary["complete"]
     assert float(stopped.value.result.time[-1]) < system.stop_time
