@@ -3,6 +3,7 @@ results.csv, byte for byte, for every shipped system and for the kernel's option
 feedthrough correction, events split off, FMI 3.0, a run stopped and resumed), and the same failure where a run
 fails; what it cannot run goes to the Python kernel, and summary.json says which loop ran."""
 import json
+import math
 import os
 import signal
 import time
@@ -186,3 +187,30 @@ def test_the_summary_takes_blocks_of_any_length_to_the_same_bits(cfmus):
             summary.fit_block(times[k : k + size], rows[k : k + size])
         assert summary._integral == integral and summary.fit["basis"] == basis and summary.fit["signals"] == sums
         assert summary.max_abs_z == float(np.max(np.abs(values[:, 1])))
+
+
+def test_the_csv_text_is_pythons_repr_on_a_million_doubles():
+    """With double-conversion (libdouble-conversion-dev) the loop writes the CSV's numbers itself (shortest.cc): each
+    must be Python's repr, byte for byte, for doubles of every exponent and sign (random bit patterns), the edges of
+    the positional and exponent layouts, subnormals, zeros, infinities and NaN. Without it the loop calls repr's own
+    C function and this test has nothing to check."""
+    import ctypes
+
+    import numpy as np
+
+    from orchestrator.cosim import compiled
+    lib = compiled.library()
+    assert not isinstance(lib, str), lib
+    if not lib.wec_fast_repr():
+        pytest.skip("the compiled loop was built without double-conversion (libdouble-conversion-dev)")
+    repr_of = lib.wec_repr
+    repr_of.argtypes, repr_of.restype = [ctypes.c_double, ctypes.c_char_p], ctypes.c_int
+    bits = np.random.default_rng(27).integers(0, 2**64, size=1_000_000, dtype=np.uint64, endpoint=False)
+    values = bits.view(np.float64).tolist()
+    edges = [0.0, -0.0, 1e16, 1e15, 9999999999999998.0, 1e17, 1e-4, 1e-5, 0.00012, 5e-324, -5e-324, 2.2250738585072014e-308,
+             1.7976931348623157e308, 0.1, 1 / 3, 2.0 ** 53, 123.456, -1.5e-7, 1e22, 1e23, 1e100, 1e-100, math.inf,
+             -math.inf, math.nan, 100.0, 1.0, 12345678901234567890.0]
+    out = ctypes.create_string_buffer(40)
+    for x in edges + values + [float(k) * 10.0 ** e for k in range(1, 200) for e in range(-30, 30)]:
+        n = repr_of(x, out)
+        assert out.raw[:n].decode() == repr(x), (x, out.raw[:n])

@@ -34,7 +34,7 @@ def test_wheel_install_builds_the_fmus_and_runs_the_paper(tmp_path):
     assert "BuildBackendWarning" in pip.stdout + pip.stderr or "build_py" in pip.stdout + pip.stderr  # verbose
     assert "absent from the `packages` configuration" not in pip.stdout + pip.stderr  # each data folder listed
     for shipped in ("wec_blocks/chains/buoy2dof.yaml", "wec_blocks/sine_wave.py", "wec_systems/paper_1dof.yaml",
-                    "wecphys/chain.py", "orchestrator/cosim/kernel.py", "orchestrator/cosim/loop.c"):
+                    "wecphys/chain.py", "orchestrator/cosim/kernel.py", "orchestrator/cosim/loop.c", "orchestrator/cosim/shortest.cc"):
         assert (site / shipped).is_file(), shipped
     work = tmp_path / "work"
     work.mkdir()

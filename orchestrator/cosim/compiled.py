@@ -34,6 +34,7 @@ from . import introspect
 LOG = logging.getLogger(__name__)
 
 SOURCE = Path(__file__).with_name("loop.c")
+SHORTEST = Path(__file__).with_name("shortest.cc")
 #: the environment variable naming the folder of the compiled loop (default: ~/.cache/wec-fmu)
 CACHE_ENV = "WEC_FMU_LOOP_CACHE"
 #: what wec_run returns (loop.c)
@@ -160,36 +161,21 @@ def library():
 def _load():
     from ..ctarget.build import fmi_headers
 
-    source = SOURCE.read_bytes()
-    digest = hashlib.sha256(source + str(fmi_headers()).encode()).hexdigest()[:16]
-    target = cache_folder() / ("loop-%s.so" % digest)
-    if not target.is_file():
+    digest = hashlib.sha256(SOURCE.read_bytes() + SHORTEST.read_bytes() + str(fmi_headers()).encode()).hexdigest()
+    folder = cache_folder()
+    built = [folder / ("loop-%s%s.so" % (digest[:16], kind)) for kind in ("-shortest", "")]
+    target = next((path for path in built if path.is_file()), None)
+    if target is None:
         compiler = next((c for c in ("cc", "gcc", "clang") if shutil.which(c)), None)
         if compiler is None:
             return "no C compiler on PATH (cc, gcc or clang) to build the compiled loop"
         try:
-            target.parent.mkdir(parents=True, exist_ok=True)
-            with tempfile.TemporaryDirectory(dir=target.parent) as work:
-                built = Path(work) / target.name
-                command = [
-                    compiler,
-                    "-O2",
-                    "-ffp-contract=off",
-                    "-fPIC",
-                    "-shared",
-                    "-I",
-                    str(fmi_headers()),
-                    "-o",
-                    str(built),
-                    str(SOURCE),
-                    "-lm",
-                ]
-                done = subprocess.run(command, capture_output=True, text=True)
-                if done.returncode != 0:
-                    return "the compiled loop did not compile: %s" % done.stderr.strip()[-300:]
-                built.replace(target)
+            folder.mkdir(parents=True, exist_ok=True)
+            target, why = _build(compiler, built)
         except OSError as exc:
-            return "cannot build the compiled loop in %s: %s" % (target.parent, exc.strerror or exc)
+            return "cannot build the compiled loop in %s: %s" % (folder, exc.strerror or exc)
+        if target is None:
+            return why
     lib = ctypes.CDLL(str(target))  # (the loop releases the GIL: the FMUs take it if they need it)
     for name in ("wec_run", "wec_finish_step"):
         getattr(lib, name).restype = c_int
@@ -197,11 +183,41 @@ def _load():
     lib.wec_finish_step.argtypes = [POINTER(_Loop), c_int]
     lib.wec_free_states.restype = c_int
     lib.wec_free_states.argtypes = [POINTER(_Loop)]
-    text = ctypes.PyDLL(str(target))  # the CSV's text is made with Python's own repr: with the GIL held
+    text = ctypes.PyDLL(str(target))  # the CSV's text is Python's repr (the C API's, or the same by double-conversion)
     text.wec_format_rows.restype = c_long
     text.wec_format_rows.argtypes = [POINTER(_Loop), c_long, c_void_p, c_void_p, ctypes.c_char_p, c_long]
     lib.format_rows = text.wec_format_rows
     return lib
+
+
+def _build(compiler: str, targets: list[Path]) -> tuple[Path | None, str]:
+    """Build the loop: with shortest.cc and double-conversion (Python's repr ten times faster) where a C++ compiler
+    and libdouble-conversion-dev are there, else the loop alone (the CSV by the C API's repr); (library, why not)."""
+    from ..ctarget.build import fmi_headers
+
+    flags = ["-O2", "-ffp-contract=off", "-fPIC", "-I", str(fmi_headers())]
+    with tempfile.TemporaryDirectory(dir=targets[0].parent) as work:
+        cxx = next((c for c in ("c++", "g++", "clang++") if shutil.which(c)), None)
+        if cxx is not None:
+            objects = [Path(work) / "loop.o", Path(work) / "shortest.o"]
+            steps = [
+                [compiler, *flags, "-DWEC_SHORTEST", "-c", str(SOURCE), "-o", str(objects[0])],
+                [cxx, "-O2", "-fPIC", "-c", str(SHORTEST), "-o", str(objects[1])],
+                [cxx, "-shared", "-o", str(Path(work) / "lib.so"), *map(str, objects), "-ldouble-conversion", "-lm"],
+            ]
+            if all(subprocess.run(step, capture_output=True).returncode == 0 for step in steps):
+                (Path(work) / "lib.so").replace(targets[0])
+                return targets[0], ""
+            LOG.info("the compiled loop without double-conversion (libdouble-conversion-dev): the CSV by the C API")
+        done = subprocess.run(
+            [compiler, *flags, "-shared", "-o", str(Path(work) / "lib.so"), str(SOURCE), "-lm"],
+            capture_output=True,
+            text=True,
+        )
+        if done.returncode != 0:
+            return None, "the compiled loop did not compile: %s" % done.stderr.strip()[-300:]
+        (Path(work) / "lib.so").replace(targets[1])
+        return targets[1], ""
 
 
 def unavailable(kernel, option: str = "auto") -> str | None:
@@ -334,6 +350,7 @@ class CompiledLoop:
         loop.samples = self.samples
         self.loop = loop
         self._chunk = 64
+        self._text = ctypes.create_string_buffer(1)  # the rows' text, grown as needed
 
     def _new(self, kind, values):
         array = _array(kind, values)
@@ -410,12 +427,13 @@ class CompiledLoop:
 
     def row_text(self, n: int) -> str:
         """The first n recorded rows as CsvRecorder.write writes them (Python's repr of each value, in C)."""
-        capacity = n * self.n_columns * 26 + 1  # a double's repr is at most 24 characters
-        out = ctypes.create_string_buffer(capacity)
-        used = self.lib.format_rows(ctypes.byref(self.loop), n, _REPR, _FREE, out, capacity)
+        capacity = n * self.n_columns * 26 + 32  # a double's repr is at most 24 characters
+        if len(self._text) < capacity:
+            self._text = ctypes.create_string_buffer(capacity)
+        used = self.lib.format_rows(ctypes.byref(self.loop), n, _REPR, _FREE, self._text, capacity)
         if used < 0:
             raise MemoryError("the rows' text did not fit")
-        return out.raw[:used].decode("ascii")
+        return ctypes.string_at(self._text, used).decode("ascii")
 
     def clear_rows(self) -> None:
         self.loop.n_rows = 0

@@ -399,6 +399,13 @@ typedef char *(*double_to_string_t)(double value, char format, int precision, in
 typedef void (*mem_free_t)(void *memory);
 #define PY_DTSF_ADD_DOT_0 0x02
 
+#ifdef WEC_SHORTEST
+int wec_repr(double value, char *out); /* shortest.cc: Python's repr by double-conversion */
+int wec_fast_repr(void) { return 1; }
+#else
+int wec_fast_repr(void) { return 0; }
+#endif
+
 /* The first n_rows rows of the buffer as CSV text (CsvRecorder.write's: the values by repr, comma-separated, a
    newline after each row) into out; the bytes written, or -1 when out is too small. Called with the GIL held. */
 long wec_format_rows(Loop *L, long n_rows, void *to_string, void *mem_free, char *out, long capacity) {
@@ -416,6 +423,13 @@ long wec_format_rows(Loop *L, long n_rows, void *to_string, void *mem_free, char
                 out[used++] = j + 1 < L->n_columns ? ',' : '\n';
                 continue;
             }
+#ifdef WEC_SHORTEST
+            if (used + 32 > capacity)
+                return -1;
+            used += wec_repr(row[j], out + used);
+            out[used++] = j + 1 < L->n_columns ? ',' : '\n';
+            (void)to_string, (void)mem_free;
+#else
             char *text = ((double_to_string_t)to_string)(row[j], 'r', 0, PY_DTSF_ADD_DOT_0, NULL);
             if (text == NULL)
                 return -1;
@@ -430,6 +444,7 @@ long wec_format_rows(Loop *L, long n_rows, void *to_string, void *mem_free, char
                 out[used++] = text[i];
             out[used++] = j + 1 < L->n_columns ? ',' : '\n';
             ((mem_free_t)mem_free)(text);
+#endif
         }
     }
     return used;

@@ -285,11 +285,14 @@ class SummaryBuilder:
         s = np.array([math.sin(self.omega * t) for t in times.tolist()])
         if self.fit is None:
             self.fit = {"basis": [0.0] * 6, "signals": [[0.0, 0.0, 0.0] for _ in range(rows.shape[1])]}
-        basis = np.column_stack((np.ones_like(c), c, s, c * c, s * s, c * s))
-        self.fit["basis"] = np.cumsum(np.vstack((self.fit["basis"], basis)), axis=0)[-1].tolist()
-        sums = np.stack((rows, rows * c[:, None], rows * s[:, None]), axis=2)  # (n, signals, 3)
-        total = np.cumsum(np.concatenate((np.array(self.fit["signals"])[None], sums)), axis=0)[-1]
-        self.fit["signals"] = total.tolist()
+        m = rows.shape[1]
+        terms = np.empty((len(c) + 1, 6 + 3 * m))  # a row per step after the running totals; sums down the columns
+        terms[0, :6], terms[0, 6:] = self.fit["basis"], np.array(self.fit["signals"]).T.ravel()
+        terms[1:, :6] = np.column_stack((np.ones_like(c), c, s, c * c, s * s, c * s))
+        terms[1:, 6:] = np.hstack((rows, rows * c[:, None], rows * s[:, None]))
+        totals = np.cumsum(terms, axis=0)[-1]
+        self.fit["basis"] = totals[:6].tolist()
+        self.fit["signals"] = totals[6:].reshape(3, m).T.tolist()
 
     def regular_wave_response(self):
         """Each recorded signal's steady amplitude, phase (relative to the wave's eta when it is recorded) and mean, and
