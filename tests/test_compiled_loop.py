@@ -101,26 +101,36 @@ def test_what_the_compiled_loop_cannot_run_goes_to_the_python_kernel(cfmus, tmp_
     assert code == 2 and "--kernel" in err
 
 
-def test_a_compiled_run_stopped_and_resumed_by_either_loop_gives_the_same_results(cfmus, tmp_path):
+def test_a_compiled_run_stopped_and_resumed_by_either_loop_gives_the_same_results(cfmus, tmp_path, monkeypatch):
     """A compiled run stopped by SIGINT at a checkpoint, resumed by the Python kernel and by the compiled loop: both
-    equal the run never stopped (the checkpoint holds the same master state whichever loop wrote it)."""
+    equal the run never stopped (the checkpoint holds the same master state whichever loop wrote it). The SIGINT
+    comes from inside the run, once the loop has passed 60 s of the 200 (a timer raced the run, which now takes a
+    fraction of a second)."""
+    from orchestrator.cosim import compiled
+
     system = load_system(REPO / "systems" / "coupled_1dof.yaml", {"wave.H": 4.5, "wave.T": 3.5}, fmu_dir="c",
                          stop_time=200.0)
     whole = orchestrator.simulate(system, out=tmp_path / "whole", progress=False)
     assert whole.summary["kernel"] == "compiled"
+    run = compiled.CompiledLoop.run
+
+    def run_then_interrupt(self, until):
+        code = run(self, until)
+        if self.step * system.step_size > 60.0 and not getattr(self, "interrupted", False):
+            self.interrupted = True
+            os.kill(os.getpid(), signal.SIGINT)  # as Ctrl-C would, between two chunks of the loop
+        return code
+
+    monkeypatch.setattr(compiled.CompiledLoop, "run", run_then_interrupt)
     for kernel in ("python", "compiled"):
         folder = tmp_path / kernel
-        previous = signal.signal(signal.SIGALRM, lambda *_: os.kill(os.getpid(), signal.SIGINT))
-        signal.setitimer(signal.ITIMER_REAL, 0.3)
-        try:
-            with pytest.raises(orchestrator.Interrupted):
-                orchestrator.simulate(system, out=folder, progress=False, checkpoint_every=5.0, handle_signals=True)
-        finally:
-            signal.setitimer(signal.ITIMER_REAL, 0)
-            signal.signal(signal.SIGALRM, previous)
+        with pytest.raises(orchestrator.Interrupted):
+            orchestrator.simulate(system, out=folder, progress=False, checkpoint_every=5.0, handle_signals=True)
         at = json.loads((folder / "checkpoint.json").read_text())["time"]
-        assert 0 < at < 200.0
-        resumed = orchestrator.resume(folder, progress=False, kernel=kernel)
+        assert 60.0 <= at < 200.0
+        with monkeypatch.context() as plain:
+            plain.setattr(compiled.CompiledLoop, "run", run)
+            resumed = orchestrator.resume(folder, progress=False, kernel=kernel)
         assert resumed.summary["kernel"] == kernel and resumed.summary["resumed_at_s"] == at
         assert (folder / "results.csv").read_bytes() == (tmp_path / "whole" / "results.csv").read_bytes()
 
@@ -139,6 +149,7 @@ def test_a_signal_stops_the_compiled_loop_within_its_chunk(cfmus, tmp_path):
     chunks of about 0.05 s), its rows whole and its summary saying where."""
     system = load_system(REPO / "systems" / "hydro_irregular.yaml", fmu_dir="c", stop_time=36000.0)  # ~5 s of wall
     previous = signal.signal(signal.SIGALRM, lambda *_: os.kill(os.getpid(), signal.SIGINT))
+    outside = signal.signal(signal.SIGINT, lambda *_: None)  # a SIGINT after the run: no KeyboardInterrupt here
     signal.setitimer(signal.ITIMER_REAL, 0.5)
     t0 = time.perf_counter()
     try:
@@ -147,6 +158,7 @@ def test_a_signal_stops_the_compiled_loop_within_its_chunk(cfmus, tmp_path):
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, previous)
+        signal.signal(signal.SIGINT, outside)
     assert time.perf_counter() - t0 < 3.0
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert summary["kernel"] == "compiled" and summary["signal"] == "SIGINT" and not summary["complete"]

@@ -269,8 +269,6 @@ static int record(Loop *L, double t) {
     return 0;
 }
 
-/* The step L->step, its pass from the FMU at `first` in the order on (0, or the one after an FMU that discarded
-   the step yet reached its end); RUN_DONE, or why the run stops (after the step, its row recorded when due). */
 /* the FMU states of the FMUs a step with an event puts back: get (into states), set or free them all */
 static int states(Loop *L, void **saved, int call) {
     for (int k = 0; k < L->n_components; k++) {
@@ -345,6 +343,8 @@ static int pass_with_events(Loop *L, long step, double t, int recording, void **
     return status;
 }
 
+/* The step L->step, its pass from the FMU at `first` in the order on (0, or the one after an FMU that discarded
+   the step yet reached its end); RUN_DONE, or why the run stops (after the step, its row recorded when due). */
 static int take_step(Loop *L, int first) {
     long step = L->step;
     int recording = step + 1 == L->next_record || step + 1 == L->n_steps;
