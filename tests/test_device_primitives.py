@@ -198,15 +198,8 @@ def test_a_mesh_bomb_is_refused_before_the_solve(tmp_path, body, resolution, mes
     import capytaine as cpt
 
     from orchestrator.devices.bem import device_dataset
-    sphere = cpt.mesh_sphere(radius=2.0, center=(0.0, 0.0, 0.0), resolution=(resolution, resolution))
-    lines = ["solid many"]
-    for face in sphere.faces:
-        corners = [sphere.vertices[k] for k in face]
-        for tri in ((corners[0], corners[1], corners[2]), (corners[0], corners[2], corners[3])):
-            lines += ["facet normal 0 0 0", "outer loop"] + ["vertex %r %r %r" % tuple(float(x) for x in p) for p in tri]
-            lines += ["endloop", "endfacet"]
-    lines.append("endsolid many")
-    (tmp_path / "many.stl").write_text("\n".join(lines) + "\n")
+    _stl_of(cpt.mesh_sphere(radius=2.0, center=(0.0, 0.0, 0.0), resolution=(resolution, resolution)),
+            tmp_path / "many.stl")
     text = CYLINDER.replace("    geometry: {type: cylinder, radius: 2.5, height: 0.5, draft: 0.25}\n    lid: -0.05\n", body)
     (tmp_path / "bomb.yaml").write_text(text)
     t0 = time.perf_counter()
