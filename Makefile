@@ -24,8 +24,8 @@ paper-fmus: $(STAMP)   # what the paper's reproduction runs: the fixed blocks, t
 run: paper-fmus
 	$(BIN)/orchestrator paper --out results/paper
 
-lint: $(STAMP)   # style and types of the library (ruff, mypy)
-	$(BIN)/ruff check orchestrator
+lint: $(STAMP)   # style (ruff: the whole repository) and types of the library (mypy)
+	$(BIN)/ruff check orchestrator blocks tests tools benchmarks
 	$(BIN)/ruff format --check orchestrator
 	$(BIN)/mypy
 

@@ -238,8 +238,8 @@ def hand_written_2dof():
     """D, C and dV/dq of the 2-DoF chain as one would type them (MODEL.md)."""
     def mass_matrix(q, p):
         z = q[1]
-        m, I = p[0], p[2]
-        return ((I + m * z * z, 0.0), (0.0, m))
+        m, inertia = p[0], p[2]
+        return ((inertia + m * z * z, 0.0), (0.0, m))
 
     def coriolis_matrix(q, qd, p):
         z = q[1]
@@ -257,7 +257,7 @@ def evaluations_per_second(functions, args_list, repeat=5, number=200000):
     import timeit
     rates = []
     for f, args in zip(functions, args_list):
-        best = min(timeit.repeat(lambda: f(*args), number=number, repeat=repeat))
+        best = min(timeit.repeat(lambda f=f, args=args: f(*args), number=number, repeat=repeat))
         rates.append(number / best)
     return rates
 

@@ -55,7 +55,7 @@ class MoorDynMooring(CheckedSlave):
         """MoorDyn's coupled state (the body frames' poses and velocities) and each frame's offset from its point,
         the offset where the point will be `ahead` [s] on at its rates (the load at a step's end is taken there)."""
         x, v, offsets = [], [], []
-        for (body, point, reference), (inputs, rates, _) in zip(self.lines.BODIES, self.names):
+        for (_, point, reference), (inputs, rates, _) in zip(self.lines.BODIES, self.names):
             u, w = [getattr(self, n) for n in inputs], [getattr(self, n) for n in rates]
             pose, velocity, r = frame_motion(point, reference, u, w)
             x += pose

@@ -5,9 +5,8 @@ Bundled into every FMI 2.0 FMU next to its slave script; standard library and py
 import ctypes
 from xml.etree.ElementTree import Element, SubElement
 
-from pythonfmu import DefaultExperiment, Fmi2Causality, Fmi2Slave, Fmi2Variability, Boolean, Integer, Real, String
+from pythonfmu import Boolean, DefaultExperiment, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
 from pythonfmu.enums import Fmi2Initial, Fmi2Status
-
 from wec_common import BASE_UNITS, BlockMixin
 
 __all__ = ["CheckedSlave", "DefaultExperiment", "balance_loader_reference"]
@@ -144,8 +143,8 @@ class CheckedSlave(BlockMixin, Fmi2Slave):
         self._host_sets([self.vars[vr].name for vr in vrs if vr in self.vars])
         super().set_string(vrs, values)
 
-    def to_xml(self, model_options=dict()):
-        root = super().to_xml(model_options)
+    def to_xml(self, model_options=None):
+        root = super().to_xml({} if model_options is None else model_options)
         used = sorted({v.unit for v in self.vars.values() if isinstance(v, UnitReal)})
         definitions = Element("UnitDefinitions")
         for unit in used:

@@ -5,10 +5,19 @@ place of wec_fmi; the physics (wecphys) and wec_common are the same files.
 """
 from xml.etree.ElementTree import Element, SubElement
 
-from pythonfmu3 import DefaultExperiment, Fmi3Causality, Fmi3Slave, Fmi3Variability, Boolean, Float64, Int32, String, Unit
+from pythonfmu3 import (
+    Boolean,
+    DefaultExperiment,
+    Float64,
+    Fmi3Causality,
+    Fmi3Slave,
+    Fmi3Variability,
+    Int32,
+    String,
+    Unit,
+)
 from pythonfmu3.enums import Fmi3Initial, Fmi3Status
 from pythonfmu3.fmi3slave import Fmi3StepResult
-
 from wec_common import BASE_UNITS, BlockMixin
 
 __all__ = ["CheckedSlave", "DefaultExperiment", "balance_loader_reference"]
@@ -100,8 +109,8 @@ class CheckedSlave(BlockMixin, Fmi3Slave):
         self._host_sets([self.vars[vr].name for vr in vrs if vr in self.vars])
         super().set_string(vrs, values)
 
-    def to_xml(self, model_options=dict()):
-        root = super().to_xml(model_options)
+    def to_xml(self, model_options=None):
+        root = super().to_xml({} if model_options is None else model_options)
         vr = {v.name: v.value_reference for v in self.vars.values()}
         for node in root.find("ModelStructure").findall("Output"):
             name = next(n for n, r in vr.items() if str(r) == node.get("valueReference"))

@@ -308,6 +308,8 @@ def _scoped_block(block, build_dir, fmi):
 def _build_one(block, out_dir, fmi=2):
     from fmpy.validation import validate_fmu
 
+    from .ctarget.guard import guard_fmu
+
     if fmi == 3:
         from pythonfmu3 import FmuBuilder
 
@@ -327,6 +329,7 @@ def _build_one(block, out_dir, fmi=2):
         canHandleVariableCommunicationStepSize="true",
         **options,
     )
+    guard_fmu(Path(fmu), fmi)
     problems = validate_fmu(str(fmu))
     if problems:
         raise RuntimeError("%s does not validate: %s" % (fmu, "; ".join(problems)))
@@ -550,7 +553,7 @@ def sources_digest(fmi=2, target="python"):
         + sorted((here / "chains").glob("*.py"))
         + sorted((here / "hydro").glob("*.py"))
         + sorted((here / "devices").glob("*.py"))
-        + (sorted((here / "ctarget").glob("*.py")) if target == "c" else [])
+        + (sorted((here / "ctarget").glob("*.py")) if target == "c" else [here / "ctarget" / "guard.py"])
     )
     toolkit = "fmpy %s" % version("fmpy") if target == "c" else version("pythonfmu3" if fmi == 3 else "pythonfmu")
     h = hashlib.sha256(("fmi%d %s %s" % (fmi, target, toolkit)).encode())

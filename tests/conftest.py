@@ -18,7 +18,7 @@ needs_interop = pytest.mark.skipif(not INTEROP.is_dir(), reason="%s (other peopl
                                    "beside this clone; CI has it" % INTEROP)
 
 
-def _built(out_dir, fmi, target="python"):
+def _built(out_dir, fmi_version, target="python"):
     """out_dir's FMUs, built from the current sources unless they are already (by `make build`, or by another
     pytest-xdist worker: the build holds a lock)."""
     import fcntl
@@ -27,7 +27,7 @@ def _built(out_dir, fmi, target="python"):
     out_dir.mkdir(parents=True, exist_ok=True)
     with open(REPO / "build.lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
-        if not up_to_date(out_dir, fmi, target):
+        if not up_to_date(out_dir, fmi_version, target):
             if target == "c":   # in a process of its own: pythonfmu's builder in a process that ran FMUs finds
                 # their bundled pythonfmu in sys.modules, and no slave class of its own
                 subprocess.run([sys.executable, "-m", "orchestrator.cli", "build", "--target", "c", "--fmi", str(fmi),

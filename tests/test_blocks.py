@@ -156,7 +156,7 @@ def _stop_reference(force, h, m=M, k=K, z_max=Z_MAX):
             if cross is None:
                 z, v = free(z, v, F, left)
                 break
-            s_hit = brentq(lambda s: abs(free(z, v, F, s)[0]) - z_max, samples[cross - 1], samples[cross], xtol=1e-15)
+            s_hit = brentq(lambda s, z=z, v=v, F=F: abs(free(z, v, F, s)[0]) - z_max, samples[cross - 1], samples[cross], xtol=1e-15)
             held = 1 if free(z, v, F, s_hit)[0] > 0 else -1
             z, v, hits, left = held * z_max, 0.0, hits + 1, left - s_hit
         rows.append((z, hits))
@@ -182,16 +182,16 @@ def test_buoy_stop_release_and_count(fmus):
 
 def test_generator_rl_step_response(fmus):
     """Constant speed at z = 0: i = emf / R_t (1 - exp(-t R_t / L)), emf = N B0 l v."""
-    N, l, R, L, R_load, B0 = 200.0, 0.4823, 0.045, 0.48, 1.317, 0.75
+    N, length, R, L, R_load, B0 = 200.0, 0.4823, 0.045, 0.48, 1.317, 0.75
     v = 0.8
     r = simulate(fmus / "LinearGenerator.fmu", 2.0, 0.01, inputs={"z": 0.0, "v": v})
-    emf = N * B0 * l * v
+    emf = N * B0 * length * v
     Rt = R + R_load
     i = emf / Rt * (1 - np.exp(-r["time"] * Rt / L))
     assert r["emf"][-1] == pytest.approx(emf, rel=1e-14)
     assert np.max(np.abs(r["i"] - i)) < 1e-10 * emf / Rt
     assert np.allclose(r["P"], R_load * r["i"] ** 2, rtol=1e-12)
-    assert np.allclose(r["F_pto"], N * B0 * l * r["i"], rtol=1e-12)
+    assert np.allclose(r["F_pto"], N * B0 * length * r["i"], rtol=1e-12)
     # energy: work of the emf = magnetic energy + coil loss + load energy
     assert r["E_in"][-1] == pytest.approx(r["E_mag"][-1] + r["E_coil"][-1] + r["E"][-1], rel=1e-10)
 

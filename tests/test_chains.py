@@ -35,13 +35,13 @@ def test_1dof_equals_eq10(derived):
 
 def test_2dof_equals_eqs14_15(derived):
     der = derived["buoy2dof"]
-    m, k, I, z, v, a, th, om, al = (S[n] for n in "m k I z v a theta omega alpha".split())
+    m, k, inertia, z, v, a, th, om, al = (S[n] for n in "m k I z v a theta omega alpha".split())
     F, Fp, tau, c, kt, ct = (S[n] for n in "F_wave F_pto tau_wave c k_theta c_theta".split())
-    assert sp.simplify(der.D - sp.Matrix([[I + m * z ** 2, 0], [0, m]])) == sp.zeros(2, 2)
+    assert sp.simplify(der.D - sp.Matrix([[inertia + m * z ** 2, 0], [0, m]])) == sp.zeros(2, 2)
     assert sp.simplify(der.C - sp.Matrix([[m * z * v, m * z * om], [-m * z * om, 0]])) == sp.zeros(2, 2)
     torque, force = _residuals(der)
     # eq. (15) (with the optional pitch stiffness and damping, zero in the paper)
-    assert sp.simplify(torque - ((I + m * z ** 2) * al + 2 * m * z * v * om + kt * th + ct * om - tau)) == 0
+    assert sp.simplify(torque - ((inertia + m * z ** 2) * al + 2 * m * z * v * om + kt * th + ct * om - tau)) == 0
     # eq. (14)
     assert sp.simplify(force - (m * a - m * z * om ** 2 + k * z + c * v - (F - Fp))) == 0
     # the Jacobian of the mass centre, as in MODEL.md
@@ -59,13 +59,13 @@ def test_2dof_equals_newton_balances(derived):
     """
     t = sp.Symbol("t", real=True)
     r, th = sp.Function("r", real=True)(t), sp.Function("th", real=True)(t)
-    m, k, I, F, tau = (S[n] for n in "m k I F_wave tau_wave".split())
+    m, k, inertia, F, tau = (S[n] for n in "m k I F_wave tau_wave".split())
     p = sp.Matrix([r * sp.sin(th), -r * sp.cos(th)])
     acc = p.diff(t, 2)
     e_r = sp.Matrix([sp.sin(th), -sp.cos(th)])
     radial = sp.simplify(m * (acc.T * e_r)[0] - (F - k * r))
     vel = p.diff(t)
-    L = I * th.diff(t) + m * (p[0] * vel[1] - p[1] * vel[0])
+    L = inertia * th.diff(t) + m * (p[0] * vel[1] - p[1] * vel[0])
     torque = sp.simplify(L.diff(t) - tau)
     to_symbols = {r.diff(t, 2): S["a"], th.diff(t, 2): S["alpha"], r.diff(t): S["v"], th.diff(t): S["omega"],
                   r: S["z"], th: S["theta"]}
@@ -132,8 +132,8 @@ def test_generated_code_is_plain_python(tmp_path):
     mod = load_generated(path)
     p = tuple(spec.parameters[n].start for n in mod.PARAMETERS)
     D, h = mod.dynamics_terms((0.3, 1.2), (0.5, -0.7), p)
-    m, k, I = 250.0, 10000.0, 395.8333333333333
-    assert np.array(D) == pytest.approx(np.array([[I + m * 1.2 ** 2, 0], [0, m]]), rel=1e-15)
+    m, k, inertia = 250.0, 10000.0, 395.8333333333333
+    assert np.array(D) == pytest.approx(np.array([[inertia + m * 1.2 ** 2, 0], [0, m]]), rel=1e-15)
     assert h == pytest.approx((2 * m * 1.2 * -0.7 * 0.5, 1.2 * (k - m * 0.25)), rel=1e-15)
 
 

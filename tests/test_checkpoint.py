@@ -1,5 +1,6 @@
 """Checkpoints: a run killed part-way and resumed gives the same result as an uninterrupted one."""
 import json
+import struct
 import subprocess
 import sys
 import time
@@ -68,7 +69,7 @@ def test_resume_refuses_a_foreign_state(fmus, tmp_path):
     doc["fmu_states"]["buoy"] = doc["fmu_states"]["wave"]
     (killed / "checkpoint.json").write_text(json.dumps(doc))
     code, _, err = run_cli("run", "--resume", killed)
-    assert code == 2 and "fmu_states.buoy" in err and "the state is of FMU 'SineWave', this is 'Buoy1DoF'" in err
+    assert code == 2 and "fmu_states.buoy" in err and "the state of another FMU (its GUID differs)" in err
 
 
 def test_resume_takes_no_other_options(tmp_path):
@@ -84,28 +85,49 @@ def rm3_checkpoint(fmus, tmp_path_factory):
     return out
 
 
-def _edit_state(doc, component, edit):
+#: the header the Python FMUs' guard (blocks/c/guard/state_guard.c) writes before a state's JSON: magic, token,
+#: size, checksum (FNV-1a, 64 bits), time
+GUARD_HEADER = struct.Struct("<8sQQQd")
+
+
+def _fnv1a(data):
+    h = 1469598103934665603
+    for byte in data:
+        h = ((h ^ byte) * 1099511628211) % 2 ** 64
+    return h
+
+
+def _edit_state(doc, component, edit, checksum=True):
+    """Edit a Python FMU's state in a checkpoint as someone who knows its format would (its checksum made again
+    unless checksum=False)."""
     import base64
-    state = json.loads(base64.b64decode(doc["fmu_states"][component]))
+    blob = base64.b64decode(doc["fmu_states"][component])
+    magic, token, _, old, time = GUARD_HEADER.unpack_from(blob)
+    state = json.loads(blob[GUARD_HEADER.size:])
     edit(state)
-    doc["fmu_states"][component] = base64.b64encode(json.dumps(state).encode()).decode()
+    payload = json.dumps(state).encode()
+    header = GUARD_HEADER.pack(magic, token, len(payload), _fnv1a(payload) if checksum else old, time)
+    doc["fmu_states"][component] = base64.b64encode(header + payload).decode()
 
 
-@pytest.mark.parametrize("component, edit, message", [
-    ("device", lambda s: s["internal"]["x"].append(0.0), "its x has"),
-    ("device", lambda s: s["internal"]["q"].pop(), "its q has 1 values, this chain's 2"),
-    ("pto", lambda s: s["variables"].update(c=0.0), "the state holds c = 0.0, the system 1200000.0"),
-    ("wave", lambda s: s["variables"].update(T=4.0), "the state holds T = 4.0, the system 8.0"),
-], ids=["radiation-state", "joint", "pto-damping", "wave-period"])
-def test_resume_refuses_a_state_that_is_not_of_this_run(rm3_checkpoint, tmp_path, component, edit, message):
+@pytest.mark.parametrize("component, edit, checksum, message", [
+    ("device", lambda s: s["internal"]["x"].append(0.0), True, "its x has"),
+    ("device", lambda s: s["internal"]["q"].pop(), True, "its q has 1 values, this chain's 2"),
+    ("pto", lambda s: s["variables"].update(c=0.0), True, "the state holds c = 0.0, the system 1200000.0"),
+    ("wave", lambda s: s["variables"].update(T=4.0), True, "the state holds T = 4.0, the system 8.0"),
+    ("pto", lambda s: s["variables"].update(c=0.0), False, "altered (its checksum differs)"),
+], ids=["radiation-state", "joint", "pto-damping", "wave-period", "checksum"])
+def test_resume_refuses_a_state_that_is_not_of_this_run(rm3_checkpoint, tmp_path, component, edit, checksum,
+                                                        message):
     """States edited in a checkpoint (issue 29 item 5) were resumed: an extra radiation state in the device's, a
     PTO damping of 0 where the system says 1.2e6 N.s/m, a wave period of 4 s where it says 8 s. Now one line naming
-    the state, exit 2, and the run folder as it was."""
+    the state, exit 2, and the run folder as it was; an edit that leaves the checksum as it was is refused by the
+    FMU's guard itself."""
     import shutil
     run = tmp_path / "run"
     shutil.copytree(rm3_checkpoint, run)
     doc = json.loads((run / "checkpoint.json").read_text())
-    _edit_state(doc, component, edit)
+    _edit_state(doc, component, edit, checksum)
     (run / "checkpoint.json").write_text(json.dumps(doc))
     before = (run / "results.csv").read_bytes()
     code, _, err = run_cli("run", "--resume", run)

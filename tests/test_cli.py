@@ -33,14 +33,14 @@ def _independent_mean_power(H, T, R_load, t0, t1, dt=1e-4):
 
     z(t) from the closed form; the coil current by RK4 on L di/dt = N B(z) l v - (R + R_load) i.
     """
-    m, k, N, l, R, L, B0, a = 250.0, 1e4, 200.0, 0.4823, 0.045, 0.48, 0.75, 0.75 / 4
+    m, k, N, length, R, L, B0, a = 250.0, 1e4, 200.0, 0.4823, 0.045, 0.48, 0.75, 0.75 / 4
     F0, w, wn = 1030 * 9.81 * H ** 2 / 8, 2 * math.pi / T, math.sqrt(1e4 / 250.0)
     amp = F0 / (k - m * w * w)
 
     def di(t, i):
         z = amp * (math.sin(w * t) - w / wn * math.sin(wn * t))
         v = amp * (w * math.cos(w * t) - w * math.cos(wn * t))
-        return (N * (B0 - a * z * z) * l * v - (R + R_load) * i) / L
+        return (N * (B0 - a * z * z) * length * v - (R + R_load) * i) / L
 
     i, t, energy = 0.0, 0.0, 0.0
     while t < t1 - 1e-12:

@@ -5,11 +5,11 @@ import math
 import numpy as np
 import pytest
 from conftest import REPO
+from wecphys.pto import Declutching, Latching, electric_power, pto_force
 
 from orchestrator import simulate
 from orchestrator.hydro.bem import read_dataset
 from orchestrator.studies.optimize import Variable, optimize
-from wecphys.pto import Declutching, Latching, electric_power, pto_force
 
 
 def _system(pto, start, T=6.0, H=1.0, stop=80.0):

@@ -15,7 +15,6 @@ from orchestrator.devices import bem
 from orchestrator.devices.geometry import hull
 from orchestrator.devices.model import device_data
 from orchestrator.devices.spec import load_device
-from orchestrator.errors import UserError
 from orchestrator.hydro.bem import read_dataset
 
 SHAPES = [  # (shape, its volume, its volume below z = 0) [m3]

@@ -351,7 +351,7 @@ def test_a_device_radiation_is_passive_and_fits(device):
         top = max(v[3] for v in radiation["fits"].values())
         assert _scipy_margin(radiation, np.linspace(1e-3, top, 4000)) >= -1e-9
         assert radiation["passivity_of_the_fit"] > -1e-2 and 0 <= radiation["lift"] < 1e-2
-        for order, e_b, e_a, _ in radiation["fits"].values():
+        for _order, e_b, e_a, _ in radiation["fits"].values():
             assert max(e_b, e_a) < 0.03
 
 

@@ -106,15 +106,15 @@ def mutated(draw, doc, mutations=3):
     for _ in range(draw(st.integers(1, mutations))):
         paths = []
 
-        def walk(node, path):
+        def walk(node, path, paths):
             paths.append(path)
             if isinstance(node, dict):
                 for k, v in node.items():
-                    walk(v, path + [k])
+                    walk(v, path + [k], paths)
             elif isinstance(node, list):
                 for i, v in enumerate(node):
-                    walk(v, path + [i])
-        walk(doc, [])
+                    walk(v, path + [i], paths)
+        walk(doc, [], paths)
         path = draw(st.sampled_from(paths))
         parent = doc
         for key in path[:-1]:
@@ -479,6 +479,7 @@ SEA_STATES = "time_index,significant_wave_height_0,peak_period_0\n" + "".join(
 def test_fuzz_sea_state_files(tmp_path_factory, data):
     """A sea-state record (CSV) damaged anywhere: read to finite Hm0 and periods with their times, or one line."""
     import numpy as np
+
     from orchestrator.studies.aep import read_sea_states
     root = tmp_path_factory.mktemp("fuzz_sea")
     path = root / "sea.csv"

@@ -88,7 +88,7 @@ def test_wave_train_restored_from_its_state_continues_identically():
     """A train restored from another's state (an FMU state, a checkpoint) gives bit for bit what the original gives."""
     import json
 
-    from wec_blocks.wec_common import plain_json   # as the FMUs serialize their states
+    from wec_blocks.wec_common import plain_json  # as the FMUs serialize their states
     one, _, _ = _train()
     for k in range(1, 1500):
         one(k * 0.1)

@@ -5,7 +5,6 @@ import json
 import os
 
 import pytest
-
 from conftest import REPO, run_cli
 
 SYSTEM = REPO / "systems" / "paper_1dof.yaml"
@@ -84,8 +83,8 @@ def _osp(tmp_path, simulators):
 
 def test_an_import_never_puts_two_components_on_one_fmu(fmus, tmp_path):
     """a/X.fmu, b/X.fmu and b_X.fmu (three different FMUs): imported, each component keeps its own FMU."""
-    from fmpy import read_model_description
     import yaml
+    from fmpy import read_model_description
     originals = {"wave": fmus / "SineWave.fmu", "buoy": fmus / "Buoy1DoF.fmu", "generator": fmus / "LinearGenerator.fmu"}
     folder = _osp(tmp_path, [("wave", "a/X.fmu", originals["wave"]), ("buoy", "b/X.fmu", originals["buoy"]),
                              ("generator", "b_X.fmu", originals["generator"])])

@@ -125,7 +125,7 @@ def test_an_fmu_in_the_projects_venv_uses_its_own_bundled_code(fmus, monkeypatch
 
 
 MISUSE = r'''
-import sys, shutil
+import ctypes, sys, shutil
 from fmpy import read_model_description, extract
 from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Slave
@@ -144,12 +144,16 @@ else:
 fmu.exitInitializationMode()
 if case == "doStep twice from t = 0":
     for _ in range(2):
-        fmu.doStep(0.0, 0.01)
+        try:
+            fmu.doStep(0.0, 0.01)
+        except Exception as exc:   # the second does not start where the first ended: an error status
+            print("refused:", exc)
 elif case == "a state freed twice":
     state = fmu.getFMUState() if three else fmu.getFMUstate()
-    for _ in range(2):
+    kept = ctypes.c_void_p(state.value)   # the pointer as a host that kept a copy holds it (free sets state to NULL)
+    for pointer in (state, kept):
         try:
-            (fmu.freeFMUState if three else fmu.freeFMUstate)(state)
+            (fmu.freeFMUState if three else fmu.freeFMUstate)(pointer)
         except Exception as exc:   # an error status is what a host's misuse may get
             print("refused:", exc)
 if case != "no terminate, no free":
@@ -169,3 +173,5 @@ def test_our_fmus_survive_a_hosts_misuse(fmus, fmus3, fmpy_only, case, fmi):
     p = subprocess.run([str(fmpy_only), "-c", MISUSE, str(path), case], capture_output=True, text=True, timeout=120,
                        cwd="/")
     assert p.returncode == 0 and "alive" in p.stdout, (p.returncode, p.stdout, p.stderr[-2000:])
+    if case != "no terminate, no free":   # the second call is refused, not taken
+        assert p.stdout.count("refused:") == 1, p.stdout

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 from conftest import REPO
 
+from orchestrator.api import simulate
 from orchestrator.cosim.stepguard import continuous_growth, largest_stable_step, loop_matrix, spectral_radius
 from orchestrator.cosim.system import load_system
-from orchestrator.api import simulate
 
 MASS = 1000.0  # kg
 DAMPER = dict(mass=[[MASS]], stiffness=[[0.0]], damping=[[0.0]], gains=[-1.0], position=0, rate=0)

@@ -7,8 +7,8 @@ hydrostatics agree: a question for the BEM checks of issue 18, not of this reade
 import numpy as np
 import pytest
 import xarray as xr
-
 from conftest import REPO
+
 from orchestrator.errors import UserError
 from orchestrator.hydro.wamit import read_wamit_out
 

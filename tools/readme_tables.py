@@ -59,7 +59,7 @@ def rewrite(readme, fmu_dir):
     text = rewrite_keys(readme.read_text())
     for fmu in sorted(Path(fmu_dir).glob("*.fmu")):
         pattern = re.compile(r"(#### `%s\.fmu`\n\n)(\|.*?\n)(?=\n|\Z)" % re.escape(fmu.stem), re.S)
-        text, n = pattern.subn(lambda m: m.group(1) + variable_table(fmu) + "\n", text)
+        text, n = pattern.subn(lambda m, fmu=fmu: m.group(1) + variable_table(fmu) + "\n", text)
         if not n:
             print("README has no table for %s" % fmu.name, file=sys.stderr)
     readme.write_text(text)

@@ -19,10 +19,11 @@ import numpy as np
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO / "blocks"))
 
+from wecphys.moordyn_lines import MooringLines, frame_motion, load_at_point  # noqa: E402
+
 from orchestrator import simulate  # noqa: E402
 from orchestrator.devices.model import device_data, frequency_response, mooring_impedance  # noqa: E402
 from orchestrator.devices.spec import load_device  # noqa: E402
-from wecphys.moordyn_lines import MooringLines, frame_motion, load_at_point  # noqa: E402
 
 LINES = REPO / "blocks" / "moorings" / "rm3_lines.txt"
 FRAME = (0.0, 0.0, -21.29)   # m: the spar's frame below the origin

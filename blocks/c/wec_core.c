@@ -13,6 +13,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "checksum.h"
+#include "step_time.h"
 #include "wec_model.h"
 
 #define STATE_MAGIC "wec-fmu-c-state/1"
@@ -22,11 +24,12 @@ typedef struct StateCopy {
     struct StateCopy *next;
 } StateCopy;
 
-/* the serialized form: a header that names the format, the model and the size, then the State's bytes */
+/* the serialized form: a header that names the format, the model, the size and the checksum, then the State's bytes */
 typedef struct {
     char magic[24];
     char guid[40];
     unsigned long size;
+    uint64_t checksum;
 } StateHeader;
 
 static const char *STATUS_CATEGORY[] = {"logStatusOK", "logStatusWarning", "logStatusDiscard", "logStatusError",
@@ -248,6 +251,10 @@ int wec_do_step(Instance *m, double t, double h) {
         wec_log(m, WEC_ERROR, "%s: doStep from t = %g s with step %g s: the step must be finite and >= 0", m->name, t, h);
         return WEC_ERROR;
     }
+    if (!step_starts_where_last_ended(t, m->s.time)) {
+        wec_log(m, WEC_ERROR, STEP_TIME_REFUSED, m->name, t, m->s.time);
+        return WEC_ERROR;
+    }
     for (k = 0; k < N_VARIABLES; k++) {
         const VariableInfo *v = &VARIABLES[k];
         if (v->causality == 'i' && v->type == 'r' && !isfinite(m->s.r[v->index])) {
@@ -334,6 +341,7 @@ int wec_serialize(Instance *m, void *state, unsigned char *bytes, size_t size) {
     strncpy(header.magic, STATE_MAGIC, sizeof header.magic - 1);
     strncpy(header.guid, MODEL_GUID, sizeof header.guid - 1);
     header.size = sizeof(State);
+    header.checksum = fnv1a(&k->s, sizeof(State));
     memcpy(bytes, &header, sizeof header);
     memcpy(bytes + sizeof header, &k->s, sizeof(State));
     return WEC_OK;
@@ -351,6 +359,10 @@ int wec_deserialize(Instance *m, const unsigned char *bytes, size_t size, void *
     if (strncmp(header.magic, STATE_MAGIC, sizeof header.magic) != 0 || header.size != sizeof(State) ||
         strncmp(header.guid, MODEL_GUID, sizeof header.guid - 1) != 0) {
         wec_log(m, WEC_ERROR, "%s: FMU state refused: not a %s state of %s", m->name, STATE_MAGIC, MODEL_NAME);
+        return WEC_ERROR;
+    }
+    if (header.checksum != fnv1a(bytes + sizeof header, sizeof(State))) {
+        wec_log(m, WEC_ERROR, "%s: FMU state refused: altered (its checksum differs)", m->name);
         return WEC_ERROR;
     }
     k = (StateCopy *)calloc(1, sizeof(StateCopy));

@@ -30,14 +30,15 @@ def paper_load(T):
 
 
 class CoilCircuit:
-    """The coil and load: L di/dt = emf - (R + R_load) i, emf = N B(z) l v.
+    """The coil and load: L di/dt = emf - (R + R_load) i, emf = N B(z) l v (l: `length`, the coil's active
+    length [m]).
 
     Over one step the inputs z and v are held, so the ODE is linear with constant
     coefficients and is integrated exactly (and so are the energies).
     """
 
-    def __init__(self, N, l, R, L, R_load, B0, a, i0=0.0):
-        self.N, self.l, self.R, self.L = N, l, R, L
+    def __init__(self, N, length, R, L, R_load, B0, a, i0=0.0):
+        self.N, self.length, self.R, self.L = N, length, R, L
         self.R_load, self.B0, self.a = R_load, B0, a
         self.i = i0
         self.E_load = 0.0   # J, energy delivered to the load
@@ -54,7 +55,7 @@ class CoilCircuit:
 
     def force_factor(self, z):
         """N B(z) l [N/A = V s/m]: emf per unit speed and force per unit current."""
-        return self.N * flux_density(z, self.B0, self.a) * self.l
+        return self.N * flux_density(z, self.B0, self.a) * self.length
 
     def emf(self, z, v):
         """Induced voltage [V]."""
