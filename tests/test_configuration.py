@@ -97,9 +97,9 @@ def _kane(moored, stiffness):
     ux, uz, uth, us = me.dynamicsymbols("ux uz uth us")
     N = me.ReferenceFrame("N")
     S = N.orientnew("S", "Axis", (th, N.y))
-    origin = me.Point("origin")
-    origin.set_vel(N, 0)
-    joint = origin.locatenew("P", x * N.x + z * N.z)
+    ground = me.Point("O")
+    ground.set_vel(N, 0)
+    joint = ground.locatenew("P", x * N.x + z * N.z)
     joint.set_vel(N, ux * N.x + uz * N.z)
     S.set_ang_vel(N, uth * N.y)
     spec = moored.spec
@@ -111,12 +111,12 @@ def _kane(moored, stiffness):
         slide = s * S.z if b.name == "float" else 0
         c = joint.locatenew(b.name + "_c", com[0] * S.x + com[1] * S.y + com[2] * S.z + slide)
         r = joint.locatenew(b.name + "_r", ref[0] * S.x + ref[1] * S.y + ref[2] * S.z + slide)
-        c.set_vel(N, c.pos_from(origin).dt(N))
-        r.set_vel(N, r.pos_from(origin).dt(N))
+        c.set_vel(N, c.pos_from(ground).dt(N))
+        r.set_vel(N, r.pos_from(ground).dt(N))
         inertia = me.inertia(S, *[b.inertia[i][i] for i in range(3)])
         bodies.append(me.RigidBody(b.name, c, S, b.mass, (inertia, c)))
         start = np.array(b.reference_point)
-        d = r.pos_from(origin) - (start[0] * N.x + start[1] * N.y + start[2] * N.z)
+        d = r.pos_from(ground) - (start[0] * N.x + start[1] * N.y + start[2] * N.z)
         X[b.name] = {"Surge": d.dot(N.x), "Heave": d.dot(N.z), "Pitch": th}
         points[b.name] = r
     disp = sp.Matrix([X[dof.split("__")[0]][dof.split("__")[1]] for dof in moored.dofs])

@@ -143,14 +143,23 @@ def _logged_instance(fmus, name="Buoy1DoF"):
     (b'{"format": "other"}', "unknown format"),
 ])
 def test_foreign_or_corrupt_state_is_refused(fmus, blob, reason):
-    """pythonfmu 0.7 has no fmi2Error for fmi2SetFMUstate: the refusal is fmi2Fatal (the instance is released by
-    pythonfmu itself, so it is not freed again), with the reason in the log."""
+    """Bytes that are not a state this FMU wrote: the guard in front of pythonfmu's binary refuses them at
+    fmi2DeSerializeFMUstate with fmi2Error (the instance goes on). Under a header made as the guard makes it (someone
+    who knows the format), the FMU's own checks refuse them at fmi2SetFMUstate: pythonfmu 0.7 has no fmi2Error
+    there, so the refusal is fmi2Fatal (the instance is released by pythonfmu itself, so it is not freed again),
+    with the reason in the log."""
     from fmpy.fmi1 import FMICallException
+    from test_checkpoint import GUARD_HEADER, _fnv1a
     fmu, vr, messages = _logged_instance(fmus)
     for i in range(10):
         fmu.doStep(i * 0.01, 0.01)
     with pytest.raises(FMICallException) as refused:
-        fmu.setFMUstate(fmu.deSerializeFMUstate(blob))
+        fmu.deSerializeFMUstate(blob)
+    assert refused.value.status == 3 and any("deserializeFMUState" in m and "refused" in m for m in messages)
+    magic, token, _, _, time = GUARD_HEADER.unpack_from(fmu.serializeFMUstate(fmu.getFMUstate()))
+    headed = GUARD_HEADER.pack(magic, token, len(blob), _fnv1a(blob), time) + blob
+    with pytest.raises(FMICallException) as refused:
+        fmu.setFMUstate(fmu.deSerializeFMUstate(headed))
     assert refused.value.status == 4    # fmi2Fatal
     assert any("FMU state refused" in m and reason in m for m in messages), messages
 

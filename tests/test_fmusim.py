@@ -84,12 +84,12 @@ def test_our_fmu_in_fmusim_equals_the_orchestrator(fmus, fmusim, tmp_path, fmi, 
 
 
 def test_fmusim_without_libpython_cannot_load_the_binary(fmus, fmusim, tmp_path):
-    """What a C-host user meets when libpython is not preloaded: pythonfmu's binary leaves the
-    Python symbols to the host, so dlopen fails before any code of the FMU runs (the FMU cannot say
-    more); the README says what to preload."""
+    """What a C-host user meets when libpython is not preloaded: pythonfmu's binary leaves the Python symbols to
+    the host, so it does not load; the guard in front of it (blocks/c/guard) says so through the host's logger,
+    naming the missing symbol; the README says what to preload."""
     env = {k: v for k, v in os.environ.items() if k != "LD_PRELOAD"}
     env["PATH"] = os.environ.get("PATH", "/usr/bin:/bin")
     p = subprocess.run([str(fmusim), "--interface-type", "cs", "--stop-time", "1", str(fmus / "SineWave.fmu")],
                        capture_output=True, text=True, env=env, timeout=120, cwd=tmp_path)
     assert p.returncode != 0
-    assert "Failed to load shared library" in p.stdout + p.stderr
+    assert "the FMU's Python layer did not load" in p.stdout + p.stderr and "undefined symbol: _Py" in p.stdout + p.stderr
