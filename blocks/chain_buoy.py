@@ -5,14 +5,17 @@ Buoy3DoF, PaperCylinderBuoy, ...
 with the generated dynamics module; nothing here is specific to one chain or body. A body's module
 adds radiation memory (RADIATION), integrated with the motion (wecphys.chain).
 """
+from typing import Any
+
 from wec_fmi import CheckedSlave, DefaultExperiment
 from wecphys.chain import MAX_SUBSTEPS_PER_STEP, MIN_SUBSTEP, MIN_TRAVEL, ChainDynamics
 
 
 class ChainBuoy(CheckedSlave):
     """Parameters, inputs and outputs come from the chain's metadata (model.CHAIN)."""
+    dynamics: ChainDynamics   # made at initialization
     author = "wec-fmu"
-    model = None  # the generated dynamics module, set by the per-chain subclass
+    model: Any = None  # the generated dynamics module, set by the per-chain subclass
     step_publishes_outputs = True   # step() takes the inputs as they are and publishes every output
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=20.0, step_size=0.01)
 
@@ -71,7 +74,6 @@ class ChainBuoy(CheckedSlave):
             self.output("t_event", "s", "Time of the first stop contact in the last step (where a rate jumps), or the "
                         "end of the step when there was none; declared in the model description's annotations")
             self.event_time_output = "t_event"
-        self.dynamics = None
 
     def annotation_elements(self):
         """The chain's linearization at the default parameters and start state for a master's step guard: Joints

@@ -9,13 +9,13 @@ balance_loader_reference(globals(), locals())  # see wec_fmi.balance_loader_refe
 class DeclutchingPTO(LinearPTO):
     """F_pto = 0 for `fraction` of each half-cycle after the rate's zero crossing (the half-cycle measured between the
     last two crossings), k x + c v after; within F_max."""
+    declutching: Declutching   # made at initialization
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self.description += "; declutching: off for `fraction` of each half-cycle after a zero crossing of v"
         self.parameter("fraction", 0.3, "1", "Share of each half-cycle the PTO is off, from the rate's zero crossing",
                        0.0, 1.0)
-        self.declutching = None
         self.t_now = 0.0
 
     def initialize(self):

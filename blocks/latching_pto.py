@@ -9,6 +9,7 @@ balance_loader_reference(globals(), locals())  # see wec_fmi.balance_loader_refe
 class LatchingPTO(LinearPTO):
     """Between latches F_pto = k x + c v; latched (from a zero crossing of v, for t_latch or until the holding force
     exceeds F_release) F_pto = c_latch v, which holds the joint; within F_max either way."""
+    latching: Latching   # made at initialization
     guard_damping = ("c", "c_latch")
 
     def __init__(self, **kwargs):
@@ -25,7 +26,6 @@ class LatchingPTO(LinearPTO):
         self.output("P_brake", "W", "Power the latch dissipates holding the joint (not in P: no generator output)",
                     depends_on=("x", "v"))
         self.output("E_brake", "J", "Energy the latch dissipated since the start", accumulated=True)
-        self.latching = None
         self.held = False
         self.energy_brake = 0.0
         self.t_now = 0.0

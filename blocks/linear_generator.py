@@ -6,6 +6,7 @@ balance_loader_reference(globals(), locals())  # see wec_fmi.balance_loader_refe
 
 
 class LinearGenerator(CheckedSlave):
+    circuit: CoilCircuit   # made at initialization
     author = "wec-fmu"
     description = ("Linear generator: emf = N B(z) l v, L di/dt = emf - (R + R_load) i, B(z) = B0 - a z^2 over the "
                    "travel |z| <= z_max; P = R_load i^2, reaction force F_pto = N B(z) l i. Integrated exactly over "
@@ -41,7 +42,6 @@ class LinearGenerator(CheckedSlave):
         self.energy_books = {"work": ["E_in:v"], "stored": ["E_mag"], "dissipated": ["E", "E_coil"]}
         self.output("F_pto", "N", "Reaction force on the buoy N B(z) l i (opposes positive heave)", depends_on=("z",))
         self.output("B", "T", "Flux density at the coil B(z)", depends_on=("z",))
-        self.circuit = None
         self._sign_warned = False
 
     def initialize(self):

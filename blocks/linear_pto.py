@@ -14,7 +14,7 @@ class LinearPTO(CheckedSlave):
     UNITS = ("prismatic", "m", "m/s", "N", "N/m", "N.s/m")
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=100.0, step_size=0.01)
     #: the parameters whose largest is the damping a master's step guard takes (LatchingPTO adds its latch's)
-    guard_damping = ("c",)
+    guard_damping: tuple[str, ...] = ("c",)
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)

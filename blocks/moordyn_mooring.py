@@ -2,6 +2,8 @@
 body moved through a point of it (its displacement and rates in), the lines' load at that point out, the line ends'
 tensions and positions, MoorDyn sub-stepping inside each macro step (wecphys.moordyn_lines). Needs the `moordyn`
 package in the Python that runs the FMU."""
+from typing import Any
+
 from wec_fmi import CheckedSlave, DefaultExperiment, balance_loader_reference
 from wecphys.moordyn_lines import DOFS, MooringLines, frame_motion, frame_offset, load_at_point
 
@@ -15,7 +17,7 @@ class MoorDynMooring(CheckedSlave):
     """lines: the data module of the lines file (LINES_FILE beside it, BODIES [(MoorDyn's body id, the point's
     still-water position, the body frame's)], LINES, NAME), set by the per-file subclass."""
     author = "wec-fmu"
-    lines = None
+    lines: Any = None
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=100.0, step_size=0.01)
     step_publishes_outputs = True   # the load is MoorDyn's at the step's end: no direct feedthrough
 
@@ -48,7 +50,7 @@ class MoorDynMooring(CheckedSlave):
                     self.output("%s_%s_%d" % (axis, end, k), "m", "Position of line %d's end %s: %s" % (k, end, axis))
         self.output("W_in", "J", "Work of the bodies on the lines since the start, the integral of -F.v at the "
                     "points (the load at each step's end, the rates at its start)", accumulated=True)
-        self.system = None
+        self.system: MooringLines | None = None
         self.work = 0.0
 
     def _motions(self, ahead=0.0):
@@ -74,7 +76,7 @@ class MoorDynMooring(CheckedSlave):
         for k, (_, _, names) in enumerate(self.names):
             for name, value in zip(names, loads[6 * k:6 * k + 6]):
                 setattr(self, name, value)
-        for k, (t_a, t_b, a, b) in enumerate(self.system.line_ends(), 1):
+        for k, (t_a, t_b, a, b) in enumerate(self._running().line_ends(), 1):
             setattr(self, "T_A_%d" % k, t_a)
             setattr(self, "T_B_%d" % k, t_b)
             for axis, pa, pb in zip("xyz", a, b):
@@ -86,16 +88,16 @@ class MoorDynMooring(CheckedSlave):
         data = self.lines
         self.release()
         try:
-            self.system = MooringLines(data.LINES_FILE, data.LINES_TEXT)
+            self.system = system = MooringLines(data.LINES_FILE, data.LINES_TEXT)
         except (OSError, RuntimeError) as exc:
             self.refuse("%s: MoorDyn could not start on %s: %r" % (self.instance_name, data.LINES_FILE, exc))
-        if self.system.n_dof != 6 * len(data.BODIES):
+        if system.n_dof != 6 * len(data.BODIES):
             self.refuse("%s: %s couples %d DOFs, the FMU's bodies %d" % (self.instance_name, data.LINES_FILE,
-                                                                       self.system.n_dof, 6 * len(data.BODIES)))
+                                                                       system.n_dof, 6 * len(data.BODIES)))
         x, v, offsets = self._motions()
         self.work = 0.0
-        load = self.system.initialize(x, v)
-        for line in self.system.messages.splitlines():
+        load = system.initialize(x, v)
+        for line in system.messages.splitlines():
             if line.strip():
                 self.log("MoorDyn: " + line.strip())
         self._publish(self._at_points(load, offsets))
@@ -104,7 +106,7 @@ class MoorDynMooring(CheckedSlave):
 
     def step(self, current_time, step_size):
         x, v, offsets = self._motions(step_size)
-        loads = self._at_points(self.system.step(x, v, current_time, step_size), offsets)
+        loads = self._at_points(self._running().step(x, v, current_time, step_size), offsets)
         rates = [getattr(self, n) for _, names, _ in self.names for n in names]
         self.work -= sum(f * r for f, r in zip(loads, rates)) * step_size
         self._publish(loads)
@@ -115,10 +117,15 @@ class MoorDynMooring(CheckedSlave):
     def restore_internal_state(self, data):
         if self.system is None:
             self.initialize()
-        self.system.restore(data["moordyn"])
+        self._running().restore(data["moordyn"])
         self.work = float(data["work"])
         x, v, offsets = self._motions()
-        self._publish(self._at_points(self.system.step(x, v, 0.0, 0.0), offsets))
+        self._publish(self._at_points(self._running().step(x, v, 0.0, 0.0), offsets))
+
+    def _running(self) -> MooringLines:
+        """MoorDyn's lines, started by initialize()."""
+        assert self.system is not None, "MoorDyn was not started"
+        return self.system
 
     def release(self):
         if self.system is not None:

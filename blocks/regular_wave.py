@@ -4,6 +4,7 @@
 body's excitation data module (X(omega) from its BEM solve); nothing here is specific to one body.
 """
 import math
+from typing import Any
 
 from wec_fmi import CheckedSlave, DefaultExperiment
 from wecphys import wave
@@ -12,8 +13,9 @@ from wecphys.excitation import EXCITATION, ExcitationCoefficients, WaveTrain, re
 
 class WaveBlock(CheckedSlave):
     """What the regular and the irregular wave share: the body's coefficients, eta and the excitation outputs."""
+    train: WaveTrain   # made at initialization
     author = "wec-fmu"
-    data = None   # the body's excitation module, set by the per-body subclass
+    data: Any = None   # the body's excitation module, set by the per-body subclass
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=100.0, step_size=0.01)
 
     def _declare_outputs(self):
@@ -26,7 +28,6 @@ class WaveBlock(CheckedSlave):
         self.excitation_outputs = [getattr(self.data, "OUTPUTS", EXCITATION)[dof] for dof in self.data.DOFS]
         for name, unit, text in self.excitation_outputs:
             self.output(name, unit, text)
-        self.train = None
 
     def band_text(self):
         lo, hi = self.coefficients.band

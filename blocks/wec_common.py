@@ -6,6 +6,7 @@ The FMI side is in wec_fmi (pythonfmu, FMI 2.0) and wec_fmi3 (pythonfmu3, FMI 3.
 import json
 import math
 import operator
+from typing import TYPE_CHECKING, Any
 
 #: Tag of the FMU states these blocks write (JSON: format, model, initialized, start_time, variables, internal).
 STATE_FORMAT = "wec-fmu-state/3"
@@ -45,28 +46,42 @@ class BlockMixin:
     (self.dependencies) into the model structure.
     """
 
+    if TYPE_CHECKING:  # what the backend (wec_fmi, wec_fmi3 over pythonfmu's slave classes) provides
+        instance_name: str
+        modelName: str
+        vars: dict[int, Any]
+        ERROR: Any
+        WARNING: Any
+
+        def _declare(self, kind: str, name: str, unit: str | None, description: str, minimum: float | None = None,
+                     maximum: float | None = None, calculated: bool = False) -> None: ...
+
+        def log(self, msg: str, status: Any = None, category: str | None = None, debug: bool = False) -> None: ...
+
+        def step_refused(self, message: str) -> Any: ...
+
     #: Name of an output holding the time of the first discontinuity in the last step (or the step's end):
     #: declared in the model description's annotations, so that a master can split its step there.
-    event_time_output = None
+    event_time_output: str | None = None
     #: The annotation's tool name (FMI 2.0 VendorAnnotations) or type (FMI 3.0 Annotations), and the one element
     #: that holds ours there (the schemas allow one element in a tool's annotation).
     ANNOTATION = "org.wec-fmu"
     ANNOTATION_WRAPPER = "WecFmu"
     #: The water a wave block's sea lives in, {"density": kg/m3, "gravity": m/s2, "depth": m or "inf"}: declared
     #: in the same annotations, so that a master computes the sea's energy flux as the FMU's BEM data assume.
-    water = None
+    water: dict[str, Any] | None = None
     #: The block's energy books, {"work": ["output:input", ...], "stored": [...], "dissipated": [...]}: outputs [J]
     #: of the work done on it through an input (named after the colon), of the energy it stores and of the energy
     #: that left it since the start (work = change of stored + dissipated), declared in the annotations so that
     #: a master checks them.
-    energy_books = None
+    energy_books: dict[str, list[str]] | None = None
     #: step() computes every output from the inputs and the state it reached (a buoy, the generator), so the
     #: outputs of the inputs set before doStep need not be brought up first; a block whose step integrates its
     #: feedthrough outputs (a PTO's power into its energy) keeps False
     step_publishes_outputs = False
     #: what the checks and fits of the block's data said (a body's or a device's BEM data), declared in the
     #: annotations so that every run of the FMU repeats it in its warnings
-    data_notes = ()
+    data_notes: tuple[str, ...] = ()
 
     def annotation_elements(self):
         """[(tag, attributes)] of this block's annotation, or []."""
@@ -84,16 +99,16 @@ class BlockMixin:
         return elements
 
     def _init_block(self):
-        self._ranges = []        # (name, unit, min, exclusive_min, max)
-        self._kinds = {}         # variable name -> 'parameter', 'input', 'output', 'counter'
-        self._booleans = set()   # the Boolean parameters
-        self._input_names = []
-        self.dependencies = {}   # output name -> names of the inputs it depends on directly
-        self.explicitly_set = set()   # parameters and inputs the host set before initialization
+        self._ranges: list[tuple[str, str, float | None, bool, float | None]] = []   # (name, unit, min, exclusive_min, max)
+        self._kinds: dict[str, str] = {}   # variable name -> 'parameter', 'input', 'output', 'counter'
+        self._booleans: set[str] = set()   # the Boolean parameters
+        self._input_names: list[str] = []
+        self.dependencies: dict[str, tuple[str, ...]] = {}   # output name -> names of the inputs it depends on directly
+        self.explicitly_set: set[str] = set()   # parameters and inputs the host set before initialization
         self.initialized = False
         self.start_time = 0.0
         self.inputs_pending = False   # inputs set since the outputs with feedthrough were computed
-        self._state_access = None
+        self._state_access: tuple[tuple[str, ...], Any] | None = None
         self.terminated = False
 
     def parameter(self, name, start, unit, description, minimum=None, maximum=None, exclusive_min=False):

@@ -149,4 +149,4 @@ class CheckedSlave(BlockMixin, Fmi3Slave):
         def do_step(current_time, step_size):
             self.time = current_time + step_size
             return step(current_time, step_size)
-        self.do_step = do_step
+        self.do_step = do_step  # type: ignore[method-assign]

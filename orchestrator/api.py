@@ -127,6 +127,7 @@ def simulate(
     progress: Progress | bool = True,
     handle_signals: bool = False,
     kernel: str | None = None,
+    in_memory: bool = True,
     **experiment: Any,
 ) -> Result:
     """Run a system of FMUs to its stop time.
@@ -155,6 +156,9 @@ def simulate(
         ``result.summary["kernel"]`` says which ran, ``"kernel_note"`` why not the compiled one), ``"compiled"``
         (a UserError where it cannot run) or ``"python"``; default: $WEC_FMU_KERNEL, else ``"auto"``. Both give
         the same results.csv, bit for bit.
+    in_memory : bool
+        Keep every recorded row in memory (default); False, with ``out``: the rows go to out/results.csv only,
+        and the Result reads it when first used (a long run, as `orchestrator run` makes it).
 
     Returns
     -------
@@ -191,7 +195,17 @@ def simulate(
             repr(checkpoint_every),
             "a checkpoint interval is a number of seconds > 0, with `out` (the folder the checkpoints go to)",
         )
+    if not in_memory and out is None:
+        raise UserError("in_memory", 0, "False", "a run kept out of memory needs `out` (the folder its rows go to)")
     loaded = _system(system, start_values, fmu_dir, dict(experiment, stop_time=stop_time, step_size=step_size))
+    folder = Path(out) if out is not None else None
+
+    def result(summary: dict) -> Result:
+        if runner.memory is None:
+            assert folder is not None
+            return Result.on_disk(folder / "results.csv", summary, folder)
+        return Result.from_rows(runner.rows, runner.memory.times, runner.memory.values, summary, folder)
+
     with run_bar(progress, loaded.name, loaded.start_time, loaded.stop_time) as report:
         runner = Runner(
             loaded,
@@ -199,20 +213,17 @@ def simulate(
             report,
             LOG.warning,
             checkpoint_every=checkpoint_every,
-            memory=True,
+            provenance=dict(loaded.provenance, checkpoint_every=checkpoint_every),
+            memory=in_memory,
             handle_signals=handle_signals,
             kernel=kernel,
         )
-        folder = Path(out) if out is not None else None
-        assert runner.memory is not None
         try:
             summary = runner.run()
         except RunError as exc:  # what was recorded goes with the error
-            exc.result = Result.from_rows(
-                runner.rows, runner.memory.times, runner.memory.values, getattr(runner, "summary", {}), folder
-            )
+            exc.result = result(getattr(runner, "summary", {}))
             raise
-    return Result.from_rows(runner.rows, runner.memory.times, runner.memory.values, summary, folder)
+    return result(summary)
 
 
 def resume(
@@ -268,7 +279,7 @@ def resume(
             kernel=kernel,
         )
         summary = runner.run()
-    return Result.from_csv(Path(folder) / "results.csv", summary, Path(folder))
+    return Result.on_disk(Path(folder) / "results.csv", summary, Path(folder))
 
 
 def sweep(
@@ -278,7 +289,7 @@ def sweep(
     *,
     stop_time: float | None = None,
     step_size: float | None = None,
-    collect: Sequence[str] = ("mean_power_W", "max_abs_displacement_m", "stop_contacts"),
+    collect: Sequence[str] | None = None,
     out: PathLike | None = None,
     workers: int | None = None,
     scheduler: str | None = None,
@@ -291,16 +302,18 @@ def sweep(
     Parameters
     ----------
     system : System or path
-        A system file (or a System loaded from one: the workers load it again).
+        A system file (or a System loaded from one: the workers load it again); or, with neither
+        ``parameters`` nor ``cases``, a sweep file (the YAML `orchestrator sweep` runs: its system, grid or
+        cases, stop time, step and collected keys).
     parameters : mapping, optional
         A grid: ``{"component.variable": [values]}``; every combination is a case.
     cases : pandas.DataFrame or mapping of columns, optional
         A table: one column a ``component.variable`` (optionally ``"wave.H [m]"``), one row a case.
     stop_time, step_size : float, optional
         [s] of every run.
-    collect : sequence of str
-        Summary keys to gather (``mean_power_W``, ``max_abs_displacement_m``, ``stop_contacts``,
-        ``energy_totals_J.<component.variable>`` ...).
+    collect : sequence of str, optional
+        Summary keys to gather (default ``mean_power_W``, ``max_abs_displacement_m``, ``stop_contacts``;
+        also ``energy_totals_J.<component.variable>`` ...).
     out : path, optional
         The study folder (cases.csv, sweep.json, sweep.nc, one folder a run); started again into the same
         folder, only the cases that did not finish run. Default: a temporary folder, removed after.
@@ -327,8 +340,15 @@ def sweep(
     """
     from .studies import sweep as study
 
-    if (parameters is None) == (cases is None):
+    if parameters is None and cases is None:
+        if stop_time is not None or step_size is not None or collect is not None:
+            raise TypeError("a sweep file sets its own stop_time, step_size and collect: give them there")
+        spec = study.load_sweep(_system_file(system, "a sweep"), fmu_dir)
+        spec.path = Path(_system_file(system, "a sweep")).resolve()
+        return _run_sweep(spec, out, workers, scheduler, fmu_dir, log, progress)
+    if parameters is not None and cases is not None:
         raise TypeError("give either parameters (a grid) or cases (a table), one of the two")
+    collect = DEFAULT_COLLECT if collect is None else collect
     path = _system_file(system, "a sweep")
     loaded = load_system(path, fmu_dir=fmu_dir)
     if parameters is not None:
@@ -348,9 +368,29 @@ def sweep(
     for key in collect:
         study.check_collect_key("<collect>", 0, key)
     spec = study.Sweep(Path("<api>"), Path(path).resolve(), columns, rows, stop_time, step_size, list(collect), grid)
+    return _run_sweep(spec, out, workers, scheduler, fmu_dir, log, progress)
+
+
+#: the summary keys a sweep gathers unless told
+DEFAULT_COLLECT = ("mean_power_W", "max_abs_displacement_m", "stop_contacts")
+
+
+def _run_sweep(
+    spec: Any,
+    out: PathLike | None,
+    workers: int | None,
+    scheduler: str | None,
+    fmu_dir: PathLike | None,
+    log: Callable[[str], None],
+    progress: bool,
+) -> Any:
+    """Run a checked sweep (studies.sweep.Sweep) into out (a temporary folder without it): its Dataset, written to
+    out/sweep.nc beside the study's files."""
+    from .studies import sweep as study
+
     with tempfile.TemporaryDirectory(prefix="wec-sweep-") as scratch:
         folder = Path(out) if out is not None else Path(scratch)
-        with case_bar(progress, "sweep %s" % Path(path).stem):
+        with case_bar(progress, "sweep %s" % spec.system.stem):
             cases_run, records = study.execute(spec, folder, workers, scheduler, fmu_dir, log)
         dataset = study.to_dataset(spec, cases_run, records)
         if out is not None:
@@ -373,8 +413,8 @@ def power_matrix(
     scheduler: str | None = None,
     fmu_dir: PathLike | None = None,
     log: Callable[[str], None] = LOG.info,
-    optimize: Sequence[Any] = (),
-    constraints: Sequence[Any] = (),
+    optimize: Mapping[str, tuple[float, float]] | Sequence[Any] = (),
+    constraints: Mapping[str, tuple[str, float]] | Sequence[Any] = (),
     max_evaluations: int | None = None,
     progress: bool = True,
 ):
@@ -397,11 +437,13 @@ def power_matrix(
     out : path, optional
         The study folder (power_matrix.csv, power_matrix.nc, capture_length.csv, power_matrix.json, heat
         maps, a folder a run). Default: results/power_matrix/<system name>.
-    optimize : sequence of orchestrator.studies.optimize.Variable, optional
-        Start values to tune in each bin for the best mean power (``Variable("pto.c", 1e3, 1e6)``): each bin
-        runs its own bounded optimization on its seeds (see :func:`optimize`); the bin's power is the optimum's.
-    constraints : sequence of orchestrator.studies.optimize.Constraint, optional
-        With ``optimize``: summary keys bounded in every evaluation (``Constraint("max_abs_z_m", "<=", 2.0)``).
+    optimize : mapping, optional
+        Start values to tune in each bin for the best mean power, ``{"pto.c": (1e3, 1e6)}`` as
+        :func:`optimize`'s ``vary`` (or a sequence of ``studies.optimize.Variable``): each bin runs its own bounded
+        optimization on its seeds; the bin's power is the optimum's.
+    constraints : mapping, optional
+        With ``optimize``: summary keys bounded in every evaluation, ``{"max_abs_z_m": ("<=", 2.0)}`` as
+        :func:`optimize`'s (or a sequence of ``studies.optimize.Constraint``).
     max_evaluations : int, optional
         With ``optimize``: the evaluations a bin may take at most (default 200).
     progress : bool
@@ -442,8 +484,8 @@ def power_matrix(
             scheduler=scheduler,
             fmu_dir=fmu_dir,
             log=log,
-            optimize=list(optimize),
-            constraints=list(constraints),
+            optimize=_variables(optimize) if optimize else [],
+            constraints=_constraints(constraints) if constraints else [],
             max_evaluations=max_evaluations,
         )
     return dataset
@@ -451,11 +493,11 @@ def power_matrix(
 
 def optimize(
     system: PathLike,
-    vary: Mapping[str, tuple[float, float]],
+    vary: Mapping[str, tuple[float, float]] | Sequence[Any],
     *,
     objective: str = "mean_power_W",
     maximize: bool = True,
-    constraints: Mapping[str, tuple[str, float]] | None = None,
+    constraints: Mapping[str, tuple[str, float]] | Sequence[Any] | None = None,
     start_values: Mapping[str, Any] | None = None,
     out: PathLike = "results/optimize",
     workers: int | None = None,
@@ -472,11 +514,13 @@ def optimize(
     system : path
         A system file (e.g. ``systems/cylinder_pto_regular.yaml``).
     vary : mapping
-        ``{"pto.c": (low, high), ...}`` in the variables' SI units, within their declared ranges.
+        ``{"pto.c": (low, high), ...}`` in the variables' SI units, within their declared ranges (or a sequence
+        of ``studies.optimize.Variable``).
     objective : str
         A summary key (default ``mean_power_W``), maximized unless ``maximize=False``.
     constraints : mapping, optional
-        ``{"max_abs_z_m": ("<=", 2.0)}``: summary keys bounded in every evaluation.
+        ``{"max_abs_z_m": ("<=", 2.0)}``: summary keys bounded in every evaluation (or a sequence of
+        ``studies.optimize.Constraint``: one key bounded on both sides).
     start_values : mapping, optional
         Fixed start values (the sea: ``{"wave.H": 1.0, "wave.T": 3.5}``).
     out : path
@@ -534,9 +578,11 @@ def _pairs(mapping: Any, what: str, example: str, expected: str, make: Callable[
 
 
 def _variables(vary: Any) -> list:
-    """{"pto.c": (low, high)} as optimize's Variables; UserError for another shape."""
+    """{"pto.c": (low, high)} (or Variables already) as optimize's Variables; UserError for another shape."""
     from .studies.optimize import Variable
 
+    if isinstance(vary, (list, tuple)) and all(isinstance(v, Variable) for v in vary):
+        return list(vary)
     return _pairs(
         vary,
         "vary",
@@ -547,11 +593,14 @@ def _variables(vary: Any) -> list:
 
 
 def _constraints(constraints: Any) -> list:
-    """{"max_abs_z_m": ("<=", 2.0)} as optimize's Constraints; UserError for another shape."""
+    """{"max_abs_z_m": ("<=", 2.0)} (or Constraints already) as optimize's Constraints; UserError for another
+    shape."""
     from .studies.optimize import Constraint
 
     if constraints is None:
         return []
+    if isinstance(constraints, (list, tuple)) and all(isinstance(c, Constraint) for c in constraints):
+        return list(constraints)
     return _pairs(
         constraints,
         "constraints",

@@ -389,7 +389,7 @@ def blocks(sources=None, build_dir="build", log=LOG.info, names=None):
                 "no shipped block %s; they are %s (for a block of your own chain, body or device file, give the file)"
                 % (unknown[0], ", ".join(shipped)),
             )
-        files = [(_family(p), p) for p in sorted({shipped[name] for name in names} - {None})]
+        files = [(_family(p), p) for p in sorted({f for f in (shipped[name] for name in names) if f is not None})]
     else:
         files = [(family, p) for family, folder, _ in FAMILIES for p in sorted(folder.glob("*.yaml"))]
     generators = {family: generator for family, _, generator in FAMILIES}

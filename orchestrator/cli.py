@@ -178,11 +178,10 @@ def format_summary(result, out_dir):
 
 
 def cmd_run(args):
+    from .api import resume, simulate
     from .cosim import checkpoint
     from .cosim.results import WriteFailure
-    from .cosim.runner import run_system
 
-    resume = None
     if args.resume:
         if (
             args.system
@@ -198,31 +197,20 @@ def cmd_run(args):
                 "give only --resume DIR (and --checkpoint-every, --quiet): the "
                 "system, its options and the output folder are those of the checkpoint",
             )
-        resume = checkpoint.read(args.resume)
-        s = checkpoint.system_of(resume[0])
         out = args.resume
-        args.system = s.provenance["system"] or "<dict>"
-        args.checkpoint_every = args.checkpoint_every or resume[0]["provenance"].get("checkpoint_every")
+        args.system = checkpoint.system_of(checkpoint.read(out)[0]).provenance["system"] or "<dict>"
     elif not args.system:
         raise UserError("orchestrator run", 0, "", "give a system file (or --resume DIR)")
-    else:
-        s = _load(args)
-        out = args.out or "results/%s" % s.name
     if args.checkpoint_every is not None and not args.checkpoint_every > 0:
         raise UserError("--checkpoint-every", 0, "", "the interval %g s must be > 0" % args.checkpoint_every)
-    provenance = dict(s.provenance, checkpoint_every=args.checkpoint_every)
+    options = {"progress": False if args.quiet else _progress, "handle_signals": True, "kernel": args.kernel}
     try:
-        result = run_system(
-            s,
-            out,
-            progress=None if args.quiet else _progress,
-            warn=_warning,
-            checkpoint_every=args.checkpoint_every,
-            provenance=provenance,
-            resume=resume,
-            handle_signals=True,
-            kernel=args.kernel,
-        )
+        if args.resume:
+            result = resume(out, checkpoint_every=args.checkpoint_every, **options).summary
+        else:
+            s = _load(args)
+            out = args.out or "results/%s" % s.name
+            result = simulate(s, out=out, checkpoint_every=args.checkpoint_every, in_memory=False, **options).summary
     except RunError as exc:  # one line: why it stopped, what is kept, how to go on
         print(
             one_line(
@@ -392,8 +380,9 @@ def _pair(text, option, names):
 
 
 def cmd_optimize(args):
+    from .api import optimize
     from .cosim.system import load_system
-    from .studies.optimize import optimize, parse_constraint, parse_vary, wave_start_values
+    from .studies.optimize import parse_constraint, parse_vary, wave_start_values
 
     variables = [parse_vary(v) for v in args.vary]
     constraints = [parse_constraint(c) for c in args.constraint or []]
@@ -407,11 +396,11 @@ def cmd_optimize(args):
     document = optimize(
         args.system,
         variables,
-        args.objective,
-        not args.minimize,
-        constraints,
-        start,
-        out,
+        objective=args.objective,
+        maximize=not args.minimize,
+        constraints=constraints,
+        start_values=start,
+        out=out,
         workers=args.workers,
         scheduler=args.scheduler,
         stop_time=args.stop_time,
@@ -470,25 +459,25 @@ def _executor_options(p):
 
 
 def cmd_sweep(args):
-    from .studies.sweep import run_sweep
+    from .api import sweep
 
-    records, _ = run_sweep(
-        args.sweep, args.out, workers=args.workers, scheduler=args.scheduler, fmu_dir=args.fmus, log=_warn
-    )
-    return 0 if all(r["status"] == "ok" for r in records) else 1
+    out = args.out or Path("results") / "sweeps" / Path(args.sweep).stem
+    dataset = sweep(args.sweep, out=out, workers=args.workers, scheduler=args.scheduler, fmu_dir=args.fmus, log=_warn)
+    return 0 if all(status == "ok" for status in dataset["status"].values.ravel()) else 1
 
 
 def cmd_power_matrix(args):
+    from .api import power_matrix
     from .studies.optimize import parse_constraint, parse_vary
-    from .studies.power_matrix import parse_range, power_matrix
+    from .studies.power_matrix import parse_range
 
     (hm0s, hm0_step), (tes, te_step) = parse_range(args.hm0, "--hm0"), parse_range(args.te, "--te")
-    bins, _, _ = power_matrix(
+    dataset = power_matrix(
         args.system,
         hm0s,
         tes,
-        hm0_step,
-        te_step,
+        hm0_step=hm0_step,
+        te_step=te_step,
         spectrum=args.spectrum,
         duration=args.duration,
         seeds=args.seeds,
@@ -501,16 +490,16 @@ def cmd_power_matrix(args):
         constraints=[parse_constraint(c) for c in args.constraint or []],
         max_evaluations=args.max_evaluations,
     )
-    return 0 if all(b["seeds_failed"] == 0 for b in bins) else 1
+    return 0 if bool((dataset["seeds_failed"] == 0).all()) else 1
 
 
 def cmd_aep(args):
-    from .studies.aep import annual_energy
+    from .api import annual_energy
 
     annual_energy(
         args.power_matrix,
         args.sea_states,
-        args.out or Path(args.power_matrix).parent / "aep",
+        out=args.out or Path(args.power_matrix).parent / "aep",
         hm0_column=args.hm0_column,
         period_column=args.period_column,
         time_column=args.time_column,
@@ -785,21 +774,33 @@ def _terminated(signum, frame):
     raise SystemExit(128 + signum)
 
 
-def _show_first_use_builds():
-    """The lines of a shipped FMU built on first use (build.build_on_first_use logs them) on stderr, as they come."""
-    logger = logging.getLogger("orchestrator.build")
-    if not any(getattr(h, "wec_cli", False) for h in logger.handlers):
-        handler = logging.StreamHandler(sys.stderr)
-        handler.setFormatter(logging.Formatter("%(message)s"))
-        handler.wec_cli = True
-        logger.addHandler(handler)
-        logger.setLevel(logging.INFO)
-        logger.propagate = False
+class _Lines(logging.Formatter):
+    """A log record as the command prints its messages: 'warning: ...', 'error: ...'."""
+
+    def format(self, record: logging.LogRecord) -> str:
+        return "%s: %s" % (record.levelname.lower(), record.getMessage())
+
+
+def _log_to_stderr():
+    """The library's warnings as 'warning: ...' lines on stderr, and the lines of a shipped FMU built on first use
+    (build.build_on_first_use logs them) as they come."""
+    for name, level, formatter in (
+        ("orchestrator", logging.WARNING, _Lines()),
+        ("orchestrator.build", logging.INFO, logging.Formatter("%(message)s")),
+    ):
+        logger = logging.getLogger(name)
+        if not any(getattr(h, "wec_cli", False) for h in logger.handlers):
+            handler = logging.StreamHandler(sys.stderr)
+            handler.setFormatter(formatter)
+            handler.wec_cli = True  # type: ignore[attr-defined]
+            logger.addHandler(handler)
+            logger.setLevel(level)
+    logging.getLogger("orchestrator.build").propagate = False
 
 
 def main(argv=None):
     args = parser().parse_args(argv)
-    _show_first_use_builds()
+    _log_to_stderr()
     try:
         signal.signal(signal.SIGTERM, _terminated)
     except ValueError:  # not the main thread

@@ -1,5 +1,7 @@
 """Errors a user can act on: each names the file, the place and the fix."""
 
+from typing import Any
+
 
 class UserError(Exception):
     """A problem in the user's input; the CLI prints it on one line and exits with 2."""
@@ -29,7 +31,7 @@ class RunError(Exception):
     """A run that stopped part-way (an FMU failed, a signal became NaN or Inf, the disk filled). From the Python
     API's simulate(), `result` holds what was recorded (an orchestrator.Result), else None."""
 
-    result = None
+    result: Any = None
 
 
 class Interrupted(RunError):

@@ -11,6 +11,7 @@ expression (chains) or a float (everything else).
 import ast
 import math
 import re
+from typing import Any
 
 import sympy as sp
 
@@ -21,7 +22,7 @@ MAX_EXPONENT = 16  # |exponent| of a power
 #: derivatives sympy would work on for minutes); a product's degrees add
 MAX_DEGREE = 64
 MAX_DIGITS = 40  # of a number literal
-FUNCTIONS = {
+FUNCTIONS: dict[str, tuple[Any, Any]] = {
     "sin": (sp.sin, math.sin),
     "cos": (sp.cos, math.cos),
     "tan": (sp.tan, math.tan),

@@ -12,6 +12,7 @@ import os
 import re
 import stat
 from pathlib import Path
+from typing import Any
 
 import yaml
 
@@ -21,20 +22,20 @@ from .errors import UserError
 class LineDict(dict):
     """A mapping that knows the line of each of its keys (1-based)."""
 
-    line = 0
-    key_lines = None
+    line: int = 0
+    key_lines: dict[Any, int] | None = None
 
-    def line_of(self, key):
+    def line_of(self, key: Any) -> int:
         return (self.key_lines or {}).get(key, self.line)
 
 
 class LineList(list):
     """A sequence that knows the line of each item (1-based)."""
 
-    line = 0
-    item_lines = None
+    line: int = 0
+    item_lines: list[int] | None = None
 
-    def line_of(self, index):
+    def line_of(self, index: int) -> int:
         lines = self.item_lines or []
         return lines[index] if index < len(lines) else self.line
 

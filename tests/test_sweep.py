@@ -81,12 +81,12 @@ def test_a_sweep_collects_the_regular_wave_response(cluster, tmp_path):
 
 
 def test_a_worker_killed_mid_case_is_replaced_and_its_case_rerun(cluster, tmp_path):
-    from orchestrator.studies.sweep import run_sweep
+    import orchestrator
     c, client = cluster
     sweep = _sweep_file(tmp_path, [0.5, 1.0, 1.5], [1.5, 3.5], 8.0)
     outcome = {}
-    thread = threading.Thread(target=lambda: outcome.update(result=run_sweep(
-        sweep, tmp_path / "s", scheduler=c.scheduler_address, log=lambda m: None)))
+    thread = threading.Thread(target=lambda: outcome.update(result=orchestrator.sweep(
+        sweep, out=tmp_path / "s", scheduler=c.scheduler_address, log=lambda m: None, progress=False)))
     thread.start()
     killed = None
     deadline = time.time() + 120

@@ -13,7 +13,9 @@ excitation inputs and its radiation memory on the body DOFs, which reach the joi
 DOFs move at J_h(q) q'.
 """
 import math
+from collections.abc import Callable
 from operator import mul
+from typing import Any
 
 from wecphys.linear import linear_stepper, solve_linear
 
@@ -60,7 +62,7 @@ class ChainDynamics:
         self.input_map = [[(int(j), float(g)) for j, g in inp["gains"]] if "gains" in inp
                           else [(inp["joint"], float(inp["gain"]))] for inp in chain["inputs"]]
         #: a device at q: J_h(q) of its body DOFs, and (input, body DOF) of the inputs on them (else None, [])
-        self._hydro_jacobian = getattr(model, "hydro_jacobian", None)
+        self._hydro_jacobian: Callable[..., Any] | None = getattr(model, "hydro_jacobian", None)
         self._dof_inputs = ([(k, int(inp["dof"])) for k, inp in enumerate(chain["inputs"]) if "dof" in inp]
                             if self._hydro_jacobian else [])
         for k, _ in self._dof_inputs:
@@ -69,12 +71,15 @@ class ChainDynamics:
         self.q = [float(params[j["start_position"]]) for j in joints]
         self.qd = [float(params[j["start_rate"]]) for j in joints]
         self.qdd = [0.0] * self.n
-        self.held = {}  # joint index -> side (+1 upper stop, -1 lower stop)
+        self.held: dict[int, int] = {}  # joint index -> side (+1 upper stop, -1 lower stop)
         self.stop_hits = 0
         self.stop_loss = 0.0      # J, kinetic energy lost in stop impacts
         self.work = [0.0] * len(self.input_map)  # J, work of each input
         self.damping_loss = 0.0   # J, energy dissipated by joint damping
         radiation = model.radiation(self.p) if hasattr(model, "radiation") else getattr(model, "RADIATION", None)
+        self.rad_A: list[Any]
+        self.rad_B: list[Any]
+        self.rad_C: list[Any]
         self.rad_A, self.rad_B, self.rad_C = ((_sparse(radiation["A"]), _sparse(radiation["B"]), _sparse(radiation["C"]))
                                               if radiation else ([], [], [((), ()) for _ in joints]))
         self.x = [0.0] * len(self.rad_A)   # radiation states
@@ -82,7 +87,7 @@ class ChainDynamics:
         self._dissipation = getattr(model, "dissipation", None) if getattr(model, "DRAG", None) else None
         self.radiated = 0.0       # J, work of the body against the radiation force
         #: exact steps of a linear model (wecphys.linear), taken while no joint is held, else None
-        self._linear = (linear_stepper(model, self.p, self.damping, radiation, self.input_map)
+        self._linear: Any = (linear_stepper(model, self.p, self.damping, radiation, self.input_map)
                         if self._dissipation is None else None)
         for i, lim in self.limits:
             if abs(self.q[i]) >= lim:
@@ -163,6 +168,7 @@ class ChainDynamics:
             for j, gain in pairs:
                 Q[j] += gain * value
         if self._dof_inputs:
+            assert self._hydro_jacobian is not None   # a device's DOF inputs come with its J_h
             J = self._hydro_jacobian(self.q, self.p) if J is None else J
             for k, dof in self._dof_inputs:
                 for j, g in enumerate(J[dof]):
@@ -305,7 +311,7 @@ class ChainDynamics:
                 continue
             remaining = h_sub
             Q = self.generalized_forces(u) if Q is None or self._hydro_jacobian is not None else Q
-            pinned = set()   # joints that left their stop and came back within this sub-step: held to its end
+            pinned: set[int] = set()   # joints that left their stop and came back within this sub-step: held to its end
             for _ in range(MAX_CONTACTS_PER_SUBSTEP):
                 if remaining <= 0.0:
                     break

@@ -40,7 +40,7 @@ def read_elevation(path):
         rows = [(float(a), float(b)) for a, b in data]
         first = 1
     else:
-        rows, first = [], None
+        rows, first = [], 0   # first: the line of the first sample
         with open(path, newline="") as f:
             for number, row in enumerate(csv.reader(f), 1):
                 if not row or not "".join(row).strip():
@@ -52,7 +52,7 @@ def read_elevation(path):
                         raise ValueError("%s: row %d: expected two numbers (time [s], eta [m]), got %r"
                                          % (path, number, row)) from None
                     continue   # the header
-                first = number if first is None else first
+                first = first or number
                 rows.append(values)
                 if len(rows) > MAX_SAMPLES:
                     raise ValueError("%s: more than %d samples" % (path, MAX_SAMPLES))

@@ -11,6 +11,7 @@ The matrix exponential is written here, not taken from scipy: the FMUs carry the
 """
 import math
 from operator import mul
+from typing import Any
 
 #: an exact step is used while the state is this small: its dense product costs n^2 where RK4's sparse
 #: stages cost in proportion to the states, and its set-up (a matrix exponential of twice the size) n^3
@@ -91,7 +92,7 @@ class LinearStep:
         Mh = [[x * h for x in row] for row in M]
         #: rows of [e^{Mh}]_{s rows}: s(t + h) = row . (s, u)
         self.transition = [tuple(row) for row in expm(Mh)[:n]]
-        self.books = []
+        self.books: list[list[tuple[Any, ...]] | None] = []
         for Q in quadratic:
             if Q is None:
                 self.books.append(None)
@@ -140,7 +141,7 @@ class LinearStepper:
 
 
 #: exact steppers of linear chains by (model, parameters): kept across the dynamics a restored FMU state makes
-_STEPPERS = {}
+_STEPPERS: dict[Any, Any] = {}
 _MAX_STEPPERS = 32
 
 

@@ -51,11 +51,11 @@ def read_ndbc_spectrum(path, when):
         lines = open(path, encoding="ascii").read().splitlines()
     except (OSError, UnicodeDecodeError) as exc:
         raise ValueError("%s: cannot read the spectrum file (%s)" % (path, exc)) from None
-    header = next((k for k, line in enumerate(lines) if line.strip()), None)
-    fields = lines[header].replace("#", " ").split() if header is not None else []
+    header = next((k for k, line in enumerate(lines) if line.strip()), -1)
+    fields = lines[header].replace("#", " ").split() if header >= 0 else []
     if fields[:5] != ["YY", "MM", "DD", "hh", "mm"]:
         raise ValueError("%s:%d: not an NDBC spectral wave density file (the header is '#YY MM DD hh mm' and the "
-                         "frequencies)" % (path, (header or 0) + 1))
+                         "frequencies)" % (path, max(header, 0) + 1))
     try:
         freqs = [float(x) for x in fields[5:]]
     except ValueError:
@@ -66,7 +66,8 @@ def read_ndbc_spectrum(path, when):
             continue
         parts = line.split()
         try:
-            stamp = datetime(*[int(x) for x in parts[:5]])
+            year, month, day, hour, minute = (int(x) for x in parts[:5])
+            stamp = datetime(year, month, day, hour, minute)
             values = [float(x) for x in parts[5:]]
         except (ValueError, TypeError):
             raise ValueError("%s:%d: malformed row (expected the time YY MM DD hh mm and %d numbers)"

@@ -15,7 +15,7 @@ import sympy as sp
 
 from ..errors import UserError
 from ..formula import FormulaError, parse
-from ..yamlio import LineDict, check_keys, load_yaml, require_mapping, suggest
+from ..yamlio import LineDict, LineList, check_keys, load_yaml, require_mapping, suggest
 
 JOINT_TYPES = ("revolute", "prismatic")
 DH_KEYS = ("theta", "d", "a", "alpha")
@@ -219,7 +219,7 @@ def load_chain(path):
     spec.gravity = _vector(path, doc.line_of("gravity"), "gravity", doc.get("gravity", [0, 0, -9.81]), symbols, 3)
 
     joints = doc["joints"]
-    if not isinstance(joints, list) or not joints:
+    if not isinstance(joints, LineList) or not joints:
         raise UserError(path, doc.line_of("joints"), "joints", "expected a non-empty list of joints")
     joint_names = []
     for idx, jnode in enumerate(joints):
@@ -310,7 +310,7 @@ def load_chain(path):
     _check_names_unique(path, spec)
 
     bodies = doc["bodies"]
-    if not isinstance(bodies, list) or not bodies:
+    if not isinstance(bodies, LineList) or not bodies:
         raise UserError(path, doc.line_of("bodies"), "bodies", "expected a non-empty list of bodies")
     for idx, bnode in enumerate(bodies):
         where = "bodies[%d]" % idx

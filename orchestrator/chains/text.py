@@ -18,7 +18,7 @@ def derivation_text(der, latex=False):
             return sp.latex(expr, symbol_names=names)
         return sp.pretty(expr, use_unicode=False, wrap_line=False)
 
-    out = []
+    out: list[str] = []
 
     def section(title):
         out.append("" if not out else "")

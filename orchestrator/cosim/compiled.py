@@ -186,7 +186,7 @@ def _load():
     text = ctypes.PyDLL(str(target))  # the CSV's text is Python's repr (the C API's, or the same by double-conversion)
     text.wec_format_rows.restype = c_long
     text.wec_format_rows.argtypes = [POINTER(_Loop), c_long, c_void_p, c_void_p, ctypes.c_char_p, c_long]
-    lib.format_rows = text.wec_format_rows
+    lib.format_rows = text.wec_format_rows  # type: ignore[attr-defined]
     return lib
 
 

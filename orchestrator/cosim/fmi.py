@@ -6,6 +6,7 @@ import functools
 import os
 import shutil
 from ctypes import byref, c_double, c_int, c_uint
+from typing import Any
 
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave, defaultCallbacks, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2FMUstate
@@ -436,7 +437,7 @@ class Reader:
     def __init__(self, instance, names):
         self.instance, self.names = instance, list(names)
         variables = instance.component.variables
-        self._groups = {}  # FMI type -> [value references, number of values, {vr: offset}]
+        self._groups: dict[str, list[Any]] = {}  # FMI type -> [value references, number of values, {vr: offset}]
         self._where = []  # per name: (FMI type, index in that type's values)
         for name in self.names:
             v = variables[name]
@@ -490,7 +491,7 @@ class Writer:
 
         self.instance, self.names = instance, list(names)
         variables = instance.component.variables
-        self._groups = {}  # FMI type -> [value references, values]
+        self._groups: dict[str, list[Any]] = {}  # FMI type -> [value references, values]
         self._where = []
         for name in self.names:
             v = variables[name]

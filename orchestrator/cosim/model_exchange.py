@@ -9,6 +9,8 @@ sets before a step are held over it (set in continuous-time mode; the solver res
 they may jump). It cannot save its state (no rollback, no iterative coupling).
 """
 
+from typing import Any
+
 from fmpy.fmi2 import FMU2Model
 
 from .fmi import FmuFailure, Instance
@@ -47,8 +49,8 @@ class ModelExchangeInstance(Instance):
         self.completed_step_needed = bool(md.modelExchange.needsCompletedIntegratorStep)
         self.time, self.stop_time = start_time, stop_time
         self.next_event = None
-        self.solver = None
-        self.terminate_flag = _Flag()
+        self.solver: Any = None  # the CVodeSolver, made at initialization
+        self.terminate_flag: Any = _Flag()
         super().__init__(component, start_time, stop_time)
 
     def exit_initialization(self):

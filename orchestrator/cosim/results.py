@@ -4,6 +4,7 @@ energies) and the Result of the Python API."""
 import csv
 import math
 import os
+from typing import Any
 
 import numpy as np
 
@@ -37,7 +38,7 @@ class Rows:
             "time": "s",
             **{"%s.%s" % (c, v): system.components[c].variables[v].unit for c, v in system.record_signals},
         }
-        self._reads = None
+        self._reads: list[Any] = []
 
     def prepare(self, instances):
         """One read per FMU of its recorded signals (once the FMUs are instantiated)."""
@@ -45,7 +46,7 @@ class Rows:
 
         if self._reads is not None:
             return
-        by_comp = {}
+        by_comp: dict[str, list[Any]] = {}
         for k, (comp, var) in enumerate(self.system.record_signals):
             by_comp.setdefault(comp, []).append((k, var))
         self._reads = [
@@ -71,7 +72,7 @@ class CsvRecorder:
         self.path = path
         self.rows = rows
         self.last_time = start_time
-        self._file = None
+        self._file: Any = None
 
     def open(self, resume_at=None):
         """Create the file with its header, or resume_at=(byte offset, time) continues a checkpointed file."""
@@ -192,7 +193,8 @@ class SummaryBuilder:
         self.max_abs_z = 0.0
         self._last = None  # (t, P) of the previous sample in the window
         self._integral = 0.0
-        self._e_start = self._e_end = None
+        self._e_start: float | None = None
+        self._e_end: float | None = None
         self._t_start = self._t_end = None
         self.books_start = None  # {"comp.var": J} of the stored energies at the start (Runner)
         self.active = self.window is not None or self.z_slot is not None
@@ -202,7 +204,7 @@ class SummaryBuilder:
         if self.e_slot is not None:  # the mean comes from the energy: no trapezoid of the power
             self.p_slot = None
         #: a regular-wave run: (wave component, period [s]); its recorded rows in the window are fitted by harmonics
-        self.wave = regular_wave_period(system.components) if self.window is not None else None
+        self.wave: Any = regular_wave_period(system.components) if self.window is not None else None
         self.omega = 2.0 * math.pi / self.wave[1] if self.wave else None
         self.fit = None  # {"basis": [n, sum c, sum s, sum cc, sum ss, sum cs], "signals": [[sum y, yc, ys], ...]}
         self._samples: list = []  # (t, values by slot...) of the steps not yet taken
@@ -387,6 +389,7 @@ class SummaryBuilder:
             return None
         span = self._t_end - self._t_start
         if self.e_slot is not None:
+            assert self._e_end is not None and self._e_start is not None  # the window has samples
             return (self._e_end - self._e_start) / span, "energy difference of %s.%s over the window" % (
                 self.system.report["energy"]
             )
@@ -493,7 +496,7 @@ def read_results(path):
     with open(path, newline="") as f:
         rows = [r for r in csv.reader(f) if r and not r[0].startswith("#")]
     columns = rows[0]
-    data = {c: [] for c in columns}
+    data: dict[str, list[Any]] = {c: [] for c in columns}
     for r in rows[1:]:
         for c, v in zip(columns, r):
             data[c].append(float(v))
@@ -514,14 +517,40 @@ class Result:
     ``result.time`` [s], ``result["buoy.z"]`` (one array a recorded signal, in record.signals order),
     ``result.units["buoy.z"]``, ``result.summary`` (as summary.json), ``result.out`` (the output
     folder, or None for a run in memory); ``to_xarray()`` and ``to_pandas()`` give the same table.
+    A Result of a run kept on disk (``Result.on_disk``) reads its results.csv when it is first used.
     """
 
     def __init__(self, time, columns, units, summary, out=None):
-        self.time = np.asarray(time, dtype=float)
+        self._time = np.asarray(time, dtype=float)
         self._columns = columns
-        self.units = units
+        self._units = units
         self.summary = summary
         self.out = out
+        self._csv = None
+
+    @classmethod
+    def on_disk(cls, path, summary, out=None):
+        """The Result of a results.csv, read when first used (a long run's rows stay out of memory until then)."""
+        result = cls([], {}, {}, summary, out)
+        result._csv = path
+        return result
+
+    def _read(self):
+        if self._csv is not None:
+            other = Result.from_csv(self._csv, self.summary, self.out)
+            self._time, self._columns, self._units, self._csv = other._time, other._columns, other._units, None
+
+    @property
+    def time(self):
+        """The recorded times [s]."""
+        self._read()
+        return self._time
+
+    @property
+    def units(self):
+        """{signal: its unit}."""
+        self._read()
+        return self._units
 
     @classmethod
     def from_rows(cls, rows, times, values, summary, out=None):
@@ -549,21 +578,25 @@ class Result:
 
     def keys(self):
         """The recorded signals' names ('component.variable')."""
+        self._read()
         return list(self._columns)
 
     def __getitem__(self, name):
+        self._read()
         try:
             return self._columns[name]
         except KeyError:
             raise KeyError("%r was not recorded; recorded: %s" % (name, ", ".join(self._columns))) from None
 
     def __contains__(self, name):
+        self._read()
         return name in self._columns
 
     def __len__(self):
         return len(self.time)
 
     def __repr__(self):
+        self._read()
         return "<Result of %s: %d rows, t = %g to %g s, %d signals>" % (
             self.summary.get("system", "?"),
             len(self.time),
@@ -574,6 +607,7 @@ class Result:
 
     def to_xarray(self):
         """An xarray.Dataset: one variable a signal along the coordinate ``time``; units in attrs."""
+        self._read()
         import xarray as xr
 
         data = {name: ("time", values, {"units": self.units.get(name, "1")}) for name, values in self._columns.items()}
@@ -585,6 +619,7 @@ class Result:
 
     def to_pandas(self):
         """A pandas.DataFrame indexed by time [s], one column a signal; units in ``df.attrs["units"]``."""
+        self._read()
         import pandas as pd
 
         df = pd.DataFrame(self._columns, index=pd.Index(self.time, name="time"))

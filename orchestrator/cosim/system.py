@@ -10,6 +10,7 @@ import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from ..errors import UserError
 from ..yamlio import LineDict, LineList, as_document, check_keys, load_yaml, require_mapping, resolved_file, suggest
@@ -57,7 +58,7 @@ class Component:
     name: str
     fmu: Path
     start: dict
-    model_description: object
+    model_description: Any
     variables: dict  # name -> Variable
     event_output: str | None = None  # output with the time of the first discontinuity in the last step (annotation)
     energy_books: dict | None = None  # the FMU's energy books (introspect.energy_books), or None
@@ -397,9 +398,10 @@ def check_start(path, line, where, comp, var, value, base=None, from_text=False)
     return value
 
 
-def _experiment(path, exp, options):
+def _experiment(path, exp, options) -> tuple[dict[str, Any], dict[str, tuple[Any, int]]]:
     """The experiment settings of the file's section, each overridden by options[key] when not None."""
-    values, places = {}, {}
+    values: dict[str, Any] = {}
+    places: dict[str, tuple[Any, int]] = {}
     for key, (default, words) in EXPERIMENT.items():
         option = options.pop(key, None)
         if option is not None:
@@ -585,9 +587,10 @@ def load_system(source, start_values=None, fmu_dir=None, origin="start_values", 
             origin, 0, name, components[comp], var, value, from_text=isinstance(value, str)
         )
 
-    connections, driven = [], {}
+    connections: list[Any] = []
+    driven: dict[tuple[str, str], tuple[int, int]] = {}
     conn_node = doc.get("connections") or LineList()
-    if not isinstance(conn_node, list):
+    if not isinstance(conn_node, LineList):
         raise UserError(path, doc.line_of("connections"), "connections", "expected a list of {from: a.x, to: b.y}")
     for i, node in enumerate(conn_node):
         where = "connections[%d]" % i
@@ -662,7 +665,7 @@ def load_system(source, start_values=None, fmu_dir=None, origin="start_values", 
     require_mapping(path, rec, "record", doc, "record")
     check_keys(path, rec, "record", RECORD_KEYS)
     if record_interval is not None:
-        place = ("--record-interval", 0, "record_interval")
+        place: tuple[Any, int, str] = ("--record-interval", 0, "record_interval")
     else:
         place = (path, rec.line_of("interval"), "record.interval")
     interval = _number(*place, rec.get("interval", step) if record_interval is None else record_interval)
@@ -681,9 +684,9 @@ def load_system(source, start_values=None, fmu_dir=None, origin="start_values", 
         )
     if "signals" in rec:
         sig_node = rec["signals"]
-        if not isinstance(sig_node, list):
+        if not isinstance(sig_node, LineList):
             raise UserError(path, rec.line_of("signals"), "record.signals", "expected a list of component.variable")
-        signals = []
+        signals: list[tuple[str, str]] = []
         for i, text in enumerate(sig_node):
             comp, var = _signal(path, sig_node.line_of(i), "record.signals[%d]" % i, text, components)
             v = components[comp].variables[var]

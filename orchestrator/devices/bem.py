@@ -135,7 +135,8 @@ def body_mesh(body):
     (`body.revolve`) or refined `body.refine` times and clipped at z = 0."""
     mesh = body.hull
     if body.revolve is not None:
-        return revolved_mesh(mesh, *body.revolve, name=mesh.name)
+        sectors, panel = body.revolve
+        return revolved_mesh(mesh, sectors, panel, name=mesh.name)
     for _ in range(body.refine):
         mesh = refined(mesh)
     return mesh.immersed_part()

@@ -14,10 +14,11 @@ import functools
 import math
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import Any
 
 from ..errors import UserError
 from ..hydro.body import RANGES, _in_range, _positive, frequency_grid
-from ..yamlio import check_keys, load_yaml, require_mapping, resolved_file, suggest
+from ..yamlio import LineDict, check_keys, load_yaml, require_mapping, resolved_file, suggest
 from .keys import default, keys, required
 
 TOP_KEYS, BODY_KEYS, JOINT_KEYS, BEM_KEYS = keys("top"), keys("body"), keys("joint"), keys("bem")
@@ -68,7 +69,7 @@ class DeviceBody:
     drag: dict = field(default_factory=dict)  # Dof -> (Cd, area m2): quadratic viscous drag 0.5 rho Cd A |v| v
     line: int = 0
     #: (sectors, panel [m]): our solve re-panels the body of revolution from its meridian (hydro.revolution)
-    revolve: tuple | None = None
+    revolve: tuple[int, float] | None = None
     geometry: dict | None = None  # a primitive (devices.geometry) in place of the mesh file
     inertia_given: bool = True  # False: no joint turns the body and its file gives no inertia (zero taken)
 
@@ -377,7 +378,7 @@ def _body(path, node, index, rho, bem_file):
     inertia = _inertia(path, node, where + ".inertia") if "inertia" in node else zero  # needed if a joint turns it
     reference = vector(path, node, "reference_point", where + ".reference_point", list(com))
     drag = {}
-    table = node.get("drag") or {}
+    table = node.get("drag") or LineDict()
     require_mapping(path, table, where + ".drag", node, "drag")
     names = {d.lower(): d for d in RIGID_DOFS}
     for dof, entry in table.items():
@@ -518,7 +519,7 @@ def _floating(path, node, where, kind):
 
 def _ordered(path, joints, bodies):
     """The joints from the world outward; refuses a loop, a body moved by two joints, a moving body without one."""
-    by_child = {}
+    by_child: dict[str, Any] = {}
     for j in joints:
         if j.child in by_child:
             raise UserError(
@@ -538,7 +539,8 @@ def _ordered(path, joints, bodies):
                 "body %s has no joint and is not fixed: give it a joint (parent world for a free heave) or `fixed: true`"
                 % b.name,
             )
-    ordered, placed = [], {WORLD} | {b.name for b in bodies if b.fixed}
+    ordered: list[Any] = []
+    placed = {WORLD} | {b.name for b in bodies if b.fixed}
     while len(ordered) < len(joints):
         ready = [j for j in joints if j not in ordered and j.parent in placed]
         if not ready:
@@ -673,7 +675,7 @@ def load_device(path):
             "bem.method",
             "Capytaine's method is indirect or direct (for our own solve only), got %r" % (method,),
         )
-    waves = doc.get("waves") or {}
+    waves = doc.get("waves") or LineDict()
     require_mapping(path, waves, "waves", doc, "waves")
     check_keys(path, waves, "waves", keys("waves"))
     wave_max = _positive(path, waves, "max", "waves.max") if "max" in waves else None

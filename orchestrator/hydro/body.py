@@ -7,9 +7,10 @@ the entry. Lengths m, masses kg, inertias kg.m2, angular frequencies rad/s.
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from ..errors import UserError
-from ..yamlio import check_keys, load_yaml, require_mapping, resolved_file, suggest
+from ..yamlio import LineDict, check_keys, load_yaml, require_mapping, resolved_file, suggest
 
 GEOMETRIES = {
     "cylinder": {"type", "radius", "height", "draft"},
@@ -47,7 +48,7 @@ class BodySpec:
     dofs: list  # 'heave', optionally 'pitch'
     mass: float  # kg
     center_of_mass: tuple  # m
-    inertia: float  # kg.m2, about the centre of mass and the y axis (pitch); None without pitch
+    inertia: float | None  # kg.m2, about the centre of mass and the y axis (pitch); None without pitch
     omegas: list  # rad/s, the BEM frequency grid
     wave_max: float  # rad/s: the wave FMUs accept waves up to this frequency (a part of the grid)
     resolution: tuple  # Capytaine's mesh resolution for the geometry
@@ -192,7 +193,7 @@ def load_body(path):
     mass = doc.get("mass", "equilibrium")
     if mass != "equilibrium":
         mass = _in_range(path, doc, "mass", "mass", "mass", _positive(path, doc, "mass", "mass"))
-    geometry = {"type": kind}
+    geometry: dict[str, Any] = {"type": kind}
     if kind in ("cylinder", "sphere"):
         radius = _in_range(
             path, geo, "radius", "geometry.radius", "length", _positive(path, geo, "radius", "geometry.radius")
@@ -294,7 +295,7 @@ def load_body(path):
 
     omegas = frequency_grid(path, doc, "frequencies", "frequencies")
     w0, w1 = omegas[0], omegas[-1]
-    waves = doc.get("waves") or {}
+    waves = doc.get("waves") or LineDict()
     require_mapping(path, waves, "waves", doc, "waves")
     check_keys(path, waves, "waves", {"max"})
     wave_max = _positive(path, waves, "max", "waves.max", w1)
@@ -349,7 +350,7 @@ def load_body(path):
         isinstance(lid, bool) or not isinstance(lid, (int, float)) or not math.isfinite(lid) or not lid < 0
     ):
         raise UserError(path, mesh.line_of("lid"), "mesh.lid", "the lid is a depth below the free surface, z < 0 m")
-    keel = geometry.get("draft")
+    keel: float | None = geometry.get("draft")
     if lid is not None and keel is not None and not -lid < keel:
         raise UserError(
             path,

@@ -131,7 +131,7 @@ def fit_state_space(
     omegas = np.asarray(omegas, dtype=float)
     added_mass, damping = np.asarray(added_mass, dtype=float), np.asarray(damping, dtype=float)
     fitted = extended_to_zero(omegas, added_mass, damping) if to_zero else (omegas, added_mass, damping)
-    f = transfer(*fitted, added_mass_inf)
+    f = transfer(fitted[0], fitted[1], fitted[2], added_mass_inf)
     s = 1j * fitted[0]
     # both halves of the frequency axis, so that the fit is that of a real system
     s2, f2 = np.concatenate([s, -s]), np.concatenate([f, f.conj()])

@@ -82,7 +82,8 @@ def _fmu_variables(data):
 
     with zipfile.ZipFile(io.BytesIO(data)) as z:
         md = ET.fromstring(read_member(z, "modelDescription.xml", "an FMU of the archive"))
-    return {v.get("name"): v.get("causality", "local") for v in md.find("ModelVariables")}
+    variables = md.find("ModelVariables")
+    return {v.get("name"): v.get("causality", "local") for v in (variables if variables is not None else [])}
 
 
 def check_variables(path, components, connections, fmus, element="ssd:Connection"):

@@ -36,7 +36,7 @@ def run_libcosim(source, stop_time, step_size, signals=(), every_step=False):
         refs = {v.name.decode(): v.reference for v in ex.slave_variables(index)}
         reads.append((sig, index, refs[var]))
     n = int(round(stop_time / step_size))
-    out = {sig: [] for sig in signals}
+    out: dict[str, list[float]] = {sig: [] for sig in signals}
     if every_step:
         for _ in range(n):
             ex.step()

@@ -7,6 +7,7 @@ import posixpath
 import re
 import zipfile
 from pathlib import Path
+from typing import Any
 from xml.etree import ElementTree as ET
 
 from .common import check_variables, describe, fail, number, typed_value
@@ -63,7 +64,7 @@ def ssd_tree(system, fmu_paths):
     root = ET.Element(_q(SSD, "SystemStructureDescription"), {"version": "1.0", "name": system.name})
     sysel = ET.SubElement(root, _q(SSD, "System"), {"name": system.name})
     elements = ET.SubElement(sysel, _q(SSD, "Elements"))
-    enumerations = {}
+    enumerations: dict[str, dict] = {}
     for comp in system.components.values():
         el = ET.SubElement(
             elements, _q(SSD, "Component"), {"name": comp.name, "source": fmu_paths[comp.name], "type": FMU_TYPE}
@@ -88,10 +89,10 @@ def ssd_tree(system, fmu_paths):
             for name, value in comp.start.items():
                 var = comp.variables[name]
                 if var.shape:  # SSP 1.0 parameter values are scalars: an array goes element by element
-                    items = [("%s[%d]" % (name, k + 1), x) for k, x in enumerate(value)]
+                    pairs = [("%s[%d]" % (name, k + 1), x) for k, x in enumerate(value)]
                 else:
-                    items = [(name, value)]
-                for item, x in items:
+                    pairs = [(name, value)]
+                for item, x in pairs:
                     p = ET.SubElement(params, _q(SSV, "Parameter"), {"name": item})
                     kind, text = typed_value(var.type, x)
                     ET.SubElement(p, _q(SSV, kind), {"value": text})
@@ -154,10 +155,10 @@ def export_ssp(system, out_file):
     """Write an SSP 1.0 archive of the system; returns its path."""
     out_file = Path(out_file)
     out_file.parent.mkdir(parents=True, exist_ok=True)
-    sources = {}
+    sources: dict[Any, str] = {}
     for comp in system.components.values():
         sources.setdefault(comp.fmu, "resources/%s" % comp.fmu.name)
-    names = {}
+    names: dict[Any, str] = {}
     for fmu, arc in list(sources.items()):  # two different FMUs of one file name get distinct names
         if arc in names.values():
             sources[fmu] = "resources/%s_%d%s" % (fmu.stem, len(names), fmu.suffix)

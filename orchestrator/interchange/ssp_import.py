@@ -14,6 +14,7 @@ and the element (element order and the version string are let pass: tools differ
 import posixpath
 import re
 from pathlib import Path
+from typing import Any
 from xml.etree import ElementTree as ET
 
 from .. import archives
@@ -252,7 +253,7 @@ class Flattened:
             origin = "SystemStructure.ssd"
             if root is None:
                 return {}
-        out = {}
+        out: dict[str, Any] = {}
         for entry in root.findall("ssm:MappingEntry", NS):
             if entry.get("source") is None or entry.get("target") is None:
                 fail(self.archive.where(origin), describe(entry), "a mapping entry needs a source and a target")
@@ -351,7 +352,7 @@ def connections_and_starts(flat):
     """Component-to-component connections (through system connectors, transformations composed) and the start
     values of component variables (bound directly, or through the system connectors that drive them; a binding
     higher in the hierarchy wins)."""
-    out_edges = {}
+    out_edges: dict[str, Any] = {}
     for a, b, factor, offset, text in flat.edges:
         out_edges.setdefault(a, []).append((b, factor, offset, text))
 

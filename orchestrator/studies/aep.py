@@ -15,6 +15,7 @@ import logging
 import math
 import warnings
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -215,6 +216,7 @@ def durations_h(times):
 def matrix_bins(power_matrix):
     """(bins {(Hm0, Te): mean power W}, meta, where from) of a power matrix: the xarray.Dataset that
     power_matrix returns, its power_matrix.nc, its power_matrix.csv (with the .json beside it) or their folder."""
+    where: Any
     if hasattr(power_matrix, "data_vars"):
         ds, where = power_matrix, "<dataset>"
     else:

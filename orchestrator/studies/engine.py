@@ -22,6 +22,7 @@ import zipfile
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from ..cosim.outdir import signals_held, write_atomic
 from ..errors import UserError
@@ -216,7 +217,7 @@ def dask_client(workers=None, scheduler=None):
     if scheduler:
         scheduler = scheduler_address(scheduler)
         try:
-            client = Client(scheduler, timeout=CONNECT_TIMEOUT)
+            client: Any = Client(scheduler, timeout=CONNECT_TIMEOUT)
         except (OSError, TimeoutError, ValueError) as exc:
             raise UserError(
                 "--scheduler",
@@ -241,7 +242,8 @@ def dask_client(workers=None, scheduler=None):
     quiet = not _dask_logs_asked()
     if quiet:  # Dask's own lines (workers starting, connections) kept out of the user's log: warnings only
         dask_log.setLevel(logging.WARNING)
-    cluster = client = None
+    cluster: Any = None
+    client = None
     try:
         with signals_held():  # an interrupt while the workers start would leave the cluster half-made
             cluster = local_cluster(n, scratch)
@@ -354,7 +356,7 @@ def run_cases(cases, function=run_case, workers=None, scheduler=None, done=None,
     it goes; a KeyboardInterrupt cancels what is left and propagates."""
     from dask.distributed import as_completed
 
-    records = [None] * len(cases)
+    records: list[Any] = [None] * len(cases)
     pending = []
     for i, case in enumerate(cases):
         previous = finished_record(case)

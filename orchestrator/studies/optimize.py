@@ -296,6 +296,7 @@ class Optimization:
                     % (self.objective, ", ".join(sorted(k for k, v in summary.items() if isinstance(v, (int, float))))),
                 )
             if ok:
+                assert isinstance(value, (int, float))  # checked above for every run that is ok
                 values.append(float(value))
             violations = [max(a, c.violation(summary)) for a, c in zip(violations, self.constraints)]
         status = "ok" if ok else "failed"

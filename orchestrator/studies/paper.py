@@ -5,6 +5,7 @@ import json
 import logging
 import math
 from pathlib import Path
+from typing import Any
 
 from ..cosim.outdir import open_output, write_text
 from ..errors import UserError
@@ -47,7 +48,8 @@ ASSUMPTIONS = [
 def _unique(values, option, log=LOG.info):
     """The values in order, each once (duplicates merged and said: a grid has one cell per value); two
     values the tables would print alike (%g) are refused."""
-    out, shown = [], {}
+    out: list[Any] = []
+    shown: dict[str, Any] = {}
     for v in values:
         if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
             raise UserError(option, 0, "", "%r is not a positive number" % (v,))
@@ -82,7 +84,7 @@ def grid(out, heights, periods, stop_time, step_size, load_rule, fmu_dir=None):
     def load_of(T):
         return paper_load_rule(T, 0.045, 0.48) if load_rule else paper_load(T)
 
-    cases = []
+    cases: list[Any] = []
     for H in heights:
         for T in periods:
             R_load = load_of(T)

@@ -7,6 +7,7 @@ linearized at z = 0: a force (N B0 l)^2 v / (R + R_load + i omega L))."""
 
 import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -113,7 +114,7 @@ def hydro_cases(out, heights, periods, stop_time, window, load_of, fmu_dir, firs
 
     paper = load_system(SYSTEMS / "paper_1dof.yaml", fmu_dir=fmu_dir)  # finds the FMUs as every run does
     k = fmu_start_values(paper.components["buoy"].fmu)["k"]
-    cases = []
+    cases: list[Any] = []
     for H in heights:
         for T in periods:
             R_load = load_of(T)

@@ -14,6 +14,7 @@ import math
 import re
 import warnings
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -488,7 +489,7 @@ def _finite(value) -> bool:
 
 def summarize(cases, records, hm0s, tes, spectrum, gamma, ratio, water):
     """One row a bin: the mean power over its seeds and their spread, the flux, the capture length."""
-    by_bin = {}
+    by_bin: dict[Any, list[Any]] = {}
     for case, record in zip(cases, records):
         by_bin.setdefault((case.labels["Hm0"], case.labels["Te"]), []).append(record)
     z_key = displacement_key([r["summary"] for r in records if isinstance(r.get("summary"), dict)])

@@ -22,10 +22,11 @@ import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from ..cosim.outdir import clear_link, open_output, write_text
 from ..errors import UserError
-from ..yamlio import check_keys, load_yaml, require_mapping, resolved_file, suggest
+from ..yamlio import LineList, check_keys, load_yaml, require_mapping, resolved_file, suggest
 from .engine import Case, assign_keys, run_cases
 
 LOG = logging.getLogger(__name__)
@@ -77,7 +78,7 @@ def _collect(path, doc):
     if "collect" not in doc:
         return list(DEFAULT_COLLECT)
     node = doc["collect"]
-    if not isinstance(node, list) or not node:
+    if not isinstance(node, LineList) or not node:
         raise UserError(
             path,
             doc.line_of("collect"),
@@ -450,15 +451,6 @@ def execute(sweep, out, workers=None, scheduler=None, fmu_dir=None, log=LOG.info
     return cases, records
 
 
-def run_sweep(path, out=None, workers=None, scheduler=None, fmu_dir=None, log=LOG.info):
-    """Run a sweep file into out (default results/sweeps/<sweep name>); returns (records, out)."""
-    sweep = load_sweep(path, fmu_dir)
-    sweep.path = Path(path).resolve()
-    out = Path(out or Path("results") / "sweeps" / Path(path).stem)
-    _, records = execute(sweep, out, workers, scheduler, fmu_dir, log)
-    return records, out
-
-
 def to_dataset(sweep, cases, records):
     """The sweep's collected figures as an xarray.Dataset: a grid along one dimension a parameter (its values as
     coordinates), a table of cases along `case` (each parameter a coordinate); `status` and `error` per case."""
@@ -470,7 +462,7 @@ def to_dataset(sweep, cases, records):
     if sweep.grid is not None:
         dims = names
         shape = [len(v) for v in sweep.grid]
-        coords = {
+        coords: dict[str, tuple[Any, ...]] = {
             n: (
                 n,
                 np.array(v, dtype=object if any(isinstance(x, str) for x in v) else None),
@@ -488,7 +480,7 @@ def to_dataset(sweep, cases, records):
                 np.array(column, dtype=object if any(isinstance(x, str) for x in column) else None),
                 {"units": units.get(n, "1")},
             )
-    data = {}
+    data: dict[str, tuple[Any, ...]] = {}
     for key in sweep.collect:
         column = [collected(r.get("summary"), key) if r else None for r in records]
         values = np.array([np.nan if v is None else float(v) for v in column]).reshape(shape)
