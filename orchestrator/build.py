@@ -305,6 +305,17 @@ def _scoped_block(block, build_dir, fmi):
     return Block(block.name, target, block.files, block.note)
 
 
+def _physics_from_blocks():
+    """The blocks' physics package `wecphys` imported from BLOCKS: a builder imports a slave script from its staging
+    copy, whose folder it deletes after, and a later script would find that package's submodules gone."""
+    import importlib
+
+    for name in [n for n in sys.modules if n.partition(".")[0] == "wecphys"]:
+        if not str(getattr(sys.modules[name], "__file__", "")).startswith(str(WECPHYS)):
+            del sys.modules[name]
+    importlib.import_module("wecphys")
+
+
 def _build_one(block, out_dir, fmi=2):
     from fmpy.validation import validate_fmu
 
@@ -321,6 +332,7 @@ def _build_one(block, out_dir, fmi=2):
     for folder in (BLOCKS, *sorted({str(Path(f).parent) for f in block.files}), Path(block.script).parent):
         if str(folder) not in sys.path:
             sys.path.insert(0, str(folder))
+    _physics_from_blocks()
     fmu = FmuBuilder.build_FMU(
         block.script,
         dest=out_dir,

@@ -1,7 +1,7 @@
 """Where the shipped files are: the blocks' slave scripts and chain files, the physics, the systems.
 
 In a checkout they are the repository's blocks/ and systems/; in a wheel install they are package
-data (wec_blocks, wec_systems). Built FMUs, BEM data and results go to the working directory.
+data (orchestrator.blocks, orchestrator.physics, orchestrator.systems). Built FMUs, BEM data and results go to the working directory.
 """
 
 import importlib.util
@@ -15,10 +15,10 @@ def _package_dir(name):
     return Path(list(spec.submodule_search_locations)[0])
 
 
-BLOCKS = _package_dir("wec_blocks")
+BLOCKS = _package_dir("orchestrator.blocks")
 CHAINS = BLOCKS / "chains"
 BODIES = BLOCKS / "bodies"
 DEVICES = BLOCKS / "devices"
 MOORINGS = BLOCKS / "moorings"
-WECPHYS = _package_dir("wecphys")
-SYSTEMS = _package_dir("wec_systems")
+WECPHYS = _package_dir("orchestrator.physics")
+SYSTEMS = _package_dir("orchestrator.systems")

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 import sympy as sp
 from conftest import REPO
+from orchestrator.physics.chain import ChainDynamics
 from scipy.integrate import solve_ivp
 from sympy.physics import mechanics as me
-from wecphys.chain import ChainDynamics
 
 from orchestrator.devices.configuration import configuration
 from orchestrator.devices.model import device_data, generate_device_module

@@ -28,13 +28,24 @@ def test_wheel_install_builds_the_fmus_and_runs_the_paper(tmp_path):
         if (REPO / name).is_file():
             (source / name).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(REPO / name, source / name)
-    pip = subprocess.run([sys.executable, "-m", "pip", "install", "--verbose", "--no-deps", "--target", str(site),
+    wheels = tmp_path / "wheels"
+    pip = subprocess.run([sys.executable, "-m", "pip", "wheel", "--verbose", "--no-deps", "--wheel-dir", str(wheels),
                           str(source)], capture_output=True, text=True, timeout=600)
     assert pip.returncode == 0, pip.stderr[-2000:]
     assert "BuildBackendWarning" in pip.stdout + pip.stderr or "build_py" in pip.stdout + pip.stderr  # verbose
     assert "absent from the `packages` configuration" not in pip.stdout + pip.stderr  # each data folder listed
-    for shipped in ("wec_blocks/chains/buoy2dof.yaml", "wec_blocks/sine_wave.py", "wec_systems/paper_1dof.yaml",
-                    "wecphys/chain.py", "orchestrator/cosim/kernel.py", "orchestrator/cosim/loop.c", "orchestrator/cosim/shortest.cc"):
+    (wheel,) = wheels.glob("wec_fmu-*.whl")
+    import zipfile
+    with zipfile.ZipFile(wheel) as z:   # one namespace: nothing but orchestrator (and the wheel's metadata)
+        top = {name.split("/")[0] for name in z.namelist()}
+    assert {name for name in top if not name.endswith(".dist-info")} == {"orchestrator"}, top
+    pip = subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "--target", str(site), str(wheel)],
+                         capture_output=True, text=True, timeout=600)
+    assert pip.returncode == 0, pip.stderr[-2000:]
+    for shipped in ("orchestrator/blocks/chains/buoy2dof.yaml", "orchestrator/blocks/sine_wave.py",
+                    "orchestrator/systems/paper_1dof.yaml", "orchestrator/physics/chain.py",
+                    "orchestrator/blocks/c/guard/state_guard.c", "orchestrator/cosim/kernel.py",
+                    "orchestrator/cosim/loop.c", "orchestrator/cosim/shortest.cc"):
         assert (site / shipped).is_file(), shipped
     work = tmp_path / "work"
     work.mkdir()

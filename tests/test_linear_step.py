@@ -4,10 +4,10 @@ import types
 
 import numpy as np
 import pytest
+from orchestrator.physics.chain import ChainDynamics
+from orchestrator.physics.linear import LinearStep, expm
 from scipy.integrate import quad_vec, solve_ivp
 from scipy.linalg import expm as scipy_expm
-from wecphys.chain import ChainDynamics
-from wecphys.linear import LinearStep, expm
 
 
 @pytest.mark.parametrize("scale", [1e-3, 0.4, 3.0, 40.0])

@@ -17,7 +17,7 @@ from collections.abc import Callable
 from operator import mul
 from typing import Any
 
-from wecphys.linear import linear_stepper, solve_linear
+from .linear import linear_stepper, solve_linear
 
 _LOCATE_TOL = 1e-13  # fraction of a sub-step to which a stop contact is located
 #: contacts in one sub-step at most (each one shortens what is left of it): beyond, doStep fails, never loops

@@ -168,7 +168,7 @@ def _parameter(path, node, name, spec_node):
     for key in ("start", "min", "max"):
         if key in spec_node and (isinstance(spec_node[key], bool) or not isinstance(spec_node[key], (int, float))):
             raise UserError(path, spec_node.line_of(key), "%s.%s" % (where, key), "expected a number")
-    from wec_blocks.wec_common import BASE_UNITS  # the units the FMUs declare (one list for blocks and chains)
+    from orchestrator.blocks.wec_common import BASE_UNITS  # the units the FMUs declare (one list for blocks and chains)
 
     if str(spec_node["unit"]) not in BASE_UNITS:
         raise UserError(

@@ -1,0 +1,1 @@
+"""The shipped system files (installed as orchestrator.systems)."""
