@@ -11,7 +11,7 @@ import orchestrator
 SYSTEM = REPO / "systems" / "paper_1dof.yaml"
 IRREGULAR = REPO / "systems" / "hydro_irregular.yaml"
 #: what differs between two runs of the same thing: the wall time and the folder they were written to
-VOLATILE = {"wall_time_s", "real_time_factor", "out", "steps_per_second"}
+VOLATILE = {"wall_time_s", "initialization_s", "real_time_factor", "out", "steps_per_second"}
 
 
 def _summary(folder):
@@ -57,10 +57,10 @@ def test_sweep_is_sweep(fmus, tmp_path):
 
 
 def test_power_matrix_and_aep_are_theirs(fmus, tmp_path):
-    code, _, err = run_cli("power-matrix", IRREGULAR, "--hm0", "1:2:1", "--te", "7:7:2", "--duration", "60",
+    code, _, err = run_cli("power-matrix", IRREGULAR, "--hm0", "1:2:1", "--te", "7:7:2", "--duration", "120",
                            "--out", tmp_path / "cli", "--workers", "1")
     assert code == 0, err
-    matrix = orchestrator.power_matrix(IRREGULAR, [1.0, 2.0], [7.0], te_step=2.0, duration=60.0,
+    matrix = orchestrator.power_matrix(IRREGULAR, [1.0, 2.0], [7.0], te_step=2.0, duration=120.0,
                                        out=tmp_path / "api", workers=1, progress=False)
     for name in ("power_matrix.csv", "capture_length.csv"):
         assert (tmp_path / "cli" / name).read_text() == (tmp_path / "api" / name).read_text(), name
@@ -69,7 +69,7 @@ def test_power_matrix_and_aep_are_theirs(fmus, tmp_path):
     code, _, err = run_cli("aep", "--power-matrix", tmp_path / "cli" / "power_matrix.csv", "--sea-states", sea,
                            "--out", tmp_path / "aep_cli")
     assert code == 0, err
-    aep = orchestrator.annual_energy(tmp_path / "api" / "power_matrix.csv", sea, out=tmp_path / "aep_api")
+    aep = orchestrator.annual_energy(tmp_path / "cli" / "power_matrix.csv", sea, out=tmp_path / "aep_api")
     cli = json.loads((tmp_path / "aep_cli" / "aep.json").read_text())
     assert cli == json.loads((tmp_path / "aep_api" / "aep.json").read_text())
     assert cli["aep_MWh"] == aep["aep_MWh"] > 0
@@ -82,6 +82,9 @@ def test_optimize_is_optimize(fmus, tmp_path):
     assert code == 0, err
     best = orchestrator.optimize(system, {"pto.c": (1e3, 2e5)}, stop_time=10.0, max_evaluations=4,
                                  out=tmp_path / "api", workers=1, progress=False)
-    assert (tmp_path / "cli" / "history.csv").read_text() == (tmp_path / "api" / "history.csv").read_text()
-    assert json.loads((tmp_path / "cli" / "optimum.json").read_text()) == best
+    history = {name: (tmp_path / name / "history.csv").read_text().replace(str(tmp_path / name), "OUT")
+               for name in ("cli", "api")}   # each evaluation's folder is in its study's folder
+    assert history["cli"] == history["api"]
+    optimum = json.loads((tmp_path / "cli" / "optimum.json").read_text().replace(str(tmp_path / "cli"), "OUT"))
+    assert optimum == json.loads(json.dumps(best).replace(str(tmp_path / "api"), "OUT"))
     assert "pto.c = %.6g" % best["parameters"]["pto.c"] in out

@@ -38,7 +38,7 @@ class Rows:
             "time": "s",
             **{"%s.%s" % (c, v): system.components[c].variables[v].unit for c, v in system.record_signals},
         }
-        self._reads: list[Any] = []
+        self._reads: list[Any] | None = None   # made by prepare()
 
     def prepare(self, instances):
         """One read per FMU of its recorded signals (once the FMUs are instantiated)."""
@@ -57,6 +57,7 @@ class Rows:
         """(values in record.signals order, (signal, value) of the first non-finite Real or None)."""
         values = [None] * len(self.signals)
         bad = None
+        assert self._reads is not None, "Rows.read before Rows.prepare"
         for reader, places in self._reads:
             for k, v in zip(places, reader.read()):
                 if bad is None and isinstance(v, float) and not math.isfinite(v):
