@@ -38,7 +38,7 @@ class Rows:
             "time": "s",
             **{"%s.%s" % (c, v): system.components[c].variables[v].unit for c, v in system.record_signals},
         }
-        self._reads: list[Any] | None = None   # made by prepare()
+        self._reads: list[Any] | None = None  # made by prepare()
 
     def prepare(self, instances):
         """One read per FMU of its recorded signals (once the FMUs are instantiated)."""
