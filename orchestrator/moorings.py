@@ -169,7 +169,7 @@ def load_mooring(path) -> MooringSpec:
 _CHECK = """
 import json, sys
 sys.path.insert(0, sys.argv[1])
-from orchestrator.physics.moordyn_lines import MooringLines
+from orchestrator.blocks.wecphys.moordyn_lines import MooringLines
 lines = MooringLines(sys.argv[2])
 x = json.loads(sys.argv[3])
 try:

@@ -1,7 +1,7 @@
 """Where the shipped files are: the blocks' slave scripts and chain files, the physics, the systems.
 
 In a checkout they are the repository's blocks/ and systems/; in a wheel install they are package
-data (orchestrator.blocks, orchestrator.physics, orchestrator.systems). Built FMUs, BEM data and results go to the working directory.
+data (orchestrator.blocks, its physics orchestrator.blocks.wecphys, orchestrator.systems). Built FMUs, BEM data and results go to the working directory.
 """
 
 import importlib.util
@@ -20,5 +20,5 @@ CHAINS = BLOCKS / "chains"
 BODIES = BLOCKS / "bodies"
 DEVICES = BLOCKS / "devices"
 MOORINGS = BLOCKS / "moorings"
-WECPHYS = _package_dir("orchestrator.physics")
+WECPHYS = BLOCKS / "wecphys"
 SYSTEMS = _package_dir("orchestrator.systems")

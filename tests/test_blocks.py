@@ -7,7 +7,7 @@ import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 from helpers import simulate
-from orchestrator.physics.wave import wave_energy_density
+from orchestrator.blocks.wecphys.wave import wave_energy_density
 
 M, K, Z_MAX = 250.0, 10000.0, 2.0
 WN = math.sqrt(K / M)

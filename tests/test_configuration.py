@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 import sympy as sp
 from conftest import REPO
-from orchestrator.physics.chain import ChainDynamics
+from orchestrator.blocks.wecphys.chain import ChainDynamics
 from scipy.integrate import solve_ivp
 from sympy.physics import mechanics as me
 

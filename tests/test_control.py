@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 from conftest import REPO
-from orchestrator.physics.pto import Declutching, Latching, electric_power, pto_force
+from orchestrator.blocks.wecphys.pto import Declutching, Latching, electric_power, pto_force
 
 from orchestrator import simulate
 from orchestrator.hydro.bem import read_dataset

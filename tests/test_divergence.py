@@ -20,7 +20,7 @@ def test_the_absorption_limit_against_linear_wave_theory():
     power bound from our spectrum's m_-3 within 1 % (the two spectra's normalizations differ a little)."""
     import numpy as np
     from mhkit.wave import resource
-    from orchestrator.physics.seastate import jonswap, moment
+    from orchestrator.blocks.wecphys.seastate import jonswap, moment
     rho, g, H, T = 1025.0, 9.81, 1.5, 7.0
     flux = rho * g**2 * H**2 * T / (32 * math.pi)
     wavelength = g * T**2 / (2 * math.pi)

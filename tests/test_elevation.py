@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from conftest import REPO, run_cli
 from fmu_driver import Driver
-from orchestrator.physics.elevation import elevation_components, read_elevation
+from orchestrator.blocks.wecphys.elevation import elevation_components, read_elevation
 
 SYSTEM = REPO / "systems" / "rm3_mooring_matrix.yaml"
 OUTPUTS = ["F_exc_float_surge", "F_exc_float_heave", "F_exc_float_pitch", "F_exc_spar_surge", "F_exc_spar_heave",

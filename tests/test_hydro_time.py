@@ -149,7 +149,7 @@ def test_irregular_sea_against_mhkit(fmus, spectrum, gamma):
 def test_irregular_damper_power_against_the_frequency_domain(write_system, tmp_path, body):
     """The damper's mean power over an hour of JONSWAP sea against the spectral prediction
     sum c w^2 |z_i|^2 / 2 over the components' frequency responses, within 5 %."""
-    from orchestrator.physics import seastate
+    from orchestrator.blocks.wecphys import seastate
     c, Hs, Tp, n = 20000.0, 2.0, 8.0, 200
     start = "{Hs: %r, Tp: %r, seed: 3, n_components: %d, t_ramp: 20}" % (Hs, Tp, n)
     d, _ = _run(write_system, tmp_path, "PaperCylinderIrregularWave", start, "{c: %r}" % c, 3600.0, step=0.05,

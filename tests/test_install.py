@@ -43,7 +43,7 @@ def test_wheel_install_builds_the_fmus_and_runs_the_paper(tmp_path):
                          capture_output=True, text=True, timeout=600)
     assert pip.returncode == 0, pip.stderr[-2000:]
     for shipped in ("orchestrator/blocks/chains/buoy2dof.yaml", "orchestrator/blocks/sine_wave.py",
-                    "orchestrator/systems/paper_1dof.yaml", "orchestrator/physics/chain.py",
+                    "orchestrator/systems/paper_1dof.yaml", "orchestrator/blocks/wecphys/chain.py",
                     "orchestrator/blocks/c/guard/state_guard.c", "orchestrator/cosim/kernel.py",
                     "orchestrator/cosim/loop.c", "orchestrator/cosim/shortest.cc"):
         assert (site / shipped).is_file(), shipped

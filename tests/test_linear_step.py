@@ -4,8 +4,8 @@ import types
 
 import numpy as np
 import pytest
-from orchestrator.physics.chain import ChainDynamics
-from orchestrator.physics.linear import LinearStep, expm
+from orchestrator.blocks.wecphys.chain import ChainDynamics
+from orchestrator.blocks.wecphys.linear import LinearStep, expm
 from scipy.integrate import quad_vec, solve_ivp
 from scipy.linalg import expm as scipy_expm
 

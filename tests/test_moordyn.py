@@ -36,7 +36,7 @@ def _frame(x, v):
 def _direct(steps, tmp_path):
     """MoorDyn from Python on a copy of the lines file: the load at the origin after each step."""
     import moordyn
-    from orchestrator.physics.moordyn_lines import quiet_copy
+    from orchestrator.blocks.wecphys.moordyn_lines import quiet_copy
     system = moordyn.Create(quiet_copy(str(LINES), str(tmp_path)))
     x, v = _motion(0.0)
     pose, rate, r = _frame(x, v)

@@ -84,7 +84,7 @@ def test_the_mooring_matrix_block_against_its_closed_form(request, folder):
     E_stored = x.K_s.x / 2 - F0.x; E_dissipated the sum of (v.C.v + x_n.K_a.v) h and W_in that of -F_n.v h over the
     steps (numpy's matrices, not the block's loops), in the Python FMU and in the C FMU."""
     from fmu_driver import Driver
-    from orchestrator.physics.mooring import DOFS
+    from orchestrator.blocks.wecphys.mooring import DOFS
     K, C, F0, start = _matrices()
     x0, v = np.array([0.3, -0.2, 0.1, 0.02, -0.03, 0.01]), np.array([0.05, 0.02, -0.04, 0.003, 0.002, -0.001])
     d = Driver(request.getfixturevalue(folder) / "MooringMatrix.fmu", start)

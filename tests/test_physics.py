@@ -3,9 +3,9 @@ import math
 
 import numpy as np
 import pytest
-from orchestrator.physics.chain import solve_linear
-from orchestrator.physics.generator import CoilCircuit, paper_load, paper_load_rule
-from orchestrator.physics.wave import breaking_warning, deep_water_wavelength, ramp, steepness
+from orchestrator.blocks.wecphys.chain import solve_linear
+from orchestrator.blocks.wecphys.generator import CoilCircuit, paper_load, paper_load_rule
+from orchestrator.blocks.wecphys.wave import breaking_warning, deep_water_wavelength, ramp, steepness
 
 
 @pytest.mark.parametrize("n", [1, 2, 3, 4, 5])
@@ -58,7 +58,7 @@ def test_coil_exact_step_matches_fine_rk4():
 
 
 def _train(seed=3, n=200):
-    from orchestrator.physics.excitation import ExcitationCoefficients, WaveTrain
+    from orchestrator.blocks.wecphys.excitation import ExcitationCoefficients, WaveTrain
     rng = np.random.default_rng(seed)
     omegas = np.linspace(0.2, 3.0, 40)
     coefficients = ExcitationCoefficients(omegas, {"heave": [(float(a), float(b)) for a, b in rng.normal(size=(40, 2)) * 1e5]})

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 from helpers import read_csv
-from orchestrator.physics.wave import forced_oscillator_from_rest, wave_energy_density
+from orchestrator.blocks.wecphys.wave import forced_oscillator_from_rest, wave_energy_density
 
 from orchestrator.cosim.kernel import execution_order
 from orchestrator.cosim.runner import run_system

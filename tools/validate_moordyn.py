@@ -19,7 +19,7 @@ import numpy as np
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO / "blocks"))
 
-from orchestrator.physics.moordyn_lines import MooringLines, frame_motion, load_at_point  # noqa: E402
+from orchestrator.blocks.wecphys.moordyn_lines import MooringLines, frame_motion, load_at_point  # noqa: E402
 
 from orchestrator import simulate  # noqa: E402
 from orchestrator.devices.model import device_data, frequency_response, mooring_impedance  # noqa: E402

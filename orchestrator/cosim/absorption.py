@@ -21,7 +21,7 @@ DEFAULT_DENSITY, DEFAULT_GRAVITY = 1025.0, 9.80665
 def capture_length_limit(f, S, g: float) -> float:
     """The largest capture length [m] of one body in the sea of spectrum S(f) [m^2/Hz] at f [Hz], deep water:
     3 g / (4 pi^2) m_-3 / m_-1."""
-    from orchestrator.physics.seastate import moment
+    from orchestrator.blocks.wecphys.seastate import moment
 
     return 3.0 * g / (4.0 * math.pi**2) * moment(list(f), list(S), -3) / moment(list(f), list(S), -1)
 
@@ -40,7 +40,7 @@ def spectrum_grid(Tp: float, points: int = 8000) -> list[float]:
 def _moment_minus3(comp) -> float | None:
     """m_-3 [m^2 s^3] of a wave component's sea (H, T: regular; Hs, Tp, gamma, spectrum: JONSWAP or
     Pierson-Moskowitz), or None for a sea this cannot tell (a measured spectrum, an elevation record)."""
-    from orchestrator.physics.seastate import jonswap, moment, pierson_moskowitz
+    from orchestrator.blocks.wecphys.seastate import jonswap, moment, pierson_moskowitz
 
     v = comp.variables
 

@@ -238,7 +238,7 @@ def _at_q_model_c(module: ModuleType) -> tuple[str, dict[str, str]]:
 def generate_excitation_c(module: ModuleType) -> tuple[str, dict[str, str]]:
     """(C source, variables.h constants) of a body's or a device's excitation data module: the BEM grid, X(omega)
     of each DOF and its excitation output (blocks/c/wave_train.c reads them)."""
-    from orchestrator.physics.excitation import EXCITATION
+    from orchestrator.blocks.wecphys.excitation import EXCITATION
 
     names = getattr(module, "OUTPUTS", EXCITATION)
     omegas = [float(w) for w in module.OMEGAS]

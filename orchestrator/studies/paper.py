@@ -72,7 +72,7 @@ def _unique(values, option, log=LOG.info):
 def grid(out, heights, periods, stop_time, step_size, load_rule, fmu_dir=None):
     """The runs: every model one-way (Table 4 as the paper defines it) and two-way, the 1-DoF one-way runs again
     at other phases of the wave, and the BEM runs of the same waves. Each run's folder is numbered."""
-    from orchestrator.physics.generator import paper_load, paper_load_rule
+    from orchestrator.blocks.wecphys.generator import paper_load, paper_load_rule
 
     from .engine import Case
     from .paper_hydro import hydro_cases
