@@ -4,12 +4,12 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: run test lint build paper-fmus clean bench coverage validate
+.PHONY: run test lint build paper-fmus clean bench coverage validate docs docs-check
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
-	$(BIN)/pip install --quiet -e '.[test]'
+	$(BIN)/pip install --quiet -e '.[test,docs]'
 	touch $(STAMP)
 
 build: $(STAMP)   # every FMU: Python and C, FMI 2.0 and 3.0, with the BEM solves they need
@@ -25,13 +25,19 @@ run: paper-fmus
 	$(BIN)/orchestrator paper --out results/paper
 
 lint: $(STAMP)   # style (ruff: the whole repository) and types of the library (mypy)
-	$(BIN)/ruff check orchestrator blocks tests tools benchmarks
+	$(BIN)/ruff check orchestrator blocks tests tools benchmarks docs
 	$(BIN)/ruff format --check orchestrator
 	$(BIN)/mypy
 
-test: build lint
+docs: build   # the documentation site into site/, its tutorials executed (open site/index.html)
+	WEC_FMU_DOCS_EXECUTE=true $(BIN)/mkdocs build --strict
+
+docs-check: build   # the site built strictly (broken links, references, docstrings fail it), the tutorials not run
+	$(BIN)/mkdocs build --strict --quiet
+
+test: build lint docs-check
 	tools/system_packages.sh
-	$(BIN)/python -m pytest -q -n auto --durations=15
+	$(BIN)/python -m pytest -q -n auto --durations=15 --nbmake   # the tests, the API's doctests, the tutorials
 
 validate: build   # the long checks whose figures the README shows (minutes): MoorDyn's RM3 against the frequency domain
 	$(BIN)/python tools/validate_moordyn.py
@@ -47,4 +53,4 @@ bench: build
 	$(BIN)/python benchmarks/run_benchmarks.py
 
 clean:
-	rm -rf $(VENV) fmus build results
+	rm -rf $(VENV) fmus build results site

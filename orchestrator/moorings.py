@@ -23,9 +23,10 @@ from pathlib import Path
 
 from .devices.spec import vector
 from .errors import UserError
+from .keys import MOORING
 from .yamlio import check_keys, load_yaml, require_mapping
 
-TOP_KEYS, BODY_KEYS = {"name", "description", "moordyn", "bodies"}, {"id", "point", "frame"}
+TOP_KEYS, BODY_KEYS = MOORING.keys("top"), MOORING.keys("body")
 #: the words of a MoorDyn section header, by what it lists
 SECTIONS = {
     "bodies": ("BODIES", "BODY LIST", "BODY PROPERTIES"),
@@ -91,7 +92,7 @@ def load_mooring(path) -> MooringSpec:
     path = Path(path)
     doc = load_yaml(path)
     require_mapping(path, doc, "top level")
-    check_keys(path, doc, "top level", TOP_KEYS, required=("name", "moordyn", "bodies"))
+    check_keys(path, doc, "top level", TOP_KEYS, required=MOORING.required("top"))
     name = doc["name"]
     if not isinstance(name, str) or not name.isidentifier():
         raise UserError(path, doc.line_of("name"), "name", "%r is not a name (letters, digits, _)" % (name,))
@@ -143,7 +144,7 @@ def load_mooring(path) -> MooringSpec:
     for k, node in enumerate(nodes):
         where = "bodies[%d]" % k
         require_mapping(path, node, where)
-        check_keys(path, node, where, BODY_KEYS, required=("id", "point", "frame"))
+        check_keys(path, node, where, BODY_KEYS, required=MOORING.required("body"))
         body = str(node["id"])
         if body not in coupled:
             raise UserError(

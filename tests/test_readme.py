@@ -1,28 +1,50 @@
-"""The README documents every FMU variable (unit, causality, start, dependencies, meaning) as built."""
+"""The README and the documentation site: the two commands do what they say, and the site's generated parts come
+from the one place that defines each (the built FMUs, orchestrator/devices/keys.py, the argument parser)."""
 import importlib.util
 
-import pytest
 from conftest import REPO
 
 README = (REPO / "README.md").read_text()
-_spec = importlib.util.spec_from_file_location("readme_tables", REPO / "tools" / "readme_tables.py")
-readme_tables = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(readme_tables)
 
 
-@pytest.mark.parametrize("name", ["SineWave", "Buoy1DoF", "Buoy2DoF", "Buoy3DoF", "LinearGenerator", "PaperCylinderBuoy",
-                                  "PaperCylinderRegularWave", "PaperCylinderIrregularWave", "LinearPTO", "RotaryPTO",
-                                  "Rm3WamitDevice", "Rm3WamitRegularWave"])
-def test_readme_tables_match_the_fmus(fmus, name):
-    section = README.split("#### `%s.fmu`" % name, 1)[1]
-    table = readme_tables.variable_table(fmus / ("%s.fmu" % name))
-    assert section.lstrip("\n").startswith(table + "\n"), (
-        "README's table of %s.fmu is not that of the built FMU: run tools/readme_tables.py" % name)
+def _hooks():
+    spec = importlib.util.spec_from_file_location("docs_hooks", REPO / "docs" / "hooks.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_sites_generated_parts_come_from_their_sources(fmus):
+    """The FMU page's tables are the built FMUs' (every table the page asks for), the file formats' key tables are
+    orchestrator/keys.py's and devices/keys.py's (the checks take their keys from them), the command page holds every
+    subcommand's help; no marker is left."""
+    from orchestrator.devices.keys import key_table
+    hooks = _hooks()
+    spec = importlib.util.spec_from_file_location("fmu_tables", REPO / "tools" / "fmu_tables.py")
+    tables = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tables)
+    page = (REPO / "docs" / "reference" / "fmus.md").read_text()
+    asked = [line.split(":")[1].strip(" ->") for line in page.splitlines() if line.startswith("<!-- fmu-table:")]
+    written = hooks.on_page_markdown(page, None, None, None)
+    assert len(asked) >= 12 and "<!--" not in written
+    for name in asked:
+        assert tables.variable_table(fmus / ("%s.fmu" % name)) in written, name
+    devices = hooks.on_page_markdown((REPO / "docs" / "user-guide" / "devices.md").read_text(), None, None, None)
+    assert key_table() in devices
+    from orchestrator import keys
+    from orchestrator.cosim.system import SYSTEM_KEYS
+    files = hooks.on_page_markdown((REPO / "docs" / "user-guide" / "files.md").read_text(), None, None, None)
+    for table in (SYSTEM_KEYS, keys.CHAIN, keys.BODY, keys.SWEEP, keys.MOORING):
+        assert table.markdown() in files
+    assert "| experiment | `step_size` | s | `0.001` |" in files   # the experiment's rows from its one definition
+    cli = hooks.on_page_markdown((REPO / "docs" / "reference" / "cli.md").read_text(), None, None, None)
+    for sub in ("run", "validate", "sweep", "power-matrix", "aep", "optimize", "build", "export", "import"):
+        assert "## `orchestrator %s`" % sub in cli and "usage: orchestrator %s" % sub in cli, sub
 
 
 def test_the_two_commands_do_what_the_readme_says():
-    """`make run` sets up, builds and reproduces the paper; `make test` sets up, builds and runs the tests;
-    CI runs `make test` (as .ci/run says)."""
+    """`make run` sets up, builds and reproduces the paper; `make test` sets up, builds and runs the tests (and
+    builds the site); CI runs `make test` (as .ci/run says)."""
     import re
     make = (REPO / "Makefile").read_text()
 
@@ -36,15 +58,9 @@ def test_the_two_commands_do_what_the_readme_says():
     assert "paper-fmus" in run_deps and "orchestrator paper" in run_body
     paper_deps, paper_body = recipe("paper-fmus")
     assert "orchestrator build" in paper_body and "paper_cylinder.yaml" in paper_body and "$(STAMP)" in paper_deps
-    assert "build" in test_deps and "pytest" in test_body
+    assert "build" in test_deps and "docs-check" in test_deps and "pytest" in test_body and "--nbmake" in test_body
     assert "orchestrator build" in build_body and "$(STAMP)" in build_deps
     assert "make test" in (REPO / ".ci" / "run").read_text()
     setup = README.split("## Set-up", 1)[1].split("\n## ", 1)[0]
     assert "make run" in setup and "make test" in setup
-
-
-def test_the_readme_lists_every_device_key_from_the_one_place_that_defines_them():
-    """The table of a device file's keys is orchestrator/devices/keys.py's (where devices.spec takes its keys and
-    defaults from)."""
-    from orchestrator.devices.keys import key_table
-    assert key_table() in README, "README's device-key table is not keys.py's: run tools/readme_tables.py"
+    assert len(README.splitlines()) <= 60   # one screen, the rest in the site

@@ -1,4 +1,4 @@
-"""Draw docs/rm3_moordyn.png: RM3 moored by MoorDyn in WEC-Sim's imported wave (systems/rm3_moordyn.yaml, 400 s):
+"""Draw docs/figures/rm3_moordyn.png: RM3 moored by MoorDyn in WEC-Sim's imported wave (systems/rm3_moordyn.yaml, 400 s):
 the spar's surge (its drift) and pitch, the fairlead tensions of the three upper lines, the PTO's power; and print
 the figures the README quotes (run after `make build`).
 
@@ -35,7 +35,7 @@ def main():
         ax.grid(alpha=0.3)
         ax.legend(loc="upper right")
     axes[0].set_title("RM3 moored by MoorDyn in WEC-Sim's imported wave (systems/rm3_moordyn.yaml)")
-    fig.savefig(REPO / "docs" / "rm3_moordyn.png", dpi=90)
+    fig.savefig(REPO / "docs" / "figures" / "rm3_moordyn.png", dpi=90)
     late = t >= 200.0
     print("spar surge mean %.3f m (200-400 s), range %.3f to %.3f m" % (
         np.mean(result["device.spar_surge"][late]), result["device.spar_surge"].min(), result["device.spar_surge"].max()))

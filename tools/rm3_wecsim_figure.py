@@ -1,4 +1,4 @@
-"""Draw docs/rm3_vs_wecsim.png: RM3 in WEC-Sim's regular-wave regression case, ours (WAMIT data and our Capytaine
+"""Draw docs/figures/rm3_vs_wecsim.png: RM3 in WEC-Sim's regular-wave regression case, ours (WAMIT data and our Capytaine
 solve) against WEC-Sim's own output, and print the README's table (run after `make build`).
 
     .venv/bin/python tools/rm3_wecsim_figure.py
@@ -54,7 +54,7 @@ def main():
     axes[0].legend(loc="upper right")
     axes[1].set_xlabel("time [s]")
     axes[0].set_title("RM3, regular wave H = 2.5 m, T = 8 s, PTO 1.2e6 N.s/m (WEC-Sim's regression case)")
-    fig.savefig(REPO / "docs" / "rm3_vs_wecsim.png", dpi=100)
+    fig.savefig(REPO / "docs" / "figures" / "rm3_vs_wecsim.png", dpi=100)
     ref = rows[0]
     print("| run | float heave [m] | spar heave [m] | relative heave [m] | mean PTO power [kW] |")
     print("|---|---|---|---|---|")

@@ -1,4 +1,4 @@
-"""Draw docs/cylinder_pacwave_control.png: the paper's cylinder at PacWave with the shipped generator, the best
+"""Draw docs/figures/cylinder_pacwave_control.png: the paper's cylinder at PacWave with the shipped generator, the best
 passive damper per bin and reactive control per bin (kept off the end stops): capture-width ratio [%] against
 the energy period, one panel per significant wave height; and print the README's table (AEP, mean power,
 capture-width ratios). Where no reactive setting keeps the body off its stops, the bin has no reactive power;
@@ -57,7 +57,7 @@ def main():
     axes[0].legend(fontsize=7)
     fig.suptitle("The paper's cylinder at PacWave (1995, 400 s seas): the PTO tuned per sea state")
     fig.tight_layout()
-    out = REPO / "docs" / "cylinder_pacwave_control.png"
+    out = REPO / "docs" / "figures" / "cylinder_pacwave_control.png"
     fig.savefig(out, dpi=110)
     print("wrote %s" % out)
     print("| PTO | AEP [MWh/yr] | mean power [W] | capture-width ratio, Hm0 1 m: Te 6 s ... 14 s |")

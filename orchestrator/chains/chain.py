@@ -15,6 +15,7 @@ import sympy as sp
 
 from ..errors import UserError
 from ..formula import FormulaError, parse
+from ..keys import CHAIN
 from ..yamlio import LineDict, LineList, check_keys, load_yaml, require_mapping, suggest
 
 JOINT_TYPES = ("revolute", "prismatic")
@@ -162,8 +163,8 @@ def _parameter(path, node, name, spec_node):
         path,
         spec_node,
         where,
-        {"start", "unit", "description", "min", "max", "exclusive_min"},
-        required=("start", "unit", "description"),
+        CHAIN.keys("parameter"),
+        required=CHAIN.required("parameter"),
     )
     for key in ("start", "min", "max"):
         if key in spec_node and (isinstance(spec_node[key], bool) or not isinstance(spec_node[key], (int, float))):
@@ -203,8 +204,8 @@ def load_chain(path):
         path,
         doc,
         "top level",
-        {"name", "description", "gravity", "parameters", "joints", "bodies", "inputs"},
-        required=("name", "joints", "bodies", "inputs"),
+        CHAIN.keys("top"),
+        required=CHAIN.required("top"),
     )
     name = _identifier(path, doc.line_of("name"), "name", doc["name"])
     spec = ChainSpec(path, name, str(doc.get("description", "")), [])
@@ -230,8 +231,8 @@ def load_chain(path):
             path,
             jnode,
             where,
-            {"name", "type", "dh", "rate", "acceleration", "start", "stiffness", "damping", "limit", "description"},
-            required=("name", "type", "dh", "rate"),
+            CHAIN.keys("joint"),
+            required=CHAIN.required("joint"),
         )
         jname = _identifier(path, jnode.line_of("name"), where + ".name", jnode["name"])
         where = "joints[%d] (%s)" % (idx, jname)
@@ -320,8 +321,8 @@ def load_chain(path):
             path,
             bnode,
             where,
-            {"name", "link", "mass", "buoyancy", "centre", "inertia"},
-            required=("name", "link", "mass"),
+            CHAIN.keys("body"),
+            required=CHAIN.required("body"),
         )
         bname = str(bnode["name"])
         where = "bodies[%d] (%s)" % (idx, bname)
@@ -370,7 +371,7 @@ def load_chain(path):
         where = "inputs.%s" % iname
         _identifier(path, inputs.line_of(iname), where, iname)
         require_mapping(path, inode, where, inputs, iname)
-        check_keys(path, inode, where, {"joint", "gain", "unit", "description"}, required=("description",))
+        check_keys(path, inode, where, CHAIN.keys("input"), required=CHAIN.required("input"))
         jname = inode.get("joint")
         if jname not in joint_names:
             raise UserError(

@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import UserError
+from ..keys import system_keys
 from ..yamlio import LineDict, LineList, as_document, check_keys, load_yaml, require_mapping, resolved_file, suggest
 from .introspect import (
     check_runnable,
@@ -28,7 +29,6 @@ APPROXIMATIONS = ("midpoint", "zoh")
 COUPLINGS = ("explicit", "iterative")
 EVENTS = ("split", "ignore")
 FEEDTHROUGH = ("correct", "none")
-TOP_KEYS = {"name", "description", "components", "connections", "experiment", "record", "report"}
 #: The experiment's settings: key -> (default, allowed words or None for a number). Each is also an
 #: option of `orchestrator run`, `validate` and `export` (--stop-time for stop_time, ...), which wins.
 EXPERIMENT = {
@@ -43,14 +43,30 @@ EXPERIMENT = {
     "events": ("split", EVENTS),
     "feedthrough": ("correct", FEEDTHROUGH),
 }
-EXPERIMENT_KEYS = set(EXPERIMENT)
+#: what each setting does (the documentation's key table)
+EXPERIMENT_MEANINGS = {
+    "start_time": "the run's start",
+    "stop_time": "the run's end",
+    "step_size": "the communication step",
+    "algorithm": "the master's order: each FMU gets the outputs of those before it in the step, or all from its start",
+    "input_approximation": "the inputs over a step: extrapolated to its middle (2nd order) or held",
+    "coupling": "iterative: repeat each step from saved FMU states until the coupled values agree",
+    "coupling_tolerance": "relative agreement that ends the iterations",
+    "max_iterations": "iterations per step at most",
+    "events": "split: roll a step back and split it where an FMU reports a discontinuity",
+    "feedthrough": "correct: outputs with direct feedthrough read after the FMU has the end-of-step inputs",
+}
+#: every key of a system file (orchestrator/keys.py)
+SYSTEM_KEYS = system_keys(EXPERIMENT, EXPERIMENT_MEANINGS)
+TOP_KEYS = SYSTEM_KEYS.keys("top")
+EXPERIMENT_KEYS = SYSTEM_KEYS.keys("experiment")
 #: load_system's options: the experiment's settings and the record interval over the file's record.interval
 OPTIONS = (*EXPERIMENT, "record_interval")
 MIN_STEP = 1e-9  # s: a communication step
 MAX_STEPS = 1e10  # macro steps of a run
-RECORD_KEYS = {"interval", "signals"}
-CONNECTION_KEYS = {"from", "to", "unit_check", "factor", "offset"}
-REPORT_KEYS = {"power", "energy", "window", "displacement", "contacts"}
+RECORD_KEYS = SYSTEM_KEYS.keys("record")
+CONNECTION_KEYS = SYSTEM_KEYS.keys("connection")
+REPORT_KEYS = SYSTEM_KEYS.keys("report")
 
 
 @dataclass
@@ -512,7 +528,7 @@ def load_system(source, start_values=None, fmu_dir=None, origin="start_values", 
         "options": {k: v for k, v in options.items() if v is not None},
     }
     require_mapping(path, doc, "top level")
-    check_keys(path, doc, "top level", TOP_KEYS, required=("components",))
+    check_keys(path, doc, "top level", TOP_KEYS, required=SYSTEM_KEYS.required("top"))
 
     comps_node = doc["components"]
     require_mapping(path, comps_node, "components", doc, "components")
@@ -523,7 +539,7 @@ def load_system(source, start_values=None, fmu_dir=None, origin="start_values", 
     for name, node in comps_node.items():
         where = "components.%s" % name
         require_mapping(path, node, where, comps_node, name)
-        check_keys(path, node, where, {"fmu", "start"}, required=("fmu",))
+        check_keys(path, node, where, SYSTEM_KEYS.keys("component"), required=SYSTEM_KEYS.required("component"))
         try:
             fmu = (base / str(node["fmu"])).resolve()
         except (OSError, ValueError, RuntimeError) as exc:  # a NUL character, a loop of symbolic links
@@ -596,7 +612,7 @@ def load_system(source, start_values=None, fmu_dir=None, origin="start_values", 
         where = "connections[%d]" % i
         line = conn_node.line_of(i)
         require_mapping(path, node, where)
-        check_keys(path, node, where, CONNECTION_KEYS, required=("from", "to"))
+        check_keys(path, node, where, CONNECTION_KEYS, required=SYSTEM_KEYS.required("connection"))
         src = _signal(path, node.line_of("from"), where + ".from", node["from"], components, ("output",))
         dst = _signal(path, node.line_of("to"), where + ".to", node["to"], components)
         dvar = components[dst[0]].variables[dst[1]]

@@ -3,20 +3,8 @@ and defaults from (devices.spec) and the documentation its table from (`key_tabl
 
 from __future__ import annotations
 
-from typing import NamedTuple
-
+from ..keys import REQUIRED, Key, KeyTable
 from .geometry import DEFAULT_SECTORS, PANELS_PER_SIZE
-
-REQUIRED = "required"
-
-
-class Key(NamedTuple):
-    section: str  # 'top', 'water', 'bem', 'body', 'joint', 'waves', 'fit'
-    name: str
-    unit: str  # SI; '' for a name, a word or a switch
-    default: object  # REQUIRED, or the value taken without it (None: none)
-    meaning: str
-
 
 KEYS = [
     Key(
@@ -118,37 +106,10 @@ KEYS = [
 ]
 
 
-def keys(section: str) -> set[str]:
-    """The keys a section may have."""
-    return {k.name for k in KEYS if k.section == section}
-
-
-def required(section: str) -> tuple[str, ...]:
-    """The keys a section must have."""
-    return tuple(k.name for k in KEYS if k.section == section and k.default == REQUIRED)
-
-
-def default(section: str, name: str):
-    """The default of a key (a number, a word or a sentence for the documentation)."""
-    return next(k.default for k in KEYS if k.section == section and k.name == name)
-
-
-def _shown(value) -> str:
-    """A default as the table shows it: YAML's words for values, sentences as they are."""
-    if value == REQUIRED:
-        return "**required**"
-    if value is None or value == "" or value == {}:
-        return ""
-    if isinstance(value, bool):
-        return "`%s`" % str(value).lower()
-    return "`%s`" % (value,) if isinstance(value, (int, float, list)) or value in ("infinite", "indirect") else value
-
-
-def key_table() -> str:
-    """The documentation's table of a device file's keys (markdown), and of the primitives' keys."""
-    from .geometry import SHAPES
-
-    titles = {
+#: the table: sections in the order the documentation shows them
+DEVICE = KeyTable(
+    KEYS,
+    {
         "top": "top level",
         "water": "water",
         "bem": "bem",
@@ -156,13 +117,16 @@ def key_table() -> str:
         "fit": "fit",
         "body": "bodies[]",
         "joint": "joints[]",
-    }
-    rows = ["| section | key | unit | default | meaning |", "|---|---|---|---|---|"]
-    for k in KEYS:
-        shown = _shown(k.default)
-        cells = (titles[k.section], "`%s`" % k.name, k.unit, shown, k.meaning)
-        rows.append("| %s |" % " | ".join(cell.replace("|", "\\|") for cell in cells))
-    rows += ["", "| geometry type | keys (m) |", "|---|---|"]
+    },
+)
+keys, required, default = DEVICE.keys, DEVICE.required, DEVICE.default
+
+
+def key_table() -> str:
+    """The documentation's table of a device file's keys (markdown), and of the primitives' keys."""
+    from .geometry import SHAPES
+
+    rows = [DEVICE.markdown(), "", "| geometry type | keys (m) |", "|---|---|"]
     rows += [
         "| `%s` | %s |" % (shape, ", ".join("`%s`" % key for key in shape_keys)) for shape, shape_keys in SHAPES.items()
     ]

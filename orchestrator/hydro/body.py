@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import UserError
+from ..keys import BODY
 from ..yamlio import LineDict, check_keys, load_yaml, require_mapping, resolved_file, suggest
 
 GEOMETRIES = {
@@ -18,22 +19,7 @@ GEOMETRIES = {
     "mesh": {"type", "file"},
 }
 DOFS = ("heave", "pitch")
-TOP_KEYS = {
-    "name",
-    "description",
-    "geometry",
-    "water_depth",
-    "rho",
-    "g",
-    "dofs",
-    "mass",
-    "center_of_mass",
-    "inertia",
-    "frequencies",
-    "waves",
-    "mesh",
-    "travel",
-}
+TOP_KEYS = BODY.keys("top")
 
 
 @dataclass
@@ -156,7 +142,7 @@ def load_body(path):
     path = Path(path)
     doc = load_yaml(path)
     require_mapping(path, doc, "top level")
-    check_keys(path, doc, "top level", TOP_KEYS, required=("name", "geometry", "frequencies", "mesh"))
+    check_keys(path, doc, "top level", TOP_KEYS, required=BODY.required("top"))
     name = doc["name"]
     if not isinstance(name, str) or not name.isidentifier():
         raise UserError(path, doc.line_of("name"), "name", "'%s' is not a name (letters, digits, _)" % (name,))

@@ -26,12 +26,13 @@ from typing import Any
 
 from ..cosim.outdir import clear_link, open_output, write_text
 from ..errors import UserError
+from ..keys import SWEEP
 from ..yamlio import LineList, check_keys, load_yaml, require_mapping, resolved_file, suggest
 from .engine import Case, assign_keys, run_cases
 
 LOG = logging.getLogger(__name__)
 
-SWEEP_KEYS = {"system", "parameters", "cases", "stop_time", "step_size", "collect"}
+SWEEP_KEYS = SWEEP.keys("top")
 #: the cases a sweep may have at most (each a run and a folder): a grid's product is bounded before it is expanded
 MAX_CASES = 100_000
 DEFAULT_COLLECT = ("mean_power_W", "max_abs_displacement_m", "stop_contacts")
@@ -130,7 +131,7 @@ def load_sweep(path, fmu_dir=None):
     path = Path(path)
     doc = load_yaml(path)
     require_mapping(path, doc, "top level")
-    check_keys(path, doc, "top level", SWEEP_KEYS, required=("system",))
+    check_keys(path, doc, "top level", SWEEP_KEYS, required=SWEEP.required("top"))
     if ("parameters" in doc) == ("cases" in doc):
         raise UserError(
             path,
