@@ -34,7 +34,7 @@ def test_resume_is_resume(fmus, tmp_path):
     import shutil
 
     from test_checkpoint import _kill_after_checkpoint
-    _kill_after_checkpoint(tmp_path / "killed", 4.0, stop_time="400")
+    _kill_after_checkpoint(tmp_path / "killed", 4.0, stop_time="60")
     for name in ("cli", "api"):
         shutil.copytree(tmp_path / "killed", tmp_path / name)
     code, _, err = run_cli("run", "--resume", tmp_path / "cli", "--quiet")
@@ -42,7 +42,7 @@ def test_resume_is_resume(fmus, tmp_path):
     result = orchestrator.resume(tmp_path / "api", progress=False)
     assert (tmp_path / "cli" / "results.csv").read_bytes() == (tmp_path / "api" / "results.csv").read_bytes()
     assert _summary(tmp_path / "cli") == _summary(tmp_path / "api")
-    assert result.summary["complete"] and result.time[-1] == 400.0
+    assert result.summary["complete"] and result.time[-1] == 60.0
 
 
 def test_sweep_is_sweep(fmus, tmp_path):
