@@ -12,7 +12,7 @@ import math
 import tempfile
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .cosim import checkpoint
 from .cosim.results import Result
@@ -22,10 +22,13 @@ from .cosim.system import load_system as _load_system
 from .errors import Interrupted, RunError, UserError
 from .progress import case_bar, run_bar
 
+if TYPE_CHECKING:
+    import xarray as xr
+
 LOG = logging.getLogger("orchestrator")
 
 PathLike = str | Path
-SystemSource = System | PathLike | Mapping
+SystemSource = System | PathLike | Mapping[str, Any]
 
 __all__ = [
     "Interrupted",
@@ -43,7 +46,7 @@ __all__ = [
 
 
 def load_system(
-    source: PathLike | Mapping,
+    source: PathLike | Mapping[str, Any],
     start_values: Mapping[str, Any] | None = None,
     *,
     fmu_dir: PathLike | None = None,
@@ -94,7 +97,7 @@ def load_system(
 
 
 def _system(
-    source: SystemSource, start_values: Mapping[str, Any] | None, fmu_dir: PathLike | None, experiment: dict
+    source: SystemSource, start_values: Mapping[str, Any] | None, fmu_dir: PathLike | None, experiment: dict[str, Any]
 ) -> System:
     """A System from any source; a System given with changes is loaded again from its provenance with them."""
     if isinstance(source, System):
@@ -200,7 +203,7 @@ def simulate(
     loaded = _system(system, start_values, fmu_dir, dict(experiment, stop_time=stop_time, step_size=step_size))
     folder = Path(out) if out is not None else None
 
-    def result(summary: dict) -> Result:
+    def result(summary: dict[str, Any]) -> Result:
         if runner.memory is None:
             assert folder is not None
             return Result.on_disk(folder / "results.csv", summary, folder)
@@ -296,7 +299,7 @@ def sweep(
     fmu_dir: PathLike | None = None,
     log: Callable[[str], None] = LOG.info,
     progress: bool = True,
-):
+) -> xr.Dataset:
     """Run a system over a grid of start values or a table of cases, on Dask, and collect summary figures.
 
     Parameters
@@ -383,7 +386,7 @@ def _run_sweep(
     fmu_dir: PathLike | None,
     log: Callable[[str], None],
     progress: bool,
-) -> Any:
+) -> xr.Dataset:
     """Run a checked sweep (studies.sweep.Sweep) into out (a temporary folder without it): its Dataset, written to
     out/sweep.nc beside the study's files."""
     from .studies import sweep as study
@@ -392,7 +395,7 @@ def _run_sweep(
         folder = Path(out) if out is not None else Path(scratch)
         with case_bar(progress, "sweep %s" % spec.system.stem):
             cases_run, records = study.execute(spec, folder, workers, scheduler, fmu_dir, log)
-        dataset = study.to_dataset(spec, cases_run, records)
+        dataset: xr.Dataset = study.to_dataset(spec, cases_run, records)
         if out is not None:
             dataset.to_netcdf(folder / "sweep.nc")
     return dataset
@@ -417,7 +420,7 @@ def power_matrix(
     constraints: Mapping[str, tuple[str, float]] | Sequence[Any] = (),
     max_evaluations: int | None = None,
     progress: bool = True,
-):
+) -> xr.Dataset:
     """Mean power per sea state: a system with an irregular-wave component run over Hm0 x Te bins, on Dask.
 
     Parameters
@@ -470,7 +473,7 @@ def power_matrix(
 
     path = _system_file(system, "a power matrix")
     with case_bar(progress, "power matrix %s" % Path(path).stem):
-        _, _, dataset = run_matrix(
+        studied = run_matrix(
             path,
             hm0,
             te,
@@ -488,6 +491,7 @@ def power_matrix(
             constraints=_constraints(constraints) if constraints else [],
             max_evaluations=max_evaluations,
         )
+    dataset: xr.Dataset = studied[2]  # (bins, folder, dataset)
     return dataset
 
 
@@ -506,7 +510,7 @@ def optimize(
     max_evaluations: int | None = None,
     log: Callable[[str], None] = LOG.info,
     progress: bool = True,
-) -> dict:
+) -> dict[str, Any]:
     """Tune start values (a PTO's damping and stiffness) for the best summary figure, bounded, on Dask, resumable.
 
     Parameters
@@ -563,7 +567,7 @@ def optimize(
         )
 
 
-def _pairs(mapping: Any, what: str, example: str, expected: str, make: Callable[[str, Any, Any], Any]) -> list:
+def _pairs(mapping: Any, what: str, example: str, expected: str, make: Callable[[str, Any, Any], Any]) -> list[Any]:
     """[make(key, a, b)] of a mapping {key: (a, b)}; UserError naming `what` for another shape."""
     if not isinstance(mapping, Mapping):
         raise UserError(what, 0, type(mapping).__name__, "expected a mapping %s" % example)
@@ -577,7 +581,7 @@ def _pairs(mapping: Any, what: str, example: str, expected: str, make: Callable[
     return found
 
 
-def _variables(vary: Any) -> list:
+def _variables(vary: Any) -> list[Any]:
     """{"pto.c": (low, high)} (or Variables already) as optimize's Variables; UserError for another shape."""
     from .studies.optimize import Variable
 
@@ -592,7 +596,7 @@ def _variables(vary: Any) -> list:
     )
 
 
-def _constraints(constraints: Any) -> list:
+def _constraints(constraints: Any) -> list[Any]:
     """{"max_abs_z_m": ("<=", 2.0)} (or Constraints already) as optimize's Constraints; UserError for another
     shape."""
     from .studies.optimize import Constraint
@@ -620,7 +624,7 @@ def annual_energy(
     time_column: str | None = None,
     period_kind: str | None = None,
     log: Callable[[str], None] = LOG.info,
-) -> dict:
+) -> dict[str, Any]:
     """Annual energy production: a site's sea-state record binned into a power matrix's bins, weighted by it.
 
     Parameters

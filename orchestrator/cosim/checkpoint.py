@@ -11,6 +11,7 @@ import json
 import math
 import os
 from pathlib import Path
+from typing import Any
 
 from ..errors import UserError
 from .outdir import write_atomic
@@ -159,7 +160,7 @@ def write(out_dir, data, fmu_states):
         ) from None
 
 
-def read(out_dir):
+def read(out_dir: Any) -> tuple[dict[str, Any], dict[str, bytes]]:
     """The checkpoint of a run folder, checked; returns (data, {component: state bytes})."""
     path = Path(out_dir) / FILE
     if not path.is_file():
@@ -206,7 +207,7 @@ def _no_duplicates(pairs):
     return dict(pairs)
 
 
-def system_of(data):
+def system_of(data: dict[str, Any]) -> Any:
     """The System a checkpoint's run was loaded from (its provenance: file or document, start values,
     options, FMU folder)."""
     from .system import OPTIONS, load_system

@@ -530,7 +530,7 @@ class Result:
         self._csv = None
 
     @classmethod
-    def on_disk(cls, path, summary, out=None):
+    def on_disk(cls, path: Any, summary: dict[str, Any], out: Any = None) -> "Result":
         """The Result of a results.csv, read when first used (a long run's rows stay out of memory until then)."""
         result = cls([], {}, {}, summary, out)
         result._csv = path
@@ -554,7 +554,7 @@ class Result:
         return self._units
 
     @classmethod
-    def from_rows(cls, rows, times, values, summary, out=None):
+    def from_rows(cls, rows: Any, times: Any, values: Any, summary: dict[str, Any], out: Any = None) -> "Result":
         """From a recorder's rows (each a list of values in rows.signals order)."""
         columns = {}
         for k, name in enumerate(rows.signals):

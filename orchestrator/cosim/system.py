@@ -501,7 +501,9 @@ def _first_use(path, node, where, fmu, named=False):
         ) from None
 
 
-def load_system(source, start_values=None, fmu_dir=None, origin="start_values", **options):
+def load_system(
+    source: Any, start_values: Any = None, fmu_dir: Any = None, origin: str = "start_values", **options: Any
+) -> "System":
     """Read and check a system: a YAML file, or the same document as a mapping (relative paths in it are
     then taken from the working directory). start_values: {'component.variable': value} over the file's
     start values; a value given as text for a variable that is not a String is read by the variable's

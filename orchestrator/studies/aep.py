@@ -250,17 +250,17 @@ def matrix_bins(power_matrix):
 
 
 def annual_energy(
-    power_matrix,
-    sea_states,
-    out=None,
-    hm0_column=None,
-    period_column=None,
-    time_column=None,
-    period_kind=None,
-    spectrum=None,
-    gamma=None,
-    log=LOG.info,
-):
+    power_matrix: Any,
+    sea_states: Any,
+    out: Any = None,
+    hm0_column: str | None = None,
+    period_column: str | None = None,
+    time_column: str | None = None,
+    period_kind: str | None = None,
+    spectrum: str | None = None,
+    gamma: float | None = None,
+    log: Any = LOG.info,
+) -> tuple[dict[str, Any], Any]:
     """Bin the record, weight the matrix; returns (the result as aep.json has it, out). With out, writes
     out/occurrence.csv, aep.json, occurrence.png."""
     bins, meta, power_matrix_file = matrix_bins(power_matrix)
@@ -307,7 +307,7 @@ def annual_energy(
     no_power = float(occurrence[~np.isfinite(power)].sum())
     energy_Wh = float(np.nansum(np.where(np.isfinite(power), power, 0.0) * occurrence))
     mean_power = energy_Wh / hours_total
-    result = {
+    result: dict[str, Any] = {
         "aep_MWh": mean_power * HOURS_PER_YEAR / 1e6,
         "mean_power_W": mean_power,
         "hours_total": hours_total,

@@ -91,7 +91,7 @@ def _collect(path, doc):
     return [str(k) for k in node]
 
 
-def check_collect_key(path, line, key, where="collect"):
+def check_collect_key(path: Any, line: int, key: Any, where: str = "collect") -> None:
     """A summary key a sweep can collect (a scalar of the summary, or energy_totals_J./counters. a signal)."""
     head = str(key).split(".", 1)[0]
     signal, colon, figure = str(key).rpartition(":")
@@ -124,7 +124,7 @@ def _variable(path, line, where, name, system):
     return comp, var
 
 
-def load_sweep(path, fmu_dir=None):
+def load_sweep(path: Any, fmu_dir: Any = None) -> Any:
     """Read and check a sweep file: the system, every start value against its variable's type, the options."""
     from ..cosim.system import load_system
 
@@ -161,7 +161,7 @@ def load_sweep(path, fmu_dir=None):
     )
 
 
-def grid_rows(path, system, parameters, line_of=lambda name: 0):
+def grid_rows(path: Any, system: Any, parameters: Any, line_of: Any = lambda name: 0) -> tuple[Any, Any, Any]:
     """(columns, rows, values per column) of a grid: {component.variable: [values]}, each value checked against
     its variable's type (a text value read by the type); the rows are the product of the values."""
     from ..cosim.system import check_start
@@ -226,7 +226,7 @@ def _read_cases(csv_path, system):
     return table_rows(csv_path, system, numbered, csv_path.parent)
 
 
-def table_rows(path, system, numbered, base):
+def table_rows(path: Any, system: Any, numbered: Any, base: Any) -> tuple[Any, Any]:
     """(columns, rows) of a table of cases: numbered = [(line, cells)], the first the header (component.variable,
     optionally with its unit in brackets), then one case a row; each cell checked against its variable's type."""
     from ..cosim.system import check_start
@@ -413,7 +413,9 @@ def run_study_cases(cases, out, collect=DEFAULT_COLLECT, workers=None, scheduler
     return records, facts
 
 
-def execute(sweep, out, workers=None, scheduler=None, fmu_dir=None, log=LOG.info):
+def execute(
+    sweep: Any, out: Any, workers: Any = None, scheduler: Any = None, fmu_dir: Any = None, log: Any = LOG.info
+) -> tuple[Any, Any]:
     """Run a Sweep's cases into out (out/cases.csv, out/sweep.json, out/runs/); returns (cases, records)."""
     out = Path(out)
     cases = sweep_cases(sweep, out, fmu_dir)
@@ -452,7 +454,7 @@ def execute(sweep, out, workers=None, scheduler=None, fmu_dir=None, log=LOG.info
     return cases, records
 
 
-def to_dataset(sweep, cases, records):
+def to_dataset(sweep: Any, cases: Any, records: Any) -> Any:
     """The sweep's collected figures as an xarray.Dataset: a grid along one dimension a parameter (its values as
     coordinates), a table of cases along `case` (each parameter a coordinate); `status` and `error` per case."""
     import numpy as np
