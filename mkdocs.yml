@@ -46,6 +46,7 @@ nav:
   - Tutorials:
       - The paper's buoy: tutorials/paper_buoy.ipynb
       - A BEM body in irregular seas: tutorials/bem_irregular.ipynb
+      - RM3 against WEC-Sim: tutorials/rm3_wecsim.ipynb
       - Tuning a PTO and the annual energy: tutorials/pto_aep.ipynb
       - Our FMUs in other tools: tutorials/other_tools.ipynb
   - User guide:
