@@ -225,7 +225,7 @@ def read_text(path, max_bytes=MAX_BYTES):
     return text.lstrip("\ufeff")
 
 
-def load_yaml(path):
+def load_yaml(path: Any) -> Any:
     """Parse a YAML file into LineDict/LineList; syntax errors become UserError."""
     text = read_text(path)
     try:
@@ -246,7 +246,7 @@ def load_yaml(path):
     return data
 
 
-def as_document(value):
+def as_document(value: Any) -> Any:
     """A plain mapping or list (a system given in Python) as load_yaml returns a file: LineDict and LineList,
     every line 0 (messages then name the place by its keys)."""
     if isinstance(value, dict):
@@ -259,20 +259,20 @@ def as_document(value):
     return value
 
 
-def suggest(name, choices):
+def suggest(name: Any, choices: Any) -> str:
     """' (did you mean X?)' for the nearest choice, or ''."""
     close = difflib.get_close_matches(str(name), [str(c) for c in choices], n=1, cutoff=0.5)
     return " (did you mean '%s'?)" % close[0] if close else ""
 
 
-def require_mapping(path, node, where, parent=None, key=None):
+def require_mapping(path: Any, node: Any, where: str, parent: Any = None, key: Any = None) -> Any:
     if not isinstance(node, dict):
         line = parent.line_of(key) if parent is not None and hasattr(parent, "line_of") else 0
         raise UserError(path, line, where, "must be a mapping (key: value lines)")
     return node
 
 
-def check_keys(path, node, where, allowed, required=()):
+def check_keys(path: Any, node: Any, where: str, allowed: Any, required: Any = ()) -> None:
     """Refuse unknown keys (suggesting the nearest allowed one) and missing required ones."""
     for key in node:
         if key not in allowed:

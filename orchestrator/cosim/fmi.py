@@ -434,7 +434,7 @@ class Reader:
     """Reads a fixed list of variables of one instance (any type, array elements) with one call per FMI type;
     scalar Reals through the bare buffers."""
 
-    def __init__(self, instance, names):
+    def __init__(self, instance: Any, names: list[str]) -> None:
         self.instance, self.names = instance, list(names)
         variables = instance.component.variables
         self._groups: dict[str, list[Any]] = {}  # FMI type -> [value references, number of values, {vr: offset}]

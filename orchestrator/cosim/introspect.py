@@ -5,6 +5,7 @@ master can run it here."""
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 
 @dataclass
@@ -73,7 +74,7 @@ def fmu_annotation(path, tag):
     return found[0] if found else None
 
 
-def data_notes(path):
+def data_notes(path: Any) -> list[str]:
     """What the checks and fits of an FMU's BEM data said when it was built (org.wec-fmu Note elements)."""
     return [node.get("text", "") for node in fmu_annotations(path, "Note")]
 
@@ -86,7 +87,7 @@ def exclusive_minimum(path) -> frozenset:
     )
 
 
-def energy_books(path, variables):
+def energy_books(path: Any, variables: Any) -> dict[str, Any] | None:
     """The energy books an FMU declares (org.wec-fmu EnergyBooks: work "output:input ...", stored, dissipated),
     as {"work": [(output, input)], "stored": [...], "dissipated": [...]}, or None (none declared, or naming a
     variable that is not an output in J)."""
@@ -124,7 +125,7 @@ def platform_folders(fmi_version):
     return ["%s%s" % (system, "64" if bits64 else "32")]
 
 
-def fmu_kind(md):
+def fmu_kind(md: Any) -> str:
     """What made an FMU, by its model description's generationTool: "python" (pythonfmu, pythonfmu3: our Python
     FMUs or anyone's), "c" (our C target, orchestrator.ctarget), else "other"."""
     tool = str(md.generationTool or "").lower()
@@ -133,7 +134,7 @@ def fmu_kind(md):
     return "c" if tool.startswith("wec-fmu c target") else "other"
 
 
-def check_runnable(fmu, md):
+def check_runnable(fmu: Any, md: Any) -> str | None:
     """Why this master cannot run the FMU here (one sentence naming what it has), or None."""
     import zipfile
 
@@ -214,7 +215,7 @@ def _bound(text):
     return value if math.isfinite(value) else None
 
 
-def read_fmu_variables(path):
+def read_fmu_variables(path: Any) -> Any:
     """(model description, {name: Variable}) of an FMU, read from its modelDescription.xml. An FMI 3.0 array
     'y' of n values also gives its elements 'y[1]' ... 'y[n]' (1-based, row-major)."""
     from fmpy import read_model_description
@@ -309,7 +310,7 @@ def check_archive(path):
             )
 
 
-def event_output(path):
+def event_output(path: Any) -> str | None:
     """The event-time output an FMU declares (see EVENTS_ANNOTATION), or None."""
     read_fmu_variables(path)
     return _model_descriptions[(str(path), Path(path).stat().st_mtime)][2]

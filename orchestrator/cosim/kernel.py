@@ -182,7 +182,7 @@ class Kernel:
     def _slots(self) -> dict[Signal, int]:
         """Slot numbers of the Real outputs read every step: connection sources and report signals."""
         s = self.system
-        wanted = [c.source for c in s.connections]
+        wanted: list[tuple[str, Any]] = [c.source for c in s.connections]
         for key in ("power", "energy", "displacement"):
             if key in s.report:
                 wanted.append(s.report[key])
@@ -271,7 +271,7 @@ class Kernel:
         recorded = [v for c, v in s.record_signals if c == name]
         ft_recorded = with_ft and any(comp.feedthrough(v, connected) for v in recorded)
         late = any(gauss_seidel and not link.stepped_before for link in links)
-        event = (name, comp.event_output) if name in self.event_components else None
+        event: Any = (name, comp.event_output) if name in self.event_components else None
         return Plan(
             inst,
             links,

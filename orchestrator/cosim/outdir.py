@@ -15,6 +15,7 @@ import sys
 import time
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
 from ..errors import UserError
 
@@ -157,7 +158,7 @@ def signals_held():
             signal.raise_signal(held[0])
 
 
-def open_output(path, mode="w", newline=None, buffering=-1):
+def open_output(path: Any, mode: str = "w", newline: str | None = None, buffering: int = -1) -> Any:
     """A file of a run's or a study's output opened for writing ('w': created or emptied; 'r+': as it is) without
     following a symbolic link there (UserError naming it)."""
     flags = (os.O_WRONLY | os.O_CREAT | os.O_TRUNC) if mode == "w" else os.O_RDWR
@@ -208,7 +209,7 @@ def write_atomic(path, text):
         raise
 
 
-def truncate_to_whole_rows(path):
+def truncate_to_whole_rows(path: Any) -> int:
     """Cut a text file after its last newline (a row torn by a failed write goes); returns its new size."""
     with open(path, "rb+") as f:
         size = f.seek(0, os.SEEK_END)

@@ -4,7 +4,7 @@ energies) and the Result of the Python API."""
 import csv
 import math
 import os
-from typing import Any
+from typing import Any, NoReturn
 
 import numpy as np
 
@@ -20,7 +20,7 @@ class WriteFailure(RunError):
     before is kept, cut to whole rows."""
 
 
-def header_name(component, variable):
+def header_name(component: str, variable: Any) -> str:
     """CSV column name with unit, e.g. 'buoy.z [m]'."""
     return "%s.%s [%s]" % (component, variable.name, variable.unit)
 
@@ -28,7 +28,7 @@ def header_name(component, variable):
 class Rows:
     """The recorded signals of a run (record.signals, in that order): their columns and their values now."""
 
-    def __init__(self, system):
+    def __init__(self, system: Any) -> None:
         self.system = system
         self.signals = ["%s.%s" % sig for sig in system.record_signals]
         self.columns = ["time [s]"] + [
@@ -40,7 +40,7 @@ class Rows:
         }
         self._reads: list[Any] | None = None  # made by prepare()
 
-    def prepare(self, instances):
+    def prepare(self, instances: dict[str, Any]) -> None:
         """One read per FMU of its recorded signals (once the FMUs are instantiated)."""
         from .fmi import Reader
 
@@ -53,10 +53,10 @@ class Rows:
             (Reader(instances[comp], [v for _, v in items]), [k for k, _ in items]) for comp, items in by_comp.items()
         ]
 
-    def read(self):
+    def read(self) -> tuple[list[Any], tuple[str, float] | None]:
         """(values in record.signals order, (signal, value) of the first non-finite Real or None)."""
-        values = [None] * len(self.signals)
-        bad = None
+        values: list[Any] = [None] * len(self.signals)
+        bad: tuple[str, float] | None = None
         assert self._reads is not None, "Rows.read before Rows.prepare"
         for reader, places in self._reads:
             for k, v in zip(places, reader.read()):
@@ -69,13 +69,13 @@ class Rows:
 class CsvRecorder:
     """Writes one row per output interval to a CSV file; nothing is kept in memory."""
 
-    def __init__(self, path, rows, start_time):
+    def __init__(self, path: Any, rows: Rows, start_time: float) -> None:
         self.path = path
         self.rows = rows
         self.last_time = start_time
         self._file: Any = None
 
-    def open(self, resume_at=None):
+    def open(self, resume_at: tuple[int, float] | None = None) -> None:
         """Create the file with its header, or resume_at=(byte offset, time) continues a checkpointed file."""
         try:
             if resume_at is None:
@@ -89,21 +89,21 @@ class CsvRecorder:
         except OSError as exc:
             self._failed(exc)
 
-    def header(self):
+    def header(self) -> str:
         """The CSV's header line (columns with units)."""
         return ",".join(self.rows.columns)
 
-    def position(self):
+    def position(self) -> int:
         """Byte offset of the end of what is written, flushed and synced to the disk (a checkpoint taken
         after it finds every row it counts)."""
         try:
             self._file.flush()
             os.fsync(self._file.fileno())
-            return self._file.tell()
+            return int(self._file.tell())
         except OSError as exc:
             self._failed(exc)
 
-    def _failed(self, exc):
+    def _failed(self, exc: OSError) -> NoReturn:
         """A write failed: close, cut the file to its whole rows, and stop the run saying what is kept."""
         f, self._file = self._file, None
         if f is not None:
@@ -124,7 +124,7 @@ class CsvRecorder:
             "space or give another --out" % (self.path, exc.strerror or exc, self.last_time)
         ) from None
 
-    def write(self, t, values):
+    def write(self, t: float, values: list[Any]) -> None:
         """Write the row of time t."""
         from .types import csv_text
 
@@ -134,7 +134,7 @@ class CsvRecorder:
             self._failed(exc)
         self.last_time = t
 
-    def write_text(self, text, last_time):
+    def write_text(self, text: str, last_time: float) -> None:
         """Rows already written as text (the compiled loop's: as write() writes them), the last at last_time [s]."""
         try:
             self._file.write(text)
@@ -142,7 +142,7 @@ class CsvRecorder:
             self._failed(exc)
         self.last_time = last_time
 
-    def close(self, incomplete=None):
+    def close(self, incomplete: str | None = None) -> None:
         """Close the file, with the INCOMPLETE marker after the last row when the run stopped early (a
         disk too full to take the marker keeps the rows, cut to whole rows)."""
         if self._file is None:
@@ -164,18 +164,18 @@ class CsvRecorder:
 class MemoryRecorder:
     """Keeps every row in memory (the Python API's Result)."""
 
-    def __init__(self, rows, start_time):
+    def __init__(self, rows: Rows, start_time: float) -> None:
         self.rows = rows
         self.last_time = start_time
-        self.times = []
-        self.values = []
+        self.times: list[float] = []
+        self.values: list[Any] = []
 
-    def write(self, t, values):
+    def write(self, t: float, values: list[Any]) -> None:
         self.times.append(t)
         self.values.append(values)
         self.last_time = t
 
-    def write_reals(self, rows):
+    def write_reals(self, rows: list[list[float]]) -> None:
         self.times.extend(row[0] for row in rows)
         self.values.extend(row[1:] for row in rows)
         self.last_time = rows[-1][0]
@@ -184,7 +184,7 @@ class MemoryRecorder:
 class SummaryBuilder:
     """Streaming statistics of the report signals, sampled at every macro step."""
 
-    def __init__(self, system, slots):
+    def __init__(self, system: Any, slots: dict[Any, int]) -> None:
         self.system = system
         rep = system.report
         self.window = rep.get("window")
@@ -192,12 +192,13 @@ class SummaryBuilder:
         self.e_slot = slots.get(rep["energy"]) if "energy" in rep else None
         self.z_slot = slots.get(rep["displacement"]) if "displacement" in rep else None
         self.max_abs_z = 0.0
-        self._last = None  # (t, P) of the previous sample in the window
+        self._last: tuple[float, float] | None = None  # (t, P) of the previous sample in the window
         self._integral = 0.0
         self._e_start: float | None = None
         self._e_end: float | None = None
-        self._t_start = self._t_end = None
-        self.books_start = None  # {"comp.var": J} of the stored energies at the start (Runner)
+        self._t_start: float | None = None
+        self._t_end: float | None = None
+        self.books_start: dict[str, float] | None = None  # {"comp.var": J} of the stored energies at the start (Runner)
         self.active = self.window is not None or self.z_slot is not None
         if self.window is not None:  # the window's ends, with a little slack for the sampled times' round-off
             eps = 1e-9 * max(1.0, abs(self.window[1]))
@@ -206,28 +207,30 @@ class SummaryBuilder:
             self.p_slot = None
         #: a regular-wave run: (wave component, period [s]); its recorded rows in the window are fitted by harmonics
         self.wave: Any = regular_wave_period(system.components) if self.window is not None else None
-        self.omega = 2.0 * math.pi / self.wave[1] if self.wave else None
-        self.fit = None  # {"basis": [n, sum c, sum s, sum cc, sum ss, sum cs], "signals": [[sum y, yc, ys], ...]}
-        self._samples: list = []  # (t, values by slot...) of the steps not yet taken
-        self._rows: list = []  # (t, recorded values...) in the window not yet fitted
+        self.omega: float | None = 2.0 * math.pi / self.wave[1] if self.wave else None
+        self.fit: dict[str, Any] | None = (
+            None  # {"basis": [n, sum c, sum s, sum cc, sum ss, sum cs], "signals": [[sum y, yc, ys], ...]}
+        )
+        self._samples: list[tuple[float, ...]] = []  # (t, values by slot...) of the steps not yet taken
+        self._rows: list[tuple[Any, ...]] = []  # (t, recorded values...) in the window not yet fitted
 
     #: samples and rows kept before they are taken in a block (sample_block, fit_block)
     PENDING = 4096
 
-    def sample(self, t, cur):
+    def sample(self, t: float, cur: Any) -> None:
         """The report signals at a step's end t [s] (cur: the kernel's values by slot), taken in blocks."""
         self._samples.append((t, *cur))
         if len(self._samples) >= self.PENDING:
             self.flush()
 
-    def sample_row(self, t, values):
+    def sample_row(self, t: float, values: list[Any]) -> None:
         """A recorded row (the values of system.record_signals at t [s]) for the harmonic fit, taken in blocks."""
         if self.omega is not None and self._lo <= t <= self._hi:
             self._rows.append((t, *values))
             if len(self._rows) >= self.PENDING:
                 self.flush()
 
-    def flush(self):
+    def flush(self) -> None:
         """Take the samples and rows kept so far (before the figures are read, or a checkpoint saves them)."""
         if self._samples:
             block = np.array(self._samples, dtype=float)
@@ -242,7 +245,7 @@ class SummaryBuilder:
             self._rows = []
             self.fit_block(block[:, 0], block[:, 1:])
 
-    def sample_block(self, times, values):
+    def sample_block(self, times: np.ndarray, values: np.ndarray) -> None:
         """Steps' ends times [s] (n,) and the values there by slot (n, slots), in order: the largest displacement,
         and over the window the first and last times and energies and the trapezoid of the power. The sums run
         sequentially (np.cumsum from the running total), as a step at a time would add them."""
@@ -274,7 +277,7 @@ class SummaryBuilder:
                 self._integral = float(np.cumsum(np.concatenate(([self._integral], terms)))[-1])
             self._last = (float(t[-1]), float(p[-1]))
 
-    def fit_block(self, times, rows):
+    def fit_block(self, times: np.ndarray, rows: np.ndarray) -> None:
         """Recorded rows, times [s] (n,) and values (n, signals), those in the window into the harmonic fit of a
         regular-wave run: each signal as mean + a cos(omega t) + b sin(omega t), least squares over the rows. The
         sums run sequentially from the running totals, as a row at a time would add them."""
@@ -297,7 +300,7 @@ class SummaryBuilder:
         self.fit["basis"] = totals[:6].tolist()
         self.fit["signals"] = totals[6:].reshape(3, m).T.tolist()
 
-    def regular_wave_response(self):
+    def regular_wave_response(self) -> dict[str, Any] | None:
         """Each recorded signal's steady amplitude, phase (relative to the wave's eta when it is recorded) and mean, and
         its amplitude per metre of wave amplitude (a motion's RAO), from the harmonic fit; None without one."""
         self.flush()
@@ -345,7 +348,7 @@ class SummaryBuilder:
         "reaction as a system residual"
     )
 
-    def energy_books(self, finals):
+    def energy_books(self, finals: dict[tuple[str, str], Any]) -> dict[str, Any] | None:
         """The energy books of the run (see BOOKS) from the stored energies at the start and the final values."""
         s = self.system
         booked = {n: c.energy_books for n, c in s.components.items() if c.energy_books}
@@ -383,10 +386,10 @@ class SummaryBuilder:
             "method": self.BOOKS,
         }
 
-    def mean_power(self):
+    def mean_power(self) -> tuple[float, str] | None:
         """(mean power [W] over the window so far, how it was taken), or None without a window or samples in it."""
         self.flush()
-        if self.window is None or self._t_end is None or not self._t_end > self._t_start:
+        if self.window is None or self._t_end is None or self._t_start is None or not self._t_end > self._t_start:
             return None
         span = self._t_end - self._t_start
         if self.e_slot is not None:
@@ -397,12 +400,14 @@ class SummaryBuilder:
         return self._integral / span, "trapezoidal mean of %s.%s at every step" % self.system.report["power"]
 
     @staticmethod
-    def _connections(finals, booked, driver, scale):
+    def _connections(
+        finals: dict[tuple[str, str], Any], booked: dict[str, Any], driver: dict[tuple[str, str], str], scale: float
+    ) -> list[dict[str, Any]]:
         """Both sides of each connection between two FMUs with books: the work each does on the other (through the
         inputs the other drives); energy conserved across the connection makes them sum to zero, and an explicit
         coupling too stiff for its step does not (a PTO counting energy the device never gave it). The mismatch is
         relative to `scale`, the largest work in the books (a mooring's net work over a run is near zero)."""
-        pairs = []
+        pairs: list[dict[str, Any]] = []
         names = sorted(booked)
         for i, a in enumerate(names):
             for b in names[i + 1 :]:
@@ -421,17 +426,17 @@ class SummaryBuilder:
                 )
         return pairs
 
-    def state(self):
+    def state(self) -> dict[str, Any]:
         self.flush()
         return {k: getattr(self, k) for k in self._STATE}
 
-    def restore(self, data):
+    def restore(self, data: dict[str, Any]) -> None:
         self._samples, self._rows = [], []
         for k in self._STATE:
             value = data[k]
             setattr(self, k, tuple(value) if k == "_last" and value is not None else value)
 
-    def finish(self, finals, wall, t_end, failure):
+    def finish(self, finals: dict[tuple[str, str], Any], wall: float, t_end: float, failure: Any) -> dict[str, Any]:
         self.flush()
         s = self.system
         steps_done = int(round((t_end - s.start_time) / s.step_size))
@@ -492,7 +497,7 @@ class SummaryBuilder:
         return out
 
 
-def read_results(path):
+def read_results(path: Any) -> tuple[list[str], dict[str, list[Any]]]:
     """(columns, {column: list of floats}) of a results.csv, skipping comment lines."""
     with open(path, newline="") as f:
         rows = [r for r in csv.reader(f) if r and not r[0].startswith("#")]
@@ -504,7 +509,7 @@ def read_results(path):
     return columns, data
 
 
-def column(data, signal):
+def column(data: dict[str, list[Any]], signal: str) -> list[Any]:
     """The column of results for 'component.variable' (whatever its unit)."""
     for name, values in data.items():
         if name.split(" [")[0] == signal:
@@ -521,7 +526,9 @@ class Result:
     A Result of a run kept on disk (``Result.on_disk``) reads its results.csv when it is first used.
     """
 
-    def __init__(self, time, columns, units, summary, out=None):
+    def __init__(
+        self, time: Any, columns: dict[str, np.ndarray], units: dict[str, str], summary: dict[str, Any], out: Any = None
+    ) -> None:
         self._time = np.asarray(time, dtype=float)
         self._columns = columns
         self._units = units
@@ -536,19 +543,19 @@ class Result:
         result._csv = path
         return result
 
-    def _read(self):
+    def _read(self) -> None:
         if self._csv is not None:
             other = Result.from_csv(self._csv, self.summary, self.out)
             self._time, self._columns, self._units, self._csv = other._time, other._columns, other._units, None
 
     @property
-    def time(self):
+    def time(self) -> np.ndarray:
         """The recorded times [s]."""
         self._read()
         return self._time
 
     @property
-    def units(self):
+    def units(self) -> dict[str, str]:
         """{signal: its unit}."""
         self._read()
         return self._units
@@ -565,7 +572,7 @@ class Result:
         return cls(times, columns, dict(rows.units), summary, out)
 
     @classmethod
-    def from_csv(cls, path, summary, out=None):
+    def from_csv(cls, path: Any, summary: dict[str, Any], out: Any = None) -> "Result":
         """From a results.csv (comment lines skipped; every column read as numbers)."""
         names, data = read_results(path)
         units = {}
@@ -577,26 +584,26 @@ class Result:
         time = columns.pop("time")
         return cls(time, columns, units, summary, out)
 
-    def keys(self):
+    def keys(self) -> list[str]:
         """The recorded signals' names ('component.variable')."""
         self._read()
         return list(self._columns)
 
-    def __getitem__(self, name):
+    def __getitem__(self, name: str) -> np.ndarray:
         self._read()
         try:
             return self._columns[name]
         except KeyError:
             raise KeyError("%r was not recorded; recorded: %s" % (name, ", ".join(self._columns))) from None
 
-    def __contains__(self, name):
+    def __contains__(self, name: object) -> bool:
         self._read()
         return name in self._columns
 
-    def __len__(self):
+    def __len__(self) -> int:
         return len(self.time)
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         self._read()
         return "<Result of %s: %d rows, t = %g to %g s, %d signals>" % (
             self.summary.get("system", "?"),
@@ -606,7 +613,7 @@ class Result:
             len(self._columns),
         )
 
-    def to_xarray(self):
+    def to_xarray(self) -> Any:
         """An xarray.Dataset: one variable a signal along the coordinate ``time``; units in attrs."""
         self._read()
         import xarray as xr
@@ -618,7 +625,7 @@ class Result:
         )
         return ds
 
-    def to_pandas(self):
+    def to_pandas(self) -> Any:
         """A pandas.DataFrame indexed by time [s], one column a signal; units in ``df.attrs["units"]``."""
         self._read()
         import pandas as pd

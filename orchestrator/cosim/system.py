@@ -73,23 +73,23 @@ REPORT_KEYS = SYSTEM_KEYS.keys("report")
 class Component:
     name: str
     fmu: Path
-    start: dict
+    start: dict[str, Any]
     model_description: Any
-    variables: dict  # name -> Variable
+    variables: dict[str, Any]  # name -> Variable
     event_output: str | None = None  # output with the time of the first discontinuity in the last step (annotation)
-    energy_books: dict | None = None  # the FMU's energy books (introspect.energy_books), or None
-    exclusive_min: frozenset = frozenset()  # variables whose declared min they may not take (introspect)
+    energy_books: dict[str, Any] | None = None  # the FMU's energy books (introspect.energy_books), or None
+    exclusive_min: frozenset[str] = frozenset()  # variables whose declared min they may not take (introspect)
 
     @property
-    def can_save_state(self):
+    def can_save_state(self) -> bool:
         cs = self.model_description.coSimulation
         return bool(cs and cs.canGetAndSetFMUstate)
 
-    def outputs(self):
+    def outputs(self) -> list[Any]:
         """The outputs one value each: scalars and the elements of arrays (not the arrays themselves)."""
         return [v for v in self.variables.values() if v.causality == "output" and not v.shape]
 
-    def feedthrough(self, output, inputs):
+    def feedthrough(self, output: str, inputs: list[str]) -> bool:
         """Whether `output` depends directly on any of `inputs` (names; an element stands for its array), as the
         model structure declares."""
         deps = self.variables[output].depends_on
@@ -99,8 +99,8 @@ class Component:
 
 @dataclass
 class Connection:
-    source: tuple  # (component, variable)
-    target: tuple
+    source: tuple[str, str]  # (component, variable)
+    target: tuple[str, str]
     line: int = 0
     factor: float = 1.0  # target = factor * source + offset (a Real target; SSP's linear transformation)
     offset: float = 0.0
@@ -111,35 +111,35 @@ class System:
     path: Path
     name: str
     description: str
-    components: dict  # name -> Component, in file order
-    connections: list
+    components: dict[str, Component]  # name -> Component, in file order
+    connections: list[Connection]
     start_time: float
     stop_time: float
     step_size: float
     algorithm: str
     input_approximation: str
     record_interval: float
-    record_signals: list  # [(component, variable)]
-    report: dict = field(default_factory=dict)
+    record_signals: list[tuple[str, str]]  # [(component, variable)]
+    report: dict[str, Any] = field(default_factory=dict)
     coupling: str = "explicit"  # or 'iterative': steps repeated until the coupled values agree
     coupling_tolerance: float = 1e-9  # relative, for 'iterative'
     max_iterations: int = 30  # per step, for 'iterative'
     events: str = "split"  # or 'ignore': steps split at the discontinuities FMUs report
     feedthrough: str = "correct"  # or 'none': outputs read right after doStep, as plain masters do
-    warnings: list = field(default_factory=list)  # what validate and run tell before running (units, ...)
-    provenance: dict = field(default_factory=dict)  # what it was loaded from: system (file) or document,
+    warnings: list[str] = field(default_factory=list)  # what validate and run tell before running (units, ...)
+    provenance: dict[str, Any] = field(default_factory=dict)  # what it was loaded from: system (file) or document,
     #                                                start_values, fmus, options (load_system's arguments)
 
-    def experiment(self):
+    def experiment(self) -> dict[str, Any]:
         """The experiment's settings by key (as in the file's experiment section)."""
         return {key: getattr(self, key) for key in EXPERIMENT}
 
     @property
-    def steps(self):
+    def steps(self) -> int:
         return int(round((self.stop_time - self.start_time) / self.step_size))
 
 
-def regular_wave_period(components):
+def regular_wave_period(components: dict[str, Any]) -> tuple[str, float] | None:
     """(component, period [s]) of the system's one regular wave (an FMU with parameters H and T [s], and no
     spectrum), or None when there is none or more than one."""
     found = []
@@ -154,7 +154,7 @@ def regular_wave_period(components):
     return found[0] if len(found) == 1 and math.isfinite(found[0][1]) and found[0][1] > 0 else None
 
 
-def whole_periods(components, report, start_time, step):
+def whole_periods(components: dict[str, Any], report: dict[str, Any], start_time: float, step: float) -> None:
     """In a regular wave, shorten the averaging window at its start to a whole number of wave periods (a mean
     over a fraction of a period is biased by that fraction's share of the oscillating power), the start on a
     step; report["periods"] says so. A window shorter than one period stays as it is."""
@@ -172,17 +172,17 @@ def whole_periods(components, report, start_time, step):
     report["periods"] = {"component": name, "period_s": period, "count": count}
 
 
-def _number(path, line, where, value):
+def _number(path: Any, line: int, where: str, value: Any) -> float:
     """A finite number of a system file, as a float."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise UserError(path, line, where, "expected a number, got %r" % (value,))
     try:
-        value = float(value)
+        number = float(value)
     except OverflowError:
         raise UserError(path, line, where, "the number is out of range") from None
-    if not math.isfinite(value):
-        raise UserError(path, line, where, "%r is not a finite number" % value)
-    return value
+    if not math.isfinite(number):
+        raise UserError(path, line, where, "%r is not a finite number" % number)
+    return number
 
 
 #: A system name: it names the default output folder, results/<name>.
@@ -191,7 +191,7 @@ SYSTEM_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_-]*")  # matched whole (fullma
 COMPONENT_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*")
 
 
-def split_signal(text, components):
+def split_signal(text: str, components: dict[str, Any]) -> tuple[str, Any]:
     """'component.variable' -> (component, variable): the longest component name the text starts with
     (component names may hold dots, and so may FMI variable names); component None if none does."""
     best = None
@@ -203,7 +203,7 @@ def split_signal(text, components):
     return best, text[len(best) + 1 :]
 
 
-def _check_component_names(path, comps_node):
+def _check_component_names(path: Any, comps_node: Any) -> None:
     names = list(comps_node)
     for name in names:
         if not isinstance(name, str) or not COMPONENT_NAME.fullmatch(name):
@@ -226,7 +226,9 @@ def _check_component_names(path, comps_node):
                 )
 
 
-def _signal(path, line, where, text, components, causalities=None):
+def _signal(
+    path: Any, line: int, where: str, text: Any, components: dict[str, Any], causalities: Any = None
+) -> tuple[str, str]:
     """'component.variable' -> (component, variable), checked against the FMUs."""
     if not isinstance(text, str) or "." not in text:
         raise UserError(path, line, where, "expected 'component.variable', got %r" % (text,))
@@ -258,7 +260,7 @@ def _signal(path, line, where, text, components, causalities=None):
     return comp, var
 
 
-def _check_connection(path, line, where, node, svar, dvar):
+def _check_connection(path: Any, line: int, where: str, node: Any, svar: Any, dvar: Any) -> tuple[float, float, Any]:
     """(factor, offset, warning or None) of a connection: the types must connect (types.can_connect); a unitless
     variable may drive or be driven by any unit, with a warning unless unit_check is false; two different
     declared units need a factor and an offset (target = factor * source + offset, SSP's linear transformation)."""
@@ -324,7 +326,9 @@ def _check_connection(path, line, where, node, svar, dvar):
     return factor, offset, warning
 
 
-def check_start(path, line, where, comp, var, value, base=None, from_text=False):
+def check_start(
+    path: Any, line: int, where: str, comp: Any, var: str, value: Any, base: Any = None, from_text: bool = False
+) -> Any:
     """The start value `value` of comp.var, checked against the variable's FMI type (types.check_value): a Real
     takes a finite number, an Integer a whole one in its range, a Boolean true or false, an Enumeration a value
     or an item name, a String a text (a file path, where the FMU declares the type File, resolved against base:
@@ -414,7 +418,7 @@ def check_start(path, line, where, comp, var, value, base=None, from_text=False)
     return value
 
 
-def _experiment(path, exp, options) -> tuple[dict[str, Any], dict[str, tuple[Any, int]]]:
+def _experiment(path: Any, exp: Any, options: dict[str, Any]) -> tuple[dict[str, Any], dict[str, tuple[Any, int]]]:
     """The experiment settings of the file's section, each overridden by options[key] when not None."""
     values: dict[str, Any] = {}
     places: dict[str, tuple[Any, int]] = {}
@@ -474,7 +478,7 @@ def _experiment(path, exp, options) -> tuple[dict[str, Any], dict[str, tuple[Any
 FMU_KINDS = ("python", "c")
 
 
-def c_twin(fmu):
+def c_twin(fmu: Any) -> tuple[Path, Path | None]:
     """(the C FMU built beside a Python FMU, <dir>/c/X.fmu for <dir>/X.fmu and <dir>/c/fmi3/X.fmu for
     <dir>/fmi3/X.fmu, and None; or, when there is none, the FMU itself and the path looked for)."""
     fmu = Path(fmu)
@@ -485,7 +489,7 @@ def c_twin(fmu):
     return (twin, None) if twin.is_file() else (fmu, twin)
 
 
-def _first_use(path, node, where, fmu, named=False):
+def _first_use(path: Any, node: Any, where: str, fmu: Any, named: bool = False) -> bool:
     """build.build_on_first_use of a component's FMU: whether it is there now; a failed build is the system's
     UserError at the component's fmu entry."""
     from ..build import FirstUseError, build_on_first_use
@@ -722,7 +726,7 @@ def load_system(
     rep = doc.get("report") or LineDict()
     require_mapping(path, rep, "report", doc, "report")
     check_keys(path, rep, "report", REPORT_KEYS)
-    report = {}
+    report: dict[str, Any] = {}
     for key in ("power", "energy", "displacement", "contacts"):
         if key in rep:
             report[key] = _signal(path, rep.line_of(key), "report." + key, rep[key], components)

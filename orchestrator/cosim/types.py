@@ -8,6 +8,7 @@ Integer or a Boolean into a Real, an Enumeration into an Integer and back (by va
 
 import math
 import re
+from typing import Any
 
 #: a number written in decimal digits (ASCII), as YAML and CSV write them
 _DECIMAL = re.compile(r"[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?")
@@ -55,11 +56,11 @@ CONNECTABLE = {
 }
 
 
-def family(fmi_type):
+def family(fmi_type: str) -> str:
     return FAMILY.get(fmi_type, fmi_type)
 
 
-def can_connect(source, target):
+def can_connect(source: Any, target: Any) -> bool:
     """Whether an output of FMI type `source` may drive an input of type `target` (see the module docstring)."""
     return family(target) in CONNECTABLE.get(family(source), set())
 
@@ -80,7 +81,7 @@ def convert(value, target):
     return value
 
 
-def from_text(text, fmi_type, items=None):
+def from_text(text: str, fmi_type: str, items: Any = None) -> Any:
     """A value written as text (--set, a CSV cell, an SSP attribute) as the FMI type takes it; ValueError naming
     what was expected."""
     kind = family(fmi_type)
@@ -113,7 +114,7 @@ def from_text(text, fmi_type, items=None):
     return text
 
 
-def check_value(value, fmi_type, items=None):
+def check_value(value: Any, fmi_type: str, items: Any = None) -> Any:
     """A start value (from YAML, or from_text) checked against the FMI type; ValueError naming the expected one.
     Returns the value as the FMU takes it."""
     kind = family(fmi_type)
@@ -159,7 +160,7 @@ def check_value(value, fmi_type, items=None):
     raise ValueError("a %s variable takes no start value here" % fmi_type)
 
 
-def csv_text(value):
+def csv_text(value: Any) -> str:
     """A recorded value in a CSV cell: numbers as Python writes them, Booleans 1/0, Binary as hex."""
     if isinstance(value, bool):
         return "1" if value else "0"
@@ -172,7 +173,7 @@ def csv_text(value):
     return repr(value)
 
 
-def to_json(value):
+def to_json(value: Any) -> Any:
     """A held value in a checkpoint (JSON): bytes as {'hex': ...}."""
     return {"hex": bytes(value).hex()} if isinstance(value, (bytes, bytearray)) else value
 
