@@ -509,13 +509,8 @@ def cmd_aep(args):
     return 0
 
 
-def parser():
-    p = argparse.ArgumentParser(
-        prog="orchestrator",
-        description="Power-buoy co-simulation: build the FMUs, run systems of them, reproduce the paper.",
-    )
-    sub = p.add_subparsers(dest="command", required=True)
-
+def _add_build(sub):
+    """`orchestrator build`."""
     b = sub.add_parser(
         "build",
         help="build fmus/*.fmu: the blocks, a buoy FMU per chain file, and a buoy and two wave FMUs per body file",
@@ -545,6 +540,9 @@ def parser():
     )
     b.set_defaults(func=cmd_build)
 
+
+def _experiment_parent():
+    """The options a system file's experiment also sets (run, validate, export take them)."""
     experiment = argparse.ArgumentParser(add_help=False)  # the options a system file's experiment also sets
     group = experiment.add_argument_group("experiment (override the system file's experiment section)")
     group.add_argument("--set", action="append", metavar="COMP.VAR=VALUE", help="override a start value (SI units)")
@@ -586,7 +584,11 @@ def parser():
         help="correct (default): outputs with direct feedthrough are read after the FMU has the "
         "end-of-step inputs; none: read right after doStep, as plain Jacobi/Gauss-Seidel masters do",
     )
+    return experiment
 
+
+def _add_run(sub, experiment):
+    """`orchestrator run`."""
     r = sub.add_parser("run", parents=[experiment], help="run a system file")
     r.add_argument("system", nargs="?", help="system YAML file")
     r.add_argument("--out", metavar="DIR", help="output folder (default results/<system name>)")
@@ -606,15 +608,24 @@ def parser():
     )
     r.set_defaults(func=cmd_run)
 
+
+def _add_validate(sub, experiment):
+    """`orchestrator validate`."""
     v = sub.add_parser("validate", parents=[experiment], help="check a system file and its FMUs without running")
     v.add_argument("system", help="system YAML file")
     v.set_defaults(func=cmd_validate)
 
+
+def _add_derive(sub):
+    """`orchestrator derive`."""
     d = sub.add_parser("derive", help="print a chain's transforms, Jacobians, D, C, V and equations of motion")
     d.add_argument("chain", help="chain YAML file")
     d.add_argument("--latex", action="store_true", help="LaTeX instead of text")
     d.set_defaults(func=cmd_derive)
 
+
+def _add_export(sub, experiment):
+    """`orchestrator export`."""
     e = sub.add_parser(
         "export", parents=[experiment], help="write a system as an SSP 1.0 archive or an OSP configuration"
     )
@@ -623,11 +634,17 @@ def parser():
     e.add_argument("--out", required=True, help="FILE.ssp, or the OSP folder")
     e.set_defaults(func=cmd_export)
 
+
+def _add_import(sub):
+    """`orchestrator import`."""
     i = sub.add_parser("import", help="read an SSP archive (or an OSP configuration) into a system YAML file")
     i.add_argument("source", help="FILE.ssp, or an OSP folder / OspSystemStructure.xml")
     i.add_argument("--out", required=True, help="SYSTEM.yaml to write (its FMUs go to a folder beside it)")
     i.set_defaults(func=cmd_import)
 
+
+def _add_hydro(sub):
+    """`orchestrator hydro`."""
     hy = sub.add_parser(
         "hydro",
         help="solve a body's or a device's BEM problems with Capytaine (cached; a device may import them), check "
@@ -644,6 +661,9 @@ def parser():
     hy.add_argument("--report", metavar="DIR", help="draw A, B, |X|, the impulse response and the radiation fit")
     hy.set_defaults(func=cmd_hydro)
 
+
+def _add_optimize(sub):
+    """`orchestrator optimize`."""
     op = sub.add_parser(
         "optimize", help="tune start values (a PTO's c, k) for the best mean power, bounded, on Dask, resumable"
     )
@@ -670,6 +690,9 @@ def parser():
     workers.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="an existing Dask cluster's scheduler")
     op.set_defaults(func=cmd_optimize)
 
+
+def _add_sweep(sub):
+    """`orchestrator sweep`."""
     sw = sub.add_parser("sweep", help="run a system over a grid of start values or the rows of a CSV, on Dask")
     sw.add_argument("sweep", help="sweep YAML file (system, parameters or cases, stop_time, step_size, collect)")
     sw.add_argument(
@@ -686,6 +709,9 @@ def parser():
     _executor_options(sw)
     sw.set_defaults(func=cmd_sweep)
 
+
+def _add_power_matrix(sub):
+    """`orchestrator power-matrix`."""
     pm = sub.add_parser("power-matrix", help="mean power per sea state (Hm0, Te bins) in irregular seas, on Dask")
     pm.add_argument(
         "system", help="system YAML file with an irregular-wave component (e.g. systems/hydro_irregular.yaml)"
@@ -722,6 +748,9 @@ def parser():
     _executor_options(pm)
     pm.set_defaults(func=cmd_power_matrix)
 
+
+def _add_aep(sub):
+    """`orchestrator aep`."""
     ae = sub.add_parser("aep", help="annual energy production: a site's sea states over a power matrix")
     ae.add_argument(
         "--power-matrix",
@@ -751,6 +780,9 @@ def parser():
     )
     ae.set_defaults(func=cmd_aep)
 
+
+def _add_paper(sub):
+    """`orchestrator paper`."""
     pp = sub.add_parser("paper", help="reproduce the paper: Figs 8-10 and Table 4")
     pp.add_argument("--out", default="results/paper", metavar="DIR")
     _executor_options(pp)
@@ -766,6 +798,27 @@ def parser():
         help="the built FMUs, where the shipped systems do not find them beside them (default fmus)",
     )
     pp.set_defaults(func=cmd_paper)
+
+
+def parser():
+    p = argparse.ArgumentParser(
+        prog="orchestrator",
+        description="Power-buoy co-simulation: build the FMUs, run systems of them, reproduce the paper.",
+    )
+    sub = p.add_subparsers(dest="command", required=True)
+    experiment = _experiment_parent()
+    _add_build(sub)
+    _add_run(sub, experiment)
+    _add_validate(sub, experiment)
+    _add_derive(sub)
+    _add_export(sub, experiment)
+    _add_import(sub)
+    _add_hydro(sub)
+    _add_optimize(sub)
+    _add_sweep(sub)
+    _add_power_matrix(sub)
+    _add_aep(sub)
+    _add_paper(sub)
     return p
 
 
