@@ -346,8 +346,9 @@ def sweep(
     if parameters is None and cases is None:
         if stop_time is not None or step_size is not None or collect is not None:
             raise TypeError("a sweep file sets its own stop_time, step_size and collect: give them there")
-        spec = study.load_sweep(_system_file(system, "a sweep"), fmu_dir)
-        spec.path = Path(_system_file(system, "a sweep")).resolve()
+        sweep_file = _system_file(system, "a sweep")
+        spec = study.load_sweep(sweep_file, fmu_dir)
+        spec.path = Path(sweep_file).resolve()
         return _run_sweep(spec, out, workers, scheduler, fmu_dir, log, progress)
     if parameters is not None and cases is not None:
         raise TypeError("give either parameters (a grid) or cases (a table), one of the two")
