@@ -167,7 +167,8 @@ def test_a_diverged_evaluation_is_no_optimum(fmus, tmp_path):
 def test_a_power_matrix_tuning_stops_at_once_and_resumes_to_the_same_answer(fmus, tmp_path, signum):
     """Ctrl-C (SIGINT to the process group, as a terminal sends it) or SIGTERM while `power-matrix --optimize` tunes
     its bins on two workers: before, SIGINT hung (each bin's tuning thread went on) and SIGTERM waited for every
-    bin's tuning; now the command ends within the README's 2 s (3 s here for a loaded machine) with its exit code,
+    bin's tuning; now the command ends within the README's 2 s (5 s here: measured 1.6-2.0 s alone, 3.1 s beside another
+    pytest worker's Dask cluster on 2 cores; the tuning it stops has ~30 s left) with its exit code,
     no traceback, no worker and no temporary folder left; started again it reuses what finished and ends with the
     matrix of a run never stopped."""
     import os
@@ -190,7 +191,7 @@ def test_a_power_matrix_tuning_stops_at_once_and_resumes_to_the_same_answer(fmus
     t0 = time.time()
     os.killpg(p.pid, getattr(signal, signum))
     _, err = p.communicate(timeout=60)
-    assert p.returncode == 128 + getattr(signal, signum) and time.time() - t0 < 3.0, err
+    assert p.returncode == 128 + getattr(signal, signum) and time.time() - t0 < 5.0, err
     assert "Traceback" not in err and not list(temp.iterdir()), err
     assert not (tmp_path / "pm" / "power_matrix.csv").exists()
     if signum == "SIGTERM":

@@ -271,14 +271,15 @@ class Optimization:
         return results
 
     def _wait(self, future):
-        """The record of a case's future, waited for in slices of STOP_POLL so that a stop ends the wait."""
-        while True:
-            if self.stopping.is_set():  # (the cluster's end cancels the case)
+        """The record of a case's future, polled every STOP_POLL so that a stop ends the wait.
+
+        (Not ``future.result(timeout=...)``: Dask's timeout can race the result and raise from inside its
+        ``sync``; ``done()`` is a local look at the future's state.)
+        """
+        while not future.done():
+            if self.stopping.wait(STOP_POLL):  # (the cluster's end cancels the case)
                 raise Stopped
-            try:
-                return future.result(timeout=STOP_POLL)
-            except TimeoutError:
-                continue
+        return future.result()
 
     def _record(self, point, records, reused):
         key = ALIASES.get(self.objective, self.objective)
