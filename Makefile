@@ -37,9 +37,12 @@ docs-check: build   # the site built strictly (broken links, references, docstri
 
 test: build lint docs-check
 	tools/system_packages.sh
-	$(BIN)/python -m pytest -q -n auto --durations=15 --nbmake   # the tests, the API's doctests, the tutorials
+	$(BIN)/python -m pytest -q -n auto --durations=15 --nbmake -m "not validate"   # the tests, the API's doctests, the tutorials
 
-validate: build   # the long checks whose figures the README shows (minutes): MoorDyn's RM3 against the frequency domain
+validate: build   # the long checks (minutes; tests marked validate, the fuzz tests in full, MoorDyn's RM3 against the
+	# frequency domain): with make test's, their figures make the site's validation page (docs/validation/figures.json)
+	tools/system_packages.sh
+	WEC_FMU_FUZZ_EXAMPLES=all $(BIN)/python -m pytest -q -n auto --durations=15 -m "validate or fuzz"
 	$(BIN)/python tools/validate_moordyn.py
 
 coverage: build   # the tests under coverage, subprocesses and the FMUs' slave code included (pyproject.toml)

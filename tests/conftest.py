@@ -1,4 +1,5 @@
 """Shared fixtures: the FMUs are built once per session into the repository's fmus/."""
+import importlib.util
 import subprocess
 import sys
 import textwrap
@@ -16,6 +17,36 @@ FMUS = REPO / "fmus"
 INTEROP = REPO.parent / "shared" / "interop"
 needs_interop = pytest.mark.skipif(not INTEROP.is_dir(), reason="%s (other people's FMUs and SSP archives) is not "
                                    "beside this clone; CI has it" % INTEROP)
+
+
+def _figures_module():
+    spec = importlib.util.spec_from_file_location("figures", REPO / "tools" / "figures.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+figures = _figures_module()
+
+
+def pytest_sessionstart(session):
+    if not hasattr(session.config, "workerinput"):  # the controller (or a run without xdist), before any worker
+        figures.clear()
+
+
+def pytest_sessionfinish(session):
+    if not hasattr(session.config, "workerinput"):  # after every worker: the measured figures into the page's file
+        figures.update()
+
+
+@pytest.fixture
+def measured(request):
+    """`measured(key, value, unit, tolerance=None, digits=2)`: records a figure this test measured, and the
+    tolerance it asserts, for the validation page (tools/figures.py; `make validate` gathers them into
+    docs/validation/figures.json)."""
+    return lambda key, value, unit, tolerance=None, digits=2: figures.record(key, value, unit, request.node.nodeid,
+                                                                            tolerance, digits)
 
 
 def _built(out_dir, fmi_version, target="python"):

@@ -18,7 +18,12 @@ SYSTEMS = sorted(p.stem for p in (REPO / "systems").glob("*.yaml"))
 STOP = {"hydro_irregular": 30.0, "hydro_measured": 30.0, "hydro_regular": 10.0}
 
 
-@pytest.mark.parametrize("name", SYSTEMS)
+#: the systems whose runs take longest here (1.5-4.5 s each): `make validate` compares them, `make test` the others
+LONG = {"buoy3dof", "coupled_1dof", "coupled_2dof", "cylinder_pto_irregular", "rm3_moordyn", "rm3_moordyn_regular",
+        "rm3_mooring_matrix", "rm3_mooring_matrix_irregular", "rm3_mooring_matrix_regular", "rm3_regular"}
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.validate) if n in LONG else n for n in SYSTEMS])
 def test_simulate_equals_the_clis_results_csv_bit_for_bit(fmus, tmp_path, name, capsys):
     """Every shipped system: the in-memory Result and orchestrator run's results.csv hold the same doubles (the CSV
     writes repr, which reads back exactly), in the same columns, and the same summary figures. The library prints

@@ -104,15 +104,16 @@ def test_buoy1dof_damped(fmus):
     assert np.allclose(r["E_mech"] + r["E_damping"], 0.5 * K * z0 ** 2, rtol=1e-9)
 
 
-def test_buoy2dof_without_torque_equals_buoy1dof(fmus):
+def test_buoy2dof_without_torque_equals_buoy1dof(fmus, measured):
     start = {"z0": 0.3, "v0": -0.2}
     one = simulate(fmus / "Buoy1DoF.fmu", 10.0, 0.01, start, {"F_wave": 1500.0, "F_pto": 300.0})
     two = simulate(fmus / "Buoy2DoF.fmu", 10.0, 0.01, start, {"F_wave": 1500.0, "F_pto": 300.0, "tau_wave": 0.0})
+    measured("2dof-no-torque-vs-1dof", np.max(np.abs(one["z"] - two["z"])), "m", 1e-12)
     assert np.array_equal(one["z"], two["z"]) or np.max(np.abs(one["z"] - two["z"])) < 1e-12
     assert np.max(np.abs(two["theta"])) == 0.0
 
 
-def test_buoy_stop_located_inside_the_step(fmus):
+def test_buoy_stop_located_inside_the_step(fmus, measured):
     """F = 1.5 k z_max from rest reaches z_max at t* = arccos(1/3)/wn and is held there.
 
     The kinetic energy lost at the stop is m v*^2 / 2 with v* the closed-form speed at t*:
@@ -127,6 +128,7 @@ def test_buoy_stop_located_inside_the_step(fmus):
     after = r["time"] > t_star
     assert np.all(r["z"][after] == Z_MAX) and np.all(r["v"][after] == 0.0)
     assert r["stop_hits"][-1] == 1
+    measured("stop-inside-step", abs(r["E_stop"][-1] / (0.5 * M * v_star ** 2) - 1), "", 1e-6)
     assert r["E_stop"][-1] == pytest.approx(0.5 * M * v_star ** 2, rel=1e-6)
     # energy books: work of F = mechanical energy + stop loss, to the RK4 error at 0.01 s sub-steps
     assert r["W_F_wave"][-1] == pytest.approx(r["E_mech"][-1] + r["E_stop"][-1], rel=1e-7)
@@ -163,7 +165,7 @@ def _stop_reference(force, h, m=M, k=K, z_max=Z_MAX):
     return np.array(rows)
 
 
-def test_buoy_stop_release_and_count(fmus):
+def test_buoy_stop_release_and_count(fmus, measured):
     """A force that pushes past the stop and back, held over each 1 ms step: the FMU's heave and its count
     of contacts equal those of the exact step-by-step solution."""
     from fmpy import simulate_fmu
@@ -176,11 +178,13 @@ def test_buoy_stop_release_and_count(fmus):
     reference = _stop_reference(force[:len(r) - 1], h)
     assert r["stop_hits"][-1] == reference[-1, 1] >= 10
     assert np.array_equal(r["stop_hits"][1:], reference[:, 1])
+    measured("stops-exact-contacts", reference[-1, 1], "", digits=3)
+    measured("stops-exact-heave", np.max(np.abs(r["z"][1:] - reference[:, 0])), "m", 1e-8)
     assert np.max(np.abs(r["z"][1:] - reference[:, 0])) < 1e-8
     assert np.max(np.abs(r["z"])) == Z_MAX
 
 
-def test_generator_rl_step_response(fmus):
+def test_generator_rl_step_response(fmus, measured):
     """Constant speed at z = 0: i = emf / R_t (1 - exp(-t R_t / L)), emf = N B0 l v."""
     N, length, R, L, R_load, B0 = 200.0, 0.4823, 0.045, 0.48, 1.317, 0.75
     v = 0.8
@@ -189,6 +193,7 @@ def test_generator_rl_step_response(fmus):
     Rt = R + R_load
     i = emf / Rt * (1 - np.exp(-r["time"] * Rt / L))
     assert r["emf"][-1] == pytest.approx(emf, rel=1e-14)
+    measured("generator-step", np.max(np.abs(r["i"] - i)) / (emf / Rt), "", 1e-10)
     assert np.max(np.abs(r["i"] - i)) < 1e-10 * emf / Rt
     assert np.allclose(r["P"], R_load * r["i"] ** 2, rtol=1e-12)
     assert np.allclose(r["F_pto"], N * B0 * length * r["i"], rtol=1e-12)
@@ -202,7 +207,7 @@ def test_generator_flux_parabola(fmus):
     assert r["B"][-1] == pytest.approx(0.75 - 0.75 / 4 * z ** 2, rel=1e-14)
 
 
-def test_generator_steady_amplitude(fmus):
+def test_generator_steady_amplitude(fmus, measured):
     """Under v = V sin(w t) at z = 0 the current amplitude is |emf| / |R + R_load + j w L|."""
     from fmpy import simulate_fmu
     T, V = 3.5, 1.0
@@ -214,6 +219,7 @@ def test_generator_steady_amplitude(fmus):
     steady = r["time"] > 8.0  # the time constant L / (R + R_load) is 0.35 s
     amplitude = np.max(np.abs(r["i"][steady]))
     expected = 200 * 0.75 * 0.4823 * V / abs(0.045 + 1.317 + 1j * w * 0.48)
+    measured("generator-steady-amplitude", abs(amplitude / expected - 1), "", 2e-4)
     assert amplitude == pytest.approx(expected, rel=2e-4)
 
 

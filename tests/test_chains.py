@@ -107,19 +107,22 @@ FREE_MOTION = {
 
 
 @pytest.mark.parametrize("name", sorted(FREE_MOTION))
-def test_free_motion_conserves_energy(fmus, name):
+def test_free_motion_conserves_energy(fmus, name, measured):
     """No input, no damping, non-zero initial rates: relative drift of E_mech <= 1e-8 over 100 s."""
     r = simulate(fmus / ("%s.fmu" % name), 100.0, 0.01, FREE_MOTION[name], outputs=["E_mech", "z", "stop_hits"])
     assert r["stop_hits"][-1] == 0 and np.max(np.abs(r["z"])) > 0.1
     drift = np.max(np.abs(r["E_mech"] / r["E_mech"][0] - 1))
+    measured("free-motion-drift[%s]" % name, drift, "", 1e-8)
     assert drift <= 1e-8
 
 
-def test_3dof_reproduces_2dof_when_roll_is_at_rest(fmus):
+def test_3dof_reproduces_2dof_when_roll_is_at_rest(fmus, measured):
     inputs = {"F_wave": 2500.0, "tau_wave": 300.0, "F_pto": 0.0}
     two = simulate(fmus / "Buoy2DoF.fmu", 20.0, 0.01, {"z0": 0.2}, inputs)
     three = simulate(fmus / "Buoy3DoF.fmu", 20.0, 0.01, {"z0": 0.2}, dict(inputs, tau_roll=0.0))
     assert np.max(np.abs(three["phi"])) == 0.0
+    measured("3dof-vs-2dof", max(np.max(np.abs(two[var] - three[var])) / max(1.0, np.max(np.abs(two[var])))
+                                 for var in ("z", "v", "theta", "omega", "E_mech")), "", 1e-9)
     for var in ("z", "v", "theta", "omega", "E_mech"):
         assert np.max(np.abs(two[var] - three[var])) <= 1e-9 * max(1.0, np.max(np.abs(two[var]))), var
 

@@ -69,19 +69,23 @@ def _random_states(spec, rng, count=25):
 
 
 @pytest.mark.parametrize("chain", CHAINS, ids=[c.stem for c in CHAINS])
-def test_inertia_and_coriolis_match_the_robotics_toolbox(chain, tmp_path):
+def test_inertia_and_coriolis_match_the_robotics_toolbox(chain, tmp_path, measured):
     spec = load_chain(chain)
     model = _module(spec, tmp_path)
     values = _values(spec)
     p = tuple(values[sp.Symbol(name, real=True)] for name in model.PARAMETERS)
     robot = _robot(spec, values, None)
     rng = np.random.default_rng(7)
+    worst = 0.0
     for q, qd in _random_states(spec, rng):
         D = np.array(model.mass_matrix(list(q), p))
         scale = np.max(np.abs(D))
-        assert np.allclose(D, robot.inertia(q), rtol=0, atol=1e-10 * scale), (q, D, robot.inertia(q))
         C = np.array(model.coriolis_matrix(list(q), list(qd), p))
+        worst = max(worst, np.max(np.abs(D - robot.inertia(q))) / scale,
+                    np.max(np.abs(C @ qd - robot.coriolis(q, qd) @ qd)) / scale)
+        assert np.allclose(D, robot.inertia(q), rtol=0, atol=1e-10 * scale), (q, D, robot.inertia(q))
         assert np.allclose(C @ qd, robot.coriolis(q, qd) @ qd, rtol=0, atol=1e-10 * scale), (q, qd)
+    measured("rtb-inertia-coriolis[%s]" % chain.stem, worst, "", 1e-10)
 
 
 @pytest.mark.parametrize("chain", CHAINS, ids=[c.stem for c in CHAINS])

@@ -55,7 +55,7 @@ def _independent_mean_power(H, T, R_load, t0, t1, dt=1e-4):
     return energy / (t1 - t0)
 
 
-def test_paper_cli_on_a_short_grid(fmus, tmp_path):
+def test_paper_cli_on_a_short_grid(fmus, tmp_path, measured):
     out = tmp_path / "paper"
     code, stdout, err = run_cli("paper", "--out", out, "--stop-time", "12", "--heights", "0.25", "1.75", "1.75",
                                 "--periods", "1.5", "3.5", "--workers", "2")
@@ -85,7 +85,9 @@ def test_paper_cli_on_a_short_grid(fmus, tmp_path):
     one = next(x for x in summaries if x["model"] == "1-DoF" and x["H"] == 1.75 and x["T"] == 3.5
                and x["coupling"] == "one-way" and x["phase"] == 0.0)
     assert one["R_load"] == 1.317
-    assert one["mean_power_W"] == pytest.approx(_independent_mean_power(1.75, 3.5, 1.317, 6.0, 12.0), rel=1e-3)
+    independent = _independent_mean_power(1.75, 3.5, 1.317, 6.0, 12.0)
+    measured("table4-independent", abs(one["mean_power_W"] / independent - 1), "", 1e-3)
+    assert one["mean_power_W"] == pytest.approx(independent, rel=1e-3)
     # small waves: 2-DoF and 1-DoF agree (the centrifugal term is negligible)
     small = [x["mean_power_W"] for x in summaries if x["H"] == 0.25 and x["T"] == 3.5 and x["phase"] == 0.0
              and x["coupling"] == "one-way"]

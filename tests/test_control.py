@@ -44,7 +44,8 @@ def _passive_optimum(T, H=1.0):
     return c, 0.5 * c * F ** 2 / ((B + c) ** 2 + reactance ** 2)
 
 
-def test_latching_beats_the_best_passive_damper(fmus, tmp_path):
+@pytest.mark.validate  # (make validate: minutes of runs)
+def test_latching_beats_the_best_passive_damper(fmus, tmp_path, measured):
     """The cylinder's natural period (2.96 s) is shorter than the wave's (6 s): latching (its t_latch tuned by the
     optimizer, c = 1e5 N.s/m while free) gives at least 30 % more useful power than the best passive damper
     (the frequency domain's |Z_i|, which the time domain reproduces within 1 %); the latch's own dissipation
@@ -57,6 +58,11 @@ def test_latching_beats_the_best_passive_damper(fmus, tmp_path):
     doc = _system("LatchingPTO", {"c": 1e5, "c_latch": 1e6})
     system.write_text(yaml.safe_dump(doc))
     tuned = optimize(system, [Variable("pto.t_latch", 0.2, 2.5)], out=tmp_path / "opt", workers=1, log=lambda m: None)
+    measured("latching-gain", tuned["objective"]["value"] / best_passive, "", 1.3, digits=3)
+    measured("latching-t", tuned["parameters"]["pto.t_latch"], "s", digits=3)
+    measured("latching-evaluations", tuned["evaluations"], "")
+    measured("latching-power", tuned["objective"]["value"] / 1e3, "kW", digits=3)
+    measured("latching-passive-power", best_passive / 1e3, "kW", digits=2)
     assert tuned["objective"]["value"] > 1.3 * best_passive, (tuned, best_passive)
 
 
@@ -66,12 +72,13 @@ def test_latching_beats_the_best_passive_damper(fmus, tmp_path):
     ("LatchingPTO", {"c": 1e5, "t_latch": 1.2, "c_latch": 1e6}),
     ("DeclutchingPTO", {"c": 5e4, "fraction": 0.3}),
 ], ids=["reactive", "force-limit", "latching", "declutching"])
-def test_controllers_energy_books(fmus, pto, start):
+def test_controllers_energy_books(fmus, pto, start, measured):
     """The wave's work on the buoy = its stored energy's change + radiated + what the controller took, within 1e-4
     (the master's books over the buoy's declared ones); what the PTO counts as absorbed (with its brake, for the
     latch) matches the work the buoy did on it within 1 % (inputs held over each 10 ms step)."""
     result = simulate(_system(pto, start, T=3.5))
     books = result.summary["energy_books"]["components"]["buoy"]
+    measured("controller-energy-books[%s]" % pto, abs(books["residual_J"]) / abs(books["work_J"]), "", 1e-4)
     assert abs(books["residual_J"]) < 1e-4 * abs(books["work_J"]), books
     totals = result.summary["energy_totals_J"]
     absorbed = totals["pto.E"] + totals.get("pto.E_brake", 0.0)

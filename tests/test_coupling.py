@@ -28,7 +28,7 @@ def _load_energy(tmp_path, step, algorithm, overrides, stop_time):
     ("no contacts", {"wave.H": 2.5, "wave.T": 1.5, "generator.R_load": 2.4606}, False),
     ("stop contacts", {"wave.H": 4.5, "wave.T": 3.5}, True),
 ])
-def test_two_way_coupling_is_second_order(tmp_path, fmus, algorithm, case, overrides, contacts):
+def test_two_way_coupling_is_second_order(tmp_path, fmus, algorithm, case, overrides, contacts, measured):
     """The load energy after 10 s as the step halves (2, 1, 0.5, 0.25 ms): successive differences shrink
     by 2^p with p >= 1.8, with the generator's reaction fed back, also when the buoy hits its stops (the
     steps are split at each impact: every FMU steps to it, none integrates across the jump)."""
@@ -38,13 +38,14 @@ def test_two_way_coupling_is_second_order(tmp_path, fmus, algorithm, case, overr
     assert (min(hits) >= 4) if contacts else (hits == {0}), hits
     diffs = [energies[i] - energies[i + 1] for i in range(3)]
     orders = [math.log2(abs(diffs[i] / diffs[i + 1])) for i in range(2)]
+    measured("two-way-order-%s-%s" % (case.replace(" ", "-"), algorithm), min(orders), "", 1.8, digits=3)
     assert all(p >= 1.8 for p in orders), (energies, orders)
     if contacts:
         assert all(s["events"]["steps_split"] >= s["stop_contacts"] for _, s in results)
 
 
 @pytest.mark.parametrize("algorithm", ["gauss-seidel", "jacobi"])
-def test_energy_books_close_with_many_stop_contacts(tmp_path, fmus, algorithm):
+def test_energy_books_close_with_many_stop_contacts(tmp_path, fmus, algorithm, measured):
     """60 s of H = 4.5 m, T = 3.5 s two-way, 30+ impacts: the wave's work equals the change of mechanical
     energy + the energy lost at the stops + coil loss + load energy + magnetic energy, to 1e-5."""
     system = load_system(COUPLED, {"wave.H": 4.5, "wave.T": 3.5}, algorithm=algorithm)
@@ -55,6 +56,8 @@ def test_energy_books_close_with_many_stop_contacts(tmp_path, fmus, algorithm):
     books = (data["buoy.E_mech"][-1] - data["buoy.E_mech"][0] + e["buoy.E_stop"] + e["generator.E_coil"]
              + e["generator.E"] + e["generator.E_mag"])
     work = e["buoy.W_F_wave"]
+    measured("coupled-energy-books-" + algorithm, abs(work - books) / work, "", 1e-5)
+    measured("coupled-stop-contacts-" + algorithm, summary["stop_contacts"], "", digits=3)
     assert abs(work - books) / work < 1e-5
     # the two sides of the coupling agree on the work of the reaction force
     assert abs(e["buoy.W_F_pto"] + e["generator.E_in"]) / work < 1e-5
@@ -75,7 +78,7 @@ def test_a_one_way_system_shows_its_missing_reaction_in_the_books(tmp_path, fmus
     assert books["residual_J"] == pytest.approx(-e["generator.E_in"], rel=1e-6)
 
 
-def test_feedthrough_outputs_are_those_of_the_reported_instant(tmp_path, fmus):
+def test_feedthrough_outputs_are_those_of_the_reported_instant(tmp_path, fmus, measured):
     """The generator's B and F_pto and the buoy's acceleration, recorded at t, are those of z(t), i(t) and
     the inputs at t (they depend on their inputs directly, and are read after the end-of-step inputs)."""
     path = tmp_path / "coupled.yaml"
@@ -86,9 +89,12 @@ def test_feedthrough_outputs_are_those_of_the_reported_instant(tmp_path, fmus):
                    tmp_path / algorithm, warn=lambda m: None)
         d, _ = read_csv(tmp_path / algorithm / "results.csv")
         a = B0 / 4.0
+        measured("feedthrough-B[%s]" % algorithm, np.max(np.abs(d["generator.B"] - (B0 - a * d["buoy.z"] ** 2))), "T",
+                 1e-14)
         assert np.max(np.abs(d["generator.B"] - (B0 - a * d["buoy.z"] ** 2))) < 1e-14
         assert np.max(np.abs(d["generator.F_pto"] - N * (B0 - a * d["buoy.z"] ** 2) * L_COIL * d["generator.i"])) < 1e-9
         expected = (d["wave.F"] - d["generator.F_pto"] - K * d["buoy.z"]) / M
+        measured("feedthrough-a[%s]" % algorithm, np.max(np.abs(d["buoy.a"] - expected)), "m/s2", 1e-9)
         assert np.max(np.abs(d["buoy.a"] - expected)) < 1e-9
 
 
@@ -105,7 +111,7 @@ def _coupled_reference(N_turns, stop_time, H=1.75, T=3.5, R_load=1.317):
                      dense_output=True)
 
 
-def test_iterative_coupling_holds_stiff_feedback(tmp_path, fmus):
+def test_iterative_coupling_holds_stiff_feedback(tmp_path, fmus, measured):
     """A generator with 50 times the turns (a force factor 50x, its damping 2500x): at a 2 ms step the
     explicit coupling blows up, the iterative one (steps repeated from saved FMU states until the coupled
     values agree) follows the independent solution; the summary gives the iterations per step."""
@@ -116,6 +122,8 @@ def test_iterative_coupling_holds_stiff_feedback(tmp_path, fmus):
     iterative = run_system(load_system(COUPLED, overrides, stop_time=stop, step_size=step, coupling="iterative"),
                            tmp_path / "iterative", warn=lambda m: None)
     E_ref = reference.sol(stop)[3]
+    measured("iterative-load-energy", abs(iterative["energy_totals_J"]["generator.E"] / E_ref - 1), "", 1e-3)
+    measured("explicit-load-energy-ratio", explicit["energy_totals_J"]["generator.E"] / E_ref, "", 100)
     assert explicit["energy_totals_J"]["generator.E"] > 100 * E_ref        # unstable
     assert iterative["energy_totals_J"]["generator.E"] == pytest.approx(E_ref, rel=1e-3)
     d, _ = read_csv(tmp_path / "iterative" / "results.csv")
@@ -123,6 +131,7 @@ def test_iterative_coupling_holds_stiff_feedback(tmp_path, fmus):
     error, scale = np.abs(d["buoy.z"] - z_ref), np.max(np.abs(z_ref))
     # the coil and the buoy now form a fast mode, w = N B l / sqrt(m L) = 330 rad/s, which a 2 ms step
     # resolves to about (w h)^2 / 12 = 4 % while it rings at the start; it dies out within 0.5 s
+    measured("iterative-heave", np.max(error[d["time"] >= 0.5]) / scale, "", 2e-3)
     assert np.max(error) < 1e-2 * scale
     assert np.max(error[d["time"] >= 0.5]) < 2e-3 * scale
     it = iterative["coupling_iterations"]

@@ -64,7 +64,7 @@ def _wecsim():
         ("rm3_regular", {"float": 0.05, "spar": 0.10, "relative": 0.05, "power": 0.05}),
     ],
 )
-def test_rm3_regular_wave_against_wecsim(fmus, system, tolerances):
+def test_rm3_regular_wave_against_wecsim(fmus, system, tolerances, measured):
     """WEC-Sim's RegularWaves/regular case (H 2.5 m, T 8 s, PTO 1.2e6 N.s/m, 100 s ramp, 200 s at dt 0.1 s, b2b off):
     the issue's tolerances on the float's and spar's heave, their relative motion and the PTO's mean power."""
     result = simulate(SYSTEMS / ("%s.yaml" % system))
@@ -79,6 +79,11 @@ def test_rm3_regular_wave_against_wecsim(fmus, system, tolerances):
     }
     theirs = _wecsim()
     for key, tolerance in tolerances.items():
+        unit = "kW" if key == "power" else "m"
+        scale = 1e-3 if key == "power" else 1.0
+        measured("wecsim-%s-%s" % (system, key), scale * ours[key], unit, digits=4)
+        measured("wecsim-%s-%s-deviation" % (system, key), 100 * (ours[key] / theirs[key] - 1), "%", 100 * tolerance)
+        measured("wecsim-reference-" + key, scale * theirs[key], unit, digits=4)
         assert ours[key] == pytest.approx(theirs[key], rel=tolerance), (key, ours, theirs)
 
 
@@ -108,10 +113,12 @@ def _regular(device, dofs, b2b, T, c, H=1.0, ramp=60.0, periods=6, step=0.1):
     return simulate(system), [j.name for j in spec.joints], periods
 
 
-@pytest.mark.parametrize("b2b", [True, False], ids=["b2b", "no-b2b"])
-@pytest.mark.parametrize("c", [6e5, 2.4e6])
-@pytest.mark.parametrize("T", [6.0, 8.0, 10.0, 12.0])
-def test_rm3_time_domain_against_the_frequency_domain(data, b2b, c, T):
+@pytest.mark.parametrize("T, c, b2b", [
+    # WEC-Sim's wave period with its damper in `make test`, the other 14 cases in `make validate`
+    pytest.param(T, c, b2b, id="%g-%g-%s" % (T, c, "b2b" if b2b else "no-b2b"),
+                 marks=() if (T, c) == (8.0, 6e5) else pytest.mark.validate)
+    for T in (6.0, 8.0, 10.0, 12.0) for c in (6e5, 2.4e6) for b2b in (True, False)])
+def test_rm3_time_domain_against_the_frequency_domain(data, b2b, c, T, measured):
     """RM3 (WEC-Sim's WAMIT data) with a PTO damping c: the joints' steady amplitudes within 1 % of the
     frequency-domain 2-body response of the same BEM data (Z q = J^T X), the PTO's mean power within 1 %."""
     result, joints, periods = _regular("rm3_wamit", data["rm3_wamit"].dofs, b2b, T, c)
@@ -119,15 +126,18 @@ def test_rm3_time_domain_against_the_frequency_domain(data, b2b, c, T):
     q = frequency_response(data["rm3_wamit"], w, b2b, damping={"stroke": c}) * 0.5
     t = result.time
     last = t >= t[-1] - periods * T
+    case = "[T=%g,c=%g,b2b=%s]" % (T, c, b2b)
     for k, name in enumerate(joints):
         simulated = _phasor(t[last], result["device." + name][last], w)
+        measured("rm3-fd-amplitude-%s%s" % (name, case), 100 * abs(abs(simulated) / abs(q[k]) - 1), "%", 1.0)
         assert abs(simulated) == pytest.approx(abs(q[k]), rel=1e-2), name
     power = np.polyfit(t[last], result["device.E_damping"][last], 1)[0]
+    measured("rm3-fd-power" + case, 100 * abs(power / (c * w * w * abs(q[1]) ** 2 / 2) - 1), "%", 1.0)
     assert power == pytest.approx(c * w * w * abs(q[1]) ** 2 / 2, rel=1e-2)
 
 
 @pytest.mark.parametrize("T", [5.0, 8.0, 11.0, 14.0])
-def test_oswec_time_domain_against_the_frequency_domain(data, T):
+def test_oswec_time_domain_against_the_frequency_domain(data, T, measured):
     """OSWEC's flap pitch with a rotary PTO of 1e6 N.m.s/rad within 1 % of the frequency-domain response."""
     c = 1e6
     result, joints, periods = _regular("oswec", data["oswec"].dofs, True, T, c)
@@ -135,7 +145,9 @@ def test_oswec_time_domain_against_the_frequency_domain(data, T):
     q = frequency_response(data["oswec"], w, True, damping={"hinge": c}) * 0.5
     t = result.time
     last = t >= t[-1] - periods * T
-    assert abs(_phasor(t[last], result["device.hinge"][last], w)) == pytest.approx(abs(q[0]), rel=1e-2)
+    simulated = abs(_phasor(t[last], result["device.hinge"][last], w))
+    measured("oswec-fd-pitch[T=%g]" % T, 100 * abs(simulated / abs(q[0]) - 1), "%", 1.0)
+    assert simulated == pytest.approx(abs(q[0]), rel=1e-2)
 
 
 def _free_decay(d, b2b, q0, t_end, dt=0.01):
@@ -184,7 +196,7 @@ def _free_decay(d, b2b, q0, t_end, dt=0.01):
     # rings in K(t), the fit rolls off; a release excites every frequency
     ("oswec", True, (0.1,), 30.0, 0.04),
 ])
-def test_free_decay_against_a_direct_convolution(data, device, b2b, q0, t_end, tolerance):
+def test_free_decay_against_a_direct_convolution(data, device, b2b, q0, t_end, tolerance, measured):
     """Released from q0 in still water: the device (radiation as one state space) follows the Cummins equation
     solved with the convolution of every K_ij(t) itself, within `tolerance` of the largest q0."""
     spec = load_device(DEVICES / ("%s.yaml" % device))
@@ -200,21 +212,26 @@ def test_free_decay_against_a_direct_convolution(data, device, b2b, q0, t_end, t
         }
     )
     t, q = _free_decay(data[device], b2b, np.array(q0, dtype=float), t_end)
-    for k, joint in enumerate(spec.joints):
-        error = np.max(np.abs(result["device." + joint.name] - np.interp(result.time, t, q[:, k])))
+    errors = [np.max(np.abs(result["device." + joint.name] - np.interp(result.time, t, q[:, k])))
+              for k, joint in enumerate(spec.joints)]
+    measured("device-free-decay-%s-%s" % (device, "b2b" if b2b else "no-b2b"), 100 * max(errors) / max(map(abs, q0)),
+             "%", 100 * tolerance)
+    for joint, error in zip(spec.joints, errors):
         assert error < tolerance * max(map(abs, q0)), (joint.name, error)
 
 
-def test_device_energy_books_with_its_pto(fmus):
+def test_device_energy_books_with_its_pto(fmus, measured):
     """RM3 on WEC-Sim's case: the wave's work on the device = its stored energy's change + radiated + what it gave
     the PTO, within 1e-4 of the wave's work (the device's declared books, checked by the master); the PTO's own
     energy count matches the work the device did on it within 1 % (held inputs over a 0.1 s step)."""
     result = simulate(SYSTEMS / "rm3_wamit_regular.yaml")
     books = result.summary["energy_books"]["components"]["device"]
+    measured("rm3-energy-books", abs(books["residual_J"]) / abs(books["work_J"]), "", 1e-4)
     assert abs(books["residual_J"]) < 1e-4 * abs(books["work_J"]), books
     final = result.to_pandas().iloc[-1]
     assert final["pto.E"] == pytest.approx(result.summary["energy_totals_J"]["pto.E"])
     work_on_pto = -result.summary["energy_totals_J"]["device.W_F_pto_stroke"]
+    measured("rm3-pto-count", 100 * (final["pto.E"] / work_on_pto - 1), "%", 1.0)
     assert final["pto.E"] == pytest.approx(work_on_pto, rel=1e-2)
 
 

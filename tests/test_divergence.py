@@ -91,6 +91,7 @@ def test_a_sweep_counts_a_diverged_case_as_failed(fmus, tmp_path):
     assert "exceeds" in str(data["error"].values[1])
 
 
+@pytest.mark.validate  # (make validate: minutes of runs)
 def test_optimize_over_decades_skips_the_diverged_dampers(fmus, tmp_path):
     """`optimize --vary pto.c:1e3:1e9` returned 1.16e15 W at c = 4e8 (a diverged run): now the dampers that diverge
     are failed evaluations, the range of six decades is searched on a log scale, and the optimum is a run that

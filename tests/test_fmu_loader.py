@@ -35,6 +35,7 @@ print(counts[0], counts[-1])
 
 
 @pytest.mark.skipif(shutil.which("valgrind") is None, reason="needs valgrind")
+@pytest.mark.validate  # (make validate: valgrind)
 def test_no_release_of_freed_memory_at_exit(fmus):
     """pythonfmu's binaries reset a static shared_ptr in their ELF destructor after C++ has destroyed it
     at exit (a corrupted heap now and then: exit code 134). orchestrator.cosim.fmi resets it first, at

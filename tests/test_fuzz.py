@@ -27,6 +27,12 @@ CHAIN = REPO / "blocks" / "chains" / "buoy1dof.yaml"
 FUZZ = settings(derandomize=True, deadline=None, database=None, print_blob=True,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture,
                                        HealthCheck.data_too_large])
+pytestmark = pytest.mark.fuzz
+
+
+def examples(count):
+    """A test's examples: all of them in `make validate` (WEC_FMU_FUZZ_EXAMPLES=all), a quarter in `make test`."""
+    return count if os.environ.get("WEC_FMU_FUZZ_EXAMPLES") == "all" else max(count // 4, 25)
 
 
 class Hang(Exception):
@@ -166,7 +172,7 @@ BASE_SYSTEM = yaml.safe_load(SYSTEM.read_text().replace("../fmus", str(REPO / "f
 
 
 @seed(20261214)
-@settings(FUZZ, max_examples=1000)
+@settings(FUZZ, max_examples=examples(1000))
 @given(st.one_of(mutated(BASE_SYSTEM).map(_dump).map(str.encode), raw_edit(yaml.safe_dump(BASE_SYSTEM))))
 def test_fuzz_system_files_validate(fmus, tmp_path_factory, data):
     root = tmp_path_factory.mktemp("fuzz_system")
@@ -179,7 +185,7 @@ def test_fuzz_system_files_validate(fmus, tmp_path_factory, data):
 
 
 @seed(20261215)
-@settings(FUZZ, max_examples=200)
+@settings(FUZZ, max_examples=examples(200))
 @given(mutated(dict(BASE_SYSTEM, experiment=dict(BASE_SYSTEM["experiment"], stop_time=0.2)), mutations=2))
 def test_fuzz_system_files_run(fmus, tmp_path_factory, doc):
     """Mutants that pass validation run (0.2 s); a failing run is exit 1 with whole rows."""
@@ -217,7 +223,7 @@ def chain_mutant(draw):
 
 
 @seed(20261216)
-@settings(FUZZ, max_examples=500)
+@settings(FUZZ, max_examples=examples(500))
 @given(chain_mutant())
 def test_fuzz_chain_files(tmp_path_factory, doc):
     root = tmp_path_factory.mktemp("fuzz_chain")
@@ -279,7 +285,7 @@ def ssp_mutant(draw, members):
 
 
 @seed(20261217)
-@settings(FUZZ, max_examples=400)
+@settings(FUZZ, max_examples=examples(400))
 @given(st.data())
 def test_fuzz_ssp_archives(exported_ssp, tmp_path_factory, data):
     members = data.draw(ssp_mutant(exported_ssp))
@@ -343,7 +349,7 @@ def checkpoint_mutant(draw, doc):
 
 
 @seed(20261218)
-@settings(FUZZ, max_examples=200)
+@settings(FUZZ, max_examples=examples(200))
 @given(st.data())
 def test_fuzz_checkpoints(checkpointed, tmp_path_factory, data):
     out0, doc, csv = checkpointed
@@ -385,7 +391,7 @@ def osp_mutant(draw, text):
 
 
 @seed(20261219)
-@settings(FUZZ, max_examples=300)
+@settings(FUZZ, max_examples=examples(300))
 @given(st.data())
 def test_fuzz_osp_configurations(exported_osp, tmp_path_factory, data):
     root = tmp_path_factory.mktemp("fuzz_osp")
@@ -421,7 +427,7 @@ BASE_BODY = yaml.safe_load((REPO / "blocks" / "bodies" / "paper_cylinder.yaml").
 
 
 @seed(20261220)
-@settings(FUZZ, max_examples=400)
+@settings(FUZZ, max_examples=examples(400))
 @given(st.one_of(mutated(BASE_BODY).map(_dump).map(str.encode), raw_edit(yaml.safe_dump(BASE_BODY))))
 def test_fuzz_body_files(tmp_path_factory, data):
     """A body file is checked whole before any BEM solve: a BodySpec whose numbers lie in their ranges, or one
@@ -440,7 +446,7 @@ BASE_SWEEP = {"system": str(SYSTEM), "parameters": {"wave.H": [0.5, 1.0], "wave.
 
 
 @seed(20261221)
-@settings(FUZZ, max_examples=200)
+@settings(FUZZ, max_examples=examples(200))
 @given(mutated(BASE_SWEEP).map(_dump))
 def test_fuzz_sweep_files(fmus, tmp_path_factory, text):
     from orchestrator.studies.sweep import load_sweep
@@ -457,7 +463,7 @@ RANGE_PART = st.one_of(st.floats(allow_nan=True, allow_infinity=True).map(repr),
 
 
 @seed(20261222)
-@settings(FUZZ, max_examples=500)
+@settings(FUZZ, max_examples=examples(500))
 @given(st.lists(RANGE_PART, min_size=1, max_size=4).map(":".join), st.sampled_from(["--hm0", "--te"]))
 def test_fuzz_power_matrix_ranges(text, option):
     """START:STOP:STEP of the command line: bins inside a sea state's range, at most 200 a side, or one line."""
@@ -474,7 +480,7 @@ SEA_STATES = "time_index,significant_wave_height_0,peak_period_0\n" + "".join(
 
 
 @seed(20261223)
-@settings(FUZZ, max_examples=200)
+@settings(FUZZ, max_examples=examples(200))
 @given(raw_edit(SEA_STATES))
 def test_fuzz_sea_state_files(tmp_path_factory, data):
     """A sea-state record (CSV) damaged anywhere: read to finite Hm0 and periods with their times, or one line."""

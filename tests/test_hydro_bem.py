@@ -38,10 +38,12 @@ def haskind_deviation(ds, wave_max):
 
 
 @pytest.mark.parametrize("name, tolerance", [("sphere_r5", 0.05), ("paper_cylinder", 0.08)])
-def test_haskind_relation(datasets, name, tolerance):
+def test_haskind_relation(datasets, name, tolerance, measured):
     """Over the band the waves may use (the BEM grid runs further, for the radiation memory)."""
     spec = load_body(BODIES / ("%s.yaml" % name))
-    assert haskind_deviation(datasets[name], spec.wave_max) < tolerance
+    deviation = haskind_deviation(datasets[name], spec.wave_max)
+    measured("haskind-" + name, 100 * deviation, "%", 100 * tolerance)
+    assert deviation < tolerance
 
 
 def _wave_band(spec, every=1):
@@ -50,6 +52,7 @@ def _wave_band(spec, every=1):
     return spec
 
 
+@pytest.mark.validate  # (make validate: minutes of runs)
 def test_thin_cylinder_converges_as_the_panels_double(datasets):
     """The thin disk converges slowly: the Haskind deviation falls as the panels double (672, 1360, then the
     shipped 2688)."""
@@ -64,15 +67,18 @@ def test_thin_cylinder_converges_as_the_panels_double(datasets):
 
 
 @pytest.mark.parametrize("name", ["paper_cylinder", "sphere_r5"])
-def test_heave_hydrostatic_stiffness_is_rho_g_waterplane(datasets, name):
+def test_heave_hydrostatic_stiffness_is_rho_g_waterplane(datasets, name, measured):
     spec = load_body(BODIES / ("%s.yaml" % name))
     C33 = float(datasets[name].hydrostatic_stiffness.sel(influenced_dof="Heave", radiating_dof="Heave"))
     radius = spec.geometry["radius"]   # both float with the widest section at the waterline
-    assert C33 == pytest.approx(spec.rho * spec.g * math.pi * radius ** 2, rel=5e-3)
+    exact = spec.rho * spec.g * math.pi * radius ** 2
+    measured("hydrostatic-stiffness[%s]" % name, 100 * abs(C33 / exact - 1), "%", 0.5)
+    assert C33 == pytest.approx(exact, rel=5e-3)
 
 
+@pytest.mark.validate  # (make validate: minutes of runs)
 @pytest.mark.parametrize("name, doubled", [("paper_cylinder", (34, 136, 11)), ("sphere_r5", (68, 136))])
-def test_doubling_the_panels_changes_little(datasets, name, doubled):
+def test_doubling_the_panels_changes_little(datasets, name, doubled, measured):
     """A and B change by less than 3 % (relative L2 over the band) when the panels double."""
     spec = load_body(BODIES / ("%s.yaml" % name))
     panels = floating_body(spec).mesh.nb_faces
@@ -82,14 +88,17 @@ def test_doubling_the_panels_changes_little(datasets, name, doubled):
     w1, A1, B1, _, _ = _heave(datasets[name])
     w2, A2, B2, _, _ = _heave(fine)
     A1, B1 = np.interp(w2, w1, A1), np.interp(w2, w1, B1)
-    assert np.linalg.norm(A2 - A1) / np.linalg.norm(A1) < 0.03
-    assert np.linalg.norm(B2 - B1) / np.linalg.norm(B1) < 0.03
+    changes = np.linalg.norm(A2 - A1) / np.linalg.norm(A1), np.linalg.norm(B2 - B1) / np.linalg.norm(B1)
+    measured("panels-doubled[%s]" % name, 100 * max(changes), "%", 3.0)
+    assert max(changes) < 0.03
 
 
 @pytest.mark.parametrize("name", ["paper_cylinder", "sphere_r5"])
-def test_radiation_fit_within_two_percent(datasets, name):
+def test_radiation_fit_within_two_percent(datasets, name, measured):
     w, A, B, _, A_inf = _heave(datasets[name])
     ss = fit_state_space(w, A, B, A_inf)
+    measured("fit-damping-" + name, 100 * ss.error_damping, "%", 2.0)
+    measured("fit-added-mass-" + name, 100 * ss.error_added_mass, "%", 2.0)
     assert ss.error_damping <= 0.02 and ss.error_added_mass <= 0.02
     assert np.all(np.linalg.eigvals(ss.A).real < 0)      # a stable realization
     fit = ss.response(w)
@@ -138,7 +147,7 @@ def _box_stl(path, length, width, height, n):
     path.write_text("\n".join(lines + ["endsolid box"]) + "\n")
 
 
-def test_a_mesh_file_body_floats_by_archimedes(tmp_path):
+def test_a_mesh_file_body_floats_by_archimedes(tmp_path, measured):
     """A hull read from an STL file (a 2 m x 2 m x 1 m box, waterline at mid-height): the mass from equilibrium
     is rho times the 2 m3 below the water, the heave stiffness rho g times the 4 m2 waterplane, and the BEM
     damping of the heave is positive and obeys Haskind within the tolerance of this coarse mesh."""
@@ -157,8 +166,10 @@ waves: {max: 2.0}
 mesh: {}
 """)
     spec = load_body(tmp_path / "box.yaml")
+    measured("archimedes-mass", abs(spec.mass / (1025.0 * 2.0) - 1), "", 1e-9)
     assert spec.mass == pytest.approx(1025.0 * 2.0, rel=1e-9)
     ds, _ = solve(spec, log=lambda m: None)
     stiffness = float(ds.hydrostatic_stiffness.sel(influenced_dof="Heave", radiating_dof="Heave"))
+    measured("archimedes-stiffness", abs(stiffness / (1025.0 * 9.81 * 4.0) - 1), "", 1e-6)
     assert stiffness == pytest.approx(1025.0 * 9.81 * 4.0, rel=1e-6)
     assert haskind_deviation(ds, 2.0) < 0.05

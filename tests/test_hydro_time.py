@@ -50,7 +50,7 @@ record: {interval: %r, signals: %s}
 
 
 @pytest.mark.parametrize("T", [3.0, 4.5, 6.0, 9.0, 12.0])
-def test_regular_wave_steady_state_against_the_frequency_domain(write_system, tmp_path, body, T):
+def test_regular_wave_steady_state_against_the_frequency_domain(write_system, tmp_path, body, T, measured):
     """Heave amplitude and phase after the start-up against X / (-w^2 (M + A) + i w (B + c) + C_hs) within 1 %;
     the damper's mean power against c w^2 |z|^2 / 2 within 1 %, and never above |X a|^2 / (8 B)."""
     c, H = 20000.0, 1.0
@@ -64,9 +64,13 @@ def test_regular_wave_steady_state_against_the_frequency_domain(write_system, tm
     cos_sin = np.linalg.lstsq(np.column_stack([np.cos(w * t[last]), np.sin(w * t[last])]), d["buoy.z"][last],
                               rcond=None)[0]
     simulated = cos_sin[0] - 1j * cos_sin[1]          # z(t) = Re(simulated e^{i w t})
+    power = np.polyfit(t[last], d["buoy.E_damping"][last], 1)[0]
+    case = "[T=%g]" % T
+    measured("regular-heave-amplitude" + case, 100 * abs(abs(simulated) / abs(z) - 1), "%", 1.0)
+    measured("regular-heave-phase" + case, abs(np.angle(simulated / z)), "rad", 1e-2)
+    measured("regular-damper-power" + case, 100 * abs(power / (c * w * w * abs(z) ** 2 / 2) - 1), "%", 1.0)
     assert abs(simulated) == pytest.approx(abs(z), rel=1e-2)
     assert abs(np.angle(simulated / z)) < 1e-2       # rad
-    power = np.polyfit(t[last], d["buoy.E_damping"][last], 1)[0]
     assert power == pytest.approx(c * w * w * abs(z) ** 2 / 2, rel=1e-2)
     assert power <= abs(k["X"] * H / 2) ** 2 / (8 * k["B"])
 
@@ -98,18 +102,20 @@ def _cummins_free_decay(body, z0, t_end, dt=0.005):
     return t, z
 
 
-def test_free_decay_against_a_direct_convolution(write_system, tmp_path, body):
+def test_free_decay_against_a_direct_convolution(write_system, tmp_path, body, measured):
     """Released from z0 = 0.2 m in still water: the FMU (radiation as a state space) follows the Cummins
     equation solved with the convolution itself, within 1 % of z0."""
     d, _ = _run(write_system, tmp_path, "PaperCylinderRegularWave", "{H: 0.0, T: 3.5}", "{z0: 0.2}", 12.0,
                 step=0.005, signals="[buoy.z]")
     t, z = _cummins_free_decay(body, 0.2, 12.0)
-    assert np.max(np.abs(d["buoy.z"] - np.interp(d["time"], t, z))) < 0.01 * 0.2
+    deviation = np.max(np.abs(d["buoy.z"] - np.interp(d["time"], t, z))) / 0.2
+    measured("free-decay", 100 * deviation, "%", 1.0)
+    assert deviation < 0.01
     assert np.max(np.abs(d["buoy.z"][d["time"] > 6.0])) < 0.1 * 0.2     # it decays: radiation damps it
 
 
 @pytest.mark.parametrize("spectrum, gamma", [("jonswap", 3.3), ("pierson-moskowitz", 1.0)])
-def test_irregular_sea_against_mhkit(fmus, spectrum, gamma):
+def test_irregular_sea_against_mhkit(fmus, spectrum, gamma, measured):
     """Hours of eta: Hm0 = 4 std(eta) within 2 % of Hs in each; the spectrum against MHKiT's within 5 % over the
     energetic band (bands where S averages 20 % of its peak or more): periodograms (Hann window) integrated over
     bands of five of the components' bins and averaged over 8 seeds (one sea's close components beat within an
@@ -125,10 +131,11 @@ def test_irregular_sea_against_mhkit(fmus, spectrum, gamma):
     bands = [(lo, hi) for lo, hi in zip(edges[:-1], edges[1:])
              if reference[(fine >= lo) & (fine < hi)].mean() >= 0.2 * reference.max()]
     assert len(bands) >= 3
-    sums = np.zeros(len(bands))
+    sums, hm0_deviation = np.zeros(len(bands)), 0.0
     for seed in range(1, 9):
         start = {"Hs": Hs, "Tp": Tp, "gamma": gamma, "spectrum": spectrum, "seed": seed, "n_components": n}
         eta = simulate(fmus / "PaperCylinderIrregularWave.fmu", 3600.0, dt, start, outputs=["eta"])["eta"][:-1]
+        hm0_deviation = max(hm0_deviation, abs(4 * np.std(eta) / Hs - 1))
         assert 4 * np.std(eta) == pytest.approx(Hs, rel=0.02)
         window = np.hanning(len(eta))      # against the leakage of components that fall between the lines
         f = np.fft.rfftfreq(len(eta), dt)
@@ -138,15 +145,19 @@ def test_irregular_sea_against_mhkit(fmus, spectrum, gamma):
             first = eta
         elif seed == 2:
             assert not np.array_equal(eta, first)
-    for (lo, hi), measured in zip(bands, sums / 8):
-        inside = (fine >= lo) & (fine < hi)
-        assert measured == pytest.approx(np.trapezoid(reference[inside], fine[inside]), rel=0.05), (lo, hi)
+    expected = np.array([np.trapezoid(reference[(fine >= lo) & (fine < hi)], fine[(fine >= lo) & (fine < hi)])
+                         for lo, hi in bands])
+    measured("irregular-hm0[%s]" % spectrum, 100 * hm0_deviation, "%", 2.0)
+    measured("irregular-spectrum[%s]" % spectrum, 100 * np.max(np.abs(sums / 8 / expected - 1)), "%", 5.0)
+    for (lo, hi), band_energy, reference_energy in zip(bands, sums / 8, expected):
+        assert band_energy == pytest.approx(reference_energy, rel=0.05), (lo, hi)
     start = {"Hs": Hs, "Tp": Tp, "gamma": gamma, "spectrum": spectrum, "seed": 1, "n_components": n}
     again = simulate(fmus / "PaperCylinderIrregularWave.fmu", 600.0, dt, start, outputs=["eta"])
     assert np.array_equal(again["eta"], first[:len(again["eta"])])
 
 
-def test_irregular_damper_power_against_the_frequency_domain(write_system, tmp_path, body):
+@pytest.mark.validate  # (make validate: minutes of runs)
+def test_irregular_damper_power_against_the_frequency_domain(write_system, tmp_path, body, measured):
     """The damper's mean power over an hour of JONSWAP sea against the spectral prediction
     sum c w^2 |z_i|^2 / 2 over the components' frequency responses, within 5 %."""
     from orchestrator.blocks.wecphys import seastate
@@ -163,11 +174,12 @@ def test_irregular_damper_power_against_the_frequency_domain(write_system, tmp_p
         k = _interp(body, w)
         z = k["X"] * a / (-w * w * (body["M"] + k["A"]) + 1j * w * (k["B"] + c) + body["C"])
         expected += c * w * w * abs(z) ** 2 / 2
+    measured("irregular-damper-power", 100 * abs(power / expected - 1), "%", 5.0)
     assert power == pytest.approx(expected, rel=0.05)
 
 
 @pytest.mark.parametrize("system", ["hydro_regular", "hydro_irregular"])
-def test_two_way_energy_books(fmus, tmp_path, system):
+def test_two_way_energy_books(fmus, tmp_path, system, measured):
     """With the generator fed back: the excitation's work = change of mechanical energy + radiated + coil + load
     + magnetic + stops, within 1e-4."""
     s = load_system(REPO / "systems" / ("%s.yaml" % system), stop_time=300.0)
@@ -182,6 +194,7 @@ def test_two_way_energy_books(fmus, tmp_path, system):
     books = (d["buoy.E_mech"][-1] - d["buoy.E_mech"][0] + e["buoy.E_rad"] + e["buoy.E_stop"] + e["generator.E_coil"]
              + e["generator.E"] + e["generator.E_mag"])
     assert work > 1e4
+    measured("hydro-energy-books[%s]" % system, abs(work - books) / work, "", 1e-4)
     assert abs(work - books) / work < 1e-4
     assert summary["energy_books"]["residual_J"] == pytest.approx(work - books, rel=1e-6, abs=1e-9 * work)
 

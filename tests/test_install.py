@@ -4,7 +4,13 @@ import json
 import subprocess
 import sys
 
+import pytest
 from conftest import REPO
+
+SHIPPED = ("orchestrator/blocks/chains/buoy2dof.yaml", "orchestrator/blocks/sine_wave.py",
+           "orchestrator/systems/paper_1dof.yaml", "orchestrator/blocks/wecphys/chain.py",
+           "orchestrator/blocks/c/guard/state_guard.c", "orchestrator/cosim/kernel.py",
+           "orchestrator/cosim/loop.c", "orchestrator/cosim/shortest.cc")
 
 RUN = """
 import sys
@@ -18,11 +24,13 @@ sys.exit(main(sys.argv[1:]))
 """
 
 
-def test_wheel_install_builds_the_fmus_and_runs_the_paper(tmp_path):
-    """From a copy of the tracked files (the checkout's build/ holds our build outputs, which setuptools would
-    take for its own staging folder)."""
+@pytest.fixture(scope="module")
+def wheel(tmp_path_factory):
+    """The wheel `pip wheel` builds from a copy of the tracked files (the checkout's build/ holds our build outputs,
+    which setuptools would take for its own staging folder)."""
     import shutil
-    site, source = tmp_path / "site", tmp_path / "source"
+    tmp_path = tmp_path_factory.mktemp("wheel")
+    source = tmp_path / "source"
     files = subprocess.run(["git", "ls-files", "-z"], cwd=REPO, capture_output=True, check=True).stdout.split(b"\0")
     for name in filter(None, (f.decode() for f in files)):
         if (REPO / name).is_file():
@@ -34,18 +42,29 @@ def test_wheel_install_builds_the_fmus_and_runs_the_paper(tmp_path):
     assert pip.returncode == 0, pip.stderr[-2000:]
     assert "BuildBackendWarning" in pip.stdout + pip.stderr or "build_py" in pip.stdout + pip.stderr  # verbose
     assert "absent from the `packages` configuration" not in pip.stdout + pip.stderr  # each data folder listed
-    (wheel,) = wheels.glob("wec_fmu-*.whl")
+    (built,) = wheels.glob("wec_fmu-*.whl")
+    return built
+
+
+def test_the_wheel_installs_one_namespace_with_every_source(wheel):
+    """Nothing but orchestrator (and the wheel's metadata) at the top; the blocks, systems, physics and C sources
+    that a build from the wheel needs inside it."""
     import zipfile
-    with zipfile.ZipFile(wheel) as z:   # one namespace: nothing but orchestrator (and the wheel's metadata)
-        top = {name.split("/")[0] for name in z.namelist()}
+    with zipfile.ZipFile(wheel) as z:
+        names = set(z.namelist())
+    top = {name.split("/")[0] for name in names}
     assert {name for name in top if not name.endswith(".dist-info")} == {"orchestrator"}, top
+    for shipped in SHIPPED:
+        assert shipped in names, shipped
+
+
+@pytest.mark.validate  # (make validate: every FMU built from the installed copy)
+def test_wheel_install_builds_the_fmus_and_runs_the_paper(wheel, tmp_path):
+    site = tmp_path / "site"
     pip = subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "--target", str(site), str(wheel)],
                          capture_output=True, text=True, timeout=600)
     assert pip.returncode == 0, pip.stderr[-2000:]
-    for shipped in ("orchestrator/blocks/chains/buoy2dof.yaml", "orchestrator/blocks/sine_wave.py",
-                    "orchestrator/systems/paper_1dof.yaml", "orchestrator/blocks/wecphys/chain.py",
-                    "orchestrator/blocks/c/guard/state_guard.c", "orchestrator/cosim/kernel.py",
-                    "orchestrator/cosim/loop.c", "orchestrator/cosim/shortest.cc"):
+    for shipped in SHIPPED:
         assert (site / shipped).is_file(), shipped
     work = tmp_path / "work"
     work.mkdir()

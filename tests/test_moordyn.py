@@ -166,6 +166,7 @@ def test_bad_mooring_files_get_one_line(tmp_path, case, message):
     assert code == 2 and len(errors) == 1 and message in errors[0], err
 
 
+@pytest.mark.validate  # (make validate: a venv of its own)
 def test_the_moordyn_fmu_in_a_python_with_only_fmpy_and_moordyn(fmus, tmp_path):
     """What the FMU needs on the host: a CPython with the `moordyn` package (its wheel carries MoorDyn's library);
     fmpy runs it there for 10 s."""

@@ -148,6 +148,7 @@ def test_bad_moored_device_files_get_one_line(tmp_path):
         assert code == 2 and len(errors) == 1 and message in errors[0], (key, err)
 
 
+@pytest.mark.validate  # (make validate: minutes of runs)
 def test_a_power_matrix_of_the_moored_device(tmp_path):
     """rm3_mooring_matrix_irregular over Hm0 0.05 and 0.1 m at Te 7 s (300 s runs, the same seed): in seas this small
     the device (its chain evaluated at q), its mooring and PTO are linear, so the mean power scales as Hm0^2: the

@@ -30,7 +30,7 @@ def cylinder(fmus):
             "F": abs(complex(np.interp(w, grid, X.real), np.interp(w, grid, X.imag))) * 0.5}
 
 
-def test_optimal_passive_damping_is_the_intrinsic_impedance(cylinder, tmp_path):
+def test_optimal_passive_damping_is_the_intrinsic_impedance(cylinder, tmp_path, measured):
     """One parameter with a known answer: c_opt = |Z_i(w)| = |B + i (w (M + A) - C / w)| within 1 % (the issue asks
     3 %), its power 1/2 c |F|^2 / |Z_i + c|^2 within 1 %, in at most 30 evaluations."""
     c = cylinder
@@ -39,6 +39,9 @@ def test_optimal_passive_damping_is_the_intrinsic_impedance(cylinder, tmp_path):
     power = 0.5 * c_opt * c["F"] ** 2 / ((c["B"] + c_opt) ** 2 + reactance ** 2)
     doc = optimize(SYSTEM, [Variable("pto.c", 1e3, 2e5)], out=tmp_path / "opt", workers=1, stop_time=STOP,
                    log=lambda m: None)
+    measured("passive-optimum-c", 100 * abs(doc["parameters"]["pto.c"] / c_opt - 1), "%", 1.0)
+    measured("passive-optimum-power", 100 * abs(doc["objective"]["value"] / power - 1), "%", 1.0)
+    measured("passive-optimum-evaluations", doc["evaluations"], "", 30)
     assert doc["parameters"]["pto.c"] == pytest.approx(c_opt, rel=1e-2)
     assert doc["objective"]["value"] == pytest.approx(power, rel=1e-2)
     assert doc["evaluations"] <= 30
@@ -49,19 +52,27 @@ def test_optimal_passive_damping_is_the_intrinsic_impedance(cylinder, tmp_path):
     assert (tmp_path / "opt" / "optimum.png").stat().st_size > 1000
 
 
-def test_unconstrained_reactive_control_reaches_the_bound(cylinder, tmp_path):
+@pytest.mark.validate  # (make validate: minutes of runs)
+def test_unconstrained_reactive_control_reaches_the_bound(cylinder, tmp_path, measured):
     """Two parameters: c and a negative spring k reach |F|^2 / (8 B) within 2 % (c -> B, k -> w^2 (M + A) - C), in at
     most 80 evaluations."""
     c = cylinder
     bound = c["F"] ** 2 / (8 * c["B"])
     doc = optimize(SYSTEM, [Variable("pto.c", 1e3, 1e5), Variable("pto.k", -1.5e5, 5e4)], out=tmp_path / "opt",
                    workers=1, stop_time=STOP, log=lambda m: None)
+    k_bound = c["w"] ** 2 * (c["M"] + c["A"]) - c["C"]
+    measured("reactive-bound-power", 100 * (doc["objective"]["value"] / bound - 1), "%", 2.0)
+    measured("reactive-bound-c", 100 * (doc["parameters"]["pto.c"] / c["B"] - 1), "%", 5.0)
+    measured("reactive-bound-k", 100 * (doc["parameters"]["pto.k"] / k_bound - 1), "%", 5.0)
+    measured("reactive-bound-k-value", k_bound, "N/m", digits=3)
+    measured("reactive-bound-evaluations", doc["evaluations"], "", 80)
     assert doc["objective"]["value"] == pytest.approx(bound, rel=2e-2)
     assert doc["parameters"]["pto.c"] == pytest.approx(c["B"], rel=5e-2)
     assert doc["parameters"]["pto.k"] == pytest.approx(c["w"] ** 2 * (c["M"] + c["A"]) - c["C"], rel=5e-2)
     assert doc["evaluations"] <= 80
 
 
+@pytest.mark.validate  # (make validate: minutes of runs)
 def test_a_stopped_optimization_restarts_from_its_evaluations(tmp_path):
     """Stopped after 4 evaluations (as a killed one leaves its finished cases), the optimization started again runs
     only what is left: it reuses the 4 and ends where an uninterrupted one ends."""
@@ -95,7 +106,8 @@ def test_bad_optimize_input(fmus, tmp_path, args, message):
     assert not (tmp_path / "opt" / "evaluations").exists()
 
 
-def test_power_matrix_tunes_each_bin(fmus, tmp_path):
+@pytest.mark.validate  # (make validate: minutes of runs)
+def test_power_matrix_tunes_each_bin(fmus, tmp_path, measured):
     """`power-matrix --optimize`: every bin tuned on its own seeds. The cylinder is linear below its travel, so the
     best damping does not depend on Hm0 (the same sea scaled): the two bins' optima agree within 1 % (with a budget
     of 9 evaluations a bin, kept: the two searches see the same objective up to a factor, so they stop at the same
@@ -107,6 +119,7 @@ def test_power_matrix_tunes_each_bin(fmus, tmp_path):
                          optimize=[Variable("pto.c", 1e3, 3e5)], max_evaluations=9)
     fixed = power_matrix(system, [0.5, 1.0], [6.0], te_step=2.0, duration=100.0, out=tmp_path / "fixed", workers=1)
     c = tuned["opt_pto.c"].values[:, 0]
+    measured("bins-same-optimum", 100 * abs(c[0] / c[1] - 1), "%", 1.0)
     assert c[0] == pytest.approx(c[1], rel=1e-2)
     assert np.all(tuned["mean_power_W"].values >= fixed["mean_power_W"].values)
     header = (tmp_path / "tuned" / "power_matrix.csv").read_text().splitlines()[0]
@@ -116,7 +129,8 @@ def test_power_matrix_tunes_each_bin(fmus, tmp_path):
     assert energy["aep_MWh"] > 0
 
 
-def test_rm3_optimal_passive_damping_is_its_port_impedance(fmus, tmp_path):
+@pytest.mark.validate  # (make validate: minutes of runs)
+def test_rm3_optimal_passive_damping_is_its_port_impedance(fmus, tmp_path, measured):
     """A real device (issue 18's RM3, WEC-Sim's WAMIT data, b2b off, WEC-Sim's wave H = 2.5 m, T = 8 s): the best
     PTO damping on the float-spar stroke is |Z_th|, the impedance the PTO sees at its joint with the other joint
     free (from the frequency domain of the same BEM data: 1 / v_stroke is linear in c, v = F_th / (Z_th + c)):
@@ -134,6 +148,11 @@ def test_rm3_optimal_passive_damping_is_its_port_impedance(fmus, tmp_path):
     c_opt = abs((1 / stroke_rate(0.0)) / slope)
     doc = optimize(REPO / "systems" / "rm3_wamit_regular.yaml", [Variable("pto.c", 1e5, 1e7)], out=tmp_path / "opt",
                    workers=1, log=lambda m: None)
+    measured("rm3-optimum-c", 100 * abs(doc["parameters"]["pto.c"] / c_opt - 1), "%", 3.0)
+    measured("rm3-optimum-c-value", doc["parameters"]["pto.c"], "N.s/m", digits=3)
+    measured("rm3-optimum-power", 100 * abs(doc["objective"]["value"] / (0.5 * c_opt * abs(stroke_rate(c_opt)) ** 2)
+                                            - 1), "%", 1.0)
+    measured("rm3-optimum-evaluations", doc["evaluations"], "", 30)
     assert doc["parameters"]["pto.c"] == pytest.approx(c_opt, rel=0.03)
     assert doc["objective"]["value"] == pytest.approx(0.5 * c_opt * abs(stroke_rate(c_opt)) ** 2, rel=0.01)
     assert doc["evaluations"] <= 30
@@ -163,7 +182,7 @@ def test_a_diverged_evaluation_is_no_optimum(fmus, tmp_path):
     assert float(pm["capture_length_m"].values[0, 0]) < limit
 
 
-@pytest.mark.parametrize("signum", ["SIGINT", "SIGTERM"])
+@pytest.mark.parametrize("signum", [pytest.param("SIGINT", marks=pytest.mark.validate), "SIGTERM"])  # SIGINT: + resume
 def test_a_power_matrix_tuning_stops_at_once_and_resumes_to_the_same_answer(fmus, tmp_path, signum):
     """Ctrl-C (SIGINT to the process group, as a terminal sends it) or SIGTERM while `power-matrix --optimize` tunes
     its bins on two workers: before, SIGINT hung (each bin's tuning thread went on) and SIGTERM waited for every

@@ -55,7 +55,8 @@ def _spectral_damper_power(Hm0, Tp, c, gamma=3.3):
     return float(np.trapezoid(c * w * w * np.abs(rao) ** 2 * S_w, w))
 
 
-def test_linear_damper_power_matrix_against_the_frequency_domain(write_system, tmp_path):
+@pytest.mark.validate  # (make validate: minutes of runs)
+def test_linear_damper_power_matrix_against_the_frequency_domain(write_system, tmp_path, measured):
     """Each bin within 5 % of the spectral prediction (2 seeds of 600 s a bin; no travel limit reached), the
     capture length is the power over MHKiT's energy flux, and Tp = Te / 0.9033 (JONSWAP, gamma 3.3)."""
     c = 20000.0
@@ -84,6 +85,8 @@ report: {energy: buoy.E_damping, window: [100.0, 600.0], displacement: buoy.z, c
         assert te_mhkit == pytest.approx(Te, rel=1e-3)
         assert float(b["max_abs_z_m"]) < 10.0 and int(b["stop_contacts"]) == 0 and int(b["seeds_ok"]) == 2
         expected = _spectral_damper_power(Hm0, Tp, c)
+        measured("power-matrix-bin[Hm0=%g,Te=%g]" % (Hm0, Te), 100 * abs(float(b["mean_power_W"]) / expected - 1), "%",
+                 5.0)
         assert float(b["mean_power_W"]) == pytest.approx(expected, rel=0.05), b
         J = 1030.0 * 9.81 ** 2 / (64 * math.pi) * Hm0 ** 2 * Te     # deep water, the body's water
         assert float(b["energy_flux_W_per_m"]) == pytest.approx(J, rel=1e-2)
@@ -110,7 +113,7 @@ def _matrix(tmp_path, hm0s, tes, step_h, step_t, power=lambda h, t: 1000.0 * h *
     return folder / "power_matrix.csv"
 
 
-def test_annual_energy_against_mhkit_statistics(tmp_path):
+def test_annual_energy_against_mhkit_statistics(tmp_path, measured):
     """PacWave 1995 over a matrix that covers every record: the occurrence hours sum to the record's duration,
     MHKiT's binned statistics give the same hours per bin, and MHKiT's mean annual energy production from the
     capture length, flux and frequency matrices equals aep_MWh."""
@@ -139,6 +142,7 @@ def test_annual_energy_against_mhkit_statistics(tmp_path):
     J = np.array([[1030.0 * 9.81 ** 2 / (64 * math.pi) * h * h * t for t in tes] for h in hm0s])
     maep = performance.mean_annual_energy_production_matrix(pd.DataFrame(P / J), pd.DataFrame(J),
                                                             pd.DataFrame(ours / ours.sum()))
+    measured("aep-mhkit", abs(result["aep_MWh"] / (float(maep) / 1e6) - 1), "", 1e-9)
     assert result["aep_MWh"] == pytest.approx(float(maep) / 1e6, rel=1e-9)
     assert result["mean_power_W"] == pytest.approx(float(np.sum(P * ours)) / span, rel=1e-12)
     assert (tmp_path / "aep" / "occurrence.png").stat().st_size > 1000

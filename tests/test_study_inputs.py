@@ -24,7 +24,8 @@ def _case_file(out):
     return path
 
 
-@pytest.mark.parametrize("damage", ["[]", "null", '"text"', '{"key": 3}'])
+@pytest.mark.parametrize("damage", ["[]", pytest.param("null", marks=pytest.mark.validate), '"text"',
+                                    pytest.param('{"key": 3}', marks=pytest.mark.validate)])  # a study each
 def test_a_damaged_study_record_runs_its_case_again(fmus, tmp_path, damage):
     """A case.json holding [], null, a string or a record of another shape raised AttributeError when the study
     started again: now that case runs again and its figure is the run's."""
@@ -36,7 +37,7 @@ def test_a_damaged_study_record_runs_its_case_again(fmus, tmp_path, damage):
     assert json.loads(_case_file(out).read_text())["status"] == "ok"
 
 
-@pytest.mark.parametrize("forged", [1e12, True])
+@pytest.mark.parametrize("forged", [1e12, pytest.param(True, marks=pytest.mark.validate)])
 def test_a_forged_figure_is_not_reused(fmus, tmp_path, forged):
     """A case.json whose mean power was edited (1e12 W, or true) no longer matches its run's summary.json: the
     case runs again and the study reports the run's own figure."""

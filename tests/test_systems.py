@@ -29,7 +29,7 @@ def closed_form_z(t, H=1.75, T=3.5):
     return np.array([forced_oscillator_from_rest(x, F0, 2 * math.pi / T, 250.0, 10000.0) for x in t])
 
 
-def test_paper_1dof_matches_closed_form(fmus, tmp_path):
+def test_paper_1dof_matches_closed_form(fmus, tmp_path, measured):
     """60 s at 1 ms: the heave agrees with the closed form to 1e-4 m (MODEL.md)."""
     system = load_system(REPO_SYSTEMS / "paper_1dof.yaml")
     assert system.step_size == 1e-3 and system.stop_time == 60.0
@@ -37,6 +37,7 @@ def test_paper_1dof_matches_closed_form(fmus, tmp_path):
     data, header = read_csv(tmp_path / "results.csv")
     assert header[0] == "time [s]" and "buoy.z [m]" in header and "generator.P [W]" in header
     error = np.max(np.abs(data["buoy.z"] - closed_form_z(data["time"])))
+    measured("paper-1dof-closed-form", error, "m", 1e-4)
     assert error < 1e-4
     assert summary["complete"] and summary["stop_contacts"] == 0
     # the file's window [10, 60] s shortened to 14 whole periods of T = 3.5 s (a regular wave)
@@ -63,15 +64,16 @@ def _max_error(write_system, tmp_path, step, algorithm, approximation):
     ("gauss-seidel", "zoh", 0.8, 1.2),
     ("jacobi", "zoh", 0.8, 1.2),
 ])
-def test_convergence_order(write_system, tmp_path, algorithm, approximation, low, high):
+def test_convergence_order(write_system, tmp_path, algorithm, approximation, low, high, measured):
     """Halving the step divides the error by 2^order: 2 with midpoint inputs, 1 with zero-order hold."""
     steps = [0.02, 0.01, 0.005]
     errors = [_max_error(write_system, tmp_path, h, algorithm, approximation) for h in steps]
     orders = [math.log2(errors[i] / errors[i + 1]) for i in range(2)]
+    measured("one-way-order-%s-%s" % (approximation, algorithm), min(orders), "", digits=2)
     assert all(low <= p <= high for p in orders), (errors, orders)
 
 
-def test_coupled_energy_balance(fmus, tmp_path):
+def test_coupled_energy_balance(fmus, tmp_path, measured):
     """Work of the wave = change of mechanical energy + magnetic energy + coil loss + load energy (0.5 %)."""
     system = load_system(REPO_SYSTEMS / "coupled_1dof.yaml", stop_time=20.0)
     summary = run_system(system, tmp_path)
@@ -81,6 +83,7 @@ def test_coupled_energy_balance(fmus, tmp_path):
     work = e["buoy.W_F_wave"]
     books = (data["buoy.E_mech"][-1] - data["buoy.E_mech"][0]) + e["generator.E_mag"] + e["generator.E_coil"] + e["generator.E"]
     assert work > 1000.0
+    measured("coupled-energy-balance", abs(books - work) / work, "", 5e-3)
     assert abs(books - work) / work < 5e-3
     # the wave's work computed independently from the recorded force and velocity (trapezoid, 10 ms samples)
     v = np.gradient(data["buoy.z"], data["time"])

@@ -22,6 +22,8 @@ from orchestrator.hydro.bem import floating_body
 from orchestrator.hydro.body import load_body
 from orchestrator.studies.optimize import Variable, optimize
 
+pytestmark = pytest.mark.validate  # (make validate: WecOptTool in a venv of its own, its optimizations)
+
 SYSTEM = REPO / "systems" / "wavebot_pto_regular.yaml"
 SCRIPT = REPO / "tests" / "wecopttool_wavebot.py"
 MESH = REPO / "blocks" / "bodies" / "wavebot.gdf"
@@ -74,7 +76,7 @@ def wecopttool(tmp_path_factory, fmus):
     return json.loads(out.read_text())
 
 
-def test_the_same_hull_through_both_capytaines(wecopttool):
+def test_the_same_hull_through_both_capytaines(wecopttool, measured):
     """Our Capytaine (3.0) and WecOptTool's (2.3.1) on the same panels and lid at 0.3 Hz: A, B, |X| within 1 %, the
     hydrostatic stiffness and the mass (rho V) within 1e-6."""
     import capytaine as cpt
@@ -88,23 +90,28 @@ def test_the_same_hull_through_both_capytaines(wecopttool):
     ).squeeze()
     ours = {"added_mass_kg": float(ds.added_mass), "damping_N_s_per_m": float(ds.radiation_damping),
             "excitation_N_per_m": abs(complex(ds.excitation_force.values))}
+    measured("wecopttool-hull", 100 * max(abs(v / wecopttool[k] - 1) for k, v in ours.items()), "%", 1.0)
     for key, value in ours.items():
         assert value == pytest.approx(wecopttool[key], rel=0.01), key
     assert spec.mass == pytest.approx(wecopttool["mass_kg"], rel=1e-6)
     C = float(body.compute_hydrostatic_stiffness(rho=spec.rho, g=spec.g).sel(influenced_dof="Heave",
                                                                               radiating_dof="Heave"))
+    measured("wecopttool-hydrostatics", max(abs(spec.mass / wecopttool["mass_kg"] - 1),
+                                            abs(C / wecopttool["stiffness_N_per_m"] - 1)), "", 1e-6)
     assert C == pytest.approx(wecopttool["stiffness_N_per_m"], rel=1e-6)
 
 
-def test_wecopttools_unlimited_optimum_is_the_bound(wecopttool):
+def test_wecopttools_unlimited_optimum_is_the_bound(wecopttool, measured):
     """Optimal control without a limit absorbs |F_exc|^2 / (8 B) (WecOptTool's own coefficients): within 0.5 %."""
     force = wecopttool["excitation_N_per_m"] * AMPLITUDE
     bound = force**2 / (8 * wecopttool["damping_N_s_per_m"])
     assert wecopttool["success"] == [True, True]
+    measured("wecopttool-unlimited-power", wecopttool["power_unlimited_W"], "W", digits=5)
+    measured("wecopttool-unlimited-bound", bound, "W", digits=5)
     assert wecopttool["power_unlimited_W"] == pytest.approx(bound, rel=0.005)
 
 
-def test_force_limited_controllers_absorb_what_the_frequency_domain_says(wecopttool, fmus):
+def test_force_limited_controllers_absorb_what_the_frequency_domain_says(wecopttool, fmus, measured):
     """Each held PI controller with |F| <= 750 N: our time-domain power (the WaveBot FMU on a LinearPTO) against
     WecOptTool's periodic pseudo-spectral solution of the same clipped law (20 harmonics): within 1 % (measured
     0.1-0.4 %); and the limit costs power as it says (the bang-bang damper absorbs far less than the reactive one)."""
@@ -113,6 +120,9 @@ def test_force_limited_controllers_absorb_what_the_frequency_domain_says(wecoptt
         assert held["success"], held
         result = simulate(SYSTEM, start_values={"pto.c": held["c"], "pto.k": held["k"]})
         ours[held["c"], held["k"]] = result.summary["mean_power_W"]
+        case = "[c=%g,k=%g]" % (held["c"], held["k"])
+        measured("wecopttool-held-ours" + case, ours[held["c"], held["k"]], "W", 1.0, digits=4)
+        measured("wecopttool-held-theirs" + case, held["power_W"], "W", digits=4)
         assert ours[held["c"], held["k"]] == pytest.approx(held["power_W"], rel=0.01), held
     # the linear one against the closed form 1/2 c |F|^2 / |Z_i + c|^2 (WecOptTool's coefficients): 0.5 %
     w = wecopttool
@@ -122,13 +132,15 @@ def test_force_limited_controllers_absorb_what_the_frequency_domain_says(wecoptt
     assert ours[3000.0, 0.0] == pytest.approx(linear, rel=0.005)
 
 
-def test_optimal_control_bounds_our_best_causal_controller(wecopttool, fmus, tmp_path):
+def test_optimal_control_bounds_our_best_causal_controller(wecopttool, fmus, tmp_path, measured):
     """WecOptTool's optimal control with |F| <= 750 N (the tutorial's 48.3 W) is an upper bound our best causal
     controller approaches: the force-limited PI (k at the softest stable spring, c tuned; a 2-D search puts the
     optimum on that bound) within 3 % of it and not above it by more than the two BEM solves differ (0.5 %)."""
     doc = optimize(SYSTEM, [Variable("pto.c", 1e3, 5e4)], start_values={"pto.k": K_SOFT}, out=tmp_path / "opt",
                    workers=1)
     ratio = doc["objective"]["value"] / wecopttool["power_limited_W"]
-    print("WaveBot, |F| <= 750 N: our best causal controller / WecOptTool's optimal control = %.4f" % ratio)
+    measured("wecopttool-causal-ratio", ratio, "", digits=3)
+    measured("wecopttool-limited-optimum", wecopttool["power_limited_W"], "W", digits=4)
+    measured("wecopttool-causal-c", doc["parameters"]["pto.c"], "N.s/m", digits=2)
     assert 0.97 < ratio < 1.005
     assert np.isfinite(doc["parameters"]["pto.c"])

@@ -6,7 +6,8 @@ on the spar: the lines settled 300 s at +-0.5 m (+-0.01 rad) about the spar's st
 (found first), the load averaged over the last 50 s, moved to the origin (wecphys.moordyn_lines). The frequency
 domain: Z q = J^T X of rm3_moored's WAMIT data with that stiffness through J_p^T K J_p (devices.model), the PTO's
 1.2e6 N.s/m; the time domain: systems/rm3_moordyn_regular.yaml at H = 0.25 m, a 100 s ramp, 700 s, amplitudes by a
-least-squares fit (with a constant: the mean offset) over the last 30 periods.
+least-squares fit (with a constant: the mean offset) over the last 30 periods, each within 3 % of the frequency
+domain's (exit code 1 otherwise). The figures go to the validation page (tools/figures.py).
 
     .venv/bin/python tools/validate_moordyn.py
 """
@@ -18,7 +19,9 @@ import numpy as np
 
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO / "blocks"))
+sys.path.insert(0, str(REPO / "tools"))
 
+import figures  # noqa: E402  (tools/figures.py, beside this script)
 from orchestrator.blocks.wecphys.moordyn_lines import MooringLines, frame_motion, load_at_point  # noqa: E402
 
 from orchestrator import simulate  # noqa: E402
@@ -29,6 +32,8 @@ LINES = REPO / "blocks" / "moorings" / "rm3_lines.txt"
 FRAME = (0.0, 0.0, -21.29)   # m: the spar's frame below the origin
 DOFS = (0, 2, 4)             # surge, heave, pitch of the six
 SETTLE, H = 300.0, 0.1       # s
+TOLERANCE = 0.03             # the time domain's amplitudes within 3 % of the frequency domain's
+SOURCE = "tools/validate_moordyn.py"
 
 
 def settled_load(x):
@@ -67,9 +72,13 @@ def main():
         K[:, j] = -(settled_load(plus) - settled_load(minus)) / (2 * step)
     print("MoorDyn's linearised stiffness at the origin (surge, heave, pitch):")
     print(np.array2string(K[np.ix_(DOFS, DOFS)], precision=4))
+    for name, (i, j), unit in [("surge", (0, 0), "N/m"), ("heave", (2, 2), "N/m"), ("pitch", (4, 4), "N.m/rad"),
+                               ("surge-pitch", (0, 4), "N")]:
+        figures.record("moordyn-stiffness-" + name, K[i, j], unit, SOURCE, digits=3)
     names = [j.name for j in data.spec.joints]
     print("| T [s] | " + " | ".join("%s TD / FD" % n for n in names) + " |")
     print("|---|" + "---|" * len(names))
+    worst = 0.0
     for T in (8.0, 10.0):
         w = 2 * math.pi / T
         impedance = mooring_impedance(data.spec, "spar", [0.0, 0.0, 0.0], K, np.zeros((6, 6)), w)
@@ -80,6 +89,13 @@ def main():
         last = t >= 700.0 - 30 * T
         ratios = [phasor(t[last], result["device." + n][last], w) / q[k] for k, n in enumerate(names)]
         print("| %g | %s |" % (T, " | ".join("%.4f" % r for r in ratios)))
+        for n, ratio in zip(names, ratios):
+            figures.record("moordyn-ratio-T%g-%s" % (T, n), ratio, "", SOURCE, TOLERANCE, digits=3)
+            worst = max(worst, abs(ratio - 1))
+    figures.update()
+    if worst > TOLERANCE:
+        sys.exit("the time domain is %.1f %% from the frequency domain: above the %g %% asked"
+                 % (100 * worst, 100 * TOLERANCE))
 
 
 if __name__ == "__main__":
