@@ -1,14 +1,11 @@
 """MkDocs hooks: the pages' generated parts, each from the one place that defines it: the FMU variable tables from
 the built FMUs (tools/fmu_tables.py), the file formats' keys from orchestrator/keys.py and
 orchestrator/devices/keys.py, the command's
-reference from its argument parser, the measured figures from docs/validation/figures.json (the tests and scripts
-record them, `make validate` gathers them: tools/figures.py). A page asks for one with an HTML comment
-(`<!-- fmu-table: SineWave -->`, `<!-- keys: system -->`, `<!-- device-keys -->`, `<!-- cli-reference -->`,
-`<!-- figure: KEY -->`, `<!-- tolerance: KEY -->`, `<!-- figure-sources -->`); an FMU that is not built stops the
-build (run `make build`), and so does a figure never measured (run `make validate`)."""
+reference from its argument parser. A page asks for one with an HTML comment (`<!-- fmu-table: SineWave -->`,
+`<!-- keys: system -->`, `<!-- device-keys -->`, `<!-- cli-reference -->`); an FMU that is not built stops the
+build (run `make build`). (The measured figures are written into the pages themselves: tools/figures.py.)"""
 
 import importlib.util
-import json
 import re
 from pathlib import Path
 
@@ -55,21 +52,6 @@ def _key_table(match: re.Match) -> str:
     return tables[match.group(1)].markdown()
 
 
-def _figures(markdown: str) -> str:
-    """The page's measured figures and tolerances, and the list of what measured each figure of the site."""
-    figures = _tool("figures")
-    measured = json.loads(figures.PAGE_FIGURES.read_text())
-
-    def show(match: re.Match) -> str:
-        return figures.show(measured, match.group(2), "value" if match.group(1) == "figure" else "tolerance")
-
-    markdown = re.sub(r"<!-- (figure|tolerance): ([\w.\-\[\]=,]+) -->", show, markdown)
-    sources = sorted({(key.split("[")[0], f["source"].split("[")[0]) for key, f in measured.items()})
-    lines = ["| figure | measured by |", "|---|---|"]
-    lines += ["| `%s` | `%s` |" % pair for pair in sources]
-    return markdown.replace("<!-- figure-sources -->", "\n".join(lines))
-
-
 def on_page_markdown(markdown: str, page, config, files) -> str:
     markdown = re.sub(r"<!-- fmu-table: (\w+) -->", _fmu_table, markdown)
     markdown = re.sub(r"<!-- keys: (\w+) -->", _key_table, markdown)
@@ -77,8 +59,6 @@ def on_page_markdown(markdown: str, page, config, files) -> str:
         from orchestrator.devices.keys import key_table
 
         markdown = markdown.replace("<!-- device-keys -->", key_table())
-    if "<!-- figure" in markdown or "<!-- tolerance" in markdown:
-        markdown = _figures(markdown)
     if "<!-- cli-reference -->" in markdown:
         markdown = markdown.replace("<!-- cli-reference -->", _cli_reference())
     return markdown

@@ -80,6 +80,7 @@ def test_rm3_pto_power_in_a_plain_master_is_the_default_masters(fmus):
     assert 1.6 < gaps[0] / gaps[1] < 2.4, gaps   # first order in the step
 
 
+@pytest.mark.validate  # (make validate: libcosim on RM3; test_interchange runs libcosim in make test)
 def test_rm3_pto_power_in_libcosim_is_the_plain_masters(fmus, tmp_path):
     """The same RM3 exported as SSP and run in libcosim at 0.01 s: the PTO's mean power over the report window equals
     our --feedthrough none run's (the same coupling scheme) within 0.01 % and the default master's within 1 %."""

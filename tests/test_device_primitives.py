@@ -186,7 +186,8 @@ def test_a_gap_resonance_is_refused_by_the_build_and_fits_below_it(tmp_path):
     ("    geometry: {type: cylinder, radius: 2.5, height: 0.5, draft: 0.25}\n    revolve: {sectors: 720, panel: 0.001}\n",
      10, "more than the 40000"),
     ("    mesh: many.stl\n    mass: equilibrium\n    refine: 3\n", 40, "after 3 refinements"),
-    ("    mesh: many.stl\n    mass: equilibrium\n", 110, "a body without symmetry takes"),
+    pytest.param("    mesh: many.stl\n    mass: equilibrium\n", 110, "a body without symmetry takes",
+                 marks=pytest.mark.validate),   # (make validate: Capytaine cleans the 24 200 triangles twice, 13 s)
 ], ids=["revolve", "refine", "stl"])
 def test_a_mesh_bomb_is_refused_before_the_solve(tmp_path, body, resolution, message):
     """Bounds on our solve (device solves had none; body files 10 000): 720 sectors of 1 mm panels, an STL of 3 200

@@ -57,10 +57,10 @@ def test_sweep_is_sweep(fmus, tmp_path):
 
 
 def test_power_matrix_and_aep_are_theirs(fmus, tmp_path):
-    code, _, err = run_cli("power-matrix", IRREGULAR, "--hm0", "1:2:1", "--te", "7:7:2", "--duration", "120",
+    code, _, err = run_cli("power-matrix", IRREGULAR, "--hm0", "1:2:1", "--te", "7:7:2", "--duration", "80",
                            "--out", tmp_path / "cli", "--workers", "1")
     assert code == 0, err
-    matrix = orchestrator.power_matrix(IRREGULAR, [1.0, 2.0], [7.0], te_step=2.0, duration=120.0,
+    matrix = orchestrator.power_matrix(IRREGULAR, [1.0, 2.0], [7.0], te_step=2.0, duration=80.0,
                                        out=tmp_path / "api", workers=1, progress=False)
     for name in ("power_matrix.csv", "capture_length.csv"):
         assert (tmp_path / "cli" / name).read_text() == (tmp_path / "api" / name).read_text(), name

@@ -114,6 +114,7 @@ def test_free_decay_against_a_direct_convolution(write_system, tmp_path, body, m
     assert np.max(np.abs(d["buoy.z"][d["time"] > 6.0])) < 0.1 * 0.2     # it decays: radiation damps it
 
 
+@pytest.mark.validate  # (make validate: 8 hours of sea each; the bem_irregular tutorial checks Hm0 in make test)
 @pytest.mark.parametrize("spectrum, gamma", [("jonswap", 3.3), ("pierson-moskowitz", 1.0)])
 def test_irregular_sea_against_mhkit(fmus, spectrum, gamma, measured):
     """Hours of eta: Hm0 = 4 std(eta) within 2 % of Hs in each; the spectrum against MHKiT's within 5 % over the

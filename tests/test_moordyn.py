@@ -77,6 +77,7 @@ def test_the_moordyn_block_equals_moordyn_called_directly(fmus, tmp_path):
     assert np.ptp(ours[:, 0]) > 1e3   # the surge motion moves the lines' force
 
 
+@pytest.mark.validate  # (make validate: MoorDyn settling its lines)
 def test_the_load_at_rest_and_the_surge_stiffness(fmus):
     """The spar at rest: the lines pull it down (their weight less the buoys') with no surge force; displaced 1 m in
     surge they pull it back: a surge stiffness between 1e3 and 1e5 N/m (the catenaries' geometric stiffness; 2.4e4

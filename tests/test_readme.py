@@ -64,3 +64,24 @@ def test_the_two_commands_do_what_the_readme_says():
     setup = README.split("## Set-up", 1)[1].split("\n## ", 1)[0]
     assert "make run" in setup and "make test" in setup
     assert len(README.splitlines()) <= 60   # one screen, the rest in the site
+
+
+def test_every_figure_the_pages_show_was_measured_and_is_the_measured_one(tmp_path):
+    """Each figure and tolerance a page shows (docs/**/*.md) is one a test or script recorded (docs/validation/
+    figures.json), as tools/figures.py writes it: a figure typed by hand, or one no test measures, fails."""
+    import json
+    import shutil
+    spec = importlib.util.spec_from_file_location("figures", REPO / "tools" / "figures.py")
+    figures = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(figures)
+    measured = json.loads(figures.FIGURES.read_text())
+    shown = [(page, match) for page in sorted((REPO / "docs").rglob("*.md"))
+             for match in figures.SPAN.finditer(page.read_text())]
+    assert len(shown) >= 100
+    never = ["%s: %s" % (page.relative_to(REPO), match.group(2)) for page, match in shown
+             if figures.show(measured, match.group(2), "value" if match.group(1) == "figure" else "tolerance")
+             == figures.NOT_MEASURED]
+    assert not never, never
+    copy = tmp_path / "docs"
+    shutil.copytree(REPO / "docs", copy, ignore=shutil.ignore_patterns("*.png", "*.ipynb"))
+    assert figures.write_pages(measured, copy) == []   # the pages already hold what the file says

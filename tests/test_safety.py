@@ -126,6 +126,7 @@ def test_signal_stops_at_a_step_boundary_and_resumes_byte_identical(fmus, tmp_pa
     assert (out / "results.csv").read_bytes() == (whole / "results.csv").read_bytes()
 
 
+@pytest.mark.validate  # (make validate: kills at random times; the signal tests stay in make test)
 def test_sigkill_at_random_times_resumes_byte_identical(fmus, tmp_path):
     whole = tmp_path / "whole"
     assert run_cli("run", SYSTEM, "--out", whole, "--stop-time", "12", "--quiet")[0] == 0
@@ -144,6 +145,7 @@ def test_sigkill_at_random_times_resumes_byte_identical(fmus, tmp_path):
         assert (out / "results.csv").read_bytes() == (whole / "results.csv").read_bytes(), trial
 
 
+@pytest.mark.validate  # (make validate: a run to its file-size limit)
 def test_file_size_limit_keeps_whole_rows(fmus, tmp_path):
     """A file-size limit (or a full disk: the same write error) stops the run in one line, exit 1, the CSV
     cut to whole rows."""

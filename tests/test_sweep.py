@@ -105,6 +105,7 @@ def test_a_worker_killed_mid_case_is_replaced_and_its_case_rerun(cluster, tmp_pa
     client.wait_for_workers(2, timeout=60)   # the nanny started a new worker
 
 
+@pytest.mark.validate  # (make validate: a sweep killed and run again)
 def test_a_killed_sweep_resumes_without_rerunning_what_finished(cluster, tmp_path):
     sweep = _sweep_file(tmp_path, [0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0], [3.5], 6.0)
     out = tmp_path / "s"
@@ -172,6 +173,7 @@ def test_bad_sweep_file(fmus, tmp_path, name, body, message):
     assert not (tmp_path / "s").exists()
 
 
+@pytest.mark.validate  # (make validate: it waits out the 10 s)
 def test_an_unreachable_scheduler_is_told_within_10_s(fmus, tmp_path):
     sweep = _sweep_file(tmp_path, [1.0], [3.5], 1.0)
     t0 = time.time()
