@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: run test lint build paper-fmus clean bench coverage validate docs docs-check
+.PHONY: run test lint build paper-fmus clean bench coverage validate validate-tests docs docs-check
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -39,11 +39,15 @@ test: build lint docs-check
 	tools/system_packages.sh
 	$(BIN)/python -m pytest -q -n auto --durations=15 --nbmake -m "not validate"   # the tests, the API's doctests, the tutorials
 
-validate: build   # the long checks (minutes; tests marked validate, the fuzz tests in full, MoorDyn's RM3 against the
-	# frequency domain): with make test's, their figures make the site's validation page (docs/validation/figures.json)
+# the long checks (minutes): the tests marked validate and the fuzz tests in full (validate-tests, which CI runs
+# after make test), then MoorDyn's RM3 against the frequency domain (5 minutes on one core); with make test's,
+# their figures are the documentation's (docs/validation/figures.json and the pages)
+validate: validate-tests
+	$(BIN)/python tools/validate_moordyn.py
+
+validate-tests: build
 	tools/system_packages.sh
 	WEC_FMU_FUZZ_EXAMPLES=all $(BIN)/python -m pytest -q -n auto --durations=15 -m "validate or fuzz"
-	$(BIN)/python tools/validate_moordyn.py
 
 coverage: build   # the tests under coverage, subprocesses and the FMUs' slave code included (pyproject.toml)
 	tools/system_packages.sh

@@ -56,7 +56,7 @@ TWO_WAY = {"coupled_1dof": ["buoy.z", "buoy.v", "generator.i", "generator.P", "g
 
 
 @pytest.mark.parametrize("name", sorted(TWO_WAY))
-def test_two_way_systems_equal_plain_jacobi_masters_with_feedthrough_none(fmus, tmp_path, name):
+def test_two_way_systems_equal_plain_jacobi_masters_with_feedthrough_none(fmus, tmp_path, name, measured):
     """A system whose generator feeds its force back to the buoy (a loop of feedthrough: the generator's force
     depends directly on the buoy's velocity): with --feedthrough none the master reads every output right after
     doStep, as libcosim and fmpy's SSP runner do, and equals both within 1e-9 at every step. The default
@@ -67,6 +67,10 @@ def test_two_way_systems_equal_plain_jacobi_masters_with_feedthrough_none(fmus, 
     ssp = export_ssp(system, tmp_path / ("%s.ssp" % name))
     libcosim, _ = run_libcosim(ssp, STOP, STEP, signals, every_step=True)
     fmpy_result, _ = run_fmpy_ssp(ssp, STOP, STEP)
+    for peer, result in (("libcosim", libcosim), ("fmpy", fmpy_result)):
+        measured("two-way-peer-%s[%s]" % (peer, name), max(
+            np.max(np.abs(np.array(result[sig])[:2000] - ours[sig][1:])) / max(1.0, np.max(np.abs(ours[sig])))
+            for sig in signals), "", 1e-9)
     for sig in signals:
         scale = max(1.0, np.max(np.abs(ours[sig])))
         for theirs in (np.array(libcosim[sig]), fmpy_result[sig][:2000]):

@@ -58,7 +58,8 @@ def gathered() -> dict:
 
 def text(value: float, unit: str, digits: int = 2) -> str:
     """A figure as a page shows it: `digits` significant digits and its unit (0 as 0)."""
-    number = "0" if value == 0 else format(value, "#.%dg" % digits).rstrip(".").replace("e-0", "e-").replace("e+0", "e")
+    style = "#.%de" % (digits - 1) if value != 0 and not 1e-3 <= abs(value) < 1e5 else "#.%dg" % digits
+    number = "0" if value == 0 else format(value, style).rstrip(".").replace("e-0", "e-").replace("e+0", "e")
     return number + ("" if not unit else (" %" if unit == "%" else " " + unit))
 
 
