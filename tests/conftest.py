@@ -19,15 +19,21 @@ needs_interop = pytest.mark.skipif(not INTEROP.is_dir(), reason="%s (other peopl
                                    "beside this clone; CI has it" % INTEROP)
 
 
-def _figures_module():
-    spec = importlib.util.spec_from_file_location("figures", REPO / "tools" / "figures.py")
+def script(path):
+    """The module of a Python file outside the packages (tools/, docs/hooks.py)."""
+    spec = importlib.util.spec_from_file_location(Path(path).stem, path)
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
 
 
-figures = _figures_module()
+def tool(name):
+    """The module of tools/<name>.py."""
+    return script(REPO / "tools" / ("%s.py" % name))
+
+
+figures = tool("figures")
 
 
 def pytest_sessionstart(session):
@@ -36,15 +42,18 @@ def pytest_sessionstart(session):
 
 
 def pytest_sessionfinish(session):
-    if not hasattr(session.config, "workerinput"):  # after every worker: the measured figures into the page's file
-        figures.update()
+    if not hasattr(session.config, "workerinput"):  # after every worker: the measured figures into the pages
+        try:
+            figures.update()
+        except OSError as exc:  # a checkout that cannot be written: the figures stay in build/validation
+            print("the measured figures were not written into the pages: %s" % exc, file=sys.stderr)
 
 
 @pytest.fixture
 def measured(request):
     """`measured(key, value, unit, tolerance=None, digits=2)`: records a figure this test measured, and the
-    tolerance it asserts, for the validation page (tools/figures.py; `make validate` gathers them into
-    docs/validation/figures.json)."""
+    tolerance it asserts, for the documentation (tools/figures.py: the session's end writes them into
+    docs/validation/figures.json and the pages that show them)."""
     return lambda key, value, unit, tolerance=None, digits=2: figures.record(key, value, unit, request.node.nodeid,
                                                                             tolerance, digits)
 

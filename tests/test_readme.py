@@ -1,17 +1,12 @@
 """The README and the documentation site: the two commands do what they say, and the site's generated parts come
 from the one place that defines each (the built FMUs, orchestrator/devices/keys.py, the argument parser)."""
-import importlib.util
-
-from conftest import REPO
+from conftest import REPO, figures, script, tool
 
 README = (REPO / "README.md").read_text()
 
 
 def _hooks():
-    spec = importlib.util.spec_from_file_location("docs_hooks", REPO / "docs" / "hooks.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return script(REPO / "docs" / "hooks.py")
 
 
 def test_the_sites_generated_parts_come_from_their_sources(fmus):
@@ -20,9 +15,7 @@ def test_the_sites_generated_parts_come_from_their_sources(fmus):
     subcommand's help; no marker is left."""
     from orchestrator.devices.keys import key_table
     hooks = _hooks()
-    spec = importlib.util.spec_from_file_location("fmu_tables", REPO / "tools" / "fmu_tables.py")
-    tables = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(tables)
+    tables = tool("fmu_tables")
     page = (REPO / "docs" / "reference" / "fmus.md").read_text()
     asked = [line.split(":")[1].strip(" ->") for line in page.splitlines() if line.startswith("<!-- fmu-table:")]
     written = hooks.on_page_markdown(page, None, None, None)
@@ -71,9 +64,6 @@ def test_every_figure_the_pages_show_was_measured_and_is_the_measured_one(tmp_pa
     figures.json), as tools/figures.py writes it: a figure typed by hand, or one no test measures, fails."""
     import json
     import shutil
-    spec = importlib.util.spec_from_file_location("figures", REPO / "tools" / "figures.py")
-    figures = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(figures)
     measured = json.loads(figures.FIGURES.read_text())
     shown = [(page, match) for page in sorted((REPO / "docs").rglob("*.md"))
              for match in figures.SPAN.finditer(page.read_text())]
