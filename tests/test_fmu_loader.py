@@ -36,12 +36,16 @@ print(counts[0], counts[-1])
 
 @pytest.mark.skipif(shutil.which("valgrind") is None, reason="needs valgrind")
 @pytest.mark.validate  # (make validate: valgrind)
-def test_no_release_of_freed_memory_at_exit(fmus):
+@pytest.mark.parametrize("host", ["fmpy alone", "fmpy and orchestrator.cosim.fmi"])
+def test_no_release_of_freed_memory_at_exit(fmus, host):
     """pythonfmu's binaries reset a static shared_ptr in their ELF destructor after C++ has destroyed it
-    at exit (a corrupted heap now and then: exit code 134). orchestrator.cosim.fmi resets it first, at
-    the interpreter's exit: valgrind then sees no access to freed memory from finalizePythonInterpreter."""
-    code = ("from fmpy import simulate_fmu; from orchestrator.cosim import fmi; "
-            "simulate_fmu(%r, stop_time=0.01, step_size=0.01)" % str(fmus / "Buoy1DoF.fmu"))
+    at exit (a corrupted heap now and then: exit code 134, seen in a Python with fmpy alone). The FMU's
+    guard resets it first, from an exit handler it registers at the first instantiation (any host), and
+    orchestrator.cosim.fmi at the interpreter's exit: valgrind sees no access to freed memory from
+    finalizePythonInterpreter, with or without the orchestrator in the process."""
+    code = ("from fmpy import simulate_fmu; %s"
+            "simulate_fmu(%r, stop_time=0.01, step_size=0.01)"
+            % ("from orchestrator.cosim import fmi; " if "orchestrator" in host else "", str(fmus / "Buoy1DoF.fmu")))
     out = subprocess.run(["valgrind", "--error-limit=no", "-q", sys.executable, "-c", code], capture_output=True,
                          text=True, timeout=600, cwd=REPO)
     assert out.returncode == 0, out.stderr[-3000:]

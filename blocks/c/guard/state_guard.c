@@ -21,9 +21,10 @@ typedef struct {
 
 static const char MAGIC[8] = "WECGRD1";
 static char load_error[1024];
+static void *handle;          /* pythonfmu's binary */
+static char own_path[4096];   /* this guard's file */
 
 int guard_load(void **table, const char *const *names, size_t n, void *own_symbol) {
-    static void *handle;
     Dl_info self;
     char path[4096];
     if (!handle) {
@@ -33,6 +34,7 @@ int guard_load(void **table, const char *const *names, size_t n, void *own_symbo
             snprintf(load_error, sizeof load_error, "the guard cannot find its own file");
             return -1;
         }
+        memcpy(own_path, self.dli_fname, len + 1);
         memcpy(path, self.dli_fname, len - 3);   /* without ".so" */
         strcpy(path + len - 3, "_pythonfmu.so");
         handle = dlopen(path, RTLD_NOW | RTLD_LOCAL);
@@ -47,9 +49,29 @@ int guard_load(void **table, const char *const *names, size_t n, void *own_symbo
 
 const char *guard_load_error(void) { return load_error; }
 
+/* pythonfmu's binaries keep their interpreter guard (a std::shared_ptr) in a function-local static, which C++
+   destroys among the process's exit handlers, and then reset it once more from their ELF destructor
+   (finalizePythonInterpreter): a release of freed memory that corrupts the heap at exit now and then, in any
+   host that does not reset it first (our master does; fmpy alone, fmusim do not). Registered after the
+   binary's first instantiation, that is after that static's own destructor, this handler runs before it and
+   resets the pointer first, leaving nothing to release twice; the guard pins itself (RTLD_NODELETE) so that the
+   handler is still mapped at exit and never runs at a dlclose, while the host may still run other FMUs. */
+static void reset_at_exit(void) {
+    void (*finalize)(void) = (void (*)(void))dlsym(handle, "finalizePythonInterpreter");
+    if (finalize) finalize();
+}
+
+static void reset_at_exit_once(void) {
+    static int registered;
+    if (registered || !handle) return;
+    registered = 1;
+    if (dlopen(own_path, RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE)) atexit(reset_at_exit);
+}
+
 Guarded *guard_new(void *component, const char *name, const char *token, GuardReport *report, void *host_logger,
                    void *host_environment) {
     Guarded *g = (Guarded *)calloc(1, sizeof(Guarded));
+    reset_at_exit_once();   /* (the inner instantiation has made pythonfmu's static) */
     if (!g) return NULL;
     g->component = component;
     g->name = strdup(name ? name : "");
