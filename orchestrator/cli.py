@@ -543,7 +543,7 @@ def _add_build(sub):
 
 def _experiment_parent():
     """The options a system file's experiment also sets (run, validate, export take them)."""
-    experiment = argparse.ArgumentParser(add_help=False)  # the options a system file's experiment also sets
+    experiment = argparse.ArgumentParser(add_help=False)
     group = experiment.add_argument_group("experiment (override the system file's experiment section)")
     group.add_argument("--set", action="append", metavar="COMP.VAR=VALUE", help="override a start value (SI units)")
     group.add_argument(

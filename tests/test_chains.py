@@ -121,10 +121,11 @@ def test_3dof_reproduces_2dof_when_roll_is_at_rest(fmus, measured):
     two = simulate(fmus / "Buoy2DoF.fmu", 20.0, 0.01, {"z0": 0.2}, inputs)
     three = simulate(fmus / "Buoy3DoF.fmu", 20.0, 0.01, {"z0": 0.2}, dict(inputs, tau_roll=0.0))
     assert np.max(np.abs(three["phi"])) == 0.0
-    measured("3dof-vs-2dof", max(np.max(np.abs(two[var] - three[var])) / max(1.0, np.max(np.abs(two[var])))
-                                 for var in ("z", "v", "theta", "omega", "E_mech")), "", 1e-9)
-    for var in ("z", "v", "theta", "omega", "E_mech"):
-        assert np.max(np.abs(two[var] - three[var])) <= 1e-9 * max(1.0, np.max(np.abs(two[var]))), var
+    differences = {var: np.max(np.abs(two[var] - three[var])) / max(1.0, np.max(np.abs(two[var])))
+                   for var in ("z", "v", "theta", "omega", "E_mech")}
+    measured("3dof-vs-2dof", max(differences.values()), "", 1e-9)
+    for var, difference in differences.items():
+        assert difference <= 1e-9, var
 
 
 def test_generated_code_is_plain_python(tmp_path):

@@ -81,10 +81,10 @@ def test_inertia_and_coriolis_match_the_robotics_toolbox(chain, tmp_path, measur
         D = np.array(model.mass_matrix(list(q), p))
         scale = np.max(np.abs(D))
         C = np.array(model.coriolis_matrix(list(q), list(qd), p))
-        worst = max(worst, np.max(np.abs(D - robot.inertia(q))) / scale,
-                    np.max(np.abs(C @ qd - robot.coriolis(q, qd) @ qd)) / scale)
-        assert np.allclose(D, robot.inertia(q), rtol=0, atol=1e-10 * scale), (q, D, robot.inertia(q))
-        assert np.allclose(C @ qd, robot.coriolis(q, qd) @ qd, rtol=0, atol=1e-10 * scale), (q, qd)
+        D_rtb, Cqd_rtb = robot.inertia(q), robot.coriolis(q, qd) @ qd
+        worst = max(worst, np.max(np.abs(D - D_rtb)) / scale, np.max(np.abs(C @ qd - Cqd_rtb)) / scale)
+        assert np.allclose(D, D_rtb, rtol=0, atol=1e-10 * scale), (q, D, D_rtb)
+        assert np.allclose(C @ qd, Cqd_rtb, rtol=0, atol=1e-10 * scale), (q, qd)
     measured("rtb-inertia-coriolis[%s]" % chain.stem, worst, "", 1e-10)
 
 

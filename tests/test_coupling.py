@@ -89,13 +89,14 @@ def test_feedthrough_outputs_are_those_of_the_reported_instant(tmp_path, fmus, m
                    tmp_path / algorithm, warn=lambda m: None)
         d, _ = read_csv(tmp_path / algorithm / "results.csv")
         a = B0 / 4.0
-        measured("feedthrough-B[%s]" % algorithm, np.max(np.abs(d["generator.B"] - (B0 - a * d["buoy.z"] ** 2))), "T",
-                 1e-14)
-        assert np.max(np.abs(d["generator.B"] - (B0 - a * d["buoy.z"] ** 2))) < 1e-14
+        flux_error = np.max(np.abs(d["generator.B"] - (B0 - a * d["buoy.z"] ** 2)))
+        measured("feedthrough-B[%s]" % algorithm, flux_error, "T", 1e-14)
+        assert flux_error < 1e-14
         assert np.max(np.abs(d["generator.F_pto"] - N * (B0 - a * d["buoy.z"] ** 2) * L_COIL * d["generator.i"])) < 1e-9
         expected = (d["wave.F"] - d["generator.F_pto"] - K * d["buoy.z"]) / M
-        measured("feedthrough-a[%s]" % algorithm, np.max(np.abs(d["buoy.a"] - expected)), "m/s2", 1e-9)
-        assert np.max(np.abs(d["buoy.a"] - expected)) < 1e-9
+        acceleration_error = np.max(np.abs(d["buoy.a"] - expected))
+        measured("feedthrough-a[%s]" % algorithm, acceleration_error, "m/s2", 1e-9)
+        assert acceleration_error < 1e-9
 
 
 def _coupled_reference(N_turns, stop_time, H=1.75, T=3.5, R_load=1.317):

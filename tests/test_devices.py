@@ -132,8 +132,9 @@ def test_rm3_time_domain_against_the_frequency_domain(data, b2b, c, T, measured)
         measured("rm3-fd-amplitude-%s%s" % (name, case), 100 * abs(abs(simulated) / abs(q[k]) - 1), "%", 1.0)
         assert abs(simulated) == pytest.approx(abs(q[k]), rel=1e-2), name
     power = np.polyfit(t[last], result["device.E_damping"][last], 1)[0]
-    measured("rm3-fd-power" + case, 100 * abs(power / (c * w * w * abs(q[1]) ** 2 / 2) - 1), "%", 1.0)
-    assert power == pytest.approx(c * w * w * abs(q[1]) ** 2 / 2, rel=1e-2)
+    expected = c * w * w * abs(q[1]) ** 2 / 2
+    measured("rm3-fd-power" + case, 100 * abs(power / expected - 1), "%", 1.0)
+    assert power == pytest.approx(expected, rel=1e-2)
 
 
 @pytest.mark.parametrize("T", [5.0, 8.0, 11.0, 14.0])

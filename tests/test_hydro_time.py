@@ -68,10 +68,11 @@ def test_regular_wave_steady_state_against_the_frequency_domain(write_system, tm
     case = "[T=%g]" % T
     measured("regular-heave-amplitude" + case, 100 * abs(abs(simulated) / abs(z) - 1), "%", 1.0)
     measured("regular-heave-phase" + case, abs(np.angle(simulated / z)), "rad", 1e-2)
-    measured("regular-damper-power" + case, 100 * abs(power / (c * w * w * abs(z) ** 2 / 2) - 1), "%", 1.0)
+    damper_power = c * w * w * abs(z) ** 2 / 2
+    measured("regular-damper-power" + case, 100 * abs(power / damper_power - 1), "%", 1.0)
     assert abs(simulated) == pytest.approx(abs(z), rel=1e-2)
     assert abs(np.angle(simulated / z)) < 1e-2       # rad
-    assert power == pytest.approx(c * w * w * abs(z) ** 2 / 2, rel=1e-2)
+    assert power == pytest.approx(damper_power, rel=1e-2)
     assert power <= abs(k["X"] * H / 2) ** 2 / (8 * k["B"])
 
 
@@ -146,8 +147,8 @@ def test_irregular_sea_against_mhkit(fmus, spectrum, gamma, measured):
             first = eta
         elif seed == 2:
             assert not np.array_equal(eta, first)
-    expected = np.array([np.trapezoid(reference[(fine >= lo) & (fine < hi)], fine[(fine >= lo) & (fine < hi)])
-                         for lo, hi in bands])
+    inside = [(fine >= lo) & (fine < hi) for lo, hi in bands]
+    expected = np.array([np.trapezoid(reference[band], fine[band]) for band in inside])
     measured("irregular-hm0[%s]" % spectrum, 100 * hm0_deviation, "%", 2.0)
     measured("irregular-spectrum[%s]" % spectrum, 100 * np.max(np.abs(sums / 8 / expected - 1)), "%", 5.0)
     for (lo, hi), band_energy, reference_energy in zip(bands, sums / 8, expected):

@@ -150,11 +150,11 @@ def test_rm3_optimal_passive_damping_is_its_port_impedance(fmus, tmp_path, measu
                    workers=1, log=lambda m: None)
     measured("rm3-optimum-c", 100 * abs(doc["parameters"]["pto.c"] / c_opt - 1), "%", 3.0)
     measured("rm3-optimum-c-value", doc["parameters"]["pto.c"], "N.s/m", digits=3)
-    measured("rm3-optimum-power", 100 * abs(doc["objective"]["value"] / (0.5 * c_opt * abs(stroke_rate(c_opt)) ** 2)
-                                            - 1), "%", 1.0)
+    power = 0.5 * c_opt * abs(stroke_rate(c_opt)) ** 2
+    measured("rm3-optimum-power", 100 * abs(doc["objective"]["value"] / power - 1), "%", 1.0)
     measured("rm3-optimum-evaluations", doc["evaluations"], "", 30)
     assert doc["parameters"]["pto.c"] == pytest.approx(c_opt, rel=0.03)
-    assert doc["objective"]["value"] == pytest.approx(0.5 * c_opt * abs(stroke_rate(c_opt)) ** 2, rel=0.01)
+    assert doc["objective"]["value"] == pytest.approx(power, rel=0.01)
     assert doc["evaluations"] <= 30
 
 

@@ -69,8 +69,7 @@ def test_every_figure_the_pages_show_was_measured_and_is_the_measured_one(tmp_pa
              for match in figures.SPAN.finditer(page.read_text())]
     assert len(shown) >= 100
     never = ["%s: %s" % (page.relative_to(REPO), match.group(2)) for page, match in shown
-             if figures.show(measured, match.group(2), "value" if match.group(1) == "figure" else "tolerance")
-             == figures.NOT_MEASURED]
+             if figures.span_text(measured, match) == figures.NOT_MEASURED]
     assert not never, never
     copy = tmp_path / "docs"
     shutil.copytree(REPO / "docs", copy, ignore=shutil.ignore_patterns("*.png", "*.ipynb"))

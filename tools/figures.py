@@ -72,6 +72,11 @@ def show(figures: dict, key: str, field: str = "value") -> str:
     return text(worst[field], worst["unit"], worst.get("digits", 2))
 
 
+def span_text(figures: dict, match: re.Match) -> str:
+    """The text of a SPAN match: its figure's value, or its tolerance."""
+    return show(figures, match.group(2), "value" if match.group(1) == "figure" else "tolerance")
+
+
 def sources_table(figures: dict) -> str:
     """What measured each figure (parametrized cases and keys' cases together)."""
     pairs = sorted({(key.split("[")[0], f["source"].split("[")[0]) for key, f in figures.items()})
@@ -82,8 +87,7 @@ def write_pages(figures: dict, docs: Path = DOCS) -> list[Path]:
     """Rewrite every figure, tolerance and sources table in the pages under `docs`; the pages changed."""
 
     def span(match: re.Match) -> str:
-        kind, key = match.group(1), match.group(2)
-        return "<!-- %s: %s -->%s<!-- end -->" % (kind, key, show(figures, key, "value" if kind == "figure" else "tolerance"))
+        return "<!-- %s: %s -->%s<!-- end -->" % (match.group(1), match.group(2), span_text(figures, match))
 
     changed = []
     for page in sorted(docs.rglob("*.md")):

@@ -208,9 +208,8 @@ class SummaryBuilder:
         #: a regular-wave run: (wave component, period [s]); its recorded rows in the window are fitted by harmonics
         self.wave: Any = regular_wave_period(system.components) if self.window is not None else None
         self.omega: float | None = 2.0 * math.pi / self.wave[1] if self.wave else None
-        self.fit: dict[str, Any] | None = (
-            None  # {"basis": [n, sum c, sum s, sum cc, sum ss, sum cs], "signals": [[sum y, yc, ys], ...]}
-        )
+        #: {"basis": [n, sum c, sum s, sum cc, sum ss, sum cs], "signals": [[sum y, yc, ys], ...]}
+        self.fit: dict[str, Any] | None = None
         self._samples: list[tuple[float, ...]] = []  # (t, values by slot...) of the steps not yet taken
         self._rows: list[tuple[Any, ...]] = []  # (t, recorded values...) in the window not yet fitted
 
