@@ -70,10 +70,10 @@ def _built(out_dir, fmi_version, target="python"):
         if not up_to_date(out_dir, fmi_version, target):
             if target == "c":   # in a process of its own: pythonfmu's builder in a process that ran FMUs finds
                 # their bundled pythonfmu in sys.modules, and no slave class of its own
-                subprocess.run([sys.executable, "-m", "orchestrator.cli", "build", "--target", "c", "--fmi", str(fmi),
+                subprocess.run([sys.executable, "-m", "orchestrator.cli", "build", "--target", "c", "--fmi", str(fmi_version),
                                 "--out", str(out_dir)], cwd=REPO, check=True, capture_output=True, timeout=1200)
             else:
-                build(out_dir=out_dir, fmi=fmi, log=lambda msg: None)
+                build(out_dir=out_dir, fmi=fmi_version, log=lambda msg: None)
     return out_dir
 
 

@@ -12,7 +12,7 @@ from conftest import REPO, run_cli
 from test_devices import _phasor
 
 from orchestrator import simulate
-from orchestrator.devices.model import device_data, frequency_response, mooring_impedance
+from orchestrator.devices.model import device_data, frequency_response, linearisation, mooring_impedance
 from orchestrator.devices.spec import load_device
 
 MOORED = REPO / "blocks" / "devices" / "rm3_moored.yaml"
@@ -66,6 +66,45 @@ def test_the_mooring_matrix_rm3_against_the_frequency_domain(moored, T):
         assert abs(simulated) == pytest.approx(abs(q[k]), rel=1e-2), joint.name
     power = np.polyfit(t[last], result["pto.E"][last], 1)[0]
     assert power == pytest.approx(PTO * w * w * abs(q[3]) ** 2 / 2, rel=1e-2)
+
+
+@pytest.mark.parametrize("T", [8.0, 12.0])
+def test_about_a_mean_offset_the_frequency_domain_is_linearised_there(moored, T, measured):
+    """A heave pretension F0 = -86 kN on the spar (about MoorDyn's lines' weight on it) pulls the spar down by
+    z = F0 / C_33 of the spar alone (the float rides the stroke s = -z; the mooring matrix has no heave stiffness).
+    About that mean, closed forms of the file's numbers: the float surges by (s - 0.72 m) per rad of pitch, and
+    the hydrostatic force the offset carries turns with the pitch: a pitch stiffness C_33 z 21.29 m beyond still
+    water's. The time domain at H = 0.25 m runs about the mean (its fitted constants within 0.5 % of |z|: the
+    chain's second-order terms move it by 0.2 % at T = 12 s), its amplitudes within 1 % of the frequency domain
+    about the mean; about still water the pitch is several % off."""
+    spar_heave = moored.dofs.index("spar__Heave")
+    C33, F0 = moored.stiffness[spar_heave, spar_heave], -8.6e4
+    z = F0 / C33
+    mean = np.array([0.0, z, 0.0, -z])
+    about = {"mean": linearisation(moored, mean), "still": linearisation(moored)}
+    pitch = [j.name for j in moored.spec.joints].index("floating_pitch")
+    assert about["mean"].J[moored.dofs.index("float__Surge"), pitch] == pytest.approx(-z - 0.72, rel=1e-12)
+    geometric = about["mean"].restoring[pitch, pitch] - about["still"].restoring[pitch, pitch]
+    assert geometric == pytest.approx(C33 * z * 21.29, rel=1e-9)
+    w, stop, H = 2 * math.pi / T, 600.0, 0.25
+    result = simulate(SYSTEM, start_values={"wave.T": T, "wave.H": H, "wave.t_ramp": 200.0, "mooring.F0_3": F0,
+                                            "device.floating_heave_0": z, "device.stroke_0": -z},
+                      stop_time=stop, step_size=0.05, fmu_dir="c", progress=False)
+    K = np.zeros((6, 6))
+    K[0, 0] = SURGE
+    impedance = mooring_impedance(moored.spec, "spar", [0.0, 0.0, 0.0], K, np.zeros((6, 6)), w)
+    t = result.time
+    last = t >= stop - 30 * T
+    basis = np.column_stack([np.ones_like(t[last]), np.cos(w * t[last]), np.sin(w * t[last])])
+    fits = [np.linalg.lstsq(basis, result["device." + j.name][last], rcond=None)[0] for j in moored.spec.joints]
+    simulated = np.array([abs(complex(c, -s)) for _, c, s in fits])
+    for label, linear in about.items():
+        q = frequency_response(moored, w, False, damping={"stroke": PTO}, impedance=impedance, about=linear) * H / 2
+        measured("offset-td-vs-fd-%s[T=%g]" % (label, T), 100 * np.max(np.abs(simulated / np.abs(q) - 1)), "%",
+                 1.0 if label == "mean" else None)
+        if label == "mean":
+            assert simulated == pytest.approx(np.abs(q), rel=1e-2)
+    assert [c0 for c0, _, _ in fits] == pytest.approx(mean, abs=5e-3 * abs(z))
 
 
 def _matrices(seed=3):

@@ -73,6 +73,13 @@ class Configuration:
         names = ("jacobian", "jacobian_rate", "displacement", "displacement_jacobian", "rigid_mass", "rigid_bias")
         return {k: np.array(getattr(self, k).subs(subs).evalf(), dtype=float) for k in names}
 
+    def restoring_stiffness(self, stiffness, q) -> np.ndarray:
+        """d/dq [(dX/dq)^T C_hs X(q)] at numbers q, joints x joints [N/m, N, N.m/rad]: the hydrostatics' stiffness
+        about q (C_hs, dofs x dofs, the BEM data's): (dX/dq)^T C_hs dX/dq and the turn, with the chain, of the force
+        C_hs X(q) the offset already carries (a geometric stiffness, zero at q = 0)."""
+        force = self.displacement_jacobian.T * sp.Matrix(np.asarray(stiffness, dtype=float)) * self.displacement
+        return np.array(force.jacobian(self.q).subs(dict(zip(self.q, q))).evalf(), dtype=float)
+
     def varies(self, samples: int = 8, seed: int = 2) -> bool:
         """Whether J_h(q) or D(q) depend on q (checked at sampled configurations): else the device is linear."""
         fn = sp.lambdify(self.q, [self.jacobian, self.rigid_mass], "numpy")

@@ -86,8 +86,23 @@ class DeviceData:
 
 
 def device_data(spec: DeviceSpec, cache_dir=None, log=LOG.info) -> tuple[DeviceData, bool]:
-    """(DeviceData of a device, BEM solved now?): the BEM dataset (solved, cached or imported), checked, the
-    chain's Jacobians, the radiation fitted with and without body-to-body interaction."""
+    """A device's hydrodynamics on its chain: the BEM dataset (solved, cached or imported), checked, the chain's
+    Jacobians at q = 0, the radiation fitted with and without body-to-body interaction.
+
+    Parameters
+    ----------
+    spec
+        The device file, read (`orchestrator.devices.spec.load_device`).
+    cache_dir
+        Where solved BEM data are kept (None: the project's cache).
+    log
+        Called with each line of progress and each check's note.
+
+    Returns
+    -------
+    tuple
+        (the DeviceData, whether the BEM data were solved now).
+    """
     ds, solved = device_dataset(spec, cache_dir=cache_dir, log=log)
     volumes = displaced_volumes(spec)
     for b in spec.moving:  # the data's own displaced volume, where it gives one, is what floats the body
@@ -256,31 +271,117 @@ def interpolated(data: DeviceData, omega: float):
     return lerp(data.added_mass), lerp(data.damping), lerp(data.excitation)
 
 
+@dataclass
+class Linearisation:
+    """A device's chain linearised about joint positions q [m, rad]: what its frequency domain takes."""
+
+    q: np.ndarray  # the joints' positions [m, rad]
+    J: np.ndarray  # J_h(q): the body DOFs' velocities per joint rate, dofs x joints
+    rigid_mass: np.ndarray  # D(q), joints x joints [kg, kg.m, kg.m2]
+    restoring: np.ndarray  # the hydrostatics' stiffness about q, joints x joints [N/m, N, N.m/rad]
+
+
+def linearisation(data: DeviceData, q=None) -> Linearisation:
+    """The device's chain linearised about joint positions q.
+
+    About an offset (a spar pulled down by its mooring lines' weight) J_h(q) and D(q) move with the chain, and the
+    hydrostatic force the offset carries turns with it: a stiffness the still-water pose does not have and the
+    time domain, whose chain is evaluated at q, has (`orchestrator.devices.configuration`).
+
+    Parameters
+    ----------
+    data
+        The device's data (`device_data`).
+    q
+        The joints' positions [m, rad], in the device file's order; None: the still-water pose (the data's own J
+        and D, no sympy).
+
+    Returns
+    -------
+    Linearisation
+        J_h(q), D(q) and the hydrostatics' stiffness d/dq [(dX/dq)^T C_hs X] at q.
+    """
+    n = len(data.spec.joints)
+    if q is None or not np.any(q):
+        return Linearisation(np.zeros(n), data.J, data.rigid_mass, data.J.T @ data.stiffness @ data.J)
+    q = np.asarray(q, dtype=float)
+    if q.shape != (n,):
+        raise ValueError("q has %d values, device %s has %d joints" % (q.size, data.spec.name, n))
+    conf = configuration(data.spec, data.dofs)
+    at = conf.values(q)
+    return Linearisation(q, at["jacobian"], at["rigid_mass"], conf.restoring_stiffness(data.stiffness, q))
+
+
 def frequency_response(
-    data: DeviceData, omega: float, b2b: bool = True, damping=None, stiffness=None, impedance=None
+    data: DeviceData,
+    omega: float,
+    b2b: bool = True,
+    damping=None,
+    stiffness=None,
+    impedance=None,
+    about: Linearisation | None = None,
 ) -> np.ndarray:
-    """The joints' complex amplitudes q per metre of wave amplitude at omega [rad/s] (e^{+i omega t}), with
-    linear PTOs: damping and stiffness {joint: N.s/m or N.m.s/rad, N/m or N.m/rad} on the joints (added to
-    the joints' own); impedance: a joints x joints matrix added to Z (a mooring's, mooring_impedance)."""
+    """The joints' complex amplitudes in a regular wave: Z q = J^T X with linear PTOs.
+
+    Parameters
+    ----------
+    data
+        The device's data (`device_data`).
+    omega
+        The wave's frequency [rad/s], inside the BEM data's band (coefficients interpolated linearly).
+    b2b
+        With body-to-body interaction (the device file must model it).
+    damping, stiffness
+        {joint: N.s/m or N.m.s/rad}, {joint: N/m or N.m/rad}: PTOs on the joints, added to the joints' own.
+    impedance
+        A joints x joints matrix added to Z (a mooring's: `mooring_impedance`).
+    about
+        The chain linearised about a mean position (`linearisation`); None: about the still-water pose.
+
+    Returns
+    -------
+    numpy.ndarray
+        The joints' complex amplitudes per metre of wave amplitude [m/m, rad/m], e^{+i omega t}.
+    """
     if b2b and not data.spec.b2b:
         raise ValueError("device %s models no body-to-body interaction (b2b: false in its file)" % data.spec.name)
     A, B, X = interpolated(data, omega)
     mask = data.interaction(b2b)
-    J = data.J
+    about = about or linearisation(data)
+    J = about.J
     joints = data.spec.joints
     c = np.diag([j.damping + (damping or {}).get(j.name, 0.0) for j in joints])
     k = np.diag([j.stiffness + (stiffness or {}).get(j.name, 0.0) for j in joints])
     # Capytaine's [radiating, influenced]: the force on i from the motion of j is A[j, i]
     Aq, Bq = J.T @ (A.T * mask) @ J, J.T @ (B.T * mask) @ J
-    Z = -(omega**2) * (data.rigid_mass + Aq) + 1j * omega * (Bq + c) + J.T @ data.stiffness @ J + k
+    Z = -(omega**2) * (about.rigid_mass + Aq) + 1j * omega * (Bq + c) + about.restoring + k
     if impedance is not None:
         Z = Z + impedance
     return np.linalg.solve(Z, J.T @ X)
 
 
 def mooring_impedance(spec: DeviceSpec, body: str, point, stiffness, damping, omega: float) -> np.ndarray:
-    """J_p^T (K + i omega C) J_p: a mooring matrix (stiffness and damping 6 x 6, wecphys.mooring) about `point` [m]
-    of `body` in the joints' coordinates, J_p the point's Jacobian at q = 0."""
+    """A mooring matrix in the joints' coordinates: J_p^T (K + i omega C) J_p.
+
+    Parameters
+    ----------
+    spec
+        The device file, read.
+    body
+        The moored body's name.
+    point
+        The still-water point [m] the matrices are about (a planar joint's origin: J_p is then the joint's
+        identity, at any q).
+    stiffness, damping
+        6 x 6 [N/m, N, N.m/rad], [N.s/m, N.s, N.m.s/rad], as the MooringMatrix block's.
+    omega
+        The frequency [rad/s].
+
+    Returns
+    -------
+    numpy.ndarray
+        joints x joints, complex; J_p the point's Jacobian at q = 0.
+    """
     Jp = jacobian(spec, body, point)
     return Jp.T @ (np.asarray(stiffness) + 1j * omega * np.asarray(damping)) @ Jp
 
