@@ -39,9 +39,9 @@ test: build lint docs-check
 	tools/system_packages.sh
 	$(BIN)/python -m pytest -q -n auto --durations=15 --nbmake -m "not validate"   # the tests, the API's doctests, the tutorials
 
-# the long checks (minutes): the tests marked validate and the fuzz tests in full (validate-tests, which CI runs
-# after make test), then MoorDyn's RM3 against the frequency domain (5 minutes on one core); with make test's,
-# their figures are the documentation's (docs/validation/figures.json and the pages)
+# the long checks (minutes; CI runs them after make test): the tests marked validate and the fuzz tests in full
+# (validate-tests), then MoorDyn's RM3 against the frequency domain (about 4 minutes on one core); with make
+# test's, their figures are the documentation's (docs/validation/figures.json and the pages)
 validate: validate-tests
 	$(BIN)/python tools/validate_moordyn.py
 

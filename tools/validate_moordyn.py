@@ -42,7 +42,7 @@ DOFS = (0, 2, 4)             # surge, heave, pitch of the six
 SETTLE, H = 300.0, 0.1       # s
 TOLERANCE = 0.03             # the time domain's amplitudes within 3 % of the frequency domain's
 SOURCE = "tools/validate_moordyn.py"
-PERIODS = (8.0, 10.0)       # s
+PERIODS = (8.0, 10.0)        # s: the regular waves compared
 
 
 def settled_load(x):
