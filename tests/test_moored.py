@@ -12,7 +12,7 @@ from conftest import REPO, run_cli
 from test_devices import _phasor
 
 from orchestrator import simulate
-from orchestrator.devices.model import device_data, frequency_response, linearisation, mooring_impedance
+from orchestrator.devices.model import device_data, frequency_response, linearization, mooring_impedance
 from orchestrator.devices.spec import load_device
 
 MOORED = REPO / "blocks" / "devices" / "rm3_moored.yaml"
@@ -81,7 +81,7 @@ def test_about_a_mean_offset_the_frequency_domain_is_linearised_there(moored, T,
     C33, F0 = moored.stiffness[spar_heave, spar_heave], -8.6e4
     z = F0 / C33
     mean = np.array([0.0, z, 0.0, -z])
-    about = {"mean": linearisation(moored, mean), "still": linearisation(moored)}
+    about = {"mean": linearization(moored, mean), "still": linearization(moored)}
     pitch = [j.name for j in moored.spec.joints].index("floating_pitch")
     assert about["mean"].J[moored.dofs.index("float__Surge"), pitch] == pytest.approx(-z - 0.72, rel=1e-12)
     geometric = about["mean"].restoring[pitch, pitch] - about["still"].restoring[pitch, pitch]

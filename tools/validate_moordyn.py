@@ -6,7 +6,7 @@ The time domain: systems/rm3_moordyn_regular.yaml at H = 0.25 m, a 100 s ramp, 7
 amplitude by a least-squares fit over the last 30 periods. The lines' weight pulls the spar down (the float rides
 the stroke): the chain runs about that mean, where its Jacobians, its inertia and the hydrostatic force the offset
 carries (a geometric stiffness in pitch) are not those of still water. The frequency domain: Z q = J^T X of
-rm3_moored's WAMIT data linearised about the mean (devices.model.linearisation), the PTO's 1.2e6 N.s/m, MoorDyn's
+rm3_moored's WAMIT data linearised about the mean (devices.model.linearization), the PTO's 1.2e6 N.s/m, MoorDyn's
 stiffness through J_p^T K J_p: the numerical Jacobian of its static load on the spar, the lines settled 300 s at
 +-0.5 m (+-0.01 rad) about the mean, the load averaged over the last 50 s, moved to the origin
 (wecphys.moordyn_lines). Each amplitude within 3 % of the frequency domain's (exit code 1 otherwise); the ratios
@@ -31,7 +31,7 @@ from orchestrator import simulate  # noqa: E402
 from orchestrator.devices.model import (  # noqa: E402
     device_data,
     frequency_response,
-    linearisation,
+    linearization,
     mooring_impedance,
 )
 from orchestrator.devices.spec import load_device  # noqa: E402
@@ -100,7 +100,7 @@ def main():
     for name, (i, j), unit in [("surge", (0, 0), "N/m"), ("heave", (2, 2), "N/m"), ("pitch", (4, 4), "N.m/rad"),
                                ("surge-pitch", (0, 4), "N")]:
         figures.record("moordyn-stiffness-" + name, K[i, j], unit, SOURCE, digits=3)
-    about = {"still": linearisation(data), "mean": linearisation(data, mean)}
+    about = {"still": linearization(data), "mean": linearization(data, mean)}
     geometric = about["mean"].restoring - about["still"].restoring
     figures.record("moordyn-geometric-pitch", geometric[2, 2], "N.m/rad", SOURCE, digits=3)
     print("| T [s] | about | " + " | ".join("%s TD / FD" % n for n in names) + " |")

@@ -272,7 +272,7 @@ def interpolated(data: DeviceData, omega: float):
 
 
 @dataclass
-class Linearisation:
+class Linearization:
     """A device's chain linearised about joint positions q [m, rad]: what its frequency domain takes."""
 
     q: np.ndarray  # the joints' positions [m, rad]
@@ -281,7 +281,7 @@ class Linearisation:
     restoring: np.ndarray  # the hydrostatics' stiffness about q, joints x joints [N/m, N, N.m/rad]
 
 
-def linearisation(data: DeviceData, q=None) -> Linearisation:
+def linearization(data: DeviceData, q=None) -> Linearization:
     """The device's chain linearised about joint positions q.
 
     About an offset (a spar pulled down by its mooring lines' weight) J_h(q) and D(q) move with the chain, and the
@@ -298,18 +298,18 @@ def linearisation(data: DeviceData, q=None) -> Linearisation:
 
     Returns
     -------
-    Linearisation
+    Linearization
         J_h(q), D(q) and the hydrostatics' stiffness d/dq [(dX/dq)^T C_hs X] at q.
     """
     n = len(data.spec.joints)
     if q is None or not np.any(q):
-        return Linearisation(np.zeros(n), data.J, data.rigid_mass, data.J.T @ data.stiffness @ data.J)
+        return Linearization(np.zeros(n), data.J, data.rigid_mass, data.J.T @ data.stiffness @ data.J)
     q = np.asarray(q, dtype=float)
     if q.shape != (n,):
         raise ValueError("q has %d values, device %s has %d joints" % (q.size, data.spec.name, n))
     conf = configuration(data.spec, data.dofs)
     at = conf.values(q)
-    return Linearisation(q, at["jacobian"], at["rigid_mass"], conf.restoring_stiffness(data.stiffness, q))
+    return Linearization(q, at["jacobian"], at["rigid_mass"], conf.restoring_stiffness(data.stiffness, q))
 
 
 def frequency_response(
@@ -319,7 +319,7 @@ def frequency_response(
     damping=None,
     stiffness=None,
     impedance=None,
-    about: Linearisation | None = None,
+    about: Linearization | None = None,
 ) -> np.ndarray:
     """The joints' complex amplitudes in a regular wave: Z q = J^T X with linear PTOs.
 
@@ -336,7 +336,7 @@ def frequency_response(
     impedance
         A joints x joints matrix added to Z (a mooring's: `mooring_impedance`).
     about
-        The chain linearised about a mean position (`linearisation`); None: about the still-water pose.
+        The chain linearised about a mean position (`linearization`); None: about the still-water pose.
 
     Returns
     -------
@@ -347,7 +347,7 @@ def frequency_response(
         raise ValueError("device %s models no body-to-body interaction (b2b: false in its file)" % data.spec.name)
     A, B, X = interpolated(data, omega)
     mask = data.interaction(b2b)
-    about = about or linearisation(data)
+    about = about or linearization(data)
     J = about.J
     joints = data.spec.joints
     c = np.diag([j.damping + (damping or {}).get(j.name, 0.0) for j in joints])
