@@ -67,15 +67,15 @@ def test_two_way_systems_equal_plain_jacobi_masters_with_feedthrough_none(fmus, 
     ssp = export_ssp(system, tmp_path / ("%s.ssp" % name))
     libcosim, _ = run_libcosim(ssp, STOP, STEP, signals, every_step=True)
     fmpy_result, _ = run_fmpy_ssp(ssp, STOP, STEP)
-    for peer, result in (("libcosim", libcosim), ("fmpy", fmpy_result)):
-        measured("two-way-peer-%s[%s]" % (peer, name), max(
-            np.max(np.abs(np.array(result[sig])[:2000] - ours[sig][1:])) / max(1.0, np.max(np.abs(ours[sig])))
-            for sig in signals), "", 1e-9)
-    for sig in signals:
-        scale = max(1.0, np.max(np.abs(ours[sig])))
-        for theirs in (np.array(libcosim[sig]), fmpy_result[sig][:2000]):
-            assert len(theirs) == 2000
-            assert np.max(np.abs(theirs - ours[sig][1:])) <= 1e-9 * scale, sig
+    for peer, result, rows in (("libcosim", libcosim, None), ("fmpy", fmpy_result, 2000)):
+        deviations = {}  # each signal's largest difference from ours, relative to max(1, its largest value)
+        for sig in signals:
+            theirs = np.array(result[sig])[:rows]
+            assert len(theirs) == 2000, (peer, sig)
+            deviations[sig] = np.max(np.abs(theirs - ours[sig][1:])) / max(1.0, np.max(np.abs(ours[sig])))
+        measured("two-way-peer-%s[%s]" % (peer, name), max(deviations.values()), "", 1e-9)
+        for sig, deviation in deviations.items():
+            assert deviation <= 1e-9, (peer, sig)
     assert max(np.max(np.abs(corrected[s] - ours[s])) / max(1.0, np.max(np.abs(ours[s]))) for s in signals) > 1e-8
 
 
